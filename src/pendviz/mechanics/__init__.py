@@ -1,0 +1,37 @@
+"""The planar modelling layer: declare a system from kinematics and energies, derive Lagrange's
+equations with ``sympy.physics.mechanics`` and generate cached numeric code.
+
+Importing this package does not import sympy; :class:`PlanarSystem` is imported on first use.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ._build import Compiled as Compiled
+from ._build import ModelDefinition as ModelDefinition
+from ._build import build as build
+from ._build import cache_dir as cache_dir
+from ._info import BodyInfo as BodyInfo
+from ._info import CoordinateInfo as CoordinateInfo
+from ._info import ExcitationInfo as ExcitationInfo
+from ._info import ParameterInfo as ParameterInfo
+from ._info import SpringInfo as SpringInfo
+from ._paths import Circle as Circle
+from ._paths import CustomPath as CustomPath
+from ._paths import Ellipse as Ellipse
+from ._paths import Fixed as Fixed
+from ._paths import HarmonicLine as HarmonicLine
+from ._paths import Lissajous as Lissajous
+
+
+def __getattr__(name: str) -> Any:
+    if name == "PlanarSystem":
+        from ._system import PlanarSystem
+
+        return PlanarSystem
+    if name == "derive":
+        from ._derive import derive
+
+        return derive
+    raise AttributeError(name)

@@ -1,0 +1,196 @@
+"""From a model definition to cached, loadable numeric code and metadata.
+
+The first load of a model runs its declaration, derives the equations and generates code; the
+code and the metadata are written to the cache directory (``$PENDVIZ_CACHE_DIR``, default
+``~/.cache/pendviz``) under a key that hashes the declaration's source, pendviz's mechanics sources
+and the sympy version. Later loads read those files without importing sympy.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import inspect
+import json
+import os
+import tempfile
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ._info import BodyInfo, CoordinateInfo, ExcitationInfo, ParameterInfo, SpringInfo
+
+FORMAT = 3
+
+
+@dataclass(frozen=True)
+class ModelDefinition:
+    """Everything needed to build a model.
+
+    Attributes:
+        id: the model id.
+        declare: fills a :class:`PlanarSystem` (imports sympy; run on the first load only).
+        derived: numeric hook, parameters → values of the derived symbols (and may raise
+            :class:`InputError` for inconsistent parameters).
+        initial_state: numeric hook, the bound :class:`Model` → default initial state.
+        equilibrium: numeric hook, (parameters, derived values) → equilibrium coordinates
+            (default: all zero).
+        aliases: extra parameter names accepted by ``load_model`` and turned into parameters by
+            ``resolve`` (e.g. trbp's ``P1`` → ``sigma1``).
+        resolve: numeric hook, (given overrides, current values) → parameter values.
+        notes: free text shown by ``pendviz show`` (e.g. what the printed parameters imply).
+    """
+
+    id: str
+    declare: Callable[[Any], None]
+    derived: Callable[[Mapping[str, float]], dict[str, float]] | None = None
+    initial_state: Callable[[Any], Any] | None = None
+    equilibrium: Callable[[Mapping[str, float], Mapping[str, float]], Any] | None = None
+    aliases: tuple[str, ...] = ()
+    resolve: Callable[[dict[str, Any], dict[str, float]], dict[str, float]] | None = None
+    notes: Callable[[Mapping[str, float], Mapping[str, float]], list[str]] | None = None
+    source_files: tuple[str, ...] = field(default=())
+
+
+def cache_dir() -> Path:
+    """The derivation cache directory."""
+    env = os.environ.get("PENDVIZ_CACHE_DIR")
+    return Path(env) if env else Path.home() / ".cache" / "pendviz"
+
+
+def _key(definition: ModelDefinition) -> str:
+    h = hashlib.sha256()
+    h.update(f"format={FORMAT};id={definition.id}".encode())
+    try:
+        h.update(inspect.getsource(inspect.getmodule(definition.declare) or definition.declare).encode())
+    except (OSError, TypeError):
+        h.update(repr(definition.declare).encode())
+    here = Path(__file__).parent
+    for f in sorted(here.glob("*.py")):
+        h.update(f.read_bytes())
+    try:
+        from importlib.metadata import version
+
+        h.update(version("sympy").encode())
+    except Exception:  # pragma: no cover - sympy is a dependency
+        pass
+    return h.hexdigest()[:20]
+
+
+@dataclass
+class Compiled:
+    """A derived model: metadata (plain data) and the namespace of its generated functions."""
+
+    meta: dict[str, Any]
+    functions: dict[str, Any]
+    source: str
+
+    @property
+    def parameters(self) -> list[ParameterInfo]:
+        return [ParameterInfo.from_json(p) for p in self.meta["parameters"]]
+
+    @property
+    def coordinates(self) -> list[CoordinateInfo]:
+        return [CoordinateInfo(**c) for c in self.meta["coordinates"]]
+
+    @property
+    def excitations(self) -> list[ExcitationInfo]:
+        return [ExcitationInfo(**e) for e in self.meta["excitations"]]
+
+    @property
+    def bodies(self) -> list[BodyInfo]:
+        return [BodyInfo(**b) for b in self.meta["bodies"]]
+
+    @property
+    def springs(self) -> list[SpringInfo]:
+        return [SpringInfo(**s) for s in self.meta["springs"]]
+
+
+def _compile(source: str, name: str) -> dict[str, Any]:
+    namespace: dict[str, Any] = {}
+    exec(compile(source, f"<pendviz generated: {name}>", "exec"), namespace)
+    return namespace
+
+
+def _metadata(system: Any, derivation: Any) -> dict[str, Any]:
+    import sympy as sp
+
+    names = {s: sp.Symbol(s.name) for s in derivation.q + derivation.qd}
+    text = sp.sstr
+    junction = None
+    if system.junction is not None:
+        junction = {"direction": system.junction.direction, "rates": system.junction.rates}
+    return {
+        "format": FORMAT,
+        "id": system.id,
+        "title": system.title,
+        "description": system.description,
+        "reference": system.reference,
+        "time_unit": system.time_unit,
+        "length_unit": system.length_unit,
+        "errata": list(system.errata),
+        "energy_kind": system.energy_kind,
+        "parameters": [p.to_json() for p in system.parameters.values()],
+        "derived": list(system.derived_names),
+        "coordinates": [asdict(c) for c in system.coordinates],
+        "excitations": [asdict(e) for e in system.excitations],
+        "bodies": [asdict(b.info) for b in system.bodies],
+        "springs": [asdict(s) for s in system.springs],
+        "points": list(derivation.points),
+        "angles": list(derivation.angles),
+        "pivot": {"kind": system.pivot_path.kind, "parameters": system.pivot_parameters},
+        "frame_rate": None if system.frame_rate is None else str(system.frame_rate),
+        "junction": junction,
+        "junction_mass": system.junction_mass,
+        "equations": {
+            "mass": [[text(e.xreplace(names)) for e in row] for row in derivation.mass.tolist()],
+            "forcing": [text(e.xreplace(names)) for e in derivation.forcing],
+            "kinetic": text(derivation.kinetic),
+            "potential": text(derivation.potential),
+        },
+        "srepr": {
+            "mass": sp.srepr(derivation.mass),
+            "forcing": sp.srepr(derivation.forcing),
+            "energy": sp.srepr(derivation.energy),
+        },
+    }
+
+
+def build(definition: ModelDefinition, *, use_cache: bool = True) -> Compiled:
+    """Load ``definition``'s derived model from the cache, or derive, generate and cache it."""
+    key = _key(definition)
+    folder = cache_dir()
+    code_path = folder / f"{definition.id}-{key}.py"
+    meta_path = folder / f"{definition.id}-{key}.json"
+    if use_cache and code_path.exists() and meta_path.exists():
+        try:
+            source = code_path.read_text()
+            meta = json.loads(meta_path.read_text())
+            if meta.get("format") == FORMAT:
+                return Compiled(meta, _compile(source, definition.id), source)
+        except (OSError, ValueError, SyntaxError):
+            pass  # a damaged cache entry is re-derived below
+    from ._codegen import generate_source
+    from ._derive import derive
+    from ._system import PlanarSystem
+
+    system = PlanarSystem(definition.id, title=definition.id)
+    definition.declare(system)
+    derivation = derive(system)
+    source = generate_source(derivation)
+    meta = _metadata(system, derivation)
+    if use_cache:
+        _write_atomic(code_path, source)
+        _write_atomic(meta_path, json.dumps(meta, indent=1))
+    return Compiled(meta, _compile(source, definition.id), source)
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except OSError:
+        pass  # an unwritable cache only costs speed

@@ -1,0 +1,8 @@
+"""The built-in models (one module each) and the registry."""
+
+from ._model import Linearization as Linearization
+from ._model import Model as Model
+from ._registry import build_model as build_model
+from ._registry import definition as definition
+from ._registry import load_model as load_model
+from ._registry import models as models

@@ -1,0 +1,325 @@
+"""The numeric model: parameters bound to generated code, with the state conventions of
+docs/conventions.md (the coordinates, then their rates; series-springs: the coordinates, then the
+reduced rates)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .._errors import InputError, unknown
+from ..mechanics import Compiled, CoordinateInfo, ExcitationInfo, ModelDefinition, ParameterInfo
+
+
+@dataclass(frozen=True)
+class Linearization:
+    """The linearized undamped, unforced system about the equilibrium ``q0``:
+    M0 (q − q0)'' + K0 (q − q0) = 0, in the (possibly reduced) coordinates ``basis`` maps from."""
+
+    q0: np.ndarray
+    mass: np.ndarray
+    stiffness: np.ndarray
+    basis: np.ndarray
+    """Columns: how each reduced coordinate moves q (identity unless there is a massless junction)."""
+    frequencies: np.ndarray
+    """Natural angular frequencies, ascending (rad per unit time)."""
+    modes: np.ndarray
+    """Mode shapes in q, one column per frequency, mass-normalized."""
+
+
+class Model:
+    """A system with numeric parameter values. Build with :func:`pendviz.load_model`."""
+
+    def __init__(self, definition: ModelDefinition, compiled: Compiled, values: Mapping[str, float]):
+        self._definition = definition
+        self._compiled = compiled
+        meta = compiled.meta
+        self.id: str = meta["id"]
+        self.title: str = meta["title"]
+        self.description: str = meta["description"]
+        self.reference: str = meta["reference"]
+        self.errata: tuple[str, ...] = tuple(meta["errata"])
+        self.time_unit: str = meta["time_unit"]
+        self.length_unit: str = meta["length_unit"]
+        self.energy_kind: str = meta["energy_kind"]
+        self.parameter_info: dict[str, ParameterInfo] = {p.name: p for p in compiled.parameters}
+        self.coordinate_info: tuple[CoordinateInfo, ...] = tuple(compiled.coordinates)
+        self.excitations: tuple[ExcitationInfo, ...] = tuple(compiled.excitations)
+        self.parameters: dict[str, float] = {k: float(values[k]) for k in self.parameter_info}
+        self.derived: dict[str, float] = dict(definition.derived(self.parameters)) if definition.derived else {}
+        missing = [n for n in meta["derived"] if n not in self.derived]
+        if missing:
+            raise RuntimeError(f"model {self.id}: derived values missing: {missing}")
+        self._p = tuple(self.parameters[n] for n in self.parameter_info) + tuple(
+            self.derived[n] for n in meta["derived"]
+        )
+        f = compiled.functions
+        self._mass, self._forcing, self._accel = f["mass"], f["forcing"], f["accel"]
+        self._energy, self._jac_q, self._jac_qd = f["energy"], f["jac_q"], f["jac_qd"]
+        self._points, self._angles, self._excitations = f["points"], f["angles"], f["excitations"]
+        self.n = len(self.coordinate_info)
+        self.coordinates: tuple[str, ...] = tuple(c.name for c in self.coordinate_info)
+        self._setup_junction(meta)
+
+    # --- construction ---------------------------------------------------------------------
+    def _setup_junction(self, meta: dict[str, Any]) -> None:
+        junction = meta.get("junction")
+        mass_name = meta.get("junction_mass")
+        self.massless_junction = bool(junction) and (mass_name is None or self.parameters[mass_name] == 0.0)
+        if not self.massless_junction:
+            self.state_names: tuple[str, ...] = self.coordinates + tuple(c + "_dot" for c in self.coordinates)
+            self.algebraic_junction = False
+            return
+        index = {c: i for i, c in enumerate(self.coordinates)}
+        self._n_vec = np.zeros(self.n)
+        for c, v in junction["direction"].items():
+            self._n_vec[index[c]] = v
+        rates = junction["rates"]
+        self._G = np.zeros((self.n, len(rates)))
+        for k, combo in enumerate(rates.values()):
+            for c, v in combo.items():
+                self._G[index[c], k] = v
+        self.state_names = self.coordinates + tuple(rates)
+        q0 = self.equilibrium()
+        u0 = np.zeros(len(rates))
+        g0 = self._junction_residual(0.0, q0, u0, 0.0)
+        g1 = self._junction_residual(0.0, q0, u0, 1.0)
+        self.algebraic_junction = abs(g1 - g0) <= 1e-12 * max(1.0, abs(g0))
+
+    def with_parameters(self, **overrides: Any) -> Model:
+        """A copy with some parameters changed (validated like :func:`load_model`)."""
+        from ._registry import _bind
+
+        return _bind(self._definition, self._compiled, {**self.parameters, **overrides}, base=self.parameters)
+
+    def _zeroed(self, roles: tuple[str, ...], extra: tuple[str, ...] = ()) -> Model:
+        zero = {n: 0.0 for n, p in self.parameter_info.items() if p.role in roles or n in extra}
+        values = {**self.parameters, **zero}
+        from ._registry import _bind_unchecked
+
+        return _bind_unchecked(self._definition, self._compiled, values)
+
+    def unforced(self) -> Model:
+        """The same system with every excitation amplitude and the pivot motion set to zero."""
+        return self._zeroed(("forcing",), tuple(self._compiled.meta["pivot"]["parameters"]))
+
+    def undamped(self) -> Model:
+        """The same system with every damping coefficient set to zero."""
+        return self._zeroed(("damping",))
+
+    # --- equations ------------------------------------------------------------------------
+    @property
+    def state_size(self) -> int:
+        return len(self.state_names)
+
+    def mass_matrix(self, t: float, q: Any) -> np.ndarray:
+        """M(q, t) of Lagrange's equations M q'' = f."""
+        return np.array(self._mass(t, tuple(q), self._p), dtype=float).reshape(self.n, self.n)
+
+    def forcing(self, t: float, q: Any, qd: Any) -> np.ndarray:
+        """f(q, q', t) of Lagrange's equations M q'' = f."""
+        return np.array(self._forcing(t, tuple(q), tuple(qd), self._p), dtype=float)
+
+    def stiffness_jacobian(self, t: float, q: Any, qd: Any) -> np.ndarray:
+        """∂f/∂q."""
+        return np.array(self._jac_q(t, tuple(q), tuple(qd), self._p), dtype=float).reshape(self.n, self.n)
+
+    def damping_jacobian(self, t: float, q: Any, qd: Any) -> np.ndarray:
+        """∂f/∂q'."""
+        return np.array(self._jac_qd(t, tuple(q), tuple(qd), self._p), dtype=float).reshape(self.n, self.n)
+
+    def acceleration(self, t: float, q: Any, qd: Any) -> np.ndarray:
+        """q'' = M⁻¹ f at (t, q, q')."""
+        if self.massless_junction:
+            raise TypeError(
+                f"model {self.id!r} has a massless junction: its state is {', '.join(self.state_names)}, "
+                "not (q, q'); use Model.rhs(t, y)"
+            )
+        return np.array(self._accel(t, tuple(q), tuple(qd), self._p), dtype=float)
+
+    def rhs(self, t: float, y: Any) -> np.ndarray:
+        """dy/dt for the state y (see :attr:`state_names`)."""
+        n = self.n
+        if not self.massless_junction:
+            yl = y.tolist() if isinstance(y, np.ndarray) else list(y)
+            qd = tuple(yl[n:])
+            return np.array(qd + self._accel(float(t), tuple(yl[:n]), qd, self._p), dtype=float)
+        q, qd = self._junction_velocities(t, np.asarray(y, dtype=float))
+        M = self.mass_matrix(t, q)
+        f = self.forcing(t, q, qd)
+        G = self._G
+        udot = np.linalg.solve(G.T @ M @ G, G.T @ f)
+        return np.concatenate([qd, udot])
+
+    def velocities(self, t: float, y: Any) -> np.ndarray:
+        """The coordinates' rates q' at state y."""
+        y = np.asarray(y, dtype=float)
+        if not self.massless_junction:
+            return y[self.n:].copy()
+        return self._junction_velocities(t, y)[1]
+
+    def energy(self, t: float, y: Any) -> float:
+        """Total mechanical energy T + V (the Jacobi integral in a rotating plane), in the
+        model's energy unit (dimensionless models: the scaled Lagrangian's unit)."""
+        y = np.asarray(y, dtype=float)
+        q = self.project_state(t, y)[: self.n]
+        qd = self.velocities(t, y)
+        return float(self._energy(t, tuple(q), tuple(qd), self._p)[0])
+
+    # --- massless junction ------------------------------------------------------------------
+    def _junction_residual(self, t: float, q: np.ndarray, u: np.ndarray, lam: float) -> float:
+        qd = self._G @ u + lam * self._n_vec
+        return float(self._n_vec @ self.forcing(t, q, qd))
+
+    def _project_junction(self, t: float, q: np.ndarray, u: np.ndarray) -> np.ndarray:
+        n = self._n_vec
+        qd = self._G @ u
+        q = q.copy()
+        for _ in range(30):
+            g = float(n @ self.forcing(t, q, qd))
+            dg = float(n @ self.stiffness_jacobian(t, q, qd) @ n)
+            step = -g / dg
+            q += step * n
+            if abs(step) <= 1e-15 * (1.0 + float(np.abs(q).max())):
+                break
+        return q
+
+    def _junction_velocities(self, t: float, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        q = y[: self.n]
+        u = y[self.n:]
+        n = self._n_vec
+        if self.algebraic_junction:
+            q = self._project_junction(t, q, u)
+            J = self.stiffness_jacobian(t, q, self._G @ u)
+            lam = -float(n @ J @ (self._G @ u)) / float(n @ J @ n)
+        else:
+            g0 = self._junction_residual(t, q, u, 0.0)
+            g1 = self._junction_residual(t, q, u, 1.0)
+            lam = -g0 / (g1 - g0)
+        return q, self._G @ u + lam * n
+
+    def project_state(self, t: float, y: Any) -> np.ndarray:
+        """The state with an algebraic junction solved exactly (Newton); other states unchanged."""
+        y = np.array(y, dtype=float)
+        if self.massless_junction and self.algebraic_junction:
+            y[: self.n] = self._project_junction(t, y[: self.n], y[self.n:])
+        return y
+
+    # --- states and linearization ----------------------------------------------------------
+    def equilibrium(self) -> np.ndarray:
+        """The equilibrium coordinates with excitations and pivot motion off (a relative
+        equilibrium in a rotating plane), refined by Newton's method on f(q, 0) = 0."""
+        hook = self._definition.equilibrium
+        q = np.asarray(hook(self.parameters, self.derived), dtype=float) if hook else np.zeros(self.n)
+        base = self.unforced() if any(self.parameters[n] for n in self._forcing_names()) else self
+        zero = np.zeros(self.n)
+        for _ in range(50):
+            f = base.forcing(0.0, q, zero)
+            if not np.all(np.isfinite(f)):
+                break
+            J = base.stiffness_jacobian(0.0, q, zero)
+            try:
+                step = np.linalg.lstsq(J, -f, rcond=None)[0]
+            except np.linalg.LinAlgError:
+                break
+            q = q + step
+            if np.abs(step).max() <= 1e-14 * (1.0 + np.abs(q).max()):
+                break
+        return q
+
+    def _forcing_names(self) -> list[str]:
+        names = [n for n, p in self.parameter_info.items() if p.role == "forcing"]
+        return names + list(self._compiled.meta["pivot"]["parameters"])
+
+    def default_initial_state(self) -> np.ndarray:
+        """The initial state of MODELS.md (the paper's, where it prints one)."""
+        hook = self._definition.initial_state
+        y = np.asarray(hook(self), dtype=float) if hook else np.zeros(self.state_size)
+        return self.project_state(0.0, y)
+
+    def linearization(self) -> Linearization:
+        """Linearize the undamped, unforced equations about :meth:`equilibrium`:
+        M0 = M(q0), K0 = −∂f/∂q(q0, 0); natural frequencies from the generalized eigenproblem
+        K0 v = ω² M0 v (reduced by the junction constraint where the junction is massless)."""
+        from scipy.linalg import eigh
+
+        base = self.undamped().unforced()
+        q0 = self.equilibrium()
+        zero = np.zeros(self.n)
+        M = base.mass_matrix(0.0, q0)
+        K = -base.stiffness_jacobian(0.0, q0, zero)
+        if self.massless_junction:
+            n, G = self._n_vec, self._G
+            P = G - np.outer(n, (n @ K @ G) / (n @ K @ n))
+        else:
+            P = np.eye(self.n)
+        Mr, Kr = P.T @ M @ P, P.T @ K @ P
+        Ms, Ks = (Mr + Mr.T) / 2, (Kr + Kr.T) / 2
+        w2, vecs = eigh(Ks, Ms)
+        freqs = np.sqrt(np.clip(w2, 0.0, None)) * np.sign(w2)
+        return Linearization(q0, Mr, Kr, P, freqs, P @ vecs)
+
+    def natural_frequencies(self) -> np.ndarray:
+        """Linear natural angular frequencies about the equilibrium, ascending."""
+        return self.linearization().frequencies
+
+    # --- geometry for display ---------------------------------------------------------------
+    def point_positions(self, t: float, q: Any) -> dict[str, tuple[float, float]]:
+        """Plane coordinates (x right, y down) of every named point."""
+        flat = self._points(t, tuple(q), self._p)
+        names = self._compiled.meta["points"]
+        return {name: (flat[2 * i], flat[2 * i + 1]) for i, name in enumerate(names)}
+
+    def body_angles(self, t: float, q: Any) -> dict[str, float]:
+        """Angles of the rigid bodies (from the downward vertical)."""
+        return dict(zip(self._compiled.meta["angles"], self._angles(t, tuple(q), self._p)))
+
+    def excitation_values(self, t: float) -> dict[str, float]:
+        """Current value of every harmonic excitation."""
+        return dict(zip((e.name for e in self.excitations), self._excitations(t, self._p)))
+
+    def frame_angle(self, t: float) -> float:
+        """Angle of the rotating plane about the vertical at time t (0 for a fixed plane)."""
+        rate = self._compiled.meta["frame_rate"]
+        return 0.0 if rate is None else float(self.parameters[rate]) * t
+
+    @property
+    def equations_text(self) -> dict[str, Any]:
+        """M and f as text (sympy's ``sstr``), as derived."""
+        return self._compiled.meta["equations"]
+
+    @property
+    def metadata(self) -> dict[str, Any]:
+        """Plain-data description (bodies, springs, pivot, frame) for scene geometry."""
+        return self._compiled.meta
+
+    def notes(self) -> list[str]:
+        """Remarks on this parameter set (e.g. what the paper's values imply)."""
+        hook = self._definition.notes
+        return list(hook(self.parameters, self.derived)) if hook else []
+
+    def __repr__(self) -> str:
+        return f"<Model {self.id} ({', '.join(self.coordinates)})>"
+
+
+def check_finite_state(model: Model, y: Any, what: str = "initial state") -> np.ndarray:
+    """``y`` as a float array of the model's state size, or :class:`InputError`."""
+    try:
+        arr = np.asarray(y, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise InputError(f"{what} {y!r} is not a list of numbers") from None
+    if arr.size != model.state_size:
+        raise InputError(
+            f"{what} has {arr.size} values; {model.id} needs {model.state_size}: {', '.join(model.state_names)}"
+        )
+    bad = [model.state_names[i] for i in range(arr.size) if not math.isfinite(arr[i])]
+    if bad:
+        raise InputError(f"{what}: {bad[0]} is not finite; allowed: any finite number")
+    return arr
+
+
+__all__ = ["Model", "Linearization", "check_finite_state", "unknown"]

@@ -1,0 +1,86 @@
+"""The model registry: ids → definitions, and binding parameter values to derived code."""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from .._errors import InputError, unknown
+from ..mechanics import Compiled, ModelDefinition, build
+from ._model import Model
+
+_MODULES = {
+    "trbp": "trbp",
+    "triple-pendulum": "triple_pendulum",
+    "series-springs": "series_springs",
+    "spring-pendulum": "spring_pendulum",
+    "rotating-spring-pendulum": "rotating_spring_pendulum",
+    "duffing": "duffing",
+}
+_COMPILED: dict[tuple[str, int], Compiled] = {}
+
+
+def models() -> list[str]:
+    """The ids of the built-in models."""
+    return list(_MODULES)
+
+
+def definition(model_id: str) -> ModelDefinition:
+    """The :class:`ModelDefinition` of a built-in model."""
+    if not isinstance(model_id, str) or model_id not in _MODULES:
+        raise unknown("model", str(model_id), _MODULES)
+    module = importlib.import_module(f"{__package__}.{_MODULES[model_id]}")
+    return module.DEFINITION
+
+
+def compiled(defn: ModelDefinition) -> Compiled:
+    """The derived code of a definition (memoized in the process, cached on disk)."""
+    key = (defn.id, id(defn.declare))
+    if key not in _COMPILED:
+        _COMPILED[key] = build(defn)
+    return _COMPILED[key]
+
+
+def load_model(model_id: str, **overrides: Any) -> Model:
+    """Load a built-in model with parameter overrides, e.g. ``load_model("trbp", f3=0.05)``.
+
+    Raises :class:`InputError` for an unknown id or parameter, or a value that is not a finite
+    number in the parameter's allowed range.
+    """
+    defn = definition(model_id)
+    return build_model(defn, **overrides)
+
+
+def build_model(defn: ModelDefinition, **overrides: Any) -> Model:
+    """A :class:`Model` from any definition (built-in or your own), with parameter overrides."""
+    c = compiled(defn)
+    defaults = {p.name: p.default for p in c.parameters}
+    return _bind(defn, c, {**defaults, **overrides}, base=defaults)
+
+
+def _bind(defn: ModelDefinition, c: Compiled, values: dict[str, Any], *, base: dict[str, float]) -> Model:
+    info = {p.name: p for p in c.parameters}
+    allowed = set(info) | set(defn.aliases)
+    for name in values:
+        if name not in allowed:
+            raise unknown(f"parameter of {defn.id}", name, allowed)
+    checked: dict[str, Any] = {}
+    for name, value in values.items():
+        if name in info:
+            checked[name] = info[name].check(value)
+        else:
+            checked[name] = value
+    given = {k: v for k, v in checked.items() if k in defn.aliases}
+    plain = {k: v for k, v in checked.items() if k in info}
+    if defn.resolve is not None:
+        plain = defn.resolve(given, plain)
+        for name, value in plain.items():
+            info[name].check(value)
+    return Model(defn, c, plain)
+
+
+def _bind_unchecked(defn: ModelDefinition, c: Compiled, values: dict[str, float]) -> Model:
+    return Model(defn, c, values)
+
+
+__all__ = ["models", "load_model", "build_model", "definition", "InputError"]
