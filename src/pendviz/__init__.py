@@ -1,0 +1,24 @@
+"""pendviz: equations of motion, asymptotics, recordings and a 3D viewer for pendulum-like machines.
+
+    >>> import pendviz
+    >>> model = pendviz.load_model("trbp", f3=0.05)
+    >>> run = pendviz.simulate(model, t_end=100.0, dt=0.1)
+"""
+
+from ._errors import InputError as InputError
+from ._version import __version__ as __version__
+from .mechanics import ModelDefinition as ModelDefinition
+from .models import Linearization as Linearization
+from .models import Model as Model
+from .models import build_model as build_model
+from .models import load_model as load_model
+from .models import models as models
+from .solve import METHODS as METHODS
+from .solve import Trajectory as Trajectory
+from .solve import integrate as integrate
+from .solve import simulate as simulate
+
+__all__ = [
+    "InputError", "Linearization", "METHODS", "Model", "ModelDefinition", "Trajectory", "__version__",
+    "build_model", "integrate", "load_model", "models", "simulate",
+]

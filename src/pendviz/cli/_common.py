@@ -1,0 +1,94 @@
+"""What every CLI verb shares: one-line errors with exit code 2, and parsing --set/--ic."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import tempfile
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import typer
+
+from .._errors import InputError, unknown
+
+EXIT_BAD_INPUT = 2
+EXIT_RUN_FAILED = 1
+
+
+def fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
+    """Print one line to stderr and exit with ``code``."""
+    typer.echo(f"pendviz: error: {message}", err=True)
+    raise typer.Exit(code)
+
+
+@contextlib.contextmanager
+def user_errors() -> Iterator[None]:
+    """Turn :class:`InputError` into one line on stderr and exit code 2."""
+    try:
+        yield
+    except InputError as e:
+        fail(str(e))
+
+
+def parse_assignments(items: list[str] | None, option: str) -> dict[str, str]:
+    """``["a=1", "b=2"]`` → ``{"a": "1", "b": "2"}``; raises :class:`InputError` on a bad item."""
+    out: dict[str, str] = {}
+    for item in items or []:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip() or not value.strip():
+            raise InputError(f"{option} {item!r} is not of the form name=value")
+        out[name.strip()] = value.strip()
+    return out
+
+
+def initial_state(model: Any, assignments: dict[str, str]) -> Any:
+    """The model's default initial state with the ``--ic`` assignments applied."""
+    import math
+
+    y = model.default_initial_state().copy()
+    for name, value in assignments.items():
+        if name not in model.state_names:
+            raise unknown(f"state variable of {model.id}", name, model.state_names)
+        try:
+            x = float(value)
+        except ValueError:
+            raise InputError(f"--ic {name}={value!r} is not a number; allowed: any finite number") from None
+        if not math.isfinite(x):
+            raise InputError(f"--ic {name}={value!r} is not finite; allowed: any finite number")
+        y[model.state_names.index(name)] = x
+    return y
+
+
+def check_output(path: Path, suffixes: tuple[str, ...]) -> Path:
+    """Check, before any work, that ``path`` can be written with one of ``suffixes``."""
+    if path.suffix.lower() not in suffixes:
+        raise InputError(f"output {str(path)!r} has an unknown format; allowed: {', '.join(suffixes)}")
+    if path.is_dir():
+        raise InputError(f"output {str(path)!r} is a directory; allowed: a file path ending in {'/'.join(suffixes)}")
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise InputError(f"output folder {str(folder)!r} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise InputError(f"output folder {str(folder)!r} is not writable")
+    return path
+
+
+def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
+    """Write through a temporary file in the same folder, then rename: no half-written file."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent if str(path.parent) else ".", prefix=f".{path.name}.",
+                               suffix=path.suffix)
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def stderr_is_terminal() -> bool:
+    return sys.stderr.isatty()

@@ -1,0 +1,74 @@
+"""``pendviz models`` and ``pendviz show``."""
+
+from __future__ import annotations
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from ..models import load_model, models
+from ._common import parse_assignments, user_errors
+
+
+def list_models() -> None:
+    """List the built-in models.
+
+    Example: pendviz models
+    """
+    console = Console()
+    table = Table(title="pendviz models")
+    for col in ("id", "coordinates", "time", "title"):
+        table.add_column(col)
+    for model_id in models():
+        m = load_model(model_id)
+        table.add_row(m.id, ", ".join(m.coordinates), m.time_unit, m.title)
+    console.print(table)
+
+
+def show(
+    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    set_: list[str] = typer.Option(None, "--set", help="Parameter override name=value (repeatable)."),
+    equations: bool = typer.Option(True, "--equations/--no-equations", help="Print M and f as derived."),
+) -> None:
+    """Describe a model: parameters (default, range, provenance), coordinates, linear natural
+    frequencies, the derived equations M q'' = f and the known errata of its paper.
+
+    Example: pendviz show trbp --set w=0.3829
+    """
+    with user_errors():
+        m = load_model(model, **parse_assignments(set_, "--set"))
+        lin = m.linearization()
+    console = Console()
+    console.print(f"[bold]{m.id}[/bold] — {m.title}")
+    console.print(m.description)
+    console.print(f"reference: {m.reference}")
+    console.print(f"time unit: {m.time_unit}; state: {', '.join(m.state_names)}")
+    table = Table(title="parameters")
+    for col in ("name", "symbol", "value", "default", "unit", "allowed", "provenance", "description"):
+        table.add_column(col)
+    for name, info in m.parameter_info.items():
+        table.add_row(name, info.symbol, f"{m.parameters[name]:.6g}", f"{info.default:.6g}", info.unit,
+                      info.allowed(), info.provenance, info.description)
+    console.print(table)
+    ctable = Table(title="coordinates")
+    for col in ("name", "symbol", "unit", "description", "equilibrium"):
+        ctable.add_column(col)
+    for c, q0 in zip(m.coordinate_info, lin.q0):
+        ctable.add_row(c.name, c.symbol, c.unit, c.description, f"{q0:.6g}")
+    console.print(ctable)
+    unit = "rad/s" if m.time_unit == "s" else "per unit τ"
+    console.print("linear natural frequencies (" + unit + "): " + ", ".join(f"{w:.6g}" for w in lin.frequencies))
+    for note in m.notes():
+        console.print(f"note: {note}")
+    if equations:
+        eq = m.equations_text
+        console.print("[bold]equations M q'' = f (as derived)[/bold]")
+        for i, row in enumerate(eq["mass"]):
+            for j, e in enumerate(row):
+                console.print(f"M[{m.coordinates[i]},{m.coordinates[j]}] = {e}", soft_wrap=True)
+        for i, e in enumerate(eq["forcing"]):
+            console.print(f"f[{m.coordinates[i]}] = {e}", soft_wrap=True)
+    if m.errata:
+        console.print("[bold]errata of the paper[/bold]")
+        for e in m.errata:
+            console.print(f"- {e}", soft_wrap=True)

@@ -1,0 +1,81 @@
+"""``pendviz simulate``: integrate a model and write CSV or NPZ."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import typer
+from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+from ..models import load_model
+from ..solve import FAILED, INTERRUPTED, METHODS, integrate, trajectory_from_chunks
+from ..solve._trajectory import Trajectory
+from ._common import EXIT_RUN_FAILED, check_output, fail, initial_state, parse_assignments, user_errors, write_atomic
+
+OUTPUT_FORMATS = (".csv", ".npz")
+
+
+def write_trajectory(run: Trajectory, path: Path) -> None:
+    """Write ``run`` as CSV (header ``t`` then the state names) or NPZ, atomically."""
+
+    def write(tmp: Path) -> None:
+        if path.suffix.lower() == ".csv":
+            data = np.column_stack([run.t, run.y])
+            np.savetxt(tmp, data, delimiter=",", header=",".join(("t", *run.names)), comments="", fmt="%.17g")
+        else:
+            with open(tmp, "wb") as f:
+                np.savez(f, t=run.t, y=run.y, q=run.q, qd=run.qd, names=np.array(run.names),
+                         model=run.model_id, parameters=json.dumps(run.parameters), status=run.status,
+                         message=run.message)
+
+    write_atomic(path, write)
+
+
+def simulate_command(
+    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    t_end: float = typer.Option(..., "--t-end", help="Final time (s, or τ for dimensionless models)."),
+    out: Path = typer.Option(..., "--out", help="Output file: .csv (header t, state names) or .npz."),
+    dt: float = typer.Option(None, "--dt", help="Output interval; the fixed step for --method rk4."),
+    set_: list[str] = typer.Option(None, "--set", help="Parameter override name=value (repeatable)."),
+    ic: list[str] = typer.Option(None, "--ic", help="Initial state override name=value (repeatable)."),
+    method: str = typer.Option("DOP853", "--method", help=f"One of {', '.join(METHODS)}."),
+    rtol: float = typer.Option(1e-9, "--rtol", help="Relative tolerance (adaptive methods)."),
+    atol: float = typer.Option(1e-12, "--atol", help="Absolute tolerance (adaptive methods)."),
+) -> None:
+    """Integrate MODEL from its default (or --ic) initial state and write the samples.
+
+    A run that diverges writes what it computed and exits 1; bad input exits 2 and writes nothing.
+
+    Examples:
+      pendviz simulate trbp --t-end 200 --dt 0.1 --out trbp.csv
+      pendviz simulate triple-pendulum --t-end 20 --set a=0.01 --ic phi1=0.2 --out run.npz
+      pendviz simulate duffing --t-end 50 --dt 0.01 --method rk4 --out duffing.csv
+    """
+    with user_errors():
+        m = load_model(model, **parse_assignments(set_, "--set"))
+        y0 = initial_state(m, parse_assignments(ic, "--ic"))
+        check_output(out, OUTPUT_FORMATS)
+        if not math.isfinite(t_end) or t_end <= 0:
+            fail(f"--t-end {t_end!r} is out of range; allowed: finite and > 0")
+        chunks = []
+        stream = integrate(m, t_end=t_end, y0=y0, dt=dt, method=method, rtol=rtol, atol=atol, chunk_size=256)
+        with Progress(TextColumn("[bold]simulate"), BarColumn(), TextColumn("t = {task.fields[t]:.4g}"),
+                      TimeRemainingColumn(), transient=True) as progress:
+            task = progress.add_task("run", total=t_end, t=0.0)
+            first = next(stream)  # raises InputError before any work
+            chunks.append(first)
+            for chunk in stream:
+                chunks.append(chunk)
+                if chunk.t.size:
+                    progress.update(task, completed=float(chunk.t[-1]), t=float(chunk.t[-1]))
+    settings = {"t_end": t_end, "dt": dt, "rtol": rtol, "atol": atol, "method": method}
+    run = trajectory_from_chunks(m, chunks, method=method, settings=settings)
+    write_trajectory(run, out)
+    typer.echo(f"wrote {out} ({len(run)} samples, t = {run.t[0]:g} .. {run.t[-1]:g})")
+    if run.status == FAILED:
+        fail(f"{run.message}; wrote what was computed", EXIT_RUN_FAILED)
+    if run.status == INTERRUPTED:
+        fail(f"{run.message}; wrote what was computed", 130)

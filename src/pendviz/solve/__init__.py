@@ -1,0 +1,11 @@
+"""Integrating models: :func:`simulate` (whole runs) and :func:`integrate` (chunks)."""
+
+from ._simulate import METHODS as METHODS
+from ._simulate import Chunk as Chunk
+from ._simulate import integrate as integrate
+from ._simulate import simulate as simulate
+from ._simulate import trajectory_from_chunks as trajectory_from_chunks
+from ._trajectory import FAILED as FAILED
+from ._trajectory import INTERRUPTED as INTERRUPTED
+from ._trajectory import SUCCESS as SUCCESS
+from ._trajectory import Trajectory as Trajectory

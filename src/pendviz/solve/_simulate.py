@@ -1,0 +1,263 @@
+"""Numerical integration of a model: scipy's adaptive methods stepped one step at a time (so a run
+that fails or is interrupted keeps everything computed so far), and the papers' fixed-step
+classical Runge-Kutta method."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .._errors import InputError
+from ..models import Model
+from ..models._model import check_finite_state
+from ._trajectory import FAILED, INTERRUPTED, SUCCESS, Trajectory
+
+METHODS = ("DOP853", "RK45", "Radau", "LSODA", "rk4")
+"""Integration methods: scipy's adaptive ones and fixed-step classical RK4 (needs ``dt``)."""
+
+BLOWUP = 1e12
+"""A state component beyond this magnitude counts as divergence."""
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """A piece of a run: samples ``t`` (N,) and ``y`` (N, state size); ``status`` and
+    ``message`` are set on the last chunk."""
+
+    t: np.ndarray
+    y: np.ndarray
+    nfev: int
+    status: int | None = None
+    message: str = ""
+
+
+def _positive(name: str, value: Any) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}={value!r} is not a number; allowed: > 0") from None
+    if not math.isfinite(x) or x <= 0:
+        raise InputError(f"{name}={value!r} is out of range; allowed: finite and > 0")
+    return x
+
+
+def _grid(t0: float, t_end: float, t_eval: Any, dt: float | None, method: str) -> np.ndarray | None:
+    if t_eval is not None:
+        if method == "rk4":
+            raise InputError("t_eval is not allowed with method='rk4'; it samples every step dt")
+        grid = np.asarray(t_eval, dtype=float).reshape(-1)
+        if grid.size == 0 or not np.all(np.isfinite(grid)) or np.any(np.diff(grid) < 0):
+            raise InputError("t_eval must be a non-empty, finite, increasing list of times")
+        if grid[0] < t0 or grid[-1] > t_end:
+            raise InputError(f"t_eval must lie in [{t0:g}, {t_end:g}]")
+        return grid
+    if dt is not None:
+        n = int(math.floor((t_end - t0) / dt + 1e-9))
+        grid = t0 + dt * np.arange(n + 1)
+        if t_end - grid[-1] > 1e-9 * dt:
+            grid = np.append(grid, t_end)
+        return grid
+    return None
+
+
+def integrate(
+    model: Model, *, t_end: float, y0: Any = None, t_eval: Any = None, dt: float | None = None,
+    method: str = "DOP853", rtol: float = 1e-9, atol: float = 1e-12, t0: float = 0.0,
+    max_step: float = math.inf, chunk_size: int = 2048,
+) -> Iterator[Chunk]:
+    """Integrate ``model`` and yield the samples in chunks of about ``chunk_size`` rows.
+
+    The samples are at ``t_eval``, else every ``dt``, else at the solver's own steps
+    (``rk4``: every step ``dt``). The first sample is the initial state at ``t0``. A run that
+    diverges or fails ends with a chunk whose ``status`` is ``FAILED`` and whose message names
+    the time; Ctrl-C ends it with ``INTERRUPTED``. Bad arguments raise :class:`InputError`.
+    """
+    if method not in METHODS:
+        raise InputError(f"unknown method {method!r}; allowed: {', '.join(METHODS)}")
+    t_end = float(t_end) if _finite(t_end) else _bad_time("t_end", t_end)
+    t0 = float(t0) if _finite(t0) else _bad_time("t0", t0)
+    if t_end <= t0:
+        raise InputError(f"t_end={t_end:g} must be greater than t0={t0:g}")
+    if dt is not None:
+        dt = _positive("dt", dt)
+    if method == "rk4" and dt is None:
+        raise InputError("method 'rk4' needs a step: give dt (e.g. --dt 0.01)")
+    rtol, atol = _positive("rtol", rtol), _positive("atol", atol)
+    y = model.default_initial_state() if y0 is None else check_finite_state(model, y0)
+    y = model.project_state(t0, y)
+    grid = _grid(t0, t_end, t_eval, dt, method)
+    if method == "rk4":
+        yield from _rk4(model, y, t0, t_end, float(dt), chunk_size)  # type: ignore[arg-type]
+    else:
+        yield from _adaptive(model, y, t0, t_end, grid, method, rtol, atol, max_step, chunk_size)
+
+
+def _finite(x: Any) -> bool:
+    try:
+        return math.isfinite(float(x))
+    except (TypeError, ValueError):
+        return False
+
+
+def _bad_time(name: str, value: Any) -> float:
+    raise InputError(f"{name}={value!r} is not a finite number")
+
+
+def _safe(model: Model) -> Callable[[float, np.ndarray], np.ndarray]:
+    nan = np.full(model.state_size, np.nan)
+
+    def fun(t: float, y: np.ndarray) -> np.ndarray:
+        try:
+            return model.rhs(t, y)
+        except (OverflowError, ValueError, ZeroDivisionError, np.linalg.LinAlgError):
+            return nan
+
+    return fun
+
+
+class _Buffer:
+    def __init__(self, model: Model, chunk_size: int) -> None:
+        self.model, self.size = model, chunk_size
+        self.t: list[float] = []
+        self.y: list[np.ndarray] = []
+
+    def add(self, t: float, y: np.ndarray) -> None:
+        self.t.append(t)
+        self.y.append(self.model.project_state(t, y) if self.model.massless_junction else y)
+
+    def full(self) -> bool:
+        return len(self.t) >= self.size
+
+    def take(self, nfev: int, status: int | None = None, message: str = "") -> Chunk:
+        n = self.model.state_size
+        y = np.array(self.y, dtype=float).reshape(-1, n)
+        chunk = Chunk(np.array(self.t, dtype=float), y, nfev, status, message)
+        self.t, self.y = [], []
+        return chunk
+
+
+def _diverged(y: np.ndarray) -> bool:
+    return not bool(np.all(np.isfinite(y))) or float(np.abs(y).max()) > BLOWUP
+
+
+def _adaptive(
+    model: Model, y0: np.ndarray, t0: float, t_end: float, grid: np.ndarray | None, method: str,
+    rtol: float, atol: float, max_step: float, chunk_size: int,
+) -> Iterator[Chunk]:
+    from scipy import integrate as si
+
+    solver_class = {"DOP853": si.DOP853, "RK45": si.RK45, "Radau": si.Radau, "LSODA": si.LSODA}[method]
+    fun = _safe(model)
+    buffer = _Buffer(model, chunk_size)
+    solver = solver_class(fun, t0, y0, t_end, rtol=rtol, atol=atol, max_step=max_step)
+    next_index = 0
+    if grid is None or grid[0] == t0:
+        buffer.add(t0, y0.copy())
+        next_index = 1
+    status, message = SUCCESS, f"reached t_end = {t_end:g}"
+    try:
+        while solver.status == "running":
+            t_old = solver.t
+            err = solver.step()
+            if solver.status == "failed":
+                status, message = FAILED, f"solver failed at t = {t_old:.9g}: {err}"
+                break
+            if _diverged(solver.y):
+                status, message = FAILED, f"diverged (non-finite or > {BLOWUP:g} state) at t = {solver.t:.9g}"
+                break
+            if grid is None:
+                buffer.add(solver.t, solver.y.copy())
+            else:
+                stop = int(np.searchsorted(grid, solver.t, side="right"))
+                if stop > next_index:
+                    dense = solver.dense_output()
+                    ts = grid[next_index:stop]
+                    ys = dense(ts).T
+                    for ti, yi in zip(ts, ys):
+                        buffer.add(float(ti), yi)
+                    next_index = stop
+            if buffer.full():
+                yield buffer.take(solver.nfev)
+    except KeyboardInterrupt:
+        status, message = INTERRUPTED, f"interrupted at t = {solver.t:.9g}"
+    yield buffer.take(solver.nfev, status, message)
+
+
+def _rk4(model: Model, y: np.ndarray, t0: float, t_end: float, dt: float, chunk_size: int) -> Iterator[Chunk]:
+    f = _safe(model)
+    buffer = _Buffer(model, chunk_size)
+    buffer.add(t0, y.copy())
+    n_steps = int(math.floor((t_end - t0) / dt + 1e-9))
+    last = t_end - (t0 + n_steps * dt)
+    steps = [dt] * n_steps + ([last] if last > 1e-9 * dt else [])
+    t, nfev = t0, 0
+    status, message = SUCCESS, f"reached t_end = {t_end:g}"
+    try:
+        for k, h in enumerate(steps):
+            k1 = f(t, y)
+            k2 = f(t + h / 2, y + h / 2 * k1)
+            k3 = f(t + h / 2, y + h / 2 * k2)
+            k4 = f(t + h, y + h * k3)
+            nfev += 4
+            y_new = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            t_new = t0 + (k + 1) * dt if k < n_steps else t_end
+            if _diverged(y_new):
+                status, message = FAILED, f"diverged (non-finite or > {BLOWUP:g} state) at t = {t_new:.9g}"
+                break
+            t, y = t_new, y_new
+            buffer.add(t, y.copy())
+            if buffer.full():
+                yield buffer.take(nfev)
+    except KeyboardInterrupt:
+        status, message = INTERRUPTED, f"interrupted at t = {t:.9g}"
+    yield buffer.take(nfev, status, message)
+
+
+def trajectory_from_chunks(model: Model, chunks: list[Chunk], *, method: str, settings: dict[str, Any]) -> Trajectory:
+    """Join chunks into a :class:`Trajectory`."""
+    n = model.state_size
+    t = np.concatenate([c.t for c in chunks]) if chunks else np.zeros(0)
+    y = np.concatenate([c.y for c in chunks]) if chunks else np.zeros((0, n))
+    last = chunks[-1] if chunks else Chunk(t, y, 0, FAILED, "no samples")
+    if model.massless_junction:
+        qd = np.array([model.velocities(ti, yi) for ti, yi in zip(t, y)]).reshape(-1, model.n)
+    else:
+        qd = y[:, model.n:].copy()
+    return Trajectory(
+        t=t, y=y, q=y[:, : model.n].copy(), qd=qd, names=model.state_names, coordinates=model.coordinates,
+        model_id=model.id, parameters=dict(model.parameters), status=int(last.status if last.status is not None else SUCCESS),
+        message=last.message, nfev=last.nfev, method=method, settings=settings,
+    )
+
+
+def simulate(
+    model: Model, *, t_end: float, y0: Any = None, t_eval: Any = None, dt: float | None = None,
+    method: str = "DOP853", rtol: float = 1e-9, atol: float = 1e-12, t0: float = 0.0,
+    max_step: float = math.inf,
+) -> Trajectory:
+    """Integrate ``model`` from ``t0`` to ``t_end``.
+
+    Args:
+        model: a :class:`~pendviz.Model`.
+        t_end: final time, in the model's time unit.
+        y0: initial state (default: ``model.default_initial_state()``).
+        t_eval: output times; else every ``dt``; else the solver's steps.
+        dt: output interval (adaptive methods) or the fixed step (``rk4``).
+        method: one of :data:`METHODS`.
+        rtol, atol: tolerances of the adaptive methods.
+        t0: start time.
+        max_step: largest step of the adaptive methods.
+
+    Returns:
+        A :class:`Trajectory`. A diverging or failing run returns what it computed up to then,
+        with ``status == FAILED`` and a message naming the time; Ctrl-C returns it with
+        ``status == INTERRUPTED``.
+    """
+    chunks = list(integrate(model, t_end=t_end, y0=y0, t_eval=t_eval, dt=dt, method=method, rtol=rtol,
+                            atol=atol, t0=t0, max_step=max_step))
+    settings = {"t0": t0, "t_end": float(t_end), "dt": dt, "rtol": rtol, "atol": atol, "method": method}
+    return trajectory_from_chunks(model, chunks, method=method, settings=settings)

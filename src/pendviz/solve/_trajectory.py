@@ -1,0 +1,57 @@
+"""The one result type of pendviz: a trajectory of a model's state on a time grid."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+SUCCESS = 0
+"""Status: the run reached ``t_end``."""
+FAILED = -1
+"""Status: the run stopped early (solver failure, step size underflow or a non-finite state)."""
+INTERRUPTED = 2
+"""Status: the run was interrupted (Ctrl-C, SIGTERM) and holds everything computed so far."""
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Samples of a model's motion.
+
+    Attributes:
+        t: times, shape (N,), in the model's time unit (s, or dimensionless τ).
+        y: states, shape (N, state size), ordered as ``names``.
+        q: coordinates, shape (N, n), ordered as ``coordinates``.
+        qd: the coordinates' rates, shape (N, n) (for a massless junction, computed from the state).
+        names: state names.
+        coordinates: coordinate names.
+        model_id: the model's id.
+        parameters: parameter values of the run.
+        status: :data:`SUCCESS`, :data:`FAILED` or :data:`INTERRUPTED`.
+        message: what happened, naming the time where the run stopped early.
+        nfev: number of right-hand-side evaluations.
+        method: integration method.
+        settings: solver settings (rtol, atol, dt, ...).
+    """
+
+    t: np.ndarray
+    y: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    names: tuple[str, ...]
+    coordinates: tuple[str, ...]
+    model_id: str
+    parameters: dict[str, float]
+    status: int = SUCCESS
+    message: str = ""
+    nfev: int = 0
+    method: str = ""
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        return self.status == SUCCESS
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
