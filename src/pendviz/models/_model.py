@@ -84,11 +84,13 @@ class Model:
             for c, v in combo.items():
                 self._G[index[c], k] = v
         self.state_names = self.coordinates + tuple(rates)
+        self._n_items = [(i, float(c)) for i, c in enumerate(self._n_vec) if c]
+        self._G_items = [[(i, float(c)) for i, c in enumerate(self._G[:, k]) if c] for k in range(self._G.shape[1])]
         q0 = self.equilibrium()
         u0 = np.zeros(len(rates))
         g0 = self._junction_residual(0.0, q0, u0, 0.0)
         g1 = self._junction_residual(0.0, q0, u0, 1.0)
-        self.algebraic_junction = abs(g1 - g0) <= 1e-12 * max(1.0, abs(g0))
+        self.algebraic_junction = bool(abs(g1 - g0) <= 1e-12 * max(1.0, abs(g0)))
 
     def with_parameters(self, **overrides: Any) -> Model:
         """A copy with some parameters changed (validated like :func:`load_model`)."""
@@ -148,19 +150,14 @@ class Model:
             yl = y.tolist() if isinstance(y, np.ndarray) else list(y)
             qd = tuple(yl[n:])
             return np.array(qd + self._accel(float(t), tuple(yl[:n]), qd, self._p), dtype=float)
-        q, qd = self._junction_velocities(t, np.asarray(y, dtype=float))
-        M = self.mass_matrix(t, q)
-        f = self.forcing(t, q, qd)
-        G = self._G
-        udot = np.linalg.solve(G.T @ M @ G, G.T @ f)
-        return np.concatenate([qd, udot])
+        return self._junction_rhs(float(t), y)
 
     def velocities(self, t: float, y: Any) -> np.ndarray:
         """The coordinates' rates q' at state y."""
         y = np.asarray(y, dtype=float)
         if not self.massless_junction:
             return y[self.n:].copy()
-        return self._junction_velocities(t, y)[1]
+        return np.array(self._junction_velocities(t, y)[1], dtype=float)
 
     def energy(self, t: float, y: Any) -> float:
         """Total mechanical energy T + V (the Jacobi integral in a rotating plane), in the
@@ -171,42 +168,80 @@ class Model:
         return float(self._energy(t, tuple(q), tuple(qd), self._p)[0])
 
     # --- massless junction ------------------------------------------------------------------
-    def _junction_residual(self, t: float, q: np.ndarray, u: np.ndarray, lam: float) -> float:
-        qd = self._G @ u + lam * self._n_vec
-        return float(self._n_vec @ self.forcing(t, q, qd))
+    # Pure-Python arithmetic on tuples: these run once per right-hand-side evaluation.
+    def _dot_n(self, v: Any) -> float:
+        return sum(c * v[i] for i, c in self._n_items)
 
-    def _project_junction(self, t: float, q: np.ndarray, u: np.ndarray) -> np.ndarray:
-        n = self._n_vec
-        qd = self._G @ u
-        q = q.copy()
+    def _qd(self, u: Any, lam: float) -> tuple[float, ...]:
+        qd = [0.0] * self.n
+        for i, c in self._n_items:
+            qd[i] += lam * c
+        for k, col in enumerate(self._G_items):
+            for i, c in col:
+                qd[i] += u[k] * c
+        return tuple(qd)
+
+    def _junction_residual(self, t: float, q: Any, u: Any, lam: float) -> float:
+        return self._dot_n(self._forcing(t, tuple(q), self._qd(u, lam), self._p))
+
+    def _n_jac(self, t: float, q: tuple[float, ...], qd: tuple[float, ...]) -> list[float]:
+        """n·∂f/∂q as a row."""
+        J = self._jac_q(t, q, qd, self._p)
+        n = self.n
+        return [sum(c * J[i * n + j] for i, c in self._n_items) for j in range(n)]
+
+    def _project_junction(self, t: float, q: Any, u: Any) -> list[float]:
+        q = [float(x) for x in q]
+        qd = self._qd(u, 0.0)
         for _ in range(30):
-            g = float(n @ self.forcing(t, q, qd))
-            dg = float(n @ self.stiffness_jacobian(t, q, qd) @ n)
+            g = self._dot_n(self._forcing(t, tuple(q), qd, self._p))
+            dg = self._dot_n(self._n_jac(t, tuple(q), qd))
             step = -g / dg
-            q += step * n
-            if abs(step) <= 1e-15 * (1.0 + float(np.abs(q).max())):
+            for i, c in self._n_items:
+                q[i] += step * c
+            if abs(step) <= 1e-15 * (1.0 + max(abs(x) for x in q)):
                 break
         return q
 
-    def _junction_velocities(self, t: float, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        q = y[: self.n]
-        u = y[self.n:]
-        n = self._n_vec
+    def _junction_velocities(self, t: float, y: Any) -> tuple[list[float], tuple[float, ...]]:
+        yl = y.tolist() if isinstance(y, np.ndarray) else list(y)
+        q, u = yl[: self.n], yl[self.n:]
         if self.algebraic_junction:
             q = self._project_junction(t, q, u)
-            J = self.stiffness_jacobian(t, q, self._G @ u)
-            lam = -float(n @ J @ (self._G @ u)) / float(n @ J @ n)
+            qd0 = self._qd(u, 0.0)
+            row = self._n_jac(t, tuple(q), qd0)
+            lam = -sum(r * v for r, v in zip(row, qd0)) / self._dot_n(row)
         else:
             g0 = self._junction_residual(t, q, u, 0.0)
             g1 = self._junction_residual(t, q, u, 1.0)
             lam = -g0 / (g1 - g0)
-        return q, self._G @ u + lam * n
+        return q, self._qd(u, lam)
+
+    def _junction_rhs(self, t: float, y: Any) -> np.ndarray:
+        q, qd = self._junction_velocities(t, y)
+        M = self._mass(t, tuple(q), self._p)
+        f = self._forcing(t, tuple(q), qd, self._p)
+        n, G = self.n, self._G_items
+        k = len(G)
+        # Reduced equations G^T M G u' = G^T f, solved by Gaussian elimination on k x k.
+        A = [[sum(ci * cj * M[i * n + j] for i, ci in G[a] for j, cj in G[b]) for b in range(k)] for a in range(k)]
+        r = [sum(ci * f[i] for i, ci in G[a]) for a in range(k)]
+        for c in range(k):
+            for i in range(c + 1, k):
+                l_ = A[i][c] / A[c][c]
+                for j in range(c, k):
+                    A[i][j] -= l_ * A[c][j]
+                r[i] -= l_ * r[c]
+        x = [0.0] * k
+        for i in reversed(range(k)):
+            x[i] = (r[i] - sum(A[i][j] * x[j] for j in range(i + 1, k))) / A[i][i]
+        return np.array(list(qd) + x, dtype=float)
 
     def project_state(self, t: float, y: Any) -> np.ndarray:
         """The state with an algebraic junction solved exactly (Newton); other states unchanged."""
         y = np.array(y, dtype=float)
         if self.massless_junction and self.algebraic_junction:
-            y[: self.n] = self._project_junction(t, y[: self.n], y[self.n:])
+            y[: self.n] = self._project_junction(t, y[: self.n], y[self.n:].tolist())
         return y
 
     # --- states and linearization ----------------------------------------------------------

@@ -53,6 +53,8 @@ def declare(s: Any) -> None:
     w = s.parameter("omega", 4.0, unit="rad/s", symbol="ω", role="frame", description="rotation rate of the plane")
     h = s.parameter("h", 0.0, unit="m", nonnegative=True, role="pivot",
                     description="amplitude of the spring top's motion along the plane's axis (paper: 0, 2.5, 4.5)")
+    c = s.parameter("c", 0.0, unit="N*s/m", nonnegative=True, role="damping", provenance="assumed",
+                    description="viscous damper parallel to the spring (the paper has none)")
     rho = s.coordinate("rho", unit="m", description="spring length", symbol="ρ")
     phi1 = s.coordinate("phi1", description="spring angle from the downward vertical", symbol="φ₁")
     phi2 = s.coordinate("phi2", description="angle of O₂C from the downward vertical", symbol="φ₂")
@@ -63,6 +65,7 @@ def declare(s: Any) -> None:
     s.rigid_body("body", m, end + a * s.e(phi2), phi2, (J[0], J[1], J[2]), shape=shape)
     s.gravity(g)
     s.spring("spring", k=k, elongation=rho - ell, between=("pivot", "O2"))
+    s.damper("c", c, rho.diff(s.t))
 
 
 def relative_equilibrium(p: Mapping[str, float]) -> tuple[float, float]:

@@ -141,9 +141,34 @@ def initial_state(model: Any) -> list[float]:
     return [1e-4, 2e-4, 0.3, 0.0, 1e-5, 0.0]
 
 
+def dissipation_matrix(p: Mapping[str, float], d: Mapping[str, float]) -> Any:
+    """The damping matrix of the rows in energy units, diag(1, w2, w3)·B: the energy decays at the
+    rate ψ'ᵀ D ψ', so it can grow unless D's symmetric part is positive semi-definite."""
+    import numpy as np
+
+    w2, w3 = d["w2"], d["w3"]
+    return np.array([[p["C1"] + p["C2"], -p["C2"], 0.0],
+                     [-w2 * p["mu1"], w2 * (p["C3"] + p["mu1"]), -w2 * p["C3"]],
+                     [0.0, -w3 * p["mu2"], w3 * p["mu2"]]])
+
+
+def consistent_damping(p: Mapping[str, float]) -> dict[str, float]:
+    """μ1, μ2 of physical dampers for the given C2, C3 (μ1 = C2·J1/J2, μ2 = C3·J2/J3)."""
+    w2, w3 = p["N1"] / p["N2"], p["M1"] / p["M3"]
+    return {"mu1": p["C2"] / w2, "mu2": p["C3"] * w2 / w3}
+
+
 def notes(p: Mapping[str, float], d: Mapping[str, float]) -> list[str]:
+    import numpy as np
+
     n3 = d["k23"] / d["w3"]
+    D = dissipation_matrix(p, d)
+    lowest = float(np.linalg.eigvalsh((D + D.T) / 2).min())
+    consistent = consistent_damping(p)
     return [
+        f"dissipation matrix diag(1,w2,w3)·B: lowest eigenvalue of its symmetric part {lowest:.3g}"
+        + (" < 0: with these damping groups the energy can grow" if lowest < 0 else " (energy never grows)"),
+        f"physical dampers for C2, C3 need mu1 = {consistent['mu1']:.4g}, mu2 = {consistent['mu2']:.4g}",
         f"J-weights of the rows: J2/J1 = N1/N2 = {d['w2']:.4f}, J3/J1 = M1/M3 = {d['w3']:.4f}",
         f"third-row coupling used: N3* = N1·M2·M3/(N2·M1) = {n3:.7g} (N3 given: {p['N3']:g})",
         f"damping consistency: C2/mu1 = {p['C2'] / p['mu1'] if p['mu1'] else math.inf:.4g}, "
