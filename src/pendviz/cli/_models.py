@@ -59,16 +59,16 @@ def show(
     unit = "rad/s" if m.time_unit == "s" else "per unit τ"
     console.print("linear natural frequencies (" + unit + "): " + ", ".join(f"{w:.6g}" for w in lin.frequencies))
     for note in m.notes():
-        console.print(f"note: {note}")
+        console.print(f"note: {note}", markup=False)
     if equations:
         eq = m.equations_text
         console.print("[bold]equations M q'' = f (as derived)[/bold]")
         for i, row in enumerate(eq["mass"]):
             for j, e in enumerate(row):
-                console.print(f"M[{m.coordinates[i]},{m.coordinates[j]}] = {e}", soft_wrap=True)
+                console.print(f"M[{m.coordinates[i]},{m.coordinates[j]}] = {e}", soft_wrap=True, markup=False)
         for i, e in enumerate(eq["forcing"]):
-            console.print(f"f[{m.coordinates[i]}] = {e}", soft_wrap=True)
+            console.print(f"f[{m.coordinates[i]}] = {e}", soft_wrap=True, markup=False)
     if m.errata:
         console.print("[bold]errata of the paper[/bold]")
         for e in m.errata:
-            console.print(f"- {e}", soft_wrap=True)
+            console.print(f"- {e}", soft_wrap=True, markup=False)

@@ -196,6 +196,8 @@ class Model:
         for _ in range(30):
             g = self._dot_n(self._forcing(t, tuple(q), qd, self._p))
             dg = self._dot_n(self._n_jac(t, tuple(q), qd))
+            if not dg or not math.isfinite(g):
+                return [math.nan] * self.n
             step = -g / dg
             for i, c in self._n_items:
                 q[i] += step * c
@@ -210,11 +212,12 @@ class Model:
             q = self._project_junction(t, q, u)
             qd0 = self._qd(u, 0.0)
             row = self._n_jac(t, tuple(q), qd0)
-            lam = -sum(r * v for r, v in zip(row, qd0)) / self._dot_n(row)
+            denominator = self._dot_n(row)
+            lam = -sum(r * v for r, v in zip(row, qd0)) / denominator if denominator else math.nan
         else:
             g0 = self._junction_residual(t, q, u, 0.0)
             g1 = self._junction_residual(t, q, u, 1.0)
-            lam = -g0 / (g1 - g0)
+            lam = -g0 / (g1 - g0) if g1 != g0 else math.nan
         return q, self._qd(u, lam)
 
     def _junction_rhs(self, t: float, y: Any) -> np.ndarray:

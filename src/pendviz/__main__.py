@@ -1,0 +1,5 @@
+"""``python -m pendviz`` runs the CLI."""
+
+from .cli import main
+
+main()

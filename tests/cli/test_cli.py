@@ -1,0 +1,145 @@
+"""The CLI as a user meets it: tables, files, and one-line errors with exit code 2 for bad input
+(nothing written), exit 1 with the partial run written when a run diverges."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+CLI = [sys.executable, "-m", "pendviz"]
+
+
+def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([*CLI, *args], capture_output=True, text=True, cwd=cwd, timeout=300)
+
+
+def test_models_lists_every_id() -> None:
+    out = run("models")
+    assert out.returncode == 0
+    for model_id in ("trbp", "triple-pendulum", "series-springs", "spring-pendulum", "duffing"):
+        assert model_id in out.stdout
+
+
+def test_show_prints_parameters_frequencies_equations_and_errata() -> None:
+    out = run("show", "trbp")
+    assert out.returncode == 0, out.stderr
+    text = out.stdout
+    assert "0.413883" in text and "0.499451" in text and "0.946581" in text
+    assert "assumed" in text and "M[psi1,psi1]" in text and "f[psi3]" in text
+    assert "errata" in text and "S₂" in text
+
+
+def test_simulate_writes_csv_with_header(tmp_path: Path) -> None:
+    out_file = tmp_path / "run.csv"
+    out = run("simulate", "triple-pendulum", "--t-end", "1", "--dt", "0.1", "--set", "a=0.01",
+              "--ic", "phi1=0.2", "--out", str(out_file))
+    assert out.returncode == 0, out.stderr
+    header = out_file.read_text().splitlines()[0]
+    assert header == "t,phi1,phi2,phi3,phi1_dot,phi2_dot,phi3_dot"
+    data = np.loadtxt(out_file, delimiter=",", skiprows=1)
+    assert data.shape == (11, 7) and data[0, 1] == 0.2
+
+
+def test_simulate_writes_npz_matching_the_api(tmp_path: Path) -> None:
+    import pendviz
+
+    out_file = tmp_path / "run.npz"
+    out = run("simulate", "duffing", "--t-end", "2", "--dt", "0.01", "--method", "rk4", "--out", str(out_file))
+    assert out.returncode == 0, out.stderr
+    data = np.load(out_file)
+    ref = pendviz.simulate(pendviz.load_model("duffing"), t_end=2.0, dt=0.01, method="rk4")
+    np.testing.assert_array_equal(data["y"], ref.y)
+    assert list(data["names"]) == ["x", "x_dot"]
+
+
+BAD = [
+    (["simulate", "trbq", "--t-end", "1"], "unknown model 'trbq'; did you mean 'trbp'?"),
+    (["simulate", "trbp", "--t-end", "1", "--set", "B9=1"], "unknown parameter of trbp 'B9'"),
+    (["simulate", "trbp", "--t-end", "1", "--set", "B1=abc"], "B1='abc' is not a number"),
+    (["simulate", "trbp", "--t-end", "1", "--set", "B1=inf"], "not finite"),
+    (["simulate", "trbp", "--t-end", "1", "--set", "B1"], "not of the form name=value"),
+    (["simulate", "triple-pendulum", "--t-end", "1", "--set", "m1=-2"], "m1=-2 is out of range; allowed: > 0"),
+    (["simulate", "series-springs", "--t-end", "1", "--set", "k2=0"], "k2=0 is out of range"),
+    (["simulate", "trbp", "--t-end", "1", "--ic", "psi9=1"], "unknown state variable of trbp 'psi9'"),
+    (["simulate", "trbp", "--t-end", "1", "--ic", "psi1=x"], "is not a number"),
+    (["simulate", "trbp", "--t-end", "-1"], "--t-end"),
+    (["simulate", "trbp", "--t-end", "1", "--method", "euler"], "unknown method 'euler'"),
+    (["simulate", "trbp", "--t-end", "1", "--method", "rk4"], "needs a step"),
+    (["show", "spring-pendlum"], "did you mean 'spring-pendulum'"),
+]
+
+
+@pytest.mark.parametrize(("args", "message"), BAD, ids=[" ".join(a[1:]) for a, _ in BAD])
+def test_bad_input_one_line_exit_2_nothing_written(tmp_path: Path, args: list[str], message: str) -> None:
+    target = tmp_path / "out.csv"
+    full = [*args, "--out", str(target)] if args[0] == "simulate" else args
+    out = run(*full)
+    assert out.returncode == 2, (out.stdout, out.stderr)
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1, out.stderr
+    assert message in lines[0]
+    assert "Traceback" not in out.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ("out_name", "message"),
+    [("run.txt", "unknown format"), ("missing/run.csv", "does not exist"), ("adir.csv", "is a directory")],
+)
+def test_bad_output_paths(tmp_path: Path, out_name: str, message: str) -> None:
+    (tmp_path / "adir.csv").mkdir()
+    out = run("simulate", "duffing", "--t-end", "1", "--out", str(tmp_path / out_name))
+    assert out.returncode == 2 and message in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["adir.csv"]
+
+
+def test_unwritable_folder() -> None:
+    """A folder the user cannot write: one line, exit 2. As root (who may write anywhere) the
+    command runs as the unprivileged user 'nobody' through setpriv."""
+    import os
+    import shutil
+    import tempfile
+
+    base = Path(tempfile.mkdtemp(prefix="pendviz-ro-"))
+    try:
+        base.chmod(0o755)
+        folder = base / "ro"
+        folder.mkdir(mode=0o555)
+        cmd = [*CLI, "simulate", "duffing", "--t-end", "1", "--out", str(folder / "x.csv")]
+        env = dict(os.environ)
+        if os.geteuid() == 0:
+            if not shutil.which("setpriv"):
+                pytest.skip("root without setpriv cannot be refused a write")
+            cmd = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", *cmd]
+            env["PENDVIZ_CACHE_DIR"] = str(base / "cache")
+            (base / "cache").mkdir(mode=0o777)
+            (base / "cache").chmod(0o777)
+            probe = subprocess.run([*cmd[:4], sys.executable, "-c", "import pendviz"], capture_output=True, env=env)
+            if probe.returncode != 0:
+                pytest.skip("user 'nobody' cannot read this checkout's Python environment")
+        out = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
+        assert out.returncode == 2, out.stderr
+        assert "not writable" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+        assert list(folder.iterdir()) == []
+    finally:
+        shutil.rmtree(base, ignore_errors=True)
+
+
+def test_diverging_run_writes_what_it_computed_and_exits_1(tmp_path: Path) -> None:
+    out_file = tmp_path / "escape.csv"
+    out = run("simulate", "duffing", "--t-end", "100", "--dt", "0.01", "--set", "alpha=-1", "--set", "F=1",
+              "--out", str(out_file))
+    assert out.returncode == 1
+    assert "diverged" in out.stderr and "t = " in out.stderr and "Traceback" not in out.stderr
+    data = np.loadtxt(out_file, delimiter=",", skiprows=1)
+    assert 10 < data.shape[0] < 10001 and np.all(np.isfinite(data))
+
+
+def test_help_teaches_with_examples() -> None:
+    out = run("simulate", "--help")
+    assert out.returncode == 0 and "pendviz simulate trbp" in out.stdout

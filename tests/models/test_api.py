@@ -1,0 +1,108 @@
+"""The public model API: ids, metadata, parameter validation, and fast cached loading."""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import pendviz
+
+EXPECTED = {
+    "trbp": (("psi1", "psi2", "psi3"), "B1 B2 B3 N1 N2 N3 M1 M2 M3 S1 S2 w wt C1 C2 C3 mu1 mu2 f1 f2 f3 sigma1 sigma2 sigma3"),
+    "triple-pendulum": (("phi1", "phi2", "phi3"), "m1 m2 m3 l1 l2 l3 g a Omega M0 Omega1 F0 Omega2 c1 c2 c3"),
+    "series-springs": (("x1", "x2", "phi"),
+                       "m l1 l2 k1 k2 kn1 kn2 c1 c2 a b omega g Fr Wr Ft Wt M0 WM m1"),
+    "spring-pendulum": (("xi", "phi", "gamma"), "alpha w2 w3 s c1 c2 c3 f1 f2 f3 p1 p2 p3"),
+    "rotating-spring-pendulum": (("rho", "phi1", "phi2"), "m g J1 J2 J3 ell k a omega h"),
+    "duffing": (("x",), "mu omega0 alpha F Omega"),
+}
+
+
+def test_model_ids() -> None:
+    assert pendviz.models() == list(EXPECTED)
+
+
+def test_coordinates_parameters_and_metadata(model_id: str) -> None:
+    """Each model has MODELS.md's coordinate order and parameter names, with full metadata."""
+    m = pendviz.load_model(model_id)
+    coords, params = EXPECTED[model_id]
+    assert m.id == model_id and m.coordinates == coords
+    assert set(params.split()) <= set(m.parameters)
+    for name, info in m.parameter_info.items():
+        assert info.unit and info.provenance in ("printed", "garbled", "assumed", "derived")
+        assert m.parameters[name] == info.default
+    assert m.description and m.reference and m.title
+    y0 = m.default_initial_state()
+    assert y0.shape == (m.state_size,) and np.all(np.isfinite(m.rhs(0.0, y0)))
+    assert math.isfinite(m.energy(0.0, y0))
+
+
+def test_default_initial_states_are_the_papers() -> None:
+    np.testing.assert_array_equal(pendviz.load_model("trbp").default_initial_state(), [1e-4, 2e-4, 0.3, 0, 1e-5, 0])
+    np.testing.assert_array_equal(pendviz.load_model("spring-pendulum").default_initial_state(),
+                                  [0.04, 0.04, 0.004, 0, 0, 0])
+    y = pendviz.load_model("rotating-spring-pendulum").default_initial_state()
+    np.testing.assert_allclose(y[:3], [3.001, 1.3948906 + 0.1, 1.3948906 + 0.01], atol=1e-6)
+    assert pendviz.load_model("series-springs").state_names == ("x1", "x2", "phi", "s_dot", "phi_dot")
+
+
+def test_provenance_follows_models_md() -> None:
+    tp = pendviz.load_model("triple-pendulum").parameter_info
+    assert tp["Omega"].provenance == "garbled" and tp["a"].provenance == "garbled"
+    assert tp["Omega1"].provenance == "assumed" and tp["m1"].provenance == "printed"
+    tr = pendviz.load_model("trbp").parameter_info
+    assert tr["wt"].provenance == tr["S1"].provenance == tr["S2"].provenance == "assumed"
+    assert all(p.provenance == "assumed" for p in pendviz.load_model("series-springs").parameter_info.values())
+
+
+def test_trbp_frequency_aliases() -> None:
+    """P1..P3 may be given instead of the detunings."""
+    m = pendviz.load_model("trbp", P2=0.5)
+    assert abs(m.parameters["sigma2"] - (0.5 - 0.4062)) < 1e-15
+    assert abs(m.derived["P2"] - 0.5) < 1e-15
+
+
+@pytest.mark.parametrize(
+    ("model_id", "overrides", "match"),
+    [
+        ("trbq", {}, "did you mean 'trbp'"),
+        ("trbp", {"B9": 1.0}, "unknown parameter"),
+        ("trbp", {"B1": "abc"}, "not a number"),
+        ("trbp", {"B1": float("inf")}, "not finite"),
+        ("triple-pendulum", {"m1": -1.0}, r"m1=-1 is out of range; allowed: > 0"),
+        ("triple-pendulum", {"l2": 0.0}, "out of range"),
+        ("series-springs", {"k1": 0.0}, "out of range"),
+        ("trbp", {"N3": 0.01}, "inconsistent"),
+        ("spring-pendulum", {"s": 5.0}, "radius of gyration"),
+    ],
+)
+def test_bad_values_are_refused_with_a_clear_message(model_id: str, overrides: dict, match: str) -> None:
+    with pytest.raises(pendviz.InputError, match=match):
+        pendviz.load_model(model_id, **overrides)
+
+
+def test_cached_load_does_not_import_sympy() -> None:
+    """After the first derivation, import + load reads generated code only (no sympy import)."""
+    pendviz.load_model("triple-pendulum")  # make sure the cache is filled
+    code = ("import sys, pendviz; m = pendviz.load_model('triple-pendulum'); m.rhs(0.0, m.default_initial_state()); "
+            "print('sympy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=os.environ)
+    assert out.stdout.strip() == "False"
+
+
+def test_damaged_cache_is_rederived(tmp_path, monkeypatch) -> None:
+    """A truncated cache file is derived again instead of breaking the load."""
+    monkeypatch.setenv("PENDVIZ_CACHE_DIR", str(tmp_path))
+    from pendviz.mechanics import build
+    from pendviz.models import definition
+
+    build(definition("duffing"))
+    for f in tmp_path.glob("duffing-*.py"):
+        f.write_text("def mass(:\n")
+    c = build(definition("duffing"))
+    assert "def accel" in c.source
