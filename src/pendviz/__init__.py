@@ -18,7 +18,9 @@ from .solve import Trajectory as Trajectory
 from .solve import integrate as integrate
 from .solve import simulate as simulate
 
+from . import replay as replay  # noqa: E402  (reads recordings; imports rerun/mcap lazily)
+
 __all__ = [
     "InputError", "Linearization", "METHODS", "Model", "ModelDefinition", "Trajectory", "__version__",
-    "build_model", "integrate", "load_model", "models", "simulate",
+    "build_model", "integrate", "load_model", "models", "replay", "simulate",
 ]

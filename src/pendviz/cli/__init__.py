@@ -5,12 +5,14 @@ from __future__ import annotations
 import typer
 
 from ._models import list_models, show
+from ._record import record_command, replay_command
 from ._simulate import simulate_command
 
 app = typer.Typer(
     name="pendviz",
     help="Equations of motion, simulations and recordings of pendulum-like machines.\n\n"
-    "Start with `pendviz models`, then `pendviz show MODEL` and `pendviz simulate MODEL --t-end T --out run.csv`.",
+    "Start with `pendviz models`, `pendviz show trbp`, then `pendviz record trbp` (writes recordings/trbp.rrd "
+    "and .mcap) and `rerun recordings/trbp.rrd`.",
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
@@ -18,6 +20,8 @@ app = typer.Typer(
 app.command("models")(list_models)
 app.command("show")(show)
 app.command("simulate")(simulate_command)
+app.command("record")(record_command)
+app.command("replay")(replay_command)
 
 
 def main() -> None:

@@ -20,7 +20,7 @@ from typing import Any
 
 from ._info import BodyInfo, CoordinateInfo, ExcitationInfo, ParameterInfo, SpringInfo
 
-FORMAT = 3
+FORMAT = 4
 
 
 @dataclass(frozen=True)
@@ -79,11 +79,20 @@ def _key(definition: ModelDefinition) -> str:
 
 @dataclass
 class Compiled:
-    """A derived model: metadata (plain data) and the namespace of its generated functions."""
+    """A derived model: metadata (plain data) and the namespace of its generated functions, plus
+    the same functions over numpy arrays (``vectorized``) for geometry of many samples at once."""
 
     meta: dict[str, Any]
     functions: dict[str, Any]
     source: str
+    _vectorized: dict[str, Any] | None = None
+
+    @property
+    def vectorized(self) -> dict[str, Any]:
+        if self._vectorized is None:
+            src = self.source.replace("from math import *", "from numpy import *")
+            self._vectorized = _compile(src, self.meta["id"] + " (numpy)")
+        return self._vectorized
 
     @property
     def parameters(self) -> list[ParameterInfo]:
@@ -137,8 +146,11 @@ def _metadata(system: Any, derivation: Any) -> dict[str, Any]:
         "bodies": [asdict(b.info) for b in system.bodies],
         "springs": [asdict(s) for s in system.springs],
         "points": list(derivation.points),
+        "load_anchors": [[g[0], bool(g[3])] for g in derivation.load_geometry],
         "angles": list(derivation.angles),
-        "pivot": {"kind": system.pivot_path.kind, "parameters": system.pivot_parameters},
+        "pivot": {"kind": system.pivot_path.kind, "parameters": system.pivot_parameters,
+                  "frequencies": [str(getattr(system.pivot_path, a)) for a in ("rate", "frequency", "wx", "wy")
+                                  if hasattr(system.pivot_path, a)]},
         "frame_rate": None if system.frame_rate is None else str(system.frame_rate),
         "junction": junction,
         "junction_mass": system.junction_mass,

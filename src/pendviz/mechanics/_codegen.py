@@ -90,5 +90,6 @@ def generate_source(d: Derivation) -> str:
         _function("points", tq_p, point_exprs),
         _function("angles", tq_p, list(d.angles.values())),
         _function("excitations", [("t", [t]), ("p", d.params)], d.excitations),
+        _function("load_directions", tq_p, [c for g in d.load_geometry for c in g[1:3]]),
     ]
     return "\n".join(parts)

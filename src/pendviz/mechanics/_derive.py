@@ -36,6 +36,9 @@ class Derivation:
     """Rigid bodies' angles."""
     excitations: list[Any]
     """Each excitation's current value (time function)."""
+    load_geometry: list[tuple[str, Any, Any, bool]]
+    """Per excitation, for drawing: anchor point name, in-plane unit direction (x, y) of a force,
+    and whether it is a moment (drawn normal to the plane)."""
 
 
 def _plain(system: PlanarSystem) -> tuple[dict[Any, sp.Symbol], list[sp.Symbol], list[sp.Symbol]]:
@@ -121,13 +124,39 @@ def derive(system: PlanarSystem) -> Derivation:
     }
     angles = {b.info.name: _to_plain(b.angle, subs) for b in system.bodies if b.info.kind == "rigid"}
     excitations = [_load_value(system, e) for e in system.excitations]
+    load_geometry = [_load_geometry(system, display, subs) for display in system.excitation_display]
     params = [system.symbols[n] for n in system.parameters] + [system.symbols[n] for n in system.derived_names]
     return Derivation(
         system=system, q=q, qd=qd, params=params,
         mass=_to_plain(mass, subs), forcing=_to_plain(forcing, subs),
         kinetic=_to_plain(kinetic, subs), potential=_to_plain(potential, subs),
         energy=_to_plain(energy, subs), points=points, angles=angles, excitations=excitations,
+        load_geometry=load_geometry,
     )
+
+
+def _load_geometry(system: PlanarSystem, display: tuple[Any, Any, Any], subs: dict[Any, sp.Symbol]) -> tuple[str, Any, Any, bool]:
+    anchor, direction, target = display
+    plane = system.plane
+    if anchor is not None:  # a force at a point
+        d = direction
+        norm = sp.sqrt(d.dot(d))
+        return anchor, _to_plain(d.dot(plane.x) / norm, subs), _to_plain(d.dot(plane.y) / norm, subs), False
+    # A moment on an angle, or a generalized force on a coordinate: draw it at the body turned by
+    # that angle, or at the first point the coordinate moves (along that motion).
+    for body in system.bodies:
+        if body.info.kind == "rigid" and sp.simplify(body.angle - target) == 0:
+            return body.info.name, sp.Integer(0), sp.Integer(0), True
+    index = system.q.index(target) if target in system.q else None
+    unit = system.coordinates[index].unit if index is not None else "rad"
+    for name, vec in system.points.items():
+        d = vec.diff(target, plane) if index is not None else None
+        if d is not None and d != 0 and d.to_matrix(plane) != sp.zeros(3, 1):
+            if unit == "rad":
+                return name, sp.Integer(0), sp.Integer(0), True
+            norm = sp.sqrt(d.dot(d))
+            return name, _to_plain(d.dot(plane.x) / norm, subs), _to_plain(d.dot(plane.y) / norm, subs), False
+    return "origin", sp.Integer(0), sp.Integer(0), True
 
 
 def _load_value(system: PlanarSystem, e: Any) -> Any:

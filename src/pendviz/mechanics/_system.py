@@ -85,6 +85,7 @@ class PlanarSystem:
         self.rayleigh: Any = sp.Integer(0)
         self.loads: list[tuple[str, Any, Any]] = []  # (kind, value, target)
         self.excitations: list[ExcitationInfo] = []
+        self.excitation_display: list[tuple[str | None, Any, Any]] = []  # (anchor point, direction, target)
         self.gravity_value: Any = None
         self.pivot_path: PivotPath = Fixed()
         self.pivot_parameters: list[str] = []
@@ -259,6 +260,10 @@ class PlanarSystem:
         else:
             raise ValueError(f"unknown load kind {kind!r}")
         self.excitations.append(ExcitationInfo(name, kind, str(amplitude), str(frequency), target_name))
+        if kind == "force":
+            self.excitation_display.append((target, direction, None))
+        else:
+            self.excitation_display.append((None, None, target))
         return value
 
     def massless_junction(self, direction: dict[str, float], rates: dict[str, dict[str, float]]) -> None:

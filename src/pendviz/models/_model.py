@@ -61,6 +61,7 @@ class Model:
         self._mass, self._forcing, self._accel = f["mass"], f["forcing"], f["accel"]
         self._energy, self._jac_q, self._jac_qd = f["energy"], f["jac_q"], f["jac_qd"]
         self._points, self._angles, self._excitations = f["points"], f["angles"], f["excitations"]
+        self._load_directions = f["load_directions"]
         self.n = len(self.coordinate_info)
         self.coordinates: tuple[str, ...] = tuple(c.name for c in self.coordinate_info)
         self._setup_junction(meta)
@@ -312,6 +313,26 @@ class Model:
         names = self._compiled.meta["points"]
         return {name: (flat[2 * i], flat[2 * i + 1]) for i, name in enumerate(names)}
 
+    def point_positions_many(self, t: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """(P, N, 2) plane coordinates of every named point at N samples (q: (N, n))."""
+        t = np.asarray(t, dtype=float)
+        flat = self._compiled.vectorized["points"](t, tuple(np.asarray(q, dtype=float).T), self._p)
+        out = np.array([np.broadcast_to(np.asarray(v, dtype=float), t.shape) for v in flat])
+        return out.reshape(-1, 2, t.size).transpose(0, 2, 1)
+
+    def body_angles_many(self, t: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """(B, N) angles of the rigid bodies (order of ``metadata["angles"]``) at N samples."""
+        t = np.asarray(t, dtype=float)
+        flat = self._compiled.vectorized["angles"](t, tuple(np.asarray(q, dtype=float).T), self._p)
+        return np.array([np.broadcast_to(np.asarray(v, dtype=float), t.shape) for v in flat]).reshape(-1, t.size)
+
+    def load_directions_many(self, t: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """(E, N, 2) in-plane unit directions of the force excitations at N samples."""
+        t = np.asarray(t, dtype=float)
+        flat = self._compiled.vectorized["load_directions"](t, tuple(np.asarray(q, dtype=float).T), self._p)
+        out = np.array([np.broadcast_to(np.asarray(v, dtype=float), t.shape) for v in flat])
+        return out.reshape(-1, 2, t.size).transpose(0, 2, 1)
+
     def body_angles(self, t: float, q: Any) -> dict[str, float]:
         """Angles of the rigid bodies (from the downward vertical)."""
         return dict(zip(self._compiled.meta["angles"], self._angles(t, tuple(q), self._p)))
@@ -319,6 +340,11 @@ class Model:
     def excitation_values(self, t: float) -> dict[str, float]:
         """Current value of every harmonic excitation."""
         return dict(zip((e.name for e in self.excitations), self._excitations(t, self._p)))
+
+    def load_directions(self, t: float, q: Any) -> list[tuple[float, float]]:
+        """Per excitation, the in-plane unit direction of a force (0, 0 for a moment)."""
+        flat = self._load_directions(t, tuple(q), self._p)
+        return [(flat[2 * i], flat[2 * i + 1]) for i in range(len(flat) // 2)]
 
     def frame_angle(self, t: float) -> float:
         """Angle of the rotating plane about the vertical at time t (0 for a fixed plane)."""

@@ -33,6 +33,7 @@ class Trajectory:
         nfev: number of right-hand-side evaluations.
         method: integration method.
         settings: solver settings (rtol, atol, dt, ...).
+        extra: anything else the producer knows (see below).
     """
 
     t: np.ndarray
@@ -48,6 +49,8 @@ class Trajectory:
     nfev: int = 0
     method: str = ""
     settings: dict[str, Any] = field(default_factory=dict)
+    extra: dict[str, Any] = field(default_factory=dict)
+    """Anything else a producer knows (a replay: the file, pivot path, whether it was recovered)."""
 
     @property
     def success(self) -> bool:

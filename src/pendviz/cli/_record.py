@@ -1,0 +1,110 @@
+"""``pendviz record`` and ``pendviz replay``."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import typer
+from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+from ..models import load_model
+from ..solve import FAILED, INTERRUPTED, METHODS
+from ._common import EXIT_RUN_FAILED, fail, initial_state, parse_assignments, user_errors
+
+
+def record_command(
+    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    t_end: float = typer.Option(None, "--t-end", help="Final time (s, or τ). Default: ten periods of the slowest mode."),
+    dt: float = typer.Option(None, "--dt", help="Sample interval (default 1/fps); the fixed step for --method rk4."),
+    set_: list[str] = typer.Option(None, "--set", help="Parameter override name=value (repeatable)."),
+    ic: list[str] = typer.Option(None, "--ic", help="Initial state override name=value (repeatable)."),
+    method: str = typer.Option("DOP853", "--method", help=f"One of {', '.join(METHODS)}."),
+    rtol: float = typer.Option(1e-9, "--rtol", help="Relative tolerance (adaptive methods)."),
+    atol: float = typer.Option(1e-12, "--atol", help="Absolute tolerance (adaptive methods)."),
+    out: Path = typer.Option(None, "--out", help="Output stem: writes STEM.rrd and STEM.mcap. Default recordings/MODEL."),
+    rrd: bool = typer.Option(True, "--rrd/--no-rrd", help="Write the Rerun recording."),
+    mcap: bool = typer.Option(True, "--mcap/--no-mcap", help="Write the MCAP log."),
+    fps: float = typer.Option(30.0, "--fps", help="Display rate for springs, trails and arrows (frames per model second)."),
+) -> None:
+    """Simulate MODEL and record it as a Rerun recording (.rrd) and an MCAP log (.mcap).
+
+    Open the files with `rerun recordings/trbp.rrd` or in Foxglove (File > Open). Ctrl-C stops the
+    run and keeps valid files with everything computed so far.
+
+    Examples:
+      pendviz record trbp
+      pendviz record triple-pendulum --t-end 30 --set a=0.05 --set Omega=2
+      pendviz record series-springs --t-end 10 --dt 0.005 --out recordings/springs --no-mcap
+    """
+    from ..record import record
+
+    with user_errors():
+        m = load_model(model, **parse_assignments(set_, "--set"))
+        y0 = initial_state(m, parse_assignments(ic, "--ic"))
+        if t_end is not None and (not math.isfinite(t_end) or t_end <= 0):
+            fail(f"--t-end {t_end!r} is out of range; allowed: finite and > 0")
+        from ..record import default_t_end
+
+        horizon = t_end if t_end is not None else default_t_end(m)
+        with Progress(TextColumn(f"[bold]record {m.id}"), BarColumn(), TextColumn("t = {task.fields[t]:.4g}"),
+                      TimeRemainingColumn(), transient=True) as progress:
+            task = progress.add_task("run", total=horizon, t=0.0)
+            result = record(m, t_end=horizon, out=out, rrd=rrd, mcap=mcap, dt=dt, fps=fps, y0=y0, method=method,
+                            rtol=rtol, atol=atol,
+                            progress=lambda t: progress.update(task, completed=t, t=t))
+    files = ", ".join(str(p) for p in result.paths)
+    typer.echo(f"wrote {files}: {result.samples} samples, t = 0 .. {result.t_last:g} ({result.message})")
+    if result.status == FAILED:
+        fail(f"{result.message}; recorded up to there", EXIT_RUN_FAILED)
+    if result.status == INTERRUPTED:
+        code = 143 if "SIGTERM" in result.message else 130
+        fail(f"{result.message}; the files hold everything computed so far", code)
+
+
+def replay_command(
+    file: Path = typer.Argument(..., help="A .rrd or .mcap written by `pendviz record`."),
+    as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+) -> None:
+    """Summarize a recording: model, parameters, duration, frames, entities or channels, and any
+    recovery of a truncated file.
+
+    Example: pendviz replay recordings/trbp.mcap
+    """
+    import warnings
+
+    from ..replay import load
+
+    with user_errors(), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        run = load(file)
+        contents = _contents(file)
+    summary = {
+        "file": str(file), "model": run.model_id, "parameters": run.parameters, "samples": len(run),
+        "t_start": float(run.t[0]) if len(run) else None, "t_end": float(run.t[-1]) if len(run) else None,
+        "state": list(run.names), "method": run.method, "recovered": run.extra.get("recovered", False),
+        "version": run.extra.get("version", ""), "contents": contents,
+    }
+    if as_json:
+        typer.echo(json.dumps(summary, indent=1))
+        return
+    typer.echo(f"{file}: model {run.model_id}, {len(run)} samples, t = {summary['t_start']:g} .. {summary['t_end']:g}"
+               if len(run) else f"{file}: model {run.model_id}, no samples")
+    typer.echo("parameters: " + ", ".join(f"{k}={v:g}" for k, v in run.parameters.items()))
+    typer.echo(f"state: {', '.join(run.names)}; method {run.method}; pendviz {summary['version']}")
+    typer.echo(("channels" if file.suffix == ".mcap" else "entities") + ":")
+    for name, count in contents.items():
+        typer.echo(f"  {name}: {count}")
+    if summary["recovered"]:
+        typer.echo("recovered: the file had no footer (writer killed); this is what it held")
+
+
+def _contents(file: Path) -> dict[str, int]:
+    if file.suffix.lower() == ".mcap":
+        from ..replay._mcap import read_mcap
+
+        return dict(sorted(read_mcap(file)[3].items()))
+    from ..replay._rrd import read_rrd
+
+    return dict(sorted(read_rrd(file)[3].items()))

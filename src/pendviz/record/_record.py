@@ -1,0 +1,204 @@
+"""Recording a run: model → integrator chunks → scene frames → sinks, streaming (peak memory does
+not grow with t_end), with events for start, end, divergence and interruption."""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import signal
+import threading
+from collections import deque
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._errors import InputError
+from .._version import __version__
+from ..models import Model
+from ..models._model import check_finite_state
+from ..scene import build_scene, compute_frames
+from ..sinks import McapSink, Piece, RerunSink, RunInfo
+from ..solve import FAILED, INTERRUPTED, SUCCESS, integrate
+
+TRAIL_SECONDS = 2.0
+"""Length of the trail of the last body, in model time units... at most ``TRAIL_SAMPLES`` points."""
+TRAIL_SAMPLES = 400
+
+
+@dataclass(frozen=True)
+class RecordResult:
+    """What ``record`` wrote."""
+
+    paths: tuple[Path, ...]
+    samples: int
+    t_last: float
+    status: int
+    message: str
+
+
+def default_t_end(model: Model) -> float:
+    """Ten periods of the slowest linear mode (the default of ``pendviz record``)."""
+    w = model.natural_frequencies()
+    w = w[w > 0]
+    return float(10 * 2 * math.pi / w.min()) if w.size else 20.0
+
+
+def output_paths(stem: str | Path, *, rrd: bool, mcap: bool) -> tuple[Path, ...]:
+    """``STEM.rrd`` and/or ``STEM.mcap``, checked writable before any work."""
+    stem = Path(stem)
+    if stem.suffix.lower() in (".rrd", ".mcap"):
+        stem = stem.with_suffix("")
+    elif stem.suffix:
+        raise InputError(f"output {str(stem)!r} has an unknown format; allowed: a stem, STEM.rrd or STEM.mcap")
+    if not (rrd or mcap):
+        raise InputError("nothing to write: --no-rrd and --no-mcap together")
+    paths = tuple(p for p, want in ((stem.with_name(stem.name + ".rrd"), rrd), (stem.with_name(stem.name + ".mcap"), mcap)) if want)
+    folder = stem.parent if str(stem.parent) else Path(".")
+    if not folder.is_dir():
+        raise InputError(f"output folder {str(folder)!r} does not exist")
+    import os
+
+    if not os.access(folder, os.W_OK):
+        raise InputError(f"output folder {str(folder)!r} is not writable")
+    for p in paths:
+        if p.is_dir():
+            raise InputError(f"output {str(p)!r} is a directory")
+    return paths
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt() -> Iterator[list[int]]:
+    """Inside, SIGTERM raises KeyboardInterrupt like Ctrl-C; yields a list that receives the signal."""
+    received: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield received
+        return
+
+    def handler(signum: int, frame: Any) -> None:
+        received.append(signum)
+        raise KeyboardInterrupt
+
+    old_term = signal.signal(signal.SIGTERM, handler)
+    old_int = signal.getsignal(signal.SIGINT)
+
+    def on_int(signum: int, frame: Any) -> None:
+        received.append(signum)
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, on_int)
+    try:
+        yield received
+    finally:
+        signal.signal(signal.SIGTERM, old_term)
+        signal.signal(signal.SIGINT, old_int)
+
+
+@contextlib.contextmanager
+def _signals_blocked() -> Iterator[None]:
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN), signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old[0])
+        signal.signal(signal.SIGTERM, old[1])
+
+
+def record(
+    model: Model, *, t_end: float | None = None, out: str | Path | None = None, rrd: bool = True, mcap: bool = True,
+    dt: float | None = None, fps: float = 30.0, y0: Any = None, method: str = "DOP853", rtol: float = 1e-9,
+    atol: float = 1e-12, progress: Callable[[float], None] | None = None, chunk_size: int = 1024,
+) -> RecordResult:
+    """Simulate ``model`` and write ``STEM.rrd`` and ``STEM.mcap`` (default stem
+    ``recordings/<model id>``).
+
+    Samples are every ``dt`` (default 1/fps); springs, trails and arrows are drawn at ``fps``
+    (one model time unit = 1 s). Ctrl-C and SIGTERM stop the run and leave valid files holding
+    everything computed so far (status ``INTERRUPTED``); a diverging run is recorded up to the
+    divergence (status ``FAILED``). Bad input raises :class:`InputError` before anything is written.
+    """
+    if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
+        raise InputError(f"fps={fps!r} is out of range; allowed: finite and > 0")
+    if t_end is None:
+        t_end = default_t_end(model)
+    step = float(dt) if dt is not None else 1.0 / fps
+    display_every = max(1, int(round((1.0 / fps) / step))) if step > 0 else 1
+    if out is None:
+        Path("recordings").mkdir(exist_ok=True)
+        out = Path("recordings") / model.id
+    paths = output_paths(out, rrd=rrd, mcap=mcap)
+    y_start = model.default_initial_state() if y0 is None else check_finite_state(model, y0)
+    stream = integrate(model, t_end=t_end, y0=y_start, dt=step, method=method, rtol=rtol, atol=atol,
+                       chunk_size=chunk_size)
+    first = next(stream)  # validates every argument before a file is created
+    spec = build_scene(model, t_end=float(t_end))
+    solver = {"method": method, "rtol": rtol, "atol": atol, "dt": step, "t0": 0.0, "t_end": float(t_end), "fps": fps}
+    info = RunInfo(model.id, model.title, dict(model.parameters), model.state_names, model.coordinates,
+                   tuple(e.name for e in model.excitations), tuple(float(v) for v in y_start), solver,
+                   model.time_unit, __version__, display_every)
+    sinks: list[Any] = []
+    for p in paths:
+        sinks.append(RerunSink(p) if p.suffix == ".rrd" else McapSink(p))
+    samples, t_last = 0, 0.0
+    status, message = SUCCESS, ""
+    trail: deque[np.ndarray] = deque(maxlen=TRAIL_SAMPLES)
+    with _sigterm_as_interrupt() as received:
+        try:
+            for s in sinks:
+                s.begin(spec, info)
+                s.event(0.0, "info", f"start: {model.id}, t_end = {t_end:g}, method {method}")
+            chunk = first
+            while True:
+                if chunk.t.size:
+                    piece = _piece(model, spec, chunk, samples, display_every, trail)
+                    for s in sinks:
+                        s.write(piece)
+                    samples += chunk.t.size
+                    t_last = float(chunk.t[-1])
+                    if progress:
+                        progress(t_last)
+                if chunk.status is not None:
+                    status, message = chunk.status, chunk.message
+                    break
+                chunk = next(stream)
+        except KeyboardInterrupt:
+            status, message = INTERRUPTED, f"interrupted at t = {t_last:.9g}"
+        finally:
+            with _signals_blocked():
+                level = {SUCCESS: "info", FAILED: "error", INTERRUPTED: "warning"}.get(status, "info")
+                text = {SUCCESS: "end", FAILED: "divergence", INTERRUPTED: "interrupted"}.get(status, "end")
+                for s in sinks:
+                    with contextlib.suppress(Exception):
+                        s.event(t_last, level, f"{text}: {message or 'done'}")
+                    s.close()
+    if status == INTERRUPTED and received:
+        message = f"{message} (signal {signal.Signals(received[0]).name})"
+    return RecordResult(paths, samples, t_last, status, message)
+
+
+def _piece(model: Model, spec: Any, chunk: Any, step0: int, every: int, trail: deque[np.ndarray]) -> Piece:
+    t, y = chunk.t, chunk.y
+    frames = compute_frames(model, spec, t, y)
+    if model.massless_junction:
+        qd = np.array([model.velocities(ti, yi) for ti, yi in zip(t.tolist(), y)]).reshape(-1, model.n)
+    else:
+        qd = y[:, model.n:]
+    energy = np.array([model.energy(ti, yi) for ti, yi in zip(t.tolist(), y)])
+    exc = np.array([list(model.excitation_values(ti).values()) for ti in t.tolist()]).reshape(t.size, -1)
+    indices = np.arange(step0, step0 + t.size)
+    display = np.nonzero(indices % every == 0)[0]
+    names = [b.name for b in spec.bodies]
+    last = frames.body_pos[names.index(spec.trail_body)] if spec.trail_body in names else frames.points["origin"]
+    trails = []
+    start = 0
+    for k in display.tolist():
+        trail.extend(last[start: k + 1])
+        start = k + 1
+        trails.append(np.array(trail))
+    trail.extend(last[start:])
+    return Piece(step0, t, y, qd, energy, exc, frames, display, trails)

@@ -1,0 +1,101 @@
+"""Reading pendviz .rrd files back with Rerun's chunk reader (works without a footer)."""
+
+from __future__ import annotations
+
+import json
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..solve import Trajectory
+from ._common import ReplayError, trajectory
+
+
+def _has_footer(path: Path) -> bool:
+    from rerun.chunk import RrdReader
+
+    try:
+        RrdReader(str(path)).store()
+        return True
+    except Exception:
+        return False
+
+
+def _columns(batch: Any, component: str) -> tuple[np.ndarray, np.ndarray]:
+    import pyarrow as pa
+
+    ns = batch.column("time").cast(pa.int64()).to_numpy(zero_copy_only=False)
+    values = batch.column(component)
+    flat = values.flatten()
+    while isinstance(flat.type, (pa.ListType, pa.FixedSizeListType, pa.LargeListType)):
+        flat = flat.flatten()
+    arr = flat.to_numpy(zero_copy_only=False).astype(float)
+    return ns, arr.reshape(len(ns), -1) if len(ns) else arr.reshape(0, 1)
+
+
+def read_rrd(path: str | Path) -> tuple[dict[str, Any], dict[str, tuple[np.ndarray, np.ndarray]], bool, dict[str, int]]:
+    """(properties, entity → (ns, values), recovered, entity → row count) of a pendviz .rrd."""
+    from rerun.chunk import RrdReader
+
+    path = Path(path)
+    try:
+        reader = RrdReader(str(path))
+        stream = reader.stream()
+        chunks = list(stream)
+    except Exception as e:
+        raise ReplayError(f"{path}: not a readable Rerun recording ({str(e).splitlines()[0] if str(e) else type(e).__name__})") from None
+    props: dict[str, Any] = {}
+    series: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
+    rows: dict[str, int] = {}
+    for ch in chunks:
+        batch = ch.to_record_batch()
+        rows[ch.entity_path] = rows.get(ch.entity_path, 0) + ch.num_rows
+        if ch.entity_path == "/__properties/pendviz":
+            for name in batch.schema.names:
+                if name != "rerun.controls.RowId":
+                    value = batch.column(name).to_pylist()[0]
+                    props[name] = value[0] if isinstance(value, list) else value
+        elif "Scalars:scalars" in batch.schema.names and "time" in batch.schema.names:
+            series.setdefault(ch.entity_path, []).append(_columns(batch, "Scalars:scalars"))
+    if "model" not in props:
+        raise ReplayError(f"{path}: a Rerun file, but not a pendviz recording (no pendviz properties)")
+    joined = {}
+    for entity, parts in series.items():
+        ns = np.concatenate([p[0] for p in parts])
+        vals = np.concatenate([p[1] for p in parts])
+        order = np.argsort(ns, kind="stable")
+        joined[entity] = (ns[order], vals[order])
+    return props, joined, not _has_footer(path), rows
+
+
+def load_rrd(path: str | Path) -> Trajectory:
+    """A pendviz .rrd as a :class:`Trajectory` (t to the nanosecond, states bit-exact)."""
+    props, series, recovered, _ = read_rrd(path)
+    names = json.loads(props["state_names"])
+    coords = json.loads(props["coordinates"])
+    columns = []
+    ns_ref = None
+    for name in names:
+        key = f"/plots/{name}/numeric"
+        if key not in series:
+            raise ReplayError(f"{path}: the series {key} is missing")
+        ns, vals = series[key]
+        columns.append(vals[:, 0])
+        ns_ref = ns if ns_ref is None else ns_ref
+    n = min(len(c) for c in columns) if columns else 0
+    y = np.column_stack([c[:n] for c in columns]) if columns else np.zeros((0, len(names)))
+    qd_cols = []
+    for c in coords:
+        key = f"/plots/{c}_dot/numeric"
+        qd_cols.append(series[key][1][:n, 0] if key in series else np.full(n, np.nan))
+    qd = np.column_stack(qd_cols) if qd_cols else np.zeros((n, 0))
+    t = ns_ref[:n] / 1e9 if ns_ref is not None else np.zeros(0)
+    notes = []
+    if recovered:
+        notes.append("the file has no footer (writer killed?): recovered what was flushed")
+        warnings.warn(f"{path}: {notes[-1]}", stacklevel=2)
+    return trajectory(props, t, y, qd, path=str(path), recovered=recovered, warnings=notes,
+                      extra={"time_ns": ns_ref[:n] if ns_ref is not None else np.zeros(0, dtype=np.int64),
+                             "format": "rrd"})

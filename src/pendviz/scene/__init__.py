@@ -1,0 +1,15 @@
+"""Scene geometry: one description of what every output draws (see docs/conventions.md)."""
+
+from ._geometry import PLANE as PLANE
+from ._geometry import Body as Body
+from ._geometry import Frames as Frames
+from ._geometry import Load as Load
+from ._geometry import SceneSpec as SceneSpec
+from ._geometry import Shape as Shape
+from ._geometry import Spring as Spring
+from ._geometry import build_scene as build_scene
+from ._geometry import compute_frames as compute_frames
+from ._geometry import helix as helix
+from ._geometry import plane_rectangle as plane_rectangle
+from ._geometry import plane_to_3d as plane_to_3d
+from ._geometry import spring_strips as spring_strips

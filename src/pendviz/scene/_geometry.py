@@ -1,0 +1,260 @@
+"""Scene geometry from (model, state, time): the single source of what Rerun, MCAP and the viewer
+draw, under the same names.
+
+3D conventions (docs/conventions.md): a plane point (x, y-down) is (x, 0, −y) in the frame
+``world/plane``, which is the world frame turned about world +Z by the model's frame angle (zero
+unless the plane rotates). A body of angle θ has its local −Z axis along e(θ); its pose is the
+rotation about +Y by −θ. Quaternions here are (x, y, z, w).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+
+import numpy as np
+
+from ..models import Model
+
+PLANE = "world/plane"
+"""Entity path / frame of the plane of motion."""
+
+
+def plane_to_3d(xy: np.ndarray) -> np.ndarray:
+    """Plane coordinates (..., 2) → 3D points (..., 3) in the plane frame."""
+    xy = np.asarray(xy, dtype=float)
+    out = np.zeros(xy.shape[:-1] + (3,))
+    out[..., 0] = xy[..., 0]
+    out[..., 2] = -xy[..., 1]
+    return out
+
+
+def body_quaternion(theta: np.ndarray) -> np.ndarray:
+    """(N,) angles → (N, 4) quaternions (x, y, z, w): rotation about +Y by −θ."""
+    theta = np.asarray(theta, dtype=float)
+    q = np.zeros(theta.shape + (4,))
+    q[..., 1] = -np.sin(theta / 2)
+    q[..., 3] = np.cos(theta / 2)
+    return q
+
+
+def frame_quaternion(angle: np.ndarray) -> np.ndarray:
+    """(N,) angles → (N, 4) quaternions (x, y, z, w): rotation about +Z by ``angle``."""
+    angle = np.asarray(angle, dtype=float)
+    q = np.zeros(angle.shape + (4,))
+    q[..., 2] = np.sin(angle / 2)
+    q[..., 3] = np.cos(angle / 2)
+    return q
+
+
+@dataclass(frozen=True)
+class Shape:
+    """A solid fixed to a body, in the body's local frame (model length unit)."""
+
+    kind: str
+    """``"box"`` (half_sizes) or ``"sphere"`` (radius)."""
+    center: tuple[float, float, float]
+    half_sizes: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    radius: float = 0.0
+    color: tuple[int, int, int, int] = (90, 140, 220, 255)
+
+
+@dataclass(frozen=True)
+class Body:
+    """A drawn body: entity ``world/plane/<name>`` posed every frame."""
+
+    name: str
+    path: str
+    shapes: tuple[Shape, ...]
+    display_only: bool = False
+
+
+@dataclass(frozen=True)
+class Spring:
+    name: str
+    path: str
+    start: str
+    end: str
+    turns: int = 8
+    radius: float = 0.03
+
+
+@dataclass(frozen=True)
+class Load:
+    """An excitation arrow at ``anchor``; a force lies in the plane, a moment is drawn along −Y."""
+
+    name: str
+    path: str
+    anchor: str
+    moment: bool
+    frequency: float
+    sign: float
+
+
+@dataclass(frozen=True)
+class SceneSpec:
+    """The static part of a model's scene."""
+
+    model_id: str
+    bodies: tuple[Body, ...]
+    springs: tuple[Spring, ...]
+    loads: tuple[Load, ...]
+    pivot_path: np.ndarray
+    """(P, 3) points of the pivot's path in the plane frame."""
+    length: float
+    """Characteristic size (model length unit): arrows and markers scale with it."""
+    rotating: bool
+    plane_half_size: tuple[float, float]
+    trail_body: str
+    points: tuple[str, ...] = field(default=())
+
+
+@dataclass(frozen=True)
+class Frames:
+    """Poses and geometry at N samples; arrays index (element, sample, ...)."""
+
+    t: np.ndarray
+    plane_quat: np.ndarray
+    """(N, 4) orientation of the plane frame in the world."""
+    points: dict[str, np.ndarray]
+    """Point name → (N, 3) in the plane frame."""
+    body_pos: np.ndarray
+    """(B, N, 3) body origins (centres of mass) in the plane frame."""
+    body_quat: np.ndarray
+    """(B, N, 4)."""
+    load_origin: np.ndarray
+    """(E, N, 3)."""
+    load_vector: np.ndarray
+    """(E, N, 3), scaled for drawing."""
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+
+def _pivot_path(model: Model, q0: np.ndarray, t_end: float) -> np.ndarray:
+    kind = model.metadata["pivot"]["kind"]
+    if kind == "fixed":
+        return plane_to_3d(np.array([model.point_positions(0.0, q0)["pivot" if "pivot" in model.metadata["points"] else "origin"]]))
+    freqs = [abs(v) for k, v in {**model.parameters, **model.derived}.items()
+             if k in model.metadata["pivot"].get("frequencies", [])] or [2 * math.pi / max(t_end, 1e-9)]
+    slowest = min(f for f in freqs if f > 0) if any(f > 0 for f in freqs) else 2 * math.pi / max(t_end, 1e-9)
+    span = min(t_end, 20 * 2 * math.pi / slowest) if t_end > 0 else 2 * math.pi / slowest
+    ts = np.linspace(0.0, span, 2000)
+    return plane_to_3d(np.array([model.point_positions(float(t), q0)["pivot"] for t in ts]))
+
+
+def build_scene(model: Model, *, t_end: float = 0.0) -> SceneSpec:
+    """The static scene of ``model`` (shapes from its declaration, sizes in its length unit)."""
+    meta = model.metadata
+    q0 = model.equilibrium()
+    pts0 = {k: np.array(v) for k, v in model.point_positions(0.0, q0).items()}
+    angles0 = model.body_angles(0.0, q0)
+    base = pts0.get("pivot", pts0["origin"])
+    length = max([float(np.hypot(*(p - base))) for p in pts0.values()] + [0.5])
+    bodies = []
+    for info in model.metadata["bodies"]:
+        name, shape = info["name"], info["shape"]
+        c = pts0[info["point"]]
+        theta = angles0.get(name, 0.0)
+        shapes: list[Shape] = []
+        display_only = bool(shape.get("display_only"))
+        color = (160, 160, 170, 255) if display_only else (90, 140, 220, 255)
+        if shape.get("type") in ("rod", "box"):
+            a, b = pts0[shape["from"]], pts0[shape["to"]]
+            # local coordinates: rotate the plane offsets by +θ so the body axis maps to local −Z
+            local = []
+            for p in (a, b):
+                d = p - c
+                ct, st = math.cos(theta), math.sin(theta)
+                along = d[0] * st + d[1] * ct  # component along e(θ)
+                across = d[0] * ct - d[1] * st  # component along n(θ)
+                local.append(np.array([across, 0.0, -along]))
+            mid = (local[0] + local[1]) / 2
+            half_len = float(np.linalg.norm(local[1] - local[0])) / 2
+            w = float(shape.get("width", 0.05 * length)) / 2
+            depth = w if shape.get("type") == "rod" else 2 * w
+            shapes.append(Shape("box", tuple(mid), (w, depth, max(half_len, w)), color=color))
+            shapes.append(Shape("sphere", (0.0, 0.0, 0.0), radius=1.4 * w, color=(230, 90, 60, 255)))
+        else:
+            radius = float(shape.get("radius", 0.05 * length))
+            shapes.append(Shape("sphere", (0.0, 0.0, 0.0), radius=radius, color=(230, 150, 60, 255)))
+        bodies.append(Body(name, f"{PLANE}/{name}", tuple(shapes), display_only))
+    springs = tuple(Spring(s["name"], f"{PLANE}/springs/{s['name']}", s["start"], s["end"], 8, 0.04 * length)
+                    for s in meta["springs"])
+    loads = []
+    for e, (anchor, moment) in zip(model.excitations, meta["load_anchors"]):
+        values = {**model.parameters, **model.derived}
+        amp = values.get(e.amplitude, 0.0)
+        loads.append(Load(e.name, f"{PLANE}/loads/{e.name.replace(' ', '_')}", anchor, bool(moment),
+                          float(values.get(e.frequency, 0.0)), float(np.sign(amp))))
+    trail = bodies[-1].name if bodies else "origin"
+    half = (1.3 * length, 1.3 * length)
+    return SceneSpec(model.id, tuple(bodies), springs, tuple(loads), _pivot_path(model, q0, t_end), length,
+                     meta["frame_rate"] is not None, half, trail, tuple(meta["points"]))
+
+
+def compute_frames(model: Model, spec: SceneSpec, t: np.ndarray, y: np.ndarray) -> Frames:
+    """Poses and arrows of every element at the samples (t (N,), y (N, state size))."""
+    t = np.asarray(t, dtype=float)
+    q = np.asarray(y, dtype=float)[:, : model.n]
+    names = spec.points
+    pts = model.point_positions_many(t, q)
+    angle_index = {name: j for j, name in enumerate(model.metadata["angles"])}
+    all_angles = model.body_angles_many(t, q)
+    body_angle = np.array([all_angles[angle_index[b.name]] if b.name in angle_index else np.zeros(t.size)
+                           for b in spec.bodies]).reshape(len(spec.bodies), t.size)
+    load_dirs = model.load_directions_many(t, q)
+    points = {name: plane_to_3d(pts[j]) for j, name in enumerate(names)}
+    body_pos = np.array([points[b.name] for b in spec.bodies]).reshape(len(spec.bodies), t.size, 3)
+    body_quat = body_quaternion(body_angle)
+    plane_quat = frame_quaternion(np.array([model.frame_angle(ti) for ti in t.tolist()]))
+    scale = 0.35 * spec.length
+    origins, vectors = [], []
+    for j, load in enumerate(spec.loads):
+        s = load.sign * np.cos(load.frequency * t) * scale
+        origins.append(points[load.anchor])
+        if load.moment:
+            v = np.zeros((t.size, 3))
+            v[:, 1] = -s
+        else:
+            v = plane_to_3d(load_dirs[j]) * s[:, None]
+        vectors.append(v)
+    empty = np.zeros((0, t.size, 3))
+    return Frames(t, plane_quat, points, body_pos, body_quat,
+                  np.array(origins) if origins else empty, np.array(vectors) if vectors else empty)
+
+
+def helix(start: np.ndarray, end: np.ndarray, *, turns: int, radius: float, per_turn: int = 12) -> np.ndarray:
+    """Points (M, 3) of a coil from ``start`` to ``end`` (3D, in the plane frame); the coils stretch
+    and shrink with the spring. The helix winds about the axis in the plane's normal (Y) and
+    in-plane perpendicular directions."""
+    start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
+    axis = end - start
+    length = float(np.linalg.norm(axis))
+    u = axis / length if length > 0 else np.array([0.0, 0.0, -1.0])
+    normal = np.array([0.0, 1.0, 0.0])
+    perp = np.cross(u, normal)
+    m = turns * per_turn
+    s = np.linspace(0.0, 1.0, m + 1)
+    envelope = np.clip(np.minimum(s, 1 - s) * 12, 0, 1)  # straight lead-in and lead-out
+    phase = 2 * np.pi * turns * s
+    return (start[None, :] + s[:, None] * axis[None, :]
+            + radius * envelope[:, None] * (np.cos(phase)[:, None] * perp[None, :] + np.sin(phase)[:, None] * normal[None, :]))
+
+
+def spring_strips(spec: SceneSpec, frames: Frames, k: int) -> list[np.ndarray]:
+    """The coils of every spring at sample ``k``."""
+    return [helix(frames.points[s.start][k], frames.points[s.end][k], turns=s.turns, radius=s.radius)
+            for s in spec.springs]
+
+
+def plane_rectangle(spec: SceneSpec) -> np.ndarray:
+    """Corners (5, 3) of the translucent rectangle drawn for a rotating plane (closed loop)."""
+    hx, hz = spec.plane_half_size
+    return np.array([[-hx, 0, hz * 0.3], [hx, 0, hz * 0.3], [hx, 0, -hz], [-hx, 0, -hz], [-hx, 0, hz * 0.3]])
+
+
+__all__ = ["Body", "Frames", "Load", "PLANE", "SceneSpec", "Shape", "Spring", "build_scene", "compute_frames",
+           "helix", "spring_strips", "plane_rectangle", "plane_to_3d"]
+

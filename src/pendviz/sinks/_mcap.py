@@ -1,0 +1,240 @@
+"""MCAP sink (Foxglove conventions): static ``foxglove.SceneUpdate`` shapes frame-locked to frames
+moved by ``foxglove.FrameTransforms`` at the full rate; springs, trails and load arrows as scene
+updates at the display rate; a ``/state`` channel (``pendviz.State``, protobuf) with t, q, q', the
+state, the energy and the excitations; ``foxglove.Log`` events; a ``pendviz`` metadata record.
+log_time = publish_time = :data:`EPOCH_NS` + model time (ns); zstd chunks of at most 256 KiB.
+"""
+
+from __future__ import annotations
+
+import json
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..scene import SceneSpec, plane_rectangle, spring_strips
+from ._protocol import Piece, RunInfo, time_ns
+
+EPOCH_NS = 946_684_800 * 1_000_000_000
+"""2000-01-01T00:00:00Z: model time 0 in every MCAP file."""
+CHUNK_SIZE = 256 * 1024
+STATE_SCHEMA = "pendviz.State"
+
+
+@lru_cache(maxsize=1)
+def state_message_class() -> Any:
+    """The ``pendviz.State`` protobuf message class, built at run time (no protoc step)."""
+    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+
+    fdp = descriptor_pb2.FileDescriptorProto(name="pendviz/State.proto", package="pendviz", syntax="proto3")
+    msg = fdp.message_type.add(name="State")
+    F = descriptor_pb2.FieldDescriptorProto
+    fields = [("t", F.TYPE_DOUBLE, F.LABEL_OPTIONAL), ("step", F.TYPE_UINT64, F.LABEL_OPTIONAL),
+              ("q", F.TYPE_DOUBLE, F.LABEL_REPEATED), ("qd", F.TYPE_DOUBLE, F.LABEL_REPEATED),
+              ("y", F.TYPE_DOUBLE, F.LABEL_REPEATED), ("energy", F.TYPE_DOUBLE, F.LABEL_OPTIONAL),
+              ("excitation", F.TYPE_DOUBLE, F.LABEL_REPEATED), ("overlay", F.TYPE_DOUBLE, F.LABEL_REPEATED)]
+    for number, (name, kind, label) in enumerate(fields, start=1):
+        msg.field.add(name=name, number=number, type=kind, label=label)
+    pool = descriptor_pool.DescriptorPool()
+    pool.Add(fdp)
+    return message_factory.GetMessageClass(pool.FindMessageTypeByName(STATE_SCHEMA))
+
+
+def _foxglove() -> Any:
+    from types import SimpleNamespace
+
+    from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+    from foxglove_schemas_protobuf.Log_pb2 import Log
+    from foxglove_schemas_protobuf.SceneEntity_pb2 import SceneEntity
+    from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+
+    ft = SimpleNamespace(FrameTransforms=FrameTransforms)
+    lg = SimpleNamespace(Log=Log)
+    su = SimpleNamespace(SceneUpdate=SceneUpdate, SceneEntity=SceneEntity)
+    return ft, lg, su
+
+
+class McapSink:
+    """Write a run to ``path`` (.mcap)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        self._file: Any = None
+        self._writer: Any = None
+
+    # --- setup ----------------------------------------------------------------------------
+    def begin(self, spec: SceneSpec, info: RunInfo) -> None:
+        from mcap.writer import CompressionType, Writer
+        from mcap_protobuf.schema import register_schema
+
+        from .._version import __version__
+
+        ft, lg, su = _foxglove()
+        self.spec, self.info = spec, info
+        self._ft, self._lg, self._su = ft, lg, su
+        self._file = open(self.path, "wb")
+        w = Writer(self._file, chunk_size=CHUNK_SIZE, compression=CompressionType.ZSTD)
+        w.start(profile="", library=f"pendviz/{__version__}")
+        self._writer = w
+        self._channels: dict[str, int] = {}
+        for topic, cls in (("/tf", ft.FrameTransforms), ("/scene", su.SceneUpdate), ("/springs", su.SceneUpdate),
+                           ("/trails", su.SceneUpdate), ("/loads", su.SceneUpdate), ("/events", lg.Log),
+                           ("/state", state_message_class())):
+            schema_id = register_schema(w, cls)
+            meta = {"names": json.dumps(list(info.state_names)), "coordinates": json.dumps(list(info.coordinates)),
+                    "excitations": json.dumps(list(info.excitations))} if topic == "/state" else {}
+            self._channels[topic] = w.register_channel(topic=topic, message_encoding="protobuf",
+                                                       schema_id=schema_id, metadata=meta)
+        self._seq: dict[str, int] = dict.fromkeys(self._channels, 0)
+        w.add_metadata("pendviz", {
+            "model": info.model_id, "title": info.title, "version": info.version, "time_unit": info.time_unit,
+            "parameters": json.dumps(info.parameters), "initial_state": json.dumps(list(info.initial_state)),
+            "solver": json.dumps(info.solver), "state_names": json.dumps(list(info.state_names)),
+            "coordinates": json.dumps(list(info.coordinates)), "excitations": json.dumps(list(info.excitations)),
+            "epoch_ns": str(EPOCH_NS), "extra": json.dumps(info.extra),
+        })
+        t0 = float(info.solver.get("t0", 0.0))
+        self._put("/scene", self._static_scene(t0), t0)
+
+    def _stamp(self, msg: Any, t: float) -> None:
+        ns = EPOCH_NS + int(time_ns(np.array([t]))[0])
+        msg.seconds, msg.nanos = divmod(ns, 1_000_000_000)
+
+    def _put(self, topic: str, message: Any, t: float, ns: int | None = None) -> None:
+        if ns is None:
+            ns = EPOCH_NS + int(time_ns(np.array([t]))[0])
+        self._seq[topic] += 1
+        self._writer.add_message(channel_id=self._channels[topic], log_time=ns, publish_time=ns,
+                                 data=message.SerializeToString(), sequence=self._seq[topic])
+
+    def _entity(self, su: Any, t: float, frame: str, entity_id: str) -> Any:
+        e = su.SceneEntity(frame_id=frame, id=entity_id, frame_locked=True)
+        self._stamp(e.timestamp, t)
+        return e
+
+    @staticmethod
+    def _color(msg: Any, rgba: tuple[int, int, int, int]) -> None:
+        msg.r, msg.g, msg.b, msg.a = (c / 255 for c in rgba)
+
+    def _static_scene(self, t: float) -> Any:
+        su, spec = self._su, self.spec
+        update = su.SceneUpdate()
+        for body in spec.bodies:
+            e = self._entity(su, t, body.path, body.path)
+            for s in body.shapes:
+                prim = e.cubes.add() if s.kind == "box" else e.spheres.add()
+                prim.pose.position.x, prim.pose.position.y, prim.pose.position.z = s.center
+                prim.pose.orientation.w = 1.0
+                size = [2 * h for h in s.half_sizes] if s.kind == "box" else [2 * s.radius] * 3
+                prim.size.x, prim.size.y, prim.size.z = size
+                self._color(prim.color, s.color)
+            update.entities.append(e)
+        path = self._entity(su, t, "world/plane", "world/plane/paths/pivot")
+        line = path.lines.add(type=0, thickness=0.004 * spec.length)  # LINE_STRIP
+        line.pose.orientation.w = 1.0
+        for p in spec.pivot_path:
+            pt = line.points.add()
+            pt.x, pt.y, pt.z = (float(v) for v in p)
+        self._color(line.color, (200, 200, 80, 255))
+        update.entities.append(path)
+        marker = self._entity(su, t, "world/plane/pivot", "world/plane/pivot/marker")
+        sphere = marker.spheres.add()
+        sphere.pose.orientation.w = 1.0
+        sphere.size.x = sphere.size.y = sphere.size.z = 0.06 * spec.length
+        self._color(sphere.color, (60, 60, 60, 255))
+        update.entities.append(marker)
+        if spec.rotating:
+            rect = plane_rectangle(spec)
+            surf = self._entity(su, t, "world/plane", "world/plane/surface")
+            cube = surf.cubes.add()
+            c = rect[:4].mean(axis=0)
+            cube.pose.position.x, cube.pose.position.y, cube.pose.position.z = (float(v) for v in c)
+            cube.pose.orientation.w = 1.0
+            cube.size.x, cube.size.y, cube.size.z = 2 * spec.plane_half_size[0], 0.004 * spec.length, float(rect[0, 2] - rect[2, 2])
+            self._color(cube.color, (120, 160, 255, 50))
+            update.entities.append(surf)
+        return update
+
+    # --- streaming --------------------------------------------------------------------------
+    def write(self, piece: Piece) -> None:
+        ft, su, spec, info = self._ft, self._su, self.spec, self.info
+        f = piece.frames
+        State = state_message_class()
+        ns_all = EPOCH_NS + time_ns(piece.t)
+        frames_names = [("world", "world/plane", None, f.plane_quat)]
+        pivot = f.points["pivot"] if "pivot" in f.points else f.points["origin"]
+        frames_names.append(("world/plane", "world/plane/pivot", pivot, None))
+        for j, body in enumerate(spec.bodies):
+            frames_names.append(("world/plane", body.path, f.body_pos[j], f.body_quat[j]))
+        ncoord = len(info.coordinates)
+        for k in range(piece.t.size):
+            ns = int(ns_all[k])
+            sec, nanos = divmod(ns, 1_000_000_000)
+            msg = ft.FrameTransforms()
+            for parent, child, pos, quat in frames_names:
+                tr = msg.transforms.add(parent_frame_id=parent, child_frame_id=child)
+                tr.timestamp.seconds, tr.timestamp.nanos = sec, nanos
+                if pos is not None:
+                    tr.translation.x, tr.translation.y, tr.translation.z = pos[k].tolist()
+                if quat is not None:
+                    tr.rotation.x, tr.rotation.y, tr.rotation.z, tr.rotation.w = quat[k].tolist()
+                else:
+                    tr.rotation.w = 1.0
+            self._put("/tf", msg, 0.0, ns)
+            yk = piece.y[k].tolist()
+            state = State(t=float(piece.t[k]), step=piece.step0 + k, q=yk[:ncoord], qd=piece.qd[k].tolist(), y=yk,
+                          energy=float(piece.energy[k]), excitation=piece.excitations[k].tolist())
+            self._put("/state", state, 0.0, ns)
+        for i, k in enumerate(piece.display.tolist()):
+            ns = int(ns_all[k])
+            t = float(piece.t[k])
+            if spec.springs:
+                update = su.SceneUpdate()
+                for spring, strip in zip(spec.springs, spring_strips(spec, f, k)):
+                    update.entities.append(self._line(t, spring.path, strip, (230, 230, 230, 255), 0.006 * spec.length))
+                self._put("/springs", update, t, ns)
+            update = su.SceneUpdate()
+            update.entities.append(self._line(t, f"world/plane/trails/{spec.trail_body}", piece.trail[i],
+                                              (255, 120, 80, 255), 0.003 * spec.length))
+            self._put("/trails", update, t, ns)
+            if spec.loads:
+                update = su.SceneUpdate()
+                for j, load in enumerate(spec.loads):
+                    e = self._entity(su, t, "world/plane", load.path)
+                    origin, vec = f.load_origin[j][k], f.load_vector[j][k]
+                    line = e.lines.add(type=0, thickness=0.01 * spec.length)  # LINE_STRIP
+                    line.pose.orientation.w = 1.0
+                    for p in (origin, origin + vec):
+                        pt = line.points.add()
+                        pt.x, pt.y, pt.z = (float(v) for v in p)
+                    self._color(line.color, (80, 200, 120, 255))
+                    update.entities.append(e)
+                self._put("/loads", update, t, ns)
+        self._file.flush()
+
+    def _line(self, t: float, entity_id: str, points: np.ndarray, rgba: tuple[int, int, int, int], width: float) -> Any:
+        su = self._su
+        e = self._entity(su, t, "world/plane", entity_id)
+        line = e.lines.add(type=0, thickness=width)  # LINE_STRIP
+        line.pose.orientation.w = 1.0
+        for p in np.asarray(points).tolist():
+            pt = line.points.add()
+            pt.x, pt.y, pt.z = p
+        self._color(line.color, rgba)
+        return e
+
+    def event(self, t: float, level: str, text: str) -> None:
+        if self._writer is None:
+            return
+        lg = self._lg
+        msg = lg.Log(level=getattr(lg.Log, level.upper(), lg.Log.INFO), message=text, name="pendviz")
+        self._stamp(msg.timestamp, t)
+        self._put("/events", msg, t)
+
+    def close(self) -> None:
+        if self._writer is not None:
+            w, self._writer = self._writer, None
+            w.finish()
+            self._file.close()

@@ -1,0 +1,65 @@
+"""What every sink receives: the run's description, then pieces of the run with their scene frames."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from ..scene import Frames, SceneSpec
+
+
+@dataclass(frozen=True)
+class RunInfo:
+    """Plain data describing a recorded run (stored in every file)."""
+
+    model_id: str
+    title: str
+    parameters: dict[str, float]
+    state_names: tuple[str, ...]
+    coordinates: tuple[str, ...]
+    excitations: tuple[str, ...]
+    initial_state: tuple[float, ...]
+    solver: dict[str, Any]
+    time_unit: str
+    version: str
+    display_every: int = 1
+    """Springs, trails and arrows are drawn every this many samples."""
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Piece:
+    """A piece of the run: samples with their state, energy, excitation values and geometry."""
+
+    step0: int
+    """Global index of the first sample."""
+    t: np.ndarray
+    y: np.ndarray
+    qd: np.ndarray
+    energy: np.ndarray
+    excitations: np.ndarray
+    """(N, E)."""
+    frames: Frames
+    display: np.ndarray
+    """Indices (into this piece) of the samples at the display rate."""
+    trail: list[np.ndarray]
+    """For each display sample, the trail (K, 3) of the last body up to it."""
+
+
+class Sink(Protocol):
+    """A destination of recorded runs (Rerun file, MCAP file, viewer)."""
+
+    def begin(self, spec: SceneSpec, info: RunInfo) -> None: ...
+
+    def write(self, piece: Piece) -> None: ...
+
+    def event(self, t: float, level: str, text: str) -> None: ...
+
+    def close(self) -> None: ...
+
+
+def time_ns(t: np.ndarray) -> np.ndarray:
+    """Model time → integer nanoseconds (one model time unit = 1 s), rounded to nearest."""
+    return np.rint(np.asarray(t, dtype=float) * 1e9).astype(np.int64)

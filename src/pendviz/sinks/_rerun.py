@@ -1,0 +1,171 @@
+"""Rerun sink: a .rrd file with the 3D scene, the series, phase planes, properties and a blueprint.
+
+Entity paths: ``world/plane`` (rotating frame), ``world/plane/pivot``, ``world/plane/<body>``,
+``world/plane/springs/<name>``, ``world/plane/trails/<body>``, ``world/plane/loads/<name>``,
+``world/plane/paths/pivot``; series ``plots/<name>/numeric``; phase planes ``phase/<coordinate>``.
+Timelines ``time`` (duration, exact ns of model time) and ``step`` (sample index).
+"""
+
+from __future__ import annotations
+
+import json
+import uuid
+from pathlib import Path
+
+import numpy as np
+
+from ..scene import SceneSpec, plane_rectangle, spring_strips
+from ._protocol import Piece, RunInfo, time_ns
+
+APP_ID = "pendviz"
+
+
+def recording_id(info: RunInfo) -> uuid.UUID:
+    """A recording id fixed by the run's inputs (same inputs → same id)."""
+    key = json.dumps([info.model_id, info.parameters, info.initial_state, info.solver], sort_keys=True)
+    return uuid.uuid5(uuid.NAMESPACE_URL, "pendviz:" + key)
+
+
+def blueprint(spec: SceneSpec, info: RunInfo):  # type: ignore[no-untyped-def]
+    import rerun.blueprint as rrb
+
+    series = [rrb.TimeSeriesView(origin=f"/plots/{c}", name=c) for c in info.coordinates]
+    extra = [rrb.TimeSeriesView(origin="/plots/energy", name="energy")]
+    if info.excitations:
+        extra.append(rrb.TimeSeriesView(origin="/plots/excitations", name="excitations"))
+    phases = [rrb.Spatial2DView(origin=f"/phase/{c}", name=f"{c} phase plane",
+                                time_ranges=rrb.VisibleTimeRange("time", start=rrb.TimeRangeBoundary.infinite(),
+                                                                 end=rrb.TimeRangeBoundary.cursor_relative()))
+              for c in info.coordinates]
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial3DView(origin="/world", name="3D"),
+            rrb.Vertical(*series, *extra),
+            rrb.Vertical(*phases),
+            column_shares=[3, 2, 2],
+        ),
+        rrb.TimePanel(state="collapsed"),
+    )
+
+
+class RerunSink:
+    """Write a run to ``path`` (.rrd)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        self._rec = None
+
+    def begin(self, spec: SceneSpec, info: RunInfo) -> None:
+        import rerun as rr
+
+        self.spec, self.info = spec, info
+        rec = rr.RecordingStream(APP_ID, recording_id=recording_id(info), send_properties=False)
+        rec.set_log_time_enabled(False)
+        bp = blueprint(spec, info)
+        rec.save(str(self.path), default_blueprint=bp)
+        rec.send_blueprint(bp, make_active=True, make_default=True)
+        rec.send_recording_name(f"{info.model_id}")
+        rec.send_property("pendviz", rr.AnyValues(
+            model=info.model_id, title=info.title, version=info.version, time_unit=info.time_unit,
+            parameters=json.dumps(info.parameters), initial_state=json.dumps(list(info.initial_state)),
+            solver=json.dumps(info.solver), state_names=json.dumps(list(info.state_names)),
+            coordinates=json.dumps(list(info.coordinates)), excitations=json.dumps(list(info.excitations)),
+            extra=json.dumps(info.extra),
+        ))
+        self._rec = rec
+        self._log_static(rr)
+
+    def _log_static(self, rr) -> None:  # type: ignore[no-untyped-def]
+        rec, spec = self._rec, self.spec
+        rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        rec.log("world/plane/paths/pivot", rr.LineStrips3D([spec.pivot_path], radii=0.004 * spec.length,
+                                                            colors=[(200, 200, 80)]), static=True)
+        rec.log("world/plane/pivot/marker", rr.Ellipsoids3D(centers=[(0, 0, 0)], half_sizes=[[0.03 * spec.length] * 3],
+                                                            colors=[(60, 60, 60)], fill_mode="solid"), static=True)
+        if spec.rotating:
+            rect = plane_rectangle(spec)
+            rec.log("world/plane/surface", rr.Boxes3D(centers=[rect[:4].mean(axis=0)],
+                                                      half_sizes=[[spec.plane_half_size[0], 0.002 * spec.length,
+                                                                   (rect[0, 2] - rect[2, 2]) / 2]],
+                                                      colors=[(120, 160, 255, 50)], fill_mode="solid"), static=True)
+        for body in spec.bodies:
+            boxes = [s for s in body.shapes if s.kind == "box"]
+            spheres = [s for s in body.shapes if s.kind == "sphere"]
+            if boxes:
+                rec.log(f"{body.path}/shape", rr.Boxes3D(centers=[b.center for b in boxes],
+                                                         half_sizes=[b.half_sizes for b in boxes],
+                                                         colors=[b.color for b in boxes], fill_mode="solid"), static=True)
+            if spheres:
+                rec.log(f"{body.path}/centre", rr.Ellipsoids3D(centers=[s.center for s in spheres],
+                                                               half_sizes=[[s.radius] * 3 for s in spheres],
+                                                               colors=[s.color for s in spheres], fill_mode="solid"),
+                        static=True)
+        for c in self.info.coordinates:
+            rec.log(f"plots/{c}/numeric", rr.SeriesLines(names=c, widths=1.5), static=True)
+            rec.log(f"plots/{c}_dot/numeric", rr.SeriesLines(names=c + "_dot", widths=1.0), static=True)
+        for name in self.info.state_names:
+            if name not in self.info.coordinates and not name.endswith("_dot"):
+                rec.log(f"plots/{name}/numeric", rr.SeriesLines(names=name), static=True)
+        rec.log("plots/energy/numeric", rr.SeriesLines(names="energy"), static=True)
+
+    def write(self, piece: Piece) -> None:
+        import rerun as rr
+
+        rec, spec, info = self._rec, self.spec, self.info
+        n = piece.t.size
+        if n == 0:
+            return
+        ns = time_ns(piece.t).astype("timedelta64[ns]")
+        steps = np.arange(piece.step0, piece.step0 + n)
+        idx = [rr.TimeColumn("time", duration=ns), rr.TimeColumn("step", sequence=steps)]
+        f = piece.frames
+        if spec.rotating:
+            rec.send_columns("world/plane", indexes=idx, columns=rr.Transform3D.columns(quaternion=f.plane_quat))
+        rec.send_columns("world/plane/pivot", indexes=idx, columns=rr.Transform3D.columns(translation=f.points["pivot"]
+                                                                                          if "pivot" in f.points else f.points["origin"]))
+        for j, body in enumerate(spec.bodies):
+            rec.send_columns(body.path, indexes=idx,
+                             columns=rr.Transform3D.columns(translation=f.body_pos[j], quaternion=f.body_quat[j]))
+        for k, name in enumerate(info.state_names):
+            rec.send_columns(f"plots/{name}/numeric", indexes=idx, columns=rr.Scalars.columns(scalars=piece.y[:, k]))
+        for k, name in enumerate(info.coordinates):
+            if f"{name}_dot" not in info.state_names:
+                rec.send_columns(f"plots/{name}_dot/numeric", indexes=idx,
+                                 columns=rr.Scalars.columns(scalars=piece.qd[:, k]))
+        rec.send_columns("plots/energy/numeric", indexes=idx, columns=rr.Scalars.columns(scalars=piece.energy))
+        for k, name in enumerate(info.excitations):
+            rec.send_columns(f"plots/excitations/{name.replace(' ', '_')}", indexes=idx,
+                             columns=rr.Scalars.columns(scalars=piece.excitations[:, k]))
+        for k, name in enumerate(info.coordinates):
+            pts = np.column_stack([piece.y[:, k], piece.qd[:, k]])
+            rec.send_columns(f"phase/{name}", indexes=idx, columns=rr.Points2D.columns(positions=pts))
+        d = piece.display
+        if d.size:
+            didx = [rr.TimeColumn("time", duration=ns[d]), rr.TimeColumn("step", sequence=steps[d])]
+            strips_per_spring: list[list[np.ndarray]] = [[] for _ in spec.springs]
+            for k in d:
+                for s, strip in enumerate(spring_strips(spec, f, int(k))):
+                    strips_per_spring[s].append(strip)
+            for s, spring in enumerate(spec.springs):
+                rec.send_columns(spring.path, indexes=didx, columns=rr.LineStrips3D.columns(
+                    strips=strips_per_spring[s]).partition([1] * d.size))
+            trail_path = f"world/plane/trails/{spec.trail_body}"
+            rec.send_columns(trail_path, indexes=didx,
+                             columns=rr.LineStrips3D.columns(strips=piece.trail).partition([1] * d.size))
+            for j, load in enumerate(spec.loads):
+                rec.send_columns(load.path, indexes=didx, columns=rr.Arrows3D.columns(
+                    origins=f.load_origin[j][d], vectors=f.load_vector[j][d]))
+
+    def event(self, t: float, level: str, text: str) -> None:
+        import rerun as rr
+
+        if self._rec is None:
+            return
+        self._rec.set_time("time", duration=np.timedelta64(int(time_ns(np.array([t]))[0]), "ns"))
+        self._rec.log("events", rr.TextLog(text, level=level.upper()))
+
+    def close(self) -> None:
+        if self._rec is not None:
+            rec, self._rec = self._rec, None
+            rec.flush()
+            rec.disconnect()
