@@ -46,8 +46,9 @@ def default_t_end(model: Model) -> float:
     return float(10 * 2 * math.pi / w.min()) if w.size else 20.0
 
 
-def output_paths(stem: str | Path, *, rrd: bool, mcap: bool) -> tuple[Path, ...]:
-    """``STEM.rrd`` and/or ``STEM.mcap``, checked writable before any work."""
+def output_paths(stem: str | Path, *, rrd: bool, mcap: bool, create_folder: bool = False) -> tuple[Path, ...]:
+    """``STEM.rrd`` and/or ``STEM.mcap``, checked writable before any work (``create_folder``:
+    make a missing folder, as for the default ``recordings/``)."""
     stem = Path(stem)
     if stem.suffix.lower() in (".rrd", ".mcap"):
         stem = stem.with_suffix("")
@@ -57,6 +58,8 @@ def output_paths(stem: str | Path, *, rrd: bool, mcap: bool) -> tuple[Path, ...]
         raise InputError("nothing to write: --no-rrd and --no-mcap together")
     paths = tuple(p for p, want in ((stem.with_name(stem.name + ".rrd"), rrd), (stem.with_name(stem.name + ".mcap"), mcap)) if want)
     folder = stem.parent if str(stem.parent) else Path(".")
+    if create_folder and not folder.exists():
+        folder.mkdir(parents=True)
     if not folder.is_dir():
         raise InputError(f"output folder {str(folder)!r} does not exist")
     import os
@@ -128,14 +131,14 @@ def record(
         t_end = default_t_end(model)
     step = float(dt) if dt is not None else 1.0 / fps
     display_every = max(1, int(round((1.0 / fps) / step))) if step > 0 else 1
-    if out is None:
-        Path("recordings").mkdir(exist_ok=True)
-        out = Path("recordings") / model.id
-    paths = output_paths(out, rrd=rrd, mcap=mcap)
     y_start = model.default_initial_state() if y0 is None else check_finite_state(model, y0)
     stream = integrate(model, t_end=t_end, y0=y_start, dt=step, method=method, rtol=rtol, atol=atol,
                        chunk_size=chunk_size)
-    first = next(stream)  # validates every argument before a file is created
+    if not (rrd or mcap):
+        raise InputError("nothing to write: --no-rrd and --no-mcap together")
+    first = next(stream)  # validates every argument before a file or folder is created
+    paths = output_paths(Path("recordings") / model.id if out is None else out, rrd=rrd, mcap=mcap,
+                         create_folder=out is None)
     spec = build_scene(model, t_end=float(t_end))
     solver = {"method": method, "rtol": rtol, "atol": atol, "dt": step, "t0": 0.0, "t_end": float(t_end), "fps": fps}
     info = RunInfo(model.id, model.title, dict(model.parameters), model.state_names, model.coordinates,
