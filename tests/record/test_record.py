@@ -47,6 +47,10 @@ def test_round_trip_is_bit_exact(recorded: dict[str, Path], model_id: str, fmt: 
     np.testing.assert_array_equal(back.qd, ref.qd)
     np.testing.assert_array_equal(back.extra["time_ns"], np.rint(ref.t * 1e9).astype(np.int64))
     assert np.max(np.abs(back.t - ref.t)) < 1e-9
+    pivot = np.array([m.point_positions(t, q)["pivot" if "pivot" in m.metadata["points"] else "origin"]
+                      for t, q in zip(ref.t, ref.q)])
+    np.testing.assert_allclose(back.extra["pivot"][:, 0], pivot[:, 0], atol=1e-15)
+    np.testing.assert_allclose(back.extra["pivot"][:, 2], -pivot[:, 1], atol=1e-15)
 
 
 def test_rerun_and_mcap_tools_accept_the_files(recorded: dict[str, Path], model_id: str, tmp_path: Path) -> None:

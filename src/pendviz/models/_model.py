@@ -333,6 +333,19 @@ class Model:
         out = np.array([np.broadcast_to(np.asarray(v, dtype=float), t.shape) for v in flat])
         return out.reshape(-1, 2, t.size).transpose(0, 2, 1)
 
+    def energy_many(self, t: np.ndarray, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """Energy at N samples of coordinates q (N, n) and rates qd (N, n)."""
+        t = np.asarray(t, dtype=float)
+        out = self._compiled.vectorized["energy"](t, tuple(np.asarray(q, dtype=float).T),
+                                                  tuple(np.asarray(qd, dtype=float).T), self._p)[0]
+        return np.broadcast_to(np.asarray(out, dtype=float), t.shape).copy()
+
+    def excitation_values_many(self, t: np.ndarray) -> np.ndarray:
+        """(N, E) values of the excitations at N times."""
+        t = np.asarray(t, dtype=float)
+        flat = self._compiled.vectorized["excitations"](t, self._p)
+        return np.array([np.broadcast_to(np.asarray(v, dtype=float), t.shape) for v in flat]).reshape(-1, t.size).T
+
     def body_angles(self, t: float, q: Any) -> dict[str, float]:
         """Angles of the rigid bodies (from the downward vertical)."""
         return dict(zip(self._compiled.meta["angles"], self._angles(t, tuple(q), self._p)))

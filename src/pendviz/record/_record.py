@@ -23,9 +23,10 @@ from ..scene import build_scene, compute_frames
 from ..sinks import McapSink, Piece, RerunSink, RunInfo
 from ..solve import FAILED, INTERRUPTED, SUCCESS, integrate
 
-TRAIL_SECONDS = 2.0
-"""Length of the trail of the last body, in model time units... at most ``TRAIL_SAMPLES`` points."""
-TRAIL_SAMPLES = 400
+TRAIL_SAMPLES = 150
+"""Points in the trail of the last body (the most recent samples)."""
+TRAIL_RATE = 10.0
+"""The trail is re-drawn at most this many times per model time unit."""
 
 
 @dataclass(frozen=True)
@@ -191,17 +192,25 @@ def _piece(model: Model, spec: Any, chunk: Any, step0: int, every: int, trail: d
         qd = np.array([model.velocities(ti, yi) for ti, yi in zip(t.tolist(), y)]).reshape(-1, model.n)
     else:
         qd = y[:, model.n:]
-    energy = np.array([model.energy(ti, yi) for ti, yi in zip(t.tolist(), y)])
-    exc = np.array([list(model.excitation_values(ti).values()) for ti in t.tolist()]).reshape(t.size, -1)
+    energy = model.energy_many(t, y[:, : model.n], qd)
+    exc = model.excitation_values_many(t)
     indices = np.arange(step0, step0 + t.size)
     display = np.nonzero(indices % every == 0)[0]
     names = [b.name for b in spec.bodies]
     last = frames.body_pos[names.index(spec.trail_body)] if spec.trail_body in names else frames.points["origin"]
-    trails = []
+    trails: dict[int, np.ndarray] = {}
     start = 0
+    trail_every = max(every, int(round(every * (fps_of(every, t) / TRAIL_RATE)))) if t.size > 1 else every
     for k in display.tolist():
-        trail.extend(last[start: k + 1])
-        start = k + 1
-        trails.append(np.array(trail))
+        if (step0 + k) % trail_every == 0:
+            trail.extend(last[start: k + 1])
+            start = k + 1
+            trails[k] = np.array(trail)
     trail.extend(last[start:])
     return Piece(step0, t, y, qd, energy, exc, frames, display, trails)
+
+
+def fps_of(every: int, t: np.ndarray) -> float:
+    """Display frames per model time unit, from the sample spacing."""
+    dt = float(t[1] - t[0])
+    return 1.0 / (every * dt) if dt > 0 else TRAIL_RATE

@@ -77,7 +77,7 @@ def read_mcap(path: str | Path, topics: list[str] | None = None) -> tuple[dict[s
 
 def load_mcap(path: str | Path) -> Trajectory:
     """A pendviz .mcap as a :class:`Trajectory` (t and states bit-exact from ``/state``)."""
-    meta, messages, recovered, _ = read_mcap(path, topics=["/state"])
+    meta, messages, recovered, _ = read_mcap(path, topics=["/state", "/tf"])
     states = [m for topic, _, m in messages if topic == "/state"]
     names = json.loads(meta["state_names"])
     coords = json.loads(meta["coordinates"])
@@ -85,9 +85,12 @@ def load_mcap(path: str | Path) -> Trajectory:
     y = np.array([list(s.y) for s in states], dtype=float).reshape(-1, len(names))
     qd = np.array([list(s.qd) for s in states], dtype=float).reshape(-1, len(coords))
     ns = np.array([lt for topic, lt, _ in messages if topic == "/state"], dtype=np.int64) - int(meta.get("epoch_ns", 0))
+    pivot = np.array([[tr.translation.x, tr.translation.y, tr.translation.z]
+                      for topic, _, m in messages if topic == "/tf"
+                      for tr in m.transforms if tr.child_frame_id == "world/plane/pivot"]).reshape(-1, 3)[: len(t)]
     notes = []
     if recovered:
         notes.append("the file has no footer (writer killed?): recovered the complete chunks")
         warnings.warn(f"{path}: {notes[-1]}", stacklevel=2)
     return trajectory(meta, t, y, qd, path=str(path), recovered=recovered, warnings=notes,
-                      extra={"time_ns": ns, "format": "mcap"})
+                      extra={"time_ns": ns, "format": "mcap", "pivot": pivot})

@@ -59,6 +59,8 @@ def read_rrd(path: str | Path) -> tuple[dict[str, Any], dict[str, tuple[np.ndarr
                     props[name] = value[0] if isinstance(value, list) else value
         elif "Scalars:scalars" in batch.schema.names and "time" in batch.schema.names:
             series.setdefault(ch.entity_path, []).append(_columns(batch, "Scalars:scalars"))
+        elif ch.entity_path == "/world/plane/pivot" and "Transform3D:translation" in batch.schema.names:
+            series.setdefault(ch.entity_path, []).append(_columns(batch, "Transform3D:translation"))
     if "model" not in props:
         raise ReplayError(f"{path}: a Rerun file, but not a pendviz recording (no pendviz properties)")
     joined = {}
@@ -98,4 +100,4 @@ def load_rrd(path: str | Path) -> Trajectory:
         warnings.warn(f"{path}: {notes[-1]}", stacklevel=2)
     return trajectory(props, t, y, qd, path=str(path), recovered=recovered, warnings=notes,
                       extra={"time_ns": ns_ref[:n] if ns_ref is not None else np.zeros(0, dtype=np.int64),
-                             "format": "rrd"})
+                             "format": "rrd", "pivot": series.get("/world/plane/pivot", (None, np.zeros((0, 3))))[1][:n]})

@@ -13,3 +13,4 @@ from ._geometry import helix as helix
 from ._geometry import plane_rectangle as plane_rectangle
 from ._geometry import plane_to_3d as plane_to_3d
 from ._geometry import spring_strips as spring_strips
+from ._geometry import spring_strips_many as spring_strips_many

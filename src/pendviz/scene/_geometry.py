@@ -226,26 +226,36 @@ def compute_frames(model: Model, spec: SceneSpec, t: np.ndarray, y: np.ndarray) 
 
 
 def helix(start: np.ndarray, end: np.ndarray, *, turns: int, radius: float, per_turn: int = 12) -> np.ndarray:
-    """Points (M, 3) of a coil from ``start`` to ``end`` (3D, in the plane frame); the coils stretch
-    and shrink with the spring. The helix winds about the axis in the plane's normal (Y) and
-    in-plane perpendicular directions."""
+    """Points of a coil from ``start`` to ``end`` (3D, in the plane frame): (M, 3) for one pair of
+    points, (N, M, 3) for N pairs. The coils stretch and shrink with the spring; the helix winds
+    about its axis in the plane's normal (Y) and the in-plane perpendicular directions."""
     start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
+    single = start.ndim == 1
+    start, end = np.atleast_2d(start), np.atleast_2d(end)
     axis = end - start
-    length = float(np.linalg.norm(axis))
-    u = axis / length if length > 0 else np.array([0.0, 0.0, -1.0])
+    length = np.linalg.norm(axis, axis=1, keepdims=True)
+    u = np.where(length > 0, axis / np.where(length > 0, length, 1.0), np.array([0.0, 0.0, -1.0]))
     normal = np.array([0.0, 1.0, 0.0])
     perp = np.cross(u, normal)
     m = turns * per_turn
     s = np.linspace(0.0, 1.0, m + 1)
     envelope = np.clip(np.minimum(s, 1 - s) * 12, 0, 1)  # straight lead-in and lead-out
     phase = 2 * np.pi * turns * s
-    return (start[None, :] + s[:, None] * axis[None, :]
-            + radius * envelope[:, None] * (np.cos(phase)[:, None] * perp[None, :] + np.sin(phase)[:, None] * normal[None, :]))
+    ring = radius * envelope[None, :, None] * (np.cos(phase)[None, :, None] * perp[:, None, :]
+                                               + np.sin(phase)[None, :, None] * normal[None, None, :])
+    out = start[:, None, :] + s[None, :, None] * axis[:, None, :] + ring
+    return out[0] if single else out
 
 
 def spring_strips(spec: SceneSpec, frames: Frames, k: int) -> list[np.ndarray]:
     """The coils of every spring at sample ``k``."""
     return [helix(frames.points[s.start][k], frames.points[s.end][k], turns=s.turns, radius=s.radius)
+            for s in spec.springs]
+
+
+def spring_strips_many(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> list[np.ndarray]:
+    """Per spring, its coils (len(indices), M, 3) at the given samples."""
+    return [helix(frames.points[s.start][indices], frames.points[s.end][indices], turns=s.turns, radius=s.radius)
             for s in spec.springs]
 
 
@@ -256,5 +266,5 @@ def plane_rectangle(spec: SceneSpec) -> np.ndarray:
 
 
 __all__ = ["Body", "Frames", "Load", "PLANE", "SceneSpec", "Shape", "Spring", "build_scene", "compute_frames",
-           "helix", "spring_strips", "plane_rectangle", "plane_to_3d"]
+           "helix", "spring_strips", "spring_strips_many", "plane_rectangle", "plane_to_3d"]
 

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from ..scene import SceneSpec, plane_rectangle, spring_strips
+from ..scene import SceneSpec, plane_rectangle, spring_strips_many
 from ._protocol import Piece, RunInfo, time_ns
 
 EPOCH_NS = 946_684_800 * 1_000_000_000
@@ -161,62 +161,73 @@ class McapSink:
     def write(self, piece: Piece) -> None:
         ft, su, spec, info = self._ft, self._su, self.spec, self.info
         f = piece.frames
-        State = state_message_class()
-        ns_all = EPOCH_NS + time_ns(piece.t)
-        frames_names = [("world", "world/plane", None, f.plane_quat)]
+        state_cls = state_message_class()
+        ns_all = (EPOCH_NS + time_ns(piece.t)).tolist()
         pivot = f.points["pivot"] if "pivot" in f.points else f.points["origin"]
-        frames_names.append(("world/plane", "world/plane/pivot", pivot, None))
-        for j, body in enumerate(spec.bodies):
-            frames_names.append(("world/plane", body.path, f.body_pos[j], f.body_quat[j]))
+        moving = [(None, f.plane_quat.tolist()), (pivot.tolist(), None)]
+        moving += [(f.body_pos[j].tolist(), f.body_quat[j].tolist()) for j in range(len(spec.bodies))]
+        # One FrameTransforms message is filled in place for every sample (building a new one
+        # per sample costs several times more).
+        msg = ft.FrameTransforms()
+        children = ["world/plane", "world/plane/pivot"] + [b.path for b in spec.bodies]
+        parents = ["world"] + ["world/plane"] * (len(children) - 1)
+        transforms = [msg.transforms.add(parent_frame_id=p_, child_frame_id=c) for p_, c in zip(parents, children)]
+        for tr in transforms:
+            tr.rotation.w = 1.0
         ncoord = len(info.coordinates)
-        for k in range(piece.t.size):
-            ns = int(ns_all[k])
+        y_rows, qd_rows = piece.y.tolist(), piece.qd.tolist()
+        t_list, energy, exc = piece.t.tolist(), piece.energy.tolist(), piece.excitations.tolist()
+        tf_channel, state_channel = self._channels["/tf"], self._channels["/state"]
+        add = self._writer.add_message
+        seq_tf, seq_state = self._seq["/tf"], self._seq["/state"]
+        for k in range(len(t_list)):
+            ns = ns_all[k]
             sec, nanos = divmod(ns, 1_000_000_000)
-            msg = ft.FrameTransforms()
-            for parent, child, pos, quat in frames_names:
-                tr = msg.transforms.add(parent_frame_id=parent, child_frame_id=child)
-                tr.timestamp.seconds, tr.timestamp.nanos = sec, nanos
+            for tr, (pos, quat) in zip(transforms, moving):
+                tr.timestamp.seconds = sec
+                tr.timestamp.nanos = nanos
                 if pos is not None:
-                    tr.translation.x, tr.translation.y, tr.translation.z = pos[k].tolist()
+                    tl = tr.translation
+                    tl.x, tl.y, tl.z = pos[k]
                 if quat is not None:
-                    tr.rotation.x, tr.rotation.y, tr.rotation.z, tr.rotation.w = quat[k].tolist()
-                else:
-                    tr.rotation.w = 1.0
-            self._put("/tf", msg, 0.0, ns)
-            yk = piece.y[k].tolist()
-            state = State(t=float(piece.t[k]), step=piece.step0 + k, q=yk[:ncoord], qd=piece.qd[k].tolist(), y=yk,
-                          energy=float(piece.energy[k]), excitation=piece.excitations[k].tolist())
-            self._put("/state", state, 0.0, ns)
+                    r = tr.rotation
+                    r.x, r.y, r.z, r.w = quat[k]
+            seq_tf += 1
+            add(channel_id=tf_channel, log_time=ns, publish_time=ns, data=msg.SerializeToString(), sequence=seq_tf)
+            yk = y_rows[k]
+            state = state_cls(t=t_list[k], step=piece.step0 + k, q=yk[:ncoord], qd=qd_rows[k], y=yk,
+                              energy=energy[k], excitation=exc[k])
+            seq_state += 1
+            add(channel_id=state_channel, log_time=ns, publish_time=ns, data=state.SerializeToString(),
+                sequence=seq_state)
+        self._seq["/tf"], self._seq["/state"] = seq_tf, seq_state
+        coils = spring_strips_many(spec, f, piece.display)
         for i, k in enumerate(piece.display.tolist()):
-            ns = int(ns_all[k])
-            t = float(piece.t[k])
+            ns = ns_all[k]
+            t = t_list[k]
             if spec.springs:
                 update = su.SceneUpdate()
-                for spring, strip in zip(spec.springs, spring_strips(spec, f, k)):
-                    update.entities.append(self._line(t, spring.path, strip, (230, 230, 230, 255), 0.006 * spec.length))
+                for spring, strips in zip(spec.springs, coils):
+                    update.entities.append(self._line(ns, spring.path, strips[i], (230, 230, 230, 255), 0.006 * spec.length))
                 self._put("/springs", update, t, ns)
-            update = su.SceneUpdate()
-            update.entities.append(self._line(t, f"world/plane/trails/{spec.trail_body}", piece.trail[i],
-                                              (255, 120, 80, 255), 0.003 * spec.length))
-            self._put("/trails", update, t, ns)
-            if spec.loads:
+            if k in piece.trail:
+                update = su.SceneUpdate()
+                update.entities.append(self._line(ns, f"world/plane/trails/{spec.trail_body}", piece.trail[k],
+                                                  (255, 120, 80, 255), 0.003 * spec.length))
+                self._put("/trails", update, t, ns)
+            if spec.loads and k in piece.trail:
                 update = su.SceneUpdate()
                 for j, load in enumerate(spec.loads):
-                    e = self._entity(su, t, "world/plane", load.path)
-                    origin, vec = f.load_origin[j][k], f.load_vector[j][k]
-                    line = e.lines.add(type=0, thickness=0.01 * spec.length)  # LINE_STRIP
-                    line.pose.orientation.w = 1.0
-                    for p in (origin, origin + vec):
-                        pt = line.points.add()
-                        pt.x, pt.y, pt.z = (float(v) for v in p)
-                    self._color(line.color, (80, 200, 120, 255))
-                    update.entities.append(e)
+                    origin = f.load_origin[j][k]
+                    update.entities.append(self._line(ns, load.path, np.array([origin, origin + f.load_vector[j][k]]),
+                                                      (80, 200, 120, 255), 0.01 * spec.length))
                 self._put("/loads", update, t, ns)
         self._file.flush()
 
-    def _line(self, t: float, entity_id: str, points: np.ndarray, rgba: tuple[int, int, int, int], width: float) -> Any:
+    def _line(self, ns: int, entity_id: str, points: np.ndarray, rgba: tuple[int, int, int, int], width: float) -> Any:
         su = self._su
-        e = self._entity(su, t, "world/plane", entity_id)
+        e = su.SceneEntity(frame_id="world/plane", id=entity_id, frame_locked=True)
+        e.timestamp.seconds, e.timestamp.nanos = divmod(ns, 1_000_000_000)
         line = e.lines.add(type=0, thickness=width)  # LINE_STRIP
         line.pose.orientation.w = 1.0
         for p in np.asarray(points).tolist():

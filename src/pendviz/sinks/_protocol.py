@@ -44,8 +44,10 @@ class Piece:
     frames: Frames
     display: np.ndarray
     """Indices (into this piece) of the samples at the display rate."""
-    trail: list[np.ndarray]
-    """For each display sample, the trail (K, 3) of the last body up to it."""
+    trail: dict[int, np.ndarray]
+    """Display samples (indices into this piece) at which the trail of the last body and the
+    excitation arrows are re-drawn (at most ``TRAIL_RATE`` per model time unit), with the trail
+    (K, 3) up to them."""
 
 
 class Sink(Protocol):

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..scene import SceneSpec, plane_rectangle, spring_strips
+from ..scene import SceneSpec, plane_rectangle, spring_strips_many
 from ._protocol import Piece, RunInfo, time_ns
 
 APP_ID = "pendviz"
@@ -142,19 +142,18 @@ class RerunSink:
         d = piece.display
         if d.size:
             didx = [rr.TimeColumn("time", duration=ns[d]), rr.TimeColumn("step", sequence=steps[d])]
-            strips_per_spring: list[list[np.ndarray]] = [[] for _ in spec.springs]
-            for k in d:
-                for s, strip in enumerate(spring_strips(spec, f, int(k))):
-                    strips_per_spring[s].append(strip)
-            for s, spring in enumerate(spec.springs):
+            for spring, coils in zip(spec.springs, spring_strips_many(spec, f, d)):
                 rec.send_columns(spring.path, indexes=didx, columns=rr.LineStrips3D.columns(
-                    strips=strips_per_spring[s]).partition([1] * d.size))
-            trail_path = f"world/plane/trails/{spec.trail_body}"
-            rec.send_columns(trail_path, indexes=didx,
-                             columns=rr.LineStrips3D.columns(strips=piece.trail).partition([1] * d.size))
-            for j, load in enumerate(spec.loads):
-                rec.send_columns(load.path, indexes=didx, columns=rr.Arrows3D.columns(
-                    origins=f.load_origin[j][d], vectors=f.load_vector[j][d]))
+                    strips=list(coils)).partition([1] * d.size))
+            if piece.trail:
+                tk = np.array(sorted(piece.trail))
+                tidx = [rr.TimeColumn("time", duration=ns[tk]), rr.TimeColumn("step", sequence=steps[tk])]
+                rec.send_columns(f"world/plane/trails/{spec.trail_body}", indexes=tidx, columns=rr.LineStrips3D.columns(
+                    strips=[piece.trail[k] for k in tk.tolist()]).partition([1] * tk.size))
+            if piece.trail:
+                for j, load in enumerate(spec.loads):
+                    rec.send_columns(load.path, indexes=tidx, columns=rr.Arrows3D.columns(
+                        origins=f.load_origin[j][tk], vectors=f.load_vector[j][tk]))
 
     def event(self, t: float, level: str, text: str) -> None:
         import rerun as rr
