@@ -1,0 +1,17 @@
+"""Run every benchmark: ``python -m benchmarks [--quick]``."""
+
+from __future__ import annotations
+
+import sys
+
+from . import bench_record, bench_startup
+
+
+def main() -> None:
+    quick = "--quick" in sys.argv
+    bench_startup.main(quick=quick)
+    bench_record.main(quick=quick)
+
+
+if __name__ == "__main__":
+    main()
