@@ -1,0 +1,76 @@
+"""``pendviz serve`` and ``pendviz view``: the web viewer."""
+
+from __future__ import annotations
+
+import signal
+import threading
+from pathlib import Path
+
+import typer
+
+from ..models import load_model
+from ._common import initial_state, parse_assignments, user_errors
+
+
+def serve_command(
+    model: str = typer.Argument("trbp", help="Model id (see `pendviz models`)."),
+    port: int = typer.Option(8080, "--port", help="TCP port (0 picks a free one). A port in use is an error."),
+    host: str = typer.Option("127.0.0.1", "--host", help="Interface to bind; anything but localhost is reachable from the network."),
+    set_: list[str] = typer.Option(None, "--set", help="Parameter override name=value (repeatable)."),
+    ic: list[str] = typer.Option(None, "--ic", help="Initial state override name=value (repeatable)."),
+    t_end: float = typer.Option(None, "--t-end", help="Length of the animated run (default: 30 periods of the slowest mode)."),
+    replay: Path = typer.Option(None, "--replay", help="Play a .rrd or .mcap recording instead of simulating."),
+) -> None:
+    """Animate MODEL in the browser: bodies, springs, pivot path, trails, excitation arrows; play,
+    pause, scrub, change parameters and re-run, record.
+
+    Examples:
+      pendviz serve trbp
+      pendviz serve triple-pendulum --set a=0.05 --port 8090
+      pendviz serve --replay recordings/trbp.mcap
+    """
+    from ..viewer import Viewer
+    from ..viewer._app import warn_public
+
+    with user_errors():
+        run = None
+        if replay is not None:
+            import warnings
+
+            from ..replay import load
+
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                run = load(replay)
+            m = load_model(run.model_id, **run.parameters)
+            y0 = None
+        else:
+            m = load_model(model, **parse_assignments(set_, "--set"))
+            y0 = initial_state(m, parse_assignments(ic, "--ic"))
+        warn_public(host)
+        viewer = Viewer(m, host=host, port=port, t_end=t_end, y0=y0, replay=run)
+    typer.echo(f"pendviz viewer at {viewer.url} (Ctrl-C stops)", )
+    stopped = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stopped.set())
+    try:
+        while not stopped.wait(0.5):
+            pass
+    except KeyboardInterrupt:
+        pass
+    finally:
+        viewer.stop()
+
+
+def view_command(
+    file: Path = typer.Argument(..., help="A .rrd or .mcap written by `pendviz record`."),
+    port: int = typer.Option(8080, "--port", help="TCP port (0 picks a free one)."),
+    host: str = typer.Option("127.0.0.1", "--host", help="Interface to bind."),
+) -> None:
+    """Play a recording back in the browser (same as `pendviz serve --replay FILE`).
+
+    Example: pendviz view recordings/trbp.rrd
+    """
+    serve_command(model="trbp", port=port, host=host, set_=None, ic=None, t_end=None, replay=file)
+
+
+

@@ -1,0 +1,90 @@
+"""The frames the viewer plays: computed ahead of playback by a background worker, in chunks."""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..models import Model
+from ..scene import Frames, SceneSpec, compute_frames
+from ..solve import integrate
+
+
+@dataclass
+class Timeline:
+    """Samples computed so far (t, y, frames) for one model and parameter set; ``generation``
+    identifies the run, so a worker for an outdated run stops adding to it."""
+
+    model: Model
+    spec: SceneSpec
+    t_end: float
+    generation: int
+    t: list[np.ndarray] = field(default_factory=list)
+    y: list[np.ndarray] = field(default_factory=list)
+    frames: list[Frames] = field(default_factory=list)
+    done: bool = False
+    message: str = ""
+    lock: threading.Lock = field(default_factory=threading.Lock)
+
+    def add(self, t: np.ndarray, y: np.ndarray) -> None:
+        frames = compute_frames(self.model, self.spec, t, y)
+        with self.lock:
+            self.t.append(t)
+            self.y.append(y)
+            self.frames.append(frames)
+
+    @property
+    def t_last(self) -> float:
+        with self.lock:
+            return float(self.t[-1][-1]) if self.t else 0.0
+
+    def locate(self, time: float) -> tuple[Frames, int, float, np.ndarray] | None:
+        """(frames chunk, index in it, sample time, state) of the last sample at or before ``time``."""
+        with self.lock:
+            if not self.t:
+                return None
+            starts = [float(c[0]) for c in self.t]
+            c = max(0, int(np.searchsorted(starts, time, side="right")) - 1)
+            k = max(0, int(np.searchsorted(self.t[c], time, side="right")) - 1)
+            return self.frames[c], k, float(self.t[c][k]), self.y[c][k]
+
+    def recent(self, time: float, span: float) -> tuple[np.ndarray, np.ndarray]:
+        """Times and states in [time − span, time] (for plots and trails)."""
+        with self.lock:
+            if not self.t:
+                return np.zeros(0), np.zeros((0, self.model.state_size))
+            t = np.concatenate(self.t)
+            y = np.concatenate(self.y)
+        lo, hi = np.searchsorted(t, time - span), np.searchsorted(t, time, side="right")
+        return t[lo:hi], y[lo:hi]
+
+
+def fill(timeline: Timeline, current: Any, *, dt: float, y0: Any, method: str = "DOP853") -> None:
+    """Integrate into ``timeline`` chunk by chunk until done or ``current()`` names another run.
+    The first chunk is small so that the first frame shows at once."""
+    size = 32
+    try:
+        for chunk in integrate(timeline.model, t_end=timeline.t_end, y0=y0, dt=dt, method=method, chunk_size=size):
+            if current() != timeline.generation:
+                return
+            if chunk.t.size:
+                timeline.add(chunk.t, chunk.y)
+            if chunk.status is not None:
+                timeline.message = chunk.message
+                break
+            size = 512
+    finally:
+        timeline.done = True
+
+
+def from_arrays(model: Model, spec: SceneSpec, t: np.ndarray, y: np.ndarray, generation: int) -> Timeline:
+    """A complete timeline from given samples (a replayed recording)."""
+    tl = Timeline(model, spec, float(t[-1]) if t.size else 0.0, generation)
+    for start in range(0, t.size, 2048):
+        tl.add(t[start:start + 2048], y[start:start + 2048])
+    tl.done = True
+    tl.message = "replay"
+    return tl
