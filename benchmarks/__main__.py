@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import sys
 
-from . import bench_record, bench_startup
+from . import bench_record, bench_startup, bench_viewer
 
 
 def main() -> None:
     quick = "--quick" in sys.argv
     bench_startup.main(quick=quick)
     bench_record.main(quick=quick)
+    bench_viewer.main(quick=quick)
 
 
 if __name__ == "__main__":

@@ -193,15 +193,11 @@ class Viewer:
                 h.wxyz = wxyz(frames.body_quat[j, k])
             for s, h in zip(spec.springs, nodes.springs):
                 h.points = helix(frames.points[s.start][k], frames.points[s.end][k], turns=s.turns, radius=s.radius)
-            if self.show_trails.value:
-                _, ys = tl.recent(t_sample, 3.0)
-                if len(ys) > 1:
-                    names = [b.name for b in spec.bodies]
-                    j = names.index(spec.trail_body) if spec.trail_body in names else 0
-                    tr, yr = tl.recent(t_sample, 3.0)
-                    from ..scene import compute_frames
-
-                    pos = compute_frames(tl.model, spec, tr, yr).body_pos[j]
+            if self.show_trails.value and spec.bodies:
+                names = [b.name for b in spec.bodies]
+                j = names.index(spec.trail_body) if spec.trail_body in names else 0
+                _, pos = tl.recent(t_sample, 3.0, body=j)
+                if len(pos) > 1:
                     nodes.trail.points = np.stack([pos[:-1], pos[1:]], axis=1)
             if spec.loads and self.show_loads.value:
                 segs = np.stack([frames.load_origin[:, k], frames.load_origin[:, k] + frames.load_vector[:, k]], axis=1)
@@ -296,14 +292,14 @@ class Viewer:
         self.param_inputs, self.state_inputs = {}, {}
         with self.params_folder:
             for name, info in m.parameter_info.items():
-                h = gui.add_number(name, initial_value=m.parameters[name], hint=f"{info.description} [{info.unit}]; "
+                h = gui.add_number(name, initial_value=m.parameters[name], step=1e-9, hint=f"{info.description} [{info.unit}]; "
                                    f"allowed {info.allowed()}; {info.provenance}")
                 h.on_update(self._validator(name))
                 self.param_inputs[name] = h
             y0 = m.default_initial_state() if self.replay is None and self.y0 is None else (
                 self.replay.y[0] if self.replay is not None and len(self.replay) else m.default_initial_state())
             for name, value in zip(m.state_names, y0):
-                self.state_inputs[name] = gui.add_number(f"initial {name}", initial_value=float(value))
+                self.state_inputs[name] = gui.add_number(f"initial {name}", initial_value=float(value), step=1e-9)
             self.rerun_button = gui.add_button("Re-run")
         self.rerun_button.on_click(self._on_rerun)
         if self.plot is not None:
@@ -345,9 +341,9 @@ class Viewer:
             self._follow.add(client.client_id)
             return
         position = {"front": (0.0, -2.5 * L, -0.5 * L), "side": (2.5 * L, 0.0, -0.5 * L), "top": (0.0, 0.0, 2.5 * L)}[view]
-        client.camera.look_at = (0.0, 0.0, -0.5 * L)
-        client.camera.position = position
-        client.camera.up_direction = (0.0, 1.0, 0.0) if view == "top" else (0.0, 0.0, 1.0)
+        with client.atomic():
+            client.camera.position = position
+            client.camera.look_at = (0.0, 0.0, -0.5 * L)
 
     def _record(self, client: Any) -> None:
         from ..record import record

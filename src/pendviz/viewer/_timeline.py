@@ -51,15 +51,24 @@ class Timeline:
             k = max(0, int(np.searchsorted(self.t[c], time, side="right")) - 1)
             return self.frames[c], k, float(self.t[c][k]), self.y[c][k]
 
-    def recent(self, time: float, span: float) -> tuple[np.ndarray, np.ndarray]:
-        """Times and states in [time − span, time] (for plots and trails)."""
+    def recent(self, time: float, span: float, body: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Times and states in [time − span, time] (for plots), or with ``body`` the times and
+        that body's positions (for trails). Touches only the chunks in the window."""
         with self.lock:
-            if not self.t:
-                return np.zeros(0), np.zeros((0, self.model.state_size))
-            t = np.concatenate(self.t)
-            y = np.concatenate(self.y)
-        lo, hi = np.searchsorted(t, time - span), np.searchsorted(t, time, side="right")
-        return t[lo:hi], y[lo:hi]
+            ts, vs = [], []
+            for c in range(len(self.t) - 1, -1, -1):
+                t = self.t[c]
+                if t[-1] < time - span:
+                    break
+                if t[0] > time:
+                    continue
+                lo, hi = np.searchsorted(t, time - span), np.searchsorted(t, time, side="right")
+                ts.append(t[lo:hi])
+                vs.append(self.frames[c].body_pos[body][lo:hi] if body is not None else self.y[c][lo:hi])
+        if not ts:
+            width = 3 if body is not None else self.model.state_size
+            return np.zeros(0), np.zeros((0, width))
+        return np.concatenate(ts[::-1]), np.concatenate(vs[::-1])
 
 
 def fill(timeline: Timeline, current: Any, *, dt: float, y0: Any, method: str = "DOP853") -> None:
