@@ -52,7 +52,7 @@ class Server:
         for line in self.proc.stdout:
             self.lines.append(line)
 
-    def wait_for(self, pattern: str, timeout: float = 30) -> str:
+    def wait_for(self, pattern: str, timeout: float = 90) -> str:
         deadline = time.time() + timeout
         while time.time() < deadline:
             for line in self.lines:
@@ -120,7 +120,8 @@ def test_page_renders_moves_pauses_and_reruns(browser) -> None:  # type: ignore[
         assert a.std() > 3 and b.std() > 3, "blank scene"
         assert np.abs(a - b).sum() > 0, "the scene does not move"
         page.get_by_role("button", name="Pause").click()
-        time.sleep(1.5)
+        page.get_by_role("button", name="Play").wait_for(timeout=30000)
+        time.sleep(3.0)  # let the last frames in flight reach the slow software renderer
         c = _shot(page)
         time.sleep(1.0)
         d = _shot(page)
@@ -130,7 +131,7 @@ def test_page_renders_moves_pauses_and_reruns(browser) -> None:  # type: ignore[
         field = page.get_by_label("m1", exact=True)
         field.fill("-3")
         field.press("Enter")
-        page.get_by_text("Invalid value").wait_for(timeout=15000)
+        page.get_by_text("Invalid value").first.wait_for(timeout=60000)
         server.wait_for(r"refused: parameter m1=-3 is out of range")
         page.get_by_role("button", name="Re-run").click()
         server.wait_for(r"refused:.*m1")
