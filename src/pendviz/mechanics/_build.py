@@ -85,6 +85,8 @@ class Compiled:
     meta: dict[str, Any]
     functions: dict[str, Any]
     source: str
+    kernel_path: Path | None = None
+    """File of the array kernels (``rhs_into``) for compiled integrators, in the cache."""
     _vectorized: dict[str, Any] | None = None
 
     @property
@@ -174,15 +176,16 @@ def build(definition: ModelDefinition, *, use_cache: bool = True) -> Compiled:
     folder = cache_dir()
     code_path = folder / f"{definition.id}-{key}.py"
     meta_path = folder / f"{definition.id}-{key}.json"
-    if use_cache and code_path.exists() and meta_path.exists():
+    kernel_path = folder / f"pendviz_kernels_{definition.id.replace('-', '_')}_{key}.py"
+    if use_cache and code_path.exists() and meta_path.exists() and kernel_path.exists():
         try:
             source = code_path.read_text()
             meta = json.loads(meta_path.read_text())
             if meta.get("format") == FORMAT:
-                return Compiled(meta, _compile(source, definition.id), source)
+                return Compiled(meta, _compile(source, definition.id), source, kernel_path)
         except (OSError, ValueError, SyntaxError):
             pass  # a damaged cache entry is re-derived below
-    from ._codegen import generate_source
+    from ._codegen import generate_source, kernel_source
     from ._derive import derive
     from ._system import PlanarSystem
 
@@ -190,11 +193,16 @@ def build(definition: ModelDefinition, *, use_cache: bool = True) -> Compiled:
     definition.declare(system)
     derivation = derive(system)
     source = generate_source(derivation)
+    kernels = kernel_source(derivation)
     meta = _metadata(system, derivation)
     if use_cache:
         _write_atomic(code_path, source)
         _write_atomic(meta_path, json.dumps(meta, indent=1))
-    return Compiled(meta, _compile(source, definition.id), source)
+        _write_atomic(kernel_path, kernels)
+    if not kernel_path.exists():  # no writable cache: keep the kernels in a temporary file
+        kernel_path = Path(tempfile.mkdtemp(prefix="pendviz-")) / kernel_path.name
+        kernel_path.write_text(kernels)
+    return Compiled(meta, _compile(source, definition.id), source, kernel_path)
 
 
 def _write_atomic(path: Path, text: str) -> None:

@@ -64,10 +64,30 @@ def _grid(t0: float, t_end: float, t_eval: Any, dt: float | None, method: str) -
     return None
 
 
+BACKENDS = ("auto", "compiled", "python")
+"""``compiled``: numba kernels and integrators (DOP853, rk4); ``python``: scipy's solvers and the
+pure-Python RK4 over the generated code; ``auto``: compiled where numba is installed and the
+method and model allow it."""
+
+
+def _use_compiled(model: Model, method: str, backend: str) -> bool:
+    from . import _compiled
+
+    if backend not in BACKENDS:
+        raise InputError(f"unknown backend {backend!r}; allowed: {', '.join(BACKENDS)}")
+    if backend == "python":
+        return False
+    ok = method in ("DOP853", "rk4") and _compiled.supports(model) and _compiled.available()
+    if backend == "compiled" and not ok:
+        raise InputError(f"backend 'compiled' needs numba, method DOP853 or rk4, and a (q, q') state; "
+                         f"got method {method!r} for {model.id}")
+    return ok
+
+
 def integrate(
     model: Model, *, t_end: float, y0: Any = None, t_eval: Any = None, dt: float | None = None,
     method: str = "DOP853", rtol: float = 1e-9, atol: float = 1e-12, t0: float = 0.0,
-    max_step: float = math.inf, chunk_size: int = 2048,
+    max_step: float = math.inf, chunk_size: int = 2048, backend: str = "auto",
 ) -> Iterator[Chunk]:
     """Integrate ``model`` and yield the samples in chunks of about ``chunk_size`` rows.
 
@@ -90,6 +110,14 @@ def integrate(
     y = model.default_initial_state() if y0 is None else check_finite_state(model, y0)
     y = model.project_state(t0, y)
     grid = _grid(t0, t_end, t_eval, dt, method)
+    if _use_compiled(model, method, backend):
+        from . import _compiled
+
+        if method == "rk4":
+            yield from _compiled.rk4_chunks(model, y, t0, t_end, float(dt), BLOWUP, chunk_size)  # type: ignore[arg-type]
+        else:
+            yield from _compiled.dop853_chunks(model, y, t0, t_end, grid, rtol, atol, max_step, BLOWUP, chunk_size)
+        return
     if method == "rk4":
         yield from _rk4(model, y, t0, t_end, float(dt), chunk_size)  # type: ignore[arg-type]
     else:
@@ -237,7 +265,7 @@ def trajectory_from_chunks(model: Model, chunks: list[Chunk], *, method: str, se
 def simulate(
     model: Model, *, t_end: float, y0: Any = None, t_eval: Any = None, dt: float | None = None,
     method: str = "DOP853", rtol: float = 1e-9, atol: float = 1e-12, t0: float = 0.0,
-    max_step: float = math.inf,
+    max_step: float = math.inf, backend: str = "auto",
 ) -> Trajectory:
     """Integrate ``model`` from ``t0`` to ``t_end``.
 
@@ -251,6 +279,8 @@ def simulate(
         rtol, atol: tolerances of the adaptive methods.
         t0: start time.
         max_step: largest step of the adaptive methods.
+        backend: ``"auto"`` (compiled where possible), ``"compiled"`` or ``"python"`` (scipy);
+            see :data:`BACKENDS`.
 
     Returns:
         A :class:`Trajectory`. A diverging or failing run returns what it computed up to then,
@@ -258,6 +288,7 @@ def simulate(
         ``status == INTERRUPTED``.
     """
     chunks = list(integrate(model, t_end=t_end, y0=y0, t_eval=t_eval, dt=dt, method=method, rtol=rtol,
-                            atol=atol, t0=t0, max_step=max_step))
-    settings = {"t0": t0, "t_end": float(t_end), "dt": dt, "rtol": rtol, "atol": atol, "method": method}
+                            atol=atol, t0=t0, max_step=max_step, backend=backend))
+    settings = {"t0": t0, "t_end": float(t_end), "dt": dt, "rtol": rtol, "atol": atol, "method": method,
+                "backend": backend}
     return trajectory_from_chunks(model, chunks, method=method, settings=settings)

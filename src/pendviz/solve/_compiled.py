@@ -1,0 +1,148 @@
+"""Running a model's compiled integrators (numba): DOP853 with dense output, fixed-step RK4 and
+batches over cores. The kernels are the model's generated ``rhs_into`` plus
+``_kernel_template.py``, assembled into one file in the derivation cache so that numba caches
+the machine code per model."""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import math
+import os
+from collections.abc import Iterator
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+
+from ..models import Model
+from ._trajectory import FAILED, INTERRUPTED, SUCCESS
+
+_TEMPLATE = Path(__file__).with_name("_kernel_template.py")
+_MODULES: dict[str, ModuleType] = {}
+
+
+def available() -> bool:
+    """Whether numba can be used (``PENDVIZ_NO_NUMBA=1`` forces the Python path)."""
+    if os.environ.get("PENDVIZ_NO_NUMBA"):
+        return False
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def supports(model: Model) -> bool:
+    """Models whose state is (q, q'): all but the massless-junction form of series-springs."""
+    return not model.massless_junction
+
+
+def kernels(model: Model) -> ModuleType:
+    """The compiled kernel module of ``model`` (compiled on first use, cached on disk)."""
+    base = model._compiled.kernel_path
+    template = _TEMPLATE.read_text()
+    digest = hashlib.sha256(template.encode()).hexdigest()[:10]
+    path = base.with_name(f"{base.stem}_{digest}.py")
+    key = str(path)
+    if key not in _MODULES:
+        if not path.exists():
+            tmp = path.with_suffix(".tmp")
+            tmp.write_text(base.read_text() + "\n\n" + template)
+            os.replace(tmp, path)
+        spec = importlib.util.spec_from_file_location(path.stem, path)
+        module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
+        spec.loader.exec_module(module)  # type: ignore[union-attr]
+        _MODULES[key] = module
+    return _MODULES[key]
+
+
+def parameters(model: Model) -> np.ndarray:
+    return np.array(model._p, dtype=float)
+
+
+def rhs(model: Model, t: float, y: Any) -> np.ndarray:
+    """The compiled right-hand side at one state (for tests and benchmarks)."""
+    out = np.empty(model.state_size)
+    kernels(model).rhs(float(t), np.asarray(y, dtype=float), parameters(model), out)
+    return out
+
+
+def dop853_chunks(model: Model, y0: np.ndarray, t0: float, t_end: float, grid: np.ndarray | None, rtol: float,
+                  atol: float, max_step: float, blowup: float, chunk_size: int) -> Iterator[Any]:
+    from ._simulate import Chunk
+
+    k = kernels(model)
+    p = parameters(model)
+    n = model.state_size
+    y = np.array(y0, dtype=float)
+    f = np.empty(n)
+    k.rhs(t0, y, p, f)
+    max_step = float(max_step) if math.isfinite(max_step) else np.inf
+    st = np.array([t0, k.first_step(t0, y, f, t_end, max_step, rtol, atol, p), 0.0, 0.0, 0.0, 0.0, 2.0])
+    g = np.zeros(0) if grid is None else np.asarray(grid, dtype=float)
+    F, y_old = np.zeros((7, n)), np.zeros(n)
+    first_t, first_y = [], []
+    if grid is None or (g.size and g[0] == t0):
+        first_t, first_y = [t0], [y.copy()]
+        if grid is not None:
+            st[2] = 1.0
+    out_t, out_y = np.empty(chunk_size), np.empty((chunk_size, n))
+    status, message = SUCCESS, f"reached t_end = {t_end:g}"
+    pending: tuple[list[float], list[np.ndarray]] = (first_t, first_y)
+    while True:
+        try:
+            code, written = k.dop853_run(st, y, f, F, y_old, t_end, g, out_t, out_y, rtol, atol, max_step, blowup, p)
+        except KeyboardInterrupt:
+            status, message = INTERRUPTED, f"interrupted at t = {st[0]:.9g}"
+            break
+        ts = np.concatenate([np.array(pending[0]), out_t[:written]])
+        ys = np.concatenate([np.array(pending[1]).reshape(-1, n), out_y[:written]])
+        pending = ([], [])
+        if code == 0:
+            yield Chunk(ts, ys, int(st[6]))
+            continue
+        if code == -1:
+            status, message = FAILED, (f"solver failed at t = {st[0]:.9g}: Required step size is less than spacing "
+                                       "between numbers.")
+        elif code == -2:
+            status, message = FAILED, f"diverged (non-finite or > {blowup:g} state) at t = {st[0]:.9g}"
+        yield Chunk(ts, ys, int(st[6]), status, message)
+        return
+    yield Chunk(np.array(pending[0]), np.array(pending[1]).reshape(-1, n), int(st[6]), status, message)
+
+
+def rk4_chunks(model: Model, y0: np.ndarray, t0: float, t_end: float, dt: float, blowup: float,
+               chunk_size: int) -> Iterator[Any]:
+    from ._simulate import Chunk
+
+    k = kernels(model)
+    p = parameters(model)
+    n = model.state_size
+    y = np.array(y0, dtype=float)
+    n_steps = int(math.floor((t_end - t0) / dt + 1e-9))
+    last = t_end - (t0 + n_steps * dt)
+    last = last if last > 1e-9 * dt else 0.0
+    st = np.array([t0, 0.0, 0.0])
+    out_t, out_y = np.empty(chunk_size), np.empty((chunk_size, n))
+    pending_t, pending_y = [t0], [y.copy()]
+    while True:
+        try:
+            code, written = k.rk4_run(st, y, dt, n_steps, last, out_t, out_y, blowup, p)
+        except KeyboardInterrupt:
+            yield Chunk(np.array(pending_t), np.array(pending_y).reshape(-1, n), int(st[2]), INTERRUPTED,
+                        f"interrupted at t = {t0 + st[1] * dt:.9g}")
+            return
+        ts = np.concatenate([np.array(pending_t), out_t[:written]])
+        ys = np.concatenate([np.array(pending_y).reshape(-1, n), out_y[:written]])
+        pending_t, pending_y = [], []
+        if code == 0:
+            yield Chunk(ts, ys, int(st[2]))
+            continue
+        if code == 1:
+            yield Chunk(ts, ys, int(st[2]), SUCCESS, f"reached t_end = {t_end:g}")
+        else:
+            t_bad = t0 + st[1] * dt if st[1] <= n_steps else t_end
+            yield Chunk(ts, ys, int(st[2]), FAILED, f"diverged (non-finite or > {blowup:g} state) at t = {t_bad:.9g}")
+        return

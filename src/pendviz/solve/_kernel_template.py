@@ -1,0 +1,299 @@
+"""Compiled integrators (numba), appended as text to each model's generated ``rhs_into`` so that
+numba can cache them per model on disk (a function taking another jitted function as an argument
+is recompiled in every process). Not imported on its own.
+
+The adaptive method is scipy's DOP853 (Dormand–Prince 8(5,3), Hairer's step-size control and
+dense output) re-expressed over scipy's own coefficient tables, so it takes the same steps as
+``scipy.integrate.DOP853`` up to rounding.
+"""
+# ruff: noqa: F821  (rhs_into is defined by the generated code this text is appended to)
+
+import numpy as _np
+from numba import njit as _njit
+from numba import prange as _prange
+from scipy.integrate._ivp import dop853_coefficients as _dc
+
+_A = _np.ascontiguousarray(_dc.A)
+_B = _np.ascontiguousarray(_dc.B)
+_C = _np.ascontiguousarray(_dc.C)
+_E3 = _np.ascontiguousarray(_dc.E3)
+_E5 = _np.ascontiguousarray(_dc.E5)
+_D = _np.ascontiguousarray(_dc.D)
+_SAFETY = 0.9
+_MIN_FACTOR = 0.2
+_MAX_FACTOR = 10.0
+_EXPONENT = -1.0 / 8.0
+
+rhs = _njit(cache=True)(rhs_into)
+
+
+@_njit(cache=True)
+def _rms(x):
+    s = 0.0
+    for v in x:
+        s += v * v
+    return (s / x.size) ** 0.5
+
+
+@_njit(cache=True)
+def first_step(t0, y0, f0, t_bound, max_step, rtol, atol, p):
+    """scipy's select_initial_step for an 8th-order method with a 7th-order error estimate."""
+    n = y0.size
+    scale = atol + _np.abs(y0) * rtol
+    d0 = _rms(y0 / scale)
+    d1 = _rms(f0 / scale)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    interval = abs(t_bound - t0)
+    h0 = min(h0, interval)
+    y1 = y0 + h0 * f0
+    f1 = _np.empty(n)
+    rhs(t0 + h0, y1, p, f1)
+    d2 = _rms((f1 - f0) / scale) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+    return min(100 * h0, h1, interval, max_step)
+
+
+@_njit(cache=True)
+def _dense(x, F, y_old, out):
+    n = y_old.size
+    for k in range(n):
+        out[k] = 0.0
+    for i in range(F.shape[0] - 1, -1, -1):
+        for k in range(n):
+            out[k] += F[i, k]
+        j = F.shape[0] - 1 - i
+        for k in range(n):
+            out[k] *= x if j % 2 == 0 else 1.0 - x
+    for k in range(n):
+        out[k] += y_old[k]
+
+
+@_njit(cache=True)
+def dop853_run(st, y, f, F, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_step, blowup, p):
+    """Advance until ``out_t`` is full, ``t_bound`` is reached or the run fails.
+
+    ``st`` = [t, h_abs, grid index, pending (0/1), t_old, h, nfev]: the integrator's state
+    between calls (a step's dense output ``F``/``y_old`` may still owe grid points). With an empty
+    ``grid`` every step is an output sample. Returns (status, samples written): status 0 = buffer
+    full, 1 = reached t_bound, -1 = step size too small, -2 = non-finite or beyond ``blowup``.
+    """
+    n = y.size
+    cap = out_t.size
+    nout = 0
+    K = _np.empty((16, n))
+    y_new = _np.empty(n)
+    f_new = _np.empty(n)
+    tmp = _np.empty(n)
+    t, h_abs, gi = st[0], st[1], int(st[2])
+    nfev = st[6]
+    if st[3] > 0:  # grid points owed by the last step's interpolant
+        t_old, h = st[4], st[5]
+        while gi < grid.size and grid[gi] <= t and nout < cap:
+            _dense((grid[gi] - t_old) / h, F, y_old, tmp)
+            out_t[nout] = grid[gi]
+            out_y[nout, :] = tmp
+            gi += 1
+            nout += 1
+        st[3] = 1.0 if (gi < grid.size and grid[gi] <= t) else 0.0
+        if st[3] > 0:
+            st[2] = gi
+            return 0, nout
+    status = 0
+    while True:
+        if t >= t_bound:
+            status = 1
+            break
+        if nout >= cap:
+            break
+        min_step = 10 * abs(_np.nextafter(t, _np.inf) - t)
+        if h_abs > max_step:
+            h_abs = max_step
+        elif h_abs < min_step:
+            h_abs = min_step
+        accepted = False
+        rejected = False
+        h = 0.0
+        t_new = t
+        while not accepted:
+            if h_abs < min_step:
+                st[0], st[1], st[2], st[6] = t, h_abs, gi, nfev
+                return -1, nout
+            t_new = t + h_abs
+            if t_new - t_bound > 0:
+                t_new = t_bound
+            h = t_new - t
+            h_abs = abs(h)
+            K[0, :] = f
+            for s in range(1, 12):
+                for k in range(n):
+                    acc = 0.0
+                    for j in range(s):
+                        acc += K[j, k] * _A[s, j]
+                    tmp[k] = y[k] + acc * h
+                rhs(t + _C[s] * h, tmp, p, K[s])
+            for k in range(n):
+                acc = 0.0
+                for j in range(12):
+                    acc += K[j, k] * _B[j]
+                y_new[k] = y[k] + h * acc
+            rhs(t + h, y_new, p, f_new)
+            K[12, :] = f_new
+            nfev += 12
+            e5 = 0.0
+            e3 = 0.0
+            for k in range(n):
+                sc = atol + max(abs(y[k]), abs(y_new[k])) * rtol
+                a5 = 0.0
+                a3 = 0.0
+                for j in range(13):
+                    a5 += K[j, k] * _E5[j]
+                    a3 += K[j, k] * _E3[j]
+                e5 += (a5 / sc) ** 2
+                e3 += (a3 / sc) ** 2
+            if e5 == 0.0 and e3 == 0.0:
+                error_norm = 0.0
+            else:
+                error_norm = abs(h) * e5 / ((e5 + 0.01 * e3) * n) ** 0.5
+            if error_norm < 1:
+                if error_norm == 0:
+                    factor = _MAX_FACTOR
+                else:
+                    factor = min(_MAX_FACTOR, _SAFETY * error_norm ** _EXPONENT)
+                if rejected:
+                    factor = min(1.0, factor)
+                h_abs *= factor
+                accepted = True
+            else:
+                h_abs *= max(_MIN_FACTOR, _SAFETY * error_norm ** _EXPONENT)
+                rejected = True
+        bad = False
+        for k in range(n):
+            if not (abs(y_new[k]) <= blowup):
+                bad = True
+        if bad:
+            status = -2
+            t = t_new
+            break
+        if grid.size == 0:
+            out_t[nout] = t_new
+            out_y[nout, :] = y_new
+            nout += 1
+        elif gi < grid.size and grid[gi] <= t_new:
+            for s in range(13, 16):
+                for k in range(n):
+                    acc = 0.0
+                    for j in range(s):
+                        acc += K[j, k] * _A[s, j]
+                    tmp[k] = y[k] + acc * h
+                rhs(t + _C[s] * h, tmp, p, K[s])
+            nfev += 3
+            for k in range(n):
+                dlt = y_new[k] - y[k]
+                F[0, k] = dlt
+                F[1, k] = h * f[k] - dlt
+                F[2, k] = 2 * dlt - h * (f_new[k] + f[k])
+                for i in range(4):
+                    acc = 0.0
+                    for j in range(16):
+                        acc += _D[i, j] * K[j, k]
+                    F[3 + i, k] = h * acc
+                y_old[k] = y[k]
+            while gi < grid.size and grid[gi] <= t_new and nout < cap:
+                _dense((grid[gi] - t) / h, F, y_old, tmp)
+                out_t[nout] = grid[gi]
+                out_y[nout, :] = tmp
+                gi += 1
+                nout += 1
+            if gi < grid.size and grid[gi] <= t_new:
+                st[3], st[4], st[5] = 1.0, t, h
+                t = t_new
+                y[:] = y_new
+                f[:] = f_new
+                break
+        t = t_new
+        y[:] = y_new
+        f[:] = f_new
+    st[0], st[1], st[2], st[6] = t, h_abs, gi, nfev
+    return status, nout
+
+
+@_njit(cache=True)
+def rk4_run(st, y, dt, n_steps, last, out_t, out_y, blowup, p):
+    """Classical RK4 with step dt (the last step ``last`` if > 0). ``st`` = [t0, k, nfev]."""
+    n = y.size
+    k1 = _np.empty(n)
+    k2 = _np.empty(n)
+    k3 = _np.empty(n)
+    k4 = _np.empty(n)
+    tmp = _np.empty(n)
+    t0, k, nfev = st[0], int(st[1]), st[2]
+    total = n_steps + (1 if last > 0 else 0)
+    nout = 0
+    status = 0
+    while nout < out_t.size:
+        if k >= total:
+            status = 1
+            break
+        h = dt if k < n_steps else last
+        t = t0 + k * dt
+        rhs(t, y, p, k1)
+        for i in range(n):
+            tmp[i] = y[i] + h / 2 * k1[i]
+        rhs(t + h / 2, tmp, p, k2)
+        for i in range(n):
+            tmp[i] = y[i] + h / 2 * k2[i]
+        rhs(t + h / 2, tmp, p, k3)
+        for i in range(n):
+            tmp[i] = y[i] + h * k3[i]
+        rhs(t + h, tmp, p, k4)
+        nfev += 4
+        bad = False
+        for i in range(n):
+            tmp[i] = y[i] + h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
+            if not (abs(tmp[i]) <= blowup):
+                bad = True
+        k += 1
+        t_new = t0 + k * dt if k <= n_steps else t0 + n_steps * dt + last
+        if bad:
+            status = -2
+            st[0], st[1], st[2] = t0, k, nfev
+            return status, nout
+        y[:] = tmp
+        out_t[nout] = t_new
+        out_y[nout, :] = y
+        nout += 1
+    st[1], st[2] = k, nfev
+    return status, nout
+
+
+@_njit(cache=True, parallel=True)
+def dop853_batch(Y0, P, t0, t_bound, grid, rtol, atol, max_step, blowup, out_y, status, nfev):
+    """Integrate every row of Y0 with the parameters of the same row of P onto ``grid``."""
+    for b in _prange(Y0.shape[0]):
+        n = Y0.shape[1]
+        y = Y0[b].copy()
+        f = _np.empty(n)
+        rhs(t0, y, P[b], f)
+        st = _np.zeros(7)
+        st[0] = t0
+        st[1] = first_step(t0, y, f, t_bound, max_step, rtol, atol, P[b])
+        st[6] = 1.0 + 1.0
+        F = _np.zeros((7, n))
+        y_old = _np.zeros(n)
+        out_t = _np.empty(grid.size)
+        start = 0
+        if grid.size > 0 and grid[0] == t0:
+            out_y[b, 0, :] = y
+            out_t[0] = t0
+            start = 1
+            st[2] = 1.0
+        code, written = dop853_run(st, y, f, F, y_old, t_bound, grid, out_t[start:], out_y[b, start:], rtol, atol,
+                                   max_step, blowup, P[b])
+        status[b] = code if code != 0 else 1
+        nfev[b] = st[6]
+        for i in range(start + written, grid.size):
+            for k in range(n):
+                out_y[b, i, k] = _np.nan
