@@ -17,10 +17,11 @@ from .solve import METHODS as METHODS
 from .solve import Trajectory as Trajectory
 from .solve import integrate as integrate
 from .solve import simulate as simulate
+from .solve import simulate_batch as simulate_batch
 
 from . import replay as replay  # noqa: E402  (reads recordings; imports rerun/mcap lazily)
 
 __all__ = [
     "InputError", "Linearization", "METHODS", "Model", "ModelDefinition", "Trajectory", "__version__",
-    "build_model", "integrate", "load_model", "models", "replay", "simulate",
+    "build_model", "integrate", "load_model", "models", "replay", "simulate", "simulate_batch",
 ]

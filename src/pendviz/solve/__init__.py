@@ -9,3 +9,6 @@ from ._trajectory import FAILED as FAILED
 from ._trajectory import INTERRUPTED as INTERRUPTED
 from ._trajectory import SUCCESS as SUCCESS
 from ._trajectory import Trajectory as Trajectory
+from ._batch import Batch as Batch
+from ._batch import simulate_batch as simulate_batch
+from ._simulate import BACKENDS as BACKENDS

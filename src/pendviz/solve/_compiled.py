@@ -9,6 +9,7 @@ import hashlib
 import importlib.util
 import math
 import os
+import sys
 from collections.abc import Iterator
 from pathlib import Path
 from types import ModuleType
@@ -53,6 +54,7 @@ def kernels(model: Model) -> ModuleType:
             os.replace(tmp, path)
         spec = importlib.util.spec_from_file_location(path.stem, path)
         module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
+        sys.modules[path.stem] = module  # numba's disk cache re-imports the module by name
         spec.loader.exec_module(module)  # type: ignore[union-attr]
         _MODULES[key] = module
     return _MODULES[key]

@@ -1,0 +1,78 @@
+"""Many trajectories in one call: parameter sets and/or initial states, integrated on all cores
+by the compiled DOP853 (or one by one through ``simulate`` where numba is unavailable)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .._errors import InputError
+from ..models import Model
+from ._simulate import BLOWUP, _grid, _use_compiled, simulate
+from ._trajectory import FAILED, SUCCESS
+
+
+@dataclass(frozen=True)
+class Batch:
+    """Results of a batch: ``y[b, k]`` is the state of trajectory b at ``t[k]`` (NaN after a
+    failure); ``status[b]`` is SUCCESS or FAILED."""
+
+    t: np.ndarray
+    y: np.ndarray
+    status: np.ndarray
+    nfev: np.ndarray
+    parameters: list[dict[str, float]]
+
+
+def simulate_batch(
+    model: Model, *, t_end: float, t_eval: Any = None, dt: float | None = None,
+    y0: Sequence[Any] | None = None, parameters: Sequence[Mapping[str, float]] | None = None,
+    rtol: float = 1e-9, atol: float = 1e-12, max_step: float = math.inf, backend: str = "auto",
+    threads: int | None = None,
+) -> Batch:
+    """Integrate B trajectories of ``model`` onto one time grid (``t_eval`` or every ``dt``).
+
+    ``y0`` gives B initial states and/or ``parameters`` B sets of overrides (each validated like
+    ``load_model``); a single one of them is repeated. ``threads`` caps the cores used.
+    """
+    if y0 is None and parameters is None:
+        raise InputError("simulate_batch needs y0= or parameters= (a list of initial states or overrides)")
+    count = len(y0) if y0 is not None else len(parameters)  # type: ignore[arg-type]
+    if parameters is not None and y0 is not None and len(parameters) != count:
+        raise InputError(f"y0 has {count} states but parameters has {len(parameters)} sets")
+    models = [model.with_parameters(**dict(p)) for p in parameters] if parameters is not None else [model] * count
+    states = [m.default_initial_state() if y0 is None else np.asarray(y0[i], dtype=float) for i, m in enumerate(models)]
+    grid = _grid(0.0, float(t_end), t_eval, dt, "DOP853")
+    if grid is None:
+        raise InputError("simulate_batch needs a common time grid: give t_eval or dt")
+    params = [dict(m.parameters) for m in models]
+    if not _use_compiled(model, "DOP853", backend):
+        runs = [simulate(m, t_end=t_end, y0=s, t_eval=grid, rtol=rtol, atol=atol, max_step=max_step, backend="python")
+                for m, s in zip(models, states)]
+        y = np.full((count, grid.size, model.state_size), np.nan)
+        for b, r in enumerate(runs):
+            y[b, : len(r)] = r.y
+        return Batch(grid, y, np.array([r.status for r in runs]), np.array([r.nfev for r in runs]), params)
+    from numba import get_num_threads, set_num_threads
+
+    from . import _compiled
+
+    k = _compiled.kernels(model)
+    Y0 = np.array([np.asarray(s, dtype=float) for s in states])
+    P = np.array([_compiled.parameters(m) for m in models])
+    out = np.empty((count, grid.size, model.state_size))
+    status = np.zeros(count, dtype=np.int64)
+    nfev = np.zeros(count)
+    previous = get_num_threads()
+    if threads is not None:
+        set_num_threads(max(1, min(int(threads), previous)))
+    try:
+        k.dop853_batch(Y0, P, 0.0, float(t_end), grid, float(rtol), float(atol),
+                       float(max_step) if math.isfinite(max_step) else np.inf, BLOWUP, out, status, nfev)
+    finally:
+        set_num_threads(previous)
+    return Batch(grid, out, np.where(status == 1, SUCCESS, FAILED), nfev.astype(np.int64), params)

@@ -1,0 +1,120 @@
+"""The compiled path (numba kernels and integrators) against the Python path: the same
+right-hand side, the same adaptive steps and trajectories, identical batches."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import pendviz
+from pendviz.solve import _compiled
+from tests.components import require
+
+COMPILED_IDS = ["trbp", "triple-pendulum", "spring-pendulum", "rotating-spring-pendulum", "duffing", "series-springs-m1"]
+
+
+def _model(name: str) -> pendviz.Model:
+    if name == "series-springs-m1":
+        return pendviz.load_model("series-springs", m1=0.01)
+    return pendviz.load_model(name, **({"f3": 0.05} if name == "trbp" else {}))
+
+
+@pytest.fixture(autouse=True)
+def _numba() -> None:
+    require("numba", _compiled.available())
+
+
+@pytest.mark.parametrize("name", COMPILED_IDS)
+def test_compiled_rhs_equals_generated_python(name: str, rng: np.random.Generator) -> None:
+    m = _model(name)
+    for _ in range(50):
+        y = rng.uniform(-1, 1, m.state_size) + m.default_initial_state()
+        t = float(rng.uniform(0, 50))
+        ref = m.rhs(t, y)
+        assert np.max(np.abs(_compiled.rhs(m, t, y) - ref)) <= 1e-12 * max(1.0, np.max(np.abs(ref)))
+
+
+@pytest.mark.parametrize("name", COMPILED_IDS)
+def test_compiled_dop853_takes_scipys_steps(name: str) -> None:
+    """Same number of evaluations as scipy's DOP853 and the same samples to rounding."""
+    m = _model(name)
+    T = 5 * 2 * np.pi / m.natural_frequencies().min()
+    a = pendviz.simulate(m, t_end=T, dt=T / 200, rtol=1e-10, atol=1e-13, backend="compiled")
+    b = pendviz.simulate(m, t_end=T, dt=T / 200, rtol=1e-10, atol=1e-13, backend="python")
+    assert a.success and b.success
+    np.testing.assert_array_equal(a.t, b.t)
+    assert abs(a.nfev - b.nfev) <= 0.03 * b.nfev  # last-bit differences of sin/cos can flip a step decision
+    assert np.max(np.abs(a.y - b.y)) < 1e-8
+
+
+@pytest.mark.parametrize("name", ["trbp", "triple-pendulum", "duffing"])
+def test_compiled_rk4_equals_python_rk4(name: str) -> None:
+    m = _model(name)
+    a = pendviz.simulate(m, t_end=7.05, dt=0.01, method="rk4", backend="compiled")
+    b = pendviz.simulate(m, t_end=7.05, dt=0.01, method="rk4", backend="python")
+    np.testing.assert_array_equal(a.t, b.t)
+    assert np.max(np.abs(a.y - b.y)) < 1e-12
+
+
+def test_solver_steps_output_matches_python() -> None:
+    """Without t_eval or dt the samples are the solver's own steps, as with scipy (the error
+    estimate is a difference of large stage sums, so summation order shows at ~1e-7 in h)."""
+    m = _model("duffing")
+    a = pendviz.simulate(m, t_end=20.0, backend="compiled")
+    b = pendviz.simulate(m, t_end=20.0, backend="python")
+    assert len(a) == len(b) and a.nfev == b.nfev
+    np.testing.assert_allclose(a.t, b.t, rtol=1e-5)
+    np.testing.assert_allclose(a.t[-1], 20.0)
+
+
+def test_chunks_do_not_change_the_result() -> None:
+    """A run streamed in small chunks equals the one-shot run, bit for bit."""
+    from pendviz.solve import integrate
+
+    m = _model("triple-pendulum")
+    whole = pendviz.simulate(m, t_end=10.0, dt=0.01)
+    chunks = list(integrate(m, t_end=10.0, dt=0.01, chunk_size=7))
+    np.testing.assert_array_equal(np.concatenate([c.t for c in chunks]), whole.t)
+    np.testing.assert_array_equal(np.concatenate([c.y for c in chunks]), whole.y)
+
+
+def test_batch_equals_one_by_one() -> None:
+    m = _model("trbp")
+    sets = [{"sigma3": s, "f3": f} for s, f in zip(np.linspace(-0.3, 0.3, 6), np.linspace(0.01, 0.08, 6))]
+    batch = pendviz.simulate_batch(m, t_end=60.0, dt=0.5, parameters=sets)
+    assert np.all(batch.status == 0)
+    for i, p in enumerate(sets):
+        one = pendviz.simulate(m.with_parameters(**p), t_end=60.0, dt=0.5)
+        np.testing.assert_array_equal(batch.y[i], one.y)
+    states = [m.default_initial_state() * (1 + 0.1 * k) for k in range(4)]
+    b2 = pendviz.simulate_batch(m, t_end=20.0, dt=0.5, y0=states)
+    for i, y0 in enumerate(states):
+        np.testing.assert_array_equal(b2.y[i], pendviz.simulate(m, t_end=20.0, dt=0.5, y0=y0).y)
+
+
+def test_compiled_divergence_keeps_the_samples() -> None:
+    m = pendviz.load_model("duffing", alpha=-1.0, F=1.0)
+    a = pendviz.simulate(m, t_end=100.0, dt=0.01, backend="compiled")
+    b = pendviz.simulate(m, t_end=100.0, dt=0.01, backend="python")
+    assert a.status == b.status == pendviz.solve.FAILED
+    assert "diverged" in a.message and len(a) == len(b)
+    np.testing.assert_allclose(a.y, b.y, rtol=1e-9, atol=1e-9)
+
+
+def test_without_numba_the_python_path_is_chosen() -> None:
+    code = ("import pendviz; m = pendviz.load_model('duffing'); r = pendviz.simulate(m, t_end=1.0, dt=0.1); "
+            "import sys; print(r.success, 'numba' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env={**os.environ, "PENDVIZ_NO_NUMBA": "1"}, check=True)
+    assert out.stdout.split() == ["True", "False"]
+
+
+def test_massless_junction_falls_back_and_compiled_is_refused() -> None:
+    m = pendviz.load_model("series-springs")
+    assert pendviz.simulate(m, t_end=0.5, dt=0.1).success
+    with pytest.raises(pendviz.InputError, match="backend 'compiled'"):
+        pendviz.simulate(m, t_end=0.5, dt=0.1, backend="compiled")
