@@ -113,8 +113,15 @@ def test_without_numba_the_python_path_is_chosen() -> None:
     assert out.stdout.split() == ["True", "False"]
 
 
-def test_massless_junction_falls_back_and_compiled_is_refused() -> None:
-    m = pendviz.load_model("series-springs")
-    assert pendviz.simulate(m, t_end=0.5, dt=0.1).success
-    with pytest.raises(pendviz.InputError, match="backend 'compiled'"):
-        pendviz.simulate(m, t_end=0.5, dt=0.1, backend="compiled")
+@pytest.mark.parametrize("over", [{}, {"c1": 0.0, "c2": 0.0}], ids=["first-order junction", "algebraic junction"])
+def test_massless_junction_compiled_equals_python(over: dict, rng: np.random.Generator) -> None:
+    """The compiled junction kernel: same right-hand side, same motion to tolerance."""
+    m = pendviz.load_model("series-springs", **over)
+    for _ in range(20):
+        y = m.default_initial_state() + np.concatenate([[0.0, 0.0], rng.uniform(-0.5, 0.5, 3)])
+        y = m.project_state(0.0, y)
+        ref = m.rhs(0.7, y)
+        assert np.max(np.abs(_compiled.rhs(m, 0.7, y) - ref)) <= 1e-11 * max(1.0, np.max(np.abs(ref)))
+    a = pendviz.simulate(m, t_end=3.0, dt=0.01, backend="compiled", rtol=1e-11, atol=1e-13)
+    b = pendviz.simulate(m, t_end=3.0, dt=0.01, backend="python", rtol=1e-11, atol=1e-13)
+    assert np.max(np.abs(a.y - b.y)) < 1e-8

@@ -185,7 +185,7 @@ def build(definition: ModelDefinition, *, use_cache: bool = True) -> Compiled:
                 return Compiled(meta, _compile(source, definition.id), source, kernel_path)
         except (OSError, ValueError, SyntaxError):
             pass  # a damaged cache entry is re-derived below
-    from ._codegen import generate_source, kernel_source
+    from ._codegen import generate_source, junction_kernel_source, kernel_source
     from ._derive import derive
     from ._system import PlanarSystem
 
@@ -193,7 +193,12 @@ def build(definition: ModelDefinition, *, use_cache: bool = True) -> Compiled:
     definition.declare(system)
     derivation = derive(system)
     source = generate_source(derivation)
-    kernels = kernel_source(derivation)
+    kernels = kernel_source(derivation) if system.junction is None else junction_kernel_source(derivation)
+    if system.junction is not None:
+        from pathlib import Path as _P
+
+        template = _P(__file__).parents[1] / "solve" / "_junction_template.py"
+        kernels += "\n\n" + template.read_text()
     meta = _metadata(system, derivation)
     if use_cache:
         _write_atomic(code_path, source)

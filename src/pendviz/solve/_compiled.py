@@ -36,15 +36,15 @@ def available() -> bool:
 
 
 def supports(model: Model) -> bool:
-    """Models whose state is (q, q'): all but the massless-junction form of series-springs."""
-    return not model.massless_junction
+    """Every model: (q, q') states, and the massless-junction form (q, u) of series-springs."""
+    return True
 
 
 def kernels(model: Model) -> ModuleType:
     """The compiled kernel module of ``model`` (compiled on first use, cached on disk)."""
     base = model._compiled.kernel_path
     template = _TEMPLATE.read_text()
-    digest = hashlib.sha256(template.encode()).hexdigest()[:10]
+    digest = hashlib.sha256((template + _TEMPLATE.with_name("_junction_template.py").read_text()).encode()).hexdigest()[:10]
     path = base.with_name(f"{base.stem}_{digest}.py")
     key = str(path)
     if key not in _MODULES:

@@ -114,9 +114,15 @@ def integrate(
         from . import _compiled
 
         if method == "rk4":
-            yield from _compiled.rk4_chunks(model, y, t0, t_end, float(dt), BLOWUP, chunk_size)  # type: ignore[arg-type]
+            stream = _compiled.rk4_chunks(model, y, t0, t_end, float(dt), BLOWUP, chunk_size)  # type: ignore[arg-type]
         else:
-            yield from _compiled.dop853_chunks(model, y, t0, t_end, grid, rtol, atol, max_step, BLOWUP, chunk_size)
+            stream = _compiled.dop853_chunks(model, y, t0, t_end, grid, rtol, atol, max_step, BLOWUP, chunk_size)
+        if model.massless_junction and model.algebraic_junction:  # report the exactly projected state
+            for c in stream:
+                ys = np.array([model.project_state(ti, yi) for ti, yi in zip(c.t.tolist(), c.y)]).reshape(c.y.shape)
+                yield Chunk(c.t, ys, c.nfev, c.status, c.message)
+        else:
+            yield from stream
         return
     if method == "rk4":
         yield from _rk4(model, y, t0, t_end, float(dt), chunk_size)  # type: ignore[arg-type]
