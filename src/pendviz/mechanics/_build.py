@@ -20,7 +20,7 @@ from typing import Any
 
 from ._info import BodyInfo, CoordinateInfo, ExcitationInfo, ParameterInfo, SpringInfo
 
-FORMAT = 4
+FORMAT = 5
 
 
 @dataclass(frozen=True)
@@ -181,7 +181,7 @@ def build(definition: ModelDefinition, *, use_cache: bool = True) -> Compiled:
         try:
             source = code_path.read_text()
             meta = json.loads(meta_path.read_text())
-            if meta.get("format") == FORMAT:
+            if meta.get("format") == FORMAT and (not meta.get("junction") or _junction_path(kernel_path).exists()):
                 return Compiled(meta, _compile(source, definition.id), source, kernel_path)
         except (OSError, ValueError, SyntaxError):
             pass  # a damaged cache entry is re-derived below
@@ -193,21 +193,28 @@ def build(definition: ModelDefinition, *, use_cache: bool = True) -> Compiled:
     definition.declare(system)
     derivation = derive(system)
     source = generate_source(derivation)
-    kernels = kernel_source(derivation) if system.junction is None else junction_kernel_source(derivation)
+    kernels = kernel_source(derivation)
+    junction_kernels = None
     if system.junction is not None:
-        from pathlib import Path as _P
-
-        template = _P(__file__).parents[1] / "solve" / "_junction_template.py"
-        kernels += "\n\n" + template.read_text()
+        template = Path(__file__).parents[1] / "solve" / "_junction_template.py"
+        junction_kernels = junction_kernel_source(derivation) + "\n\n" + template.read_text()
     meta = _metadata(system, derivation)
     if use_cache:
         _write_atomic(code_path, source)
         _write_atomic(meta_path, json.dumps(meta, indent=1))
         _write_atomic(kernel_path, kernels)
+        if junction_kernels is not None:
+            _write_atomic(_junction_path(kernel_path), junction_kernels)
     if not kernel_path.exists():  # no writable cache: keep the kernels in a temporary file
         kernel_path = Path(tempfile.mkdtemp(prefix="pendviz-")) / kernel_path.name
         kernel_path.write_text(kernels)
+        if junction_kernels is not None:
+            _junction_path(kernel_path).write_text(junction_kernels)
     return Compiled(meta, _compile(source, definition.id), source, kernel_path)
+
+
+def _junction_path(kernel_path: Path) -> Path:
+    return kernel_path.with_name(kernel_path.stem + "_junction.py")
 
 
 def _write_atomic(path: Path, text: str) -> None:

@@ -43,6 +43,8 @@ def supports(model: Model) -> bool:
 def kernels(model: Model) -> ModuleType:
     """The compiled kernel module of ``model`` (compiled on first use, cached on disk)."""
     base = model._compiled.kernel_path
+    if model.massless_junction:
+        base = base.with_name(base.stem + "_junction.py")
     template = _TEMPLATE.read_text()
     digest = hashlib.sha256((template + _TEMPLATE.with_name("_junction_template.py").read_text()).encode()).hexdigest()[:10]
     path = base.with_name(f"{base.stem}_{digest}.py")
