@@ -74,6 +74,7 @@ class RerunSink:
         ))
         self._rec = rec
         self._log_static(rr)
+        rec.flush()  # properties and static geometry on disk before any data: a killed writer keeps them
 
     def _log_static(self, rr) -> None:  # type: ignore[no-untyped-def]
         rec, spec = self._rec, self.spec

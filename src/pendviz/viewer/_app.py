@@ -103,21 +103,23 @@ class Viewer:
         self.generation += 1
         generation = self.generation
         self.model = model
+        worker = None
         if self.replay is not None:
             run = self.replay
             spec = build_scene(model, t_end=float(run.t[-1]) if len(run) else 1.0)
-            self.timeline = from_arrays(model, spec, run.t, run.y, generation)
+            timeline = from_arrays(model, spec, run.t, run.y, generation)
         else:
             t_end = self.t_end_option or 3 * default_t_end(model)
             spec = build_scene(model, t_end=t_end)
-            self.timeline = Timeline(model, spec, t_end, generation)
+            timeline = Timeline(model, spec, t_end, generation)
             y_start = model.default_initial_state() if y0 is None else y0
-            worker = threading.Thread(target=fill, args=(self.timeline, lambda: self.generation),
+            worker = threading.Thread(target=fill, args=(timeline, lambda: self.generation),
                                       kwargs={"dt": 1.0 / FPS, "y0": y_start}, name="pendviz-sim", daemon=True)
+        self.time = 0.0
+        self._build_nodes(timeline)
+        if worker is not None:
             worker.start()
         self.runs += 1
-        self.time = 0.0
-        self._build_nodes()
         self._refresh_gui()
         values = ", ".join(f"{k}={v:g}" for k, v in model.parameters.items())
         self.log(f"run {self.runs}: {model.id} ({'replay' if self.replay is not None else 'simulate'}) {values}")
@@ -135,13 +137,14 @@ class Viewer:
         self._start(model, y0)
 
     # --- scene ------------------------------------------------------------------------------
-    def _build_nodes(self) -> None:
+    def _build_nodes(self, timeline: Timeline) -> None:
         scene = self.server.scene
-        spec = self.timeline.spec
+        spec = timeline.spec
         with self._render_lock:
+            self.timeline = timeline
             if self._nodes is not None:
-                for h in [self._nodes.plane]:
-                    h.remove()
+                self._nodes.plane.remove()  # removes the whole subtree
+                self.server.flush()  # the removal must reach clients before nodes of the same names return
             plane = scene.add_frame("/world/plane", show_axes=False)
             if spec.rotating:
                 rect = plane_rectangle(spec)
@@ -176,6 +179,10 @@ class Viewer:
 
     def render(self, time_: float) -> float | None:
         """Show the sample at or before ``time_``; returns its time (None before the first)."""
+        with self._render_lock:  # a re-run replaces the timeline and the nodes under this lock
+            return self._render_locked(time_)
+
+    def _render_locked(self, time_: float) -> float | None:
         tl, nodes = self.timeline, self._nodes
         if tl is None or nodes is None:
             return None
@@ -184,7 +191,7 @@ class Viewer:
             return None
         frames, k, t_sample, _ = found
         spec = tl.spec
-        with self._render_lock, self.server.atomic():
+        with self.server.atomic():
             nodes.plane.wxyz = wxyz(frames.plane_quat[k])
             pivot = frames.points["pivot"] if "pivot" in frames.points else frames.points["origin"]
             nodes.pivot.position = tuple(pivot[k])
@@ -374,7 +381,11 @@ class Viewer:
                         self.playing = False
                         self.play_button.label = "Play"
                 self.time = min(self.time, tl.t_last) if not tl.done else self.time
-                shown = self.render(self.time)
+                try:
+                    shown = self.render(self.time)
+                except Exception as e:  # never let one bad frame end the playback thread
+                    self.log(f"render error: {e}")
+                    shown = None
                 if shown is not None and now - self._last_plot > 0.2:
                     self._last_plot = now
                     self.time_slider.value = round(shown, 6)
