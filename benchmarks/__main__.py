@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import sys
 
-from . import bench_record, bench_startup, bench_viewer
+from . import bench_record, bench_solve, bench_startup, bench_viewer
 
 
 def main() -> None:
     quick = "--quick" in sys.argv
     bench_startup.main(quick=quick)
+    bench_solve.main(quick=quick)
     bench_record.main(quick=quick)
     bench_viewer.main(quick=quick)
 
