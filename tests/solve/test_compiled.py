@@ -125,3 +125,63 @@ def test_massless_junction_compiled_equals_python(over: dict, rng: np.random.Gen
     a = pendviz.simulate(m, t_end=3.0, dt=0.01, backend="compiled", rtol=1e-11, atol=1e-13)
     b = pendviz.simulate(m, t_end=3.0, dt=0.01, backend="python", rtol=1e-11, atol=1e-13)
     assert np.max(np.abs(a.y - b.y)) < 1e-8
+
+
+@pytest.mark.parametrize("name", ["trbp", "rotating-spring-pendulum", "duffing"])
+def test_compiled_rk45_takes_scipys_steps(name: str) -> None:
+    m = _model(name)
+    T = 3 * 2 * np.pi / m.natural_frequencies().min()
+    a = pendviz.simulate(m, t_end=T, dt=T / 100, method="RK45", rtol=1e-9, atol=1e-12, backend="compiled")
+    b = pendviz.simulate(m, t_end=T, dt=T / 100, method="RK45", rtol=1e-9, atol=1e-12, backend="python")
+    assert abs(a.nfev - b.nfev) <= 0.03 * b.nfev
+    assert np.max(np.abs(a.y - b.y)) < 1e-7
+
+
+@pytest.mark.parametrize("name", COMPILED_IDS)
+def test_generated_jacobian_equals_finite_differences(name: str, rng: np.random.Generator) -> None:
+    """∂(dy/dt)/∂y from the generated kernel against central differences of the rhs."""
+    m = _model(name)
+    for _ in range(5):
+        y = m.default_initial_state() + rng.uniform(-0.3, 0.3, m.state_size)
+        t = float(rng.uniform(0, 10))
+        J = m.jacobian(t, y)
+        fd = np.empty_like(J)
+        for j in range(m.state_size):
+            e = np.zeros_like(y)
+            e[j] = 1e-6 * max(1.0, abs(y[j]))
+            fd[:, j] = (m.rhs(t, y + e) - m.rhs(t, y - e)) / (2 * e[j])
+        assert np.max(np.abs(J - fd)) <= 1e-6 * max(1.0, np.max(np.abs(fd)))
+
+
+def test_python_jacobian_equals_compiled(rng: np.random.Generator) -> None:
+    """Without numba the same generated kernel text runs in Python."""
+    m = _model("triple-pendulum")
+    y = m.default_initial_state() + rng.uniform(-0.3, 0.3, 6)
+    J = np.empty((6, 6))
+    m._python_kernels()["jac_into"](0.3, y, np.array(m._p), J)
+    np.testing.assert_allclose(J, _compiled.jacobian(m, 0.3, y), rtol=1e-12, atol=1e-12)
+
+
+def test_section_crossings_of_a_harmonic_oscillator() -> None:
+    """x crosses 0 upwards at t = 3π/2 + 2πk with x' = 1 for x'' = −x, x(0) = 1."""
+    from pendviz.solve import section
+
+    m = pendviz.load_model("duffing", mu=0.0, F=0.0, alpha=0.0)
+    r = section(m, t_end=40.0, variable="x", value=0.0, direction=1, y0=[1.0, 0.0])
+    expected = 1.5 * np.pi + 2 * np.pi * np.arange(len(r))
+    assert len(r) == 6
+    np.testing.assert_allclose(r.t, expected, rtol=1e-10)
+    np.testing.assert_allclose(r.y[:, 1], 1.0, rtol=1e-9)
+    both = section(m, t_end=40.0, variable="x", value=0.0, direction=0, y0=[1.0, 0.0])
+    assert len(both) == 13
+
+
+def test_stroboscopic_samples_at_the_forcing_period() -> None:
+    from pendviz.solve import stroboscopic
+
+    m = pendviz.load_model("duffing")
+    T = 2 * np.pi / m.parameters["Omega"]
+    r = stroboscopic(m, period=T, periods=50, skip=40)
+    np.testing.assert_allclose(r.t, T * np.arange(40, 51))
+    # after the transient the forced response repeats every period
+    assert np.max(np.abs(np.diff(r.y, axis=0))) < 1e-3

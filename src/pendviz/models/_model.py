@@ -153,6 +153,36 @@ class Model:
             return np.array(qd + self._accel(float(t), tuple(yl[:n]), qd, self._p), dtype=float)
         return self._junction_rhs(float(t), y)
 
+    def jacobian(self, t: float, y: Any) -> np.ndarray:
+        """∂(dy/dt)/∂y at state y: the generated analytic Jacobian (compiled when numba is there),
+        else central differences of :meth:`rhs` (massless junction)."""
+        from ..solve import _compiled
+
+        if _compiled.available():
+            J = _compiled.jacobian(self, t, y)
+            if J is not None:
+                return J
+        elif not self.massless_junction:
+            namespace = self._python_kernels()
+            J = np.empty((self.state_size, self.state_size))
+            namespace["jac_into"](float(t), np.asarray(y, dtype=float), np.array(self._p), J)
+            return J
+        y = np.asarray(y, dtype=float)
+        J = np.empty((self.state_size, self.state_size))
+        for j in range(self.state_size):
+            h = 1e-7 * max(1.0, abs(y[j]))
+            e = np.zeros_like(y)
+            e[j] = h
+            J[:, j] = (self.rhs(t, y + e) - self.rhs(t, y - e)) / (2 * h)
+        return J
+
+    def _python_kernels(self) -> dict[str, Any]:
+        if not hasattr(self, "_py_kernels"):
+            ns: dict[str, Any] = {}
+            exec(compile(self._compiled.kernel_path.read_text(), str(self._compiled.kernel_path), "exec"), ns)
+            self._py_kernels = ns
+        return self._py_kernels
+
     def velocities(self, t: float, y: Any) -> np.ndarray:
         """The coordinates' rates q' at state y."""
         y = np.asarray(y, dtype=float)

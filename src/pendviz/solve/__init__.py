@@ -12,3 +12,5 @@ from ._trajectory import Trajectory as Trajectory
 from ._batch import Batch as Batch
 from ._batch import simulate_batch as simulate_batch
 from ._simulate import BACKENDS as BACKENDS
+from ._sections import section as section
+from ._sections import stroboscopic as stroboscopic

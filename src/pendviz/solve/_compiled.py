@@ -73,18 +73,30 @@ def rhs(model: Model, t: float, y: Any) -> np.ndarray:
     return out
 
 
+def jacobian(model: Model, t: float, y: Any) -> np.ndarray | None:
+    """The compiled Jacobian ∂(dy/dt)/∂y at one state, or None where no kernel exists."""
+    k = kernels(model)
+    if k.jac is None:
+        return None
+    out = np.empty((model.state_size, model.state_size))
+    k.jac(float(t), np.asarray(y, dtype=float), parameters(model), out)
+    return out
+
+
 def dop853_chunks(model: Model, y0: np.ndarray, t0: float, t_end: float, grid: np.ndarray | None, rtol: float,
-                  atol: float, max_step: float, blowup: float, chunk_size: int) -> Iterator[Any]:
+                  atol: float, max_step: float, blowup: float, chunk_size: int, method: str = "DOP853") -> Iterator[Any]:
+    """Adaptive compiled integration (DOP853 or RK45) in chunks of ``chunk_size`` samples."""
     from ._simulate import Chunk
 
     k = kernels(model)
+    run, first = (k.dop853_run, k.first_step) if method == "DOP853" else (k.rk45_run, k.first_step45)
     p = parameters(model)
     n = model.state_size
     y = np.array(y0, dtype=float)
     f = np.empty(n)
     k.rhs(t0, y, p, f)
     max_step = float(max_step) if math.isfinite(max_step) else np.inf
-    st = np.array([t0, k.first_step(t0, y, f, t_end, max_step, rtol, atol, p), 0.0, 0.0, 0.0, 0.0, 2.0])
+    st = np.array([t0, first(t0, y, f, t_end, max_step, rtol, atol, p), 0.0, 0.0, 0.0, 0.0, 2.0])
     g = np.zeros(0) if grid is None else np.asarray(grid, dtype=float)
     F, y_old = np.zeros((7, n)), np.zeros(n)
     first_t, first_y = [], []
@@ -97,7 +109,7 @@ def dop853_chunks(model: Model, y0: np.ndarray, t0: float, t_end: float, grid: n
     pending: tuple[list[float], list[np.ndarray]] = (first_t, first_y)
     while True:
         try:
-            code, written = k.dop853_run(st, y, f, F, y_old, t_end, g, out_t, out_y, rtol, atol, max_step, blowup, p)
+            code, written = run(st, y, f, F, y_old, t_end, g, out_t, out_y, rtol, atol, max_step, blowup, p)
         except KeyboardInterrupt:
             status, message = INTERRUPTED, f"interrupted at t = {st[0]:.9g}"
             break

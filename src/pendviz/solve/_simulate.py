@@ -77,10 +77,9 @@ def _use_compiled(model: Model, method: str, backend: str) -> bool:
         raise InputError(f"unknown backend {backend!r}; allowed: {', '.join(BACKENDS)}")
     if backend == "python":
         return False
-    ok = method in ("DOP853", "rk4") and _compiled.supports(model) and _compiled.available()
+    ok = method in ("DOP853", "RK45", "rk4") and _compiled.supports(model) and _compiled.available()
     if backend == "compiled" and not ok:
-        raise InputError(f"backend 'compiled' needs numba, method DOP853 or rk4, and a (q, q') state; "
-                         f"got method {method!r} for {model.id}")
+        raise InputError(f"backend 'compiled' needs numba and method DOP853, RK45 or rk4; got method {method!r}")
     return ok
 
 
@@ -116,7 +115,8 @@ def integrate(
         if method == "rk4":
             stream = _compiled.rk4_chunks(model, y, t0, t_end, float(dt), BLOWUP, chunk_size)  # type: ignore[arg-type]
         else:
-            stream = _compiled.dop853_chunks(model, y, t0, t_end, grid, rtol, atol, max_step, BLOWUP, chunk_size)
+            stream = _compiled.dop853_chunks(model, y, t0, t_end, grid, rtol, atol, max_step, BLOWUP, chunk_size,
+                                             method)
         if model.massless_junction and model.algebraic_junction:  # report the exactly projected state
             for c in stream:
                 ys = np.array([model.project_state(ti, yi) for ti, yi in zip(c.t.tolist(), c.y)]).reshape(c.y.shape)
@@ -187,7 +187,10 @@ def _adaptive(
     solver_class = {"DOP853": si.DOP853, "RK45": si.RK45, "Radau": si.Radau, "LSODA": si.LSODA}[method]
     fun = _safe(model)
     buffer = _Buffer(model, chunk_size)
-    solver = solver_class(fun, t0, y0, t_end, rtol=rtol, atol=atol, max_step=max_step)
+    options: dict[str, Any] = {}
+    if method in ("Radau", "LSODA"):
+        options["jac"] = model.jacobian  # analytic (generated) Jacobian for the implicit methods
+    solver = solver_class(fun, t0, y0, t_end, rtol=rtol, atol=atol, max_step=max_step, **options)
     next_index = 0
     if grid is None or grid[0] == t0:
         buffer.add(t0, y0.copy())
