@@ -51,8 +51,11 @@ def kernels(model: Model) -> ModuleType:
     key = str(path)
     if key not in _MODULES:
         if not path.exists():
-            tmp = path.with_suffix(".tmp")
-            tmp.write_text(base.read_text() + "\n\n" + template)
+            import tempfile
+
+            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp")
+            with os.fdopen(fd, "w") as out:
+                out.write(base.read_text() + "\n\n" + template)
             os.replace(tmp, path)
         spec = importlib.util.spec_from_file_location(path.stem, path)
         module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
