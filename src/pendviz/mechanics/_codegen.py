@@ -18,6 +18,27 @@ class _Printer(PythonCodePrinter):
         super().__init__({"fully_qualified_modules": False, "standard": "python3"})
 
 
+def _solve_lines(printer: _Printer, reduced: Sequence[Any], n: int, *, keep_matrix: bool = False) -> list[str]:
+    """Straight-line code solving M s = f for ``_s0.._s{n-1}`` by Gaussian elimination, where
+    ``reduced`` holds M (row-major) then f. ``keep_matrix`` saves M as ``_m{i}_{j}`` first (the
+    Jacobian kernel solves with it again)."""
+    a = [[f"_a{i}_{j}" for j in range(n)] for i in range(n)]
+    b = [f"_b{i}" for i in range(n)]
+    lines = [f"    {a[i][j]} = {printer.doprint(reduced[i * n + j])}" for i in range(n) for j in range(n)]
+    lines += [f"    {b[i]} = {printer.doprint(reduced[n * n + i])}" for i in range(n)]
+    if keep_matrix:
+        lines += [f"    _m{i}_{j} = {a[i][j]}" for i in range(n) for j in range(n)]
+    for k in range(n):
+        for i in range(k + 1, n):
+            lines.append(f"    _l = {a[i][k]} / {a[k][k]}")
+            lines += [f"    {a[i][j]} -= _l * {a[k][j]}" for j in range(k + 1, n)]
+            lines.append(f"    {b[i]} -= _l * {b[k]}")
+    for i in reversed(range(n)):
+        terms = "".join(f" - {a[i][j]} * _s{j}" for j in range(i + 1, n))
+        lines.append(f"    _s{i} = ({b[i]}{terms}) / {a[i][i]}")
+    return lines
+
+
 def _function(
     name: str, arguments: Sequence[tuple[str, Sequence[sp.Symbol]]], outputs: Sequence[Any],
     *, solve: int = 0,
@@ -44,24 +65,8 @@ def _function(
     args = ", ".join(a for a, _ in arguments)
     lines = [f"def {name}({args}):", *header, *body]
     if solve:
-        n = solve
-        a = [[f"_a{i}_{j}" for j in range(n)] for i in range(n)]
-        b = [f"_b{i}" for i in range(n)]
-        for i in range(n):
-            for j in range(n):
-                lines.append(f"    {a[i][j]} = {printer.doprint(reduced[i * n + j])}")
-        for i in range(n):
-            lines.append(f"    {b[i]} = {printer.doprint(reduced[n * n + i])}")
-        for k in range(n):
-            for i in range(k + 1, n):
-                lines.append(f"    _l = {a[i][k]} / {a[k][k]}")
-                for j in range(k + 1, n):
-                    lines.append(f"    {a[i][j]} -= _l * {a[k][j]}")
-                lines.append(f"    {b[i]} -= _l * {b[k]}")
-        for i in reversed(range(n)):
-            terms = "".join(f" - {a[i][j]} * _s{j}" for j in range(i + 1, n))
-            lines.append(f"    _s{i} = ({b[i]}{terms}) / {a[i][i]}")
-        lines.append(f"    return ({', '.join(f'_s{i}' for i in range(n))},)")
+        lines += _solve_lines(printer, reduced, solve)
+        lines.append(f"    return ({', '.join(f'_s{i}' for i in range(solve))},)")
     else:
         lines.append(f"    return ({', '.join(printer.doprint(r) for r in reduced)}{',' if reduced else ''})")
     return "\n".join(lines) + "\n"
@@ -124,25 +129,7 @@ def kernel_source(d: Derivation) -> str:
     replacements, reduced = sp.cse(outputs, symbols=sp.numbered_symbols("_x"), optimizations="basic")
     lines = ["def rhs_into(t, y, p, dy):", *header]
     lines += [f"    {printer.doprint(a)} = {printer.doprint(b)}" for a, b in replacements]
-    a = [[f"_a{i}_{j}" for j in range(n)] for i in range(n)]
-    b = [f"_b{i}" for i in range(n)]
-    for i in range(n):
-        for j in range(n):
-            lines.append(f"    {a[i][j]} = {printer.doprint(reduced[i * n + j])}")
-    for i in range(n):
-        lines.append(f"    {b[i]} = {printer.doprint(reduced[n * n + i])}")
-    for i in range(n):
-        for j in range(n):
-            lines.append(f"    _m{i}_{j} = {a[i][j]}")
-    for k in range(n):
-        for i in range(k + 1, n):
-            lines.append(f"    _l = {a[i][k]} / {a[k][k]}")
-            for j in range(k + 1, n):
-                lines.append(f"    {a[i][j]} -= _l * {a[k][j]}")
-            lines.append(f"    {b[i]} -= _l * {b[k]}")
-    for i in reversed(range(n)):
-        terms = "".join(f" - {a[i][j]} * _s{j}" for j in range(i + 1, n))
-        lines.append(f"    _s{i} = ({b[i]}{terms}) / {a[i][i]}")
+    lines += _solve_lines(printer, reduced, n, keep_matrix=True)
     for i in range(n):
         lines.append(f"    dy[{i}] = qd_{i}")
         lines.append(f"    dy[{n + i}] = _s{i}")
