@@ -92,14 +92,14 @@ def dop853_chunks(model: Model, y0: np.ndarray, t0: float, t_end: float, grid: n
     from ._simulate import Chunk
 
     k = kernels(model)
-    run, first = (k.dop853_run, k.first_step) if method == "DOP853" else (k.rk45_run, k.first_step45)
+    run, order = (k.dop853_run, 7) if method == "DOP853" else (k.rk45_run, 4)
     p = parameters(model)
     n = model.state_size
     y = np.array(y0, dtype=float)
     f = np.empty(n)
     k.rhs(t0, y, p, f)
     max_step = float(max_step) if math.isfinite(max_step) else np.inf
-    st = np.array([t0, first(t0, y, f, t_end, max_step, rtol, atol, p), 0.0, 0.0, 0.0, 0.0, 2.0])
+    st = np.array([t0, k.first_step(t0, y, f, t_end, max_step, rtol, atol, p, order), 0.0, 0.0, 0.0, 0.0, 2.0])
     g = np.zeros(0) if grid is None else np.asarray(grid, dtype=float)
     F, y_old = np.zeros((7, n)), np.zeros(n)
     first_t, first_y = [], []

@@ -43,8 +43,9 @@ def _rms(x):
 
 
 @_njit(cache=True)
-def first_step(t0, y0, f0, t_bound, max_step, rtol, atol, p):
-    """scipy's select_initial_step for an 8th-order method with a 7th-order error estimate."""
+def first_step(t0, y0, f0, t_bound, max_step, rtol, atol, p, order):
+    """scipy's select_initial_step for a method with an error estimate of ``order`` (DOP853: 7,
+    RK45: 4)."""
     n = y0.size
     scale = atol + _np.abs(y0) * rtol
     d0 = _rms(y0 / scale)
@@ -59,7 +60,7 @@ def first_step(t0, y0, f0, t_bound, max_step, rtol, atol, p):
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / (order + 1))
     return min(100 * h0, h1, interval, max_step)
 
 
@@ -363,7 +364,7 @@ def dop853_batch(Y0, P, t0, t_bound, grid, rtol, atol, max_step, blowup, out_y, 
         rhs(t0, y, P[b], f)
         st = _np.zeros(7)
         st[0] = t0
-        st[1] = first_step(t0, y, f, t_bound, max_step, rtol, atol, P[b])
+        st[1] = first_step(t0, y, f, t_bound, max_step, rtol, atol, P[b], 7)
         st[6] = 1.0 + 1.0
         F = _np.zeros((7, n))
         y_old = _np.zeros(n)
@@ -381,23 +382,6 @@ def dop853_batch(Y0, P, t0, t_bound, grid, rtol, atol, max_step, blowup, out_y, 
         for i in range(start + written, grid.size):
             for k in range(n):
                 out_y[b, i, k] = _np.nan
-
-
-@_njit(cache=True)
-def first_step45(t0, y0, f0, t_bound, max_step, rtol, atol, p):
-    """scipy's select_initial_step for RK45 (4th-order error estimate)."""
-    n = y0.size
-    scale = atol + _np.abs(y0) * rtol
-    d0 = _rms(y0 / scale)
-    d1 = _rms(f0 / scale)
-    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-    interval = abs(t_bound - t0)
-    h0 = min(h0, interval)
-    f1 = _np.empty(n)
-    rhs(t0 + h0, y0 + h0 * f0, p, f1)
-    d2 = _rms((f1 - f0) / scale) / h0
-    h1 = max(1e-6, h0 * 1e-3) if (d1 <= 1e-15 and d2 <= 1e-15) else (0.01 / max(d1, d2)) ** (1.0 / 5.0)
-    return min(100 * h0, h1, interval, max_step)
 
 
 @_njit(cache=True)

@@ -35,7 +35,7 @@ def section(
     y = (model.default_initial_state() if y0 is None else check_finite_state(model, y0)).copy()
     f = np.empty(model.state_size)
     k.rhs(0.0, y, p, f)
-    st = np.array([0.0, k.first_step(0.0, y, f, t_end, np.inf, rtol, atol, p), 0.0, 0.0, 0.0, 0.0, 2.0])
+    st = np.array([0.0, k.first_step(0.0, y, f, t_end, np.inf, rtol, atol, p, 7), 0.0, 0.0, 0.0, 0.0, 2.0])
     w = np.zeros(model.state_size)
     w[model.state_names.index(variable)] = 1.0
     out_t, out_y = np.empty(max_crossings), np.empty((max_crossings, model.state_size))
