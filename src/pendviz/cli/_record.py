@@ -10,19 +10,30 @@ import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
 from ..models import load_model
-from ..solve import FAILED, INTERRUPTED, METHODS
-from ._common import EXIT_RUN_FAILED, fail, initial_state, parse_assignments, user_errors
+from ..solve import FAILED, INTERRUPTED
+from ._common import (
+    ATOL_OPTION,
+    EXIT_RUN_FAILED,
+    IC_OPTION,
+    METHOD_OPTION,
+    RTOL_OPTION,
+    SET_OPTION,
+    fail,
+    initial_state,
+    parse_assignments,
+    user_errors,
+)
 
 
 def record_command(
     model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
     t_end: float = typer.Option(None, "--t-end", help="Final time (s, or τ). Default: ten periods of the slowest mode."),
     dt: float = typer.Option(None, "--dt", help="Sample interval (default 1/fps); the fixed step for --method rk4."),
-    set_: list[str] = typer.Option(None, "--set", help="Parameter override name=value (repeatable)."),
-    ic: list[str] = typer.Option(None, "--ic", help="Initial state override name=value (repeatable)."),
-    method: str = typer.Option("DOP853", "--method", help=f"One of {', '.join(METHODS)}."),
-    rtol: float = typer.Option(1e-9, "--rtol", help="Relative tolerance (adaptive methods)."),
-    atol: float = typer.Option(1e-12, "--atol", help="Absolute tolerance (adaptive methods)."),
+    set_: list[str] = SET_OPTION,
+    ic: list[str] = IC_OPTION,
+    method: str = METHOD_OPTION,
+    rtol: float = RTOL_OPTION,
+    atol: float = ATOL_OPTION,
     out: Path = typer.Option(None, "--out", help="Output stem: writes STEM.rrd and STEM.mcap. Default recordings/MODEL."),
     rrd: bool = typer.Option(True, "--rrd/--no-rrd", help="Write the Rerun recording."),
     mcap: bool = typer.Option(True, "--mcap/--no-mcap", help="Write the MCAP log."),

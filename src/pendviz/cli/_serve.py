@@ -9,15 +9,15 @@ from pathlib import Path
 import typer
 
 from ..models import load_model
-from ._common import initial_state, parse_assignments, user_errors
+from ._common import IC_OPTION, SET_OPTION, initial_state, parse_assignments, user_errors
 
 
 def serve_command(
     model: str = typer.Argument("trbp", help="Model id (see `pendviz models`)."),
     port: int = typer.Option(8080, "--port", help="TCP port (0 picks a free one). A port in use is an error."),
     host: str = typer.Option("127.0.0.1", "--host", help="Interface to bind; anything but localhost is reachable from the network."),
-    set_: list[str] = typer.Option(None, "--set", help="Parameter override name=value (repeatable)."),
-    ic: list[str] = typer.Option(None, "--ic", help="Initial state override name=value (repeatable)."),
+    set_: list[str] = SET_OPTION,
+    ic: list[str] = IC_OPTION,
     t_end: float = typer.Option(None, "--t-end", help="Length of the animated run (default: 30 periods of the slowest mode)."),
     replay: Path = typer.Option(None, "--replay", help="Play a .rrd or .mcap recording instead of simulating."),
 ) -> None:

@@ -11,9 +11,22 @@ import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
 from ..models import load_model
-from ..solve import FAILED, INTERRUPTED, METHODS, integrate, trajectory_from_chunks
+from ..solve import FAILED, INTERRUPTED, integrate, trajectory_from_chunks
 from ..solve._trajectory import Trajectory
-from ._common import EXIT_RUN_FAILED, check_output, fail, initial_state, parse_assignments, user_errors, write_atomic
+from ._common import (
+    ATOL_OPTION,
+    EXIT_RUN_FAILED,
+    IC_OPTION,
+    METHOD_OPTION,
+    RTOL_OPTION,
+    SET_OPTION,
+    check_output,
+    fail,
+    initial_state,
+    parse_assignments,
+    user_errors,
+    write_atomic,
+)
 
 OUTPUT_FORMATS = (".csv", ".npz")
 
@@ -39,11 +52,11 @@ def simulate_command(
     t_end: float = typer.Option(..., "--t-end", help="Final time (s, or τ for dimensionless models)."),
     out: Path = typer.Option(..., "--out", help="Output file: .csv (header t, state names) or .npz."),
     dt: float = typer.Option(None, "--dt", help="Output interval; the fixed step for --method rk4."),
-    set_: list[str] = typer.Option(None, "--set", help="Parameter override name=value (repeatable)."),
-    ic: list[str] = typer.Option(None, "--ic", help="Initial state override name=value (repeatable)."),
-    method: str = typer.Option("DOP853", "--method", help=f"One of {', '.join(METHODS)}."),
-    rtol: float = typer.Option(1e-9, "--rtol", help="Relative tolerance (adaptive methods)."),
-    atol: float = typer.Option(1e-12, "--atol", help="Absolute tolerance (adaptive methods)."),
+    set_: list[str] = SET_OPTION,
+    ic: list[str] = IC_OPTION,
+    method: str = METHOD_OPTION,
+    rtol: float = RTOL_OPTION,
+    atol: float = ATOL_OPTION,
 ) -> None:
     """Integrate MODEL from its default (or --ic) initial state and write the samples.
 
