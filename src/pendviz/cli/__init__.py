@@ -6,6 +6,7 @@ import typer
 
 from ._models import list_models, show
 from ._record import record_command, replay_command
+from ._resonances import resonances_command
 from ._serve import serve_command, view_command
 from ._simulate import simulate_command
 
@@ -23,6 +24,7 @@ app.command("show")(show)
 app.command("simulate")(simulate_command)
 app.command("record")(record_command)
 app.command("replay")(replay_command)
+app.command("resonances")(resonances_command)
 app.command("serve")(serve_command)
 app.command("view")(view_command)
 

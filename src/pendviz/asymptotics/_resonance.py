@@ -1,0 +1,135 @@
+"""Near-resonances of a model up to third order: integer relations m·ω + k·Ω ≈ 0 between the
+linear natural frequencies ω and the excitation frequencies Ω (harmonic loads and pivot motion),
+with |m|₁ + |k|₁ ≤ 4 — the relations that quadratic and cubic terms of a multiple-scales expansion
+to third order can make secular."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..models import Model
+
+
+@dataclass(frozen=True)
+class Resonance:
+    """One near-resonance.
+
+    Attributes:
+        kind: "primary", "superharmonic", "subharmonic", "principal parametric",
+            "internal 1:1", "internal 2:1", "internal 3:1" or "combination".
+        relation: text, e.g. ``"Omega ≈ ω[xi]"`` or ``"ω[xi] ≈ 2·ω[phi]"``.
+        modes: coefficient of each mode (by its dominant coordinate) on the left minus right.
+        excitations: coefficient of each excitation frequency.
+        detuning: σ = left − right, in the model's frequency unit.
+        relative: |σ| over the largest frequency in the relation.
+    """
+
+    kind: str
+    relation: str
+    modes: dict[str, int]
+    excitations: dict[str, int]
+    detuning: float
+    relative: float
+
+
+def mode_names(model: Model) -> list[str]:
+    """Each linear mode named by the coordinate that holds most of its kinetic energy
+    (v_i (M0 v)_i), each coordinate used once."""
+    lin = model.linearization()
+    M0 = model.mass_matrix(0.0, lin.q0)
+    names: list[str] = []
+    for j in range(lin.modes.shape[1]):
+        v = lin.modes[:, j]
+        order = np.argsort(-np.abs(v * (M0 @ v)))
+        for i in order:
+            if model.coordinates[i] not in names:
+                names.append(model.coordinates[i])
+                break
+    return names
+
+
+def excitation_frequencies(model: Model) -> dict[str, float]:
+    """Frequencies of the harmonic loads (non-zero amplitude) and of the pivot motion, by
+    parameter name."""
+    values = {**model.parameters, **model.derived}
+    out: dict[str, float] = {}
+    for e in model.excitations:
+        if values.get(e.amplitude, 0.0) != 0.0 and values.get(e.frequency, 0.0) > 0:
+            out[e.frequency] = float(values[e.frequency])
+    pivot = model.metadata["pivot"]
+    if any(values.get(a, 0.0) for a in pivot["parameters"]):
+        for f in pivot.get("frequencies", []):
+            if values.get(f, 0.0) > 0:
+                out[f] = float(values[f])
+    return out
+
+
+def _kind(m: dict[str, int], k: dict[str, int]) -> str:
+    mm = sorted((abs(v) for v in m.values() if v), reverse=True)
+    kk = sorted((abs(v) for v in k.values() if v), reverse=True)
+    if not kk:
+        if mm == [1, 1]:
+            return "internal 1:1"
+        if mm == [2, 1]:
+            return "internal 2:1"
+        if mm == [3, 1]:
+            return "internal 3:1"
+        return "combination"
+    if len(kk) == 1 and len(mm) == 1:
+        if kk[0] == 1 and mm[0] == 1:
+            return "primary"
+        if kk[0] == 1 and mm[0] == 2:
+            return "principal parametric"
+        if kk[0] == 1 and mm[0] == 3:
+            return "subharmonic"
+        if kk[0] in (2, 3) and mm[0] == 1:
+            return "superharmonic"
+    return "combination"
+
+
+def _side(terms: list[tuple[int, str]]) -> str:
+    parts = [(f"{c}·" if c != 1 else "") + name for c, name in terms]
+    return " + ".join(parts) if parts else "0"
+
+
+def _text(m: dict[str, int], k: dict[str, int]) -> str:
+    left = [(v, n) for n, v in k.items() if v > 0] + [(v, f"ω[{n}]") for n, v in m.items() if v > 0]
+    right = [(-v, n) for n, v in k.items() if v < 0] + [(-v, f"ω[{n}]") for n, v in m.items() if v < 0]
+    return f"{_side(left)} ≈ {_side(right)}"
+
+
+def resonances(model: Model, *, within: float = 0.1) -> list[Resonance]:
+    """Every relation m·ω + k·Ω ≈ 0 (|m|₁ + |k|₁ ≤ 4, at least one mode) whose detuning is within
+    ``within`` of the largest frequency involved, closest first."""
+    freqs = model.natural_frequencies()
+    modes = mode_names(model)
+    exc = excitation_frequencies(model)
+    names = modes + list(exc)
+    values = np.concatenate([freqs, np.array(list(exc.values()))])
+    count = len(names)
+    found: dict[tuple[int, ...], Resonance] = {}
+    for coeffs in itertools.product(range(-3, 4), repeat=count):
+        total = sum(abs(c) for c in coeffs)
+        if total < 2 or total > 4 or not any(coeffs[: len(modes)]):
+            continue
+        first = next(c for c in coeffs if c)
+        if first < 0 or math.gcd(*[abs(c) for c in coeffs if c]) != 1:
+            continue  # one sign and reduced form per relation
+        k_part = coeffs[len(modes):]
+        if sum(1 for c in k_part if c) > 1:
+            continue  # one excitation frequency at a time
+        sigma = float(np.dot(coeffs, values))
+        scale = float(max(abs(c) * v for c, v in zip(coeffs, values) if c))
+        if scale <= 0 or abs(sigma) > within * scale:
+            continue
+        # write it as "excitations/ larger side ≈ the rest", with σ = left − right
+        m = {n: int(c) for n, c in zip(modes, coeffs[: len(modes)]) if c}
+        k = {n: int(c) for n, c in zip(exc, k_part) if c}
+        if k and next(iter(k.values())) < 0:
+            m, k, sigma = {n: -v for n, v in m.items()}, {n: -v for n, v in k.items()}, -sigma
+        found[coeffs] = Resonance(_kind(m, k), _text(m, k), m, k, sigma, abs(sigma) / scale)
+    return sorted(found.values(), key=lambda r: r.relative)
