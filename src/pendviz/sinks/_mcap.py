@@ -21,6 +21,8 @@ EPOCH_NS = 946_684_800 * 1_000_000_000
 """2000-01-01T00:00:00Z: model time 0 in every MCAP file."""
 CHUNK_SIZE = 256 * 1024
 STATE_SCHEMA = "pendviz.State"
+TRAIL_LIFETIME_NS = 3_000_000_000
+"""How long a trail segment stays in Foxglove's 3D panel (3 model time units)."""
 
 
 @lru_cache(maxsize=1)
@@ -57,38 +59,38 @@ def _foxglove() -> Any:
 
 
 class McapSink:
-    """Write a run to ``path`` (.mcap)."""
+    """Write a run to ``path`` (.mcap) through the Foxglove SDK's MCAP writer (Rust; about ten
+    times the message rate of the pure-Python writer). Messages are protobuf, serialized here."""
 
     def __init__(self, path: Path) -> None:
         self.path = Path(path)
-        self._file: Any = None
         self._writer: Any = None
+        self._trail_step = -1
 
     # --- setup ----------------------------------------------------------------------------
     def begin(self, spec: SceneSpec, info: RunInfo) -> None:
-        from mcap.writer import CompressionType, Writer
-        from mcap_protobuf.schema import register_schema
-
-        from .._version import __version__
+        import foxglove
+        from foxglove.mcap import MCAPCompression, MCAPWriteOptions
+        from mcap_protobuf.schema import build_file_descriptor_set
 
         ft, lg, su = _foxglove()
         self.spec, self.info = spec, info
         self._ft, self._lg, self._su = ft, lg, su
-        self._file = open(self.path, "wb")
-        w = Writer(self._file, chunk_size=CHUNK_SIZE, compression=CompressionType.ZSTD)
-        w.start(profile="", library=f"pendviz/{__version__}")
-        self._writer = w
-        self._channels: dict[str, int] = {}
+        context = foxglove.Context()
+        self._context = context  # the channels close when their context is collected
+        options = MCAPWriteOptions(compression=MCAPCompression.Zstd, chunk_size=CHUNK_SIZE)
+        self._writer = foxglove.open_mcap(str(self.path), allow_overwrite=True, writer_options=options, context=context)
+        self._channels: dict[str, Any] = {}
         for topic, cls in (("/tf", ft.FrameTransforms), ("/scene", su.SceneUpdate), ("/springs", su.SceneUpdate),
                            ("/trails", su.SceneUpdate), ("/loads", su.SceneUpdate), ("/events", lg.Log),
                            ("/state", state_message_class())):
-            schema_id = register_schema(w, cls)
+            schema = foxglove.Schema(name=cls.DESCRIPTOR.full_name, encoding="protobuf",
+                                     data=build_file_descriptor_set(cls).SerializeToString())
             meta = {"names": json.dumps(list(info.state_names)), "coordinates": json.dumps(list(info.coordinates)),
                     "excitations": json.dumps(list(info.excitations))} if topic == "/state" else {}
-            self._channels[topic] = w.register_channel(topic=topic, message_encoding="protobuf",
-                                                       schema_id=schema_id, metadata=meta)
-        self._seq: dict[str, int] = dict.fromkeys(self._channels, 0)
-        w.add_metadata("pendviz", {
+            self._channels[topic] = foxglove.Channel(topic, schema=schema, message_encoding="protobuf",
+                                                     context=context, metadata=meta)
+        self._writer.write_metadata("pendviz", {
             "model": info.model_id, "title": info.title, "version": info.version, "time_unit": info.time_unit,
             "parameters": json.dumps(info.parameters), "initial_state": json.dumps(list(info.initial_state)),
             "solver": json.dumps(info.solver), "state_names": json.dumps(list(info.state_names)),
@@ -105,9 +107,7 @@ class McapSink:
     def _put(self, topic: str, message: Any, t: float, ns: int | None = None) -> None:
         if ns is None:
             ns = EPOCH_NS + int(time_ns(np.array([t]))[0])
-        self._seq[topic] += 1
-        self._writer.add_message(channel_id=self._channels[topic], log_time=ns, publish_time=ns,
-                                 data=message.SerializeToString(), sequence=self._seq[topic])
+        self._channels[topic].log(message.SerializeToString(), log_time=ns)
 
     def _entity(self, su: Any, t: float, frame: str, entity_id: str) -> Any:
         e = su.SceneEntity(frame_id=frame, id=entity_id, frame_locked=True)
@@ -177,9 +177,7 @@ class McapSink:
         ncoord = len(info.coordinates)
         y_rows, qd_rows = piece.y.tolist(), piece.qd.tolist()
         t_list, energy, exc = piece.t.tolist(), piece.energy.tolist(), piece.excitations.tolist()
-        tf_channel, state_channel = self._channels["/tf"], self._channels["/state"]
-        add = self._writer.add_message
-        seq_tf, seq_state = self._seq["/tf"], self._seq["/state"]
+        log_tf, log_state = self._channels["/tf"].log, self._channels["/state"].log
         for k in range(len(t_list)):
             ns = ns_all[k]
             sec, nanos = divmod(ns, 1_000_000_000)
@@ -192,15 +190,11 @@ class McapSink:
                 if quat is not None:
                     r = tr.rotation
                     r.x, r.y, r.z, r.w = quat[k]
-            seq_tf += 1
-            add(channel_id=tf_channel, log_time=ns, publish_time=ns, data=msg.SerializeToString(), sequence=seq_tf)
+            log_tf(msg.SerializeToString(), log_time=ns)
             yk = y_rows[k]
             state = state_cls(t=t_list[k], step=piece.step0 + k, q=yk[:ncoord], qd=qd_rows[k], y=yk,
                               energy=energy[k], excitation=exc[k])
-            seq_state += 1
-            add(channel_id=state_channel, log_time=ns, publish_time=ns, data=state.SerializeToString(),
-                sequence=seq_state)
-        self._seq["/tf"], self._seq["/state"] = seq_tf, seq_state
+            log_state(state.SerializeToString(), log_time=ns)
         coils = spring_strips_many(spec, f, piece.display)
         for i, k in enumerate(piece.display.tolist()):
             ns = ns_all[k]
@@ -211,24 +205,35 @@ class McapSink:
                     update.entities.append(self._line(ns, spring.path, strips[i], (230, 230, 230, 255), 0.006 * spec.length))
                 self._put("/springs", update, t, ns)
             if k in piece.trail:
-                update = su.SceneUpdate()
-                update.entities.append(self._line(ns, f"world/plane/trails/{spec.trail_body}", piece.trail[k],
-                                                  (255, 120, 80, 255), 0.003 * spec.length))
-                self._put("/trails", update, t, ns)
-            if spec.loads and k in piece.trail:
-                update = su.SceneUpdate()
-                for j, load in enumerate(spec.loads):
-                    origin = f.load_origin[j][k]
-                    update.entities.append(self._line(ns, load.path, np.array([origin, origin + f.load_vector[j][k]]),
-                                                      (80, 200, 120, 255), 0.01 * spec.length))
-                self._put("/loads", update, t, ns)
-        self._file.flush()
+                # The trail is sent as the segment since the previous update, each segment a
+                # separate entity that lives TRAIL_LIFETIME_NS: the 3D panel shows the recent path.
+                step = piece.step0 + k
+                new = piece.trail[k][-(step - self._trail_step + 1):] if self._trail_step >= 0 else piece.trail[k][-1:]
+                self._trail_step = step
+                if len(new) > 1:
+                    update = su.SceneUpdate()
+                    e = self._line(ns, f"world/plane/trails/{spec.trail_body}/{step}", new, (255, 120, 80, 255),
+                                   0.003 * spec.length)
+                    e.lifetime.seconds, e.lifetime.nanos = divmod(TRAIL_LIFETIME_NS, 1_000_000_000)
+                    update.entities.append(e)
+                    self._put("/trails", update, t, ns)
+                if spec.loads:
+                    segments = np.empty((2 * len(spec.loads), 3))
+                    segments[0::2] = f.load_origin[:, k]
+                    segments[1::2] = f.load_origin[:, k] + f.load_vector[:, k]
+                    update = su.SceneUpdate()
+                    update.entities.append(self._line(ns, "world/plane/loads", segments, (80, 200, 120, 255),
+                                                      0.01 * spec.length, kind=2))  # LINE_LIST: one arrow a pair
+                    self._put("/loads", update, t, ns)
+        self._writer.flush()
 
-    def _line(self, ns: int, entity_id: str, points: np.ndarray, rgba: tuple[int, int, int, int], width: float) -> Any:
+    def _line(self, ns: int, entity_id: str, points: np.ndarray, rgba: tuple[int, int, int, int], width: float,
+              kind: int = 0) -> Any:
+        """A scene entity with one line (``kind`` 0 LINE_STRIP, 2 LINE_LIST) in the plane frame."""
         su = self._su
         e = su.SceneEntity(frame_id="world/plane", id=entity_id, frame_locked=True)
         e.timestamp.seconds, e.timestamp.nanos = divmod(ns, 1_000_000_000)
-        line = e.lines.add(type=0, thickness=width)  # LINE_STRIP
+        line = e.lines.add(type=kind, thickness=width)
         line.pose.orientation.w = 1.0
         for p in np.asarray(points).tolist():
             pt = line.points.add()
@@ -247,5 +252,4 @@ class McapSink:
     def close(self) -> None:
         if self._writer is not None:
             w, self._writer = self._writer, None
-            w.finish()
-            self._file.close()
+            w.close()
