@@ -44,7 +44,27 @@ def _raw_rrd(path: Path, run: pendviz.Trajectory, frames) -> float:  # type: ign
     return time.perf_counter() - t0
 
 
+def _raw_sdk(path: Path, n: int, tf_bytes: bytes, state_bytes: bytes) -> float:
+    """The bare Foxglove SDK writer that pendviz's MCAP sink uses, fed prebuilt messages."""
+    import foxglove
+    from foxglove.mcap import MCAPCompression, MCAPWriteOptions
+
+    t0 = time.perf_counter()
+    ctx = foxglove.Context()
+    w = foxglove.open_mcap(str(path), allow_overwrite=True, context=ctx,
+                           writer_options=MCAPWriteOptions(compression=MCAPCompression.Zstd, chunk_size=256 * 1024))
+    schema = foxglove.Schema(name="x", encoding="protobuf", data=b"")
+    tf = foxglove.Channel("/tf", schema=schema, message_encoding="protobuf", context=ctx)
+    st = foxglove.Channel("/state", schema=schema, message_encoding="protobuf", context=ctx)
+    for k in range(n):
+        tf.log(tf_bytes, log_time=k)
+        st.log(state_bytes, log_time=k)
+    w.close()
+    return time.perf_counter() - t0
+
+
 def _raw_mcap(path: Path, n: int, tf_bytes: bytes, state_bytes: bytes) -> float:
+    """The pure-Python mcap writer, for reference."""
     from mcap.writer import CompressionType, Writer
 
     t0 = time.perf_counter()
@@ -63,6 +83,7 @@ def _raw_mcap(path: Path, n: int, tf_bytes: bytes, state_bytes: bytes) -> float:
 def throughput(model_id: str, n: int, folder: Path) -> list[tuple[str, float, float]]:
     model = pendviz.load_model(model_id)
     t_end = (n - 1) / 30.0
+    pendviz.simulate(model, t_end=1.0, dt=1 / 30)  # load the compiled kernels outside the timing
     t0 = time.perf_counter()
     run = pendviz.simulate(model, t_end=t_end, dt=1 / 30)
     sim = time.perf_counter() - t0
@@ -87,10 +108,12 @@ def throughput(model_id: str, n: int, folder: Path) -> list[tuple[str, float, fl
         tr = tf.transforms.add(parent_frame_id="world/plane", child_frame_id=f"b{j}")
         tr.translation.x = tr.rotation.w = 1.0
     state = state_message_class()(t=1.0, q=run.q[0].tolist(), qd=run.qd[0].tolist(), y=run.y[0].tolist())
-    raw = _raw_mcap(folder / "raw.mcap", n, tf.SerializeToString(), state.SerializeToString())
+    raw = _raw_sdk(folder / "raw.mcap", n, tf.SerializeToString(), state.SerializeToString())
     rows.append((".mcap record (incl. simulate)", n / rec_mcap, (n / rec_mcap) / (n / raw)))
     rows.append((".mcap record minus simulate", n / (rec_mcap - sim), (n / (rec_mcap - sim)) / (n / raw)))
-    rows.append((".mcap raw writer floor", n / raw, 1.0))
+    rows.append((".mcap raw writer floor (foxglove-sdk)", n / raw, 1.0))
+    py = _raw_mcap(folder / "raw-py.mcap", n, tf.SerializeToString(), state.SerializeToString())
+    rows.append((".mcap pure-Python mcap writer", n / py, (n / py) / (n / raw)))
     return rows
 
 
