@@ -116,7 +116,7 @@ def test_rrd_holds_documented_entities_and_blueprint(recorded: dict[str, Path]) 
         assert f"/plots/{name}/numeric" in entities
     for path in ("/world/plane/pivot", "/world/plane/particle", "/world/plane/springs/spring1",
                  "/world/plane/springs/spring2", "/world/plane/paths/pivot", "/__properties/pendviz",
-                 "/phase/x1", "/world/plane/trails/particle"):
+                 "/phase/x1", "/world/plane/trails/particle", "/world/plane/dampers/c1", "/world/plane/dampers/c2"):
         assert path in entities, path
 
 

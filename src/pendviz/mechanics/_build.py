@@ -147,6 +147,7 @@ def _metadata(system: Any, derivation: Any) -> dict[str, Any]:
         "excitations": [asdict(e) for e in system.excitations],
         "bodies": [asdict(b.info) for b in system.bodies],
         "springs": [asdict(s) for s in system.springs],
+        "dampers": [asdict(s) for s in system.dampers],
         "points": list(derivation.points),
         "load_anchors": [[g[0], bool(g[3])] for g in derivation.load_geometry],
         "angles": list(derivation.angles),

@@ -80,6 +80,7 @@ class PlanarSystem:
         self.points: dict[str, Any] = {}
         self.bodies: list[_Body] = []
         self.springs: list[SpringInfo] = []
+        self.dampers: list[SpringInfo] = []
         self.potential: Any = sp.Integer(0)
         self.extra_kinetic: Any = sp.Integer(0)
         self.rayleigh: Any = sp.Integer(0)
@@ -214,10 +215,13 @@ class PlanarSystem:
         if between is not None:
             self.springs.append(SpringInfo(name, between[0], between[1]))
 
-    def damper(self, name: str, c: Any, rate: Any) -> None:
+    def damper(self, name: str, c: Any, rate: Any, *, between: tuple[str, str] | None = None) -> None:
         """A viscous damper: Rayleigh function c·rate²/2, where ``rate`` is linear in the
-        coordinate rates (a coordinate's rate, or a relative rate)."""
+        coordinate rates (a coordinate's rate, or a relative rate). ``between`` two named points,
+        it is also drawn (as a dashpot beside the line joining them)."""
         self.rayleigh += c * rate**2 / 2
+        if between is not None:
+            self.dampers.append(SpringInfo(name, between[0], between[1]))
 
     def kinetic_energy(self, expr: Any) -> None:
         """Add a kinetic energy term given directly in the coordinates' rates (for systems

@@ -65,7 +65,7 @@ def declare(s: Any) -> None:
     s.rigid_body("body", m, end + a * s.e(phi2), phi2, (J[0], J[1], J[2]), shape=shape)
     s.gravity(g)
     s.spring("spring", k=k, elongation=rho - ell, between=("pivot", "O2"))
-    s.damper("c", c, rho.diff(s.t))
+    s.damper("c", c, rho.diff(s.t), between=("pivot", "O2"))
 
 
 def relative_equilibrium(p: Mapping[str, float]) -> tuple[float, float]:

@@ -62,8 +62,8 @@ def declare(s: Any) -> None:
     s.gravity(g)
     s.spring("spring1", k=k1, k3=kn1, elongation=x1, between=("pivot", "junction"))
     s.spring("spring2", k=k2, k3=kn2, elongation=x2, between=("junction", "particle"))
-    s.damper("c1", c1, x1.diff(t))
-    s.damper("c2", c2, x2.diff(t))
+    s.damper("c1", c1, x1.diff(t), between=("pivot", "junction"))
+    s.damper("c2", c2, x2.diff(t), between=("junction", "particle"))
     from sympy import cos, sin
 
     s.harmonic("radial force", "force", Fr, Wr, "particle", direction=s.e(phi))

@@ -57,7 +57,7 @@ def declare(s: Any) -> None:
     s.point("C", attach + sp_ * s.e(gamma))
     s.gravity(w2**2)
     s.spring("spring", k=1, k3=alpha, elongation=xi, preload=xi_r, between=("origin", "A"))
-    s.damper("c1", c[0], xi.diff(t))
+    s.damper("c1", c[0], xi.diff(t), between=("origin", "A"))
     s.damper("c2", c[1], phi.diff(t))
     s.damper("c3", r2 * c[2], gamma.diff(t))
     s.harmonic("force", "generalized", f[0], p[0], xi)

@@ -14,3 +14,5 @@ from ._geometry import plane_rectangle as plane_rectangle
 from ._geometry import plane_to_3d as plane_to_3d
 from ._geometry import spring_strips as spring_strips
 from ._geometry import spring_strips_many as spring_strips_many
+from ._geometry import Damper as Damper
+from ._geometry import damper_segments as damper_segments

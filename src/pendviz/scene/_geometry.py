@@ -81,6 +81,17 @@ class Spring:
 
 
 @dataclass(frozen=True)
+class Damper:
+    """A dashpot drawn beside the line between two named points."""
+
+    name: str
+    path: str
+    start: str
+    end: str
+    offset: float
+
+
+@dataclass(frozen=True)
 class Load:
     """An excitation arrow at ``anchor``; a force lies in the plane, a moment is drawn along −Y."""
 
@@ -108,6 +119,7 @@ class SceneSpec:
     plane_half_size: tuple[float, float]
     trail_body: str
     points: tuple[str, ...] = field(default=())
+    dampers: tuple[Damper, ...] = field(default=())
 
 
 @dataclass(frozen=True)
@@ -188,10 +200,12 @@ def build_scene(model: Model, *, t_end: float = 0.0) -> SceneSpec:
         amp = values.get(e.amplitude, 0.0)
         loads.append(Load(e.name, f"{PLANE}/loads/{e.name.replace(' ', '_')}", anchor, bool(moment),
                           float(values.get(e.frequency, 0.0)), float(np.sign(amp))))
+    dampers = tuple(Damper(d["name"], f"{PLANE}/dampers/{d['name']}", d["start"], d["end"], 0.1 * length)
+                    for d in meta.get("dampers", []))
     trail = bodies[-1].name if bodies else "origin"
     half = (1.3 * length, 1.3 * length)
     return SceneSpec(model.id, tuple(bodies), springs, tuple(loads), _pivot_path(model, q0, t_end), length,
-                     meta["frame_rate"] is not None, half, trail, tuple(meta["points"]))
+                     meta["frame_rate"] is not None, half, trail, tuple(meta["points"]), dampers)
 
 
 def compute_frames(model: Model, spec: SceneSpec, t: np.ndarray, y: np.ndarray) -> Frames:
@@ -259,6 +273,22 @@ def spring_strips_many(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> 
             for s in spec.springs]
 
 
+def damper_segments(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> list[np.ndarray]:
+    """Per damper, (len(indices), 4, 3): the cylinder (first 60 % of the way) and the piston rod
+    (last 60 %) as two segments, offset from the joining line out of the plane (−Y)."""
+    out = []
+    for d in spec.dampers:
+        a, b = frames.points[d.start][indices], frames.points[d.end][indices]
+        shift = np.array([0.0, -d.offset, 0.0])
+        seg = np.empty((len(indices), 4, 3))
+        seg[:, 0] = a + shift
+        seg[:, 1] = a + 0.6 * (b - a) + shift
+        seg[:, 2] = a + 0.4 * (b - a) + shift
+        seg[:, 3] = b + shift
+        out.append(seg)
+    return out
+
+
 def plane_rectangle(spec: SceneSpec) -> np.ndarray:
     """Corners (5, 3) of the translucent rectangle drawn for a rotating plane (closed loop)."""
     hx, hz = spec.plane_half_size
@@ -266,5 +296,5 @@ def plane_rectangle(spec: SceneSpec) -> np.ndarray:
 
 
 __all__ = ["Body", "Frames", "Load", "PLANE", "SceneSpec", "Shape", "Spring", "build_scene", "compute_frames",
-           "helix", "spring_strips", "spring_strips_many", "plane_rectangle", "plane_to_3d"]
+           "helix", "spring_strips", "spring_strips_many", "damper_segments", "Damper", "plane_rectangle", "plane_to_3d"]
 

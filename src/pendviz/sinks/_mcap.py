@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from ..scene import SceneSpec, plane_rectangle, spring_strips_many
+from ..scene import SceneSpec, damper_segments, plane_rectangle, spring_strips_many
 from ._protocol import Piece, RunInfo, time_ns
 
 EPOCH_NS = 946_684_800 * 1_000_000_000
@@ -196,6 +196,7 @@ class McapSink:
                               energy=energy[k], excitation=exc[k])
             log_state(state.SerializeToString(), log_time=ns)
         coils = spring_strips_many(spec, f, piece.display)
+        dashpots = damper_segments(spec, f, piece.display)
         for i, k in enumerate(piece.display.tolist()):
             ns = ns_all[k]
             t = t_list[k]
@@ -203,6 +204,9 @@ class McapSink:
                 update = su.SceneUpdate()
                 for spring, strips in zip(spec.springs, coils):
                     update.entities.append(self._line(ns, spring.path, strips[i], (230, 230, 230, 255), 0.006 * spec.length))
+                for damper, seg in zip(spec.dampers, dashpots):
+                    update.entities.append(self._line(ns, damper.path, seg[i], (120, 120, 140, 255), 0.012 * spec.length,
+                                                      kind=2))
                 self._put("/springs", update, t, ns)
             if k in piece.trail:
                 # The trail is sent as the segment since the previous update, each segment a

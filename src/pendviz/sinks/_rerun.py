@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..scene import SceneSpec, plane_rectangle, spring_strips_many
+from ..scene import SceneSpec, damper_segments, plane_rectangle, spring_strips_many
 from ._protocol import Piece, RunInfo, time_ns
 
 APP_ID = "pendviz"
@@ -143,6 +143,9 @@ class RerunSink:
         d = piece.display
         if d.size:
             didx = [rr.TimeColumn("time", duration=ns[d]), rr.TimeColumn("step", sequence=steps[d])]
+            for damper, seg in zip(spec.dampers, damper_segments(spec, f, d)):
+                rec.send_columns(damper.path, indexes=didx, columns=rr.LineStrips3D.columns(
+                    strips=list(seg.reshape(-1, 2, 3))).partition([2] * d.size))
             for spring, coils in zip(spec.springs, spring_strips_many(spec, f, d)):
                 rec.send_columns(spring.path, indexes=didx, columns=rr.LineStrips3D.columns(
                     strips=list(coils)).partition([1] * d.size))

@@ -2,6 +2,10 @@
 numba can cache them per model on disk (a function taking another jitted function as an argument
 is recompiled in every process). Not imported on its own.
 
+DOP853 and RK45 each have their own step loop: their coefficient tables must be module
+constants inside the loops for numba to fold them (one generic loop over tables passed as
+arguments measured 25–40 % slower per evaluation).
+
 The adaptive method is scipy's DOP853 (Dormand–Prince 8(5,3), Hairer's step-size control and
 dense output) re-expressed over scipy's own coefficient tables, so it takes the same steps as
 ``scipy.integrate.DOP853`` up to rounding.
@@ -12,7 +16,6 @@ import numpy as _np
 from numba import njit as _njit
 from numba import prange as _prange
 from scipy.integrate._ivp import dop853_coefficients as _dc
-from scipy.integrate._ivp.rk import RK45 as _RK45
 
 _A = _np.ascontiguousarray(_dc.A)
 _B = _np.ascontiguousarray(_dc.B)
@@ -20,11 +23,6 @@ _C = _np.ascontiguousarray(_dc.C)
 _E3 = _np.ascontiguousarray(_dc.E3)
 _E5 = _np.ascontiguousarray(_dc.E5)
 _D = _np.ascontiguousarray(_dc.D)
-_A45 = _np.ascontiguousarray(_RK45.A)
-_B45 = _np.ascontiguousarray(_RK45.B)
-_C45 = _np.ascontiguousarray(_RK45.C)
-_E45 = _np.ascontiguousarray(_RK45.E)
-_P45 = _np.ascontiguousarray(_RK45.P)
 _SAFETY = 0.9
 _MIN_FACTOR = 0.2
 _MAX_FACTOR = 10.0
@@ -80,131 +78,18 @@ def _dense(x, F, y_old, out):
 
 
 @_njit(cache=True)
-def _dense45(x, h, Q, y_old, out):
-    for k in range(y_old.size):
-        acc = 0.0
-        xp = 1.0
-        for j in range(4):
-            xp *= x
-            acc += Q[j, k] * xp
-        out[k] = y_old[k] + h * acc
-
-
-@_njit(cache=True)
-def _stage(t, y, h, K, s, A, c, tmp, p):
-    """Stage s: K[s] = f(t + c h, y + h Σ_j<s A[s, j] K[j])."""
-    n = y.size
-    for k in range(n):
-        acc = 0.0
-        for j in range(s):
-            acc += K[j, k] * A[s, j]
-        tmp[k] = y[k] + acc * h
-    rhs(t + c * h, tmp, p, K[s])
-
-
-@_njit(cache=True)
-def _step(method, t, y, f, h, K, y_new, f_new, tmp, p):
-    """One trial step of DOP853 (method 0) or RK45 (1): stages into K, y_new, f_new; returns
-    the number of evaluations."""
-    stages = 12 if method == 0 else 6
-    K[0, :] = f
-    for s in range(1, stages):
-        if method == 0:
-            _stage(t, y, h, K, s, _A, _C[s], tmp, p)
-        else:
-            _stage(t, y, h, K, s, _A45, _C45[s], tmp, p)
-    for k in range(y.size):
-        acc = 0.0
-        for j in range(stages):
-            acc += K[j, k] * (_B[j] if method == 0 else _B45[j])
-        y_new[k] = y[k] + h * acc
-    rhs(t + h, y_new, p, f_new)
-    K[stages, :] = f_new
-    return stages
-
-
-@_njit(cache=True)
-def _error_norm(method, K, h, y, y_new, rtol, atol):
-    """scipy's error norms: DOP853's blend of its 5th- and 3rd-order estimates, RK45's RMS."""
-    n = y.size
-    e5 = 0.0
-    e3 = 0.0
-    for k in range(n):
-        sc = atol + max(abs(y[k]), abs(y_new[k])) * rtol
-        a5 = 0.0
-        a3 = 0.0
-        if method == 0:
-            for j in range(13):
-                a5 += K[j, k] * _E5[j]
-                a3 += K[j, k] * _E3[j]
-        else:
-            for j in range(7):
-                a5 += K[j, k] * _E45[j]
-            a5 *= h
-        e5 += (a5 / sc) ** 2
-        e3 += (a3 / sc) ** 2
-    if method == 1:
-        return (e5 / n) ** 0.5
-    if e5 == 0.0 and e3 == 0.0:
-        return 0.0
-    return abs(h) * e5 / ((e5 + 0.01 * e3) * n) ** 0.5
-
-
-@_njit(cache=True)
-def _make_dense(method, t, y, y_new, f, f_new, K, h, F, y_old, tmp, p):
-    """Dense-output coefficients of the step (t, y) → (t + h, y_new) into F and y_old; returns
-    the number of extra evaluations (DOP853 needs three more stages)."""
-    n = y.size
-    extra = 0
-    if method == 0:
-        for s in range(13, 16):
-            _stage(t, y, h, K, s, _A, _C[s], tmp, p)
-        extra = 3
-        for k in range(n):
-            dlt = y_new[k] - y[k]
-            F[0, k] = dlt
-            F[1, k] = h * f[k] - dlt
-            F[2, k] = 2 * dlt - h * (f_new[k] + f[k])
-            for i in range(4):
-                acc = 0.0
-                for j in range(16):
-                    acc += _D[i, j] * K[j, k]
-                F[3 + i, k] = h * acc
-    else:
-        for k in range(n):
-            for j in range(4):
-                acc = 0.0
-                for s in range(7):
-                    acc += K[s, k] * _P45[s, j]
-                F[j, k] = acc
-    for k in range(n):
-        y_old[k] = y[k]
-    return extra
-
-
-@_njit(cache=True)
-def _eval_dense(method, x, h, F, y_old, out):
-    if method == 0:
-        _dense(x, F, y_old, out)
-    else:
-        _dense45(x, h, F, y_old, out)
-
-
-@_njit(cache=True)
-def rk_run(method, st, y, f, F, y_old, K, t_bound, grid, out_t, out_y, rtol, atol, max_step, blowup, p):
-    """Advance DOP853 (method 0) or RK45 (1) until ``out_t`` is full, ``t_bound`` is reached or the
-    run fails; scipy's step-size control, so the steps are scipy's.
+def dop853_run(st, y, f, F, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_step, blowup, p):
+    """Advance until ``out_t`` is full, ``t_bound`` is reached or the run fails.
 
     ``st`` = [t, h_abs, grid index, pending (0/1), t_old, h, nfev]: the integrator's state
     between calls (a step's dense output ``F``/``y_old`` may still owe grid points). With an empty
-    ``grid`` every step is an output sample. ``K`` (16, n) holds the last accepted step's stages.
-    Returns (status, samples written): status 0 = buffer full, 1 = reached t_bound, -1 = step size
-    too small, -2 = non-finite or beyond ``blowup``.
+    ``grid`` every step is an output sample. Returns (status, samples written): status 0 = buffer
+    full, 1 = reached t_bound, -1 = step size too small, -2 = non-finite or beyond ``blowup``.
     """
     n = y.size
     cap = out_t.size
     nout = 0
-    exponent = _EXPONENT if method == 0 else -0.2
+    K = _np.empty((16, n))
     y_new = _np.empty(n)
     f_new = _np.empty(n)
     tmp = _np.empty(n)
@@ -213,7 +98,7 @@ def rk_run(method, st, y, f, F, y_old, K, t_bound, grid, out_t, out_y, rtol, ato
     if st[3] > 0:  # grid points owed by the last step's interpolant
         t_old, h = st[4], st[5]
         while gi < grid.size and grid[gi] <= t and nout < cap:
-            _eval_dense(method, (grid[gi] - t_old) / h, h, F, y_old, tmp)
+            _dense((grid[gi] - t_old) / h, F, y_old, tmp)
             out_t[nout] = grid[gi]
             out_y[nout, :] = tmp
             gi += 1
@@ -247,16 +132,48 @@ def rk_run(method, st, y, f, F, y_old, K, t_bound, grid, out_t, out_y, rtol, ato
                 t_new = t_bound
             h = t_new - t
             h_abs = abs(h)
-            nfev += _step(method, t, y, f, h, K, y_new, f_new, tmp, p)
-            error_norm = _error_norm(method, K, h, y, y_new, rtol, atol)
+            K[0, :] = f
+            for s in range(1, 12):
+                for k in range(n):
+                    acc = 0.0
+                    for j in range(s):
+                        acc += K[j, k] * _A[s, j]
+                    tmp[k] = y[k] + acc * h
+                rhs(t + _C[s] * h, tmp, p, K[s])
+            for k in range(n):
+                acc = 0.0
+                for j in range(12):
+                    acc += K[j, k] * _B[j]
+                y_new[k] = y[k] + h * acc
+            rhs(t + h, y_new, p, f_new)
+            K[12, :] = f_new
+            nfev += 12
+            e5 = 0.0
+            e3 = 0.0
+            for k in range(n):
+                sc = atol + max(abs(y[k]), abs(y_new[k])) * rtol
+                a5 = 0.0
+                a3 = 0.0
+                for j in range(13):
+                    a5 += K[j, k] * _E5[j]
+                    a3 += K[j, k] * _E3[j]
+                e5 += (a5 / sc) ** 2
+                e3 += (a3 / sc) ** 2
+            if e5 == 0.0 and e3 == 0.0:
+                error_norm = 0.0
+            else:
+                error_norm = abs(h) * e5 / ((e5 + 0.01 * e3) * n) ** 0.5
             if error_norm < 1:
-                factor = _MAX_FACTOR if error_norm == 0 else min(_MAX_FACTOR, _SAFETY * error_norm ** exponent)
+                if error_norm == 0:
+                    factor = _MAX_FACTOR
+                else:
+                    factor = min(_MAX_FACTOR, _SAFETY * error_norm ** _EXPONENT)
                 if rejected:
                     factor = min(1.0, factor)
                 h_abs *= factor
                 accepted = True
             else:
-                h_abs *= max(_MIN_FACTOR, _SAFETY * error_norm ** exponent)
+                h_abs *= max(_MIN_FACTOR, _SAFETY * error_norm ** _EXPONENT)
                 rejected = True
         bad = False
         for k in range(n):
@@ -271,9 +188,27 @@ def rk_run(method, st, y, f, F, y_old, K, t_bound, grid, out_t, out_y, rtol, ato
             out_y[nout, :] = y_new
             nout += 1
         elif gi < grid.size and grid[gi] <= t_new:
-            nfev += _make_dense(method, t, y, y_new, f, f_new, K, h, F, y_old, tmp, p)
+            for s in range(13, 16):
+                for k in range(n):
+                    acc = 0.0
+                    for j in range(s):
+                        acc += K[j, k] * _A[s, j]
+                    tmp[k] = y[k] + acc * h
+                rhs(t + _C[s] * h, tmp, p, K[s])
+            nfev += 3
+            for k in range(n):
+                dlt = y_new[k] - y[k]
+                F[0, k] = dlt
+                F[1, k] = h * f[k] - dlt
+                F[2, k] = 2 * dlt - h * (f_new[k] + f[k])
+                for i in range(4):
+                    acc = 0.0
+                    for j in range(16):
+                        acc += _D[i, j] * K[j, k]
+                    F[3 + i, k] = h * acc
+                y_old[k] = y[k]
             while gi < grid.size and grid[gi] <= t_new and nout < cap:
-                _eval_dense(method, (grid[gi] - t) / h, h, F, y_old, tmp)
+                _dense((grid[gi] - t) / h, F, y_old, tmp)
                 out_t[nout] = grid[gi]
                 out_y[nout, :] = tmp
                 gi += 1
@@ -289,20 +224,6 @@ def rk_run(method, st, y, f, F, y_old, K, t_bound, grid, out_t, out_y, rtol, ato
         f[:] = f_new
     st[0], st[1], st[2], st[6] = t, h_abs, gi, nfev
     return status, nout
-
-
-@_njit(cache=True)
-def dop853_run(st, y, f, F, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_step, blowup, p):
-    """DOP853 (see ``rk_run``)."""
-    return rk_run(0, st, y, f, F, y_old, _np.empty((16, y.size)), t_bound, grid, out_t, out_y, rtol, atol,
-                  max_step, blowup, p)
-
-
-@_njit(cache=True)
-def rk45_run(st, y, f, F, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_step, blowup, p):
-    """RK45 (see ``rk_run``)."""
-    return rk_run(1, st, y, f, F, y_old, _np.empty((16, y.size)), t_bound, grid, out_t, out_y, rtol, atol,
-                  max_step, blowup, p)
 
 
 @_njit(cache=True)
@@ -384,6 +305,148 @@ def dop853_batch(Y0, P, t0, t_bound, grid, rtol, atol, max_step, blowup, out_y, 
                 out_y[b, i, k] = _np.nan
 
 
+from scipy.integrate._ivp.rk import RK45 as _RK45  # noqa: E402
+
+_A45 = _np.ascontiguousarray(_RK45.A)
+_B45 = _np.ascontiguousarray(_RK45.B)
+_C45 = _np.ascontiguousarray(_RK45.C)
+_E45 = _np.ascontiguousarray(_RK45.E)
+_P45 = _np.ascontiguousarray(_RK45.P)
+
+
+@_njit(cache=True)
+def _dense45(x, h, Q, y_old, out):
+    for k in range(y_old.size):
+        acc = 0.0
+        xp = 1.0
+        for j in range(4):
+            xp *= x
+            acc += Q[j, k] * xp
+        out[k] = y_old[k] + h * acc
+
+
+@_njit(cache=True)
+def rk45_run(st, y, f, Q, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_step, blowup, p):
+    """scipy's RK45 (Dormand–Prince 5(4)) with its dense output; the protocol of ``dop853_run``
+    (``Q`` holds the dense-output coefficients, rows 0..3)."""
+    n = y.size
+    cap = out_t.size
+    nout = 0
+    K = _np.empty((7, n))
+    y_new = _np.empty(n)
+    f_new = _np.empty(n)
+    tmp = _np.empty(n)
+    t, h_abs, gi = st[0], st[1], int(st[2])
+    nfev = st[6]
+    if st[3] > 0:
+        t_old, h = st[4], st[5]
+        while gi < grid.size and grid[gi] <= t and nout < cap:
+            _dense45((grid[gi] - t_old) / h, h, Q, y_old, tmp)
+            out_t[nout] = grid[gi]
+            out_y[nout, :] = tmp
+            gi += 1
+            nout += 1
+        st[3] = 1.0 if (gi < grid.size and grid[gi] <= t) else 0.0
+        if st[3] > 0:
+            st[2] = gi
+            return 0, nout
+    status = 0
+    while True:
+        if t >= t_bound:
+            status = 1
+            break
+        if nout >= cap:
+            break
+        min_step = 10 * abs(_np.nextafter(t, _np.inf) - t)
+        if h_abs > max_step:
+            h_abs = max_step
+        elif h_abs < min_step:
+            h_abs = min_step
+        accepted = False
+        rejected = False
+        h = 0.0
+        t_new = t
+        while not accepted:
+            if h_abs < min_step:
+                st[0], st[1], st[2], st[6] = t, h_abs, gi, nfev
+                return -1, nout
+            t_new = t + h_abs
+            if t_new - t_bound > 0:
+                t_new = t_bound
+            h = t_new - t
+            h_abs = abs(h)
+            K[0, :] = f
+            for s in range(1, 6):
+                for k in range(n):
+                    acc = 0.0
+                    for j in range(s):
+                        acc += K[j, k] * _A45[s, j]
+                    tmp[k] = y[k] + acc * h
+                rhs(t + _C45[s] * h, tmp, p, K[s])
+            for k in range(n):
+                acc = 0.0
+                for j in range(6):
+                    acc += K[j, k] * _B45[j]
+                y_new[k] = y[k] + h * acc
+            rhs(t + h, y_new, p, f_new)
+            K[6, :] = f_new
+            nfev += 6
+            err = 0.0
+            for k in range(n):
+                sc = atol + max(abs(y[k]), abs(y_new[k])) * rtol
+                acc = 0.0
+                for j in range(7):
+                    acc += K[j, k] * _E45[j]
+                err += (acc * h / sc) ** 2
+            error_norm = (err / n) ** 0.5
+            if error_norm < 1:
+                factor = _MAX_FACTOR if error_norm == 0 else min(_MAX_FACTOR, _SAFETY * error_norm ** (-0.2))
+                if rejected:
+                    factor = min(1.0, factor)
+                h_abs *= factor
+                accepted = True
+            else:
+                h_abs *= max(_MIN_FACTOR, _SAFETY * error_norm ** (-0.2))
+                rejected = True
+        bad = False
+        for k in range(n):
+            if not (abs(y_new[k]) <= blowup):
+                bad = True
+        if bad:
+            status = -2
+            t = t_new
+            break
+        if grid.size == 0:
+            out_t[nout] = t_new
+            out_y[nout, :] = y_new
+            nout += 1
+        elif gi < grid.size and grid[gi] <= t_new:
+            for k in range(n):
+                for j in range(4):
+                    acc = 0.0
+                    for s in range(7):
+                        acc += K[s, k] * _P45[s, j]
+                    Q[j, k] = acc
+                y_old[k] = y[k]
+            while gi < grid.size and grid[gi] <= t_new and nout < cap:
+                _dense45((grid[gi] - t) / h, h, Q, y_old, tmp)
+                out_t[nout] = grid[gi]
+                out_y[nout, :] = tmp
+                gi += 1
+                nout += 1
+            if gi < grid.size and grid[gi] <= t_new:
+                st[3], st[4], st[5] = 1.0, t, h
+                t = t_new
+                y[:] = y_new
+                f[:] = f_new
+                break
+        t = t_new
+        y[:] = y_new
+        f[:] = f_new
+    st[0], st[1], st[2], st[6] = t, h_abs, gi, nfev
+    return status, nout
+
+
 @_njit(cache=True)
 def dop853_section(st, y, f, t_bound, w, c, direction, out_t, out_y, rtol, atol, max_step, blowup, p):
     """DOP853 recording the crossings of the section w·y = c (``direction`` +1: increasing, −1:
@@ -398,14 +461,12 @@ def dop853_section(st, y, f, t_bound, w, c, direction, out_t, out_y, rtol, atol,
     one_t = _np.empty(1)
     one_y = _np.empty((1, n))
     tmp = _np.empty(n)
-    K = _np.empty((16, n))
     status = 0
     while nout < cap:
         t_prev = st[0]
         y_prev = y.copy()
         f_prev = f.copy()
-        code, written = rk_run(0, st, y, f, F, y_old, K, t_bound, grid, one_t, one_y, rtol, atol, max_step,
-                               blowup, p)
+        code, written = dop853_run(st, y, f, F, y_old, t_bound, grid, one_t, one_y, rtol, atol, max_step, blowup, p)
         if written == 0:
             status = code
             break
@@ -419,9 +480,31 @@ def dop853_section(st, y, f, t_bound, w, c, direction, out_t, out_y, rtol, atol,
         s1 -= c
         crossing = (s0 < 0.0 <= s1 and direction >= 0) or (s0 > 0.0 >= s1 and direction <= 0)
         if crossing:
-            # dense output of the step just taken (K holds its stages)
+            # dense output of the step just taken: redo its stages from (t_prev, y_prev)
             h = t_new - t_prev
-            st[6] += _make_dense(0, t_prev, y_prev, y, f_prev, f, K, h, F, y_old, tmp, p)
+            K = _np.empty((16, n))
+            K[0, :] = f_prev
+            for s in range(1, 16):
+                if s == 12:
+                    K[12, :] = f
+                    continue
+                for k in range(n):
+                    acc = 0.0
+                    for j in range(s):
+                        acc += K[j, k] * _A[s, j]
+                    tmp[k] = y_prev[k] + acc * h
+                rhs(t_prev + _C[s] * h, tmp, p, K[s])
+            st[6] += 14
+            for k in range(n):
+                dlt = y[k] - y_prev[k]
+                F[0, k] = dlt
+                F[1, k] = h * f_prev[k] - dlt
+                F[2, k] = 2 * dlt - h * (f[k] + f_prev[k])
+                for i in range(4):
+                    acc = 0.0
+                    for j in range(16):
+                        acc += _D[i, j] * K[j, k]
+                    F[3 + i, k] = h * acc
             a, b, fa, fb = 0.0, 1.0, s0, s1
             side = 0
             x = 1.0

@@ -16,7 +16,7 @@ import numpy as np
 
 from .._errors import InputError
 from ..models import Model, load_model, models
-from ..scene import build_scene, helix, plane_rectangle
+from ..scene import build_scene, damper_segments, helix, plane_rectangle
 from ._timeline import Timeline, fill, from_arrays
 
 FPS = 30.0
@@ -50,6 +50,7 @@ class _Nodes:
     trail: Any
     loads: Any
     path: Any
+    dampers: list[Any]
 
 
 class Viewer:
@@ -174,7 +175,9 @@ class Viewer:
                                             colors=(255, 120, 80), thickness=0.004 * spec.length)
             loads = scene.add_line_segments("/world/plane/loads", points=np.zeros((max(1, len(spec.loads)), 2, 3)),
                                             colors=(80, 200, 120), thickness=0.01 * spec.length)
-            self._nodes = _Nodes(plane, pivot, bodies, springs, trail, loads, path)
+            dampers = [scene.add_line_segments(d.path, points=np.zeros((2, 2, 3)), colors=(120, 120, 140),
+                                               thickness=0.012 * spec.length) for d in spec.dampers]
+            self._nodes = _Nodes(plane, pivot, bodies, springs, trail, loads, path, dampers)
             self._apply_toggles()
 
     def render(self, time_: float) -> float | None:
@@ -200,6 +203,9 @@ class Viewer:
                 h.wxyz = wxyz(frames.body_quat[j, k])
             for s, h in zip(spec.springs, nodes.springs):
                 h.points = helix(frames.points[s.start][k], frames.points[s.end][k], turns=s.turns, radius=s.radius)
+            if spec.dampers:
+                for h, seg in zip(nodes.dampers, damper_segments(spec, frames, np.array([k]))):
+                    h.points = seg[0].reshape(2, 2, 3)
             if self.show_trails.value and spec.bodies:
                 names = [b.name for b in spec.bodies]
                 j = names.index(spec.trail_body) if spec.trail_body in names else 0
