@@ -9,6 +9,7 @@ import argparse
 
 import pendviz
 from pendviz.mechanics import Lissajous, ModelDefinition
+from pendviz.record import record
 
 
 def declare(s):  # s: pendviz.mechanics.PlanarSystem
@@ -50,8 +51,8 @@ def main() -> None:
     args = parser.parse_args()
     model = pendviz.build_model(DEFINITION, c=0.02)
     print(model, "natural frequencies (rad/s):", model.natural_frequencies().round(4))
-    run = pendviz.simulate(model, t_end=2.0 if args.smoke else 20.0, dt=0.01)
-    print(f"{run.message}; {len(run)} samples; final angles {run.q[-1].round(4)}")
+    result = record(model, t_end=2.0 if args.smoke else 20.0)  # recordings/double-lissajous.*
+    print(f"{result.message}; wrote {', '.join(map(str, result.paths))}; open with rerun")
 
 
 if __name__ == "__main__":
