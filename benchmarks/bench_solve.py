@@ -21,7 +21,6 @@ import time
 import numpy as np
 
 import pendviz
-from pendviz.solve import _compiled
 
 CASES = {"trbp": ({"f3": 0.05}, 1000.0)}
 
@@ -154,7 +153,7 @@ def main(quick: bool = False) -> None:
         print(f"{model_id:<26} {rk4_cost(model_id, steps):8.1f}")
     mj = mujoco_step(steps)
     tp = rk4_cost("triple-pendulum", steps) * 4 / 1e3
-    print(f"MuJoCo RK4 step, triple pendulum: " + (f"{mj:.2f} µs; pendviz RK4 step {tp:.3f} µs ({mj / tp:.0f}x cheaper)"
+    print("MuJoCo RK4 step, triple pendulum: " + (f"{mj:.2f} µs; pendviz RK4 step {tp:.3f} µs ({mj / tp:.0f}x cheaper)"
                                                   if mj else "mujoco not installed (pip install mujoco)"))
     count = 100 if quick else 1000
     one, rate1 = batch(count, 1)

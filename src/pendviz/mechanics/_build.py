@@ -14,7 +14,7 @@ import json
 import os
 import tempfile
 from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -49,7 +49,6 @@ class ModelDefinition:
     aliases: tuple[str, ...] = ()
     resolve: Callable[[dict[str, Any], dict[str, float]], dict[str, float]] | None = None
     notes: Callable[[Mapping[str, float], Mapping[str, float]], list[str]] | None = None
-    source_files: tuple[str, ...] = field(default=())
 
 
 def cache_dir() -> Path:

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import InputError, unknown
+from .._errors import InputError
 from ..mechanics import Compiled, CoordinateInfo, ExcitationInfo, ModelDefinition, ParameterInfo
 
 
@@ -429,4 +429,4 @@ def check_finite_state(model: Model, y: Any, what: str = "initial state") -> np.
     return arr
 
 
-__all__ = ["Model", "Linearization", "check_finite_state", "unknown"]
+__all__ = ["Model", "Linearization", "check_finite_state"]

@@ -38,7 +38,7 @@ def declare(s: Any) -> None:
     D = dict(unit="dimensionless")
     alpha = s.parameter("alpha", 0.25, symbol="α", role="stiffness", description="k₂L²/k₁", **D)
     w2 = s.parameter("w2", 0.32, symbol="w₂", positive=True, role="gravity", description="√(g/L)/ω₁", **D)
-    w3 = s.parameter("w3", 0.24, symbol="w₃", positive=True, role="gravity", description="√(gS)/(R_A ω₁)", **D)
+    s.parameter("w3", 0.24, symbol="w₃", positive=True, role="gravity", description="√(gS)/(R_A ω₁)", **D)
     sp_ = s.parameter("s", 0.03, positive=True, role="geometry", description="S/L (printed as 'e')", **D)
     c = [s.parameter(f"c{j}", v, symbol=f"c{'₁₂₃'[j - 1]}", nonnegative=True, role="damping", **D)
          for j, v in ((1, 0.1), (2, 0.01), (3, 0.001))]
