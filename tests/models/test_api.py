@@ -19,7 +19,8 @@ EXPECTED = {
                        "m l1 l2 k1 k2 kn1 kn2 c1 c2 a b omega g Fr Wr Ft Wt M0 WM m1"),
     "spring-pendulum": (("xi", "phi", "gamma"), "alpha w2 w3 s c1 c2 c3 f1 f2 f3 p1 p2 p3"),
     "rotating-spring-pendulum": (("rho", "phi1", "phi2"), "m g J1 J2 J3 ell k a omega h"),
-    "duffing": (("x",), "mu omega0 alpha F Omega"),
+    "duffing": (("x",), "mu omega0 alpha alpha2 F Omega"),
+    "elastic-pendulum": (("u", "theta"), "m k L g cu ctheta F Omega"),
 }
 
 

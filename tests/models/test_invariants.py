@@ -24,6 +24,7 @@ MODELS_MD_FREQUENCIES = {
     "spring-pendulum": [0.23755, 0.32606, 1.0039],
     "rotating-spring-pendulum": [2.799, 4.037, 14.389],
     "duffing": [1.0],
+    "elastic-pendulum": [2.7125, 5.4249],  # √(g/(L + mg/k)), √(k/m): not in MODELS.md (pendviz's own)
 }
 
 

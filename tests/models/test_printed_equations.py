@@ -243,10 +243,25 @@ def test_rotating_spring_pendulum_matches_corrected_equations(rng: np.random.Gen
 
 
 def test_duffing_matches_its_equation(rng: np.random.Generator) -> None:
-    """x'' = F cos Ωt − 2μx' − ω₀²x − αx³."""
-    m = pendviz.load_model("duffing", alpha=-0.3)
+    """x'' = F cos Ωt − 2μx' − ω₀²x − α₂x² − αx³."""
+    m = pendviz.load_model("duffing", alpha=-0.3, alpha2=0.7)
     p = m.parameters
     for _ in range(N_STATES):
         t, x, v = rng.uniform(0, 50), rng.uniform(-2, 2), rng.uniform(-2, 2)
-        ref = p["F"] * cos(p["Omega"] * t) - 2 * p["mu"] * v - p["omega0"] ** 2 * x - p["alpha"] * x**3
+        ref = (p["F"] * cos(p["Omega"] * t) - 2 * p["mu"] * v - p["omega0"] ** 2 * x - p["alpha2"] * x**2
+               - p["alpha"] * x**3)
         _close(m.acceleration(t, [x], [v]), np.array([ref]))
+
+
+def test_elastic_pendulum_matches_newtons_law_in_polar_coordinates(rng: np.random.Generator) -> None:
+    """m(ü − (L+u)θ'²) = m g cos θ − k u − c_u u' + F cos Ωt and
+    m((L+u)θ'' + 2u'θ') = −m g sin θ − c_θ θ'/(L+u) (the swing damper is a moment c_θ θ')."""
+    m = pendviz.load_model("elastic-pendulum", F=0.3, Omega=4.0, cu=0.2, ctheta=0.1)
+    p = m.parameters
+    for _ in range(N_STATES):
+        t, u, th = rng.uniform(0, 50), rng.uniform(-0.3, 0.5), rng.uniform(-2, 2)
+        ud, thd = rng.uniform(-2, 2), rng.uniform(-2, 2)
+        r = p["L"] + u
+        uacc = r * thd**2 + p["g"] * cos(th) + (-p["k"] * u - p["cu"] * ud + p["F"] * cos(p["Omega"] * t)) / p["m"]
+        thacc = (-p["m"] * p["g"] * sin(th) - p["ctheta"] * thd / r - 2 * p["m"] * ud * thd) / (p["m"] * r)
+        _close(m.acceleration(t, [u, th], [ud, thd]), np.array([uacc, thacc]))

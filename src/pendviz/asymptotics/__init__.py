@@ -1,6 +1,12 @@
-"""The asymptotic (multiple-scales) tools. So far: the classification of near-resonances."""
+"""The asymptotic engine: near-resonance classification and the method of multiple scales to
+third (up to fifth) order, with the modulation equations and the approximate solution."""
 
+from ._api import Asymptotic as Asymptotic
+from ._api import accuracy as accuracy
+from ._api import asymptotic as asymptotic
+from ._api import parse_relation as parse_relation
 from ._resonance import Resonance as Resonance
 from ._resonance import excitation_frequencies as excitation_frequencies
 from ._resonance import mode_names as mode_names
 from ._resonance import resonances as resonances
+from ._slowflow import SlowFlow as SlowFlow

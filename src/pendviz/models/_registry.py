@@ -16,6 +16,7 @@ _MODULES = {
     "spring-pendulum": "spring_pendulum",
     "rotating-spring-pendulum": "rotating_spring_pendulum",
     "duffing": "duffing",
+    "elastic-pendulum": "elastic_pendulum",
 }
 _COMPILED: dict[tuple[str, int], Compiled] = {}
 

@@ -1,5 +1,5 @@
-"""``duffing``: the Duffing oscillator x'' + 2μx' + ω₀²x + αx³ = F cos Ωt, the reference system of
-the asymptotic engine (Nayfeh & Mook, *Nonlinear Oscillations*, ch. 4)."""
+"""``duffing``: the Duffing oscillator x'' + 2μx' + ω₀²x + α₂x² + αx³ = F cos Ωt (α₂ = 0 by
+default), the reference system of the asymptotic engine (Nayfeh & Mook, *Nonlinear Oscillations*, ch. 4)."""
 
 from __future__ import annotations
 
@@ -20,6 +20,8 @@ def declare(s: Any) -> None:
                      positive=True, provenance="assumed", role="stiffness")
     alpha = s.parameter("alpha", 0.1, unit="dimensionless", symbol="α", description="cubic stiffness",
                         provenance="assumed", role="stiffness")
+    alpha2 = s.parameter("alpha2", 0.0, unit="dimensionless", symbol="α₂", description="quadratic stiffness",
+                         provenance="assumed", role="stiffness")
     F = s.parameter("F", 0.1, unit="dimensionless", description="forcing amplitude",
                     provenance="assumed", role="forcing")
     W = s.parameter("Omega", 1.0, unit="dimensionless", symbol="Ω", description="forcing frequency",
@@ -27,6 +29,7 @@ def declare(s: Any) -> None:
     x = s.coordinate("x", unit="dimensionless", description="displacement")
     s.particle("mass", 1, s.vec(x, 0), radius=0.1)
     s.spring("spring", k=w0**2, k3=alpha, elongation=x)
+    s.potential_energy(alpha2 * x**3 / 3)
     s.damper("damper", 2 * mu, x.diff(s.t))
     s.harmonic("F", "generalized", F, W, x)
 

@@ -1,0 +1,106 @@
+"""Numeric evaluation of the multiple-scales solution: the slow flow integrated in time and the
+reconstructed motion q(t) = q0 + T Σ_k η^(k)(A(t), t)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import _series as S
+from ._msm import Scales
+
+
+class CompiledSeries:
+    """A series as arrays, evaluated at many (variables, t) at once."""
+
+    def __init__(self, s: S.Series, frequencies: np.ndarray, nvar: int):
+        keys = list(s)
+        self.coef = np.array([s[k] for k in keys], dtype=complex)
+        self.exps = np.array([k[1] for k in keys], dtype=float).reshape(len(keys), nvar)
+        self.freq = np.array([np.dot(k[0], frequencies) for k in keys], dtype=float)
+
+    def __call__(self, variables: np.ndarray, t: np.ndarray | float) -> np.ndarray:
+        """``variables``: (..., nvar) complex; ``t``: matching (...) → values (...)."""
+        if not len(self.coef):
+            return np.zeros(np.shape(variables)[:-1], dtype=complex)
+        v = np.asarray(variables)[..., None, :]
+        mono = np.prod(np.where(self.exps > 0, v ** self.exps, 1.0), axis=-1)
+        phase = np.exp(1j * np.multiply.outer(np.asarray(t, dtype=float), self.freq))
+        return (mono * phase) @ self.coef
+
+
+class Reconstruction:
+    """Evaluates the slow flow and the motion of a :class:`Scales` for given small parameters."""
+
+    def __init__(self, sc: Scales, small_values: Sequence[float]):
+        self.sc = sc
+        self.p = np.asarray(small_values, dtype=float)
+        W = sc.frequencies
+        nvar = sc.nvar
+        self.flow = [CompiledSeries(s, W, nvar) for s in sc.slow_flow()]
+        self.eta = [CompiledSeries(S.add(*sc.eta[j]), W, nvar) for j in range(sc.r)]
+        self.rate = [CompiledSeries(S.add(*sc.rates[j]), W, nvar) for j in range(sc.r)]
+        self.eta_orders = [[CompiledSeries(x, W, nvar) for x in sc.eta[j]] for j in range(sc.r)]
+
+    def variables(self, A: np.ndarray) -> np.ndarray:
+        A = np.asarray(A, dtype=complex)
+        p = np.broadcast_to(self.p, A.shape[:-1] + self.p.shape)
+        return np.concatenate([A, np.conj(A), p], axis=-1)
+
+    def dA(self, t: float, A: np.ndarray) -> np.ndarray:
+        v = self.variables(A)
+        return np.array([f(v, t) for f in self.flow])
+
+    def modal(self, t: np.ndarray, A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """η and η' at times ``t`` (N,) for amplitudes ``A`` (N, r)."""
+        v = self.variables(A)
+        eta = np.stack([f(v, t).real for f in self.eta], axis=-1)
+        rate = np.stack([f(v, t).real for f in self.rate], axis=-1)
+        return eta, rate
+
+    def integrate(self, t: np.ndarray, A0: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
+        """A(t) (N, r) from A(t[0]) = A0."""
+        r = self.sc.r
+        if not any(len(f.coef) for f in self.flow):
+            return np.broadcast_to(np.asarray(A0, complex), (len(t), r)).copy()
+
+        def rhs(tt: float, z: np.ndarray) -> np.ndarray:
+            d = self.dA(tt, z[:r] + 1j * z[r:])
+            return np.concatenate([d.real, d.imag])
+
+        z0 = np.concatenate([np.real(A0), np.imag(A0)])
+        sol = solve_ivp(rhs, (float(t[0]), float(t[-1])), z0, method="DOP853", t_eval=t, rtol=rtol,
+                        atol=1e-14 * max(1.0, float(np.abs(z0).max())))
+        z = sol.y.T
+        if z.shape[0] < len(t):  # the slow flow blew up: keep what was computed
+            z = np.vstack([z, np.full((len(t) - z.shape[0], 2 * r), np.nan)])
+        return z[:, :r] + 1j * z[:, r:]
+
+    def match(self, t0: float, eta0: np.ndarray, rate0: np.ndarray) -> np.ndarray:
+        """A(t0) such that the reconstruction has η(t0) = eta0 and η'(t0) = rate0 (Newton)."""
+        r = self.sc.r
+        w = self.sc.frequencies[:r]
+        A = 0.5 * (eta0 - 1j * rate0 / w) * np.exp(-1j * w * t0)
+        target = np.concatenate([eta0, rate0])
+        scale = max(1e-300, float(np.abs(target).max()))
+
+        def residual(z: np.ndarray) -> np.ndarray:
+            a = (z[:r] + 1j * z[r:])[None, :]
+            e, v = self.modal(np.array([t0]), a)
+            return np.concatenate([e[0], v[0]]) - target
+
+        z = np.concatenate([A.real, A.imag])
+        for _ in range(30):
+            f = residual(z)
+            if np.abs(f).max() <= 1e-13 * scale:
+                break
+            J = np.empty((2 * r, 2 * r))
+            h = 1e-7 * max(1e-12, float(np.abs(z).max()))
+            for i in range(2 * r):
+                dz = np.zeros(2 * r)
+                dz[i] = h
+                J[:, i] = (residual(z + dz) - residual(z - dz)) / (2 * h)
+            z = z - np.linalg.lstsq(J, f, rcond=None)[0]
+        return z[:r] + 1j * z[r:]
