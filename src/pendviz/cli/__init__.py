@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import typer
 
+from ._asymptotic import asymptotic_command
 from ._models import list_models, show
 from ._record import record_command, replay_command
 from ._resonances import resonances_command
@@ -25,6 +26,7 @@ app.command("simulate")(simulate_command)
 app.command("record")(record_command)
 app.command("replay")(replay_command)
 app.command("resonances")(resonances_command)
+app.command("asymptotic")(asymptotic_command)
 app.command("serve")(serve_command)
 app.command("view")(view_command)
 

@@ -1,0 +1,63 @@
+"""``pendviz asymptotic``: the multiple-scales analysis of a model."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from ..models import load_model
+from ._common import SET_OPTION, check_output, fail, parse_assignments, user_errors, write_atomic
+
+
+def asymptotic_command(
+    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    set_: list[str] = SET_OPTION,
+    resonance: list[str] = typer.Option(
+        None, "--resonance", "-r",
+        help="Declare a resonance relation, e.g. 'Omega ≈ ω[x]' or 'ω[u] = 2·ω[theta]' (repeatable); "
+             "'none' for the non-resonant case. Default: the near-resonances within 5 % (see `pendviz resonances`)."),
+    order: int = typer.Option(3, "--order", help="Expansion order, 2 to 5 (3: three time scales, cubic terms)."),
+    weight: list[str] = typer.Option(
+        None, "--weight", help="Override a small parameter's ordering weight name=w (it enters at ε^w; repeatable)."),
+    json_out: Path = typer.Option(None, "--json", help="Write the analysis (modes, resonances, slow flow) as JSON."),
+    latex_out: Path = typer.Option(None, "--latex", help="Write the modulation equations as LaTeX."),
+) -> None:
+    """Solve MODEL by the method of multiple scales about its equilibrium and print its linear
+    modes, the resonances used, the ordering of the small terms and the modulation equations
+    (polar: amplitudes a_j and modified phases γ_k; Cartesian where one exists).
+
+    The slow flow is in physical time and modal amplitudes (each mode scaled to a unit dominant
+    coordinate). Undeclared near-resonances met during the expansion are printed as warnings.
+
+    Examples:
+
+      pendviz asymptotic duffing --set Omega=1.05 -r 'Omega ≈ ω[x]'
+
+      pendviz asymptotic elastic-pendulum --json recordings/elastic.json --latex recordings/elastic.tex
+    """
+    from ..asymptotics import asymptotic
+
+    with user_errors():
+        m = load_model(model, **parse_assignments(set_, "--set"))
+        weights = {}
+        for k, v in parse_assignments(weight, "--weight").items():
+            try:
+                weights[k] = int(v)
+            except ValueError:
+                fail(f"--weight {k}={v!r} is not an integer; allowed: an integer weight in [1, {order}]")
+        for path, suffix in ((json_out, ".json"), (latex_out, ".tex")):
+            if path is not None:
+                check_output(path, (suffix,))
+        declared: str | list[str] = "auto"
+        if resonance:
+            declared = "none" if [r.strip().lower() for r in resonance] == ["none"] else list(resonance)
+        result = asymptotic(m, resonances=declared, order=order, ordering=weights)
+        text = result.text()
+        doc = result.to_json() if json_out is not None else None
+        tex = result.latex() if latex_out is not None else None
+    typer.echo(text)
+    if doc is not None:
+        write_atomic(json_out, lambda tmp: tmp.write_text(doc))
+    if tex is not None:
+        write_atomic(latex_out, lambda tmp: tmp.write_text(tex))
