@@ -20,7 +20,7 @@ from pendviz.record import record
 from tests.components import rerun_cli
 
 SHORT = {"trbp": 20.0, "triple-pendulum": 3.0, "series-springs": 1.0, "spring-pendulum": 20.0,
-         "rotating-spring-pendulum": 3.0, "duffing": 10.0}
+         "rotating-spring-pendulum": 3.0, "duffing": 10.0, "elastic-pendulum": 5.0}
 
 
 @pytest.fixture(scope="module")

@@ -10,3 +10,6 @@ from ._resonance import excitation_frequencies as excitation_frequencies
 from ._resonance import mode_names as mode_names
 from ._resonance import resonances as resonances
 from ._slowflow import SlowFlow as SlowFlow
+from ._overlay import ErrorTally as ErrorTally
+from ._overlay import OverlayChunk as OverlayChunk
+from ._overlay import OverlayStream as OverlayStream

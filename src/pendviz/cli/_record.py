@@ -38,6 +38,11 @@ def record_command(
     rrd: bool = typer.Option(True, "--rrd/--no-rrd", help="Write the Rerun recording."),
     mcap: bool = typer.Option(True, "--mcap/--no-mcap", help="Write the MCAP log."),
     fps: float = typer.Option(30.0, "--fps", help="Display rate for springs, trails and arrows (frames per model second)."),
+    asymptotic: bool = typer.Option(False, "--asymptotic", help="Add the multiple-scales approximate solution as an "
+                                    "overlay (series, modal amplitudes, ghost bodies) and print its accuracy."),
+    resonance: list[str] = typer.Option(None, "--resonance", "-r", help="With --asymptotic: declare a resonance "
+                                        "(see `pendviz asymptotic --help`); default: the near-resonances within 5 %."),
+    order: int = typer.Option(3, "--order", help="With --asymptotic: the expansion order (2 to 5)."),
 ) -> None:
     """Simulate MODEL and record it as a Rerun recording (.rrd) and an MCAP log (.mcap).
 
@@ -48,6 +53,7 @@ def record_command(
       pendviz record trbp
       pendviz record triple-pendulum --t-end 30 --set a=0.05 --set Omega=2
       pendviz record series-springs --t-end 10 --dt 0.005 --out recordings/springs --no-mcap
+      pendviz record elastic-pendulum --asymptotic --t-end 60
     """
     from ..record import record
 
@@ -59,14 +65,28 @@ def record_command(
         from ..record import default_t_end
 
         horizon = t_end if t_end is not None else default_t_end(m)
+        analysis = None
+        if asymptotic:
+            from ..asymptotics import asymptotic as analyse
+
+            declared = ("none" if [r.strip().lower() for r in resonance] == ["none"] else list(resonance)) if resonance else "auto"
+            analysis = analyse(m, resonances=declared, order=order)
+            for w in analysis.warnings:
+                typer.echo(f"warning: {w}", err=True)
+        elif resonance:
+            fail("--resonance needs --asymptotic")
         with Progress(TextColumn(f"[bold]record {m.id}"), BarColumn(), TextColumn("t = {task.fields[t]:.4g}"),
                       TimeRemainingColumn(), transient=True) as progress:
             task = progress.add_task("run", total=horizon, t=0.0)
             result = record(m, t_end=horizon, out=out, rrd=rrd, mcap=mcap, dt=dt, fps=fps, y0=y0, method=method,
-                            rtol=rtol, atol=atol,
+                            rtol=rtol, atol=atol, asymptotic=analysis,
                             progress=lambda t: progress.update(task, completed=t, t=t))
     files = ", ".join(str(p) for p in result.paths)
     typer.echo(f"wrote {files}: {result.samples} samples, t = 0 .. {result.t_last:g} ({result.message})")
+    if result.accuracy:
+        typer.echo(f"asymptotic overlay (order {order}) against the run, t = 0 .. {result.t_last:g}:")
+        for c, v in result.accuracy.items():
+            typer.echo(f"  {c}: rms error {v['rms']:.3g}, max error {v['max']:.3g}")
     if result.status == FAILED:
         fail(f"{result.message}; recorded up to there", EXIT_RUN_FAILED)
     if result.status == INTERRUPTED:

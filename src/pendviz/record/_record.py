@@ -20,7 +20,7 @@ from .._version import __version__
 from ..models import Model
 from ..models._model import check_finite_state
 from ..scene import build_scene, compute_frames
-from ..sinks import McapSink, Piece, RerunSink, RunInfo
+from ..sinks import McapSink, OverlayPiece, Piece, RerunSink, RunInfo
 from ..solve import FAILED, INTERRUPTED, SUCCESS, integrate
 
 TRAIL_SAMPLES = 150
@@ -38,6 +38,8 @@ class RecordResult:
     t_last: float
     status: int
     message: str
+    accuracy: dict[str, dict[str, float]] | None = None
+    """With an asymptotic overlay: RMS and max error of its coordinates against the run's."""
 
 
 def default_t_end(model: Model) -> float:
@@ -117,6 +119,7 @@ def record(
     model: Model, *, t_end: float | None = None, out: str | Path | None = None, rrd: bool = True, mcap: bool = True,
     dt: float | None = None, fps: float = 30.0, y0: Any = None, method: str = "DOP853", rtol: float = 1e-9,
     atol: float = 1e-12, progress: Callable[[float], None] | None = None, chunk_size: int = 1024,
+    asymptotic: Any = None,
 ) -> RecordResult:
     """Simulate ``model`` and write ``STEM.rrd`` and ``STEM.mcap`` (default stem
     ``recordings/<model id>``).
@@ -125,6 +128,12 @@ def record(
     (one model time unit = 1 s). Ctrl-C and SIGTERM stop the run and leave valid files holding
     everything computed so far (status ``INTERRUPTED``); a diverging run is recorded up to the
     divergence (status ``FAILED``). Bad input raises :class:`InputError` before anything is written.
+
+    ``asymptotic``: an :class:`pendviz.asymptotics.Asymptotic` of ``model`` (or True for
+    ``asymptotic(model)``) adds its approximate solution from the same initial state: series
+    ``plots/<coordinate>/asymptotic``, modal amplitudes and phases, translucent ghost bodies, and an
+    accuracy report (RMS and max error against the run) in the events, the file's metadata and
+    ``RecordResult.accuracy``.
     """
     if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
         raise InputError(f"fps={fps!r} is out of range; allowed: finite and > 0")
@@ -141,10 +150,12 @@ def record(
     paths = output_paths(Path("recordings") / model.id if out is None else out, rrd=rrd, mcap=mcap,
                          create_folder=out is None)
     spec = build_scene(model, t_end=float(t_end))
+    overlay, tally, overlay_info = _overlay(model, asymptotic, y_start)
     solver = {"method": method, "rtol": rtol, "atol": atol, "dt": step, "t0": 0.0, "t_end": float(t_end), "fps": fps}
     info = RunInfo(model.id, model.title, dict(model.parameters), model.state_names, model.coordinates,
                    tuple(e.name for e in model.excitations), tuple(float(v) for v in y_start), solver,
-                   model.time_unit, __version__, display_every)
+                   model.time_unit, __version__, display_every,
+                   extra={"asymptotic": overlay_info} if overlay_info else {})
     sinks: list[Any] = []
     for p in paths:
         sinks.append(RerunSink(p) if p.suffix == ".rrd" else McapSink(p))
@@ -159,7 +170,7 @@ def record(
             chunk = first
             while True:
                 if chunk.t.size:
-                    piece = _piece(model, spec, chunk, samples, display_every, trail)
+                    piece = _piece(model, spec, chunk, samples, display_every, trail, overlay, tally)
                     for s in sinks:
                         s.write(piece)
                     samples += chunk.t.size
@@ -179,15 +190,46 @@ def record(
                 for s in sinks:
                     with contextlib.suppress(Exception):
                         s.event(t_last, level, f"{text}: {message or 'done'}")
+                    if tally is not None and tally.count:
+                        with contextlib.suppress(Exception):
+                            s.event(t_last, "info", tally.text())
+                            s.annotate("accuracy", {"window": [0.0, t_last], **tally.report()})
                     s.close()
     if status == INTERRUPTED and received:
         message = f"{message} (signal {signal.Signals(received[0]).name})"
-    return RecordResult(paths, samples, t_last, status, message)
+    accuracy = tally.report() if tally is not None and tally.count else None
+    return RecordResult(paths, samples, t_last, status, message, accuracy)
 
 
-def _piece(model: Model, spec: Any, chunk: Any, step0: int, every: int, trail: deque[np.ndarray]) -> Piece:
+def _overlay(model: Model, asymptotic: Any, y0: np.ndarray) -> tuple[Any, Any, dict[str, Any]]:
+    if asymptotic is None or asymptotic is False:
+        return None, None, {}
+    from ..asymptotics import Asymptotic, ErrorTally, OverlayStream
+    from ..asymptotics import asymptotic as analyse
+
+    result = analyse(model) if asymptotic is True else asymptotic
+    if not isinstance(result, Asymptotic) or result.model.id != model.id:
+        raise InputError("asymptotic must be True or an Asymptotic of the recorded model")
+    if result.model.parameters != model.parameters:
+        raise InputError("the asymptotic analysis was made for other parameter values than the recorded model's")
+    info = {"order": result.order, "resonances": [r.relation for r in result.used], "ordering": result.ordering,
+            "modes": list(result.mode_names), "frequencies": [float(w) for w in result.frequencies],
+            "warnings": list(result.warnings)}
+    return OverlayStream(result, y0), ErrorTally(model.coordinates), info
+
+
+def _piece(model: Model, spec: Any, chunk: Any, step0: int, every: int, trail: deque[np.ndarray],
+           overlay: Any = None, tally: Any = None) -> Piece:
     t, y = chunk.t, chunk.y
     frames = compute_frames(model, spec, t, y)
+    ghost = None
+    if overlay is not None:
+        approx = overlay.advance(t)
+        ya = np.where(np.isfinite(approx.y), approx.y, np.nan)
+        gframes = compute_frames(model, spec, t, np.nan_to_num(ya[:, : y.shape[1]], nan=0.0)
+                                 if not model.massless_junction else y)
+        error = tally.add(y[:, : model.n], ya[:, : model.n])
+        ghost = OverlayPiece(ya, approx.amplitudes, approx.phases, gframes.body_pos, gframes.body_quat, error)
     if model.massless_junction:
         qd = np.array([model.velocities(ti, yi) for ti, yi in zip(t.tolist(), y)]).reshape(-1, model.n)
     else:
@@ -207,7 +249,7 @@ def _piece(model: Model, spec: Any, chunk: Any, step0: int, every: int, trail: d
             start = k + 1
             trails[k] = np.array(trail)
     trail.extend(last[start:])
-    return Piece(step0, t, y, qd, energy, exc, frames, display, trails)
+    return Piece(step0, t, y, qd, energy, exc, frames, display, trails, ghost)
 
 
 def fps_of(every: int, t: np.ndarray) -> float:

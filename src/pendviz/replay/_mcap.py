@@ -35,7 +35,9 @@ def read_mcap(path: str | Path, topics: list[str] | None = None) -> tuple[dict[s
             reader.get_summary()
             for m in reader.iter_metadata():
                 if m.name == "pendviz":
-                    meta = dict(m.metadata)
+                    meta = {**dict(m.metadata), **meta}
+                elif m.name == "pendviz.accuracy":
+                    meta["accuracy"] = m.metadata["json"]
             for _, channel, message, decoded in reader.iter_decoded_messages(topics=topics, log_time_order=True):
                 messages.append((channel.topic, message.log_time, decoded))
                 counts[channel.topic] = counts.get(channel.topic, 0) + 1
@@ -62,7 +64,9 @@ def read_mcap(path: str | Path, topics: list[str] | None = None) -> tuple[dict[s
                 try:
                     for record in StreamReader(f, record_size_limit=64 * 1024 * 1024).records:
                         if isinstance(record, Metadata) and record.name == "pendviz":
-                            meta = dict(record.metadata)
+                            meta = {**dict(record.metadata), **meta}
+                        elif isinstance(record, Metadata) and record.name == "pendviz.accuracy":
+                            meta["accuracy"] = record.metadata["json"]
                 except Exception:
                     pass
         except ReplayError:
@@ -70,7 +74,7 @@ def read_mcap(path: str | Path, topics: list[str] | None = None) -> tuple[dict[s
         except OSError as e:
             raise ReplayError(f"{path}: cannot be read ({e.strerror})") from None
         messages.sort(key=lambda m: m[1])
-    if not meta:
+    if "model" not in meta:
         raise ReplayError(f"{path}: not a pendviz recording (no pendviz metadata record)")
     return meta, messages, recovered, counts
 
@@ -92,5 +96,11 @@ def load_mcap(path: str | Path) -> Trajectory:
     if recovered:
         notes.append("the file has no footer (writer killed?): recovered the complete chunks")
         warnings.warn(f"{path}: {notes[-1]}", stacklevel=2)
-    return trajectory(meta, t, y, qd, path=str(path), recovered=recovered, warnings=notes,
-                      extra={"time_ns": ns, "format": "mcap", "pivot": pivot})
+    extra = {"time_ns": ns, "format": "mcap", "pivot": pivot}
+    overlay = json.loads(meta.get("extra", "{}") or "{}").get("asymptotic")
+    if overlay:
+        n, r = len(coords), len(overlay["modes"])
+        rows = np.array([list(s.overlay) for s in states], dtype=float).reshape(-1, 2 * n + 2 * r)
+        extra["overlay"] = {"q": rows[:, :n], "amplitudes": rows[:, 2 * n: 2 * n + r], "info": overlay,
+                            "accuracy": json.loads(meta["accuracy"]) if "accuracy" in meta else None}
+    return trajectory(meta, t, y, qd, path=str(path), recovered=recovered, warnings=notes, extra=extra)

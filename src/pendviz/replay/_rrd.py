@@ -52,7 +52,12 @@ def read_rrd(path: str | Path) -> tuple[dict[str, Any], dict[str, tuple[np.ndarr
     for ch in chunks:
         batch = ch.to_record_batch()
         rows[ch.entity_path] = rows.get(ch.entity_path, 0) + ch.num_rows
-        if ch.entity_path == "/__properties/pendviz":
+        if ch.entity_path == "/__properties/accuracy":
+            for name in batch.schema.names:
+                if name != "rerun.controls.RowId":
+                    value = batch.column(name).to_pylist()[0]
+                    props["accuracy"] = value[0] if isinstance(value, list) else value
+        elif ch.entity_path == "/__properties/pendviz":
             for name in batch.schema.names:
                 if name != "rerun.controls.RowId":
                     value = batch.column(name).to_pylist()[0]
@@ -98,6 +103,12 @@ def load_rrd(path: str | Path) -> Trajectory:
     if recovered:
         notes.append("the file has no footer (writer killed?): recovered what was flushed")
         warnings.warn(f"{path}: {notes[-1]}", stacklevel=2)
-    return trajectory(props, t, y, qd, path=str(path), recovered=recovered, warnings=notes,
-                      extra={"time_ns": ns_ref[:n] if ns_ref is not None else np.zeros(0, dtype=np.int64),
-                             "format": "rrd", "pivot": series.get("/world/plane/pivot", (None, np.zeros((0, 3))))[1][:n]})
+    extra = {"time_ns": ns_ref[:n] if ns_ref is not None else np.zeros(0, dtype=np.int64),
+             "format": "rrd", "pivot": series.get("/world/plane/pivot", (None, np.zeros((0, 3))))[1][:n]}
+    overlay = json.loads(props.get("extra", "{}") or "{}").get("asymptotic")
+    if overlay:
+        q = [series.get(f"/plots/{c}/asymptotic", (None, np.zeros((0, 1))))[1][:n, 0] for c in coords]
+        amps = [series.get(f"/plots/amplitudes/{m}", (None, np.zeros((0, 1))))[1][:n, 0] for m in overlay["modes"]]
+        extra["overlay"] = {"q": np.column_stack(q), "amplitudes": np.column_stack(amps), "info": overlay,
+                            "accuracy": json.loads(props["accuracy"]) if "accuracy" in props else None}
+    return trajectory(props, t, y, qd, path=str(path), recovered=recovered, warnings=notes, extra=extra)

@@ -16,3 +16,6 @@ from ._geometry import spring_strips as spring_strips
 from ._geometry import spring_strips_many as spring_strips_many
 from ._geometry import Damper as Damper
 from ._geometry import damper_segments as damper_segments
+from ._geometry import GHOST_ALPHA as GHOST_ALPHA
+from ._geometry import ghost_color as ghost_color
+from ._geometry import ghost_path as ghost_path

@@ -289,6 +289,21 @@ def damper_segments(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> lis
     return out
 
 
+GHOST_ALPHA = 90
+"""Opacity (of 255) of the asymptotic overlay's ghost bodies."""
+
+
+def ghost_path(path: str) -> str:
+    """Entity path of a body's ghost (the asymptotic overlay): under ``world/plane/ghost``."""
+    return path.replace(PLANE + "/", PLANE + "/ghost/", 1)
+
+
+def ghost_color(color: tuple[int, int, int, int]) -> tuple[int, int, int, int]:
+    """A translucent, lighter copy of a body colour for its ghost."""
+    r, g, b, _ = color
+    return (int(r + (255 - r) * 0.4), int(g + (255 - g) * 0.4), int(b + (255 - b) * 0.4), GHOST_ALPHA)
+
+
 def plane_rectangle(spec: SceneSpec) -> np.ndarray:
     """Corners (5, 3) of the translucent rectangle drawn for a rotating plane (closed loop)."""
     hx, hz = spec.plane_half_size

@@ -4,6 +4,7 @@ scene module gives it."""
 from ._mcap import EPOCH_NS as EPOCH_NS
 from ._mcap import McapSink as McapSink
 from ._mcap import state_message_class as state_message_class
+from ._protocol import OverlayPiece as OverlayPiece
 from ._protocol import Piece as Piece
 from ._protocol import RunInfo as RunInfo
 from ._protocol import Sink as Sink

@@ -3,6 +3,10 @@ moved by ``foxglove.FrameTransforms`` at the full rate; springs, trails and load
 updates at the display rate; a ``/state`` channel (``pendviz.State``, protobuf) with t, q, q', the
 state, the energy and the excitations; ``foxglove.Log`` events; a ``pendviz`` metadata record.
 log_time = publish_time = :data:`EPOCH_NS` + model time (ns); zstd chunks of at most 256 KiB.
+With an asymptotic overlay: ``State.overlay`` holds the approximate state (coordinates, rates),
+then the modal amplitudes and phases (names in the ``/state`` channel's ``overlay`` metadata);
+ghost bodies are translucent copies in the frames ``world/plane/ghost/<body>``; the accuracy
+report is the metadata record ``pendviz.accuracy``.
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from ..scene import SceneSpec, damper_segments, plane_rectangle, spring_strips_many
+from ..scene import SceneSpec, damper_segments, ghost_color, ghost_path, plane_rectangle, spring_strips_many
 from ._protocol import Piece, RunInfo, time_ns
 
 EPOCH_NS = 946_684_800 * 1_000_000_000
@@ -88,6 +92,11 @@ class McapSink:
                                      data=build_file_descriptor_set(cls).SerializeToString())
             meta = {"names": json.dumps(list(info.state_names)), "coordinates": json.dumps(list(info.coordinates)),
                     "excitations": json.dumps(list(info.excitations))} if topic == "/state" else {}
+            overlay = info.extra.get("asymptotic")
+            if topic == "/state" and overlay:
+                names = [f"{c} (asymptotic)" for c in info.coordinates] + [f"{c}_dot (asymptotic)" for c in info.coordinates]
+                names += [f"a[{m}]" for m in overlay["modes"]] + [f"beta[{m}]" for m in overlay["modes"]]
+                meta["overlay"] = json.dumps(names)
             self._channels[topic] = foxglove.Channel(topic, schema=schema, message_encoding="protobuf",
                                                      context=context, metadata=meta)
         self._writer.write_metadata("pendviz", {
@@ -121,16 +130,18 @@ class McapSink:
     def _static_scene(self, t: float) -> Any:
         su, spec = self._su, self.spec
         update = su.SceneUpdate()
+        ghosts = bool(self.info.extra.get("asymptotic"))
         for body in spec.bodies:
-            e = self._entity(su, t, body.path, body.path)
-            for s in body.shapes:
-                prim = e.cubes.add() if s.kind == "box" else e.spheres.add()
-                prim.pose.position.x, prim.pose.position.y, prim.pose.position.z = s.center
-                prim.pose.orientation.w = 1.0
-                size = [2 * h for h in s.half_sizes] if s.kind == "box" else [2 * s.radius] * 3
-                prim.size.x, prim.size.y, prim.size.z = size
-                self._color(prim.color, s.color)
-            update.entities.append(e)
+            for path, color in ((body.path, None), (ghost_path(body.path), ghost_color)) if ghosts else ((body.path, None),):
+                e = self._entity(su, t, path, path)
+                for s in body.shapes:
+                    prim = e.cubes.add() if s.kind == "box" else e.spheres.add()
+                    prim.pose.position.x, prim.pose.position.y, prim.pose.position.z = s.center
+                    prim.pose.orientation.w = 1.0
+                    size = [2 * h for h in s.half_sizes] if s.kind == "box" else [2 * s.radius] * 3
+                    prim.size.x, prim.size.y, prim.size.z = size
+                    self._color(prim.color, color(s.color) if color else s.color)
+                update.entities.append(e)
         path = self._entity(su, t, "world/plane", "world/plane/paths/pivot")
         line = path.lines.add(type=0, thickness=0.004 * spec.length)  # LINE_STRIP
         line.pose.orientation.w = 1.0
@@ -166,10 +177,16 @@ class McapSink:
         pivot = f.points["pivot"] if "pivot" in f.points else f.points["origin"]
         moving = [(None, f.plane_quat.tolist()), (pivot.tolist(), None)]
         moving += [(f.body_pos[j].tolist(), f.body_quat[j].tolist()) for j in range(len(spec.bodies))]
+        ov = piece.overlay
+        if ov is not None:
+            moving += [(ov.body_pos[j].tolist(), ov.body_quat[j].tolist()) for j in range(len(spec.bodies))]
+            overlay_rows = np.hstack([ov.y, ov.amplitudes, ov.phases]).tolist()
         # One FrameTransforms message is filled in place for every sample (building a new one
         # per sample costs several times more).
         msg = ft.FrameTransforms()
         children = ["world/plane", "world/plane/pivot"] + [b.path for b in spec.bodies]
+        if ov is not None:
+            children += [ghost_path(b.path) for b in spec.bodies]
         parents = ["world"] + ["world/plane"] * (len(children) - 1)
         transforms = [msg.transforms.add(parent_frame_id=p_, child_frame_id=c) for p_, c in zip(parents, children)]
         for tr in transforms:
@@ -194,6 +211,8 @@ class McapSink:
             yk = y_rows[k]
             state = state_cls(t=t_list[k], step=piece.step0 + k, q=yk[:ncoord], qd=qd_rows[k], y=yk,
                               energy=energy[k], excitation=exc[k])
+            if ov is not None:
+                state.overlay.extend(overlay_rows[k])
             log_state(state.SerializeToString(), log_time=ns)
         coils = spring_strips_many(spec, f, piece.display)
         dashpots = damper_segments(spec, f, piece.display)
@@ -252,6 +271,10 @@ class McapSink:
         msg = lg.Log(level=getattr(lg.Log, level.upper(), lg.Log.INFO), message=text, name="pendviz")
         self._stamp(msg.timestamp, t)
         self._put("/events", msg, t)
+
+    def annotate(self, name: str, data: dict[str, Any]) -> None:
+        if self._writer is not None:
+            self._writer.write_metadata(f"pendviz.{name}", {"json": json.dumps(data)})
 
     def close(self) -> None:
         if self._writer is not None:

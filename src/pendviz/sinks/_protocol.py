@@ -48,6 +48,27 @@ class Piece:
     """Display samples (indices into this piece) at which the trail of the last body and the
     excitation arrows are re-drawn (at most ``TRAIL_RATE`` per model time unit), with the trail
     (K, 3) up to them."""
+    overlay: OverlayPiece | None = None
+    """The asymptotic overlay, when the run has one (``RunInfo.extra["asymptotic"]`` describes it)."""
+
+
+@dataclass(frozen=True)
+class OverlayPiece:
+    """The asymptotic overlay on a piece's samples: the approximate state, the modal amplitudes
+    and phases, the ghost bodies' poses and the error against the numerical coordinates."""
+
+    y: np.ndarray
+    """(N, 2n) coordinates, then rates."""
+    amplitudes: np.ndarray
+    """(N, r)."""
+    phases: np.ndarray
+    """(N, r), rad."""
+    body_pos: np.ndarray
+    """(B, N, 3) in the plane frame."""
+    body_quat: np.ndarray
+    """(B, N, 4)."""
+    error: np.ndarray
+    """(N, n) overlay minus run, per coordinate."""
 
 
 class Sink(Protocol):
@@ -58,6 +79,9 @@ class Sink(Protocol):
     def write(self, piece: Piece) -> None: ...
 
     def event(self, t: float, level: str, text: str) -> None: ...
+
+    def annotate(self, name: str, data: dict[str, Any]) -> None:
+        """Store a named plain-data record about the run (e.g. the overlay's accuracy)."""
 
     def close(self) -> None: ...
 

@@ -3,6 +3,9 @@
 Entity paths: ``world/plane`` (rotating frame), ``world/plane/pivot``, ``world/plane/<body>``,
 ``world/plane/springs/<name>``, ``world/plane/trails/<body>``, ``world/plane/loads/<name>``,
 ``world/plane/paths/pivot``; series ``plots/<name>/numeric``; phase planes ``phase/<coordinate>``.
+With an asymptotic overlay: ``plots/<coordinate>/asymptotic``, ``plots/<coordinate>/error``,
+``plots/amplitudes/<mode>``, ``plots/phases/<mode>`` and the ghost bodies ``world/plane/ghost/<body>``;
+the accuracy report is the property ``accuracy``.
 Timelines ``time`` (duration, exact ns of model time) and ``step`` (sample index).
 """
 
@@ -14,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..scene import SceneSpec, damper_segments, plane_rectangle, spring_strips_many
+from ..scene import SceneSpec, damper_segments, ghost_color, ghost_path, plane_rectangle, spring_strips_many
 from ._protocol import Piece, RunInfo, time_ns
 
 APP_ID = "pendviz"
@@ -31,6 +34,8 @@ def blueprint(spec: SceneSpec, info: RunInfo):  # type: ignore[no-untyped-def]
 
     series = [rrb.TimeSeriesView(origin=f"/plots/{c}", name=c) for c in info.coordinates]
     extra = [rrb.TimeSeriesView(origin="/plots/energy", name="energy")]
+    if info.extra.get("asymptotic"):
+        extra.append(rrb.TimeSeriesView(origin="/plots/amplitudes", name="modal amplitudes (asymptotic)"))
     if info.excitations:
         extra.append(rrb.TimeSeriesView(origin="/plots/excitations", name="excitations"))
     phases = [rrb.Spatial2DView(origin=f"/phase/{c}", name=f"{c} phase plane",
@@ -108,6 +113,30 @@ class RerunSink:
             if name not in self.info.coordinates and not name.endswith("_dot"):
                 rec.log(f"plots/{name}/numeric", rr.SeriesLines(names=name), static=True)
         rec.log("plots/energy/numeric", rr.SeriesLines(names="energy"), static=True)
+        overlay = self.info.extra.get("asymptotic")
+        if overlay:
+            for body in spec.bodies:
+                boxes = [s for s in body.shapes if s.kind == "box"]
+                spheres = [s for s in body.shapes if s.kind == "sphere"]
+                path = ghost_path(body.path)
+                if boxes:
+                    rec.log(f"{path}/shape", rr.Boxes3D(centers=[b.center for b in boxes],
+                                                        half_sizes=[b.half_sizes for b in boxes],
+                                                        colors=[ghost_color(b.color) for b in boxes],
+                                                        fill_mode="solid"), static=True)
+                if spheres:
+                    rec.log(f"{path}/centre", rr.Ellipsoids3D(centers=[s.center for s in spheres],
+                                                              half_sizes=[[s.radius] * 3 for s in spheres],
+                                                              colors=[ghost_color(s.color) for s in spheres],
+                                                              fill_mode="solid"), static=True)
+            for c in self.info.coordinates:
+                rec.log(f"plots/{c}/asymptotic", rr.SeriesLines(names=f"{c} (asymptotic, order {overlay['order']})",
+                                                                colors=[(240, 140, 40)], widths=1.5), static=True)
+                rec.log(f"plots/{c}/error", rr.SeriesLines(names=f"{c} error (asymptotic − numeric)",
+                                                           colors=[(200, 60, 60)], widths=1.0), static=True)
+            for mode in overlay["modes"]:
+                rec.log(f"plots/amplitudes/{mode}", rr.SeriesLines(names=f"a[{mode}]"), static=True)
+                rec.log(f"plots/phases/{mode}", rr.SeriesLines(names=f"β[{mode}]"), static=True)
 
     def write(self, piece: Piece) -> None:
         import rerun as rr
@@ -140,6 +169,18 @@ class RerunSink:
         for k, name in enumerate(info.coordinates):
             pts = np.column_stack([piece.y[:, k], piece.qd[:, k]])
             rec.send_columns(f"phase/{name}", indexes=idx, columns=rr.Points2D.columns(positions=pts))
+        ov = piece.overlay
+        if ov is not None:
+            for j, body in enumerate(spec.bodies):
+                rec.send_columns(ghost_path(body.path), indexes=idx, columns=rr.Transform3D.columns(
+                    translation=ov.body_pos[j], quaternion=ov.body_quat[j]))
+            for k, name in enumerate(info.coordinates):
+                rec.send_columns(f"plots/{name}/asymptotic", indexes=idx, columns=rr.Scalars.columns(scalars=ov.y[:, k]))
+                rec.send_columns(f"plots/{name}/error", indexes=idx, columns=rr.Scalars.columns(scalars=ov.error[:, k]))
+            for j, mode in enumerate(info.extra["asymptotic"]["modes"]):
+                rec.send_columns(f"plots/amplitudes/{mode}", indexes=idx,
+                                 columns=rr.Scalars.columns(scalars=ov.amplitudes[:, j]))
+                rec.send_columns(f"plots/phases/{mode}", indexes=idx, columns=rr.Scalars.columns(scalars=ov.phases[:, j]))
         d = piece.display
         if d.size:
             didx = [rr.TimeColumn("time", duration=ns[d]), rr.TimeColumn("step", sequence=steps[d])]
@@ -166,6 +207,12 @@ class RerunSink:
             return
         self._rec.set_time("time", duration=np.timedelta64(int(time_ns(np.array([t]))[0]), "ns"))
         self._rec.log("events", rr.TextLog(text, level=level.upper()))
+
+    def annotate(self, name: str, data: dict) -> None:  # type: ignore[type-arg]
+        import rerun as rr
+
+        if self._rec is not None:
+            self._rec.send_property(name, rr.AnyValues(**{"json": json.dumps(data)}))
 
     def close(self) -> None:
         if self._rec is not None:

@@ -1,0 +1,86 @@
+"""The approximate solution produced chunk by chunk alongside a numerical run (for recordings and
+the viewer), and the running accuracy tally of overlay against run."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ._api import Asymptotic
+
+
+@dataclass(frozen=True)
+class OverlayChunk:
+    """The approximate motion on a chunk's grid.
+
+    Attributes:
+        y: states (N, 2n): coordinates, then rates.
+        amplitudes: a_j(t) (N, r), the modal amplitudes.
+        phases: β_j(t) (N, r), rad, wrapped to (−π, π].
+    """
+
+    y: np.ndarray
+    amplitudes: np.ndarray
+    phases: np.ndarray
+
+
+class OverlayStream:
+    """Integrates the slow flow across successive grids, continuing from the last amplitudes."""
+
+    def __init__(self, result: Asymptotic, y0: Any, t0: float = 0.0):
+        self.result = result
+        rec = result.reconstruction
+        eta0, rate0 = result.modal_state(y0)
+        self._A = rec.match(float(t0), eta0, rate0)
+        self._t = float(t0)
+        self.n = result.model.n
+
+    def advance(self, t: np.ndarray) -> OverlayChunk:
+        t = np.asarray(t, dtype=float)
+        rec = self.result.reconstruction
+        grid = t if t.size and t[0] == self._t else np.concatenate([[self._t], t])
+        A = rec.integrate(grid, self._A) if grid.size > 1 else np.array([self._A])
+        if grid is not t:
+            A = A[1:]
+        if t.size:
+            self._A, self._t = A[-1], float(t[-1])
+        eta, rate = rec.modal(t, A)
+        res = self.result
+        y = np.hstack([res.q0 + eta @ res.modes.T, rate @ res.modes.T])
+        return OverlayChunk(y, 2 * np.abs(A), np.angle(A))
+
+
+@dataclass
+class ErrorTally:
+    """RMS and max error of the overlay's coordinates against the run's, accumulated over chunks."""
+
+    coordinates: tuple[str, ...]
+    count: int = 0
+    sq: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    worst: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def add(self, q_run: np.ndarray, q_overlay: np.ndarray) -> np.ndarray:
+        err = q_overlay - q_run
+        if not self.sq.size:
+            self.sq = np.zeros(err.shape[1])
+            self.worst = np.zeros(err.shape[1])
+        ok = np.all(np.isfinite(err), axis=1)
+        e = err[ok]
+        self.sq += (e**2).sum(axis=0)
+        self.count += int(ok.sum())
+        if e.size:
+            self.worst = np.maximum(self.worst, np.abs(e).max(axis=0))
+        return err
+
+    def report(self) -> dict[str, dict[str, float]]:
+        if not self.count:
+            return {}
+        rms = np.sqrt(self.sq / self.count)
+        return {c: {"rms": float(r), "max": float(m)} for c, r, m in zip(self.coordinates, rms, self.worst)}
+
+    def text(self) -> str:
+        rep = self.report()
+        return "asymptotic overlay vs numerical run: " + ", ".join(
+            f"{c} rms {v['rms']:.3g} max {v['max']:.3g}" for c, v in rep.items())
