@@ -20,6 +20,8 @@ def serve_command(
     ic: list[str] = IC_OPTION,
     t_end: float = typer.Option(None, "--t-end", help="Length of the animated run (default: 30 periods of the slowest mode)."),
     replay: Path = typer.Option(None, "--replay", help="Play a .rrd or .mcap recording instead of simulating."),
+    asymptotic: bool = typer.Option(False, "--asymptotic", help="Show the multiple-scales approximation as a "
+                                    "translucent ghost (also a checkbox in the page; a replay shows its recorded overlay)."),
 ) -> None:
     """Animate MODEL in the browser: bodies, springs, pivot path, trails, excitation arrows; play,
     pause, scrub, change parameters and re-run, record.
@@ -28,6 +30,7 @@ def serve_command(
       pendviz serve trbp
       pendviz serve triple-pendulum --set a=0.05 --port 8090
       pendviz serve --replay recordings/trbp.mcap
+      pendviz serve elastic-pendulum --asymptotic
     """
     from ..viewer import Viewer
     from ..viewer._app import warn_public
@@ -48,7 +51,8 @@ def serve_command(
             m = load_model(model, **parse_assignments(set_, "--set"))
             y0 = initial_state(m, parse_assignments(ic, "--ic"))
         warn_public(host)
-        viewer = Viewer(m, host=host, port=port, t_end=t_end, y0=y0, replay=run)
+        ghost = asymptotic or bool(run is not None and run.extra.get("overlay"))
+        viewer = Viewer(m, host=host, port=port, t_end=t_end, y0=y0, replay=run, asymptotic=ghost)
     typer.echo(f"pendviz viewer at {viewer.url} (Ctrl-C stops)", )
     stopped = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stopped.set())
@@ -70,7 +74,7 @@ def view_command(
 
     Example: pendviz view recordings/trbp.rrd
     """
-    serve_command(model="trbp", port=port, host=host, set_=None, ic=None, t_end=None, replay=file)
+    serve_command(model="trbp", port=port, host=host, set_=None, ic=None, t_end=None, replay=file, asymptotic=False)
 
 
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from .._errors import InputError
 from ..models import Model, load_model, models
-from ..scene import build_scene, damper_segments, helix, plane_rectangle
+from ..scene import GHOST_ALPHA, build_scene, damper_segments, ghost_color, ghost_path, helix, plane_rectangle
 from ._timeline import Timeline, fill, from_arrays
 
 FPS = 30.0
@@ -51,14 +51,17 @@ class _Nodes:
     loads: Any
     path: Any
     dampers: list[Any]
+    ghosts: list[Any]
 
 
 class Viewer:
     """A running viewer. ``model`` is animated from its default (or ``y0``) state over
-    [0, ``t_end``]; with ``replay`` (a Trajectory) the recorded samples are played instead."""
+    [0, ``t_end``]; with ``replay`` (a Trajectory) the recorded samples are played instead. With
+    ``asymptotic``, the multiple-scales approximation is shown as a translucent ghost (a replay
+    shows the overlay it recorded)."""
 
     def __init__(self, model: Model, *, host: str = "127.0.0.1", port: int = 8080, t_end: float | None = None,
-                 y0: Any = None, replay: Any = None, log: Any = None) -> None:
+                 y0: Any = None, replay: Any = None, log: Any = None, asymptotic: bool = False) -> None:
         import viser
 
         check_port(host, port)
@@ -70,6 +73,7 @@ class Viewer:
         self.t_end_option = t_end
         self.y0 = y0
         self.replay = replay
+        self.asymptotic = asymptotic
         self.playing = True
         self.speed = 1.0
         self.loop = True
@@ -108,14 +112,17 @@ class Viewer:
         if self.replay is not None:
             run = self.replay
             spec = build_scene(model, t_end=float(run.t[-1]) if len(run) else 1.0)
-            timeline = from_arrays(model, spec, run.t, run.y, generation)
+            overlay = run.extra.get("overlay")
+            timeline = from_arrays(model, spec, run.t, run.y, generation,
+                                   overlay["q"] if overlay is not None and len(overlay["q"]) == len(run) else None)
         else:
             t_end = self.t_end_option or 3 * default_t_end(model)
             spec = build_scene(model, t_end=t_end)
             timeline = Timeline(model, spec, t_end, generation)
             y_start = model.default_initial_state() if y0 is None else y0
             worker = threading.Thread(target=fill, args=(timeline, lambda: self.generation),
-                                      kwargs={"dt": 1.0 / FPS, "y0": y_start}, name="pendviz-sim", daemon=True)
+                                      kwargs={"dt": 1.0 / FPS, "y0": y_start, "ghost": self.asymptotic},
+                                      name="pendviz-sim", daemon=True)
         self.time = 0.0
         self._build_nodes(timeline)
         if worker is not None:
@@ -177,7 +184,21 @@ class Viewer:
                                             colors=(80, 200, 120), thickness=0.01 * spec.length)
             dampers = [scene.add_line_segments(d.path, points=np.zeros((2, 2, 3)), colors=(120, 120, 140),
                                                thickness=0.012 * spec.length) for d in spec.dampers]
-            self._nodes = _Nodes(plane, pivot, bodies, springs, trail, loads, path, dampers)
+            ghosts = []
+            for body in spec.bodies:
+                gpath = ghost_path(body.path)
+                frame = scene.add_frame(gpath, show_axes=False, visible=False)
+                for i, s in enumerate(body.shapes):
+                    color = tuple(ghost_color(s.color)[:3])
+                    opacity = GHOST_ALPHA / 255
+                    if s.kind == "box":
+                        scene.add_box(f"{gpath}/shape{i}", color=color, position=s.center, opacity=opacity,
+                                      dimensions=tuple(2 * h for h in s.half_sizes))
+                    else:
+                        scene.add_icosphere(f"{gpath}/shape{i}", radius=s.radius, color=color, position=s.center,
+                                            opacity=opacity)
+                ghosts.append(frame)
+            self._nodes = _Nodes(plane, pivot, bodies, springs, trail, loads, path, dampers, ghosts)
             self._apply_toggles()
 
     def render(self, time_: float) -> float | None:
@@ -212,6 +233,12 @@ class Viewer:
                 _, pos = tl.recent(t_sample, 3.0, body=j)
                 if len(pos) > 1:
                     nodes.trail.points = np.stack([pos[:-1], pos[1:]], axis=1)
+            ghost = tl.ghost_at(time_) if self.show_ghost.value else None
+            for j, h in enumerate(nodes.ghosts):
+                h.visible = ghost is not None
+                if ghost is not None:
+                    h.position = tuple(ghost[0][j])
+                    h.wxyz = wxyz(ghost[1][j])
             if spec.loads and self.show_loads.value:
                 segs = np.stack([frames.load_origin[:, k], frames.load_origin[:, k] + frames.load_vector[:, k]], axis=1)
                 nodes.loads.points = segs
@@ -241,8 +268,9 @@ class Viewer:
             self.show_trails = gui.add_checkbox("Trails", initial_value=True)
             self.show_path = gui.add_checkbox("Pivot path", initial_value=True)
             self.show_loads = gui.add_checkbox("Excitation arrows", initial_value=True)
-            self.show_ghost = gui.add_checkbox("Asymptotic ghost", initial_value=False, disabled=True,
-                                               hint="needs the asymptotic engine (not built yet)")
+            self.show_ghost = gui.add_checkbox(
+                "Asymptotic ghost", initial_value=self.asymptotic,
+                hint="the multiple-scales approximation from the same initial state, as translucent bodies")
         with gui.add_folder("Camera"):
             self.camera_buttons = gui.add_button_group("View", options=("front", "side", "top", "follow"))
         self.record_button = gui.add_button("Record to recordings/")
@@ -276,6 +304,14 @@ class Viewer:
         for box in (self.show_trails, self.show_path, self.show_loads):
             box.on_update(lambda _: self._apply_toggles())
 
+        @self.show_ghost.on_update
+        def _(event: Any) -> None:
+            wanted = bool(self.show_ghost.value)
+            if wanted and not self.asymptotic and self.replay is None:
+                self.asymptotic = True
+                self._start(self.model, self._current_y0())  # the ghost is computed with the run
+            self._apply_toggles()
+
         @self.camera_buttons.on_click
         def _(event: Any) -> None:
             self._camera(event.client, self.camera_buttons.value)
@@ -284,9 +320,18 @@ class Viewer:
         def _(event: Any) -> None:
             threading.Thread(target=self._record, args=(event.client,), daemon=True).start()
 
+    def _current_y0(self) -> Any:
+        y0 = self.model.default_initial_state()
+        for name, h in self.state_inputs.items():
+            y0[self.model.state_names.index(name)] = float(h.value)
+        return y0
+
     def _apply_toggles(self) -> None:
         if self._nodes is None:
             return
+        if not self.show_ghost.value:
+            for g in self._nodes.ghosts:
+                g.visible = False
         self._nodes.trail.visible = bool(self.show_trails.value)
         self._nodes.path.visible = bool(self.show_path.value)
         self._nodes.loads.visible = bool(self.show_loads.value) and bool(self.timeline and self.timeline.spec.loads)
@@ -377,6 +422,9 @@ class Viewer:
             now = time.perf_counter()
             wall_dt, last = now - last, now
             tl = self.timeline
+            if tl is not None and tl.ghost_message and not tl.ghost_reported:
+                tl.ghost_reported = True
+                self._notify(None, "No asymptotic ghost", tl.ghost_message)
             if tl is not None and self.playing:
                 self.time += self.speed * wall_dt
                 if self.time > tl.t_end:

@@ -25,16 +25,39 @@ class Timeline:
     t: list[np.ndarray] = field(default_factory=list)
     y: list[np.ndarray] = field(default_factory=list)
     frames: list[Frames] = field(default_factory=list)
+    ghost: list[Frames | None] = field(default_factory=list)
+    """Per chunk, the asymptotic overlay's frames (None where there is none)."""
     done: bool = False
     message: str = ""
+    ghost_message: str = ""
+    """Why there is no ghost although one was asked for (the asymptotic engine's error)."""
+    ghost_reported: bool = False
     lock: threading.Lock = field(default_factory=threading.Lock)
 
-    def add(self, t: np.ndarray, y: np.ndarray) -> None:
+    def add(self, t: np.ndarray, y: np.ndarray, ghost_y: np.ndarray | None = None) -> None:
         frames = compute_frames(self.model, self.spec, t, y)
+        ghost = None
+        if ghost_y is not None:
+            ghost = compute_frames(self.model, self.spec, t, np.nan_to_num(ghost_y[:, : y.shape[1]]))
         with self.lock:
             self.t.append(t)
             self.y.append(y)
             self.frames.append(frames)
+            self.ghost.append(ghost)
+
+    def ghost_at(self, time: float) -> tuple[np.ndarray, np.ndarray] | None:
+        """Ghost body positions (B, 3) and quaternions (B, 4) at the last sample at or before
+        ``time``, or None."""
+        with self.lock:
+            if not self.t:
+                return None
+            starts = [float(c[0]) for c in self.t]
+            c = max(0, int(np.searchsorted(starts, time, side="right")) - 1)
+            g = self.ghost[c]
+            if g is None:
+                return None
+            k = max(0, int(np.searchsorted(self.t[c], time, side="right")) - 1)
+            return g.body_pos[:, k], g.body_quat[:, k]
 
     @property
     def t_last(self) -> float:
@@ -71,16 +94,27 @@ class Timeline:
         return np.concatenate(ts[::-1]), np.concatenate(vs[::-1])
 
 
-def fill(timeline: Timeline, current: Any, *, dt: float, y0: Any, method: str = "DOP853") -> None:
+def fill(timeline: Timeline, current: Any, *, dt: float, y0: Any, method: str = "DOP853",
+         ghost: bool = False) -> None:
     """Integrate into ``timeline`` chunk by chunk until done or ``current()`` names another run.
-    The first chunk is small so that the first frame shows at once."""
+    The first chunk is small so that the first frame shows at once. With ``ghost``, the
+    multiple-scales approximation from the same state is computed alongside (its frames are the
+    translucent ghost); if the engine refuses the model, ``timeline.ghost_message`` says why."""
     size = 32
+    overlay = None
+    if ghost:
+        try:
+            from ..asymptotics import OverlayStream, asymptotic
+
+            overlay = OverlayStream(asymptotic(timeline.model), y0)
+        except Exception as e:  # the animation goes on without the ghost
+            timeline.ghost_message = str(e).splitlines()[0] if str(e) else type(e).__name__
     try:
         for chunk in integrate(timeline.model, t_end=timeline.t_end, y0=y0, dt=dt, method=method, chunk_size=size):
             if current() != timeline.generation:
                 return
             if chunk.t.size:
-                timeline.add(chunk.t, chunk.y)
+                timeline.add(chunk.t, chunk.y, overlay.advance(chunk.t).y if overlay is not None else None)
             if chunk.status is not None:
                 timeline.message = chunk.message
                 break
@@ -89,11 +123,17 @@ def fill(timeline: Timeline, current: Any, *, dt: float, y0: Any, method: str = 
         timeline.done = True
 
 
-def from_arrays(model: Model, spec: SceneSpec, t: np.ndarray, y: np.ndarray, generation: int) -> Timeline:
-    """A complete timeline from given samples (a replayed recording)."""
+def from_arrays(model: Model, spec: SceneSpec, t: np.ndarray, y: np.ndarray, generation: int,
+                ghost_q: np.ndarray | None = None) -> Timeline:
+    """A complete timeline from given samples (a replayed recording), with the recorded overlay's
+    coordinates ``ghost_q`` as the ghost."""
     tl = Timeline(model, spec, float(t[-1]) if t.size else 0.0, generation)
     for start in range(0, t.size, 2048):
-        tl.add(t[start:start + 2048], y[start:start + 2048])
+        sl = slice(start, start + 2048)
+        gy = None
+        if ghost_q is not None:
+            gy = np.hstack([ghost_q[sl], np.zeros((len(t[sl]), y.shape[1] - ghost_q.shape[1]))])
+        tl.add(t[sl], y[sl], gy)
     tl.done = True
     tl.message = "replay"
     return tl

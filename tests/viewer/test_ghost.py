@@ -1,0 +1,104 @@
+"""The asymptotic ghost in the viewer: translucent bodies at the multiple-scales approximation,
+in-process (poses against the API) and in a real headless Chromium (drawn and hidden)."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+import pendviz
+from pendviz.asymptotics import asymptotic
+from pendviz.scene import build_scene, compute_frames
+from tests.viewer.test_viewer import Server, _open, _shot, browser  # noqa: F401  (fixture)
+
+
+def _wait_done(viewer, timeout: float = 120.0) -> None:  # type: ignore[no-untyped-def]
+    deadline = time.time() + timeout
+    while not viewer.timeline.done:
+        assert time.time() < deadline, "the viewer's run did not finish"
+        time.sleep(0.05)
+
+
+def test_ghost_sits_at_the_approximate_solution() -> None:
+    """With asymptotic=True the ghost bodies are where approximate() puts them, sample by sample."""
+    from pendviz.viewer import Viewer
+
+    model = pendviz.load_model("elastic-pendulum")
+    viewer = Viewer(model, port=0, t_end=8.0, asymptotic=True, log=lambda _: None)
+    try:
+        viewer.playing = False
+        _wait_done(viewer)
+        t = np.concatenate(viewer.timeline.t)
+        approx = asymptotic(model).approximate(t, model.default_initial_state())
+        spec = build_scene(model, t_end=8.0)
+        frames = compute_frames(model, spec, t, approx.y)
+        for k in (0, 31, 100, len(t) - 1):
+            assert viewer.render(float(t[k])) == t[k]
+            for j, handle in enumerate(viewer._nodes.ghosts):
+                assert handle.visible
+                np.testing.assert_allclose(handle.position, frames.body_pos[j, k], atol=1e-9)
+        viewer.show_ghost.value = False
+        viewer._apply_toggles()
+        viewer.render(float(t[5]))
+        assert not any(h.visible for h in viewer._nodes.ghosts)
+    finally:
+        viewer.stop()
+
+
+def test_replay_ghost_is_the_recorded_overlay(tmp_path: Path) -> None:
+    from pendviz.record import record
+    from pendviz.viewer import Viewer
+
+    model = pendviz.load_model("elastic-pendulum")
+    record(model, t_end=4.0, out=tmp_path / "ep", asymptotic=True)
+    run = pendviz.replay.load(tmp_path / "ep.rrd")
+    viewer = Viewer(model, port=0, replay=run, asymptotic=True, log=lambda _: None)
+    try:
+        viewer.playing = False
+        spec = build_scene(model, t_end=4.0)
+        q = run.extra["overlay"]["q"]
+        frames = compute_frames(model, spec, run.t, np.hstack([q, np.zeros_like(q)]))
+        for k in (0, 50, len(run) - 1):
+            viewer.render(float(run.t[k]))
+            for j, handle in enumerate(viewer._nodes.ghosts):
+                np.testing.assert_allclose(handle.position, frames.body_pos[j, k], atol=1e-12)
+    finally:
+        viewer.stop()
+
+
+def test_refused_model_keeps_animating_and_says_why() -> None:
+    """series-springs has a massless junction the engine does not handle: the viewer animates on,
+    without a ghost, and reports the engine's one-line reason."""
+    from pendviz.viewer import Viewer
+
+    lines: list[str] = []
+    viewer = Viewer(pendviz.load_model("series-springs"), port=0, t_end=1.0, asymptotic=True, log=lines.append)
+    try:
+        _wait_done(viewer)
+        deadline = time.time() + 10
+        while not any("massless junction" in x for x in lines) and time.time() < deadline:
+            time.sleep(0.05)
+        assert any("refused: " in x and "massless junction" in x for x in lines), lines
+        assert viewer.render(0.5) is not None
+        assert not any(h.visible for h in viewer._nodes.ghosts)
+    finally:
+        viewer.stop()
+
+
+def test_ghost_is_drawn_in_chromium_and_hides_with_its_checkbox(browser) -> None:  # type: ignore[no-untyped-def]  # noqa: F811
+    """Paused, unticking "Asymptotic ghost" changes the picture (the translucent copy goes)."""
+    server = Server("elastic-pendulum", "--asymptotic", "--ic", "theta=0.3")
+    try:
+        page = _open(browser, server.url)
+        page.get_by_role("button", name="Pause").click()
+        page.get_by_role("button", name="Play").wait_for(timeout=30000)
+        time.sleep(3.0)
+        with_ghost = _shot(page)
+        page.get_by_text("Asymptotic ghost").click()
+        time.sleep(3.0)
+        without = _shot(page)
+        assert np.abs(with_ghost - without).sum() > 0, "the ghost is not drawn"
+    finally:
+        server.close()
