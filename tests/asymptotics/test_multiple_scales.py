@@ -153,6 +153,8 @@ ACCURACY_CASES = {
     "trbp": (0.1, {}),
     "spring-pendulum": (0.5, {}),
     "triple-pendulum": (1.0, {}),
+    "series-springs": (0.5, {}),  # massless junction, first-order through its dampers
+    "series-springs-algebraic": (0.5, {"c1": 0.0, "c2": 0.0}),  # algebraic junction
 }
 
 
@@ -162,7 +164,7 @@ def test_overlay_error_falls_at_least_linearly_with_the_amplitude(model_id):
     ε^weight (the ordering), the overlay's max error over 10/ε slowest periods, relative to the
     amplitude, falls at least linearly as ε is halved twice."""
     start, overrides = ACCURACY_CASES[model_id]
-    base = pendviz.load_model(model_id, **overrides)
+    base = pendviz.load_model(model_id.replace("-algebraic", ""), **overrides)
     ref = asymptotic(base)
     lin = base.linearization()
     y_base = base.default_initial_state()
@@ -172,7 +174,7 @@ def test_overlay_error_falls_at_least_linearly_with_the_amplitude(model_id):
     for eps in (start, start / 2, start / 4):
         model = base.with_parameters(**{k: base.parameters[k] * eps**w for k, w in ref.ordering.items()})
         res = asymptotic(model, resonances=ref.used)
-        y0 = np.concatenate([lin.q0 + eps * (y_base[:n] - lin.q0), eps * y_base[n:]])
+        y0 = model.project_state(0.0, np.concatenate([lin.q0 + eps * (y_base[:n] - lin.q0), eps * y_base[n:]]))
         t = np.linspace(0, 10 * period * start / eps, 3000)
         run = pendviz.simulate(model, t_end=t[-1], t_eval=t, y0=y0, rtol=1e-11, atol=1e-14)
         acc = accuracy(res.approximate(t, y0), run)
@@ -182,9 +184,11 @@ def test_overlay_error_falls_at_least_linearly_with_the_amplitude(model_id):
 
 
 def test_undeclared_small_denominator_is_a_warning_naming_it():
-    """Declaring no resonance near 2:1 leaves a small denominator, reported by relation."""
+    """Declaring no resonance near 2:1 leaves a small denominator, reported once by relation."""
     res = asymptotic(pendviz.load_model("elastic-pendulum", k=30.0), resonances="none", use_cache=False)
-    assert any("2·ω[theta] ≈ ω[u]" in w or "ω[u] ≈ 2·ω[theta]" in w for w in res.warnings), res.warnings
+    assert [w for w in res.warnings if "ω[theta]" in w and "ω[u]" in w], res.warnings
+    springs = asymptotic(pendviz.load_model("series-springs", c1=0.0, c2=0.0), use_cache=False)
+    assert [w.split(" (")[0] for w in springs.warnings] == ["undeclared near-resonance ω[phi] ≈ Wt"]
 
 
 def test_bad_requests_are_clear_errors():

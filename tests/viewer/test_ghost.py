@@ -69,18 +69,19 @@ def test_replay_ghost_is_the_recorded_overlay(tmp_path: Path) -> None:
 
 
 def test_refused_model_keeps_animating_and_says_why() -> None:
-    """series-springs has a massless junction the engine does not handle: the viewer animates on,
-    without a ghost, and reports the engine's one-line reason."""
+    """At ω = 6 rad/s the rotating spring pendulum's relative equilibrium has a zero frequency, which
+    the engine refuses: the viewer animates on, without a ghost, and reports the one-line reason."""
     from pendviz.viewer import Viewer
 
     lines: list[str] = []
-    viewer = Viewer(pendviz.load_model("series-springs"), port=0, t_end=1.0, asymptotic=True, log=lines.append)
+    viewer = Viewer(pendviz.load_model("rotating-spring-pendulum", omega=6.0), port=0, t_end=1.0, asymptotic=True,
+                    log=lines.append)
     try:
         _wait_done(viewer)
         deadline = time.time() + 10
-        while not any("massless junction" in x for x in lines) and time.time() < deadline:
+        while not any("not stable" in x for x in lines) and time.time() < deadline:
             time.sleep(0.05)
-        assert any("refused: " in x and "massless junction" in x for x in lines), lines
+        assert any("refused: " in x and "not stable" in x for x in lines), lines
         assert viewer.render(0.5) is not None
         assert not any(h.visible for h in viewer._nodes.ghosts)
     finally:

@@ -98,16 +98,35 @@ class Asymptotic:
             self._recon = Reconstruction(self.scales, list(self.small_values.values()))
         return self._recon
 
-    def modal_state(self, y: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
-        """Modal coordinates η and rates η' of a model state (coordinates, then rates)."""
+    def modal_state(self, y: Sequence[float], t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """Modal coordinates η and rates η' of a model state (mass-weighted projection, which
+        ignores a massless junction's displacement along its null direction)."""
         y = np.asarray(y, dtype=float)
         n = self.model.n
         M0 = self.model.mass_matrix(0.0, self.q0)
         T = self.modes
         G = T.T @ M0 @ T
+        qd = self.model.velocities(t, y) if self.model.massless_junction else y[n: 2 * n]
         eta = np.linalg.solve(G, T.T @ M0 @ (y[:n] - self.q0))
-        rate = np.linalg.solve(G, T.T @ M0 @ y[n: 2 * n])
+        rate = np.linalg.solve(G, T.T @ M0 @ qd)
         return eta, rate
+
+    def states(self, t: np.ndarray, A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(y in the model's state layout, q, q') of the reconstruction at ``t`` for amplitudes ``A``."""
+        rec = self.reconstruction
+        eta, rate = rec.modal(t, A)
+        q = self.q0 + eta @ self.modes.T
+        qd = rate @ self.modes.T
+        model = self.model
+        if model.massless_junction:
+            nvec = np.asarray(model._n_vec, dtype=float)
+            z, zd = rec.junction(t, A)
+            q = q + np.outer(z, nvec)
+            qd = qd + np.outer(zd, nvec)
+            basis = np.column_stack([model._G, nvec])
+            u = np.linalg.solve(basis, qd.T).T[:, : model._G.shape[1]]
+            return np.hstack([q, u]), q, qd
+        return np.hstack([q, qd]), q, qd
 
     def approximate(self, t: Sequence[float], y0: Sequence[float] | None = None) -> Trajectory:
         """The approximate motion on the grid ``t``, its slow flow started from amplitudes matched
@@ -120,21 +139,19 @@ class Asymptotic:
         if t.ndim != 1 or len(t) < 1 or not np.all(np.isfinite(t)):
             raise InputError("t must be a finite 1-D grid of times")
         y0 = self.model.default_initial_state() if y0 is None else np.asarray(y0, dtype=float)
-        eta0, rate0 = self.modal_state(y0)
+        eta0, rate0 = self.modal_state(y0, float(t[0]))
         rec = self.reconstruction
         A0 = rec.match(float(t[0]), eta0, rate0)
         A = rec.integrate(t, A0)
-        eta, rate = rec.modal(t, A)
-        q = self.q0 + eta @ self.modes.T
-        qd = rate @ self.modes.T
-        y = np.hstack([q, qd])
+        eta, _ = rec.modal(t, A)
+        y, q, qd = self.states(t, A)
         ok = np.all(np.isfinite(y), axis=1)
         status, message = 0, f"multiple scales, order {self.order}"
         if not ok.all():
             last = int(np.argmin(ok))
             t, y, q, qd, A, eta = t[:last], y[:last], q[:last], qd[:last], A[:last], eta[:last]
             status, message = -1, f"the slow flow diverged at t = {t[-1] if len(t) else 0:g}"
-        names = self.model.coordinates + tuple(c + "_dot" for c in self.model.coordinates)
+        names = self.model.state_names
         return Trajectory(
             t=t, y=y, q=q, qd=qd, names=names, coordinates=self.model.coordinates, model_id=self.model.id,
             parameters=dict(self.model.parameters), status=status, message=message,
@@ -337,7 +354,8 @@ def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "a
     """Multiple scales for ``model`` about its equilibrium.
 
     Args:
-        model: any pendviz model (massless junctions excluded for now).
+        model: any pendviz model with a stable equilibrium; a massless junction is eliminated
+            order by order from its balance (algebraic, or first-order with junction dampers).
         resonances: ``"auto"`` declares the near-resonances with relative detuning below
             :data:`AUTO_WITHIN`, closest first, as long as they stay independent in their mode
             parts (at most one modified phase per mode, so a Cartesian form exists); ``"none"`` or ``[]`` the
@@ -350,9 +368,6 @@ def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "a
     """
     if order not in ORDERS:
         raise InputError(f"order={order!r} is not supported; allowed: {', '.join(map(str, ORDERS))}")
-    if getattr(model, "massless_junction", False):
-        raise InputError(f"model {model.id} has a massless junction; the asymptotic engine handles models "
-                         "with a mass for every coordinate (set the junction mass m1 > 0)")
     q0, T, freqs = _unit_modes(model)
     if np.any(freqs <= 0):
         raise InputError(f"model {model.id}: the equilibrium is not stable (ω² = {np.round(np.sign(freqs) * freqs**2, 6)}); "
@@ -422,7 +437,7 @@ def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "a
     if scales is None:
         from ._expand import expand
 
-        ex = expand(model, T, q0, weights, order)
+        ex = expand(model, T, q0, weights, order, junction=_junction_direction(model))
         if list(ex.frequencies) != basis_names:
             raise RuntimeError("frequency basis mismatch")
         scales = multiple_scales(ex, freqs, vectors, order, names)
@@ -431,6 +446,10 @@ def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "a
     return Asymptotic(model, order, {k: weights[k] for k in scales.small}, T, names, freqs, q0, table, used,
                       scales, list(scales.warnings))
 
+
+
+def _junction_direction(model: Model) -> np.ndarray | None:
+    return np.asarray(model._n_vec, dtype=float) if getattr(model, "massless_junction", False) else None
 
 
 def _cache_key(model: Model, order: int, weights: Mapping[str, int], vectors: Sequence[np.ndarray]) -> str:

@@ -43,6 +43,15 @@ class Reconstruction:
         self.eta = [CompiledSeries(S.add(*sc.eta[j]), W, nvar) for j in range(sc.r)]
         self.rate = [CompiledSeries(S.add(*sc.rates[j]), W, nvar) for j in range(sc.r)]
         self.eta_orders = [[CompiledSeries(x, W, nvar) for x in sc.eta[j]] for j in range(sc.r)]
+        self.z = CompiledSeries(S.add(*sc.junction), W, nvar) if sc.junction else None
+        self.zd = CompiledSeries(S.add(*sc.junction_rates), W, nvar) if sc.junction else None
+
+    def junction(self, t: np.ndarray, A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The junction displacement z and its rate along n (zeros without a junction)."""
+        if self.z is None:
+            return np.zeros(len(t)), np.zeros(len(t))
+        v = self.variables(A)
+        return self.z(v, t).real, self.zd(v, t).real
 
     def variables(self, A: np.ndarray) -> np.ndarray:
         A = np.asarray(A, dtype=complex)

@@ -31,7 +31,8 @@ class Expansion:
     Attributes:
         rows: one series per mode: η''_j + ω_j² η_j + N_j = 0 holds with ``rows[j]`` = that whole
             left side, over the variables ``variables`` and the frequencies ``frequencies``.
-        variables: ``eta<j>``, ``etad<j>``, ``etadd<j>`` for each mode, then the small parameters.
+        variables: ``eta<j>``, ``etad<j>``, ``etadd<j>`` for each mode, with a junction ``z`` and
+            ``zd``, then the small parameters.
         weights: the ordering weight of each variable.
         frequencies: names of the excitation frequencies (the ν of a term counts these).
         frequency_values: their values.
@@ -39,6 +40,9 @@ class Expansion:
     """
 
     rows: list[S.Series]
+    junction: S.Series | None
+    """With a massless junction: its balance along the junction direction n (q = q0 + Tη + n z),
+    divided by the coefficient of z, so that z + J'(η, η', η'', z, z', p) = 0."""
     variables: tuple[str, ...]
     weights: tuple[float, ...]
     frequencies: tuple[str, ...]
@@ -159,20 +163,22 @@ class _Evaluator:
 
 
 def expand(model: Model, transform: np.ndarray, q0: np.ndarray, small: Mapping[str, float], order: int,
-           *, normalize: np.ndarray | None = None) -> Expansion:
+           *, normalize: np.ndarray | None = None, junction: np.ndarray | None = None) -> Expansion:
     """Series of Tᵀ(M T η'' − f)/m about ``q0`` with q = q0 + T η (``transform`` = T, n × r).
 
     ``small`` maps the small parameters to their ordering weights; every other parameter is
     replaced by its value. ``normalize`` (length r) divides row j (default: the modal masses
-    Tᵀ M(q0) T's diagonal).
+    Tᵀ M(q0) T's diagonal). ``junction`` (the null direction n of a massless junction's mass
+    matrix) adds q = … + n z and the junction balance nᵀ(M q'' − f) = 0 as ``Expansion.junction``.
     """
     mass, forcing, symbols = symbolic_equations(model)
     n, r = transform.shape
     basis = frequency_basis(model)
     small_names = [s for s in small if s in symbols]
+    extra = ["z", "zd"] if junction is not None else []
     variables = ([f"eta{j}" for j in range(r)] + [f"etad{j}" for j in range(r)] + [f"etadd{j}" for j in range(r)]
-                 + small_names)
-    weights = tuple([1.0] * (3 * r) + [float(small[s]) for s in small_names])
+                 + extra + small_names)
+    weights = tuple([1.0] * (3 * r + len(extra)) + [float(small[s]) for s in small_names])
     nvar = len(variables)
     nf = len(basis)
     values = {**model.parameters, **model.derived}
@@ -189,6 +195,9 @@ def expand(model: Model, transform: np.ndarray, q0: np.ndarray, small: Mapping[s
             if transform[i, j] != 0:
                 q = S.add(q, S.variable(j, nf, nvar, transform[i, j]))
                 qd = S.add(qd, S.variable(r + j, nf, nvar, transform[i, j]))
+        if junction is not None and junction[i] != 0:
+            q = S.add(q, S.variable(3 * r, nf, nvar, junction[i]))
+            qd = S.add(qd, S.variable(3 * r + 1, nf, nvar, junction[i]))
         mapping[c] = q
         mapping[c + "_d"] = qd
     ev = _Evaluator(mapping, list(basis), list(basis.values()), weights, order, nvar)
@@ -216,7 +225,18 @@ def expand(model: Model, transform: np.ndarray, q0: np.ndarray, small: Mapping[s
             if transform[i, j] != 0:
                 row = S.add(row, S.scale(residual[i], transform[i, j] / normalize[j]))
         rows.append(row)
-    return Expansion(rows, tuple(variables), weights, tuple(basis), tuple(basis.values()), order)
+    balance = None
+    if junction is not None:
+        balance = {}
+        for i in range(n):
+            if junction[i] != 0:
+                balance = S.add(balance, S.scale(residual[i], junction[i]))
+        zkey = ((0,) * nf, tuple(1 if v == 3 * r else 0 for v in range(nvar)))
+        kz = balance.get(zkey, 0.0)
+        if abs(kz) == 0:
+            raise ValueError("the junction balance does not depend on the junction coordinate")
+        balance = S.scale(balance, 1.0 / kz)
+    return Expansion(rows, balance, tuple(variables), weights, tuple(basis), tuple(basis.values()), order)
 
 
 def linear_part(expansion: Expansion) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

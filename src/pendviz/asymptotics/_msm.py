@@ -51,6 +51,9 @@ class Scales:
     rates: list[list[S.Series]]
     S: list[list[S.Series]]
     warnings: list[str] = field(default_factory=list)
+    junction: list[S.Series] = field(default_factory=list)
+    """With a massless junction: junction[k] = z^(k+1), its displacement along n."""
+    junction_rates: list[S.Series] = field(default_factory=list)
 
     @property
     def nvar(self) -> int:
@@ -96,7 +99,9 @@ def multiple_scales(ex: Expansion, omegas: Sequence[float], relations: Sequence[
     """Solve ``ex`` (rows: η''_j + ω_j² η_j + N_j) by multiple scales to ``order``."""
     r = len(ex.rows)
     e = len(ex.frequencies)
-    small = list(ex.variables[3 * r:])
+    nj = 2 if ex.junction is not None else 0
+    ns = 3 * r + nj
+    small = list(ex.variables[ns:])
     psmall = len(small)
     nvar = 2 * r + psmall
     nfull = r + e
@@ -110,16 +115,41 @@ def multiple_scales(ex: Expansion, omegas: Sequence[float], relations: Sequence[
 
     # N_j as monomials: (coefficient series in the small parameters with full ν, param weight,
     # list of state factors (kind, mode)); the linear part η'' + ω²η is dropped.
+    def split(nu: tuple[int, ...], m: tuple[int, ...], c: complex) -> tuple[S.Series, int, tuple[tuple[int, int], ...]]:
+        state, params = m[:ns], m[ns:]
+        factors: list[tuple[int, int]] = []
+        for i, k in enumerate(state):
+            kind = (i // r, i % r) if i < 3 * r else (3 + i - 3 * r, 0)  # 3: z, 4: z'
+            factors += [kind] * k
+        coef = {((0,) * r + tuple(nu), (0,) * (2 * r) + tuple(params)): c}
+        return coef, sum(a * b for a, b in zip(params, small_w)), tuple(factors)
+
+    junction_items = []
+    if ex.junction is not None:
+        for (nu, m), c in ex.junction.items():
+            state = m[:ns]
+            pw = sum(a * b for a, b in zip(m[ns:], small_w))
+            if pw == 0 and not any(nu) and sum(state) == 1:
+                i = state.index(1)
+                if i == 3 * r:
+                    continue  # the z of z + J' = 0
+                if abs(c) > 1e-8:
+                    raise ValueError(f"the junction balance has a linear term {c} in {ex.variables[i]} that is not small")
+                continue
+            junction_items.append(split(nu, m, c))
+
     monomials: list[list[tuple[S.Series, int, tuple[tuple[int, int], ...]]]] = []
     for j, row in enumerate(ex.rows):
         items = []
         for (nu, m), c in row.items():
-            state = m[: 3 * r]
-            params = m[3 * r:]
+            state = m[:ns]
+            params = m[ns:]
             pw = sum(a * b for a, b in zip(params, small_w))
             if pw == 0 and not any(nu) and sum(state) == 1:
                 i = state.index(1)
                 expected = 1.0 if i == 2 * r + j else (omegas[j] ** 2 if i == j else 0.0)
+                if i >= 3 * r:
+                    expected = 0.0
                 if abs(c - expected) > 1e-8 * max(1.0, omegas[j] ** 2):
                     raise ValueError(f"mode {mode_names[j]}: the linear part is not modal ({ex.variables[i]}: {c})")
                 continue
@@ -128,17 +158,15 @@ def multiple_scales(ex: Expansion, omegas: Sequence[float], relations: Sequence[
                     raise ValueError(f"mode {mode_names[j]}: a term {c} of order ≤ 1 without a small parameter "
                                      f"({ex.variables}, {m}, {nu}); make it small or linear")
                 continue
-            factors = []
-            for i, k in enumerate(state):
-                factors += [(i // r, i % r)] * k  # kind 0 η, 1 η', 2 η''
-            coef = {((0,) * r + tuple(nu), (0,) * (2 * r) + tuple(params)): c}
-            items.append((coef, pw, tuple(factors)))
+            items.append(split(nu, m, c))
         monomials.append(items)
 
     X: list[list[S.Series]] = [[{} for _ in range(order + 1)] for _ in range(r)]  # index k = order
     V: list[list[S.Series]] = [[{} for _ in range(order + 1)] for _ in range(r)]
     Acc: list[list[S.Series]] = [[{} for _ in range(order + 1)] for _ in range(r)]
     Sm: list[list[S.Series]] = [[{} for _ in range(r)] for _ in range(order)]
+    Z: list[S.Series] = [{} for _ in range(order + 1)]
+    Zd: list[S.Series] = [{} for _ in range(order + 1)]
 
     def D(m: int, x: S.Series) -> S.Series:
         if not x:
@@ -162,7 +190,25 @@ def multiple_scales(ex: Expansion, omegas: Sequence[float], relations: Sequence[
         return S.add(*parts)
 
     def factor_series(kind: int, l: int, k: int) -> S.Series:
+        if kind == 3:
+            return Z[k]
+        if kind == 4:
+            return Zd[k]
         return (X, V, Acc)[kind][l][k]
+
+    def order_part(items: list[tuple[S.Series, int, tuple[tuple[int, int], ...]]], k: int) -> S.Series:
+        parts = []
+        for coef, pw, factors in items:
+            need = k - pw
+            if need < len(factors) or (not factors and need != 0):
+                continue
+            if not factors:
+                parts.append(coef)
+                continue
+            p = product(factors, need)
+            if p:
+                parts.append(S.mul(coef, p))
+        return S.add(*parts)
 
     memo: dict[tuple[tuple[tuple[int, int], ...], int], S.Series] = {}
 
@@ -187,18 +233,11 @@ def multiple_scales(ex: Expansion, omegas: Sequence[float], relations: Sequence[
 
     for k in range(1, order + 1):
         memo.clear()
+        if junction_items:
+            Z[k] = S.scale(order_part(junction_items, k), -1.0)  # z^(k) from lower orders only
+            memo.clear()
         for j in range(r):
-            parts = []
-            for coef, pw, factors in monomials[j]:
-                need = k - pw
-                if need < len(factors) or (not factors and need != 0):
-                    continue
-                if not factors:
-                    parts.append(S.scale(coef, -1.0))
-                    continue
-                p = product(factors, need)
-                if p:
-                    parts.append(S.scale(S.mul(coef, p), -1.0))
+            parts = [S.scale(order_part(monomials[j], k), -1.0)]
             for m1 in range(k):
                 for m2 in range(k - m1):
                     lp = k - m1 - m2
@@ -223,8 +262,11 @@ def multiple_scales(ex: Expansion, omegas: Sequence[float], relations: Sequence[
                 den = omegas[j] ** 2 - w * w
                 if abs(abs(w) - omegas[j]) < SMALL_DENOMINATOR * omegas[j]:
                     sign = 1 if w > 0 else -1
-                    text = relation_text(list(sign * nu_arr - ej), names)
-                    msg = (f"undeclared near-resonance {text} (detuning {sign * w - omegas[j]:+.4g}) met at "
+                    vec = sign * nu_arr - ej
+                    if vec[np.flatnonzero(vec)[0]] < 0:
+                        vec = -vec  # one spelling for a term and its conjugate
+                    text = relation_text(list(vec), names)
+                    msg = (f"undeclared near-resonance {text} (detuning {float(np.dot(vec, W)):+.4g}) met at "
                            f"order {k} in mode {mode_names[j]}: declare it to treat it as secular")
                     if msg not in warnings:
                         warnings.append(msg)
@@ -250,10 +292,14 @@ def multiple_scales(ex: Expansion, omegas: Sequence[float], relations: Sequence[
             else:
                 Sm[k - 1][j] = secular
                 X[j][k] = particular
+        if junction_items:
+            Zd[k] = S.add(*(D(m, Z[k - m]) for m in range(k)))
         for j in range(r):
             V[j][k] = S.add(*(D(m, X[j][k - m]) for m in range(k)))
             Acc[j][k] = S.add(*(D(m1, D(m2, X[j][k - m1 - m2])) for m1 in range(k) for m2 in range(k - m1)
                                 if k - m1 - m2 >= 1))
     eta = [[X[j][k] for k in range(1, order + 1)] for j in range(r)]
     rates = [[V[j][k] for k in range(1, order + 1)] for j in range(r)]
-    return Scales(order, r, W, names, rel, small, eta, rates, Sm, warnings)
+    return Scales(order, r, W, names, rel, small, eta, rates, Sm, warnings,
+                  [Z[k] for k in range(1, order + 1)] if junction_items else [],
+                  [Zd[k] for k in range(1, order + 1)] if junction_items else [])

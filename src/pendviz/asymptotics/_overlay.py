@@ -16,7 +16,7 @@ class OverlayChunk:
     """The approximate motion on a chunk's grid.
 
     Attributes:
-        y: states (N, 2n): coordinates, then rates.
+        y: states (N, state size) in the model's layout (coordinates, then rates or reduced rates).
         amplitudes: a_j(t) (N, r), the modal amplitudes.
         phases: β_j(t) (N, r), rad, wrapped to (−π, π].
     """
@@ -32,7 +32,7 @@ class OverlayStream:
     def __init__(self, result: Asymptotic, y0: Any, t0: float = 0.0):
         self.result = result
         rec = result.reconstruction
-        eta0, rate0 = result.modal_state(y0)
+        eta0, rate0 = result.modal_state(y0, float(t0))
         self._A = rec.match(float(t0), eta0, rate0)
         self._t = float(t0)
         self.n = result.model.n
@@ -46,9 +46,7 @@ class OverlayStream:
             A = A[1:]
         if t.size:
             self._A, self._t = A[-1], float(t[-1])
-        eta, rate = rec.modal(t, A)
-        res = self.result
-        y = np.hstack([res.q0 + eta @ res.modes.T, rate @ res.modes.T])
+        y, _, _ = self.result.states(t, A)
         return OverlayChunk(y, 2 * np.abs(A), np.angle(A))
 
 

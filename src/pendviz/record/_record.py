@@ -226,8 +226,7 @@ def _piece(model: Model, spec: Any, chunk: Any, step0: int, every: int, trail: d
     if overlay is not None:
         approx = overlay.advance(t)
         ya = np.where(np.isfinite(approx.y), approx.y, np.nan)
-        gframes = compute_frames(model, spec, t, np.nan_to_num(ya[:, : y.shape[1]], nan=0.0)
-                                 if not model.massless_junction else y)
+        gframes = compute_frames(model, spec, t, np.nan_to_num(ya, nan=0.0))
         error = tally.add(y[:, : model.n], ya[:, : model.n])
         ghost = OverlayPiece(ya, approx.amplitudes, approx.phases, gframes.body_pos, gframes.body_quat, error)
     if model.massless_junction:

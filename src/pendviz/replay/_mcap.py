@@ -99,8 +99,8 @@ def load_mcap(path: str | Path) -> Trajectory:
     extra = {"time_ns": ns, "format": "mcap", "pivot": pivot}
     overlay = json.loads(meta.get("extra", "{}") or "{}").get("asymptotic")
     if overlay:
-        n, r = len(coords), len(overlay["modes"])
-        rows = np.array([list(s.overlay) for s in states], dtype=float).reshape(-1, 2 * n + 2 * r)
-        extra["overlay"] = {"q": rows[:, :n], "amplitudes": rows[:, 2 * n: 2 * n + r], "info": overlay,
+        n, r, ns = len(coords), len(overlay["modes"]), len(names)
+        rows = np.array([list(s.overlay) for s in states], dtype=float).reshape(-1, ns + 2 * r)
+        extra["overlay"] = {"q": rows[:, :n], "amplitudes": rows[:, ns: ns + r], "info": overlay,
                             "accuracy": json.loads(meta["accuracy"]) if "accuracy" in meta else None}
     return trajectory(meta, t, y, qd, path=str(path), recovered=recovered, warnings=notes, extra=extra)

@@ -3,7 +3,7 @@ moved by ``foxglove.FrameTransforms`` at the full rate; springs, trails and load
 updates at the display rate; a ``/state`` channel (``pendviz.State``, protobuf) with t, q, q', the
 state, the energy and the excitations; ``foxglove.Log`` events; a ``pendviz`` metadata record.
 log_time = publish_time = :data:`EPOCH_NS` + model time (ns); zstd chunks of at most 256 KiB.
-With an asymptotic overlay: ``State.overlay`` holds the approximate state (coordinates, rates),
+With an asymptotic overlay: ``State.overlay`` holds the approximate state (the state layout),
 then the modal amplitudes and phases (names in the ``/state`` channel's ``overlay`` metadata);
 ghost bodies are translucent copies in the frames ``world/plane/ghost/<body>``; the accuracy
 report is the metadata record ``pendviz.accuracy``.
@@ -94,7 +94,7 @@ class McapSink:
                     "excitations": json.dumps(list(info.excitations))} if topic == "/state" else {}
             overlay = info.extra.get("asymptotic")
             if topic == "/state" and overlay:
-                names = [f"{c} (asymptotic)" for c in info.coordinates] + [f"{c}_dot (asymptotic)" for c in info.coordinates]
+                names = [f"{c} (asymptotic)" for c in info.state_names]
                 names += [f"a[{m}]" for m in overlay["modes"]] + [f"beta[{m}]" for m in overlay["modes"]]
                 meta["overlay"] = json.dumps(names)
             self._channels[topic] = foxglove.Channel(topic, schema=schema, message_encoding="protobuf",

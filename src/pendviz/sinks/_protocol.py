@@ -58,7 +58,7 @@ class OverlayPiece:
     and phases, the ghost bodies' poses and the error against the numerical coordinates."""
 
     y: np.ndarray
-    """(N, 2n) coordinates, then rates."""
+    """(N, state size) in the model's state layout."""
     amplitudes: np.ndarray
     """(N, r)."""
     phases: np.ndarray
