@@ -16,6 +16,8 @@ from .._errors import InputError, unknown
 
 EXIT_BAD_INPUT = 2
 SET_OPTION = typer.Option(None, "--set", help="Parameter override name=value (repeatable).")
+TRUNCATE_OPTION = typer.Option(None, "--truncate", help="Integrate the equations Taylor-expanded to this order "
+                               "about the equilibrium (3: the papers' cubic 'numerical solution').")
 IC_OPTION = typer.Option(None, "--ic", help="Initial state override name=value (repeatable).")
 METHOD_OPTION = typer.Option("DOP853", "--method", help="DOP853, RK45 (compiled), Radau, LSODA (scipy) or rk4 (needs --dt).")
 RTOL_OPTION = typer.Option(1e-9, "--rtol", help="Relative tolerance (adaptive methods).")

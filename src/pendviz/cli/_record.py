@@ -18,6 +18,7 @@ from ._common import (
     METHOD_OPTION,
     RTOL_OPTION,
     SET_OPTION,
+    TRUNCATE_OPTION,
     fail,
     initial_state,
     parse_assignments,
@@ -30,6 +31,7 @@ def record_command(
     t_end: float = typer.Option(None, "--t-end", help="Final time (s, or τ). Default: ten periods of the slowest mode."),
     dt: float = typer.Option(None, "--dt", help="Sample interval (default 1/fps); the fixed step for --method rk4."),
     set_: list[str] = SET_OPTION,
+    truncate: int = TRUNCATE_OPTION,
     ic: list[str] = IC_OPTION,
     method: str = METHOD_OPTION,
     rtol: float = RTOL_OPTION,
@@ -58,7 +60,7 @@ def record_command(
     from ..record import record
 
     with user_errors():
-        m = load_model(model, **parse_assignments(set_, "--set"))
+        m = load_model(model, truncate=truncate, **parse_assignments(set_, "--set"))
         y0 = initial_state(m, parse_assignments(ic, "--ic"))
         if t_end is not None and (not math.isfinite(t_end) or t_end <= 0):
             fail(f"--t-end {t_end!r} is out of range; allowed: finite and > 0")

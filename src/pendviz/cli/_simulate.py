@@ -20,6 +20,7 @@ from ._common import (
     METHOD_OPTION,
     RTOL_OPTION,
     SET_OPTION,
+    TRUNCATE_OPTION,
     check_output,
     fail,
     initial_state,
@@ -53,6 +54,7 @@ def simulate_command(
     out: Path = typer.Option(..., "--out", help="Output file: .csv (header t, state names) or .npz."),
     dt: float = typer.Option(None, "--dt", help="Output interval; the fixed step for --method rk4."),
     set_: list[str] = SET_OPTION,
+    truncate: int = TRUNCATE_OPTION,
     ic: list[str] = IC_OPTION,
     method: str = METHOD_OPTION,
     rtol: float = RTOL_OPTION,
@@ -68,7 +70,7 @@ def simulate_command(
       pendviz simulate duffing --t-end 50 --dt 0.01 --method rk4 --out duffing.csv
     """
     with user_errors():
-        m = load_model(model, **parse_assignments(set_, "--set"))
+        m = load_model(model, truncate=truncate, **parse_assignments(set_, "--set"))
         y0 = initial_state(m, parse_assignments(ic, "--ic"))
         check_output(out, OUTPUT_FORMATS)
         if not math.isfinite(t_end) or t_end <= 0:

@@ -49,6 +49,10 @@ class ModelDefinition:
     aliases: tuple[str, ...] = ()
     resolve: Callable[[dict[str, Any], dict[str, float]], dict[str, float]] | None = None
     notes: Callable[[Mapping[str, float], Mapping[str, float]], list[str]] | None = None
+    truncate: int | None = None
+    """With an order: the equations are replaced by their polynomial truncation about the
+    equilibrium (see :mod:`._truncate`); the declaration must then define the derived values
+    ``q0_<coordinate>``."""
 
 
 def cache_dir() -> Path:
@@ -59,11 +63,14 @@ def cache_dir() -> Path:
 
 def _key(definition: ModelDefinition) -> str:
     h = hashlib.sha256()
-    h.update(f"format={FORMAT};id={definition.id}".encode())
-    try:
-        h.update(inspect.getsource(inspect.getmodule(definition.declare) or definition.declare).encode())
-    except (OSError, TypeError):
-        h.update(repr(definition.declare).encode())
+    h.update(f"format={FORMAT};id={definition.id};truncate={definition.truncate}".encode())
+    declare = definition.declare
+    while declare is not None:  # a wrapped declaration (a variant) hashes the original's module too
+        try:
+            h.update(inspect.getsource(inspect.getmodule(declare) or declare).encode())
+        except (OSError, TypeError):
+            h.update(repr(declare).encode())
+        declare = getattr(declare, "__wrapped__", None)
     here = Path(__file__).parent
     for f in sorted(here.glob("*.py")):
         h.update(f.read_bytes())
@@ -122,7 +129,7 @@ def _compile(source: str, name: str) -> dict[str, Any]:
     return namespace
 
 
-def _metadata(system: Any, derivation: Any) -> dict[str, Any]:
+def _metadata(system: Any, derivation: Any, definition: ModelDefinition) -> dict[str, Any]:
     import sympy as sp
 
     names = {s: sp.Symbol(s.name) for s in derivation.q + derivation.qd}
@@ -156,6 +163,7 @@ def _metadata(system: Any, derivation: Any) -> dict[str, Any]:
         "frame_rate": None if system.frame_rate is None else str(system.frame_rate),
         "junction": junction,
         "junction_mass": system.junction_mass,
+        "truncate": definition.truncate,
         "equations": {
             "mass": [[text(e.xreplace(names)) for e in row] for row in derivation.mass.tolist()],
             "forcing": [text(e.xreplace(names)) for e in derivation.forcing],
@@ -192,13 +200,17 @@ def build(definition: ModelDefinition, *, use_cache: bool = True) -> Compiled:
     system = PlanarSystem(definition.id, title=definition.id)
     definition.declare(system)
     derivation = derive(system)
+    if definition.truncate is not None:
+        from ._truncate import truncate_derivation
+
+        derivation = truncate_derivation(derivation, definition.truncate)
     source = generate_source(derivation)
     kernels = kernel_source(derivation)
     junction_kernels = None
     if system.junction is not None:
         template = Path(__file__).parents[1] / "solve" / "_junction_template.py"
         junction_kernels = junction_kernel_source(derivation) + "\n\n" + template.read_text()
-    meta = _metadata(system, derivation)
+    meta = _metadata(system, derivation, definition)
     if use_cache:
         _write_atomic(code_path, source)
         _write_atomic(meta_path, json.dumps(meta, indent=1))

@@ -42,14 +42,55 @@ def compiled(defn: ModelDefinition) -> Compiled:
     return _COMPILED[key]
 
 
-def load_model(model_id: str, **overrides: Any) -> Model:
+def load_model(model_id: str, *, truncate: int | None = None, **overrides: Any) -> Model:
     """Load a built-in model with parameter overrides, e.g. ``load_model("trbp", f3=0.05)``.
+
+    ``truncate=3`` gives the equations Taylor-expanded to cubic order about the equilibrium (the
+    system the papers integrate as their "numerical solution"; see
+    :mod:`pendviz.mechanics._truncate`).
 
     Raises :class:`InputError` for an unknown id or parameter, or a value that is not a finite
     number in the parameter's allowed range.
     """
     defn = definition(model_id)
+    if truncate is not None:
+        defn = truncated(defn, truncate)
     return build_model(defn, **overrides)
+
+
+_TRUNCATED: dict[tuple[str, int, int], ModelDefinition] = {}
+
+
+def truncated(defn: ModelDefinition, order: int) -> ModelDefinition:
+    """The polynomial truncation of order ``order`` (2 to 5) of a definition."""
+    if isinstance(order, bool) or not isinstance(order, int) or not 2 <= order <= 5:
+        raise InputError(f"truncate={order!r} is not allowed; allowed: an integer order in [2, 5]")
+    key = (defn.id, id(defn.declare), order)
+    if key in _TRUNCATED:
+        return _TRUNCATED[key]
+    base = defn
+
+    def declare(s: Any) -> None:
+        base.declare(s)
+        s.title = f"{s.title} (truncated to order {order})"
+        s.description = (f"{s.description} Equations Taylor-expanded to order {order} in the deviations from "
+                         "the equilibrium and the rates (excitations exact in amplitude); energy of the full system.")
+        for c in list(s.coordinates):
+            s.derived(f"q0_{c.name}")
+
+    declare.__wrapped__ = base.declare  # type: ignore[attr-defined]  (hashed into the cache key)
+
+    def derived(p: Any) -> dict[str, float]:
+        values = dict(base.derived(p)) if base.derived else {}
+        full = build_model(base, **{k: v for k, v in p.items()})
+        values.update({f"q0_{c}": float(x) for c, x in zip(full.coordinates, full.equilibrium())})
+        return values
+
+    import dataclasses
+
+    out = dataclasses.replace(defn, declare=declare, derived=derived, truncate=order)
+    _TRUNCATED[key] = out
+    return out
 
 
 def build_model(defn: ModelDefinition, **overrides: Any) -> Model:

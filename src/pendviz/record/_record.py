@@ -155,7 +155,8 @@ def record(
     info = RunInfo(model.id, model.title, dict(model.parameters), model.state_names, model.coordinates,
                    tuple(e.name for e in model.excitations), tuple(float(v) for v in y_start), solver,
                    model.time_unit, __version__, display_every,
-                   extra={"asymptotic": overlay_info} if overlay_info else {})
+                   extra={**({"asymptotic": overlay_info} if overlay_info else {}),
+                          **({"truncate": model.metadata["truncate"]} if model.metadata.get("truncate") else {})})
     sinks: list[Any] = []
     for p in paths:
         sinks.append(RerunSink(p) if p.suffix == ".rrd" else McapSink(p))
