@@ -202,7 +202,7 @@ def test_bad_requests_are_clear_errors():
     with pytest.raises(InputError, match=r"exact resonance ω\[u\] ≈ 2·ω\[theta\] met at order 2"):
         asymptotic(pendviz.load_model("elastic-pendulum"), resonances="none", use_cache=False)
     with pytest.raises(InputError, match="not a small parameter"):
-        asymptotic(model, ordering={"alpha": 1})
+        asymptotic(model, ordering={"zeta": 1})
 
 
 def test_cached_solution_is_reused(monkeypatch):
@@ -218,3 +218,30 @@ def test_cached_solution_is_reused(monkeypatch):
     monkeypatch.setattr(expand_module, "expand", fail)
     again = asymptotic(model)
     assert again.scales.slow_flow() == first.scales.slow_flow()
+
+
+def test_paper_ordering_of_seed_000_and_how_it_compares():
+    """trbp with seed 000's ordering (B, N, M, S, damping of order ε about the uncoupled 1, ω, ϖ;
+    the three primary resonances): the modes are the uncoupled ones, the report names the
+    ordering, and against the full equations it is far less accurate than the modal ordering
+    (N₁ = 0.649 is not small): measured 19–31 % of the amplitude against 0.01–0.4 %."""
+    base = pendviz.load_model("trbp")
+    paper = asymptotic(base, ordering="paper")
+    assert paper.frequencies == pytest.approx([0.4062, 0.5, 1.0])
+    assert paper.ordering["N1"] == 1 and paper.ordering["f3"] == 3
+    assert [r.relation for r in paper.used] == ["P1 ≈ ω[psi1]", "P2 ≈ ω[psi2]", "P3 ≈ ω[psi3]"]
+    assert json.loads(paper.to_json())["ordering"]["name"].startswith("paper: seed 000")
+    modal = asymptotic(base)
+    eps = 0.1
+    model = base.with_parameters(**{k: base.parameters[k] * eps**w for k, w in modal.ordering.items()})
+    y0 = eps * base.default_initial_state()
+    t = np.linspace(0, 2 * np.pi / base.natural_frequencies()[0] * 10, 2000)
+    run = pendviz.simulate(model, t_end=t[-1], t_eval=t, y0=y0, rtol=1e-11, atol=1e-14)
+    amplitude = np.abs(run.q).max()
+
+    def worst(res):
+        return max(v["max"] for v in accuracy(res.approximate(t, y0), run).values()) / amplitude
+
+    e_modal = worst(asymptotic(model, resonances=modal.used))
+    e_paper = worst(asymptotic(model, ordering="paper"))
+    assert e_modal < 0.01 < 0.1 < e_paper

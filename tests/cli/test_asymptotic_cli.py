@@ -34,7 +34,7 @@ def test_report_json_and_latex(tmp_path: Path) -> None:
     (["asymptotic", "duffing", "-r", "Omega ≈ ω[y]"], "mode 'y' is unknown; allowed: ω[x]"),
     (["asymptotic", "duffing", "--order", "9"], "order=9 is not supported; allowed: 2, 3, 4, 5"),
     (["asymptotic", "duffing", "--weight", "mu=x"], "--weight mu='x' is not an integer"),
-    (["asymptotic", "duffing", "--weight", "alpha=1"], "'alpha' is not a small parameter of duffing"),
+    (["asymptotic", "duffing", "--weight", "zeta=1"], "'zeta' is not a small parameter of duffing"),
     (["asymptotic", "elastic-pendulum", "-r", "none"], "exact resonance ω[u] ≈ 2·ω[theta]"),
 ])
 def test_bad_requests_exit_2_with_one_line(tmp_path: Path, args: list[str], message: str) -> None:

@@ -28,6 +28,17 @@ AUTO_WITHIN = 0.05
 
 ORDERS = (2, 3, 4, 5)
 
+PAPER_ORDERINGS: dict[str, tuple[dict[str, int], list[str], str]] = {
+    "trbp": (
+        {"B1": 1, "B2": 1, "B3": 1, "N1": 1, "M1": 1, "k23": 1, "S1": 1, "S2": 1,
+         "C1": 1, "C2": 1, "C3": 1, "mu1": 1, "mu2": 1, "f1": 3, "f2": 3, "f3": 3},
+        ["P1 ≈ ω[psi1]", "P2 ≈ ω[psi2]", "P3 ≈ ω[psi3]"],
+        "seed 000 eq (14): B, N, M, S and the damping groups of order ε, the moments of order ε³, "
+        "about the uncoupled frequencies 1, ω, ϖ (k23 = N₁M₂/N₂ is the 2–3 coupling)",
+    ),
+}
+"""Orderings printed in the seed papers: weights, the resonances they treat, and where they come from."""
+
 
 @dataclass
 class Asymptotic:
@@ -60,6 +71,8 @@ class Asymptotic:
     used: list[Resonance]
     scales: Scales
     warnings: list[str] = field(default_factory=list)
+    ordering_label: str = "modal"
+    """``"modal"`` or ``"paper: …"`` (where the ordering comes from)."""
     _recon: Reconstruction | None = None
     _forms: dict[str, Any] = field(default_factory=dict)
 
@@ -172,8 +185,10 @@ class Asymptotic:
             "model": self.model.id,
             "order": self.order,
             "ordering": {
-                "modes": "exact linear modes (generalized eigenproblem of M0, K0), each scaled to a unit "
-                         "dominant coordinate",
+                "name": self.ordering_label,
+                "modes": ("exact linear modes (generalized eigenproblem of M0, K0)" if self.ordering_label == "modal"
+                          else "modes of the linear system without the structural small parameters")
+                         + ", each scaled to a unit dominant coordinate",
                 "weights": dict(self.ordering),
                 "meaning": "a small parameter of weight w enters at ε^w; coordinates at ε",
             },
@@ -236,7 +251,8 @@ class Asymptotic:
             shape = ", ".join(f"{c}:{x:+.4g}" for c, x in zip(self.model.coordinates, self.modes[:, j]))
             out.append(f"  {j + 1}. ω = {self.frequencies[j]:.6g}  ({n})  [{shape}]")
         out.append("")
-        out.append("ordering: " + (", ".join(f"{k}: ε^{v}" for k, v in self.ordering.items()) or "no small parameters"))
+        out.append("ordering: " + (", ".join(f"{k}: ε^{v}" for k, v in self.ordering.items()) or "no small parameters")
+                   + ("" if self.ordering_label == "modal" else f"  ({self.ordering_label})"))
         out.append("resonances used: " + ("; ".join(f"{r.relation} (σ = {r.detuning:+.4g}, {r.kind})"
                                                     for r in self.used) or "none (non-resonant)"))
         out.append("")
@@ -349,8 +365,32 @@ def default_ordering(used: Sequence[Resonance], small: Mapping[str, str], order:
     return out
 
 
+def _unperturbed_modes(model: Model, q0: np.ndarray, structural: Mapping[str, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
+    """Modes, frequencies, modal masses and names of the linear part without the structural
+    small parameters (a paper's "uncoupled" system)."""
+    from scipy.linalg import eigh
+
+    from ._expand import expand, linear_part
+
+    ex = expand(model, np.eye(model.n), q0, {k: 1 for k in structural}, 1, normalize=np.ones(model.n))
+    Mm, Cm, Km = linear_part(ex)
+    w2, vecs = eigh((Km + Km.T) / 2, (Mm + Mm.T) / 2)
+    if np.any(w2 <= 0):
+        raise InputError(f"model {model.id}: without {', '.join(structural)} the linear system is not oscillatory")
+    T = vecs.copy()
+    names: list[str] = []
+    for j in range(T.shape[1]):
+        T[:, j] /= T[int(np.argmax(np.abs(T[:, j]))), j]
+        share = np.abs(T[:, j] * (Mm @ T[:, j]))
+        for i in np.argsort(-share):
+            if model.coordinates[i] not in names:
+                names.append(model.coordinates[i])
+                break
+    return T, np.sqrt(w2), np.diag(T.T @ Mm @ T), names
+
+
 def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "auto", order: int = 3,
-               ordering: Mapping[str, int] | None = None, within: float = 0.1, use_cache: bool = True) -> Asymptotic:
+               ordering: str | Mapping[str, int] | None = None, within: float = 0.1, use_cache: bool = True) -> Asymptotic:
     """Multiple scales for ``model`` about its equilibrium.
 
     Args:
@@ -362,19 +402,53 @@ def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "a
             non-resonant case; or relations such as ``"Omega ≈ ω[x]"``, ``"ω[xi] = 2·ω[phi]"``, or
             :class:`Resonance` objects of :func:`resonances`.
         order: expansion order, 2 to 5 (3: cubic nonlinearities and three time scales).
-        ordering: ordering weights to override (small parameter → weight ≥ 1).
+        ordering: ``None``/``"modal"`` (exact linear modes, damping and excitations ordered from
+            the resonances), ``"paper"`` (the seed paper's ordering, see :data:`PAPER_ORDERINGS`;
+            its resonances too unless given), or weights to override (parameter → weight ≥ 1). A
+            weight on a structural parameter (inertia, coupling, stiffness group) makes it a
+            perturbation: the modes are then those of the linear system without it.
         within: relative detuning up to which near-resonances are listed in the table.
         use_cache: reuse a solution cached on disk for the same model, values and options.
     """
     if order not in ORDERS:
         raise InputError(f"order={order!r} is not supported; allowed: {', '.join(map(str, ORDERS))}")
-    q0, T, freqs = _unit_modes(model)
+    label = "modal"
+    if isinstance(ordering, str):
+        if ordering == "modal":
+            ordering = None
+        elif ordering == "paper":
+            if model.id not in PAPER_ORDERINGS:
+                raise InputError(f"ordering='paper': no printed ordering is known for {model.id}; allowed: "
+                                 f"'modal', a dict of weights, or 'paper' for {', '.join(PAPER_ORDERINGS)}")
+            weights_p, relations_p, label = PAPER_ORDERINGS[model.id]
+            ordering = dict(weights_p)
+            if isinstance(resonances, str) and resonances == "auto":
+                resonances = list(relations_p)
+            label = "paper: " + label
+        else:
+            raise InputError(f"ordering={ordering!r} is unknown; allowed: 'modal', 'paper' or a dict of weights")
+    small_all = _small_parameters(model)
+    values = {**model.parameters, **model.derived}
+    structural = {k: v for k, v in (ordering or {}).items() if k not in small_all}
+    for k in structural:
+        if k not in values:
+            raise InputError(f"ordering: {k!r} is not a small parameter of {model.id}; allowed: "
+                             f"{', '.join(small_all) or 'none'}, or any parameter as a structural perturbation")
+    if structural and getattr(model, "massless_junction", False):
+        raise InputError("structural small parameters are not supported with a massless junction")
+    if structural:
+        q0 = model.equilibrium()
+        T, freqs, masses, names = _unperturbed_modes(model, q0, structural)
+        normalize = masses
+    else:
+        q0, T, freqs = _unit_modes(model)
+        names = mode_names(model)
+        normalize = None
     if np.any(freqs <= 0):
         raise InputError(f"model {model.id}: the equilibrium is not stable (ω² = {np.round(np.sign(freqs) * freqs**2, 6)}); "
                          "multiple scales needs oscillatory linear modes")
-    names = mode_names(model)
     exc = {**frequency_basis(model), **excitation_frequencies(model)}
-    table = find_resonances(model, within=within)
+    table = find_resonances(model, within=within, frequencies=freqs, modes=names)
     fmap = dict(zip(names, freqs))
     if isinstance(resonances, str):
         if resonances == "auto":
@@ -409,7 +483,7 @@ def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "a
             vectors.append(v)
         elif not auto:
             raise InputError(f"resonance {r.relation!r} depends on the others declared; declare independent relations")
-    small = _small_parameters(model)
+    small = small_all
     weights = default_ordering(used, small, order)
     from ._msm import _Lattice
 
@@ -424,12 +498,9 @@ def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "a
                 if lattice.coordinates(ef - ej) is not None or lattice.coordinates(ef + ej) is not None:
                     weights[name] = min(2, order)  # resonant with a mode: not at first order
     for k, v in (ordering or {}).items():
-        if k not in small:
-            raise InputError(f"ordering: {k!r} is not a small parameter of {model.id}; allowed: {', '.join(small) or 'none'}")
         if not isinstance(v, (int, np.integer)) or not 1 <= int(v) <= order:
             raise InputError(f"ordering: {k}={v!r} is not allowed; allowed: an integer weight in [1, {order}]")
         weights[k] = int(v)
-    values = {**model.parameters, **model.derived}
     weights = {k: w for k, w in weights.items() if values.get(k, 0.0) != 0.0}
 
     key = _cache_key(model, order, weights, vectors)
@@ -437,14 +508,14 @@ def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "a
     if scales is None:
         from ._expand import expand
 
-        ex = expand(model, T, q0, weights, order, junction=_junction_direction(model))
+        ex = expand(model, T, q0, weights, order, junction=_junction_direction(model), normalize=normalize)
         if list(ex.frequencies) != basis_names:
             raise RuntimeError("frequency basis mismatch")
         scales = multiple_scales(ex, freqs, vectors, order, names)
         if use_cache:
             _store_cached(key, scales)
     return Asymptotic(model, order, {k: weights[k] for k in scales.small}, T, names, freqs, q0, table, used,
-                      scales, list(scales.warnings))
+                      scales, list(scales.warnings), ordering_label=label)
 
 
 

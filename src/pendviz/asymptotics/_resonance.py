@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -102,11 +103,13 @@ def _text(m: dict[str, int], k: dict[str, int]) -> str:
     return f"{_side(left)} ≈ {_side(right)}"
 
 
-def resonances(model: Model, *, within: float = 0.1) -> list[Resonance]:
+def resonances(model: Model, *, within: float = 0.1, frequencies: Sequence[float] | None = None,
+               modes: Sequence[str] | None = None) -> list[Resonance]:
     """Every relation m·ω + k·Ω ≈ 0 (|m|₁ + |k|₁ ≤ 4, at least one mode) whose detuning is within
-    ``within`` of the largest frequency involved, closest first."""
-    freqs = model.natural_frequencies()
-    modes = mode_names(model)
+    ``within`` of the largest frequency involved, closest first. ``frequencies`` and ``modes``
+    replace the model's linear frequencies and mode names (e.g. a paper's unperturbed ones)."""
+    freqs = model.natural_frequencies() if frequencies is None else np.asarray(frequencies, dtype=float)
+    modes = mode_names(model) if modes is None else list(modes)
     exc = excitation_frequencies(model)
     names = modes + list(exc)
     values = np.concatenate([freqs, np.array(list(exc.values()))])

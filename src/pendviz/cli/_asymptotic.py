@@ -18,6 +18,8 @@ def asymptotic_command(
         help="Declare a resonance relation, e.g. 'Omega ≈ ω[x]' or 'ω[u] = 2·ω[theta]' (repeatable); "
              "'none' for the non-resonant case. Default: the near-resonances within 5 % (see `pendviz resonances`)."),
     order: int = typer.Option(3, "--order", help="Expansion order, 2 to 5 (3: three time scales, cubic terms)."),
+    ordering: str = typer.Option("modal", "--ordering", help="'modal' (exact linear modes) or 'paper' (the seed "
+                                 "paper's ordering and resonances, where one is printed: trbp)."),
     weight: list[str] = typer.Option(
         None, "--weight", help="Override a small parameter's ordering weight name=w (it enters at ε^w; repeatable)."),
     json_out: Path = typer.Option(None, "--json", help="Write the analysis (modes, resonances, slow flow) as JSON."),
@@ -35,6 +37,8 @@ def asymptotic_command(
       pendviz asymptotic duffing --set Omega=1.05 -r 'Omega ≈ ω[x]'
 
       pendviz asymptotic elastic-pendulum --json recordings/elastic.json --latex recordings/elastic.tex
+
+      pendviz asymptotic trbp --ordering paper
     """
     from ..asymptotics import asymptotic
 
@@ -52,7 +56,19 @@ def asymptotic_command(
         declared: str | list[str] = "auto"
         if resonance:
             declared = "none" if [r.strip().lower() for r in resonance] == ["none"] else list(resonance)
-        result = asymptotic(m, resonances=declared, order=order, ordering=weights)
+        if ordering not in ("modal", "paper"):
+            fail(f"--ordering {ordering!r} is unknown; allowed: modal, paper")
+        if ordering == "paper":
+            from ..asymptotics._api import PAPER_ORDERINGS
+
+            if m.id not in PAPER_ORDERINGS:
+                fail(f"--ordering paper: no printed ordering is known for {m.id}; allowed for: {', '.join(PAPER_ORDERINGS)}")
+            weights = {**PAPER_ORDERINGS[m.id][0], **weights}
+            if declared == "auto":
+                declared = list(PAPER_ORDERINGS[m.id][1])
+        result = asymptotic(m, resonances=declared, order=order, ordering=weights or None)
+        if ordering == "paper":
+            result.ordering_label = "paper: " + PAPER_ORDERINGS[m.id][2]
         text = result.text()
         doc = result.to_json() if json_out is not None else None
         tex = result.latex() if latex_out is not None else None
