@@ -1,0 +1,117 @@
+"""Pseudo-arclength continuation of F(x, λ) = 0 through folds, with branch-point detection and
+switching (the direction of the second null vector of [F_x F_λ])."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+Fun = Callable[[np.ndarray, float], np.ndarray]
+Jac = Callable[[np.ndarray, float], np.ndarray]
+
+
+@dataclass
+class Path:
+    """A continued branch: points (x, λ) in order of arclength."""
+
+    x: list[np.ndarray] = field(default_factory=list)
+    lam: list[float] = field(default_factory=list)
+    tangents: list[np.ndarray] = field(default_factory=list)
+
+
+def newton(F: Fun, J: Jac, x: np.ndarray, lam: float, *, tol: float = 1e-12, iters: int = 40) -> np.ndarray | None:
+    """x with F(x, λ) = 0 near ``x`` (None if Newton fails)."""
+    x = np.array(x, dtype=float)
+    for _ in range(iters):
+        f = F(x, lam)
+        if not np.all(np.isfinite(f)):
+            return None
+        if np.abs(f).max() < tol:
+            return x
+        try:
+            dx = np.linalg.solve(J(x, lam), -f)
+        except np.linalg.LinAlgError:
+            dx = np.linalg.lstsq(J(x, lam), -f, rcond=None)[0]
+        x = x + dx
+        if np.abs(dx).max() < tol * (1 + np.abs(x).max()):
+            return x
+    return x if np.abs(F(x, lam)).max() < 1e3 * tol else None
+
+
+def _augmented(J: Jac, x: np.ndarray, lam: float, dlam: Callable[[np.ndarray, float], np.ndarray]) -> np.ndarray:
+    return np.column_stack([J(x, lam), dlam(x, lam)])
+
+
+def tangent(J: Jac, dlam: Callable[[np.ndarray, float], np.ndarray], x: np.ndarray, lam: float,
+            previous: np.ndarray | None) -> np.ndarray:
+    A = _augmented(J, x, lam, dlam)
+    _, _, vt = np.linalg.svd(A)
+    t = vt[-1]
+    if previous is not None and np.dot(t, previous) < 0:
+        t = -t
+    return t / np.linalg.norm(t)
+
+
+def continue_branch(F: Fun, J: Jac, dlam: Callable[[np.ndarray, float], np.ndarray], x0: np.ndarray, lam0: float,
+                    direction: np.ndarray, bounds: tuple[float, float], *, step: float, max_points: int = 20000,
+                    x_bound: float = 1e6) -> Path:
+    """Continue from a solution (x0, λ0) along ``direction`` (in (x, λ)) until λ leaves ``bounds``."""
+    path = Path()
+    X = np.concatenate([x0, [lam0]])
+    t = direction / np.linalg.norm(direction)
+    h = step
+    lo, hi = bounds
+    span = hi - lo
+    path.x.append(X[:-1].copy())
+    path.lam.append(float(X[-1]))
+    path.tangents.append(t.copy())
+    n = len(x0)
+    while len(path.x) < max_points:
+        pred = X + h * t
+        Y = pred.copy()
+        ok = False
+        for _ in range(30):
+            f = F(Y[:n], Y[n])
+            g = np.concatenate([f, [np.dot(t, Y - pred)]])
+            if not np.all(np.isfinite(g)):
+                break
+            if np.abs(g).max() < 1e-11:
+                ok = True
+                break
+            A = np.vstack([_augmented(J, Y[:n], Y[n], dlam), t])
+            try:
+                dY = np.linalg.solve(A, -g)
+            except np.linalg.LinAlgError:
+                break
+            Y = Y + dY
+            if np.abs(dY).max() < 1e-13 * (1 + np.abs(Y).max()):
+                ok = np.abs(F(Y[:n], Y[n])).max() < 1e-9
+                break
+        if not ok:
+            h /= 2
+            if h < 1e-9 * span:
+                break
+            continue
+        t_new = tangent(J, dlam, Y[:n], Y[n], t)
+        X, t = Y, t_new
+        path.x.append(X[:-1].copy())
+        path.lam.append(float(X[-1]))
+        path.tangents.append(t.copy())
+        if X[n] < lo - 1e-9 * span or X[n] > hi + 1e-9 * span or np.abs(X[:n]).max() > x_bound:
+            break
+        h = min(4 * step, h * 1.3)
+    return path
+
+
+def second_direction(J: Jac, dlam: Callable[[np.ndarray, float], np.ndarray], x: np.ndarray, lam: float,
+                     current: np.ndarray) -> np.ndarray:
+    """At a branch point: the null direction of [F_x F_λ] other than the current tangent."""
+    A = _augmented(J, x, lam, dlam)
+    _, _, vt = np.linalg.svd(A)
+    basis = vt[-2:]
+    v = basis[0] - np.dot(basis[0], current) * current
+    if np.linalg.norm(v) < 1e-8:
+        v = basis[1] - np.dot(basis[1], current) * current
+    return v / np.linalg.norm(v)

@@ -1,0 +1,251 @@
+"""Steady states of the slow flow against a varied parameter: every branch of the frequency- (or
+force-) response curve, its stability (eigenvalues and Routh–Hurwitz), folds, Hopf and branch
+points.
+
+The fixed points are those of the Cartesian modulation equations (p_j, q_j), regular at a_j = 0,
+so trivial and single-mode branches need no special phase handling; a_j = √(p_j² + q_j²). Varying
+an excitation frequency Ω moves each detuning σ_k = r_k·(ω, Ω) linearly; the coefficients of the
+slow flow stay those of the analysed parameter set (the usual multiple-scales practice).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .._errors import InputError
+from ._continuation import Path, continue_branch, newton, second_direction, tangent
+from ._stability import stability
+
+
+@dataclass
+class Branch:
+    """One branch: parameter values, modal amplitudes a_j and stability at each point."""
+
+    kind: str
+    """``"trivial"``, ``"from linear"`` or ``"from branch point"``."""
+    values: np.ndarray
+    amplitudes: dict[str, np.ndarray]
+    states: np.ndarray
+    """(N, 2r) fixed points (p_1..p_r, q_1..q_r)."""
+    stable: np.ndarray
+    """By the eigenvalues."""
+    stable_rh: np.ndarray
+    """By Routh–Hurwitz."""
+    eigenvalues: np.ndarray
+
+
+@dataclass
+class Point:
+    kind: str
+    """``"fold"``, ``"hopf"`` or ``"branch point"``."""
+    value: float
+    amplitudes: dict[str, float]
+
+
+@dataclass
+class ResponseCurve:
+    """A frequency- or force-response curve of the slow flow."""
+
+    vary: str
+    variables: list[str]
+    amplitude_names: list[str]
+    branches: list[Branch] = field(default_factory=list)
+    points: list[Point] = field(default_factory=list)
+
+    @property
+    def folds(self) -> list[Point]:
+        return [p for p in self.points if p.kind == "fold"]
+
+    @property
+    def hopf(self) -> list[Point]:
+        return [p for p in self.points if p.kind == "hopf"]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "branches": [{"kind": b.kind, "values": b.values.tolist(),
+                          "amplitudes": {k: v.tolist() for k, v in b.amplitudes.items()},
+                          "stable": b.stable.tolist(), "stable_routh_hurwitz": b.stable_rh.tolist()}
+                         for b in self.branches],
+            "folds": [{"value": p.value, "amplitudes": p.amplitudes} for p in self.folds],
+            "hopf": [{"value": p.value, "amplitudes": p.amplitudes} for p in self.hopf],
+            "branch_points": [{"value": p.value, "amplitudes": p.amplitudes} for p in self.points
+                              if p.kind == "branch point"],
+        }
+
+
+class SlowFlowSystem:
+    """The Cartesian slow flow as numeric F(x, λ), its Jacobian and ∂F/∂λ for a varied parameter."""
+
+    def __init__(self, result: Any, vary: str):
+        import sympy as sp
+
+        cart = result.cartesian()
+        if cart is None:
+            raise InputError("the declared resonances have dependent mode parts: no Cartesian slow flow to "
+                             "find steady states in; declare at most one relation per mode")
+        self.result = result
+        self.variables = list(cart.variables)
+        r = result.scales.r
+        self.r = r
+        self.amplitude_names = [f"a{j + 1}" for j in range(r)]
+        syms = [sp.Symbol(v) for v in self.variables]
+        params = dict(cart.parameters)
+        model = result.model
+        lam = sp.Symbol("__lambda")
+        subs: dict[Any, Any] = {}
+        if vary in model.parameters and model.parameter_info[vary].role in ("frequency",):
+            base = model.parameters[vary]
+            h = 1e-6 * max(1.0, abs(base))
+            from ..asymptotics._expand import frequency_basis
+
+            w0 = np.array(list(frequency_basis(model).values()))
+            w1 = np.array(list(frequency_basis(model.with_parameters(**{vary: base + h})).values()))
+            dW = (w1 - w0) / h
+            nm = len(result.frequencies)
+            for k, rel in enumerate(result.scales.relations):
+                slope = float(np.dot(rel[nm:], dW))
+                name = f"sigma{k + 1}"
+                subs[sp.Symbol(name)] = params[name] + slope * (lam - base)
+            self.start = base
+        elif vary in params:
+            subs[sp.Symbol(vary)] = lam
+            self.start = params[vary]
+        else:
+            from ..asymptotics._slowflow import symbol_names
+
+            small_names = symbol_names(result.scales.small, len(result.scales.relations), r)
+            if vary in small_names and small_names[vary] in params:
+                subs[sp.Symbol(small_names[vary])] = lam
+                self.start = params[small_names[vary]]
+            else:
+                allowed = [n for n, p in model.parameter_info.items() if p.role == "frequency"] + list(params)
+                raise InputError(f"vary {vary!r}: not an excitation frequency, detuning or small parameter of the "
+                                 f"slow flow; allowed: {', '.join(dict.fromkeys(allowed))}")
+        for name, value in params.items():
+            s = sp.Symbol(name)
+            if s not in subs:
+                subs[s] = value
+        exprs = [cart.equations[v].xreplace(subs) for v in self.variables]
+        jac = sp.Matrix(exprs).jacobian(syms)
+        dl = sp.Matrix(exprs).diff(lam)
+        self._f = sp.lambdify([syms, lam], exprs, "numpy")
+        self._j = sp.lambdify([syms, lam], jac, "numpy")
+        self._dl = sp.lambdify([syms, lam], list(dl), "numpy")
+        self.vary = vary
+
+    def F(self, x: np.ndarray, lam: float) -> np.ndarray:
+        return np.array(self._f(list(x), lam), dtype=float).reshape(-1)
+
+    def J(self, x: np.ndarray, lam: float) -> np.ndarray:
+        return np.array(self._j(list(x), lam), dtype=float).reshape(len(x), len(x))
+
+    def dlam(self, x: np.ndarray, lam: float) -> np.ndarray:
+        return np.array(self._dl(list(x), lam), dtype=float).reshape(-1)
+
+    def amplitudes(self, x: np.ndarray) -> np.ndarray:
+        x = np.atleast_2d(x)
+        return np.sqrt(x[:, : self.r] ** 2 + x[:, self.r:] ** 2)
+
+
+def _branch_from_path(sys: SlowFlowSystem, path: Path, kind: str) -> Branch:
+    xs = np.array(path.x)
+    lam = np.array(path.lam)
+    stab = [stability(sys.J(x, l)) for x, l in zip(xs, lam)]
+    amps = sys.amplitudes(xs)
+    return Branch(kind, lam, {n: amps[:, j] for j, n in enumerate(sys.amplitude_names)}, xs,
+                  np.array([s.stable_eigen for s in stab]), np.array([s.stable_rh for s in stab]),
+                  np.array([s.eigenvalues for s in stab]))
+
+
+def frequency_response(result: Any, vary: str, values: Sequence[float] | tuple[float, float], *,
+                       points: int = 400, max_branches: int = 8) -> ResponseCurve:
+    """Every branch of steady states of ``result``'s slow flow for ``vary`` in [min, max] of
+    ``values``: trivial branch, the branch continued from the linear response, and the branches
+    leaving each branch point; stability by eigenvalues and Routh–Hurwitz; folds, Hopf points and
+    branch points located on the branches."""
+    vals = np.asarray(values, dtype=float)
+    if vals.size < 2 or not np.all(np.isfinite(vals)) or vals.min() == vals.max():
+        raise InputError(f"range of {vary}: needs two different finite values; allowed: START:STOP:N with N >= 2")
+    lo, hi = float(vals.min()), float(vals.max())
+    sys = SlowFlowSystem(result, vary)
+    n = len(sys.variables)
+    step = (hi - lo) / max(points, 10)
+    curve = ResponseCurve(vary, sys.variables, sys.amplitude_names)
+    grid = np.linspace(lo, hi, max(points, 10))
+    zero = np.zeros(n)
+    paths: list[tuple[Path, str]] = []
+    trivial = all(np.abs(sys.F(zero, l)).max() < 1e-12 for l in (lo, 0.5 * (lo + hi), hi))
+    if trivial:
+        tp = Path(x=[zero.copy() for _ in grid], lam=list(grid), tangents=[np.eye(n + 1)[-1] for _ in grid])
+        paths.append((tp, "trivial"))
+    else:
+        J0 = sys.J(zero, lo)
+        try:
+            guess = np.linalg.solve(J0, -sys.F(zero, lo))
+        except np.linalg.LinAlgError:
+            guess = zero
+        x0 = newton(sys.F, sys.J, guess, lo)
+        if x0 is None:
+            raise InputError(f"no steady state found at {vary} = {lo:g} from the linear response")
+        t0 = tangent(sys.J, sys.dlam, x0, lo, np.eye(n + 1)[-1])
+        paths.append((continue_branch(sys.F, sys.J, sys.dlam, x0, lo, t0, (lo, hi), step=step), "from linear"))
+    done = 0
+    while done < len(paths) and len(paths) < max_branches:
+        path, kind = paths[done]
+        done += 1
+        for k in range(len(path.x) - 1):
+            da = np.linalg.det(sys.J(path.x[k], path.lam[k]))
+            db = np.linalg.det(sys.J(path.x[k + 1], path.lam[k + 1]))
+            fold = path.tangents[k][-1] * path.tangents[k + 1][-1] < 0
+            if da * db < 0 and not fold:
+                xm = 0.5 * (path.x[k] + path.x[k + 1])
+                lm = 0.5 * (path.lam[k] + path.lam[k + 1])
+                if kind == "trivial":
+                    _, _, vt = np.linalg.svd(sys.J(xm, lm))
+                    direction = np.concatenate([vt[-1], [0.0]])
+                else:
+                    direction = second_direction(sys.J, sys.dlam, xm, lm, path.tangents[k])
+                curve.points.append(Point("branch point", lm, dict(zip(sys.amplitude_names, sys.amplitudes(xm)[0].tolist()))))
+                for sign in (1.0, -1.0):
+                    if len(paths) >= max_branches:
+                        break
+                    start = np.concatenate([xm, [lm]]) + sign * 5 * step * direction
+                    x1 = newton(sys.F, sys.J, start[:n], start[n])
+                    if x1 is None or np.abs(x1).max() < 1e-9 or _on_any(x1, start[n], paths):
+                        continue
+                    t1 = tangent(sys.J, sys.dlam, x1, start[n], sign * direction)
+                    paths.append((continue_branch(sys.F, sys.J, sys.dlam, x1, start[n], t1, (lo, hi), step=step),
+                                  "from branch point"))
+    for path, kind in paths:
+        branch = _branch_from_path(sys, path, kind)
+        curve.branches.append(branch)
+        lam, tans = branch.values, np.array(path.tangents)
+        for k in range(len(lam) - 1):
+            if tans[k][-1] * tans[k + 1][-1] < 0 and kind != "trivial":
+                w = abs(tans[k][-1]) / (abs(tans[k][-1]) + abs(tans[k + 1][-1]))
+                val = float(lam[k] + w * (lam[k + 1] - lam[k]))
+                amps = {a: float(v[k] + w * (v[k + 1] - v[k])) for a, v in branch.amplitudes.items()}
+                if lo <= val <= hi:
+                    curve.points.append(Point("fold", val, amps))
+            s_a = stability(sys.J(branch.states[k], lam[k]))
+            s_b = stability(sys.J(branch.states[k + 1], lam[k + 1]))
+            if n >= 2:
+                h_a, h_b = s_a.hurwitz[n - 2], s_b.hurwitz[n - 2]
+                if h_a * h_b < 0 and s_a.coefficients[-1] * s_b.coefficients[-1] > 0 and s_a.coefficients[-1] > 0:
+                    w = abs(h_a) / (abs(h_a) + abs(h_b))
+                    val = float(lam[k] + w * (lam[k + 1] - lam[k]))
+                    curve.points.append(Point("hopf", val, {a: float(v[k] + w * (v[k + 1] - v[k]))
+                                                            for a, v in branch.amplitudes.items()}))
+    return curve
+
+
+def _on_any(x: np.ndarray, lam: float, paths: list[tuple[Path, str]]) -> bool:
+    for path, _ in paths:
+        for xp, lp in zip(path.x, path.lam):
+            if abs(lp - lam) < 1e-6 * (1 + abs(lam)) and np.abs(xp - x).max() < 1e-6 * (1 + np.abs(x).max()):
+                return True
+    return False

@@ -1,0 +1,111 @@
+"""Numerical frequency-response sweeps of the full equations.
+
+Rule for transients (documented in ``pendviz frequency-response --help``): at each value the run
+starts from the previous value's final state (the first from the model's default initial state),
+integrates ``transient`` periods of the measured frequency, which are discarded, then ``measure``
+periods sampled 64 times a period. Steady amplitude per coordinate: the first-harmonic amplitude
+2|⟨(q − ⟨q⟩) e^{−iΩt}⟩| (Fourier projection over the whole periods measured) and the peak amplitude
+(max − min)/2. Each value's run starts at the time t0 = φ/Ω where φ is the forcing phase the previous
+run ended at, so the measured excitation's phase is continuous across the step.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+SAMPLES_PER_PERIOD = 64
+
+
+@dataclass
+class Sweep:
+    """One direction of a numerical sweep."""
+
+    direction: str
+    values: np.ndarray
+    harmonic: dict[str, np.ndarray]
+    """First-harmonic amplitude per coordinate."""
+    peak: dict[str, np.ndarray]
+    warnings: list[str] = field(default_factory=list)
+
+
+def sweep_task(model_id: str, parameters: dict[str, float], truncate: int | None, vary: str, values: list[float],
+               frequency: str, transient: float, measure: float, rtol: float = 1e-9) -> dict[str, Any]:
+    """One sweep direction, as plain data (a task for an executor)."""
+    from ..models import load_model
+    from ..solve import simulate
+
+    base = load_model(model_id, truncate=truncate, **parameters)
+    y = base.default_initial_state()
+    phase = 0.0
+    out: dict[str, Any] = {"values": list(values), "harmonic": {c: [] for c in base.coordinates},
+                           "peak": {c: [] for c in base.coordinates}, "warnings": []}
+    for v in values:
+        model = base.with_parameters(**{vary: v})
+        values_all = {**model.parameters, **model.derived}
+        omega = float(values_all[frequency])
+        period = 2 * math.pi / omega
+        t0 = phase / omega
+        t_start = t0 + transient * period
+        n = int(round(measure * SAMPLES_PER_PERIOD))
+        grid = t_start + np.arange(n + 1) * (period / SAMPLES_PER_PERIOD)
+        run = simulate(model, t0=t0, t_end=float(grid[-1]), t_eval=np.concatenate([[t0], grid]), y0=y, rtol=rtol,
+                       atol=1e-12)
+        grid = grid[:-1]
+        if not run.success or len(run) < n + 2:
+            out["warnings"].append(f"{vary} = {v:.6g}: the run diverged ({run.message}); restarted from the default state")
+            for c in base.coordinates:
+                out["harmonic"][c].append(float("nan"))
+                out["peak"][c].append(float("nan"))
+            y, phase = base.default_initial_state(), 0.0
+            continue
+        q = run.q[1:-1]
+        phase = np.exp(-1j * omega * grid)
+        for i, c in enumerate(base.coordinates):
+            x = q[:, i] - q[:, i].mean()
+            out["harmonic"][c].append(float(2 * abs(np.mean(x * phase))))
+            out["peak"][c].append(float((q[:, i].max() - q[:, i].min()) / 2))
+        y = run.y[-1]
+        phase = (omega * float(run.t[-1])) % (2 * math.pi)
+    return out
+
+
+def numerical_sweeps(model: Any, vary: str, values: Sequence[float], *, frequency: str | None = None,
+                     transient: float = 100.0, measure: float = 20.0, workers: int | None = None,
+                     scheduler: str | None = None, progress: Any = None) -> tuple[Sweep, Sweep]:
+    """Up- and down-sweeps of ``vary`` over ``values`` (two independent tasks)."""
+    from .._errors import InputError
+    from ._executors import run_tasks
+
+    if vary not in model.parameters:
+        raise InputError(f"vary {vary!r} is not a parameter of {model.id}; allowed: {', '.join(model.parameters)}")
+    vals = [float(v) for v in values]
+    if len(vals) < 2 or min(vals) == max(vals):
+        raise InputError(f"range of {vary}: needs at least two different values; allowed: START:STOP:N with N >= 2")
+    if frequency is None:
+        info = model.parameter_info[vary]
+        if info.role == "frequency":
+            frequency = vary
+        else:
+            from ..asymptotics import excitation_frequencies
+
+            exc = excitation_frequencies(model)
+            if not exc:
+                raise InputError(f"{model.id} has no active excitation: nothing to measure a response at")
+            frequency = next(iter(exc))
+    up = sorted(vals)
+    tasks = [(model.id, dict(model.parameters), model.metadata.get("truncate"), vary, up, frequency, transient, measure),
+             (model.id, dict(model.parameters), model.metadata.get("truncate"), vary, up[::-1], frequency, transient,
+              measure)]
+    results = run_tasks(sweep_task, tasks, workers=workers, scheduler=scheduler, progress=progress)
+    sweeps = []
+    for direction, r, t in zip(("up", "down"), results, tasks):
+        if isinstance(r, Exception):
+            raise InputError(f"the {direction}-sweep failed: {r}") from None
+        sweeps.append(Sweep(direction, np.array(r["values"]), {k: np.array(v) for k, v in r["harmonic"].items()},
+                            {k: np.array(v) for k, v in r["peak"].items()}, list(r["warnings"])))
+    return sweeps[0], sweeps[1]
