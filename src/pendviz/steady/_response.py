@@ -151,6 +151,16 @@ class SlowFlowSystem:
         return np.sqrt(x[:, : self.r] ** 2 + x[:, self.r:] ** 2)
 
 
+def _thin(path: Path, points: int) -> Path:
+    """About ``points`` points evenly spaced in arclength (first and last kept)."""
+    X = np.column_stack([np.array(path.x), np.array(path.lam)])
+    if len(X) <= points:
+        return path
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(X, axis=0), axis=1))])
+    keep = np.unique(np.searchsorted(s, np.linspace(0, s[-1], points)).clip(0, len(X) - 1))
+    return Path([path.x[i] for i in keep], [path.lam[i] for i in keep], [path.tangents[i] for i in keep])
+
+
 def _branch_from_path(sys: SlowFlowSystem, path: Path, kind: str) -> Branch:
     xs = np.array(path.x)
     lam = np.array(path.lam)
@@ -213,29 +223,37 @@ def frequency_response(result: Any, vary: str, values: Sequence[float] | tuple[f
                 for sign in (1.0, -1.0):
                     if len(paths) >= max_branches:
                         break
-                    start = np.concatenate([xm, [lm]]) + sign * 5 * step * direction
-                    x1 = newton(sys.F, sys.J, start[:n], start[n])
-                    if x1 is None or np.abs(x1).max() < 1e-9 or _on_any(x1, start[n], paths):
+                    X0 = np.concatenate([xm, [lm]])
+                    found = _corrected(sys, X0 + sign * 5 * step * direction, direction)
+                    if found is None or _on_any(found, paths, 2 * step):
                         continue
-                    t1 = tangent(sys.J, sys.dlam, x1, start[n], sign * direction)
-                    paths.append((continue_branch(sys.F, sys.J, sys.dlam, x1, start[n], t1, (lo, hi), step=step),
-                                  "from branch point"))
-    for path, kind in paths:
+                    t1 = tangent(sys.J, sys.dlam, found[:n], found[n], sign * direction)
+                    paths.append((continue_branch(sys.F, sys.J, sys.dlam, found[:n], found[n], t1, (lo, hi),
+                                                  step=step), "from branch point"))
+    for full, kind in paths:
+        path = _thin(full, points)
         branch = _branch_from_path(sys, path, kind)
         curve.branches.append(branch)
-        lam, tans = branch.values, np.array(path.tangents)
-        for k in range(len(lam) - 1):
-            if tans[k][-1] * tans[k + 1][-1] < 0 and kind != "trivial":
-                w = abs(tans[k][-1]) / (abs(tans[k][-1]) + abs(tans[k + 1][-1]))
-                val = float(lam[k] + w * (lam[k + 1] - lam[k]))
-                amps = {a: float(v[k] + w * (v[k + 1] - v[k])) for a, v in branch.amplitudes.items()}
+        flam, ftan = np.array(full.lam), np.array(full.tangents)
+        famp = sys.amplitudes(np.array(full.x))
+        for k in range(len(flam) - 1):
+            if ftan[k][-1] * ftan[k + 1][-1] < 0 and kind != "trivial":
+                w = abs(ftan[k][-1]) / (abs(ftan[k][-1]) + abs(ftan[k + 1][-1]))
+                val = float(flam[k] + w * (flam[k + 1] - flam[k]))
+                amps = {a: float(famp[k, j] + w * (famp[k + 1, j] - famp[k, j])) for j, a in enumerate(sys.amplitude_names)}
                 if lo <= val <= hi:
                     curve.points.append(Point("fold", val, amps))
-            s_a = stability(sys.J(branch.states[k], lam[k]))
-            s_b = stability(sys.J(branch.states[k + 1], lam[k + 1]))
-            if n >= 2:
-                h_a, h_b = s_a.hurwitz[n - 2], s_b.hurwitz[n - 2]
-                if h_a * h_b < 0 and s_a.coefficients[-1] * s_b.coefficients[-1] > 0 and s_a.coefficients[-1] > 0:
+        lam = branch.values
+        for k in range(len(lam) - 1):
+            e_a, e_b = branch.eigenvalues[k], branch.eigenvalues[k + 1]
+            if n >= 2 and branch.stable[k] != branch.stable[k + 1]:
+                # a Hopf point: the stability change is a complex pair crossing (det J keeps its sign)
+                complex_a = np.abs(e_a[np.argmax(e_a.real)].imag) > 1e-9 * (1 + np.abs(e_a).max())
+                complex_b = np.abs(e_b[np.argmax(e_b.real)].imag) > 1e-9 * (1 + np.abs(e_b).max())
+                d_a = np.prod(e_a).real
+                d_b = np.prod(e_b).real
+                if complex_a and complex_b and d_a * d_b > 0:
+                    h_a, h_b = e_a.real.max(), e_b.real.max()
                     w = abs(h_a) / (abs(h_a) + abs(h_b))
                     val = float(lam[k] + w * (lam[k + 1] - lam[k]))
                     curve.points.append(Point("hopf", val, {a: float(v[k] + w * (v[k + 1] - v[k]))
@@ -243,9 +261,28 @@ def frequency_response(result: Any, vary: str, values: Sequence[float] | tuple[f
     return curve
 
 
-def _on_any(x: np.ndarray, lam: float, paths: list[tuple[Path, str]]) -> bool:
+def _corrected(sys: SlowFlowSystem, pred: np.ndarray, direction: np.ndarray) -> np.ndarray | None:
+    """Newton on F = 0 with the point held on the hyperplane through ``pred`` normal to ``direction``."""
+    n = len(pred) - 1
+    Y = pred.copy()
+    for _ in range(40):
+        g = np.concatenate([sys.F(Y[:n], Y[n]), [np.dot(direction, Y - pred)]])
+        if not np.all(np.isfinite(g)):
+            return None
+        if np.abs(g).max() < 1e-11:
+            return Y
+        A = np.vstack([np.column_stack([sys.J(Y[:n], Y[n]), sys.dlam(Y[:n], Y[n])]), direction])
+        try:
+            Y = Y + np.linalg.solve(A, -g)
+        except np.linalg.LinAlgError:
+            return None
+    return None
+
+
+def _on_any(X: np.ndarray, paths: list[tuple[Path, str]], radius: float) -> bool:
+    """Whether (x, λ) = X lies within ``radius`` of a point of a branch already found."""
     for path, _ in paths:
-        for xp, lp in zip(path.x, path.lam):
-            if abs(lp - lam) < 1e-6 * (1 + abs(lam)) and np.abs(xp - x).max() < 1e-6 * (1 + np.abs(x).max()):
-                return True
+        pts = np.column_stack([np.array(path.x), np.array(path.lam)])
+        if np.min(np.linalg.norm(pts - X, axis=1)) < radius:
+            return True
     return False

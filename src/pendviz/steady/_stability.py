@@ -43,15 +43,76 @@ def hurwitz_determinants(c: np.ndarray) -> np.ndarray:
     return np.array([np.linalg.det(H[:k, :k]) for k in range(1, n + 1)])
 
 
+def _charpoly_mp(A: np.ndarray, dps: int = 60) -> list:  # type: ignore[type-arg]
+    """c_1 … c_n of det(sI − A) by Faddeev–LeVerrier in ``dps``-digit arithmetic (exact enough for
+    lightly damped systems, whose Hurwitz determinants are tiny differences of large terms)."""
+    import mpmath
+
+    with mpmath.workdps(dps):
+        n = A.shape[0]
+        M = mpmath.matrix([[mpmath.mpf(float(v)) for v in row] for row in A])
+        I = mpmath.eye(n)
+        Mk = mpmath.eye(n)
+        c = []
+        for k in range(1, n + 1):
+            AM = M * Mk
+            ck = -sum(AM[i, i] for i in range(n)) / k
+            c.append(ck)
+            Mk = AM + ck * I
+        return c
+
+
+def _hurwitz_positive(c: list) -> bool:  # type: ignore[type-arg]
+    import mpmath
+
+    n = len(c)
+    with mpmath.workdps(60):
+        a = [mpmath.mpf(1)] + list(c)
+
+        def coef(k: int):  # type: ignore[no-untyped-def]
+            return a[k] if 0 <= k <= n else mpmath.mpf(0)
+
+        H = mpmath.matrix([[coef(2 * (j + 1) - (i + 1)) for j in range(n)] for i in range(n)])
+        if any(ck <= 0 for ck in c):
+            return False
+        return all(mpmath.det(H[:k, :k]) > 0 for k in range(1, n + 1))
+
+
 def stability(J: np.ndarray, tol: float = 1e-10) -> Stability:
-    """Eigenvalue and Routh–Hurwitz stability of a fixed point with Jacobian ``J``."""
+    """Eigenvalue and Routh–Hurwitz stability of a fixed point with Jacobian ``J``.
+
+    Both answer the same question — do all eigenvalues satisfy Re λ < −tol·ρ (ρ the spectral
+    radius)? — the first from the eigenvalues, the second from the Routh–Hurwitz conditions on the
+    characteristic polynomial of J + tol·ρ·I, computed in 60-digit arithmetic.
+    """
     J = np.asarray(J, dtype=float)
     eig = np.linalg.eigvals(J)
-    scale = max(1.0, float(np.abs(J).max()))
-    stable_eigen = bool(np.all(eig.real < -tol * scale))
+    rho = float(np.abs(eig).max()) or 1.0
+    stable_eigen = bool(np.all(eig.real < -tol * rho))
     c = np.real(np.poly(J))[1:]
     hz = hurwitz_determinants(c)
-    # each Δ_k scales like scale^(k(k+1)/2) and each c_k like scale^k
-    c_ok = all(ck > tol * scale**k for k, ck in enumerate(c, start=1))
-    h_ok = all(d > tol * scale ** (k * (k + 1) // 2) for k, d in enumerate(hz, start=1))
-    return Stability(eig, stable_eigen, c, hz, bool(c_ok and h_ok))
+    A = J + tol * rho * np.eye(len(J))
+    verdict = _float_verdict(A, rho)
+    if verdict is None:  # too close to call in floating point: 60 digits
+        verdict = _hurwitz_positive(_charpoly_mp(A))
+    return Stability(eig, stable_eigen, c, hz, verdict)
+
+
+def _float_verdict(A: np.ndarray, rho: float, margin: float = 1e-6) -> bool | None:
+    """Routh–Hurwitz in double precision on the polynomial of s/ρ, when every condition is clear
+    by ``margin`` relative to its size (else None)."""
+    n = len(A)
+    c = np.real(np.poly(A))[1:] / rho ** np.arange(1, n + 1)
+    a = np.concatenate([[1.0], c])
+    H = np.array([[a[2 * (j + 1) - (i + 1)] if 0 <= 2 * (j + 1) - (i + 1) <= n else 0.0 for j in range(n)]
+                  for i in range(n)])
+    clear = True
+    for k in range(1, n + 1):
+        sub = H[:k, :k]
+        d = np.linalg.det(sub)
+        size = float(np.prod(np.linalg.norm(sub, axis=1))) or 1.0  # Hadamard's bound
+        if d < -margin * size or c[k - 1] < -margin:
+            return False
+        if d < margin * size or c[k - 1] < margin:
+            clear = False
+    return True if clear else None

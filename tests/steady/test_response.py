@@ -1,0 +1,132 @@
+"""Frequency-response curves of the slow flow against closed forms and against sweeps of the full
+equations; eigenvalue and Routh–Hurwitz stability agree everywhere."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pendviz
+from pendviz.asymptotics import asymptotic
+from pendviz.steady import frequency_response, hurwitz_determinants, numerical_sweeps, stability
+
+W0, ALPHA, MU = 1.0, 0.1, 0.01
+
+
+def _duffing(F: float):
+    model = pendviz.load_model("duffing", omega0=W0, alpha=ALPHA, mu=MU, F=F, Omega=1.0)
+    return model, asymptotic(model, resonances=["Omega ≈ ω[x]"])
+
+
+def _agree(curve) -> None:
+    for b in curve.branches:
+        assert np.array_equal(b.stable, b.stable_rh), "eigenvalues and Routh–Hurwitz disagree"
+
+
+def test_duffing_branches_satisfy_the_closed_form_and_its_stability():
+    """[μ² + (σ − 3αa²/8ω₀)²] a² = F²/(4ω₀²) at every point; stable iff
+    μ² + (σ − 3αa²/8ω₀)(σ − 9αa²/8ω₀) > 0 (Nayfeh & Mook §4.1); folds where da/dσ is infinite."""
+    F = 0.02
+    _, res = _duffing(F)
+    curve = frequency_response(res, "Omega", (0.95, 1.08), points=400)
+    _agree(curve)
+    assert len(curve.branches) == 1
+    b = curve.branches[0]
+    s, a = b.values - W0, b.amplitudes["a1"]
+    k = 3 * ALPHA / (8 * W0)
+    assert np.abs((MU**2 + (s - k * a**2) ** 2) * a**2 - F**2 / (4 * W0**2)).max() < 1e-12
+    closed = MU**2 + (s - k * a**2) * (s - 3 * k * a**2) > 0
+    assert np.array_equal(closed, b.stable)
+    assert not b.stable.all() and b.stable.any()
+    folds = sorted(p.value for p in curve.folds)
+    assert len(folds) == 2
+    for p in curve.folds:  # ∂G/∂(a²) = 0 on G = 0 with G = [μ² + (σ − k a²)²] a² − F²/4ω₀²
+        sig, a2 = p.value - W0, p.amplitudes["a1"] ** 2
+        dG = MU**2 + (sig - k * a2) ** 2 - 2 * k * a2 * (sig - k * a2)
+        assert abs(dG) < 2e-3 * MU**2 * 100
+
+
+def test_below_critical_forcing_the_curve_is_single_valued():
+    _, res = _duffing(0.002)
+    curve = frequency_response(res, "Omega", (0.95, 1.08), points=300)
+    _agree(curve)
+    assert not curve.folds
+    assert np.all(np.diff(curve.branches[0].values) > 0) and curve.branches[0].stable.all()
+
+
+def test_numerical_sweeps_jump_near_the_predicted_folds():
+    """Above critical forcing the up-sweep drops near the upper fold, the down-sweep jumps up near
+    the lower one (within two sweep steps)."""
+    model, res = _duffing(0.02)
+    folds = sorted(p.value for p in frequency_response(res, "Omega", (0.95, 1.08), points=400).folds)
+    values = np.linspace(0.95, 1.08, 53)
+    step = values[1] - values[0]
+    up, down = numerical_sweeps(model, "Omega", values, workers=2)
+    ju = int(np.argmax(np.abs(np.diff(up.harmonic["x"]))))
+    jd = int(np.argmax(np.abs(np.diff(down.harmonic["x"]))))
+    assert abs(0.5 * (up.values[ju] + up.values[ju + 1]) - folds[1]) < 2 * step
+    assert abs(0.5 * (down.values[jd] + down.values[jd + 1]) - folds[0]) < 2 * step
+    assert up.harmonic["x"][ju] > 3 * up.harmonic["x"][ju + 1]  # a jump, not a slope
+    # where the amplitude is small the first-harmonic amplitude is the asymptotic one (to the
+    # method's own O(σ/ω) at these detunings)
+    curve = frequency_response(res, "Omega", (0.95, 1.08), points=400)
+    b = curve.branches[0]
+    for v, h in zip(up.values[:5], up.harmonic["x"][:5]):
+        i = int(np.argmin(np.abs(b.values - v)))
+        assert h == pytest.approx(b.amplitudes["a1"][i], rel=0.04)
+
+
+def test_elastic_pendulum_saturation_curve_has_its_branch_points():
+    """Forced at the spring frequency (2:1): the single-mode branch (a_θ = 0) and the coupled
+    branches leaving it at the two branch points; stability verdicts agree."""
+    model = pendviz.load_model("elastic-pendulum", F=0.1, cu=0.1, ctheta=0.02, Omega=5.4249)
+    res = asymptotic(model, resonances=["2·ω[theta] ≈ ω[u]", "Omega ≈ ω[u]"], order=2)
+    curve = frequency_response(res, "Omega", (5.2, 5.65), points=300)
+    _agree(curve)
+    kinds = [b.kind for b in curve.branches]
+    assert kinds[0] == "from linear" and "from branch point" in kinds
+    assert len([p for p in curve.points if p.kind == "branch point"]) >= 2
+    single = curve.branches[0]
+    assert np.abs(single.amplitudes["a1"]).max() < 1e-9  # swing not excited on it
+    coupled = next(b for b in curve.branches if b.kind == "from branch point")
+    assert coupled.amplitudes["a1"].max() > 1e-3
+
+
+def test_series_springs_primary_curve_matches_the_full_equations_at_small_amplitude():
+    """seed 002's system, primary resonance of the (damped) spring mode under the radial force,
+    other excitations off: asymptotic and numerical first-harmonic amplitudes of x1 agree within
+    5 % for |σ| ≤ 2 % of ω."""
+    model = pendviz.load_model("series-springs", Ft=0.0, M0=0.0, a=0.0, b=0.0, Fr=0.5, Wr=11.0)
+    w = model.natural_frequencies()[1]
+    res = asymptotic(model, resonances=["Wr ≈ ω[x1]"])
+    curve = frequency_response(res, "Wr", (w - 0.5, w + 0.5), points=200)
+    _agree(curve)
+    values = np.linspace(w - 0.2, w + 0.1, 4)
+    up, _ = numerical_sweeps(model, "Wr", values, workers=1, transient=100, measure=10)
+    b = curve.branches[0]
+    j = res.mode_names.index("x1")
+    for v, h in zip(up.values, up.harmonic["x1"]):
+        i = int(np.argmin(np.abs(b.values - v)))
+        assert h == pytest.approx(b.amplitudes[f"a{j + 1}"][i], rel=0.05)
+
+
+def test_trbp_curve_has_stable_and_unstable_branches():
+    """trbp, seed 000's ordering, primary resonance of link 3 (f₃ = 0.001, μ₂ = 0.004): the curve
+    a₃(σ₃) bends to lower frequency (softening) and has an unstable part between two folds."""
+    res = asymptotic(pendviz.load_model("trbp", f1=0.0, f2=0.0, f3=0.001, mu2=0.004), ordering="paper",
+                     resonances=["P3 ≈ ω[psi3]"])
+    curve = frequency_response(res, "sigma3", (-0.03, 0.01), points=300)
+    _agree(curve)
+    b = curve.branches[0]
+    assert b.stable.any() and not b.stable.all()
+    assert len(curve.folds) == 2
+
+
+def test_routh_hurwitz_determinants_by_hand():
+    """s³ + 6s² + 11s + 6 = (s+1)(s+2)(s+3): Δ = (6, 60, 360); a Hopf-type matrix is marginal."""
+    assert hurwitz_determinants(np.array([6.0, 11.0, 6.0])) == pytest.approx([6, 60, 360])
+    J = np.array([[0.0, 1.0], [-1.0, 0.0]])
+    s = stability(J)
+    assert not s.stable_eigen and not s.stable_rh
+    s = stability(np.array([[-1.0, 2.0], [-2.0, -1.0]]))
+    assert s.stable_eigen and s.stable_rh
