@@ -10,6 +10,7 @@ from ._record import record_command, replay_command
 from ._resonances import resonances_command
 from ._serve import serve_command, view_command
 from ._simulate import simulate_command
+from ._steady import frequency_response_command
 
 app = typer.Typer(
     name="pendviz",
@@ -27,6 +28,7 @@ app.command("record")(record_command)
 app.command("replay")(replay_command)
 app.command("resonances")(resonances_command)
 app.command("asymptotic")(asymptotic_command)
+app.command("frequency-response")(frequency_response_command)
 app.command("serve")(serve_command)
 app.command("view")(view_command)
 

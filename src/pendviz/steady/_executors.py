@@ -62,26 +62,22 @@ def run_tasks(fn: Callable[..., Any], tasks: Sequence[tuple[Any, ...]], *, worke
 def _dask(fn: Callable[..., Any], tasks: Sequence[tuple[Any, ...]], scheduler: str,
           progress: Callable[[int, int], None] | None) -> list[Any]:
     try:
-        from distributed import Client, as_completed as dask_completed
+        from distributed import Client
     except ImportError:
         raise InputError("--scheduler needs dask.distributed; allowed: install pendviz[cluster]") from None
     try:
-        client = Client(scheduler, timeout="10s", set_as_default=False)
+        client = Client(scheduler, timeout="3s", set_as_default=False)
     except (OSError, TimeoutError) as e:
         raise InputError(f"scheduler {scheduler!r} is unreachable ({type(e).__name__}); allowed: the address of a "
                          "running Dask scheduler, e.g. tcp://127.0.0.1:8786") from None
     results: list[Any] = [None] * len(tasks)
     try:
         futures = [client.submit(fn, *t, pure=False) for t in tasks]
-        index = {f.key: i for i, f in enumerate(futures)}
-        done = 0
-        for f in dask_completed(futures):
-            i = index[f.key]
+        for done, (i, f) in enumerate(enumerate(futures), start=1):
             try:
-                results[i] = f.result()
-            except Exception as e:
+                results[i] = client.gather(f)
+            except Exception as e:  # the task's own exception, re-raised by gather
                 results[i] = e
-            done += 1
             if progress:
                 progress(done, len(tasks))
     finally:

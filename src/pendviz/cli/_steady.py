@@ -1,0 +1,130 @@
+"""``pendviz frequency-response``: steady-state curves of the slow flow and sweeps of the full
+equations."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import typer
+from rich.progress import BarColumn, Progress, TextColumn
+
+from ..models import load_model
+from ._common import SET_OPTION, TRUNCATE_OPTION, check_output, fail, parse_assignments, user_errors, write_atomic
+
+
+def parse_range(text: str, name: str = "--range") -> np.ndarray:
+    parts = text.split(":")
+    try:
+        start, stop, n = float(parts[0]), float(parts[1]), int(parts[2])
+    except (IndexError, ValueError):
+        fail(f"{name} {text!r} is not START:STOP:N; allowed: e.g. 0.9:1.1:200")
+    if len(parts) != 3 or not (math.isfinite(start) and math.isfinite(stop)):
+        fail(f"{name} {text!r} is not START:STOP:N with finite numbers")
+    if n < 2:
+        fail(f"{name} {text!r}: N = {n} is out of range; allowed: N >= 2")
+    if start == stop:
+        fail(f"{name} {text!r}: START = STOP; allowed: two different values")
+    return np.linspace(start, stop, n)
+
+
+def frequency_response_command(
+    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    vary: str = typer.Option(..., "--vary", help="Varied parameter: an excitation frequency (e.g. Omega), a detuning "
+                             "or a small parameter (forcing amplitude: a force-response curve)."),
+    range_: str = typer.Option(..., "--range", help="START:STOP:N values of the varied parameter."),
+    set_: list[str] = SET_OPTION,
+    resonance: list[str] = typer.Option(None, "--resonance", "-r", help="Declared resonance (see `pendviz asymptotic`)."),
+    order: int = typer.Option(3, "--order", help="Expansion order of the slow flow (2 to 5)."),
+    ordering: str = typer.Option("modal", "--ordering", help="modal or paper (see `pendviz asymptotic`)."),
+    numerical: bool = typer.Option(False, "--numerical", help="Also sweep the full equations up and down."),
+    transient: float = typer.Option(100.0, "--transient", help="Numerical sweep: periods discarded at each value."),
+    measure: float = typer.Option(20.0, "--measure", help="Numerical sweep: periods measured at each value."),
+    workers: int = typer.Option(None, "--workers", help="Local worker processes for the sweep (default: all cores)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="Run the sweep on this Dask scheduler (tcp://HOST:PORT)."),
+    truncate: int = TRUNCATE_OPTION,
+    json_out: Path = typer.Option(None, "--json", help="Write the curves as JSON."),
+    png_out: Path = typer.Option(None, "--png", help="Write a plot (needs matplotlib: pendviz[plots])."),
+    csv_out: Path = typer.Option(None, "--csv", help="Write the branch points as CSV (branch, value, stable, amplitudes)."),
+) -> None:
+    """Frequency- (or force-) response curves of MODEL: every branch of steady states of the
+    multiple-scales slow flow with its stability (eigenvalues and Routh–Hurwitz, which must agree),
+    folds, Hopf and branch points; with --numerical also up- and down-sweeps of the full equations
+    (each value started from the previous steady state with the forcing phase continuous; the first
+    --transient periods discarded, then the first-harmonic amplitude over --measure periods), so
+    hysteresis and jumps show next to the predicted folds.
+
+    Examples:
+
+      pendviz frequency-response duffing --set alpha=0.1 --set mu=0.01 --set F=0.02 -r 'Omega ≈ ω[x]' --vary Omega --range 0.95:1.08:400 --numerical --png duffing.png
+
+      pendviz frequency-response trbp --ordering paper --set f1=0 --set f2=0 --set f3=0.001 --set mu2=0.004 -r 'P3 ≈ ω[psi3]' --vary sigma3 --range -0.03:0.01:300 --json trbp.json
+    """
+    from ..asymptotics import asymptotic
+    from ..steady import frequency_response, numerical_sweeps
+
+    with user_errors():
+        values = parse_range(range_)
+        m = load_model(model, truncate=truncate, **parse_assignments(set_, "--set"))
+        for path, suffix in ((json_out, ".json"), (png_out, ".png"), (csv_out, ".csv")):
+            if path is not None:
+                check_output(path, (suffix,))
+        if png_out is not None:
+            try:
+                import matplotlib  # noqa: F401
+            except ImportError:
+                fail("--png needs matplotlib; allowed: install pendviz[plots]")
+        declared: str | list[str] = "auto"
+        if resonance:
+            declared = "none" if [r.strip().lower() for r in resonance] == ["none"] else list(resonance)
+        if ordering not in ("modal", "paper"):
+            fail(f"--ordering {ordering!r} is unknown; allowed: modal, paper")
+        res = asymptotic(m, resonances=declared, order=order, ordering=ordering)
+        for w in res.warnings:
+            typer.echo(f"warning: {w}", err=True)
+        curve = frequency_response(res, vary, values, points=len(values))
+        sweeps = None
+        if numerical:
+            with Progress(TextColumn("[bold]sweeps"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+                          transient=True) as progress:
+                task = progress.add_task("sweep", total=2)
+                sweeps = numerical_sweeps(m, vary, values, transient=transient, measure=measure, workers=workers,
+                                          scheduler=scheduler,
+                                          progress=lambda done, total: progress.update(task, completed=done))
+            for s in sweeps:
+                for w in s.warnings:
+                    typer.echo(f"warning: {s.direction}-sweep: {w}", err=True)
+    typer.echo(f"{m.id}: {len(curve.branches)} branch(es) of steady states for {vary} in "
+               f"[{values.min():g}, {values.max():g}] ({', '.join(r.relation for r in res.used) or 'non-resonant'})")
+    for p in curve.points:
+        amps = ", ".join(f"{k} = {v:.4g}" for k, v in p.amplitudes.items())
+        typer.echo(f"  {p.kind} at {vary} = {p.value:.6g}: {amps}")
+    unstable = sum(int((~b.stable).sum()) for b in curve.branches)
+    agree = all(bool(np.array_equal(b.stable, b.stable_rh)) for b in curve.branches)
+    typer.echo(f"  {unstable} unstable point(s); eigenvalue and Routh–Hurwitz verdicts "
+               + ("agree everywhere" if agree else "DISAGREE somewhere"))
+    doc = {"model": m.id, "vary": vary, "parameters": m.parameters, "mode_names": res.mode_names,
+           "resonances": [r.relation for r in res.used], "asymptotic": curve.to_dict()}
+    if sweeps is not None:
+        doc["numerical"] = {s.direction: {"values": s.values.tolist(),
+                                          "amplitudes": {k: v.tolist() for k, v in s.harmonic.items()},
+                                          "peak": {k: v.tolist() for k, v in s.peak.items()}, "warnings": s.warnings}
+                            for s in sweeps}
+    if json_out is not None:
+        write_atomic(json_out, lambda tmp: tmp.write_text(json.dumps(doc, indent=1)))
+    if csv_out is not None:
+        def write_csv(tmp: Path) -> None:
+            names = curve.amplitude_names
+            lines = ["branch,value,stable,stable_routh_hurwitz," + ",".join(names)]
+            for i, b in enumerate(curve.branches):
+                for k in range(len(b.values)):
+                    lines.append(f"{i},{b.values[k]!r},{int(b.stable[k])},{int(b.stable_rh[k])},"
+                                 + ",".join(repr(float(b.amplitudes[n][k])) for n in names))
+            tmp.write_text("\n".join(lines) + "\n")
+        write_atomic(csv_out, write_csv)
+    if png_out is not None:
+        from ..steady._plot import response_png
+
+        write_atomic(png_out, lambda tmp: response_png(tmp, curve, res.mode_names, sweeps, f"{m.id}: response to {vary}"))

@@ -1,0 +1,49 @@
+"""Response curves as a PNG (matplotlib, the ``plots`` extra): stable branches solid, unstable
+dashed, folds (×), Hopf (○) and branch points (◇) marked, numerical sweep points on top."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._errors import InputError
+
+
+def response_png(path: Path, curve: Any, mode_names: list[str], numerical: tuple[Any, Any] | None, title: str) -> None:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        raise InputError("--png needs matplotlib; allowed: install pendviz[plots]") from None
+    r = len(curve.amplitude_names)
+    fig, axes = plt.subplots(r, 1, figsize=(7, 2.6 * r + 0.6), sharex=True, squeeze=False)
+    for j, name in enumerate(curve.amplitude_names):
+        ax = axes[j, 0]
+        for b in curve.branches:
+            a = b.amplitudes[name]
+            for stable, style in ((True, "-"), (False, "--")):
+                y = np.where(b.stable == stable, a, np.nan)
+                ax.plot(b.values, y, style, color="C0" if stable else "C3", lw=1.4,
+                        label=("stable" if stable else "unstable") if b is curve.branches[0] else None)
+        for kind, marker in (("fold", "x"), ("hopf", "o"), ("branch point", "D")):
+            pts = [p for p in curve.points if p.kind == kind]
+            if pts:
+                ax.plot([p.value for p in pts], [p.amplitudes[name] for p in pts], marker, color="k", ms=6,
+                        mfc="none", label=kind)
+        if numerical is not None:
+            coord = mode_names[j]
+            for sweep, marker in zip(numerical, ("^", "v")):
+                ax.plot(sweep.values, sweep.harmonic[coord], marker, ms=4, color="C2" if marker == "^" else "C1",
+                        label=f"numerical {sweep.direction} ({coord})")
+        ax.set_ylabel(f"{name} ({mode_names[j]})")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
+    axes[-1, 0].set_xlabel(curve.vary)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
