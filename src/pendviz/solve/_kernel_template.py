@@ -536,3 +536,40 @@ def dop853_section(st, y, f, t_bound, w, c, direction, out_t, out_y, rtol, atol,
             status = code
             break
     return status, nout
+
+
+@_njit(cache=True)
+def _variational_f(t, y, Q, p, J, dy, dQ):
+    rhs(t, y, p, dy)
+    jac(t, y, p, J)
+    dQ[:, :] = J @ Q
+
+
+@_njit(cache=True)
+def variational_rk4(t, y, Q, dt, steps, p):
+    """RK4 on y' = f(t, y), Q' = J(t, y) Q for ``steps`` steps of ``dt`` (in place); returns False
+    when the state stops being finite."""
+    n, k = Q.shape
+    J = _np.empty((n, n))
+    dy = [_np.empty(n) for _ in range(4)]
+    dQ = [_np.empty((n, k)) for _ in range(4)]
+    ty = _np.empty(n)
+    tQ = _np.empty((n, k))
+    for s in range(steps):
+        tt = t + s * dt
+        _variational_f(tt, y, Q, p, J, dy[0], dQ[0])
+        ty[:] = y + dt / 2 * dy[0]
+        tQ[:, :] = Q + dt / 2 * dQ[0]
+        _variational_f(tt + dt / 2, ty, tQ, p, J, dy[1], dQ[1])
+        ty[:] = y + dt / 2 * dy[1]
+        tQ[:, :] = Q + dt / 2 * dQ[1]
+        _variational_f(tt + dt / 2, ty, tQ, p, J, dy[2], dQ[2])
+        ty[:] = y + dt * dy[2]
+        tQ[:, :] = Q + dt * dQ[2]
+        _variational_f(tt + dt, ty, tQ, p, J, dy[3], dQ[3])
+        y += dt / 6 * (dy[0] + 2 * dy[1] + 2 * dy[2] + dy[3])
+        Q += dt / 6 * (dQ[0] + 2 * dQ[1] + 2 * dQ[2] + dQ[3])
+        for i in range(n):
+            if not _np.isfinite(y[i]):
+                return False
+    return True

@@ -1,0 +1,5 @@
+"""Chaos tools: Lyapunov exponents from the variational equations; Poincaré maps and bifurcation
+diagrams are in :mod:`pendviz.solve` (sections, stroboscopic maps) and :mod:`._bifurcation`."""
+
+from ._lyapunov import Lyapunov as Lyapunov
+from ._lyapunov import lyapunov as lyapunov

@@ -1,0 +1,116 @@
+"""Lyapunov exponents from the variational equations: y' = f(t, y), Φ' = J(t, y) Φ with the
+model's generated analytic Jacobian J, k tangent vectors re-orthonormalized (QR) every
+``renormalize`` time units; λ_i = (1/T) Σ log |R_ii| (Benettin et al. 1980).
+
+Integrated by compiled classical RK4 (the model's numba kernels) with ``steps`` steps per
+renormalization interval, or by scipy's DOP853 at ``rtol`` when numba is missing; the result's
+``convergence`` and a run at half the step size are the checks on it."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .._errors import InputError
+
+
+@dataclass(frozen=True)
+class Lyapunov:
+    """Lyapunov exponents (per model time unit), largest first.
+
+    Attributes:
+        exponents: the k exponents over the whole averaging time.
+        history: (times, running estimate of each exponent), to judge convergence.
+        convergence: |λ₁(T) − λ₁(T/2)|, the change of the largest estimate over the second half.
+        t_transient: time integrated before averaging.
+        t_average: averaging time.
+    """
+
+    exponents: np.ndarray
+    history: tuple[np.ndarray, np.ndarray]
+    convergence: float
+    t_transient: float
+    t_average: float
+
+    @property
+    def largest(self) -> float:
+        return float(self.exponents[0])
+
+
+def lyapunov(model: Any, *, t_end: float, y0: Any = None, t_transient: float = 0.0, count: int = 1,
+             renormalize: float | None = None, rtol: float = 1e-9, atol: float = 1e-11, seed: int = 0,
+             steps: int = 200) -> Lyapunov:
+    """The ``count`` largest Lyapunov exponents of ``model`` from ``y0`` averaged over ``t_end``
+    (after ``t_transient``). ``renormalize`` defaults to the shortest period among the linear modes
+    and the excitations."""
+    if model.massless_junction:
+        raise InputError(f"model {model.id}: Lyapunov exponents need a state-space ODE (massless junction)")
+    n = model.state_size
+    if not (isinstance(count, int) and 1 <= count <= n):
+        raise InputError(f"count={count!r} is out of range; allowed: 1 to {n}")
+    if not (math.isfinite(t_end) and t_end > 0):
+        raise InputError(f"t_end={t_end!r} is out of range; allowed: > 0")
+    if renormalize is None:
+        from ..asymptotics import excitation_frequencies
+
+        w = np.concatenate([model.natural_frequencies(), list(excitation_frequencies(model).values())])
+        w = w[w > 0]
+        renormalize = float(2 * math.pi / w.max()) if w.size else 1.0
+    y = model.default_initial_state() if y0 is None else np.asarray(y0, dtype=float)
+    if t_transient > 0:
+        from ..solve import simulate
+
+        run = simulate(model, t_end=t_transient, y0=y, dt=t_transient, rtol=rtol, atol=atol)
+        if not run.success:
+            raise InputError(f"the transient run diverged: {run.message}")
+        y = run.y[-1]
+    rng = np.random.default_rng(seed)
+    Q, _ = np.linalg.qr(rng.normal(size=(n, count)))
+
+    def rhs(t: float, z: np.ndarray) -> np.ndarray:
+        yy = z[:n]
+        Phi = z[n:].reshape(n, count)
+        return np.concatenate([model.rhs(t, yy), (model.jacobian(t, yy) @ Phi).ravel()])
+
+    from ..solve import _compiled
+
+    compiled = None
+    if _compiled.available():
+        k = _compiled.kernels(model)
+        if getattr(k, "jac", None) is not None:
+            compiled, p = k, _compiled.parameters(model)
+    t = t_transient
+    t_stop = t_transient + t_end
+    sums = np.zeros(count)
+    times, estimates = [], []
+    while t < t_stop - 1e-12:
+        t_next = min(t + renormalize, t_stop)
+        if compiled is not None:
+            y = np.array(y, dtype=float)
+            Phi = np.ascontiguousarray(Q, dtype=float)
+            m = max(1, int(round(steps * (t_next - t) / renormalize)))
+            if not compiled.variational_rk4(t, y, Phi, (t_next - t) / m, m, p):
+                raise InputError(f"the run diverged before t = {t_next:.6g}")
+            Z = Phi
+        else:
+            sol = solve_ivp(rhs, (t, t_next), np.concatenate([y, Q.ravel()]), method="DOP853", rtol=rtol, atol=atol)
+            if not sol.success or not np.all(np.isfinite(sol.y[:, -1])):
+                raise InputError(f"the run diverged at t = {sol.t[-1]:.6g}")
+            y = sol.y[:n, -1]
+            Z = sol.y[n:, -1].reshape(n, count)
+        Q, R = np.linalg.qr(Z)
+        d = np.abs(np.diag(R))
+        sums += np.log(d)
+        signs = np.sign(np.diag(R))
+        Q = Q * signs
+        t = t_next
+        times.append(t)
+        estimates.append(sums / (t - t_transient))
+    est = np.array(estimates)
+    half = len(est) // 2
+    conv = float(abs(est[-1, 0] - est[half, 0])) if half else float("nan")
+    return Lyapunov(np.sort(est[-1])[::-1], (np.array(times), est), conv, float(t_transient), float(t_end))
