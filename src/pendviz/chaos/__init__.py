@@ -3,3 +3,5 @@ diagrams are in :mod:`pendviz.solve` (sections, stroboscopic maps) and :mod:`._b
 
 from ._lyapunov import Lyapunov as Lyapunov
 from ._lyapunov import lyapunov as lyapunov
+from ._bifurcation import Bifurcation as Bifurcation
+from ._bifurcation import bifurcation as bifurcation

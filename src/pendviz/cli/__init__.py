@@ -5,6 +5,7 @@ from __future__ import annotations
 import typer
 
 from ._asymptotic import asymptotic_command
+from ._chaos import bifurcation_command, lyapunov_command, poincare_command
 from ._models import list_models, show
 from ._record import record_command, replay_command
 from ._resonances import resonances_command
@@ -29,6 +30,9 @@ app.command("replay")(replay_command)
 app.command("resonances")(resonances_command)
 app.command("asymptotic")(asymptotic_command)
 app.command("frequency-response")(frequency_response_command)
+app.command("lyapunov")(lyapunov_command)
+app.command("poincare")(poincare_command)
+app.command("bifurcation")(bifurcation_command)
 app.command("serve")(serve_command)
 app.command("view")(view_command)
 

@@ -75,6 +75,6 @@ DEFINITION = ModelDefinition("triple-pendulum", declare, initial_state=initial_s
 CHAOTIC = {"a": 0.2, "Omega": 3.0, "M0": 2.0, "F0": 0.0, "c1": 0.01, "c2": 0.01, "c3": 0.01}
 """A chaotic parameter set (found by pendviz, not printed in seed 001): pivot circle of radius
 0.2 m at 3 rad/s, the 2 N·m torque at Ω₁ = 3.288 rad/s, light damping 0.01 N·m·s on every joint,
-from the default initial state. Largest Lyapunov exponent ≈ 0.09–0.11 s⁻¹ (t = 20 … 220 s; RK4
+from the default initial state. Largest Lyapunov exponent ≈ 0.09 s⁻¹ (t = 20 … 220 s: 0.086 and 0.091 with RK4
 with 100 and 200 steps per renormalization agree within 0.02) — ``load_model("triple-pendulum",
 **CHAOTIC)``, ``pendviz lyapunov triple-pendulum --chaotic``."""

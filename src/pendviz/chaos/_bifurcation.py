@@ -1,0 +1,67 @@
+"""Bifurcation diagrams: stroboscopic Poincaré points (once per forcing period, after a transient)
+of one coordinate against a varied parameter; every value an independent task (same initial
+state), so they run on any executor with identical results."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .._errors import InputError
+
+
+@dataclass
+class Bifurcation:
+    vary: str
+    values: np.ndarray
+    points: list[np.ndarray]
+    """Per value, the Poincaré points (periods × state size)."""
+    state_names: tuple[str, ...]
+    warnings: list[str]
+
+
+def poincare_task(model_id: str, parameters: dict[str, float], truncate: int | None, vary: str, value: float,
+                  frequency: str, periods: int, skip: int) -> list[list[float]]:
+    from ..models import load_model
+    from ..solve import stroboscopic
+
+    model = load_model(model_id, truncate=truncate, **{**parameters, vary: value})
+    omega = float({**model.parameters, **model.derived}[frequency])
+    run = stroboscopic(model, period=2 * math.pi / omega, periods=periods + skip, skip=skip)
+    if not run.success:
+        raise RuntimeError(f"{vary} = {value:.6g}: {run.message}")
+    return run.y.tolist()
+
+
+def bifurcation(model: Any, vary: str, values: Sequence[float], *, frequency: str | None = None, periods: int = 100,
+                skip: int = 200, workers: int | None = None, scheduler: str | None = None,
+                progress: Any = None) -> Bifurcation:
+    from ..asymptotics import excitation_frequencies
+    from ..steady import run_tasks
+
+    if vary not in model.parameters:
+        raise InputError(f"vary {vary!r} is not a parameter of {model.id}; allowed: {', '.join(model.parameters)}")
+    if frequency is None:
+        if model.parameter_info[vary].role == "frequency":
+            frequency = vary
+        else:
+            exc = excitation_frequencies(model)
+            if not exc:
+                raise InputError(f"{model.id} has no active excitation: no forcing period to strobe at")
+            frequency = next(iter(exc))
+    vals = [float(v) for v in values]
+    tasks = [(model.id, dict(model.parameters), model.metadata.get("truncate"), vary, v, frequency, periods, skip)
+             for v in vals]
+    out = run_tasks(poincare_task, tasks, workers=workers, scheduler=scheduler, progress=progress)
+    points, warnings = [], []
+    for v, r in zip(vals, out):
+        if isinstance(r, Exception):
+            warnings.append(f"{vary} = {v:.6g}: {r}")
+            points.append(np.zeros((0, model.state_size)))
+        else:
+            points.append(np.array(r))
+    return Bifurcation(vary, np.array(vals), points, model.state_names, warnings)

@@ -1,0 +1,196 @@
+"""``pendviz lyapunov``, ``pendviz poincare`` and ``pendviz bifurcation``."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import typer
+from rich.progress import BarColumn, Progress, TextColumn
+
+from ..models import load_model
+from ._common import SET_OPTION, TRUNCATE_OPTION, check_output, fail, parse_assignments, user_errors, write_atomic
+from ._steady import parse_range
+
+
+def _model(model: str, set_: list[str] | None, chaotic: bool, truncate: int | None):  # type: ignore[no-untyped-def]
+    values = parse_assignments(set_, "--set")
+    if chaotic:
+        if model != "triple-pendulum":
+            fail("--chaotic is the shipped chaotic set of triple-pendulum; allowed with: triple-pendulum")
+        from ..models.triple_pendulum import CHAOTIC
+
+        values = {**CHAOTIC, **values}
+    return load_model(model, truncate=truncate, **values)
+
+
+def lyapunov_command(
+    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    set_: list[str] = SET_OPTION,
+    chaotic: bool = typer.Option(False, "--chaotic", help="triple-pendulum: the shipped chaotic parameter set."),
+    t_end: float = typer.Option(200.0, "--t-end", help="Averaging time (model time units)."),
+    transient: float = typer.Option(20.0, "--transient", help="Time integrated before averaging."),
+    count: int = typer.Option(1, "--count", help="How many exponents (up to the state size: the spectrum)."),
+    steps: int = typer.Option(200, "--steps", help="RK4 steps per renormalization interval."),
+    truncate: int = TRUNCATE_OPTION,
+    json_out: Path = typer.Option(None, "--json", help="Write exponents and the running estimate as JSON."),
+) -> None:
+    """Lyapunov exponents of MODEL from its default initial state, by the variational equations
+    with the generated Jacobian and QR renormalization. Prints the exponents and how much the
+    largest moved over the second half of the averaging time (its convergence); rerun with a
+    larger --steps to check the step size.
+
+    Example: pendviz lyapunov triple-pendulum --chaotic --count 6
+    """
+    from ..chaos import lyapunov
+
+    with user_errors():
+        m = _model(model, set_, chaotic, truncate)
+        if json_out is not None:
+            check_output(json_out, (".json",))
+        if steps < 1:
+            fail(f"--steps {steps} is out of range; allowed: >= 1")
+        L = lyapunov(m, t_end=t_end, t_transient=transient, count=count, steps=steps)
+    typer.echo(f"{m.id}: Lyapunov exponents over t = {transient:g} .. {transient + t_end:g} "
+               f"({m.time_unit if m.time_unit != 'dimensionless' else 'per unit time'}):")
+    for k, v in enumerate(L.exponents, start=1):
+        typer.echo(f"  λ{k} = {v:+.5g}")
+    typer.echo(f"  convergence of λ1 over the second half: {L.convergence:.3g}; "
+               + ("chaotic (λ1 > 0)" if L.largest > max(0.01, 3 * L.convergence) else "not chaotic at this resolution"))
+    if json_out is not None:
+        doc = {"model": m.id, "parameters": m.parameters, "exponents": L.exponents.tolist(),
+               "convergence": L.convergence, "t_transient": transient, "t_average": t_end, "steps": steps,
+               "history": {"t": L.history[0].tolist(), "largest": L.history[1][:, 0].tolist()}}
+        write_atomic(json_out, lambda tmp: tmp.write_text(json.dumps(doc, indent=1)))
+
+
+def poincare_command(
+    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    set_: list[str] = SET_OPTION,
+    chaotic: bool = typer.Option(False, "--chaotic", help="triple-pendulum: the shipped chaotic parameter set."),
+    frequency: str = typer.Option(None, "--frequency", help="Strobe at this excitation frequency's period "
+                                  "(default: the first active excitation)."),
+    periods: int = typer.Option(500, "--periods", help="Poincaré points kept."),
+    skip: int = typer.Option(100, "--skip", help="Periods discarded first (the transient)."),
+    coordinate: str = typer.Option(None, "--coordinate", help="Coordinate of the plotted plane (default: the first)."),
+    csv_out: Path = typer.Option(None, "--csv", help="Write the points (one state per row) as CSV."),
+    png_out: Path = typer.Option(None, "--png", help="Plot coordinate vs its rate (needs pendviz[plots])."),
+    truncate: int = TRUNCATE_OPTION,
+) -> None:
+    """Stroboscopic Poincaré map of MODEL: the state once per forcing period after a transient. A
+    periodic response gives one point per period of the response; chaos gives a cloud.
+
+    Example: pendviz poincare triple-pendulum --chaotic --png poincare.png
+    """
+    from ..asymptotics import excitation_frequencies
+    from ..solve import stroboscopic
+
+    with user_errors():
+        m = _model(model, set_, chaotic, truncate)
+        for path, suffix in ((csv_out, ".csv"), (png_out, ".png")):
+            if path is not None:
+                check_output(path, (suffix,))
+        exc = excitation_frequencies(m)
+        if frequency is None:
+            if not exc:
+                fail(f"{m.id} has no active excitation: nothing to strobe at")
+            frequency = next(iter(exc))
+        elif frequency not in exc:
+            fail(f"--frequency {frequency!r} is not an active excitation frequency; allowed: {', '.join(exc) or 'none'}")
+        c = coordinate or m.coordinates[0]
+        if c not in m.coordinates:
+            fail(f"--coordinate {c!r} is unknown; allowed: {', '.join(m.coordinates)}")
+        run = stroboscopic(m, period=2 * math.pi / exc[frequency], periods=periods + skip, skip=skip)
+    y = run.y
+    i = m.coordinates.index(c)
+    spread = float(np.ptp(y, axis=0).max()) if len(y) else float("nan")
+    typer.echo(f"{m.id}: {len(y)} Poincaré points at the period of {frequency}; spread of the states {spread:.3g}"
+               + (f" ({run.message})" if not run.success else ""))
+    if csv_out is not None:
+        write_atomic(csv_out, lambda tmp: tmp.write_text(
+            ",".join(m.state_names) + "\n" + "\n".join(",".join(repr(float(v)) for v in row) for row in y) + "\n"))
+    if png_out is not None:
+        def plot(tmp: Path) -> None:
+            import matplotlib
+
+            matplotlib.use("Agg")
+            import matplotlib.pyplot as plt
+
+            fig, ax = plt.subplots(figsize=(5, 5))
+            ax.plot(y[:, i], y[:, m.n + i], ".", ms=2)
+            ax.set_xlabel(c)
+            ax.set_ylabel(m.state_names[m.n + i])
+            ax.set_title(f"{m.id}: Poincaré map ({frequency})", fontsize=9)
+            fig.tight_layout()
+            fig.savefig(tmp, dpi=120)
+            plt.close(fig)
+        write_atomic(png_out, plot)
+
+
+def bifurcation_command(
+    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    vary: str = typer.Option(..., "--vary", help="Varied parameter."),
+    range_: str = typer.Option(..., "--range", help="START:STOP:N values."),
+    set_: list[str] = SET_OPTION,
+    chaotic: bool = typer.Option(False, "--chaotic", help="triple-pendulum: start from the shipped chaotic set."),
+    periods: int = typer.Option(60, "--periods", help="Poincaré points per value."),
+    skip: int = typer.Option(200, "--skip", help="Periods discarded at each value."),
+    coordinate: str = typer.Option(None, "--coordinate", help="Plotted coordinate (default: the first)."),
+    workers: int = typer.Option(None, "--workers", help="Local worker processes (default: all cores)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="Run on this Dask scheduler (tcp://HOST:PORT)."),
+    json_out: Path = typer.Option(None, "--json", help="Write the Poincaré points per value as JSON."),
+    png_out: Path = typer.Option(None, "--png", help="Plot the diagram (needs pendviz[plots])."),
+    truncate: int = TRUNCATE_OPTION,
+) -> None:
+    """Bifurcation diagram of MODEL: stroboscopic Poincaré points of a coordinate against a varied
+    parameter, each value an independent run from the default initial state (on --workers or a
+    Dask --scheduler). A value whose run diverges is a warning naming it; the rest is kept.
+
+    Example: pendviz bifurcation duffing --set omega0=0.001 --set alpha=1 --set mu=0.025 --vary F --range 4:9:60 --png bif.png
+    """
+    from ..chaos import bifurcation
+
+    with user_errors():
+        values = parse_range(range_)
+        m = _model(model, set_, chaotic, truncate)
+        for path, suffix in ((json_out, ".json"), (png_out, ".png")):
+            if path is not None:
+                check_output(path, (suffix,))
+        c = coordinate or m.coordinates[0]
+        if c not in m.coordinates:
+            fail(f"--coordinate {c!r} is unknown; allowed: {', '.join(m.coordinates)}")
+        with Progress(TextColumn("[bold]bifurcation"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+                      transient=True) as progress:
+            task = progress.add_task("values", total=len(values))
+            diagram = bifurcation(m, vary, values, periods=periods, skip=skip, workers=workers, scheduler=scheduler,
+                                  progress=lambda done, total: progress.update(task, completed=done))
+    for w in diagram.warnings:
+        typer.echo(f"warning: {w}", err=True)
+    i = m.coordinates.index(c)
+    distinct = [len(np.unique(np.round(p[:, i], 6))) if len(p) else 0 for p in diagram.points]
+    typer.echo(f"{m.id}: {len(values)} values of {vary}; distinct Poincaré values of {c} per value: "
+               f"min {min(distinct)}, max {max(distinct)}")
+    if json_out is not None:
+        doc = {"model": m.id, "vary": vary, "values": diagram.values.tolist(), "state": list(m.state_names),
+               "points": [p.tolist() for p in diagram.points], "warnings": diagram.warnings}
+        write_atomic(json_out, lambda tmp: tmp.write_text(json.dumps(doc)))
+    if png_out is not None:
+        def plot(tmp: Path) -> None:
+            import matplotlib
+
+            matplotlib.use("Agg")
+            import matplotlib.pyplot as plt
+
+            fig, ax = plt.subplots(figsize=(7, 4))
+            for v, p in zip(diagram.values, diagram.points):
+                if len(p):
+                    ax.plot(np.full(len(p), v), p[:, i], ",k")
+            ax.set_xlabel(vary)
+            ax.set_ylabel(c)
+            ax.set_title(f"{m.id}: bifurcation diagram", fontsize=9)
+            fig.tight_layout()
+            fig.savefig(tmp, dpi=120)
+            plt.close(fig)
+        write_atomic(png_out, plot)
