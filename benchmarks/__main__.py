@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from . import bench_record, bench_solve, bench_startup, bench_viewer
+from . import bench_record, bench_solve, bench_startup, bench_steady, bench_viewer
 
 
 def main() -> None:
@@ -13,6 +13,7 @@ def main() -> None:
     bench_solve.main(quick=quick)
     bench_record.main(quick=quick)
     bench_viewer.main(quick=quick)
+    bench_steady.main(quick=quick)
 
 
 if __name__ == "__main__":

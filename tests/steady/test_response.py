@@ -71,9 +71,9 @@ def test_numerical_sweeps_jump_near_the_predicted_folds():
     # method's own O(σ/ω) at these detunings)
     curve = frequency_response(res, "Omega", (0.95, 1.08), points=400)
     b = curve.branches[0]
+    low = b.values < folds[0]  # the single-valued part below the folds
     for v, h in zip(up.values[:5], up.harmonic["x"][:5]):
-        i = int(np.argmin(np.abs(b.values - v)))
-        assert h == pytest.approx(b.amplitudes["a1"][i], rel=0.04)
+        assert h == pytest.approx(np.interp(v, b.values[low], b.amplitudes["a1"][low]), rel=0.04)
 
 
 def test_elastic_pendulum_saturation_curve_has_its_branch_points():
@@ -105,9 +105,9 @@ def test_series_springs_primary_curve_matches_the_full_equations_at_small_amplit
     up, _ = numerical_sweeps(model, "Wr", values, workers=1, transient=100, measure=10)
     b = curve.branches[0]
     j = res.mode_names.index("x1")
+    assert np.all(np.diff(b.values) > 0)  # single-valued here
     for v, h in zip(up.values, up.harmonic["x1"]):
-        i = int(np.argmin(np.abs(b.values - v)))
-        assert h == pytest.approx(b.amplitudes[f"a{j + 1}"][i], rel=0.05)
+        assert h == pytest.approx(np.interp(v, b.values, b.amplitudes[f"a{j + 1}"]), rel=0.05)
 
 
 def test_trbp_curve_has_stable_and_unstable_branches():

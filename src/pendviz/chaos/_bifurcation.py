@@ -40,19 +40,14 @@ def poincare_task(model_id: str, parameters: dict[str, float], truncate: int | N
 def bifurcation(model: Any, vary: str, values: Sequence[float], *, frequency: str | None = None, periods: int = 100,
                 skip: int = 200, workers: int | None = None, scheduler: str | None = None,
                 progress: Any = None) -> Bifurcation:
-    from ..asymptotics import excitation_frequencies
     from ..steady import run_tasks
 
     if vary not in model.parameters:
         raise InputError(f"vary {vary!r} is not a parameter of {model.id}; allowed: {', '.join(model.parameters)}")
     if frequency is None:
-        if model.parameter_info[vary].role == "frequency":
-            frequency = vary
-        else:
-            exc = excitation_frequencies(model)
-            if not exc:
-                raise InputError(f"{model.id} has no active excitation: no forcing period to strobe at")
-            frequency = next(iter(exc))
+        from ..steady._sweep import measured_frequency
+
+        frequency = measured_frequency(model, vary)
     vals = [float(v) for v in values]
     tasks = [(model.id, dict(model.parameters), model.metadata.get("truncate"), vary, v, frequency, periods, skip)
              for v in vals]

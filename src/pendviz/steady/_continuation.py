@@ -101,7 +101,7 @@ def continue_branch(F: Fun, J: Jac, dlam: Callable[[np.ndarray, float], np.ndarr
         path.tangents.append(t.copy())
         if X[n] < lo - 1e-9 * span or X[n] > hi + 1e-9 * span or np.abs(X[:n]).max() > x_bound:
             break
-        h = min(4 * step, h * 1.3)
+        h = min(8 * step, h * 1.3)
     return path
 
 

@@ -207,9 +207,9 @@ def frequency_response(result: Any, vary: str, values: Sequence[float] | tuple[f
     while done < len(paths) and len(paths) < max_branches:
         path, kind = paths[done]
         done += 1
+        dets = [np.linalg.det(sys.J(x, l)) for x, l in zip(path.x, path.lam)]
         for k in range(len(path.x) - 1):
-            da = np.linalg.det(sys.J(path.x[k], path.lam[k]))
-            db = np.linalg.det(sys.J(path.x[k + 1], path.lam[k + 1]))
+            da, db = dets[k], dets[k + 1]
             fold = path.tangents[k][-1] * path.tangents[k + 1][-1] < 0
             if da * db < 0 and not fold:
                 xm = 0.5 * (path.x[k] + path.x[k + 1])

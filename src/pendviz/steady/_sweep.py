@@ -74,6 +74,26 @@ def sweep_task(model_id: str, parameters: dict[str, float], truncate: int | None
     return out
 
 
+def measured_frequency(model: Any, vary: str) -> str:
+    """The excitation frequency a sweep of ``vary`` measures at: the one ``vary`` moves (itself, or
+    e.g. trbp's P3 for σ3), else the first active excitation."""
+    from .._errors import InputError
+    from ..asymptotics import excitation_frequencies
+    from ..asymptotics._expand import frequency_basis
+
+    exc = excitation_frequencies(model)
+    if model.parameter_info[vary].role == "frequency":
+        base = frequency_basis(model)
+        h = 1e-6 * max(1.0, abs(model.parameters[vary]))
+        moved = frequency_basis(model.with_parameters(**{vary: model.parameters[vary] + h}))
+        for name, value in base.items():
+            if name in exc and moved[name] != value:
+                return name
+    if not exc:
+        raise InputError(f"{model.id} has no active excitation: nothing to measure a response at")
+    return next(iter(exc))
+
+
 def numerical_sweeps(model: Any, vary: str, values: Sequence[float], *, frequency: str | None = None,
                      transient: float = 100.0, measure: float = 20.0, workers: int | None = None,
                      scheduler: str | None = None, progress: Any = None) -> tuple[Sweep, Sweep]:
@@ -87,16 +107,7 @@ def numerical_sweeps(model: Any, vary: str, values: Sequence[float], *, frequenc
     if len(vals) < 2 or min(vals) == max(vals):
         raise InputError(f"range of {vary}: needs at least two different values; allowed: START:STOP:N with N >= 2")
     if frequency is None:
-        info = model.parameter_info[vary]
-        if info.role == "frequency":
-            frequency = vary
-        else:
-            from ..asymptotics import excitation_frequencies
-
-            exc = excitation_frequencies(model)
-            if not exc:
-                raise InputError(f"{model.id} has no active excitation: nothing to measure a response at")
-            frequency = next(iter(exc))
+        frequency = measured_frequency(model, vary)
     up = sorted(vals)
     tasks = [(model.id, dict(model.parameters), model.metadata.get("truncate"), vary, up, frequency, transient, measure),
              (model.id, dict(model.parameters), model.metadata.get("truncate"), vary, up[::-1], frequency, transient,
