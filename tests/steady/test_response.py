@@ -130,3 +130,16 @@ def test_routh_hurwitz_determinants_by_hand():
     assert not s.stable_eigen and not s.stable_rh
     s = stability(np.array([[-1.0, 2.0], [-2.0, -1.0]]))
     assert s.stable_eigen and s.stable_rh
+
+
+def test_backbones_duffing_and_pendulum():
+    """Duffing: ω = ω₀ + 3αa²/(8ω₀), the closed form; the elastic pendulum's swing (away from 2:1)
+    softens like a pendulum's."""
+    from pendviz.steady import backbone
+
+    res = asymptotic(pendviz.load_model("duffing", omega0=1.3, alpha=0.2, mu=0.0, F=0.0), resonances="none")
+    a = np.array([0.0, 0.1, 0.5, 1.0])
+    assert backbone(res, "x", a) == pytest.approx(1.3 + 3 * 0.2 * a**2 / (8 * 1.3), rel=1e-12)
+    swing = asymptotic(pendviz.load_model("elastic-pendulum", k=40.0), resonances="none")
+    w = backbone(swing, "theta", [0.0, 0.1, 0.2])
+    assert w[0] > w[1] > w[2]

@@ -48,6 +48,7 @@ def frequency_response_command(
     json_out: Path = typer.Option(None, "--json", help="Write the curves as JSON."),
     png_out: Path = typer.Option(None, "--png", help="Write a plot (needs matplotlib: pendviz[plots])."),
     csv_out: Path = typer.Option(None, "--csv", help="Write the branch points as CSV (branch, value, stable, amplitudes)."),
+    rrd_out: Path = typer.Option(None, "--rrd", help="Write the curves as a Rerun recording (2D views)."),
 ) -> None:
     """Frequency- (or force-) response curves of MODEL: every branch of steady states of the
     multiple-scales slow flow with its stability (eigenvalues and Routh–Hurwitz, which must agree),
@@ -68,7 +69,7 @@ def frequency_response_command(
     with user_errors():
         values = parse_range(range_)
         m = load_model(model, truncate=truncate, **parse_assignments(set_, "--set"))
-        for path, suffix in ((json_out, ".json"), (png_out, ".png"), (csv_out, ".csv")):
+        for path, suffix in ((json_out, ".json"), (png_out, ".png"), (csv_out, ".csv"), (rrd_out, ".rrd")):
             if path is not None:
                 check_output(path, (suffix,))
         if png_out is not None:
@@ -124,6 +125,10 @@ def frequency_response_command(
                                  + ",".join(repr(float(b.amplitudes[n][k])) for n in names))
             tmp.write_text("\n".join(lines) + "\n")
         write_atomic(csv_out, write_csv)
+    if rrd_out is not None:
+        from ..sinks._curves import write_response_rrd
+
+        write_atomic(rrd_out, lambda tmp: write_response_rrd(tmp, curve, res.mode_names, sweeps, doc))
     if png_out is not None:
         from ..steady._plot import response_png
 

@@ -2,6 +2,7 @@
 eigenvalue and Routh–Hurwitz stability, folds, Hopf and branch points)."""
 
 from ._response import Branch as Branch
+from ._response import backbone as backbone
 from ._response import Point as Point
 from ._response import ResponseCurve as ResponseCurve
 from ._response import SlowFlowSystem as SlowFlowSystem

@@ -286,3 +286,25 @@ def _on_any(X: np.ndarray, paths: list[tuple[Path, str]], radius: float) -> bool
         if np.min(np.linalg.norm(pts - X, axis=1)) < radius:
             return True
     return False
+
+
+def backbone(result: Any, mode: str, amplitudes: Sequence[float]) -> np.ndarray:
+    """Backbone curve of one mode: the frequency ω_j + β_j'(a) of its free, undamped single-mode
+    oscillation at each amplitude a (modal, unit dominant coordinate), from the slow flow with
+    every small parameter and every other amplitude zero."""
+    from ..asymptotics._approximate import CompiledSeries
+
+    if mode not in result.mode_names:
+        raise InputError(f"mode {mode!r} is unknown; allowed: {', '.join(result.mode_names)}")
+    j = result.mode_names.index(mode)
+    sc = result.scales
+    flow = CompiledSeries(sc.slow_flow()[j], sc.frequencies, sc.nvar)
+    keep = np.abs(flow.freq) < 1e-15  # slow factors of declared relations need other modes or forcing
+    out = []
+    for a in np.asarray(amplitudes, dtype=float):
+        v = np.zeros(sc.nvar, dtype=complex)
+        v[j], v[sc.r + j] = a / 2, a / 2
+        mono = np.prod(np.where(flow.exps > 0, v ** flow.exps, 1.0), axis=-1)
+        s = complex(np.sum(flow.coef[keep] * mono[keep]))
+        out.append(result.frequencies[j] + (s / (a / 2)).imag if a > 0 else result.frequencies[j])
+    return np.array(out)

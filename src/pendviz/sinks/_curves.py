@@ -1,0 +1,56 @@
+"""Response curves to a Rerun recording: one 2D view per modal amplitude, stable branches solid
+(blue), unstable (red), folds / Hopf / branch points as labelled points, numerical sweep points
+(green up, orange down). Entity paths ``response/<a_j>/branch<i>/stable|unstable``,
+``response/<a_j>/points``, ``response/<a_j>/numerical/<up|down>``; the document as property."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def _segments(x: np.ndarray, y: np.ndarray, mask: np.ndarray) -> list[np.ndarray]:
+    out, start = [], None
+    for i, m in enumerate(list(mask) + [False]):
+        if m and start is None:
+            start = i
+        elif not m and start is not None:
+            if i - start >= 2:
+                out.append(np.column_stack([x[start:i], y[start:i]]))
+            start = None
+    return out
+
+
+def write_response_rrd(path: Path, curve: Any, mode_names: list[str], numerical: Any, doc: dict[str, Any]) -> None:
+    import rerun as rr
+    import rerun.blueprint as rrb
+
+    rec = rr.RecordingStream("pendviz", send_properties=False)
+    views = [rrb.Spatial2DView(origin=f"/response/{a}", name=f"{a} ({m})") for a, m in zip(curve.amplitude_names, mode_names)]
+    bp = rrb.Blueprint(rrb.Vertical(*views))
+    rec.save(str(path), default_blueprint=bp)
+    rec.send_property("pendviz", rr.AnyValues(kind="frequency-response", json=json.dumps(doc)))
+    for j, a in enumerate(curve.amplitude_names):
+        for i, b in enumerate(curve.branches):
+            y = b.amplitudes[a]
+            for stable, color in ((True, (40, 110, 220)), (False, (220, 50, 50))):
+                segs = _segments(b.values, y, b.stable == stable)
+                if segs:
+                    rec.log(f"response/{a}/branch{i}/{'stable' if stable else 'unstable'}",
+                            rr.LineStrips2D(segs, colors=[color], radii=rr.Radius.ui_points(1.5)), static=True)
+        if curve.points:
+            rec.log(f"response/{a}/points", rr.Points2D([[p.value, p.amplitudes[a]] for p in curve.points],
+                                                        labels=[p.kind for p in curve.points],
+                                                        radii=rr.Radius.ui_points(4.0), colors=[(0, 0, 0)]), static=True)
+        if numerical is not None:
+            coord = mode_names[j]
+            for sweep, color in zip(numerical, ((40, 170, 60), (240, 140, 30))):
+                pts = np.column_stack([sweep.values, sweep.harmonic[coord]])
+                rec.log(f"response/{a}/numerical/{sweep.direction}", rr.Points2D(pts[np.all(np.isfinite(pts), axis=1)],
+                                                                                  colors=[color], radii=rr.Radius.ui_points(2.5)),
+                        static=True)
+    rec.flush()
+    rec.disconnect()
