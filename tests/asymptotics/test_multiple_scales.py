@@ -245,3 +245,22 @@ def test_paper_ordering_of_seed_000_and_how_it_compares():
     e_modal = worst(asymptotic(model, resonances=modal.used))
     e_paper = worst(asymptotic(model, ordering="paper"))
     assert e_modal < 0.01 < 0.1 < e_paper
+
+
+@pytest.mark.parametrize("order", [2, 3])
+def test_junction_model_slow_flow_damping_is_the_linear_decay_rate(order):
+    """series-springs (massless junction, first-order through its dampers), primary resonance of
+    the spring mode: the slow flow runs at orders 2 and 3 and its linear damping −μ a equals the
+    real part of the damped linear system's eigenvalue for that mode (independent: eigenvalues
+    of the model's state-space Jacobian)."""
+    model = pendviz.load_model("series-springs", Ft=0.0, M0=0.0, a=0.0, b=0.0, Fr=0.5, Wr=11.0)
+    res = asymptotic(model, resonances=["Wr ≈ ω[x1]"], order=order, use_cache=False)
+    j = res.mode_names.index("x1")
+    a = sp.Symbol(f"a{j + 1}")
+    values = {sp.Symbol(k): v for k, v in res.polar().parameters.items()}
+    rate = sp.expand(res.polar().equations[f"a{j + 1}"].subs(values)).coeff(a, 1)
+    rate = float(rate.subs({s: 0 for s in rate.free_symbols}))
+    y = model.project_state(0.0, np.concatenate([model.equilibrium(), np.zeros(model.state_size - model.n)]))
+    eig = np.linalg.eigvals(model.unforced().jacobian(0.0, y))
+    target = eig[np.argmin(np.abs(np.abs(eig.imag) - res.frequencies[j]))].real
+    assert rate == pytest.approx(target, rel=0.05)

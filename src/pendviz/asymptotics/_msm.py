@@ -109,7 +109,7 @@ def multiple_scales(ex: Expansion, omegas: Sequence[float], relations: Sequence[
     names = [f"ω[{n}]" for n in mode_names] + list(ex.frequencies)
     rel = [np.asarray(x, dtype=int) for x in relations]
     lattice = _Lattice(rel, nfull)
-    small_w = [round(w) for w in ex.weights[3 * r:]]
+    small_w = [round(w) for w in ex.weights[ns:]]
     swap = list(range(r, 2 * r)) + list(range(r)) + list(range(2 * r, nvar))
     warnings: list[str] = []
 
