@@ -30,7 +30,7 @@ class Branch:
     values: np.ndarray
     amplitudes: dict[str, np.ndarray]
     states: np.ndarray
-    """(N, 2r) fixed points (p_1..p_r, q_1..q_r)."""
+    """(N, 2k) fixed points (p, q of the k modes in declared relations, in that order)."""
     stable: np.ndarray
     """By the eigenvalues."""
     stable_rh: np.ndarray
@@ -88,9 +88,12 @@ class SlowFlowSystem:
             raise InputError("the declared resonances have dependent mode parts: no Cartesian slow flow to "
                              "find steady states in; declare at most one relation per mode")
         self.result = result
-        self.variables = list(cart.variables)
         r = result.scales.r
         self.r = r
+        # modes in no declared relation sit at a = 0 (an invariant set); their own linear damping
+        # is their stability, so they are left out of the fixed-point system
+        self.active = [j for j in range(r) if any(rel[j] for rel in result.scales.relations)] or list(range(r))
+        self.variables = [f"p{j + 1}" for j in self.active] + [f"q{j + 1}" for j in self.active]
         self.amplitude_names = [f"a{j + 1}" for j in range(r)]
         syms = [sp.Symbol(v) for v in self.variables]
         params = dict(cart.parameters)
@@ -129,6 +132,10 @@ class SlowFlowSystem:
             s = sp.Symbol(name)
             if s not in subs:
                 subs[s] = value
+        for j in range(r):
+            if j not in self.active:
+                subs[sp.Symbol(f"p{j + 1}")] = 0
+                subs[sp.Symbol(f"q{j + 1}")] = 0
         exprs = [cart.equations[v].xreplace(subs) for v in self.variables]
         jac = sp.Matrix(exprs).jacobian(syms)
         dl = sp.Matrix(exprs).diff(lam)
@@ -147,8 +154,12 @@ class SlowFlowSystem:
         return np.array(self._dl(list(x), lam), dtype=float).reshape(-1)
 
     def amplitudes(self, x: np.ndarray) -> np.ndarray:
+        """a_j of every mode (zero for the modes left out) at fixed points ``x`` (N, 2·active)."""
         x = np.atleast_2d(x)
-        return np.sqrt(x[:, : self.r] ** 2 + x[:, self.r:] ** 2)
+        k = len(self.active)
+        out = np.zeros((x.shape[0], self.r))
+        out[:, self.active] = np.sqrt(x[:, :k] ** 2 + x[:, k:] ** 2)
+        return out
 
 
 def _thin(path: Path, points: int) -> Path:

@@ -1,0 +1,52 @@
+"""series-springs (seed 002): massless junction, multiple scales and a resonance curve with sweeps.
+
+The junction between the two nonlinear springs has no mass: its balance is eliminated order by
+order. The script compares the multiple-scales solution with the numerical one and draws the
+primary-resonance curve of the spring mode under the radial force, asymptotic branches with
+stability against up- and down-sweeps of the full equations. Writes PNGs and
+recordings/series-springs-asymptotic.rrd.
+
+    python examples/12_series_springs.py [--smoke]
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+import pendviz
+from pendviz import plots
+from pendviz.asymptotics import accuracy, asymptotic
+from pendviz.record import record
+from pendviz.steady import frequency_response, numerical_sweeps
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--smoke", action="store_true", help="a short run (seconds)")
+    args = parser.parse_args()
+    out = Path("recordings")
+    model = pendviz.load_model("series-springs")
+    res = asymptotic(model)
+    t = np.linspace(0, 10.0 if args.smoke else 60.0, 3000)
+    num = pendviz.simulate(model, t_end=t[-1], t_eval=t, rtol=1e-11, atol=1e-13)
+    approx = res.approximate(t)
+    plots.compare(out / "series_springs_compare.png", num, approx, "series-springs: multiple scales vs numerical")
+    print(res.text())
+    print("overlay max error:", {c: f"{v['max']:.2e}" for c, v in accuracy(approx, num).items()})
+    forced = pendviz.load_model("series-springs", Ft=0.0, M0=0.0, a=0.0, b=0.0, Fr=0.5, Wr=11.0)
+    w = forced.natural_frequencies()[1]
+    fres = asymptotic(forced, resonances=["Wr ≈ ω[x1]"])
+    values = np.linspace(w - 0.5, w + 0.5, 9 if args.smoke else 41)
+    curve = frequency_response(fres, "Wr", (values[0], values[-1]), points=200)
+    sweeps = numerical_sweeps(forced, "Wr", values, transient=30 if args.smoke else 100, measure=10)
+    plots.response_png(out / "series_springs_response.png", curve, fres.mode_names, sweeps,
+                       "series-springs: spring-mode resonance (radial force)")
+    record(model, t_end=t[-1] / 2, out=out / "series-springs-asymptotic", mcap=False, asymptotic=res)
+    print("wrote", ", ".join(str(p) for p in sorted(out.glob("series*"))))
+
+
+if __name__ == "__main__":
+    main()

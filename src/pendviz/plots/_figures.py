@@ -1,0 +1,119 @@
+"""The figures (see the package docstring); each writes one PNG and returns its path."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._errors import InputError
+
+
+def _plt() -> Any:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        raise InputError("figures need matplotlib; allowed: install pendviz[plots]") from None
+    return plt
+
+
+def _save(fig: Any, path: str | Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    _plt().close(fig)
+    return path
+
+
+def time_histories(path: str | Path, run: Any, title: str, *, coordinates: list[str] | None = None) -> Path:
+    """One panel per coordinate of a :class:`Trajectory`."""
+    plt = _plt()
+    names = coordinates or list(run.coordinates)
+    fig, axes = plt.subplots(len(names), 1, figsize=(8, 1.9 * len(names) + 0.6), sharex=True, squeeze=False)
+    for ax, c in zip(axes[:, 0], names):
+        ax.plot(run.t, run.q[:, run.coordinates.index(c)], lw=0.8)
+        ax.set_ylabel(c)
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("t")
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def compare(path: str | Path, numeric: Any, approx: Any, title: str) -> Path:
+    """Numerical and asymptotic coordinates on the same axes, with their difference."""
+    plt = _plt()
+    n = len(numeric.coordinates)
+    fig, axes = plt.subplots(n, 1, figsize=(8, 2.0 * n + 0.6), sharex=True, squeeze=False)
+    k = min(len(numeric), len(approx))
+    for i, (ax, c) in enumerate(zip(axes[:, 0], numeric.coordinates)):
+        ax.plot(numeric.t[:k], numeric.q[:k, i], lw=1.2, label="numerical")
+        ax.plot(approx.t[:k], approx.q[:k, i], "--", lw=1.0, label="multiple scales")
+        ax.plot(approx.t[:k], approx.q[:k, i] - numeric.q[:k, i], lw=0.7, color="C3", label="difference")
+        ax.set_ylabel(c)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7, loc="upper right")
+    axes[-1, 0].set_xlabel("t")
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def modulation(path: str | Path, approx: Any, title: str) -> Path:
+    """Modal amplitudes a_j(t) and phases β_j(t) of an approximate run."""
+    plt = _plt()
+    names = approx.extra["mode_names"]
+    fig, axes = plt.subplots(2, 1, figsize=(8, 4.6), sharex=True)
+    for j, m in enumerate(names):
+        axes[0].plot(approx.t, approx.extra["amplitudes"][:, j], label=f"a[{m}]")
+        axes[1].plot(approx.t, np.unwrap(approx.extra["phases"][:, j]), label=f"β[{m}]")
+    axes[0].set_ylabel("amplitude")
+    axes[1].set_ylabel("phase (rad)")
+    axes[1].set_xlabel("t")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def phase_planes(path: str | Path, run: Any, title: str) -> Path:
+    plt = _plt()
+    n = len(run.coordinates)
+    fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.2), squeeze=False)
+    for i, (ax, c) in enumerate(zip(axes[0], run.coordinates)):
+        ax.plot(run.q[:, i], run.qd[:, i], lw=0.6)
+        ax.set_xlabel(c)
+        ax.set_ylabel(f"{c}'")
+        ax.grid(alpha=0.3)
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def curves_3d(path: str | Path, run: Any, title: str) -> Path:
+    """(t, q_i, q_i') curves, one 3D axes per coordinate."""
+    plt = _plt()
+    n = len(run.coordinates)
+    fig = plt.figure(figsize=(3.6 * n, 3.6))
+    for i, c in enumerate(run.coordinates):
+        ax = fig.add_subplot(1, n, i + 1, projection="3d")
+        ax.plot(run.t, run.q[:, i], run.qd[:, i], lw=0.6)
+        ax.set_xlabel("t")
+        ax.set_ylabel(c)
+        ax.set_zlabel(f"{c}'")
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def poincare(path: str | Path, points: np.ndarray, x: int, y: int, labels: tuple[str, str], title: str) -> Path:
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(4.6, 4.2))
+    ax.plot(points[:, x], points[:, y], ".", ms=2)
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1])
+    ax.grid(alpha=0.3)
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
