@@ -28,14 +28,21 @@ def main() -> None:
     parser.add_argument("--smoke", action="store_true", help="a short run (seconds)")
     args = parser.parse_args()
     out = Path("recordings")
-    model = pendviz.load_model("series-springs")
-    res = asymptotic(model)
+    # The printed loads drive the undamped bar near resonance (Wt = WM = 3 against ω_φ = 3.16) to
+    # amplitudes of order 1 rad, where a weakly nonlinear theory does not hold: compare both.
     t = np.linspace(0, 10.0 if args.smoke else 60.0, 3000)
-    num = pendviz.simulate(model, t_end=t[-1], t_eval=t, rtol=1e-11, atol=1e-13)
-    approx = res.approximate(t)
-    plots.compare(out / "series_springs_compare.png", num, approx, "series-springs: multiple scales vs numerical")
-    print(res.text())
-    print("overlay max error:", {c: f"{v['max']:.2e}" for c, v in accuracy(approx, num).items()})
+    for label, scale in (("printed loads", 1.0), ("a tenth of the loads", 0.1)):
+        base = pendviz.load_model("series-springs")
+        model = base.with_parameters(**{k: base.parameters[k] * scale for k in ("Fr", "Ft", "M0", "a", "b")})
+        res = asymptotic(model, resonances=["Wt ≈ ω[phi]"])
+        num = pendviz.simulate(model, t_end=t[-1], t_eval=t, rtol=1e-11, atol=1e-13)
+        approx = res.approximate(t)
+        err = max(v["max"] / (np.ptp(num.q[:, i]) / 2) for i, v in enumerate(accuracy(approx, num).values()))
+        print(f"{label}: φ amplitude {np.ptp(num.q[:, 2]) / 2:.3f} rad, overlay max error {err:.1%} of the amplitude")
+        if scale < 1:
+            plots.compare(out / "series_springs_compare.png", num, approx,
+                          f"series-springs ({label}): multiple scales vs numerical")
+            print(res.text())
     forced = pendviz.load_model("series-springs", Ft=0.0, M0=0.0, a=0.0, b=0.0, Fr=0.5, Wr=11.0)
     w = forced.natural_frequencies()[1]
     fres = asymptotic(forced, resonances=["Wr ≈ ω[x1]"])
@@ -44,7 +51,7 @@ def main() -> None:
     sweeps = numerical_sweeps(forced, "Wr", values, transient=30 if args.smoke else 100, measure=10)
     plots.response_png(out / "series_springs_response.png", curve, fres.mode_names, sweeps,
                        "series-springs: spring-mode resonance (radial force)")
-    record(model, t_end=t[-1] / 2, out=out / "series-springs-asymptotic", mcap=False, asymptotic=res)
+    record(model, t_end=t[-1] / 2, out=out / "series-springs-asymptotic", mcap=False, asymptotic=res)  # a tenth
     print("wrote", ", ".join(str(p) for p in sorted(out.glob("series*"))))
 
 
