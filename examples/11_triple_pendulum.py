@@ -23,6 +23,7 @@ from pendviz.chaos import lyapunov
 from pendviz.models.triple_pendulum import CHAOTIC
 from pendviz.record import record
 from pendviz.solve import stroboscopic
+from pendviz.steady import frequency_response
 
 
 def main() -> None:
@@ -47,6 +48,16 @@ def main() -> None:
     approx = res.approximate(t)
     err = {c: v["max"] for c, v in accuracy(approx, num).items()}
     plots.compare(out / "triple_pendulum_compare.png", num, approx, "triple-pendulum: multiple scales vs numerical")
+    plots.modulation(out / "triple_pendulum_modulation.png", approx, "triple-pendulum: modal amplitudes and phases")
+    # a resonance curve: the torque at Ω₁ near the first mode, damped joints
+    forced = pendviz.load_model("triple-pendulum", a=0.0, F0=0.0, M0=0.5, c1=0.05, c2=0.05, c3=0.05)
+    w1 = forced.natural_frequencies()[0]
+    fres = asymptotic(forced, resonances=["Omega1 ≈ ω[phi1]"])
+    curve = frequency_response(fres, "Omega1", (w1 - 0.1, w1 + 0.1), points=100 if args.smoke else 400)
+    plots.response_png(out / "triple_pendulum_response.png", curve, fres.mode_names, None,
+                       "triple-pendulum: torque resonance of the first mode")
+    for p in curve.points:
+        print(f"{p.kind} at Ω₁ = {p.value:.5f}")
     print("natural frequencies", np.round(res.frequencies, 4), "resonances", [r.relation for r in res.used])
     print("overlay max error (rad):", {c: f"{v:.2e}" for c, v in err.items()})
     record(chaotic, t_end=min(t_end, 30.0), out=out / "triple-pendulum-chaotic", mcap=False)

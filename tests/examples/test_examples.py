@@ -19,13 +19,14 @@ WRITES = {
     "10_trbp.py": ["trbp-asymptotic.rrd", "trbp_compare_modal.png", "trbp_compare_paper.png", "trbp_modulation.png",
                    "trbp_response.png"],
     "11_triple_pendulum.py": ["triple-pendulum-chaotic.rrd", "triple_pendulum_chaotic.png",
-                              "triple_pendulum_poincare.png", "triple_pendulum_compare.png"],
+                              "triple_pendulum_poincare.png", "triple_pendulum_compare.png",
+                              "triple_pendulum_modulation.png", "triple_pendulum_response.png"],
     "12_series_springs.py": ["series-springs-asymptotic.rrd", "series_springs_compare.png",
                              "series_springs_response.png"],
     "13_spring_pendulum.py": ["spring-pendulum-asymptotic.rrd", "spring_pendulum_compare.png",
                               "spring_pendulum_modulation.png", "spring_pendulum_response.png"],
     "14_rotating_spring_pendulum.py": ["rotating-spring-pendulum-asymptotic.rrd", "rotating_spring_pendulum_compare.png"]
-    + [f"rotating_spring_pendulum_w{w}_{k}.png" for w in (3, 4, 5) for k in ("time", "phase", "3d")],
+    + [f"rotating_spring_pendulum_h{h}_{k}.png" for h in ("0", "2.5", "4.5") for k in ("time", "phase", "3d")],
 }
 
 
