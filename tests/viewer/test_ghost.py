@@ -103,3 +103,25 @@ def test_ghost_is_drawn_in_chromium_and_hides_with_its_checkbox(browser) -> None
         assert np.abs(with_ghost - without).sum() > 0, "the ghost is not drawn"
     finally:
         server.close()
+
+
+def test_live_plot_carries_the_overlay_series() -> None:
+    """With the ghost on, the coordinates plot has a dashed asymptotic series per coordinate whose
+    values are the overlay's."""
+    from pendviz.viewer import Viewer
+
+    model = pendviz.load_model("elastic-pendulum")
+    viewer = Viewer(model, port=0, t_end=6.0, asymptotic=True, log=lambda _: None)
+    try:
+        viewer.playing = False
+        _wait_done(viewer)
+        labels = [s["label"] for s in viewer.plot.series]
+        assert labels == ["t", "u", "theta", "u (asymptotic)", "theta (asymptotic)"]
+        viewer._update_plot(5.0)
+        data = viewer.plot.data
+        t = np.asarray(data[0])
+        approx = asymptotic(model).approximate(np.concatenate(viewer.timeline.t), model.default_initial_state())
+        expected = np.interp(t, approx.t, approx.q[:, 1])
+        np.testing.assert_allclose(np.asarray(data[4]), expected, atol=1e-9)
+    finally:
+        viewer.stop()

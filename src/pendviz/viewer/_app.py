@@ -275,6 +275,7 @@ class Viewer:
             self.camera_buttons = gui.add_button_group("View", options=("front", "side", "top", "follow"))
         self.record_button = gui.add_button("Record to recordings/")
         self.plot = None
+        self._plot_overlay = False
 
         @self.play_button.on_click
         def _(_: Any) -> None:
@@ -362,10 +363,16 @@ class Viewer:
         self.rerun_button.on_click(self._on_rerun)
         if self.plot is not None:
             self.plot.remove()
-        self.plot = gui.add_uplot(data=(np.zeros(2), *[np.zeros(2) for _ in m.coordinates]),
-                                  series=({"label": "t"}, *[{"label": c, "stroke": color, "width": 1.5}
-                                          for c, color in zip(m.coordinates, ("#1f77b4", "#d62728", "#2ca02c", "#9467bd"))]),
-                                  title="coordinates (last 10 time units)", aspect=1.6)
+        colors = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd")
+        series = [{"label": "t"}] + [{"label": c, "stroke": color, "width": 1.5} for c, color in zip(m.coordinates, colors)]
+        self._plot_overlay = bool(self.asymptotic)
+        if self._plot_overlay:
+            series += [{"label": f"{c} (asymptotic)", "stroke": color, "width": 1.0, "dash": [6, 4]}
+                       for c, color in zip(m.coordinates, colors)]
+        width = len(series) - 1
+        self.plot = gui.add_uplot(data=tuple(np.zeros(2) for _ in range(width + 1)), series=tuple(series),
+                                  title="coordinates (last 10 time units)" + (", dashed: asymptotic" if self._plot_overlay
+                                                                              else ""), aspect=1.6)
 
     def _validator(self, name: str) -> Any:
         def check(event: Any) -> None:
@@ -453,7 +460,13 @@ class Viewer:
         if len(t) < 2:
             return
         step = max(1, len(t) // 300)
-        self.plot.data = (t[::step], *[y[::step, i] for i in range(self.model.n)])
+        columns = [y[::step, i] for i in range(self.model.n)]
+        if self._plot_overlay:
+            g = self.timeline.recent_overlay(t_now, 10.0)
+            if g is None or len(g) != len(t):
+                g = np.full((len(t), self.model.n), np.nan)
+            columns += [g[::step, i] for i in range(self.model.n)]
+        self.plot.data = (t[::step], *columns)
 
     def stop(self) -> None:
         self._stop.set()

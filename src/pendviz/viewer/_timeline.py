@@ -27,6 +27,8 @@ class Timeline:
     frames: list[Frames] = field(default_factory=list)
     ghost: list[Frames | None] = field(default_factory=list)
     """Per chunk, the asymptotic overlay's frames (None where there is none)."""
+    ghost_q: list[np.ndarray | None] = field(default_factory=list)
+    """Per chunk, the overlay's coordinates (for the plots)."""
     done: bool = False
     message: str = ""
     ghost_message: str = ""
@@ -44,6 +46,7 @@ class Timeline:
             self.y.append(y)
             self.frames.append(frames)
             self.ghost.append(ghost)
+            self.ghost_q.append(None if ghost_y is None else ghost_y[:, : self.model.n])
 
     def ghost_at(self, time: float) -> tuple[np.ndarray, np.ndarray] | None:
         """Ghost body positions (B, 3) and quaternions (B, 4) at the last sample at or before
@@ -73,6 +76,26 @@ class Timeline:
             c = max(0, int(np.searchsorted(starts, time, side="right")) - 1)
             k = max(0, int(np.searchsorted(self.t[c], time, side="right")) - 1)
             return self.frames[c], k, float(self.t[c][k]), self.y[c][k]
+
+    def recent_overlay(self, time: float, span: float) -> np.ndarray | None:
+        """The overlay's coordinates on the samples of ``recent(time, span)`` (NaN where a chunk has
+        none), or None when no chunk has an overlay."""
+        with self.lock:
+            if not any(g is not None for g in self.ghost_q):
+                return None
+            parts = []
+            for c in range(len(self.t) - 1, -1, -1):
+                t = self.t[c]
+                if t[-1] < time - span:
+                    break
+                if t[0] > time:
+                    continue
+                lo, hi = np.searchsorted(t, time - span), np.searchsorted(t, time, side="right")
+                g = self.ghost_q[c]
+                parts.append(g[lo:hi] if g is not None else np.full((hi - lo, self.model.n), np.nan))
+        if not parts:
+            return np.zeros((0, self.model.n))
+        return np.concatenate(parts[::-1])
 
     def recent(self, time: float, span: float, body: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Times and states in [time − span, time] (for plots), or with ``body`` the times and
