@@ -143,3 +143,29 @@ def test_backbones_duffing_and_pendulum():
     swing = asymptotic(pendviz.load_model("elastic-pendulum", k=40.0), resonances="none")
     w = backbone(swing, "theta", [0.0, 0.1, 0.2])
     assert w[0] > w[1] > w[2]
+
+
+def test_trbp_asymptotic_and_numerical_curves_agree_at_small_amplitude():
+    """trbp (modal ordering, printed inertia groups, moment f₃ = 0.0005 on link 3, μ₂ = 0.02):
+    the first-harmonic amplitude of ψ₃ from up-sweeps of the full equations matches a(σ₃) of the
+    slow flow within 6 % across the resonance."""
+    model = pendviz.load_model("trbp", f1=0.0, f2=0.0, f3=0.0005, mu2=0.02, sigma3=0.0)
+    res = asymptotic(model, resonances=["P3 ≈ ω[psi3]"])
+    curve = frequency_response(res, "sigma3", (-0.04, 0.03), points=300)
+    _agree(curve)
+    b = curve.branches[0]
+    j = res.mode_names.index("psi3")
+    values = np.linspace(-0.04, 0.03, 8)
+    up, _ = numerical_sweeps(model, "sigma3", values, workers=1, transient=100, measure=10)
+    for v, h in zip(up.values, up.harmonic["psi3"]):
+        assert h == pytest.approx(np.interp(v, b.values, b.amplitudes[f"a{j + 1}"]), rel=0.06)
+
+
+def test_a_diverging_sweep_value_is_a_warning_and_the_rest_is_kept():
+    """A softening Duffing oscillator forced hard escapes its well at some frequencies: those values
+    are warnings naming them (NaN amplitudes), the others are measured."""
+    model = pendviz.load_model("duffing", alpha=-0.5, mu=0.05, F=0.3, Omega=0.9)
+    up, down = numerical_sweeps(model, "Omega", np.linspace(0.5, 1.5, 6), workers=1, transient=30, measure=5)
+    bad = np.isnan(up.harmonic["x"])
+    assert bad.any() and (~bad).any()
+    assert len(up.warnings) == int(bad.sum()) and all("Omega = " in w and "diverged" in w for w in up.warnings)
