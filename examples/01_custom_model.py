@@ -1,7 +1,4 @@
-"""Declare a new system: a double pendulum whose pivot follows a Lissajous curve.
-
-Kinematics and energies only; pendviz derives, generates and caches the equations.
-"""
+"""Declare a new system (a double pendulum on a Lissajous pivot) from kinematics; record and serve it."""
 
 from __future__ import annotations
 
@@ -10,6 +7,7 @@ import argparse
 import pendviz
 from pendviz.mechanics import Lissajous, ModelDefinition
 from pendviz.record import record
+from pendviz.viewer import Viewer
 
 
 def declare(s):  # s: pendviz.mechanics.PlanarSystem
@@ -20,8 +18,7 @@ def declare(s):  # s: pendviz.mechanics.PlanarSystem
     l1 = s.parameter("l1", 1.0, unit="m", positive=True, role="geometry")
     l2 = s.parameter("l2", 0.7, unit="m", positive=True, role="geometry")
     g = s.parameter("g", 9.81, unit="m/s^2", nonnegative=True, role="gravity")
-    ax = s.parameter("ax", 0.05, unit="m", role="pivot")
-    ay = s.parameter("ay", 0.03, unit="m", role="pivot")
+    ax, ay = (s.parameter(n, v, unit="m", role="pivot") for n, v in (("ax", 0.05), ("ay", 0.03)))
     wx = s.parameter("wx", 3.0, unit="rad/s", role="frequency")
     wy = s.parameter("wy", 4.0, unit="rad/s", role="frequency")
     c = s.parameter("c", 0.01, unit="N*m*s", nonnegative=True, role="damping")
@@ -50,9 +47,12 @@ def main() -> None:
     parser.add_argument("--smoke", action="store_true", help="a short run")
     args = parser.parse_args()
     model = pendviz.build_model(DEFINITION, c=0.02)
-    print(model, "natural frequencies (rad/s):", model.natural_frequencies().round(4))
     result = record(model, t_end=2.0 if args.smoke else 20.0)  # recordings/double-lissajous.*
-    print(f"{result.message}; wrote {', '.join(map(str, result.paths))}; open with rerun")
+    viewer = Viewer(model, port=0 if args.smoke else 8080, t_end=2.0 if args.smoke else None)
+    print(f"{model}: ω = {model.natural_frequencies().round(4)} rad/s; {result.message}; wrote "
+          f"{', '.join(map(str, result.paths))}; animated at {viewer.url}")
+    _ = args.smoke or input("press Enter to stop the viewer\n")
+    viewer.stop()
 
 
 if __name__ == "__main__":

@@ -134,7 +134,7 @@ class Viewer:
 
     def rerun(self, values: dict[str, Any], state: dict[str, Any] | None = None) -> None:
         """Re-run with parameter values (validated; :class:`InputError` leaves the run as it is)."""
-        model = load_model(self.model.id, **values)
+        model = self.model.with_parameters(**values)  # any model, built-in or declared by the user
         y0 = model.default_initial_state()
         for name, v in (state or {}).items():
             x = float(v)
@@ -258,7 +258,8 @@ class Viewer:
             self.time_slider = gui.add_slider("Time", min=0.0, max=1.0, step=0.01, initial_value=0.0)
             self.loop_box = gui.add_checkbox("Loop", initial_value=True)
         with gui.add_folder("Model"):
-            self.model_dropdown = gui.add_dropdown("Model", options=tuple(models()), initial_value=self.model.id)
+            options = tuple(models()) + (() if self.model.id in models() else (self.model.id,))
+            self.model_dropdown = gui.add_dropdown("Model", options=options, initial_value=self.model.id)
             self.about = gui.add_markdown("")
         self.params_folder = gui.add_folder("Parameters", expand_by_default=False)
         self.param_inputs: dict[str, Any] = {}
@@ -298,7 +299,7 @@ class Viewer:
 
         @self.model_dropdown.on_update
         def _(event: Any) -> None:
-            if self.model_dropdown.value != self.model.id:
+            if self.model_dropdown.value != self.model.id and self.model_dropdown.value in models():
                 self.replay = None
                 self._start(load_model(self.model_dropdown.value), None)
 
