@@ -169,3 +169,24 @@ def test_a_diverging_sweep_value_is_a_warning_and_the_rest_is_kept():
     bad = np.isnan(up.harmonic["x"])
     assert bad.any() and (~bad).any()
     assert len(up.warnings) == int(bad.sum()) and all("Omega = " in w and "diverged" in w for w in up.warnings)
+
+
+@pytest.mark.parametrize("vary", ["omega0", "alpha"])
+def test_structural_parameter_curves_satisfy_the_closed_form(vary):
+    """Varying a structural parameter (ω₀ or α) re-derives the slow flow along the range: every
+    point still satisfies [μ² + (σ − 3αa²/8ω₀)²] a² = F²/(4ω₀²) with σ = Ω − ω₀, stability is the
+    closed form's, eigenvalues and Routh–Hurwitz agree, and the hysteresis folds are found."""
+    mu, F, W, alpha = 0.01, 0.02, 1.02, 0.1
+    model = pendviz.load_model("duffing", alpha=alpha, mu=mu, F=F, Omega=W, omega0=1.0)
+    res = asymptotic(model, resonances=["Omega ≈ ω[x]"])
+    span = (0.97, 1.03) if vary == "omega0" else (0.0, 0.3)
+    curve = frequency_response(res, vary, span, points=200)
+    _agree(curve)
+    b = curve.branches[0]
+    w0 = b.values if vary == "omega0" else np.ones_like(b.values)
+    al = b.values if vary == "alpha" else np.full_like(b.values, alpha)
+    a, s = b.amplitudes["a1"], W - w0
+    assert np.abs((mu**2 + (s - 3 * al * a**2 / (8 * w0)) ** 2) * a**2 - F**2 / (4 * w0**2)).max() < 1e-9
+    closed = mu**2 + (s - 3 * al * a**2 / (8 * w0)) * (s - 9 * al * a**2 / (8 * w0)) > 0
+    assert np.array_equal(closed, b.stable)
+    assert len(curve.folds) == 2

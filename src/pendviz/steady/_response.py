@@ -1,6 +1,7 @@
 """Steady states of the slow flow against a varied parameter: every branch of the frequency- (or
 force-) response curve, its stability (eigenvalues and Routh–Hurwitz), folds, Hopf and branch
-points.
+points. Any model parameter may vary: frequencies, detunings and small parameters directly in the
+slow flow, structural ones by re-deriving it along the range (:class:`RederivedFlow`).
 
 The fixed points are those of the Cartesian modulation equations (p_j, q_j), regular at a_j = 0,
 so trivial and single-mode branches need no special phase handling; a_j = √(p_j² + q_j²). Varying
@@ -125,9 +126,9 @@ class SlowFlowSystem:
                 subs[sp.Symbol(small_names[vary])] = lam
                 self.start = params[small_names[vary]]
             else:
-                allowed = [n for n, p in model.parameter_info.items() if p.role == "frequency"] + list(params)
-                raise InputError(f"vary {vary!r}: not an excitation frequency, detuning or small parameter of the "
-                                 f"slow flow; allowed: {', '.join(dict.fromkeys(allowed))}")
+                allowed = list(model.parameters) + list(params)
+                raise InputError(f"vary {vary!r}: not a parameter of {model.id} nor of its slow flow; allowed: "
+                                 f"{', '.join(dict.fromkeys(allowed))}")
         for name, value in params.items():
             s = sp.Symbol(name)
             if s not in subs:
@@ -192,7 +193,7 @@ def frequency_response(result: Any, vary: str, values: Sequence[float] | tuple[f
     if vals.size < 2 or not np.all(np.isfinite(vals)) or vals.min() == vals.max():
         raise InputError(f"range of {vary}: needs two different finite values; allowed: START:STOP:N with N >= 2")
     lo, hi = float(vals.min()), float(vals.max())
-    sys = SlowFlowSystem(result, vary)
+    sys = _system(result, vary, lo, hi)
     n = len(sys.variables)
     step = (hi - lo) / max(points, 10)
     curve = ResponseCurve(vary, sys.variables, sys.amplitude_names)
@@ -319,3 +320,113 @@ def backbone(result: Any, mode: str, amplitudes: Sequence[float]) -> np.ndarray:
         s = complex(np.sum(flow.coef[keep] * mono[keep]))
         out.append(result.frequencies[j] + (s / (a / 2)).imag if a > 0 else result.frequencies[j])
     return np.array(out)
+
+
+class RederivedFlow:
+    """The Cartesian slow flow for a *structural* varied parameter (a stiffness, a mass, …): the
+    analysis is re-derived at Chebyshev points of the range and every numeric coefficient (and each
+    detuning) is interpolated in the parameter, so F(x, λ) is smooth for continuation. Jacobians
+    by central differences. The modal amplitudes refer to each λ's own modes."""
+
+    POINTS = 17
+
+    def __init__(self, result: Any, vary: str, lo: float, hi: float):
+        from numpy.polynomial import chebyshev as C
+
+        from ..asymptotics import asymptotic
+        from ..asymptotics._approximate import CompiledSeries
+        from ..asymptotics._slowflow import phase_rates
+
+        sc = result.scales
+        self.r = sc.r
+        self.active = [j for j in range(sc.r) if any(rel[j] for rel in sc.relations)] or list(range(sc.r))
+        k = len(self.active)
+        self.variables = [f"p{j + 1}" for j in self.active] + [f"q{j + 1}" for j in self.active]
+        self.amplitude_names = [f"a{j + 1}" for j in range(sc.r)]
+        self.vary = vary
+        span = hi - lo
+        self.lo, self.hi = lo - 0.02 * span, hi + 0.02 * span
+        nodes = np.cos(np.pi * (np.arange(self.POINTS) + 0.5) / self.POINTS)
+        lams = 0.5 * (self.lo + self.hi) + 0.5 * (self.hi - self.lo) * nodes
+        lam_matrix = phase_rates(sc)
+        if lam_matrix is None:
+            raise InputError("the declared resonances have dependent mode parts: no Cartesian slow flow")
+        self._L = lam_matrix
+        model = result.model
+        keys: list[list[tuple[Any, ...]]] = [[] for _ in range(sc.r)]
+        samples = []
+        for lam in lams:
+            other = asymptotic(model.with_parameters(**{vary: float(lam)}), resonances=list(result.used),
+                               order=result.order, ordering=dict(result.ordering) or None)
+            o = other.scales
+            if o.r != sc.r or len(o.relations) != len(sc.relations):
+                raise InputError(f"vary {vary!r}: the analysis changes structure inside the range")
+            flow = o.slow_flow()
+            values = {**other.model.parameters, **other.model.derived}
+            p = np.array([values[n] for n in o.small])
+            sig = np.array([float(np.dot(rel, o.frequencies)) for rel in o.relations])
+            per_mode = []
+            for j in range(sc.r):
+                comp = CompiledSeries(flow[j], o.frequencies, o.nvar)
+                per_mode.append({tuple(e.astype(int)): c for e, c in zip(comp.exps, comp.coef)})
+                for key in per_mode[-1]:
+                    if key not in keys[j]:
+                        keys[j].append(key)
+            samples.append((per_mode, sig, p))
+        self._exps = [np.array(kj, dtype=float).reshape(len(kj), sc.nvar) for kj in keys]
+        self._coef = []
+        for j in range(sc.r):
+            table = np.array([[s[0][j].get(key, 0.0) for key in keys[j]] for s in samples])
+            self._coef.append(C.chebfit(nodes, table, self.POINTS - 1))
+        self._sig = C.chebfit(nodes, np.array([s[1] for s in samples]), self.POINTS - 1)
+        self._p = samples[0][2]
+        self._C = C
+        self._k = k
+
+    def _x(self, lam: float) -> float:
+        return (2 * lam - (self.lo + self.hi)) / (self.hi - self.lo)
+
+    def F(self, x: np.ndarray, lam: float) -> np.ndarray:
+        C, r, k = self._C, self.r, self._k
+        u = self._x(lam)
+        sig = np.atleast_1d(C.chebval(u, self._sig))
+        rates = self._L @ sig if self._L.size else np.zeros(r)
+        B = np.zeros(r, dtype=complex)
+        B[self.active] = 0.5 * (x[:k] - 1j * x[k:])
+        v = np.concatenate([B, np.conj(B), self._p])
+        out_p, out_q = [], []
+        for j in self.active:
+            coef = C.chebval(u, self._coef[j])
+            mono = np.prod(np.where(self._exps[j] > 0, v ** self._exps[j], 1.0), axis=-1)
+            dB = -1j * rates[j] * B[j] + np.sum(coef * mono)
+            out_p.append(2 * dB.real)
+            out_q.append(-2 * dB.imag)
+        return np.array(out_p + out_q)
+
+    def J(self, x: np.ndarray, lam: float) -> np.ndarray:
+        n = len(x)
+        out = np.empty((n, n))
+        h = 1e-7 * max(1.0, float(np.abs(x).max()))
+        for i in range(n):
+            e = np.zeros(n)
+            e[i] = h
+            out[:, i] = (self.F(x + e, lam) - self.F(x - e, lam)) / (2 * h)
+        return out
+
+    def dlam(self, x: np.ndarray, lam: float) -> np.ndarray:
+        h = 1e-7 * max(1.0, abs(lam), self.hi - self.lo)
+        return (self.F(x, lam + h) - self.F(x, lam - h)) / (2 * h)
+
+    def amplitudes(self, x: np.ndarray) -> np.ndarray:
+        x = np.atleast_2d(x)
+        k = self._k
+        out = np.zeros((x.shape[0], self.r))
+        out[:, self.active] = np.sqrt(x[:, :k] ** 2 + x[:, k:] ** 2)
+        return out
+
+
+def _system(result: Any, vary: str, lo: float, hi: float) -> Any:
+    model = result.model
+    if vary in model.parameters and model.parameter_info[vary].role not in ("frequency", "damping", "forcing", "pivot"):
+        return RederivedFlow(result, vary, lo, hi)
+    return SlowFlowSystem(result, vary)
