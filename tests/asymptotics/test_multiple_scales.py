@@ -187,7 +187,7 @@ def test_undeclared_small_denominator_is_a_warning_naming_it():
     """Declaring no resonance near 2:1 leaves a small denominator, reported once by relation."""
     res = asymptotic(pendviz.load_model("elastic-pendulum", k=30.0), resonances="none", use_cache=False)
     assert [w for w in res.warnings if "ω[theta]" in w and "ω[u]" in w], res.warnings
-    springs = asymptotic(pendviz.load_model("series-springs", c1=0.0, c2=0.0), use_cache=False)
+    springs = asymptotic(pendviz.load_model("series-springs", Wt=3.1), resonances="none", use_cache=False)
     assert [w.split(" (")[0] for w in springs.warnings] == ["undeclared near-resonance ω[phi] ≈ Wt"]
 
 
