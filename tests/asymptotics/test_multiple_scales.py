@@ -264,3 +264,18 @@ def test_junction_model_slow_flow_damping_is_the_linear_decay_rate(order):
     eig = np.linalg.eigvals(model.unforced().jacobian(0.0, y))
     target = eig[np.argmin(np.abs(np.abs(eig.imag) - res.frequencies[j]))].real
     assert rate == pytest.approx(target, rel=0.05)
+
+
+def test_phase_eliminated_frequency_response_equation_is_nayfehs():
+    """Duffing primary resonance: eliminating γ from a′ = 0, γ′ = 0 gives (up to a constant factor)
+    [μ² + (σ − 3αa²/8ω₀)²] a² − F²/(4ω₀²) = 0; it is in the JSON document too."""
+    w0, alpha, mu, F = 1.3, 0.2, 0.05, 0.1
+    res = asymptotic(pendviz.load_model("duffing", omega0=w0, alpha=alpha, mu=mu, F=F, Omega=1.32),
+                     resonances=["Omega ≈ ω[x]"])
+    G = res.phase_eliminated()
+    a, s, m, f = sp.symbols("a1 sigma1 mu F")
+    closed = (m**2 + (s - 3 * alpha * a**2 / (8 * w0)) ** 2) * a**2 - f**2 / (4 * w0**2)
+    ratios = {float((G / closed).subs({a: av, s: sv, m: mu, f: F})) for av, sv in ((0.3, 0.01), (0.8, -0.05), (1.4, 0.2))}
+    assert max(ratios) == pytest.approx(min(ratios), rel=1e-10)
+    assert json.loads(res.to_json())["slow_flow"]["phase_eliminated"].endswith(" = 0")
+    assert asymptotic(pendviz.load_model("elastic-pendulum")).phase_eliminated() is None  # two amplitudes

@@ -98,6 +98,13 @@ class Asymptotic:
             self._forms["cartesian"] = cartesian(self.scales, self.small_values)
         return self._forms["cartesian"]
 
+    def phase_eliminated(self) -> Any | None:
+        """The steady-state (frequency-response) equation G = 0 with the phase eliminated, where
+        the slow flow has one amplitude and one phase (see :func:`._slowflow.phase_eliminated`)."""
+        from ._slowflow import phase_eliminated
+
+        return phase_eliminated(self.polar())
+
     def solvability(self) -> list[tuple[int, int, Any]]:
         """(order m, mode j, 2iω_j D_m A_j as sympy) — the solvability conditions."""
         from ._slowflow import solvability
@@ -212,6 +219,11 @@ class Asymptotic:
             },
             "warnings": list(self.warnings),
         }
+        from ._slowflow import phase_eliminated
+
+        G = phase_eliminated(polar)
+        if G is not None:
+            out["slow_flow"]["phase_eliminated"] = sp.sstr(G, full_prec=True) + " = 0"
         if cart is not None:
             out["cartesian"] = {
                 "form": "A_j = (p_j - i q_j)/2 exp(i lambda_j t)",

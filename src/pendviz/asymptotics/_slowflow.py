@@ -188,3 +188,34 @@ def solvability(sc: Scales, small_values: Mapping[str, float]) -> list[tuple[int
                 expr += term
             out.append((m, j, expr))
     return out
+
+
+def phase_eliminated(flow: SlowFlow) -> Any | None:
+    """The frequency-response equation G(a, σ, …) = 0 of a polar slow flow with one amplitude and
+    one modified phase, when its steady-state conditions are linear in sin γ and cos γ (primary,
+    parametric, super- and subharmonic resonances of one mode): sin γ and cos γ solved for and
+    sin² + cos² = 1 imposed. None when the phase cannot be eliminated that way."""
+    import sympy as sp
+
+    amps = [v for v in flow.variables if v.startswith("a")]
+    phases = [v for v in flow.variables if v.startswith("gamma")]
+    active = [a for a in amps if flow.equations[a] != 0]
+    if len(phases) != 1 or len(active) != 1:
+        return None
+    a, g = sp.Symbol(active[0]), sp.Symbol(phases[0])
+    s, c = sp.symbols("__s __c")
+    eqs = []
+    for expr in (flow.equations[active[0]], flow.equations[phases[0]] * a):
+        e = sp.expand(expr).subs({sp.sin(g): s, sp.cos(g): c})
+        if e.has(g):
+            return None
+        poly = sp.Poly(e, s, c)
+        if poly.total_degree() > 1:
+            return None
+        eqs.append(e)
+    sol = sp.solve(eqs, [s, c], dict=True)
+    if len(sol) != 1:
+        return None
+    G = sp.together(sol[0][s] ** 2 + sol[0][c] ** 2 - 1)
+    num, _ = sp.fraction(G)
+    return sp.expand(num)
