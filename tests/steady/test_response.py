@@ -78,14 +78,15 @@ def test_numerical_sweeps_jump_near_the_predicted_folds():
 
 def test_elastic_pendulum_saturation_curve_has_its_branch_points():
     """Forced at the spring frequency (2:1): the single-mode branch (a_θ = 0) and the coupled
-    branches leaving it at the two branch points; stability verdicts agree."""
+    branches leaving it at two pitchforks (the swing's phase symmetry breaks: mirror-image branches);
+    stability verdicts agree."""
     model = pendviz.load_model("elastic-pendulum", F=0.1, cu=0.1, ctheta=0.02, Omega=5.4249)
     res = asymptotic(model, resonances=["2·ω[theta] ≈ ω[u]", "Omega ≈ ω[u]"], order=2)
     curve = frequency_response(res, "Omega", (5.2, 5.65), points=300)
     _agree(curve)
     kinds = [b.kind for b in curve.branches]
     assert kinds[0] == "from linear" and "from branch point" in kinds
-    assert len([p for p in curve.points if p.kind == "branch point"]) >= 2
+    assert len([p for p in curve.points if p.kind == "pitchfork"]) >= 2
     single = curve.branches[0]
     assert np.abs(single.amplitudes["a1"]).max() < 1e-9  # swing not excited on it
     coupled = next(b for b in curve.branches if b.kind == "from branch point")

@@ -1,5 +1,6 @@
 """Response curves as a PNG (matplotlib, the ``plots`` extra): stable branches solid, unstable
-dashed, folds (×), Hopf (○) and branch points (◇) marked, numerical sweep points on top."""
+dashed, folds (×), Hopf (○), pitchforks (□) and other branch points (◇) marked, numerical sweep
+points on top."""
 
 from __future__ import annotations
 
@@ -29,7 +30,7 @@ def response_png(path: Path, curve: Any, mode_names: list[str], numerical: tuple
                 y = np.where(b.stable == stable, a, np.nan)
                 ax.plot(b.values, y, style, color="C0" if stable else "C3", lw=1.4,
                         label=("stable" if stable else "unstable") if b is curve.branches[0] else None)
-        for kind, marker in (("fold", "x"), ("hopf", "o"), ("branch point", "D")):
+        for kind, marker in (("fold", "x"), ("hopf", "o"), ("pitchfork", "s"), ("branch point", "D")):
             pts = [p for p in curve.points if p.kind == kind]
             if pts:
                 ax.plot([p.value for p in pts], [p.amplitudes[name] for p in pts], marker, color="k", ms=6,

@@ -42,7 +42,8 @@ class Branch:
 @dataclass
 class Point:
     kind: str
-    """``"fold"``, ``"hopf"`` or ``"branch point"``."""
+    """``"fold"`` (saddle-node), ``"hopf"``, ``"pitchfork"`` (two mirror-image branches leave) or
+    ``"branch point"`` (any other crossing of branches)."""
     value: float
     amplitudes: dict[str, float]
 
@@ -73,6 +74,8 @@ class ResponseCurve:
                          for b in self.branches],
             "folds": [{"value": p.value, "amplitudes": p.amplitudes} for p in self.folds],
             "hopf": [{"value": p.value, "amplitudes": p.amplitudes} for p in self.hopf],
+            "pitchforks": [{"value": p.value, "amplitudes": p.amplitudes} for p in self.points
+                           if p.kind == "pitchfork"],
             "branch_points": [{"value": p.value, "amplitudes": p.amplitudes} for p in self.points
                               if p.kind == "branch point"],
         }
@@ -231,7 +234,7 @@ def frequency_response(result: Any, vary: str, values: Sequence[float] | tuple[f
                     direction = np.concatenate([vt[-1], [0.0]])
                 else:
                     direction = second_direction(sys.J, sys.dlam, xm, lm, path.tangents[k])
-                curve.points.append(Point("branch point", lm, dict(zip(sys.amplitude_names, sys.amplitudes(xm)[0].tolist()))))
+                starts = []
                 for sign in (1.0, -1.0):
                     if len(paths) >= max_branches:
                         break
@@ -239,9 +242,17 @@ def frequency_response(result: Any, vary: str, values: Sequence[float] | tuple[f
                     found = _corrected(sys, X0 + sign * 5 * step * direction, direction)
                     if found is None or _on_any(found, paths, 2 * step):
                         continue
+                    starts.append(found)
                     t1 = tangent(sys.J, sys.dlam, found[:n], found[n], sign * direction)
                     paths.append((continue_branch(sys.F, sys.J, sys.dlam, found[:n], found[n], t1, (lo, hi),
                                                   step=step), "from branch point"))
+                # a pitchfork: the two new branches are mirror images (same amplitudes, same λ),
+                # as where a mode's phase symmetry breaks; otherwise a generic branch point
+                mirror = (len(starts) == 2 and abs(starts[0][n] - starts[1][n]) < 1e-6 * (1 + abs(lm))
+                          and np.allclose(sys.amplitudes(starts[0][:n]), sys.amplitudes(starts[1][:n]), rtol=1e-6,
+                                          atol=1e-12))
+                curve.points.append(Point("pitchfork" if mirror else "branch point", lm,
+                                          dict(zip(sys.amplitude_names, sys.amplitudes(xm)[0].tolist()))))
     for full, kind in paths:
         path = _thin(full, points)
         branch = _branch_from_path(sys, path, kind)
