@@ -58,12 +58,19 @@ class ErrorTally:
     count: int = 0
     sq: np.ndarray = field(default_factory=lambda: np.zeros(0))
     worst: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    low: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    high: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def add(self, q_run: np.ndarray, q_overlay: np.ndarray) -> np.ndarray:
         err = q_overlay - q_run
         if not self.sq.size:
             self.sq = np.zeros(err.shape[1])
             self.worst = np.zeros(err.shape[1])
+            self.low = np.full(err.shape[1], np.inf)
+            self.high = np.full(err.shape[1], -np.inf)
+        if len(q_run):
+            self.low = np.minimum(self.low, q_run.min(axis=0))
+            self.high = np.maximum(self.high, q_run.max(axis=0))
         ok = np.all(np.isfinite(err), axis=1)
         e = err[ok]
         self.sq += (e**2).sum(axis=0)
@@ -76,7 +83,10 @@ class ErrorTally:
         if not self.count:
             return {}
         rms = np.sqrt(self.sq / self.count)
-        return {c: {"rms": float(r), "max": float(m)} for c, r, m in zip(self.coordinates, rms, self.worst)}
+        amplitude = (self.high - self.low) / 2
+        return {c: {"rms": float(r), "max": float(m), "amplitude": float(a),
+                    "relative_max": float(m / a) if a > 0 else float("nan")}
+                for c, r, m, a in zip(self.coordinates, rms, self.worst, amplitude)}
 
     def text(self) -> str:
         rep = self.report()

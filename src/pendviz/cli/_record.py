@@ -88,7 +88,12 @@ def record_command(
     if result.accuracy:
         typer.echo(f"asymptotic overlay (order {order}) against the run, t = 0 .. {result.t_last:g}:")
         for c, v in result.accuracy.items():
-            typer.echo(f"  {c}: rms error {v['rms']:.3g}, max error {v['max']:.3g}")
+            typer.echo(f"  {c}: rms error {v['rms']:.3g}, max error {v['max']:.3g} "
+                       f"({v['relative_max']:.1%} of the half-range {v['amplitude']:.3g})")
+        worst = max(v["relative_max"] for v in result.accuracy.values())
+        if worst > 0.2:
+            typer.echo(f"warning: the overlay misses the run by {worst:.0%} of its amplitude: the motion is too large "
+                       "for the expansion, or a resonance is not declared (see `pendviz resonances`)", err=True)
     if result.status == FAILED:
         fail(f"{result.message}; recorded up to there", EXIT_RUN_FAILED)
     if result.status == INTERRUPTED:
