@@ -36,6 +36,7 @@ def test_report_json_and_latex(tmp_path: Path) -> None:
     (["asymptotic", "duffing", "--weight", "mu=x"], "--weight mu='x' is not an integer"),
     (["asymptotic", "duffing", "--weight", "zeta=1"], "'zeta' is not a small parameter of duffing"),
     (["asymptotic", "elastic-pendulum", "-r", "none"], "exact resonance ω[u] ≈ 2·ω[theta]"),
+    (["asymptotic", "duffing", "-r", "Omega ≈ ω[x]", "--weight", "F=1"], "resonant at first order"),
 ])
 def test_bad_requests_exit_2_with_one_line(tmp_path: Path, args: list[str], message: str) -> None:
     out = run(*args, "--json", str(tmp_path / "a.json"))

@@ -520,10 +520,11 @@ def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "a
     if scales is None:
         from ._expand import expand
 
-        ex = expand(model, T, q0, weights, order, junction=_junction_direction(model), normalize=normalize)
-        if list(ex.frequencies) != basis_names:
-            raise RuntimeError("frequency basis mismatch")
-        scales = multiple_scales(ex, freqs, vectors, order, names)
+        try:
+            ex = expand(model, T, q0, weights, order, junction=_junction_direction(model), normalize=normalize)
+            scales = multiple_scales(ex, freqs, vectors, order, names)
+        except (ValueError, KeyError) as e:  # what the model or the ordering does not allow, in one line
+            raise InputError(f"model {model.id}: {str(e).strip(chr(39))}") from None
         if use_cache:
             _store_cached(key, scales)
     return Asymptotic(model, order, {k: weights[k] for k in scales.small}, T, names, freqs, q0, table, used,

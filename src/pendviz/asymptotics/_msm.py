@@ -155,8 +155,9 @@ def multiple_scales(ex: Expansion, omegas: Sequence[float], relations: Sequence[
                 continue
             if pw == 0 and sum(state) <= 1:
                 if abs(c) > 1e-9 * max(1.0, omegas[j] ** 2):
-                    raise ValueError(f"mode {mode_names[j]}: a term {c} of order ≤ 1 without a small parameter "
-                                     f"({ex.variables}, {m}, {nu}); make it small or linear")
+                    name = ex.variables[state.index(1)] if sum(state) else "a constant"
+                    raise ValueError(f"mode {mode_names[j]}: a term {c:.4g} in {name} of order <= 1 carries no small "
+                                     "parameter; give its coefficient the role damping, forcing or pivot")
                 continue
             items.append(split(nu, m, c))
         monomials.append(items)
@@ -280,7 +281,9 @@ def multiple_scales(ex: Expansion, omegas: Sequence[float], relations: Sequence[
                 particular[(nu, mono)] = c / den
             if k == 1:
                 if secular:
-                    raise ValueError("a resonant excitation is ordered at first order (hard) — order it weaker")
+                    d, _ = next(iter(secular))
+                    raise ValueError(f"the excitation in {relation_text(list(d), names)} is resonant "
+                                     "at first order (weight 1, hard); allowed: weight >= 2 for a resonant excitation")
                 hom = {}
                 mA = [0] * nvar
                 mA[j] = 1
