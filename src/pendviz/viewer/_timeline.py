@@ -48,19 +48,34 @@ class Timeline:
             self.ghost.append(ghost)
             self.ghost_q.append(None if ghost_y is None else ghost_y[:, : self.model.n])
 
+    def _chunk_at(self, time: float) -> tuple[int, int]:
+        """(chunk, index) of the last sample at or before ``time`` (call with the lock held)."""
+        starts = [float(c[0]) for c in self.t]
+        c = max(0, int(np.searchsorted(starts, time, side="right")) - 1)
+        return c, max(0, int(np.searchsorted(self.t[c], time, side="right")) - 1)
+
+    def _window(self, time: float, span: float) -> list[tuple[int, int, int]]:
+        """(chunk, lo, hi) of the samples in [time − span, time], oldest first (lock held);
+        touches only the chunks in the window."""
+        out = []
+        for c in range(len(self.t) - 1, -1, -1):
+            t = self.t[c]
+            if t[-1] < time - span:
+                break
+            if t[0] > time:
+                continue
+            out.append((c, int(np.searchsorted(t, time - span)), int(np.searchsorted(t, time, side="right"))))
+        return out[::-1]
+
     def ghost_at(self, time: float) -> tuple[np.ndarray, np.ndarray] | None:
         """Ghost body positions (B, 3) and quaternions (B, 4) at the last sample at or before
         ``time``, or None."""
         with self.lock:
             if not self.t:
                 return None
-            starts = [float(c[0]) for c in self.t]
-            c = max(0, int(np.searchsorted(starts, time, side="right")) - 1)
+            c, k = self._chunk_at(time)
             g = self.ghost[c]
-            if g is None:
-                return None
-            k = max(0, int(np.searchsorted(self.t[c], time, side="right")) - 1)
-            return g.body_pos[:, k], g.body_quat[:, k]
+            return None if g is None else (g.body_pos[:, k], g.body_quat[:, k])
 
     @property
     def t_last(self) -> float:
@@ -72,9 +87,7 @@ class Timeline:
         with self.lock:
             if not self.t:
                 return None
-            starts = [float(c[0]) for c in self.t]
-            c = max(0, int(np.searchsorted(starts, time, side="right")) - 1)
-            k = max(0, int(np.searchsorted(self.t[c], time, side="right")) - 1)
+            c, k = self._chunk_at(time)
             return self.frames[c], k, float(self.t[c][k]), self.y[c][k]
 
     def recent_overlay(self, time: float, span: float) -> np.ndarray | None:
@@ -83,39 +96,21 @@ class Timeline:
         with self.lock:
             if not any(g is not None for g in self.ghost_q):
                 return None
-            parts = []
-            for c in range(len(self.t) - 1, -1, -1):
-                t = self.t[c]
-                if t[-1] < time - span:
-                    break
-                if t[0] > time:
-                    continue
-                lo, hi = np.searchsorted(t, time - span), np.searchsorted(t, time, side="right")
-                g = self.ghost_q[c]
-                parts.append(g[lo:hi] if g is not None else np.full((hi - lo, self.model.n), np.nan))
-        if not parts:
-            return np.zeros((0, self.model.n))
-        return np.concatenate(parts[::-1])
+            parts = [self.ghost_q[c][lo:hi] if self.ghost_q[c] is not None else np.full((hi - lo, self.model.n), np.nan)
+                     for c, lo, hi in self._window(time, span)]
+        return np.concatenate(parts) if parts else np.zeros((0, self.model.n))
 
     def recent(self, time: float, span: float, body: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Times and states in [time − span, time] (for plots), or with ``body`` the times and
-        that body's positions (for trails). Touches only the chunks in the window."""
+        that body's positions (for trails)."""
         with self.lock:
-            ts, vs = [], []
-            for c in range(len(self.t) - 1, -1, -1):
-                t = self.t[c]
-                if t[-1] < time - span:
-                    break
-                if t[0] > time:
-                    continue
-                lo, hi = np.searchsorted(t, time - span), np.searchsorted(t, time, side="right")
-                ts.append(t[lo:hi])
-                vs.append(self.frames[c].body_pos[body][lo:hi] if body is not None else self.y[c][lo:hi])
+            window = self._window(time, span)
+            ts = [self.t[c][lo:hi] for c, lo, hi in window]
+            vs = [self.frames[c].body_pos[body][lo:hi] if body is not None else self.y[c][lo:hi] for c, lo, hi in window]
         if not ts:
             width = 3 if body is not None else self.model.state_size
             return np.zeros(0), np.zeros((0, width))
-        return np.concatenate(ts[::-1]), np.concatenate(vs[::-1])
-
+        return np.concatenate(ts), np.concatenate(vs)
 
 def fill(timeline: Timeline, current: Any, *, dt: float, y0: Any, method: str = "DOP853",
          ghost: bool = False) -> None:
