@@ -402,7 +402,8 @@ def _unperturbed_modes(model: Model, q0: np.ndarray, structural: Mapping[str, in
 
 
 def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "auto", order: int = 3,
-               ordering: str | Mapping[str, int] | None = None, within: float = 0.1, use_cache: bool = True) -> Asymptotic:
+               ordering: str | Mapping[str, int] | None = None, weights: Mapping[str, int] | None = None,
+               within: float = 0.1, use_cache: bool = True) -> Asymptotic:
     """Multiple scales for ``model`` about its equilibrium.
 
     Args:
@@ -419,6 +420,7 @@ def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "a
             its resonances too unless given), or weights to override (parameter → weight ≥ 1). A
             weight on a structural parameter (inertia, coupling, stiffness group) makes it a
             perturbation: the modes are then those of the linear system without it.
+        weights: weights applied on top of ``ordering`` (e.g. ``ordering="paper"`` with one change).
         within: relative detuning up to which near-resonances are listed in the table.
         use_cache: reuse a solution cached on disk for the same model, values and options.
     """
@@ -439,6 +441,8 @@ def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "a
             label = "paper: " + label
         else:
             raise InputError(f"ordering={ordering!r} is unknown; allowed: 'modal', 'paper' or a dict of weights")
+    if weights:
+        ordering = {**(ordering or {}), **weights}
     small_all = _small_parameters(model)
     values = {**model.parameters, **model.derived}
     structural = {k: v for k, v in (ordering or {}).items() if k not in small_all}

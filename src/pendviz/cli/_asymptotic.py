@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 
 from ..models import load_model
-from ._common import SET_OPTION, check_output, fail, parse_assignments, user_errors, write_atomic
+from ._common import SET_OPTION, check_output, declared_resonances, fail, parse_assignments, user_errors, write_atomic
 
 
 def asymptotic_command(
@@ -53,22 +53,10 @@ def asymptotic_command(
         for path, suffix in ((json_out, ".json"), (latex_out, ".tex")):
             if path is not None:
                 check_output(path, (suffix,))
-        declared: str | list[str] = "auto"
-        if resonance:
-            declared = "none" if [r.strip().lower() for r in resonance] == ["none"] else list(resonance)
         if ordering not in ("modal", "paper"):
             fail(f"--ordering {ordering!r} is unknown; allowed: modal, paper")
-        if ordering == "paper":
-            from ..asymptotics._api import PAPER_ORDERINGS
-
-            if m.id not in PAPER_ORDERINGS:
-                fail(f"--ordering paper: no printed ordering is known for {m.id}; allowed for: {', '.join(PAPER_ORDERINGS)}")
-            weights = {**PAPER_ORDERINGS[m.id][0], **weights}
-            if declared == "auto":
-                declared = list(PAPER_ORDERINGS[m.id][1])
-        result = asymptotic(m, resonances=declared, order=order, ordering=weights or None)
-        if ordering == "paper":
-            result.ordering_label = "paper: " + PAPER_ORDERINGS[m.id][2]
+        result = asymptotic(m, resonances=declared_resonances(resonance), order=order, ordering=ordering,
+                            weights=weights or None)
         text = result.text()
         doc = result.to_json() if json_out is not None else None
         tex = result.latex() if latex_out is not None else None

@@ -99,3 +99,11 @@ def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
 
 def stderr_is_terminal() -> bool:
     return sys.stderr.isatty()
+
+
+def declared_resonances(items: list[str] | None) -> str | list[str]:
+    """``--resonance`` values as the ``resonances`` argument: ``"auto"`` when none are given,
+    ``"none"`` for the non-resonant case."""
+    if not items:
+        return "auto"
+    return "none" if [r.strip().lower() for r in items] == ["none"] else list(items)

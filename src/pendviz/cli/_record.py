@@ -19,6 +19,7 @@ from ._common import (
     RTOL_OPTION,
     SET_OPTION,
     TRUNCATE_OPTION,
+    declared_resonances,
     fail,
     initial_state,
     parse_assignments,
@@ -71,8 +72,7 @@ def record_command(
         if asymptotic:
             from ..asymptotics import asymptotic as analyse
 
-            declared = ("none" if [r.strip().lower() for r in resonance] == ["none"] else list(resonance)) if resonance else "auto"
-            analysis = analyse(m, resonances=declared, order=order)
+            analysis = analyse(m, resonances=declared_resonances(resonance), order=order)
             for w in analysis.warnings:
                 typer.echo(f"warning: {w}", err=True)
         elif resonance:

@@ -12,7 +12,16 @@ import typer
 from rich.progress import BarColumn, Progress, TextColumn
 
 from ..models import load_model
-from ._common import SET_OPTION, TRUNCATE_OPTION, check_output, fail, parse_assignments, user_errors, write_atomic
+from ._common import (
+    SET_OPTION,
+    TRUNCATE_OPTION,
+    check_output,
+    declared_resonances,
+    fail,
+    parse_assignments,
+    user_errors,
+    write_atomic,
+)
 
 
 def parse_range(text: str, name: str = "--range") -> np.ndarray:
@@ -77,12 +86,9 @@ def frequency_response_command(
                 import matplotlib  # noqa: F401
             except ImportError:
                 fail("--png needs matplotlib; allowed: install pendviz[plots]")
-        declared: str | list[str] = "auto"
-        if resonance:
-            declared = "none" if [r.strip().lower() for r in resonance] == ["none"] else list(resonance)
         if ordering not in ("modal", "paper"):
             fail(f"--ordering {ordering!r} is unknown; allowed: modal, paper")
-        res = asymptotic(m, resonances=declared, order=order, ordering=ordering)
+        res = asymptotic(m, resonances=declared_resonances(resonance), order=order, ordering=ordering)
         for w in res.warnings:
             typer.echo(f"warning: {w}", err=True)
         curve = frequency_response(res, vary, values, points=len(values))
