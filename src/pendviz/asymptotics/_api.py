@@ -20,7 +20,7 @@ from ..solve import Trajectory
 from ._approximate import Reconstruction
 from ._expand import frequency_basis
 from ._msm import Scales, multiple_scales
-from ._resonance import Resonance, excitation_frequencies, mode_names
+from ._resonance import Resonance, excitation_frequencies, mode_names, names_by_share
 from ._resonance import resonances as find_resonances
 
 AUTO_WITHIN = 0.05
@@ -390,15 +390,9 @@ def _unperturbed_modes(model: Model, q0: np.ndarray, structural: Mapping[str, in
     if np.any(w2 <= 0):
         raise InputError(f"model {model.id}: without {', '.join(structural)} the linear system is not oscillatory")
     T = vecs.copy()
-    names: list[str] = []
     for j in range(T.shape[1]):
         T[:, j] /= T[int(np.argmax(np.abs(T[:, j]))), j]
-        share = np.abs(T[:, j] * (Mm @ T[:, j]))
-        for i in np.argsort(-share):
-            if model.coordinates[i] not in names:
-                names.append(model.coordinates[i])
-                break
-    return T, np.sqrt(w2), np.diag(T.T @ Mm @ T), names
+    return T, np.sqrt(w2), np.diag(T.T @ Mm @ T), names_by_share(T, Mm, model.coordinates)
 
 
 def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "auto", order: int = 3,

@@ -42,7 +42,6 @@ class Reconstruction:
         self.flow = [CompiledSeries(s, W, nvar) for s in sc.slow_flow()]
         self.eta = [CompiledSeries(S.add(*sc.eta[j]), W, nvar) for j in range(sc.r)]
         self.rate = [CompiledSeries(S.add(*sc.rates[j]), W, nvar) for j in range(sc.r)]
-        self.eta_orders = [[CompiledSeries(x, W, nvar) for x in sc.eta[j]] for j in range(sc.r)]
         self.z = CompiledSeries(S.add(*sc.junction), W, nvar) if sc.junction else None
         self.zd = CompiledSeries(S.add(*sc.junction_rates), W, nvar) if sc.junction else None
 

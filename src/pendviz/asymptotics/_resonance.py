@@ -41,14 +41,18 @@ def mode_names(model: Model) -> list[str]:
     """Each linear mode named by the coordinate that holds most of its kinetic energy
     (v_i (M0 v)_i), each coordinate used once."""
     lin = model.linearization()
-    M0 = model.mass_matrix(0.0, lin.q0)
+    return names_by_share(lin.modes, model.mass_matrix(0.0, lin.q0), model.coordinates)
+
+
+def names_by_share(modes: np.ndarray, mass: np.ndarray, coordinates: Sequence[str]) -> list[str]:
+    """Each mode (a column) named by the coordinate with the largest share v_i (M v)_i of its
+    kinetic energy, each coordinate used once."""
     names: list[str] = []
-    for j in range(lin.modes.shape[1]):
-        v = lin.modes[:, j]
-        order = np.argsort(-np.abs(v * (M0 @ v)))
-        for i in order:
-            if model.coordinates[i] not in names:
-                names.append(model.coordinates[i])
+    for j in range(modes.shape[1]):
+        v = modes[:, j]
+        for i in np.argsort(-np.abs(v * (mass @ v))):
+            if coordinates[i] not in names:
+                names.append(coordinates[i])
                 break
     return names
 

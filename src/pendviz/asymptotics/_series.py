@@ -91,10 +91,6 @@ def mul(a: Series, b: Series, weights: Sequence[float] | None = None, limit: flo
     return prune(out)
 
 
-def truncate(s: Series, weights: Sequence[float], limit: float) -> Series:
-    return {k: c for k, c in s.items() if weight(k[1], weights) <= limit + 1e-9}
-
-
 def split_constant(s: Series) -> tuple[complex, Series]:
     """The constant term (no frequency, no variable) and the rest."""
     c = 0j
@@ -151,8 +147,7 @@ def power(s: Series, exponent: float, weights: Sequence[float], limit: float, nf
     for k in range(kmax + 1):
         coeffs.append(binom / c**k)
         binom *= (exponent - k) / (k + 1)
-    base = c**exponent if exponent != int(exponent) or c.imag else complex(c.real**exponent)
-    return scale(_power_series(rest, coeffs, weights, limit, nfreq, nvar), base)
+    return scale(_power_series(rest, coeffs, weights, limit, nfreq, nvar), c**exponent)
 
 
 def conjugate(s: Series, swap: Sequence[int]) -> Series:

@@ -81,7 +81,28 @@ class ResponseCurve:
         }
 
 
-class SlowFlowSystem:
+class _CartesianFixedPoints:
+    """What both slow-flow systems share: the modes in declared relations (the others sit at
+    a = 0, an invariant set whose stability is their own damping), the variables (p, q of those
+    modes) and the amplitudes a_j of every mode at fixed points."""
+
+    def _set_modes(self, scales: Any) -> None:
+        r = scales.r
+        self.r = r
+        self.active = [j for j in range(r) if any(rel[j] for rel in scales.relations)] or list(range(r))
+        self.variables = [f"p{j + 1}" for j in self.active] + [f"q{j + 1}" for j in self.active]
+        self.amplitude_names = [f"a{j + 1}" for j in range(r)]
+
+    def amplitudes(self, x: np.ndarray) -> np.ndarray:
+        """a_j of every mode (zero for the modes left out) at fixed points ``x`` (N, 2·active)."""
+        x = np.atleast_2d(x)
+        k = len(self.active)
+        out = np.zeros((x.shape[0], self.r))
+        out[:, self.active] = np.sqrt(x[:, :k] ** 2 + x[:, k:] ** 2)
+        return out
+
+
+class SlowFlowSystem(_CartesianFixedPoints):
     """The Cartesian slow flow as numeric F(x, λ), its Jacobian and ∂F/∂λ for a varied parameter."""
 
     def __init__(self, result: Any, vary: str):
@@ -92,13 +113,8 @@ class SlowFlowSystem:
             raise InputError("the declared resonances have dependent mode parts: no Cartesian slow flow to "
                              "find steady states in; declare at most one relation per mode")
         self.result = result
-        r = result.scales.r
-        self.r = r
-        # modes in no declared relation sit at a = 0 (an invariant set); their own linear damping
-        # is their stability, so they are left out of the fixed-point system
-        self.active = [j for j in range(r) if any(rel[j] for rel in result.scales.relations)] or list(range(r))
-        self.variables = [f"p{j + 1}" for j in self.active] + [f"q{j + 1}" for j in self.active]
-        self.amplitude_names = [f"a{j + 1}" for j in range(r)]
+        self._set_modes(result.scales)
+        r = self.r
         syms = [sp.Symbol(v) for v in self.variables]
         params = dict(cart.parameters)
         model = result.model
@@ -157,13 +173,6 @@ class SlowFlowSystem:
     def dlam(self, x: np.ndarray, lam: float) -> np.ndarray:
         return np.array(self._dl(list(x), lam), dtype=float).reshape(-1)
 
-    def amplitudes(self, x: np.ndarray) -> np.ndarray:
-        """a_j of every mode (zero for the modes left out) at fixed points ``x`` (N, 2·active)."""
-        x = np.atleast_2d(x)
-        k = len(self.active)
-        out = np.zeros((x.shape[0], self.r))
-        out[:, self.active] = np.sqrt(x[:, :k] ** 2 + x[:, k:] ** 2)
-        return out
 
 
 def _thin(path: Path, points: int) -> Path:
@@ -333,7 +342,7 @@ def backbone(result: Any, mode: str, amplitudes: Sequence[float]) -> np.ndarray:
     return np.array(out)
 
 
-class RederivedFlow:
+class RederivedFlow(_CartesianFixedPoints):
     """The Cartesian slow flow for a *structural* varied parameter (a stiffness, a mass, …): the
     analysis is re-derived at Chebyshev points of the range and every numeric coefficient (and each
     detuning) is interpolated in the parameter, so F(x, λ) is smooth for continuation. Jacobians
@@ -349,11 +358,8 @@ class RederivedFlow:
         from ..asymptotics._slowflow import phase_rates
 
         sc = result.scales
-        self.r = sc.r
-        self.active = [j for j in range(sc.r) if any(rel[j] for rel in sc.relations)] or list(range(sc.r))
+        self._set_modes(sc)
         k = len(self.active)
-        self.variables = [f"p{j + 1}" for j in self.active] + [f"q{j + 1}" for j in self.active]
-        self.amplitude_names = [f"a{j + 1}" for j in range(sc.r)]
         self.vary = vary
         span = hi - lo
         self.lo, self.hi = lo - 0.02 * span, hi + 0.02 * span
@@ -428,12 +434,6 @@ class RederivedFlow:
         h = 1e-7 * max(1.0, abs(lam), self.hi - self.lo)
         return (self.F(x, lam + h) - self.F(x, lam - h)) / (2 * h)
 
-    def amplitudes(self, x: np.ndarray) -> np.ndarray:
-        x = np.atleast_2d(x)
-        k = self._k
-        out = np.zeros((x.shape[0], self.r))
-        out[:, self.active] = np.sqrt(x[:, :k] ** 2 + x[:, k:] ** 2)
-        return out
 
 
 def _system(result: Any, vary: str, lo: float, hi: float) -> Any:

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from typing import Any
+
 import numpy as np
 
 
@@ -31,16 +33,18 @@ class Stability:
         return self.stable_eigen == self.stable_rh
 
 
+def hurwitz_rows(c: list, one: Any = 1.0, zero: Any = 0.0) -> list[list[Any]]:  # type: ignore[type-arg]
+    """The Hurwitz matrix of s^n + c_1 s^(n−1) + … + c_n, entry (i, j) = a_{2j−i} (1-based, a_0 = 1),
+    as rows of whatever number type ``c`` holds (floats, mpmath)."""
+    n = len(c)
+    a = [one] + list(c)
+    return [[a[2 * (j + 1) - (i + 1)] if 0 <= 2 * (j + 1) - (i + 1) <= n else zero for j in range(n)] for i in range(n)]
+
+
 def hurwitz_determinants(c: np.ndarray) -> np.ndarray:
     """Δ_1 … Δ_n of the monic polynomial s^n + c_1 s^(n−1) + … + c_n (``c`` = c_1 … c_n)."""
-    n = len(c)
-    a = np.concatenate([[1.0], c])  # a_0 = 1, a_k = c_k
-
-    def coef(k: int) -> float:
-        return float(a[k]) if 0 <= k <= n else 0.0
-
-    H = np.array([[coef(2 * (j + 1) - (i + 1)) for j in range(n)] for i in range(n)])
-    return np.array([np.linalg.det(H[:k, :k]) for k in range(1, n + 1)])
+    H = np.array(hurwitz_rows([float(x) for x in c]))
+    return np.array([np.linalg.det(H[:k, :k]) for k in range(1, len(c) + 1)])
 
 
 def _charpoly_mp(A: np.ndarray, dps: int = 60) -> list:  # type: ignore[type-arg]
@@ -65,17 +69,11 @@ def _charpoly_mp(A: np.ndarray, dps: int = 60) -> list:  # type: ignore[type-arg
 def _hurwitz_positive(c: list) -> bool:  # type: ignore[type-arg]
     import mpmath
 
-    n = len(c)
     with mpmath.workdps(60):
-        a = [mpmath.mpf(1)] + list(c)
-
-        def coef(k: int):  # type: ignore[no-untyped-def]
-            return a[k] if 0 <= k <= n else mpmath.mpf(0)
-
-        H = mpmath.matrix([[coef(2 * (j + 1) - (i + 1)) for j in range(n)] for i in range(n)])
         if any(ck <= 0 for ck in c):
             return False
-        return all(mpmath.det(H[:k, :k]) > 0 for k in range(1, n + 1))
+        H = mpmath.matrix(hurwitz_rows(c, mpmath.mpf(1), mpmath.mpf(0)))
+        return all(mpmath.det(H[:k, :k]) > 0 for k in range(1, len(c) + 1))
 
 
 def stability(J: np.ndarray, tol: float = 1e-10) -> Stability:
@@ -103,9 +101,7 @@ def _float_verdict(A: np.ndarray, rho: float, margin: float = 1e-6) -> bool | No
     by ``margin`` relative to its size (else None)."""
     n = len(A)
     c = np.real(np.poly(A))[1:] / rho ** np.arange(1, n + 1)
-    a = np.concatenate([[1.0], c])
-    H = np.array([[a[2 * (j + 1) - (i + 1)] if 0 <= 2 * (j + 1) - (i + 1) <= n else 0.0 for j in range(n)]
-                  for i in range(n)])
+    H = np.array(hurwitz_rows([float(x) for x in c]))
     clear = True
     for k in range(1, n + 1):
         sub = H[:k, :k]
