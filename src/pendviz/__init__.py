@@ -21,7 +21,25 @@ from .solve import simulate_batch as simulate_batch
 
 from . import replay as replay  # noqa: E402  (reads recordings; imports rerun/mcap lazily)
 
+_LAZY = {
+    "asymptotic": ("asymptotics", "asymptotic"),
+    "frequency_response": ("steady", "frequency_response"),
+    "numerical_sweeps": ("steady", "numerical_sweeps"),
+    "lyapunov": ("chaos", "lyapunov"),
+}
+
+
+def __getattr__(name: str):  # type: ignore[no-untyped-def]
+    """The analysis entry points, imported on first use (they pull in scipy and sympy)."""
+    if name in _LAZY:
+        import importlib
+
+        module, attr = _LAZY[name]
+        return getattr(importlib.import_module(f"{__name__}.{module}"), attr)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 __all__ = [
-    "InputError", "Linearization", "METHODS", "Model", "ModelDefinition", "Trajectory", "__version__",
+    "InputError", "Linearization", "asymptotic", "frequency_response", "lyapunov", "numerical_sweeps", "METHODS", "Model", "ModelDefinition", "Trajectory", "__version__",
     "build_model", "integrate", "load_model", "models", "replay", "simulate", "simulate_batch",
 ]

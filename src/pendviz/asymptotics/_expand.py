@@ -77,6 +77,16 @@ def frequency_basis(model: Model) -> dict[str, float]:
     return out
 
 
+def frequency_slopes(model: Model, vary: str) -> dict[str, float]:
+    """d(frequency)/d(vary) for each frequency of :func:`frequency_basis` (finite difference
+    through the model's derived values, e.g. trbp's P3 = ϖ + σ3)."""
+    base = model.parameters[vary]
+    h = 1e-6 * max(1.0, abs(base))
+    w0 = frequency_basis(model)
+    w1 = frequency_basis(model.with_parameters(**{vary: base + h}))
+    return {k: (w1[k] - w0[k]) / h for k in w0}
+
+
 class _Evaluator:
     """Evaluates a sympy tree in series (memoized on nodes)."""
 

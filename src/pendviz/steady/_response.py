@@ -121,13 +121,10 @@ class SlowFlowSystem(_CartesianFixedPoints):
         lam = sp.Symbol("__lambda")
         subs: dict[Any, Any] = {}
         if vary in model.parameters and model.parameter_info[vary].role in ("frequency",):
-            base = model.parameters[vary]
-            h = 1e-6 * max(1.0, abs(base))
-            from ..asymptotics._expand import frequency_basis
+            from ..asymptotics._expand import frequency_slopes
 
-            w0 = np.array(list(frequency_basis(model).values()))
-            w1 = np.array(list(frequency_basis(model.with_parameters(**{vary: base + h})).values()))
-            dW = (w1 - w0) / h
+            base = model.parameters[vary]
+            dW = np.array(list(frequency_slopes(model, vary).values()))
             nm = len(result.frequencies)
             for k, rel in enumerate(result.scales.relations):
                 slope = float(np.dot(rel[nm:], dW))

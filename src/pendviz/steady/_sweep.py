@@ -79,15 +79,12 @@ def measured_frequency(model: Any, vary: str) -> str:
     e.g. trbp's P3 for σ3), else the first active excitation."""
     from .._errors import InputError
     from ..asymptotics import excitation_frequencies
-    from ..asymptotics._expand import frequency_basis
+    from ..asymptotics._expand import frequency_slopes
 
     exc = excitation_frequencies(model)
     if model.parameter_info[vary].role == "frequency":
-        base = frequency_basis(model)
-        h = 1e-6 * max(1.0, abs(model.parameters[vary]))
-        moved = frequency_basis(model.with_parameters(**{vary: model.parameters[vary] + h}))
-        for name, value in base.items():
-            if name in exc and moved[name] != value:
+        for name, slope in frequency_slopes(model, vary).items():
+            if name in exc and slope != 0:
                 return name
     if not exc:
         raise InputError(f"{model.id} has no active excitation: nothing to measure a response at")
