@@ -110,7 +110,10 @@ def throughput(model_id: str, n: int, folder: Path, rate: float = 30.0) -> list[
     arrows at the default display rate of 30 per model time unit."""
     model = pendviz.load_model(model_id)
     t_end = (n - 1) / rate
-    pendviz.simulate(model, t_end=1.0, dt=1 / rate)  # load the compiled kernels outside the timing
+    # compiled kernels loaded and rerun, foxglove and the schemas imported outside the timings, as
+    # they are for the floors (importing rerun alone takes ~0.5 s: startup is bench_startup's)
+    pendviz.simulate(model, t_end=1.0, dt=1 / rate)
+    record(model, t_end=1.0, dt=1 / rate, out=folder / "warm-up")
     t0 = time.perf_counter()
     pendviz.simulate(model, t_end=t_end, dt=1 / rate)
     sim = time.perf_counter() - t0
