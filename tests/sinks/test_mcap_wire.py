@@ -85,3 +85,27 @@ def test_spring_updates_parse_as_the_api_builds_them() -> None:
             for x, y, z in pts.tolist():
                 line.points.add(x=x, y=y, z=z)
         assert su.SceneUpdate.FromString(data) == api
+
+
+def test_trail_segments_with_lifetime_and_per_frame_id_parse_as_the_api_builds_them() -> None:
+    """A trail segment: an entity whose id (the step) is joined in per frame and that Foxglove drops
+    after its lifetime."""
+    from pendviz.sinks._mcap import TRAIL_LIFETIME_NS, McapSink, _foxglove, _LineEntities, _points_fields
+
+    _, _, su = _foxglove()
+    segment = np.random.default_rng(6).normal(size=(2, 9, 3))
+    encoded = _LineEntities(su, [(None, (255, 120, 80, 255), 0.003, 0)], TRAIL_LIFETIME_NS)
+    for k, (ns, step) in enumerate([(EPOCH_NS, 0), (EPOCH_NS + 123_456_789_012, 2**40)]):
+        entity_id = f"world/plane/trails/link3/{step}"
+        data = encoded.update(_timestamp_payloads(np.array([ns]))[0], [_points_fields(segment)[k]], [entity_id])
+        api = su.SceneUpdate()
+        e = api.entities.add(frame_id="world/plane", id=entity_id, frame_locked=True)
+        e.timestamp.seconds, e.timestamp.nanos = divmod(ns, 1_000_000_000)
+        e.lifetime.seconds, e.lifetime.nanos = divmod(TRAIL_LIFETIME_NS, 1_000_000_000)
+        line = e.lines.add(type=0, thickness=0.003)
+        line.pose.orientation.w = 1.0
+        McapSink._color(line.color, (255, 120, 80, 255))
+        for x, y, z in segment[k].tolist():
+            line.points.add(x=x, y=y, z=z)
+        assert su.SceneUpdate.FromString(data) == api
+        assert api.entities[0].lifetime.seconds == 3

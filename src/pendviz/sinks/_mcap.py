@@ -128,30 +128,41 @@ def _timestamp_key() -> bytes:
 
 class _LineEntities:
     """``SceneUpdate`` bytes of entities that each hold one line whose points change from frame to
-    frame (the springs and dampers): every constant part serialized once by the protobuf API, the
-    timestamp and the points (from :func:`_points_fields`) joined in per frame."""
+    frame (springs, dampers, trail segments, load arrows): every constant part serialized once by
+    the protobuf API, the timestamp, the points (from :func:`_points_fields`) and, for lines
+    declared without an id, the entity id joined in per frame. ``lifetime_ns`` > 0 gives every
+    entity that lifetime (Foxglove drops it after)."""
 
-    def __init__(self, su: Any, lines: list[tuple[str, tuple[int, int, int, int], float, int]]) -> None:
+    def __init__(self, su: Any, lines: list[tuple[str | None, tuple[int, int, int, int], float, int]],
+                 lifetime_ns: int = 0) -> None:
         from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
 
         entity, update = su.SceneEntity.DESCRIPTOR, su.SceneUpdate.DESCRIPTOR
         self._entity_key = _wire.key(update, "entities", _wire.LENGTH_DELIMITED)
         self._line_key = _wire.key(entity, "lines", _wire.LENGTH_DELIMITED)
+        self._id = lambda entity_id: _wire.delimited(entity, "id", entity_id.encode())
         self._heads = []
         for entity_id, rgba, width, kind in lines:
-            head = su.SceneEntity(frame_id="world/plane", id=entity_id, frame_locked=True).SerializeToString()
+            e = su.SceneEntity(frame_id="world/plane", frame_locked=True)
+            if entity_id is not None:
+                e.id = entity_id
+            if lifetime_ns:
+                e.lifetime.seconds, e.lifetime.nanos = divmod(lifetime_ns, 1_000_000_000)
             line = LinePrimitive(type=kind, thickness=width)
             line.pose.orientation.w = 1.0
             McapSink._color(line.color, rgba)
-            self._heads.append((head, line.SerializeToString()))
+            self._heads.append((e.SerializeToString(), line.SerializeToString()))
         self._stamp = lambda payload: _wire.delimited(entity, "timestamp", payload)
 
-    def update(self, stamp_payload: bytes, points: list[bytes]) -> bytes:
-        """One ``SceneUpdate`` at a time (a Timestamp message) with each line's encoded points."""
+    def update(self, stamp_payload: bytes, points: list[bytes], ids: list[str] | None = None) -> bytes:
+        """One ``SceneUpdate`` at a time (a Timestamp message) with each line's encoded points
+        (and, for the lines declared without one, its entity id from ``ids``)."""
         stamp = self._stamp(stamp_payload)
         out = []
-        for (head, line_head), pts in zip(self._heads, points):
+        for j, ((head, line_head), pts) in enumerate(zip(self._heads, points)):
             body = head + stamp + self._line_key + varint(len(line_head) + len(pts)) + line_head + pts
+            if ids is not None:
+                body += self._id(ids[j])
             out.append(self._entity_key + varint(len(body)) + body)
         return b"".join(out)
 
@@ -192,6 +203,10 @@ class McapSink:
         self._ft, self._lg, self._su = ft, lg, su
         self._springs = _LineEntities(su, [(s.path, (230, 230, 230, 255), 0.006 * spec.length, 0) for s in spec.springs]
                                       + [(d.path, (120, 120, 140, 255), 0.012 * spec.length, 2) for d in spec.dampers])
+        # Each trail segment is a separate entity that lives TRAIL_LIFETIME_NS: the 3D panel shows
+        # the recent path.
+        self._trail = _LineEntities(su, [(None, (255, 120, 80, 255), 0.003 * spec.length, 0)], TRAIL_LIFETIME_NS)
+        self._loads = _LineEntities(su, [("world/plane/loads", (80, 200, 120, 255), 0.01 * spec.length, 2)])
         context = foxglove.Context()
         self._context = context  # the channels close when their context is collected
         options = MCAPWriteOptions(compression=MCAPCompression.Zstd, chunk_size=CHUNK_SIZE)
@@ -282,7 +297,7 @@ class McapSink:
 
     # --- streaming --------------------------------------------------------------------------
     def write(self, piece: Piece) -> None:
-        su, spec, info = self._su, self.spec, self.info
+        spec, info = self.spec, self.info
         f = piece.frames
         ns_array = EPOCH_NS + time_ns(piece.t)
         ns_all = ns_array.tolist()
@@ -318,8 +333,6 @@ class McapSink:
         coils = [_points_fields(c) for c in spring_strips_many(spec, f, piece.display)]
         dashpots = [_points_fields(np.asarray(d).reshape(piece.display.size, -1, 3))
                     for d in damper_segments(spec, f, piece.display)]
-        # Each trail segment is a separate entity that lives TRAIL_LIFETIME_NS: the 3D panel shows
-        # the recent path.
         trail_frames = [k for k in piece.display.tolist() if k in piece.trail]
         pieces = trail_segments(piece)
         segments = dict(zip([k for k, _ in pieces], _points_fields([p for _, p in pieces])))
@@ -330,38 +343,17 @@ class McapSink:
             ends[:, 0::2] = f.load_origin[:, tk].transpose(1, 0, 2)
             ends[:, 1::2] = (f.load_origin[:, tk] + f.load_vector[:, tk]).transpose(1, 0, 2)
             loads = dict(zip(trail_frames, _points_fields(ends)))
+        log_springs, log_trails, log_loads = (self._channels[c].log for c in ("/springs", "/trails", "/loads"))
+        trail_id = f"world/plane/trails/{spec.trail_body}/"
         for i, k in enumerate(piece.display.tolist()):
             ns = ns_all[k]
-            t = float(piece.t[k])
             if spec.springs:
-                self._channels["/springs"].log(self._springs.update(stamps[k], [c[i] for c in coils] + [d[i] for d in dashpots]),
-                                               log_time=ns)
+                log_springs(self._springs.update(stamps[k], [c[i] for c in coils] + [d[i] for d in dashpots]), log_time=ns)
             if k in segments:
-                update = su.SceneUpdate()
-                e = self._line(ns, f"world/plane/trails/{spec.trail_body}/{piece.step0 + k}", segments[k],
-                               (255, 120, 80, 255), 0.003 * spec.length)
-                e.lifetime.seconds, e.lifetime.nanos = divmod(TRAIL_LIFETIME_NS, 1_000_000_000)
-                update.entities.append(e)
-                self._put("/trails", update, t, ns)
+                log_trails(self._trail.update(stamps[k], [segments[k]], [trail_id + str(piece.step0 + k)]), log_time=ns)
             if k in loads:
-                update = su.SceneUpdate()
-                update.entities.append(self._line(ns, "world/plane/loads", loads[k], (80, 200, 120, 255),
-                                                  0.01 * spec.length, kind=2))
-                self._put("/loads", update, t, ns)
+                log_loads(self._loads.update(stamps[k], [loads[k]]), log_time=ns)
         self._writer.flush()
-
-    def _line(self, ns: int, entity_id: str, points: bytes, rgba: tuple[int, int, int, int], width: float,
-              kind: int = 0) -> Any:
-        """A scene entity with one line (``kind`` 0 LINE_STRIP, 2 LINE_LIST) in the plane frame;
-        ``points`` as encoded by ``_points_fields``."""
-        su = self._su
-        e = su.SceneEntity(frame_id="world/plane", id=entity_id, frame_locked=True)
-        e.timestamp.seconds, e.timestamp.nanos = divmod(ns, 1_000_000_000)
-        line = e.lines.add(type=kind, thickness=width)
-        line.pose.orientation.w = 1.0
-        line.MergeFromString(points)
-        self._color(line.color, rgba)
-        return e
 
     def event(self, t: float, level: str, text: str) -> None:
         if self._writer is None:
