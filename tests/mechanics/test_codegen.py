@@ -9,7 +9,7 @@ import numpy as np
 import sympy as sp
 
 import pendviz
-from pendviz.mechanics._codegen import _trig_of_sums_expanded
+from pendviz.mechanics._codegen import _pythagoras, _trig_of_sums_expanded
 
 
 def test_trig_of_sums_is_expanded_exactly_and_high_multiples_are_kept() -> None:
@@ -31,3 +31,57 @@ def test_trbp_kernel_calls_sine_and_cosine_of_coordinates_only() -> None:
     angles = {arg for arg in arguments if arg.startswith("q_")}
     assert angles == {"q_0", "q_1", "q_2"}
     assert len(arguments) == 6 + 3  # sin and cos of the three angles, cos of the three moments' phases
+
+
+def test_pythagorean_sums_reduce_exactly_and_only_with_equal_coefficients() -> None:
+    """c·sin²x + c·cos²x is c (kinetic energies leave l²(sin²q + cos²q)q'² behind); with different
+    coefficients nothing changes; the result equals the input at random points."""
+    x, y, a, b = sp.symbols("x y a b", real=True)
+    assert _pythagoras(a * sp.sin(x) ** 2 + a * sp.cos(x) ** 2 + b) == a + b
+    assert _pythagoras(sp.sin(x) ** 2 + sp.cos(x) ** 2) == 1
+    assert _pythagoras(a * sp.sin(x) ** 2 + b * sp.cos(x) ** 2) == a * sp.sin(x) ** 2 + b * sp.cos(x) ** 2
+    assert _pythagoras(a * sp.sin(x) ** 2 + a * sp.cos(y) ** 2) == a * sp.sin(x) ** 2 + a * sp.cos(y) ** 2
+    expr = sp.cos(y) * (a * sp.sin(x) ** 2 * sp.cos(y) ** 2 + a * sp.cos(x) ** 2 * sp.cos(y) ** 2
+                        + b * sp.sin(y) ** 2 + b * sp.cos(y) ** 2 + sp.sin(x) ** 2)
+    out = _pythagoras(expr)
+    assert sp.count_ops(out) < sp.count_ops(expr)
+    f, g = sp.lambdify((x, y, a, b), expr), sp.lambdify((x, y, a, b), out)
+    for values in np.random.default_rng(1).uniform(-3, 3, size=(20, 4)):
+        assert abs(f(*values) - g(*values)) < 1e-12
+
+
+def _parameter_only_parts(source: str, function: str, n_parameters: int) -> list[str]:
+    """The lines of ``function``'s body with a subexpression of the model's own parameters
+    (p_0 … p_{n-1}) alone, or a sum or product with two or more of them among its terms."""
+    body = source[source.index(f"def {function}"):]
+    body = body[: body.find("\ndef ", 1) if "\ndef " in body[1:] else None]
+    params = {sp.Symbol(f"p_{k}") for k in range(n_parameters)}
+    found = []
+    for line in body.splitlines()[1:]:
+        target, _, rhs = line.strip().partition(" = ")
+        if not rhs or target.startswith("p_") or "[" in rhs:
+            continue
+        expr = sp.sympify(rhs)
+        for node in sp.preorder_traversal(expr):
+            if isinstance(node, (sp.Add, sp.Mul)) and sum(a in params for a in node.args) >= 2 or (
+                    not node.is_Atom and node.free_symbols and node.free_symbols <= params):
+                found.append(f"{target} = {rhs}")
+                break
+    return found
+
+
+def test_parameter_only_terms_are_computed_once_per_trajectory_not_per_evaluation() -> None:
+    """The compiled right-hand side reads sums, products and functions of parameters alone from
+    the parameter array (``parameter_terms`` evaluates them once), and gives the numpy model's
+    right-hand side with them."""
+    from pendviz.solve import _compiled
+
+    for model_id in ("trbp", "triple-pendulum", "spring-pendulum"):
+        m = pendviz.load_model(model_id)
+        source = m._compiled.kernel_path.read_text()
+        assert "def parameter_terms" in source
+        assert _parameter_only_parts(source, "rhs_into", len(m._p)) == [], model_id
+        p = _compiled.parameters(m)
+        assert p.size > len(m._p)
+        y = np.random.default_rng(2).uniform(-1, 1, m.state_size)
+        assert np.allclose(_compiled.rhs(m, 0.7, y), m.rhs(0.7, y), rtol=1e-12, atol=1e-12)

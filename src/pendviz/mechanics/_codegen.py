@@ -30,13 +30,119 @@ def _trig_of_sums_expanded(expr: Any) -> Any:
     return expr.xreplace({a: e for a, e in expanded.items() if sp.count_ops(e) <= _MAX_EXPANDED_OPS})
 
 
+def _pythagoras(expr: Any) -> Any:
+    """``expr`` with c·sin²x + c·cos²x replaced by c in every sum (kinetic energies leave
+    l²(sin²q + cos²q)q'² in the mass matrix and the forcing). Local to each sum: nothing is
+    expanded."""
+
+    def squares(term: Any) -> list[tuple[Any, Any, Any]]:
+        factors = sp.Mul.make_args(term)
+        out = []
+        for j, f in enumerate(factors):
+            if f.is_Pow and f.exp == 2 and isinstance(f.base, (sp.sin, sp.cos)):
+                out.append((f.base.func, f.base.args[0], sp.Mul(*factors[:j], *factors[j + 1:])))
+        return out
+
+    def reduce(add: Any) -> Any:
+        terms = list(add.args)
+        cosines: dict[tuple[Any, Any], list[int]] = {}
+        for i, term in enumerate(terms):
+            for func, x, c in squares(term):
+                if func is sp.cos:
+                    cosines.setdefault((x, c), []).append(i)
+        used: set[int] = set()
+        merged = []
+        for i, term in enumerate(terms):
+            if i in used:
+                continue
+            for func, x, c in squares(term):
+                partner = next((j for j in cosines.get((x, c), []) if j not in used and j != i), None)
+                if func is sp.sin and partner is not None:
+                    used.update((i, partner))
+                    merged.append(c)
+                    break
+        if not merged:
+            return add
+        return sp.Add(*merged, *(t for i, t in enumerate(terms) if i not in used))
+
+    return expr.replace(lambda e: e.is_Add, reduce)
+
+
 _MAX_EXPANDED_OPS = 19
 """Largest expansion kept (operations): sin(a − b) has 7, cos(a + b + c) 19 (kept), cos(10x) 20 (not)."""
 
 
-def _cse(outputs: Sequence[Any], prefix: str) -> tuple[list[tuple[Any, Any]], list[Any]]:
-    """Common subexpressions of ``outputs`` (after expanding trigonometric functions of sums)."""
-    exprs = [_trig_of_sums_expanded(sp.sympify(o)) for o in outputs]
+class _ParameterTerms:
+    """The kernels' subexpressions that depend on the parameters alone — sin of an equilibrium
+    angle, (1 + μ)·m, the product of two parameters multiplying a state term — named ``p_k`` for
+    k ≥ the number of parameters, so that the compiled code reads them from the parameter array
+    instead of recomputing them at every evaluation. :meth:`source` is the function
+    ``parameter_terms(p)`` that evaluates them once per trajectory."""
+
+    def __init__(self, params: Sequence[sp.Symbol]) -> None:
+        self.params = list(params)
+        self._set = set(self.params)
+        self.terms: dict[Any, sp.Symbol] = {}
+        self._memo: dict[Any, Any] = {}
+
+    def _fixed(self, e: Any) -> bool:
+        symbols = e.free_symbols
+        return bool(symbols) and symbols <= self._set
+
+    def _name(self, e: Any) -> sp.Symbol:
+        if e.is_Symbol:
+            return e
+        if e not in self.terms:
+            self.terms[e] = sp.Symbol(f"p_{len(self.params) + len(self.terms)}")
+        return self.terms[e]
+
+    def hoist(self, e: Any) -> Any:
+        """``e`` with its largest parameter-only subexpressions (and parameter-only factors of
+        products and terms of sums) replaced by their names."""
+        if e.is_Atom:
+            return e
+        if e in self._memo:
+            return self._memo[e]
+        if self._fixed(e):
+            out: Any = self._name(e)
+        elif isinstance(e, (sp.Add, sp.Mul)):
+            fixed = [a for a in e.args if self._fixed(a)]
+            # a coefficient joins the term, but a sign stays outside (−p·x and p·x share p·x)
+            numbers = [a for a in e.args if a.is_Number and (isinstance(e, sp.Add) or abs(a) != 1)]
+            if fixed:
+                fixed = [self._name(e.func(*fixed, *numbers))]
+            else:
+                numbers = []
+            rest = [self.hoist(a) for a in e.args if not (self._fixed(a) or a in numbers)]
+            out = e.func(*fixed, *rest)
+        else:
+            out = e.func(*(self.hoist(a) for a in e.args))
+        self._memo[e] = out
+        return out
+
+    def header(self) -> list[str]:
+        """Lines reading every term from the parameter array."""
+        return [f"    {s} = p[{len(self.params) + k}]" for k, s in enumerate(self.terms.values())]
+
+    def source(self) -> str:
+        """``def parameter_terms(p)``: the tuple of the terms' values for parameters ``p``."""
+        printer = _Printer()
+        lines = ["def parameter_terms(p):"]
+        if not self.terms:
+            return "\n".join(lines + ["    return ()"]) + "\n"
+        lines += [f"    {s} = p[{k}]" for k, s in enumerate(self.params)]
+        replacements, reduced = sp.cse(list(self.terms), symbols=sp.numbered_symbols("_t"), optimizations="basic")
+        lines += [f"    {printer.doprint(a)} = {printer.doprint(b)}" for a, b in replacements]
+        lines.append(f"    return ({', '.join(printer.doprint(r) for r in reduced)},)")
+        return "\n".join(lines) + "\n"
+
+
+def _cse(outputs: Sequence[Any], prefix: str, terms: _ParameterTerms | None = None) -> tuple[list[tuple[Any, Any]], list[Any]]:
+    """Common subexpressions of ``outputs`` (after expanding trigonometric functions of sums and,
+    given ``terms``, naming their parameter-only subexpressions)."""
+    exprs = [_pythagoras(_trig_of_sums_expanded(sp.sympify(o))) for o in outputs]
+    if terms is not None:
+        exprs = [terms.hoist(e) for e in exprs]
     return sp.cse(exprs, symbols=sp.numbered_symbols(prefix), optimizations="basic")
 
 
@@ -94,8 +200,10 @@ def _function(
     return "\n".join(lines) + "\n"
 
 
-def _into(name: str, arrays: list[tuple[str, list[sp.Symbol]]], outputs: list[Any], out: str) -> str:
-    """``def name(t, <arrays...>, p, out)`` writing ``outputs`` into ``out`` (with CSE)."""
+def _into(name: str, arrays: list[tuple[str, list[sp.Symbol]]], outputs: list[Any], out: str,
+          terms: _ParameterTerms | None = None) -> str:
+    """``def name(t, <arrays...>, p, out)`` writing ``outputs`` into ``out`` (with CSE; given
+    ``terms``, parameter-only subexpressions read from ``p`` after the parameters)."""
     printer = _Printer()
     rename: dict[sp.Symbol, sp.Symbol] = {}
     header = []
@@ -104,9 +212,9 @@ def _into(name: str, arrays: list[tuple[str, list[sp.Symbol]]], outputs: list[An
             rename[s] = sp.Symbol(f"{arg}_{k}")
             header.append(f"    {arg}_{k} = {arg}[{k}]")
     exprs = [sp.sympify(o).xreplace(rename) for o in outputs]
-    replacements, reduced = _cse(exprs, "_x")
+    replacements, reduced = _cse(exprs, "_x", terms)
     args = ", ".join(["t"] + [a for a, _ in arrays] + [out])
-    lines = [f"def {name}({args}):", *header]
+    lines = [f"def {name}({args}):", *header, *(terms.header() if terms else [])]
     lines += [f"    {printer.doprint(a)} = {printer.doprint(b)}" for a, b in replacements]
     lines += [f"    {out}[{i}] = {printer.doprint(r)}" for i, r in enumerate(reduced)]
     return "\n".join(lines) + "\n"
@@ -125,16 +233,18 @@ def junction_kernel_source(d: Derivation) -> str:
     g = (N.T * d.forcing)[0]
     dg = (N.T * d.forcing.jacobian(d.q))  # ∂g/∂q as a row
     qd = sp.Matrix(d.qd)
+    terms = _ParameterTerms([sp.Symbol(f"p_{k}") for k in range(len(d.params))])
     parts = [
         # the algebraic junction's Newton projection needs g = N·f, Nᵀ(∂f/∂q)N and Nᵀ(∂f/∂q)q'
-        _into("junction_terms_into", qqdp, [g, (dg * N)[0], (dg * qd)[0]], "out"),
-        _junction_reduction_source(d, n_vec, G),
+        _into("junction_terms_into", qqdp, [g, (dg * N)[0], (dg * qd)[0]], "out", terms),
+        _junction_reduction_source(d, n_vec, G, terms),
         f"import numpy as _np0\n_N = _np0.array({n_vec!r})\n_G = _np0.array({G!r})\n",
+        terms.source(),
     ]
     return "# Generated by pendviz.mechanics: junction kernels. Do not edit.\nfrom math import *\n\n" + "\n".join(parts)
 
 
-def _junction_reduction_source(d: Derivation, n_vec: list[float], G: list[list[float]]) -> str:
+def _junction_reduction_source(d: Derivation, n_vec: list[float], G: list[list[float]], terms: _ParameterTerms) -> str:
     """Straight-line kernels of the massless-junction right-hand side, state y = (q, u) with
     q' = G u + λ N:
 
@@ -159,16 +269,18 @@ def _junction_reduction_source(d: Derivation, n_vec: list[float], G: list[list[f
         lines.append("    return (nan, 0.0)")
     else:
         lines += [f"    q_{i} = y[{i}]" for i in range(n)] + [f"    u_{a} = y[{n + a}]" for a in range(k)] + params
-        replacements, (g0, g1) = _cse([g.subs(lam, 0), sp.trigsimp(slope)], "_w")
+        replacements, (g0, g1) = _cse([g.subs(lam, 0), sp.trigsimp(slope)], "_w", terms)
+        lines += terms.header()
         lines += [f"    {printer.doprint(a)} = {printer.doprint(b)}" for a, b in replacements]
         lines.append(f"    return ({printer.doprint(g0)}, {printer.doprint(g1)})")
     qd_sym = [sp.Symbol(f"qd_{i}") for i in range(n)]
     rename.update({s: qd_sym[i] for i, s in enumerate(d.qd)})
     reduced_mass = (Ge.T * d.mass * Ge).xreplace(rename).applyfunc(sp.trigsimp)
     reduced_force = (Ge.T * d.forcing).xreplace(rename)
-    replacements, reduced = _cse(list(reduced_mass) + list(reduced_force), "_x")
+    replacements, reduced = _cse(list(reduced_mass) + list(reduced_force), "_x", terms)
     body = ["def reduced_accel_into(t, q, qd, p, out):"]
     body += [f"    q_{i} = q[{i}]" for i in range(n)] + [f"    qd_{i} = qd[{i}]" for i in range(n)] + params
+    body += terms.header()
     body += [f"    {printer.doprint(a)} = {printer.doprint(b)}" for a, b in replacements]
     body += _solve_lines(printer, reduced, k)
     body += [f"    out[{a}] = _s{a}" for a in range(k)]
@@ -176,8 +288,10 @@ def _junction_reduction_source(d: Derivation, n_vec: list[float], G: list[list[f
 
 def kernel_source(d: Derivation) -> str:
     """Array-based kernels for compiled integrators (numba): ``rhs_into(t, y, p, dy)`` writes
-    dy/dt of the state y = (q, q') into ``dy``. Plain Python over floats and arrays, so the same
-    text runs uncompiled too."""
+    dy/dt of the state y = (q, q') into ``dy``, ``jac_into(t, y, p, J)`` its Jacobian, and
+    ``parameter_terms(p)`` the parameter-only subexpressions that both read from ``p`` after the
+    parameters (so ``p`` is the parameters followed by ``parameter_terms`` of them). Plain Python
+    over floats and arrays, so the same text runs uncompiled too."""
     n = len(d.q)
     printer = _Printer()
     rename: dict[sp.Symbol, sp.Symbol] = {}
@@ -191,8 +305,15 @@ def kernel_source(d: Derivation) -> str:
     for k, s in enumerate(d.params):
         rename[s] = sp.Symbol(f"p_{k}")
         header.append(f"    p_{k} = p[{k}]")
+    terms = _ParameterTerms([rename[s] for s in d.params])
     outputs = [sp.sympify(o).xreplace(rename) for o in list(d.mass) + list(d.forcing)]
-    replacements, reduced = _cse(outputs, "_x")
+    replacements, reduced = _cse(outputs, "_x", terms)
+    # ∂a/∂q = M⁻¹(∂f/∂q − ∂(M a)/∂q at fixed a) and ∂a/∂q' = M⁻¹ ∂f/∂q', with a = M⁻¹f = _s
+    acc = sp.Matrix([sp.Symbol(f"_s{i}") for i in range(n)])
+    jq = (d.forcing.jacobian(d.q) - (d.mass * acc).jacobian(d.q)).xreplace(rename)
+    jqd = d.forcing.jacobian(d.qd).xreplace(rename)
+    jacobian = _cse(list(jq) + list(jqd), "_z", terms)
+    header += terms.header()
     lines = ["def rhs_into(t, y, p, dy):", *header]
     lines += [f"    {printer.doprint(a)} = {printer.doprint(b)}" for a, b in replacements]
     lines += _solve_lines(printer, reduced, n, keep_matrix=True)
@@ -200,19 +321,14 @@ def kernel_source(d: Derivation) -> str:
         lines.append(f"    dy[{i}] = qd_{i}")
         lines.append(f"    dy[{n + i}] = _s{i}")
     head = "# Generated by pendviz.mechanics: compiled kernels. Do not edit.\nfrom math import *\n\n"
-    return head + "\n".join(lines) + "\n\n" + _jacobian_source(d, header, lines, rename, n)
+    return head + "\n".join(lines) + "\n\n" + _jacobian_source(lines, jacobian, n) + "\n\n" + terms.source()
 
 
-def _jacobian_source(d: Derivation, header: list[str], rhs_lines: list[str], rename: dict[Any, Any], n: int) -> str:
-    """``jac_into(t, y, p, J)``: the (2n, 2n) Jacobian of dy/dt. With a = M⁻¹f:
-    ∂a/∂q = M⁻¹(∂f/∂q − ∂(M a)/∂q at fixed a) and ∂a/∂q' = M⁻¹ ∂f/∂q'."""
+def _jacobian_source(rhs_lines: list[str], jacobian: tuple[list[tuple[Any, Any]], list[Any]], n: int) -> str:
+    """``jac_into(t, y, p, J)``: the (2n, 2n) Jacobian of dy/dt from the rhs body up to the
+    accelerations ``_s`` and the CSE of [∂a/∂q | ∂a/∂q'] before the solve with M."""
     printer = _Printer()
-    acc = [sp.Symbol(f"_s{i}") for i in range(n)]
-    Ma = d.mass * sp.Matrix(acc)
-    jq = (d.forcing.jacobian(d.q) - Ma.jacobian(d.q)).xreplace(rename)
-    jqd = d.forcing.jacobian(d.qd).xreplace(rename)
-    outputs = list(jq) + list(jqd)
-    replacements, reduced = _cse(outputs, "_z")
+    replacements, reduced = jacobian
     # The rhs body up to the accelerations, then the right-hand sides of M X = [Jq | Jqd].
     body = [line for line in rhs_lines[1:] if not line.startswith("    dy[")]
     lines = ["def jac_into(t, y, p, J):", *body]

@@ -165,7 +165,8 @@ class Model:
         elif not self.massless_junction:
             namespace = self._python_kernels()
             J = np.empty((self.state_size, self.state_size))
-            namespace["jac_into"](float(t), np.asarray(y, dtype=float), np.array(self._p), J)
+            p = np.array(self._p + namespace["parameter_terms"](self._p))
+            namespace["jac_into"](float(t), np.asarray(y, dtype=float), p, J)
             return J
         y = np.asarray(y, dtype=float)
         J = np.empty((self.state_size, self.state_size))

@@ -73,7 +73,8 @@ def _template_digest() -> str:
 
 
 def parameters(model: Model) -> np.ndarray:
-    return np.array(model._p, dtype=float)
+    """The kernels' parameter array: the model's parameters, then their parameter-only terms."""
+    return np.array(model._p + kernels(model).parameter_terms(model._p), dtype=float)
 
 
 def rhs(model: Model, t: float, y: Any) -> np.ndarray:
