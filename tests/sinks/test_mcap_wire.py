@@ -74,7 +74,7 @@ def test_spring_updates_parse_as_the_api_builds_them() -> None:
     coils, dash = rng.normal(size=(3, 49, 3)), rng.normal(size=(3, 4, 3))
     encoded = _LineEntities(su, lines)
     for k, ns in enumerate([0, EPOCH_NS + 7, EPOCH_NS + 999_999_999]):
-        data = encoded.update(_timestamp_payloads(np.array([ns]))[0], [_points_fields(coils)[k], _points_fields(dash)[k]])
+        data = encoded.updates(_timestamp_payloads(np.array([ns])), [[_points_fields(coils)[k]], [_points_fields(dash)[k]]])[0]
         api = su.SceneUpdate()
         for (entity_id, rgba, width, kind), pts in zip(lines, (coils[k], dash[k])):
             e = api.entities.add(frame_id="world/plane", id=entity_id, frame_locked=True)
@@ -97,7 +97,7 @@ def test_trail_segments_with_lifetime_and_per_frame_id_parse_as_the_api_builds_t
     encoded = _LineEntities(su, [(None, (255, 120, 80, 255), 0.003, 0)], TRAIL_LIFETIME_NS)
     for k, (ns, step) in enumerate([(EPOCH_NS, 0), (EPOCH_NS + 123_456_789_012, 2**40)]):
         entity_id = f"world/plane/trails/link3/{step}"
-        data = encoded.update(_timestamp_payloads(np.array([ns]))[0], [_points_fields(segment)[k]], [entity_id])
+        data = encoded.updates(_timestamp_payloads(np.array([ns])), [[_points_fields(segment)[k]]], [[entity_id]])[0]
         api = su.SceneUpdate()
         e = api.entities.add(frame_id="world/plane", id=entity_id, frame_locked=True)
         e.timestamp.seconds, e.timestamp.nanos = divmod(ns, 1_000_000_000)

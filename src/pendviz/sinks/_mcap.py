@@ -72,8 +72,12 @@ def _points_fields(lines: Any) -> list[bytes]:
     from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
     from foxglove_schemas_protobuf.Point3_pb2 import Point3
 
-    lengths = [len(line) for line in lines]
-    pts = np.concatenate([np.asarray(line, dtype=float).reshape(-1, 3) for line in lines]) if lengths else np.zeros((0, 3))
+    if isinstance(lines, np.ndarray):
+        lengths = [lines.shape[1]] * lines.shape[0]
+        pts = lines.astype(float, copy=False).reshape(-1, 3)
+    else:
+        lengths = [len(line) for line in lines]
+        pts = np.concatenate([np.asarray(line, dtype=float).reshape(-1, 3) for line in lines]) if lengths else np.zeros((0, 3))
     xyz = _wire.doubles(Point3.DESCRIPTOR, "xyz", pts)
     field = _wire.key(LinePrimitive.DESCRIPTOR, "points", _wire.LENGTH_DELIMITED) + varint(_wire.size(xyz))
     return _wire.runs([field, *xyz], lengths)
@@ -152,19 +156,23 @@ class _LineEntities:
             line.pose.orientation.w = 1.0
             McapSink._color(line.color, rgba)
             self._heads.append((e.SerializeToString(), line.SerializeToString()))
-        self._stamp = lambda payload: _wire.delimited(entity, "timestamp", payload)
+        self._stamp_key = _wire.key(entity, "timestamp", _wire.LENGTH_DELIMITED)
 
-    def update(self, stamp_payload: bytes, points: list[bytes], ids: list[str] | None = None) -> bytes:
-        """One ``SceneUpdate`` at a time (a Timestamp message) with each line's encoded points
-        (and, for the lines declared without one, its entity id from ``ids``)."""
-        stamp = self._stamp(stamp_payload)
-        out = []
-        for j, ((head, line_head), pts) in enumerate(zip(self._heads, points)):
-            body = head + stamp + self._line_key + varint(len(line_head) + len(pts)) + line_head + pts
+    def updates(self, stamps: list[bytes], points: list[list[bytes]], ids: list[list[str]] | None = None) -> list[bytes]:
+        """One ``SceneUpdate`` per frame of a chunk: ``stamps`` the frames' Timestamp messages,
+        ``points[j][i]`` line j's encoded points in frame i, ``ids[j][i]`` (for lines declared
+        without an id) its entity id."""
+        stamp_fields = [self._stamp_key + varint(len(s)) + s for s in stamps]
+        entities = []
+        for j, (head, line_head) in enumerate(self._heads):
+            line_key = self._line_key
+            bodies = [head + stamp + line_key + varint(len(line_head) + len(pts)) + line_head + pts
+                      for stamp, pts in zip(stamp_fields, points[j])]
             if ids is not None:
-                body += self._id(ids[j])
-            out.append(self._entity_key + varint(len(body)) + body)
-        return b"".join(out)
+                bodies = [body + self._id(entity_id) for body, entity_id in zip(bodies, ids[j])]
+            entity_key = self._entity_key
+            entities.append([entity_key + varint(len(body)) + body for body in bodies])
+        return [b"".join(frame) for frame in zip(*entities)]
 
 
 def _state_rows(piece: Piece, ncoord: int, overlay: np.ndarray) -> list[bytes]:
@@ -333,26 +341,30 @@ class McapSink:
         coils = [_points_fields(c) for c in spring_strips_many(spec, f, piece.display)]
         dashpots = [_points_fields(np.asarray(d).reshape(piece.display.size, -1, 3))
                     for d in damper_segments(spec, f, piece.display)]
-        trail_frames = [k for k in piece.display.tolist() if k in piece.trail]
+        display = piece.display.tolist()
+        springs = self._springs.updates([stamps[k] for k in display], [*coils, *dashpots]) if spec.springs else []
+        trail_frames = [k for k in display if k in piece.trail]
         pieces = trail_segments(piece)
-        segments = dict(zip([k for k, _ in pieces], _points_fields([p for _, p in pieces])))
+        trail_keys = [k for k, _ in pieces]
+        trail_ids = [f"world/plane/trails/{spec.trail_body}/{piece.step0 + k}" for k in trail_keys]
+        trails = dict(zip(trail_keys, self._trail.updates([stamps[k] for k in trail_keys],
+                                                          [_points_fields([p for _, p in pieces])], [trail_ids])))
         loads: dict[int, bytes] = {}
         if spec.loads and trail_frames:
             tk = np.array(trail_frames)
             ends = np.empty((tk.size, 2 * len(spec.loads), 3))  # LINE_LIST: one arrow a pair
             ends[:, 0::2] = f.load_origin[:, tk].transpose(1, 0, 2)
             ends[:, 1::2] = (f.load_origin[:, tk] + f.load_vector[:, tk]).transpose(1, 0, 2)
-            loads = dict(zip(trail_frames, _points_fields(ends)))
+            loads = dict(zip(trail_frames, self._loads.updates([stamps[k] for k in trail_frames], [_points_fields(ends)])))
         log_springs, log_trails, log_loads = (self._channels[c].log for c in ("/springs", "/trails", "/loads"))
-        trail_id = f"world/plane/trails/{spec.trail_body}/"
-        for i, k in enumerate(piece.display.tolist()):
+        for i, k in enumerate(display):
             ns = ns_all[k]
-            if spec.springs:
-                log_springs(self._springs.update(stamps[k], [c[i] for c in coils] + [d[i] for d in dashpots]), log_time=ns)
-            if k in segments:
-                log_trails(self._trail.update(stamps[k], [segments[k]], [trail_id + str(piece.step0 + k)]), log_time=ns)
+            if springs:
+                log_springs(springs[i], log_time=ns)
+            if k in trails:
+                log_trails(trails[k], log_time=ns)
             if k in loads:
-                log_loads(self._loads.update(stamps[k], [loads[k]]), log_time=ns)
+                log_loads(loads[k], log_time=ns)
         self._writer.flush()
 
     def event(self, t: float, level: str, text: str) -> None:
