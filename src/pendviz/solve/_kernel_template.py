@@ -32,6 +32,8 @@ _EXPONENT = -1.0 / 8.0
 _JIT = dict(cache=True, error_model="numpy", fastmath={"contract", "nsz", "arcp"})
 
 rhs = _njit(**_JIT)(rhs_into)
+# Inlined into the stage loops: a call passes each array as a struct, ≈ 10 % of an evaluation.
+_rhs_inline = _njit(**_JIT, inline="always")(rhs_into)
 jac = _njit(**_JIT)(jac_into) if "jac_into" in globals() else None
 
 
@@ -55,10 +57,11 @@ def _combine(K, A, s, count, y, h, out):
 @_njit(**_JIT)
 def _stages(K, y, t, h, p, tmp, first, last):
     """DOP853 stages first..last−1 of the step (t, y, h) into K; ``tmp`` ends as the last stage's
-    state (stage 12 is the step's new state: scipy's B is A[12, :12] and C[12] = 1)."""
+    state (stage 12 is the step's new state: scipy's B is A[12, :12] and C[12] = 1). Callers pass
+    first and last as int64: integer literals would compile one copy per call site."""
     for s in range(first, last):
         _combine(K, _A, s, s, y, h, tmp)
-        rhs(t + _C[s] * h, tmp, p, K[s])
+        _rhs_inline(t + _C[s] * h, tmp, p, K[s])
 
 
 @_njit(**_JIT)
@@ -162,7 +165,7 @@ def dop853_run(st, y, f, F, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_
             h = t_new - t
             h_abs = abs(h)
             K[0, :] = f
-            _stages(K, y, t, h, p, y_new, 1, 13)
+            _stages(K, y, t, h, p, y_new, _np.int64(1), _np.int64(13))
             f_new[:] = K[12]
             nfev += 12
             e5 = 0.0
@@ -205,7 +208,7 @@ def dop853_run(st, y, f, F, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_
             out_y[nout, :] = y_new
             nout += 1
         elif gi < grid.size and grid[gi] <= t_new:
-            _stages(K, y, t, h, p, tmp, 13, 16)
+            _stages(K, y, t, h, p, tmp, _np.int64(13), _np.int64(16))
             nfev += 3
             for k in range(n):
                 dlt = y_new[k] - y[k]
@@ -256,16 +259,16 @@ def rk4_run(st, y, dt, n_steps, last, out_t, out_y, blowup, p):
             break
         h = dt if k < n_steps else last
         t = t0 + k * dt
-        rhs(t, y, p, k1)
+        _rhs_inline(t, y, p, k1)
         for i in range(n):
             tmp[i] = y[i] + h / 2 * k1[i]
-        rhs(t + h / 2, tmp, p, k2)
+        _rhs_inline(t + h / 2, tmp, p, k2)
         for i in range(n):
             tmp[i] = y[i] + h / 2 * k2[i]
-        rhs(t + h / 2, tmp, p, k3)
+        _rhs_inline(t + h / 2, tmp, p, k3)
         for i in range(n):
             tmp[i] = y[i] + h * k3[i]
-        rhs(t + h, tmp, p, k4)
+        _rhs_inline(t + h, tmp, p, k4)
         nfev += 4
         bad = False
         for i in range(n):
@@ -390,7 +393,7 @@ def rk45_run(st, y, f, Q, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_st
             K[0, :] = f
             for s in range(1, 6):
                 _combine(K, _A45, s, s, y, h, tmp)
-                rhs(t + _C45[s] * h, tmp, p, K[s])
+                _rhs_inline(t + _C45[s] * h, tmp, p, K[s])
             _combine(K, _B45_ROW, 0, 6, y, h, y_new)
             rhs(t + h, y_new, p, f_new)
             K[6, :] = f_new
@@ -488,9 +491,9 @@ def dop853_section(st, y, f, t_bound, w, c, direction, out_t, out_y, rtol, atol,
             h = t_new - t_prev
             K = _np.empty((16, n))
             K[0, :] = f_prev
-            _stages(K, y_prev, t_prev, h, p, tmp, 1, 12)
+            _stages(K, y_prev, t_prev, h, p, tmp, _np.int64(1), _np.int64(12))
             K[12, :] = f
-            _stages(K, y_prev, t_prev, h, p, tmp, 13, 16)
+            _stages(K, y_prev, t_prev, h, p, tmp, _np.int64(13), _np.int64(16))
             st[6] += 14
             for k in range(n):
                 dlt = y[k] - y_prev[k]
