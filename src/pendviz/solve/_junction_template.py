@@ -11,8 +11,9 @@ from numba import njit as _njitj
 
 _JITJ = dict(cache=True, error_model="numpy", fastmath={"contract", "nsz", "arcp"})
 _terms = _njitj(**_JITJ)(junction_terms_into)
-_slope = _njitj(**_JITJ)(junction_slope)
-_reduced = _njitj(**_JITJ)(reduced_accel_into)
+# inlined into the damped path, which every stage evaluates (a call passes arrays as structs)
+_slope = _njitj(**_JITJ, inline="always")(junction_slope)
+_reduced = _njitj(**_JITJ, inline="always")(reduced_accel_into)
 
 
 def rhs_into(t, y, p, dy):
