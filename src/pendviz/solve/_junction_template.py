@@ -11,9 +11,11 @@ from numba import njit as _njitj
 
 _JITJ = dict(cache=True, error_model="numpy", fastmath={"contract", "nsz", "arcp"})
 _terms = _njitj(**_JITJ)(junction_terms_into)
-# inlined into the damped path, which every stage evaluates (a call passes arrays as structs)
+# inlined into the damped path, which every stage evaluates (a call passes arrays as structs);
+# the algebraic path keeps a call (one inlined copy less to compile)
 _slope = _njitj(**_JITJ, inline="always")(junction_slope)
-_reduced = _njitj(**_JITJ, inline="always")(reduced_accel_into)
+_reduced_inline = _njitj(**_JITJ, inline="always")(reduced_accel_into)
+_reduced = _njitj(**_JITJ)(reduced_accel_into)
 
 
 def rhs_into(t, y, p, dy):
@@ -27,7 +29,7 @@ def rhs_into(t, y, p, dy):
             for j in range(k):
                 acc += _G[i, j] * y[n + j]
             dy[i] = acc
-        _reduced(t, y[:n], dy[:n], p, dy[n:])
+        _reduced_inline(t, y[:n], dy[:n], p, dy[n:])
         return
     q = y[:n].copy()
     u = y[n:]
