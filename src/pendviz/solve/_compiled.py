@@ -73,8 +73,13 @@ def _template_digest() -> str:
 
 
 def parameters(model: Model) -> np.ndarray:
-    """The kernels' parameter array: the model's parameters, then their parameter-only terms."""
-    return np.array(model._p + kernels(model).parameter_terms(model._p), dtype=float)
+    """The kernels' parameter array: the model's parameters, then their parameter-only terms
+    (evaluated once per model: ``jacobian`` is called at every point of a continuation)."""
+    cached = model.__dict__.get("_kernel_parameters")
+    if cached is None:
+        cached = model.__dict__["_kernel_parameters"] = np.array(
+            model._p + kernels(model).parameter_terms(model._p), dtype=float)
+    return cached
 
 
 def rhs(model: Model, t: float, y: Any) -> np.ndarray:
