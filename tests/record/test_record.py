@@ -233,3 +233,33 @@ def test_replay_of_a_corrupt_or_foreign_file(tmp_path: Path, content: bytes, suf
     out = subprocess.run([sys.executable, "-m", "pendviz", "replay", str(bad)], capture_output=True, text=True)
     assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
     assert str(bad) in out.stderr
+
+
+def test_mcap_springs_are_the_scene_coils(recorded: dict[str, Path]) -> None:
+    """Each /springs coil, posed by its line's pose, is the scene's helix of that frame to float32
+    precision (the coil is sent in the spring's own frame)."""
+    from mcap.reader import make_reader
+    from mcap_protobuf.decoder import DecoderFactory
+    from scipy.spatial.transform import Rotation
+
+    from pendviz.scene import build_scene, compute_frames, spring_strips_many
+
+    stem = recorded["series-springs"]
+    model = pendviz.load_model("series-springs")
+    back = pendviz.replay.load(stem.with_suffix(".mcap"))
+    spec = build_scene(model, t_end=SHORT["series-springs"])
+    frames = compute_frames(model, spec, back.t, back.y)
+    expected = spring_strips_many(spec, frames, np.arange(len(back)))
+    checked = 0
+    with open(stem.with_suffix(".mcap"), "rb") as f:
+        for _, channel, message, decoded in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(topics=["/springs"]):
+            k = int(np.argmin(np.abs(back.extra["time_ns"] + pendviz.sinks.EPOCH_NS - message.log_time)))
+            for j, spring in enumerate(spec.springs):
+                entity = next(e for e in decoded.entities if e.id == spring.path)
+                line = entity.lines[0]
+                p, o = line.pose.position, line.pose.orientation
+                local = np.array([[q.x, q.y, q.z] for q in line.points])
+                posed = np.array([p.x, p.y, p.z]) + Rotation.from_quat([o.x, o.y, o.z, o.w]).apply(local)
+                np.testing.assert_allclose(posed, expected[j][k], atol=1e-6 * spec.length)
+                checked += 1
+    assert checked == 2 * len(back)

@@ -1,24 +1,28 @@
 """The MCAP sink encodes line points with numpy; protobuf's own parser must read them back as
-the points the message API would have built, bit for bit."""
+the points the message API would have built from the float32-rounded values, bit for bit."""
 
 from __future__ import annotations
 
 import numpy as np
 from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
 
-from pendviz.sinks._mcap import _points_fields
+from pendviz.sinks._mcap import _points_column, _points_fields
 
 
 def test_encoded_points_equal_the_message_api() -> None:
     rng = np.random.default_rng(3)
-    lines = rng.normal(size=(4, 37, 3)) * 10.0 ** rng.integers(-300, 300, size=(4, 37, 3))
+    lines = rng.normal(size=(4, 37, 3)) * 10.0 ** rng.integers(-40, 40, size=(4, 37, 3))
     lines[0, 0] = (0.0, -0.0, np.inf)
-    for points, data in zip(lines, _points_fields(lines)):
+    column = _points_column(lines)
+    assert [bytes(row) for row in column] == _points_fields(list(lines))
+    for points, data in zip(lines, _points_fields(list(lines))):
         ours = LinePrimitive(type=0, thickness=0.5)
         ours.MergeFromString(data)
         api = LinePrimitive(type=0, thickness=0.5)
-        for x, y, z in points.tolist():
+        with np.errstate(over="ignore"):
+            rounded = points.astype(np.float32).astype(float)  # beyond float32's range: ±inf, ±0
+        for x, y, z in rounded.tolist():
             api.points.add(x=x, y=y, z=z)
         assert LinePrimitive.FromString(api.SerializeToString()) == ours
         got = np.array([[p.x, p.y, p.z] for p in ours.points])
-        assert got.tobytes() == points.tobytes()
+        assert got.tobytes() == rounded.tobytes()

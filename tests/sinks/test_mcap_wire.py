@@ -6,9 +6,12 @@ from __future__ import annotations
 import numpy as np
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 
-from pendviz.sinks._mcap import (EPOCH_NS, _step_key, _timestamp_field, _timestamp_payloads, _transform_rows,
-                                 state_message_class)
+from pendviz.sinks._mcap import EPOCH_NS, _frame_transforms, _Line, _Stamps, _transform_segments, state_message_class
 from pendviz.sinks._wire import varint, varints
+
+STAMPS = [0, 1, 127, 128, 999_999_999, EPOCH_NS, EPOCH_NS + 7, EPOCH_NS + 123_456_789, EPOCH_NS + 123_456_789_012]
+"""Times (ns) whose seconds and nanos have every varint length from 1 to 5 bytes: rows of
+different layouts in one chunk."""
 
 
 def test_vectorized_varints_equal_the_scalar_encoding() -> None:
@@ -19,18 +22,15 @@ def test_vectorized_varints_equal_the_scalar_encoding() -> None:
 
 def test_frame_transforms_parse_as_the_api_builds_them() -> None:
     rng = np.random.default_rng(7)
-    count = 5
+    count = len(STAMPS)
     pos = rng.normal(size=(count, 3))
     quat = rng.normal(size=(count, 4))
     quat2 = rng.normal(size=(count, 4))
     moving = [(None, quat), (pos, None), (pos * 2.0, quat2)]
     parents, children = ["world", "world/plane", "world/plane"], ["world/plane", "world/plane/pivot", "world/plane/b"]
-    rows = _transform_rows(parents, children, moving, count)
-    for k, ns in enumerate([0, 1, 999_999_999, EPOCH_NS, EPOCH_NS + 123_456_789]):
+    rows = _frame_transforms(_transform_segments(parents, children, moving, count), _Stamps(np.array(STAMPS)))
+    for k, (ns, data) in enumerate(zip(STAMPS, rows)):
         sec, nanos = divmod(ns, 1_000_000_000)
-        stamp = _timestamp_field(_timestamp_payloads(np.array([ns]))[0])
-        tag = b"\x0a"  # FrameTransforms.transforms = 1, length-delimited
-        data = b"".join(tag + varint(width + len(stamp)) + body[k] + stamp for width, body in rows)
         api = FrameTransforms()
         for p_, c, (tl, q) in zip(parents, children, moving):
             tr = api.transforms.add(parent_frame_id=p_, child_frame_id=c)
@@ -49,14 +49,13 @@ def test_state_messages_parse_as_the_api_builds_them() -> None:
     from pendviz.sinks._mcap import _state_rows
 
     rng = np.random.default_rng(11)
-    count, n = 4, 3
+    count, n = 300, 3  # steps 16 300 … 16 599: varints of 2 and 3 bytes in one chunk
     piece = SimpleNamespace(t=np.linspace(0.0, 1.0, count), y=rng.normal(size=(count, 2 * n)),
                             qd=rng.normal(size=(count, n)), energy=rng.normal(size=count),
-                            excitations=rng.normal(size=(count, 2)), step0=1000)
+                            excitations=rng.normal(size=(count, 2)), step0=16_300)
     overlay = rng.normal(size=(count, 5))
     State = state_message_class()
-    for k, row in enumerate(_state_rows(piece, n, overlay)):
-        data = row + _step_key() + varint(piece.step0 + k)
+    for k, data in enumerate(_state_rows(piece, n, overlay)):
         api = State(t=piece.t[k], step=piece.step0 + k, q=piece.y[k, :n].tolist(), qd=piece.qd[k].tolist(),
                     y=piece.y[k].tolist(), energy=piece.energy[k], excitation=piece.excitations[k].tolist(),
                     overlay=overlay[k].tolist())
@@ -64,40 +63,53 @@ def test_state_messages_parse_as_the_api_builds_them() -> None:
 
 
 def test_spring_updates_parse_as_the_api_builds_them() -> None:
+    """A spring's coil (posed in its own frame), a damper and a plain strip; points rounded to
+    float32, the precision Rerun draws them with."""
     from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
 
-    from pendviz.sinks._mcap import McapSink, _foxglove, _LineEntities, _points_fields
+    from pendviz.sinks._mcap import McapSink, _foxglove, _LineEntities, _points_column, _pose_segments
 
     _, _, su = _foxglove()
-    lines = [("world/plane/springs/a", (230, 230, 230, 255), 0.006, 0), ("world/plane/dampers/b", (1, 2, 3, 4), 0.01, 2)]
+    lines = [_Line("world/plane/springs/a", (230, 230, 230, 255), 0.006, 0, posed=True),
+             _Line("world/plane/dampers/b", (1, 2, 3, 4), 0.01, 2)]
     rng = np.random.default_rng(5)
-    coils, dash = rng.normal(size=(3, 49, 3)), rng.normal(size=(3, 4, 3))
+    count = len(STAMPS)
+    coils, dash = rng.normal(size=(count, 49, 3)), rng.normal(size=(count, 4, 3))
+    origin, rotation = rng.normal(size=(count, 3)), rng.normal(size=(count, 4))
     encoded = _LineEntities(su, lines)
-    for k, ns in enumerate([0, EPOCH_NS + 7, EPOCH_NS + 999_999_999]):
-        data = encoded.updates(_timestamp_payloads(np.array([ns])), [[_points_fields(coils)[k]], [_points_fields(dash)[k]]])[0]
+    rows = encoded.updates(_Stamps(np.array(STAMPS)), [_points_column(coils), _points_column(dash)],
+                           poses=[_pose_segments(origin, rotation)])
+    for k, (ns, data) in enumerate(zip(STAMPS, rows)):
         api = su.SceneUpdate()
-        for (entity_id, rgba, width, kind), pts in zip(lines, (coils[k], dash[k])):
-            e = api.entities.add(frame_id="world/plane", id=entity_id, frame_locked=True)
+        for line, pts in zip(lines, (coils[k], dash[k])):
+            e = api.entities.add(frame_id="world/plane", id=line.entity_id, frame_locked=True)
             e.timestamp.seconds, e.timestamp.nanos = divmod(ns, 1_000_000_000)
-            line: LinePrimitive = e.lines.add(type=kind, thickness=width)
-            line.pose.orientation.w = 1.0
-            McapSink._color(line.color, rgba)
-            for x, y, z in pts.tolist():
-                line.points.add(x=x, y=y, z=z)
+            primitive: LinePrimitive = e.lines.add(type=line.kind, thickness=line.width)
+            if line.posed:
+                primitive.pose.position.x, primitive.pose.position.y, primitive.pose.position.z = origin[k].tolist()
+                o = primitive.pose.orientation
+                o.x, o.y, o.z, o.w = rotation[k].tolist()
+            else:
+                primitive.pose.orientation.w = 1.0
+            McapSink._color(primitive.color, line.rgba)
+            for x, y, z in pts.astype(np.float32).astype(float).tolist():
+                primitive.points.add(x=x, y=y, z=z)
         assert su.SceneUpdate.FromString(data) == api
 
 
 def test_trail_segments_with_lifetime_and_per_frame_id_parse_as_the_api_builds_them() -> None:
-    """A trail segment: an entity whose id (the step) is joined in per frame and that Foxglove drops
-    after its lifetime."""
+    """Trail segments: entities whose id (the step) is joined in per frame, whose number of points
+    varies, and that Foxglove drops after their lifetime."""
     from pendviz.sinks._mcap import TRAIL_LIFETIME_NS, McapSink, _foxglove, _LineEntities, _points_fields
 
     _, _, su = _foxglove()
-    segment = np.random.default_rng(6).normal(size=(2, 9, 3))
-    encoded = _LineEntities(su, [(None, (255, 120, 80, 255), 0.003, 0)], TRAIL_LIFETIME_NS)
-    for k, (ns, step) in enumerate([(EPOCH_NS, 0), (EPOCH_NS + 123_456_789_012, 2**40)]):
-        entity_id = f"world/plane/trails/link3/{step}"
-        data = encoded.updates(_timestamp_payloads(np.array([ns])), [[_points_fields(segment)[k]]], [[entity_id]])[0]
+    rng = np.random.default_rng(6)
+    stamps, steps = [EPOCH_NS, EPOCH_NS + 123_456_789_012, EPOCH_NS + 5], [0, 2**40, 99]
+    segments = [rng.normal(size=(9, 3)), rng.normal(size=(2, 3)), rng.normal(size=(9, 3))]
+    ids = [f"world/plane/trails/link3/{step}" for step in steps]
+    encoded = _LineEntities(su, [_Line(None, (255, 120, 80, 255), 0.003, 0)], TRAIL_LIFETIME_NS)
+    rows = encoded.updates(_Stamps(np.array(stamps)), [_points_fields(segments)], ids=[ids])
+    for ns, entity_id, segment, data in zip(stamps, ids, segments, rows):
         api = su.SceneUpdate()
         e = api.entities.add(frame_id="world/plane", id=entity_id, frame_locked=True)
         e.timestamp.seconds, e.timestamp.nanos = divmod(ns, 1_000_000_000)
@@ -105,7 +117,7 @@ def test_trail_segments_with_lifetime_and_per_frame_id_parse_as_the_api_builds_t
         line = e.lines.add(type=0, thickness=0.003)
         line.pose.orientation.w = 1.0
         McapSink._color(line.color, (255, 120, 80, 255))
-        for x, y, z in segment[k].tolist():
+        for x, y, z in segment.astype(np.float32).astype(float).tolist():
             line.points.add(x=x, y=y, z=z)
         assert su.SceneUpdate.FromString(data) == api
         assert api.entities[0].lifetime.seconds == 3

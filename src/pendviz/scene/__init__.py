@@ -10,6 +10,9 @@ from ._geometry import Spring as Spring
 from ._geometry import build_scene as build_scene
 from ._geometry import compute_frames as compute_frames
 from ._geometry import helix as helix
+from ._geometry import Coils as Coils
+from ._geometry import coils as coils
+from ._geometry import spring_coils_many as spring_coils_many
 from ._geometry import plane_rectangle as plane_rectangle
 from ._geometry import plane_to_3d as plane_to_3d
 from ._geometry import spring_strips as spring_strips

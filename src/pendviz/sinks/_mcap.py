@@ -14,11 +14,11 @@ from __future__ import annotations
 import json
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..scene import SceneSpec, damper_segments, ghost_color, ghost_path, plane_rectangle, spring_strips_many
+from ..scene import SceneSpec, damper_segments, ghost_color, ghost_path, plane_rectangle, spring_coils_many
 from . import _wire
 from ._protocol import TRAIL_SECONDS, Piece, RunInfo, time_ns, trail_segments
 from ._wire import varint
@@ -26,6 +26,7 @@ from ._wire import varint
 EPOCH_NS = 946_684_800 * 1_000_000_000
 """2000-01-01T00:00:00Z: model time 0 in every MCAP file."""
 CHUNK_SIZE = 256 * 1024
+ZSTD_LEVEL = 1
 STATE_SCHEMA = "pendviz.State"
 TRAIL_LIFETIME_NS = int(TRAIL_SECONDS * 1e9)
 """How long a trail segment stays in Foxglove's 3D panel (3 model time units)."""
@@ -64,31 +65,56 @@ def _foxglove() -> Any:
     return ft, lg, su
 
 
-def _points_fields(lines: Any) -> list[bytes]:
-    """The wire bytes of ``LinePrimitive.points`` (repeated ``Point3``) for each line of an
-    (lines, n, 3) array or a list of (n_i, 3) arrays, encoded in one pass and merged into a line
-    by protobuf's own parser: building each point through the message API costs ≈ 2 µs a point,
-    most of a spring's update."""
+def _point_segments(pts: np.ndarray) -> list[_wire.Segment]:
+    """One ``LinePrimitive.points`` field (a ``Point3``) per row of an (n, 3) array, its
+    coordinates rounded to float32: the precision Rerun draws the same lines with. Their doubles
+    end in 29 zero bits, which zstd compresses in about half the time and space."""
     from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
     from foxglove_schemas_protobuf.Point3_pb2 import Point3
 
-    if isinstance(lines, np.ndarray):
-        lengths = [lines.shape[1]] * lines.shape[0]
-        pts = lines.astype(float, copy=False).reshape(-1, 3)
-    else:
-        lengths = [len(line) for line in lines]
-        pts = np.concatenate([np.asarray(line, dtype=float).reshape(-1, 3) for line in lines]) if lengths else np.zeros((0, 3))
-    xyz = _wire.doubles(Point3.DESCRIPTOR, "xyz", pts)
-    field = _wire.key(LinePrimitive.DESCRIPTOR, "points", _wire.LENGTH_DELIMITED) + varint(_wire.size(xyz))
-    return _wire.runs([field, *xyz], lengths)
+    with np.errstate(over="ignore"):  # beyond float32's range (a diverging run): ±inf
+        rounded = pts.astype(np.float32).astype(float)
+    xyz = _wire.doubles(Point3.DESCRIPTOR, "xyz", rounded)
+    return _wire.nested(LinePrimitive.DESCRIPTOR, "points", xyz)
 
 
-def _transform_rows(parents: list[str], children: list[str], moving: list[tuple[Any, Any]],
-                    count: int) -> list[tuple[int, list[bytes]]]:
-    """Per transform of a ``FrameTransforms`` message: the length of its fixed part and each
-    sample's fixed bytes (frame ids, translation where the frame moves, rotation, identity where
-    it only translates). The timestamp field goes after them (a parser accepts fields in any
-    order), the transform's tag and length before."""
+def _points_column(lines: np.ndarray) -> np.ndarray:
+    """The wire bytes of ``LinePrimitive.points`` (repeated ``Point3``) of each line of an
+    (lines, n, 3) array, as a per-row bytes segment (:func:`_point_segments`): encoded in one pass
+    with numpy, where building each point through the message API costs ≈ 2 µs a point."""
+    lines = np.asarray(lines, dtype=float)
+    count, n = lines.shape[0], lines.shape[1]
+    segments = _point_segments(lines.reshape(-1, 3))
+    data = np.frombuffer(_wire.table(segments, count * n), dtype=np.uint8)
+    return _wire.bytes_column(data.reshape(count, n * _wire.size(segments)))
+
+
+def _points_fields(lines: list[np.ndarray]) -> list[bytes]:
+    """As :func:`_points_column`, for lines of different lengths: the bytes of each."""
+    lengths = [len(line) for line in lines]
+    if not lengths:
+        return []
+    pts = np.concatenate([np.asarray(line, dtype=float).reshape(-1, 3) for line in lines])
+    return _wire.runs(_point_segments(pts), lengths)
+
+
+def _pose_segments(origin: np.ndarray, rotation: np.ndarray) -> list[_wire.Segment]:
+    """``LinePrimitive.pose`` of each row: position (N, 3) and quaternion (N, 4), (x, y, z, w)."""
+    from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
+    from foxglove_schemas_protobuf.Pose_pb2 import Pose
+    from foxglove_schemas_protobuf.Quaternion_pb2 import Quaternion
+    from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
+
+    pose = [*_wire.nested(Pose.DESCRIPTOR, "position", _wire.doubles(Vector3.DESCRIPTOR, "xyz", origin)),
+            *_wire.nested(Pose.DESCRIPTOR, "orientation", _wire.doubles(Quaternion.DESCRIPTOR, "xyzw", rotation))]
+    return _wire.nested(LinePrimitive.DESCRIPTOR, "pose", pose)
+
+
+def _transform_segments(parents: list[str], children: list[str], moving: list[tuple[Any, Any]],
+                        count: int) -> list[list[_wire.Segment]]:
+    """Per transform of a ``FrameTransforms`` message, the segments of its fields but the
+    timestamp: frame ids, translation where the frame moves, rotation (identity where it only
+    translates), for ``count`` samples."""
     from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
     from foxglove_schemas_protobuf.Quaternion_pb2 import Quaternion
     from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
@@ -100,96 +126,140 @@ def _transform_rows(parents: list[str], children: list[str], moving: list[tuple[
         segments: list[_wire.Segment] = [_wire.delimited(tr, "parent_frame_id", parent.encode()),
                                          _wire.delimited(tr, "child_frame_id", child.encode())]
         if pos is not None:
-            xyz = _wire.doubles(Vector3.DESCRIPTOR, "xyz", np.asarray(pos, dtype=float))
-            segments += [_wire.key(tr, "translation", _wire.LENGTH_DELIMITED) + varint(_wire.size(xyz)), *xyz]
-        xyzw = _wire.doubles(Quaternion.DESCRIPTOR, "xyzw", identity if quat is None else np.asarray(quat, dtype=float))
-        segments += [_wire.key(tr, "rotation", _wire.LENGTH_DELIMITED) + varint(_wire.size(xyzw)), *xyzw]
-        out.append((_wire.size(segments), _wire.rows(segments, count)))
+            segments += _wire.nested(tr, "translation", _wire.doubles(Vector3.DESCRIPTOR, "xyz", np.asarray(pos, dtype=float)))
+        rotation = identity if quat is None else np.asarray(quat, dtype=float)
+        segments += _wire.nested(tr, "rotation", _wire.doubles(Quaternion.DESCRIPTOR, "xyzw", rotation))
+        out.append(segments)
     return out
 
 
-def _timestamp_payloads(ns: np.ndarray) -> list[bytes]:
-    """``google.protobuf.Timestamp`` messages of integer nanoseconds since the Unix epoch."""
-    from google.protobuf.timestamp_pb2 import Timestamp
-
-    ts = Timestamp.DESCRIPTOR
-    seconds, nanos = np.divmod(np.asarray(ns, dtype=np.int64), 1_000_000_000)
-    k_s, k_n = _wire.key(ts, "seconds", _wire.VARINT), _wire.key(ts, "nanos", _wire.VARINT)
-    return [k_s + s + k_n + n for s, n in zip(_wire.varints(seconds), _wire.varints(nanos))]
-
-
-def _timestamp_field(payload: bytes) -> bytes:
-    """``FrameTransform.timestamp`` as a field."""
-    return _timestamp_key() + varint(len(payload)) + payload
-
-
-@lru_cache(maxsize=1)
-def _timestamp_key() -> bytes:
+def _frame_transforms(transforms: list[list[_wire.Segment]], stamps: _Stamps) -> list[bytes]:
+    """Each sample's ``FrameTransforms`` bytes: the transforms of :func:`_transform_segments`,
+    each stamped with the sample's time."""
     from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
+    from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 
-    return _wire.key(FrameTransform.DESCRIPTOR, "timestamp", _wire.LENGTH_DELIMITED)
+    def build(index: np.ndarray) -> list[_wire.Segment]:
+        stamp = stamps.field(FrameTransform.DESCRIPTOR, index)
+        out: list[_wire.Segment] = []
+        for segments in transforms:
+            out += _wire.nested(FrameTransforms.DESCRIPTOR, "transforms", [*_wire.take(segments, index), *stamp])
+        return out
+
+    return _wire.grouped_rows(stamps.keys, build)
+
+
+class _Stamps:
+    """``google.protobuf.Timestamp`` payloads of samples (integer ns since the Unix epoch), as
+    varint columns; samples whose seconds and nanos have the same byte lengths share a layout
+    (``keys``)."""
+
+    def __init__(self, ns: np.ndarray) -> None:
+        seconds, nanos = np.divmod(np.asarray(ns, dtype=np.int64), 1_000_000_000)
+        self._seconds, self._nanos = _wire.varint_table(seconds), _wire.varint_table(nanos)
+        self.keys = np.column_stack([self._seconds[1], self._nanos[1]])
+
+    def __len__(self) -> int:
+        return len(self.keys)
+
+    def subset(self, index: Any) -> _Stamps:
+        out = object.__new__(_Stamps)
+        index = np.asarray(index, dtype=np.int64)
+        out._seconds = (self._seconds[0][index], self._seconds[1][index])
+        out._nanos = (self._nanos[0][index], self._nanos[1][index])
+        out.keys = self.keys[index]
+        return out
+
+    def field(self, descriptor: Any, index: np.ndarray) -> list[_wire.Segment]:
+        """The ``timestamp`` field of message ``descriptor`` for rows ``index`` (one layout)."""
+        from google.protobuf.timestamp_pb2 import Timestamp
+
+        ts = Timestamp.DESCRIPTOR
+        payload = [_wire.key(ts, "seconds", _wire.VARINT), _wire.varint_column(*self._seconds, index),
+                   _wire.key(ts, "nanos", _wire.VARINT), _wire.varint_column(*self._nanos, index)]
+        return _wire.nested(descriptor, "timestamp", payload)
+
+
+class _Line(NamedTuple):
+    entity_id: str | None
+    """``None``: the id is given per frame."""
+    rgba: tuple[int, int, int, int]
+    width: float
+    kind: int
+    """``LinePrimitive.Type``: 0 line strip, 2 line list."""
+    posed: bool = False
+    """The line's pose is given per frame (a spring's coil in its own frame)."""
 
 
 class _LineEntities:
     """``SceneUpdate`` bytes of entities that each hold one line whose points change from frame to
-    frame (springs, dampers, trail segments, load arrows): every constant part serialized once by
-    the protobuf API, the timestamp, the points (from :func:`_points_fields`) and, for lines
-    declared without an id, the entity id joined in per frame. ``lifetime_ns`` > 0 gives every
-    entity that lifetime (Foxglove drops it after)."""
+    frame (springs, dampers, trail segments, load arrows), in the frame ``world/plane``: every
+    constant part serialized once by the protobuf API; the timestamp, the points, the pose (posed
+    lines) and the entity id (lines declared without one) laid out per frame with numpy.
+    ``lifetime_ns`` > 0 gives every entity that lifetime (Foxglove drops it after)."""
 
-    def __init__(self, su: Any, lines: list[tuple[str | None, tuple[int, int, int, int], float, int]],
-                 lifetime_ns: int = 0) -> None:
+    def __init__(self, su: Any, lines: list[_Line], lifetime_ns: int = 0) -> None:
         from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
 
-        entity, update = su.SceneEntity.DESCRIPTOR, su.SceneUpdate.DESCRIPTOR
-        self._entity_key = _wire.key(update, "entities", _wire.LENGTH_DELIMITED)
-        self._line_key = _wire.key(entity, "lines", _wire.LENGTH_DELIMITED)
-        self._id = lambda entity_id: _wire.delimited(entity, "id", entity_id.encode())
+        self._entity, self._update = su.SceneEntity.DESCRIPTOR, su.SceneUpdate.DESCRIPTOR
+        self._lines = [_Line(*line) for line in lines]
         self._heads = []
-        for entity_id, rgba, width, kind in lines:
+        for line in self._lines:
             e = su.SceneEntity(frame_id="world/plane", frame_locked=True)
-            if entity_id is not None:
-                e.id = entity_id
+            if line.entity_id is not None:
+                e.id = line.entity_id
             if lifetime_ns:
                 e.lifetime.seconds, e.lifetime.nanos = divmod(lifetime_ns, 1_000_000_000)
-            line = LinePrimitive(type=kind, thickness=width)
-            line.pose.orientation.w = 1.0
-            McapSink._color(line.color, rgba)
-            self._heads.append((e.SerializeToString(), line.SerializeToString()))
-        self._stamp_key = _wire.key(entity, "timestamp", _wire.LENGTH_DELIMITED)
+            primitive = LinePrimitive(type=line.kind, thickness=line.width)
+            if not line.posed:
+                primitive.pose.orientation.w = 1.0
+            McapSink._color(primitive.color, line.rgba)
+            self._heads.append((e.SerializeToString(), primitive.SerializeToString()))
 
-    def updates(self, stamps: list[bytes], points: list[list[bytes]], ids: list[list[str]] | None = None) -> list[bytes]:
-        """One ``SceneUpdate`` per frame of a chunk: ``stamps`` the frames' Timestamp messages,
-        ``points[j][i]`` line j's encoded points in frame i, ``ids[j][i]`` (for lines declared
-        without an id) its entity id."""
-        stamp_fields = [self._stamp_key + varint(len(s)) + s for s in stamps]
-        entities = []
-        for j, (head, line_head) in enumerate(self._heads):
-            line_key = self._line_key
-            bodies = [head + stamp + line_key + varint(len(line_head) + len(pts)) + line_head + pts
-                      for stamp, pts in zip(stamp_fields, points[j])]
-            if ids is not None:
-                bodies = [body + self._id(entity_id) for body, entity_id in zip(bodies, ids[j])]
-            entity_key = self._entity_key
-            entities.append([entity_key + varint(len(body)) + body for body in bodies])
-        return [b"".join(frame) for frame in zip(*entities)]
+    def updates(self, stamps: _Stamps, points: list[np.ndarray | list[bytes]],
+                poses: list[list[_wire.Segment]] | None = None, ids: list[list[str]] | None = None) -> list[bytes]:
+        """One ``SceneUpdate`` per frame: ``stamps`` the frames' times, ``points[j]`` line j's
+        encoded points in each frame (a :func:`_points_column`, or :func:`_points_fields` when
+        their number varies), ``poses[j]`` the posed lines' :func:`_pose_segments` in order,
+        ``ids[j]`` the entity ids of the lines declared without one, in order."""
+        keys = [stamps.keys]
+        keys += [np.array([len(p) for p in pts]) for pts in points if not isinstance(pts, np.ndarray)]
+        encoded = [[i.encode() for i in line_ids] for line_ids in ids or []]
+        keys += [np.array([len(i) for i in line_ids]) for line_ids in encoded]
+        entity, update = self._entity, self._update
+        id_key = _wire.key(entity, "id", _wire.LENGTH_DELIMITED)
+
+        def build(index: np.ndarray) -> list[_wire.Segment]:
+            stamp = stamps.field(entity, index)
+            out: list[_wire.Segment] = []
+            pose_iter, id_iter = iter(poses or []), iter(encoded)
+            for (head, line_head), line, pts in zip(self._heads, self._lines, points):
+                column = pts[index] if isinstance(pts, np.ndarray) else _wire.bytes_column([pts[i] for i in index])
+                primitive = [line_head, *(_wire.take(next(pose_iter), index) if line.posed else []), column]
+                body = [head, *stamp, *_wire.nested(entity, "lines", primitive)]
+                if line.entity_id is None:
+                    line_ids = next(id_iter)
+                    body += [id_key + varint(len(line_ids[index[0]])), _wire.bytes_column([line_ids[i] for i in index])]
+                out += _wire.nested(update, "entities", body)
+            return out
+
+        return _wire.grouped_rows(np.column_stack(keys), build)
 
 
 def _state_rows(piece: Piece, ncoord: int, overlay: np.ndarray) -> list[bytes]:
-    """Each sample's ``pendviz.State`` bytes but its ``step`` (a varint, appended per sample)."""
+    """Each sample's ``pendviz.State`` bytes (``step`` = ``piece.step0`` + its index)."""
     d = state_message_class().DESCRIPTOR
     y = np.asarray(piece.y, dtype=float)
+    count = y.shape[0]
     segments = [*_wire.doubles(d, ["t"], piece.t[:, None]), *_wire.packed(d, "q", y[:, :ncoord]),
                 *_wire.packed(d, "qd", np.asarray(piece.qd, dtype=float)), *_wire.packed(d, "y", y),
                 *_wire.doubles(d, ["energy"], np.asarray(piece.energy, dtype=float)[:, None]),
-                *_wire.packed(d, "excitation", np.asarray(piece.excitations, dtype=float).reshape(y.shape[0], -1)),
+                *_wire.packed(d, "excitation", np.asarray(piece.excitations, dtype=float).reshape(count, -1)),
                 *_wire.packed(d, "overlay", overlay)]
-    return _wire.rows(segments, y.shape[0])
-
-
-@lru_cache(maxsize=1)
-def _step_key() -> bytes:
-    return _wire.key(state_message_class().DESCRIPTOR, "step", _wire.VARINT)
+    steps = _wire.varint_table(np.arange(piece.step0, piece.step0 + count))
+    step_key = _wire.key(d, "step", _wire.VARINT)
+    return _wire.grouped_rows(steps[1], lambda index: [*_wire.take(segments, index), step_key,
+                                                      _wire.varint_column(*steps, index)])
 
 
 class McapSink:
@@ -209,15 +279,17 @@ class McapSink:
         ft, lg, su = _foxglove()
         self.spec, self.info = spec, info
         self._ft, self._lg, self._su = ft, lg, su
-        self._springs = _LineEntities(su, [(s.path, (230, 230, 230, 255), 0.006 * spec.length, 0) for s in spec.springs]
-                                      + [(d.path, (120, 120, 140, 255), 0.012 * spec.length, 2) for d in spec.dampers])
+        self._springs = _LineEntities(su, [_Line(s.path, (230, 230, 230, 255), 0.006 * spec.length, 0, posed=True)
+                                           for s in spec.springs]
+                                      + [_Line(d.path, (120, 120, 140, 255), 0.012 * spec.length, 2) for d in spec.dampers])
         # Each trail segment is a separate entity that lives TRAIL_LIFETIME_NS: the 3D panel shows
         # the recent path.
-        self._trail = _LineEntities(su, [(None, (255, 120, 80, 255), 0.003 * spec.length, 0)], TRAIL_LIFETIME_NS)
-        self._loads = _LineEntities(su, [("world/plane/loads", (80, 200, 120, 255), 0.01 * spec.length, 2)])
+        self._trail = _LineEntities(su, [_Line(None, (255, 120, 80, 255), 0.003 * spec.length, 0)], TRAIL_LIFETIME_NS)
+        self._loads = _LineEntities(su, [_Line("world/plane/loads", (80, 200, 120, 255), 0.01 * spec.length, 2)])
         context = foxglove.Context()
         self._context = context  # the channels close when their context is collected
-        options = MCAPWriteOptions(compression=MCAPCompression.Zstd, chunk_size=CHUNK_SIZE)
+        # zstd level 1: on these chunks (doubles) faster than the default level 3 and as small
+        options = MCAPWriteOptions(compression=MCAPCompression.Zstd, compression_level=ZSTD_LEVEL, chunk_size=CHUNK_SIZE)
         self._writer = foxglove.open_mcap(str(self.path), allow_overwrite=True, writer_options=options, context=context)
         self._channels: dict[str, Any] = {}
         for topic, cls in (("/tf", ft.FrameTransforms), ("/scene", su.SceneUpdate), ("/springs", su.SceneUpdate),
@@ -319,52 +391,44 @@ class McapSink:
         if ov is not None:
             children += [ghost_path(b.path) for b in spec.bodies]
         parents = ["world"] + ["world/plane"] * (len(children) - 1)
-        count = piece.t.size
-        stamps = _timestamp_payloads(ns_array)
-        steps = _wire.varints(np.arange(piece.step0, piece.step0 + count))
-        transforms = _transform_rows(parents, children, moving, count)
-        overlay = np.hstack([ov.y, ov.amplitudes, ov.phases]) if ov is not None else np.zeros((count, 0))
+        stamps = _Stamps(ns_array)
+        transforms = _frame_transforms(_transform_segments(parents, children, moving, piece.t.size), stamps)
+        overlay = np.hstack([ov.y, ov.amplitudes, ov.phases]) if ov is not None else np.zeros((piece.t.size, 0))
         states = _state_rows(piece, len(info.coordinates), overlay)
-        log_tf, log_state = self._channels["/tf"].log, self._channels["/state"].log
-        tag = _wire.key(self._ft.FrameTransforms.DESCRIPTOR, "transforms", _wire.LENGTH_DELIMITED)
-        step_key = _step_key()
-        heads: list[bytes] = []
-        stamp_size = -1
-        for k in range(count):
-            ns = ns_all[k]
-            stamp = _timestamp_field(stamps[k])
-            if len(stamp) != stamp_size:  # each transform's tag and length, for this timestamp length
-                stamp_size = len(stamp)
-                heads = [tag + varint(width + stamp_size) for width, _ in transforms]
-            log_tf(b"".join([head + body[k] + stamp for head, (_, body) in zip(heads, transforms)]), log_time=ns)
-            log_state(states[k] + step_key + steps[k], log_time=ns)
-        coils = [_points_fields(c) for c in spring_strips_many(spec, f, piece.display)]
-        dashpots = [_points_fields(np.asarray(d).reshape(piece.display.size, -1, 3))
-                    for d in damper_segments(spec, f, piece.display)]
+        # Channel.base.log: the SDK's own call, without the wrapper's per-message type dispatch
+        log_tf, log_state = self._channels["/tf"].base.log, self._channels["/state"].base.log
+        for tf, state, ns in zip(transforms, states, ns_all):
+            log_tf(tf, ns)
+            log_state(state, ns)
         display = piece.display.tolist()
-        springs = self._springs.updates([stamps[k] for k in display], [*coils, *dashpots]) if spec.springs else []
+        springs: list[bytes] = []
+        if spec.springs:
+            coils = spring_coils_many(spec, f, piece.display)
+            dashpots = [_points_column(d) for d in damper_segments(spec, f, piece.display)]
+            springs = self._springs.updates(stamps.subset(piece.display), [*(_points_column(c.points) for c in coils), *dashpots],
+                                            poses=[_pose_segments(c.origin, c.rotation) for c in coils])
         trail_frames = [k for k in display if k in piece.trail]
         pieces = trail_segments(piece)
         trail_keys = [k for k, _ in pieces]
         trail_ids = [f"world/plane/trails/{spec.trail_body}/{piece.step0 + k}" for k in trail_keys]
-        trails = dict(zip(trail_keys, self._trail.updates([stamps[k] for k in trail_keys],
-                                                          [_points_fields([p for _, p in pieces])], [trail_ids])))
+        trails = dict(zip(trail_keys, self._trail.updates(stamps.subset(trail_keys), [_points_fields([p for _, p in pieces])],
+                                                          ids=[trail_ids])))
         loads: dict[int, bytes] = {}
         if spec.loads and trail_frames:
             tk = np.array(trail_frames)
             ends = np.empty((tk.size, 2 * len(spec.loads), 3))  # LINE_LIST: one arrow a pair
             ends[:, 0::2] = f.load_origin[:, tk].transpose(1, 0, 2)
             ends[:, 1::2] = (f.load_origin[:, tk] + f.load_vector[:, tk]).transpose(1, 0, 2)
-            loads = dict(zip(trail_frames, self._loads.updates([stamps[k] for k in trail_frames], [_points_fields(ends)])))
-        log_springs, log_trails, log_loads = (self._channels[c].log for c in ("/springs", "/trails", "/loads"))
+            loads = dict(zip(trail_frames, self._loads.updates(stamps.subset(tk), [_points_column(ends)])))
+        log_springs, log_trails, log_loads = (self._channels[c].base.log for c in ("/springs", "/trails", "/loads"))
         for i, k in enumerate(display):
             ns = ns_all[k]
             if springs:
-                log_springs(springs[i], log_time=ns)
+                log_springs(springs[i], ns)
             if k in trails:
-                log_trails(trails[k], log_time=ns)
+                log_trails(trails[k], ns)
             if k in loads:
-                log_loads(loads[k], log_time=ns)
+                log_loads(loads[k], ns)
         self._writer.flush()
 
     def event(self, t: float, level: str, text: str) -> None:
