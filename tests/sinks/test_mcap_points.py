@@ -26,3 +26,15 @@ def test_encoded_points_equal_the_message_api() -> None:
         assert LinePrimitive.FromString(api.SerializeToString()) == ours
         got = np.array([[p.x, p.y, p.z] for p in ours.points])
         assert got.tobytes() == rounded.tobytes()
+
+
+def test_coil_column_equals_the_general_encoding() -> None:
+    """A coil in its own frame (x, y fixed, z per frame) encodes as the same points would."""
+    from pendviz.scene import coils
+    from pendviz.sinks._mcap import _coil_column
+
+    rng = np.random.default_rng(4)
+    start, end = rng.normal(size=(6, 3)), rng.normal(size=(6, 3))
+    start[:, 1] = end[:, 1] = 0.0
+    c = coils(start, end, turns=4, radius=0.2)
+    assert [bytes(r) for r in _coil_column(c)] == [bytes(r) for r in _points_column(c.points)]

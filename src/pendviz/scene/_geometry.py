@@ -251,8 +251,18 @@ class Coils:
     """(N, 3) the springs' start points, in the plane frame."""
     rotation: np.ndarray
     """(N, 4) quaternions (x, y, z, w) of the springs' frames in the plane frame."""
-    points: np.ndarray
-    """(N, M, 3) the coils in the springs' frames."""
+    xy: np.ndarray
+    """(M, 2) x, y of the coil's points in the spring's frame: the same in every frame."""
+    z: np.ndarray
+    """(N, M) z of the coil's points in the spring's frame: fraction of the way · length."""
+
+    @property
+    def points(self) -> np.ndarray:
+        """(N, M, 3) the coils in the springs' frames."""
+        out = np.empty(self.z.shape + (3,))
+        out[:, :, :2] = self.xy
+        out[:, :, 2] = self.z
+        return out
 
 
 @lru_cache(maxsize=64)
@@ -288,11 +298,8 @@ def coils(start: np.ndarray, end: np.ndarray, *, turns: int, radius: float, per_
     start, end = np.atleast_2d(np.asarray(start, dtype=float)), np.atleast_2d(np.asarray(end, dtype=float))
     _, length, x, y, z = _spring_axes(start, end)
     s, px, py = _coil_profile(turns, float(radius), per_turn)
-    local = np.empty((start.shape[0], s.size, 3))
-    local[:, :, 0], local[:, :, 1] = px, py
-    np.multiply(s[None, :], length[:, None], out=local[:, :, 2])
     rotation = Rotation.from_matrix(np.stack([x, y, z], axis=-1)).as_quat()
-    return Coils(start, rotation, local)
+    return Coils(start, rotation, np.column_stack([px, py]), s[None, :] * length[:, None])
 
 
 def helix(start: np.ndarray, end: np.ndarray, *, turns: int, radius: float, per_turn: int = 12) -> np.ndarray:

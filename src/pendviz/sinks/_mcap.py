@@ -18,7 +18,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..scene import SceneSpec, damper_segments, ghost_color, ghost_path, plane_rectangle, spring_coils_many
+from ..scene import Coils, SceneSpec, damper_segments, ghost_color, ghost_path, plane_rectangle, spring_coils_many
 from . import _wire
 from ._protocol import TRAIL_SECONDS, Piece, RunInfo, time_ns, trail_segments
 from ._wire import varint
@@ -65,17 +65,35 @@ def _foxglove() -> Any:
     return ft, lg, su
 
 
+def _float32(values: np.ndarray) -> np.ndarray:
+    """Display coordinates rounded to float32, the precision Rerun draws the same lines with:
+    their doubles end in 29 zero bits, which zstd compresses in about half the time and space."""
+    with np.errstate(over="ignore"):  # beyond float32's range (a diverging run): ±inf
+        return np.asarray(values).astype(np.float32).astype(float)
+
+
 def _point_segments(pts: np.ndarray) -> list[_wire.Segment]:
-    """One ``LinePrimitive.points`` field (a ``Point3``) per row of an (n, 3) array, its
-    coordinates rounded to float32: the precision Rerun draws the same lines with. Their doubles
-    end in 29 zero bits, which zstd compresses in about half the time and space."""
+    """One ``LinePrimitive.points`` field (a ``Point3``, x y z in this order) per row of an
+    (n, 3) array, rounded by :func:`_float32`."""
     from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
     from foxglove_schemas_protobuf.Point3_pb2 import Point3
 
-    with np.errstate(over="ignore"):  # beyond float32's range (a diverging run): ±inf
-        rounded = pts.astype(np.float32).astype(float)
-    xyz = _wire.doubles(Point3.DESCRIPTOR, "xyz", rounded)
+    xyz = _wire.doubles(Point3.DESCRIPTOR, "xyz", _float32(pts))
     return _wire.nested(LinePrimitive.DESCRIPTOR, "points", xyz)
+
+
+def _coil_column(coils: Coils) -> np.ndarray:
+    """:func:`_points_column` of coils in their own frames, whose x, y are the same in every
+    frame: one frame's bytes copied to every row and only z (each point's last 8 bytes) written."""
+    count, n = coils.z.shape
+    one = _point_segments(np.column_stack([coils.xy, np.zeros(n)]))
+    template = np.frombuffer(_wire.table(one, n), dtype=np.uint8)
+    width = _wire.size(one)
+    rows = np.empty((count, template.size), dtype=np.uint8)
+    rows[:] = template
+    last = np.dtype({"names": ["z"], "formats": ["<f8"], "offsets": [width - 8], "itemsize": width})
+    rows.reshape(-1).view(last)["z"] = _float32(coils.z).reshape(-1)
+    return _wire.bytes_column(rows)
 
 
 def _points_column(lines: np.ndarray) -> np.ndarray:
@@ -234,7 +252,7 @@ class _LineEntities:
             out: list[_wire.Segment] = []
             pose_iter, id_iter = iter(poses or []), iter(encoded)
             for (head, line_head), line, pts in zip(self._heads, self._lines, points):
-                column = pts[index] if isinstance(pts, np.ndarray) else _wire.bytes_column([pts[i] for i in index])
+                column = _wire.take([pts], index)[0] if isinstance(pts, np.ndarray) else _wire.bytes_column([pts[i] for i in index])
                 primitive = [line_head, *(_wire.take(next(pose_iter), index) if line.posed else []), column]
                 body = [head, *stamp, *_wire.nested(entity, "lines", primitive)]
                 if line.entity_id is None:
@@ -405,7 +423,7 @@ class McapSink:
         if spec.springs:
             coils = spring_coils_many(spec, f, piece.display)
             dashpots = [_points_column(d) for d in damper_segments(spec, f, piece.display)]
-            springs = self._springs.updates(stamps.subset(piece.display), [*(_points_column(c.points) for c in coils), *dashpots],
+            springs = self._springs.updates(stamps.subset(piece.display), [*(_coil_column(c) for c in coils), *dashpots],
                                             poses=[_pose_segments(c.origin, c.rotation) for c in coils])
         trail_frames = [k for k in display if k in piece.trail]
         pieces = trail_segments(piece)

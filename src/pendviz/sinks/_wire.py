@@ -121,8 +121,8 @@ def size(segments: Sequence[Segment]) -> int:
 
 
 def take(segments: Sequence[Segment], index: np.ndarray) -> list[Segment]:
-    """The segments of rows ``index`` only."""
-    return [s if isinstance(s, bytes) else s[index] for s in segments]
+    """The segments of rows ``index`` (ascending, distinct) only."""
+    return [s if isinstance(s, bytes) or len(s) == len(index) else s[index] for s in segments]
 
 
 def table(segments: Sequence[Segment], count: int) -> bytes:
