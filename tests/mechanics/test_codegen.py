@@ -23,14 +23,55 @@ def test_trig_of_sums_is_expanded_exactly_and_high_multiples_are_kept() -> None:
         assert abs(f(*values) - g(*values)) < 1e-12
 
 
+def _trig_arguments(code: str) -> dict[str, list[str]]:
+    """The arguments of every sine and cosine in generated code, scalar or four at a time."""
+    out: dict[str, list[str]] = {"sin": [], "cos": []}
+    for name in out:
+        out[name] += re.findall(rf"\b{name}\(([^()]*)\)", code)
+        for args in re.findall(rf"_v{name}4\(([^()]*)\)", code):
+            out[name] += [a.strip() for a in args.split(",") if a.strip() != "0.0"]
+    return out
+
+
 def test_trbp_kernel_calls_sine_and_cosine_of_coordinates_only() -> None:
+    """sin and cos of the three angles and cos of the three moments' phases, nothing else: nine
+    values in three four-wide calls (one SIMD call each where libmvec exists), no scalar call."""
     m = pendviz.load_model("trbp")
     source = m._compiled.kernel_path.read_text()
     rhs = source[source.index("def rhs_into"): source.index("def jac_into")]
-    arguments = re.findall(r"\b(?:sin|cos)\(([^()]*)\)", rhs)
-    angles = {arg for arg in arguments if arg.startswith("q_")}
-    assert angles == {"q_0", "q_1", "q_2"}
-    assert len(arguments) == 6 + 3  # sin and cos of the three angles, cos of the three moments' phases
+    trig = _trig_arguments(rhs)
+    assert sorted(trig["sin"]) == ["q_0", "q_1", "q_2"]
+    assert sorted(a for a in trig["cos"] if a.startswith("q_")) == ["q_0", "q_1", "q_2"]
+    assert len([a for a in trig["cos"] if a.endswith("*t")]) == 3
+    assert len(re.findall(r"_v(?:sin|cos)4\(", rhs)) == 3 and not re.findall(r"\b(?:sin|cos)\(", rhs)
+
+
+def test_batched_trig_calls_come_after_their_arguments_and_before_their_uses() -> None:
+    """In every generated right-hand side, each name a four-wide call reads is assigned before it
+    and each name it assigns is read only after it."""
+    for model_id in ("trbp", "series-springs", "rotating-spring-pendulum", "triple-pendulum"):
+        m = pendviz.load_model(model_id)
+        paths = [m._compiled.kernel_path]
+        if m.massless_junction:
+            paths.append(m._compiled.kernel_path.with_name(m._compiled.kernel_path.stem + "_junction.py"))
+        for path in paths:
+            for function in re.split(r"\n(?=def )", path.read_text()):
+                lines = function.splitlines()
+                assigned: set[str] = set(re.findall(r"\b\w+\b", lines[0]))
+                for line in lines[1:]:
+                    call = re.match(r"\s+(.+?) = _v(?:sin|cos)4\((.*)\)$", line)
+                    if call:
+                        read = set(re.findall(r"\b[A-Za-z_]\w*\b", call.group(2)))
+                        assert read <= assigned | {"t"}, (model_id, line)
+                    target = re.match(r"\s+([\w, ]+?) = ", line)
+                    if target:
+                        assigned |= {n.strip() for n in target.group(1).split(",")}
+                for line in lines[1:]:
+                    call = re.match(r"\s+(.+?) = _v(?:sin|cos)4\(", line)
+                    if call:
+                        names = {n.strip() for n in call.group(1).split(",")} - {"_"}
+                        before = "\n".join(lines[:lines.index(line)])
+                        assert not any(re.search(rf"\b{n}\b", before) for n in names), (model_id, line)
 
 
 def test_pythagorean_sums_reduce_exactly_and_only_with_equal_coefficients() -> None:

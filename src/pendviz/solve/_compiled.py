@@ -67,8 +67,13 @@ def kernels(model: Model) -> ModuleType:
 
 @functools.lru_cache(maxsize=1)
 def _template_digest() -> str:
-    """The integrator templates' hash, part of the kernel file's name (read once per process)."""
-    text = _TEMPLATE.read_text() + _TEMPLATE.with_name("_junction_template.py").read_text()
+    """The hash of the integrator templates and of the compiled vector math they use, part of the
+    kernel file's name (read once per process), and whether that vector math is SIMD here: numba's
+    disk cache does not see which implementation an overload chose."""
+    from ._vector_math import mode
+
+    text = "".join(_TEMPLATE.with_name(name).read_text()
+                   for name in ("_kernel_template.py", "_junction_template.py", "_vector_math.py")) + mode()
     return hashlib.sha256(text.encode()).hexdigest()[:10]
 
 

@@ -17,6 +17,10 @@ from numba import njit as _njit
 from numba import prange as _prange
 from scipy.integrate._ivp import dop853_coefficients as _dc
 
+from pendviz.solve._vector_math import register as _register_vector_math
+
+_register_vector_math()  # before anything compiles: the generated code calls _vsin4/_vcos4
+
 _A = _np.ascontiguousarray(_dc.A)
 _C = _np.ascontiguousarray(_dc.C)
 _E3 = _np.ascontiguousarray(_dc.E3)

@@ -1,0 +1,97 @@
+"""Compiled forms of :mod:`pendviz.mechanics._vector_math` for numba: on x86-64 Linux with
+glibc's vector math library (libmvec) and AVX2, ``vsin4``/``vcos4`` are one call each to
+libmvec's 4-lane ``_ZGVdN4v_sin``/``_ZGVdN4v_cos`` (≈ 6.5 ns for four values on the reference
+machine, against ≈ 7–9 ns for one libm call; libmvec's error bound is 4 ulp); elsewhere four
+``math`` calls. ``PENDVIZ_NO_LIBMVEC=1`` forces the scalar form."""
+
+from __future__ import annotations
+
+import ctypes.util
+import functools
+import os
+import platform
+from typing import Any
+
+from ..mechanics._vector_math import WIDTH, vcos4, vsin4
+
+_SYMBOLS = {vsin4: "_ZGVdN4v_sin", vcos4: "_ZGVdN4v_cos"}
+
+
+@functools.lru_cache(maxsize=1)
+def mode() -> str:
+    """``"libmvec"`` where the SIMD library is used, else ``"scalar"``."""
+    if os.environ.get("PENDVIZ_NO_LIBMVEC") or platform.system() != "Linux" or platform.machine() != "x86_64":
+        return "scalar"
+    import llvmlite.binding as llvm
+
+    features = llvm.get_host_cpu_features()
+    if not features.get("avx2", False):
+        return "scalar"
+    library = ctypes.util.find_library("mvec")
+    if library is None:
+        return "scalar"
+    try:
+        llvm.load_library_permanently(library)
+    except RuntimeError:
+        return "scalar"
+    if not all(llvm.address_of_symbol(name) for name in _SYMBOLS.values()):
+        return "scalar"
+    return "libmvec"
+
+
+@functools.lru_cache(maxsize=1)
+def register() -> str:
+    """Give numba its implementations of ``vsin4``/``vcos4`` (once per process); the mode used."""
+    from numba.extending import overload
+
+    used = mode()
+    for python_function, symbol in _SYMBOLS.items():
+        if used == "libmvec":
+            overload(python_function, inline="always")(_simd_overload(symbol))
+        else:
+            overload(python_function, inline="always")(_scalar_overload(python_function))
+    return used
+
+
+def _simd_overload(symbol: str) -> Any:
+    from llvmlite import ir
+    from numba import types
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def call(typingctx: Any, a: Any, b: Any, c: Any, d: Any) -> Any:
+        signature = types.UniTuple(types.float64, WIDTH)(types.float64, types.float64, types.float64, types.float64)
+
+        def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
+            vector = ir.VectorType(ir.DoubleType(), WIDTH)
+            function = builder.module.globals.get(symbol) or ir.Function(builder.module, ir.FunctionType(vector, [vector]), symbol)
+            packed = ir.Constant(vector, ir.Undefined)
+            for i, value in enumerate(args):
+                packed = builder.insert_element(packed, value, ir.Constant(ir.IntType(32), i))
+            result = builder.call(function, [packed])
+            lanes = [builder.extract_element(result, ir.Constant(ir.IntType(32), i)) for i in range(WIDTH)]
+            return context.make_tuple(builder, sig.return_type, lanes)
+
+        return signature, codegen
+
+    def typer(a, b, c, d):  # type: ignore[no-untyped-def]  (numba matches the signatures, annotations too)
+        def implementation(a, b, c, d):  # type: ignore[no-untyped-def]
+            return call(float(a), float(b), float(c), float(d))
+
+        return implementation
+
+    return typer
+
+
+def _scalar_overload(python_function: Any) -> Any:
+    import math
+
+    scalar = math.sin if python_function is vsin4 else math.cos
+
+    def typer(a, b, c, d):  # type: ignore[no-untyped-def]  (numba matches the signatures, annotations too)
+        def implementation(a, b, c, d):  # type: ignore[no-untyped-def]
+            return scalar(a), scalar(b), scalar(c), scalar(d)
+
+        return implementation
+
+    return typer
