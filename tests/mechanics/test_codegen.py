@@ -126,3 +126,24 @@ def test_parameter_only_terms_are_computed_once_per_trajectory_not_per_evaluatio
         assert p.size > len(m._p)
         y = np.random.default_rng(2).uniform(-1, 1, m.state_size)
         assert np.allclose(_compiled.rhs(m, 0.7, y), m.rhs(0.7, y), rtol=1e-12, atol=1e-12)
+
+
+def test_generated_linear_solve_equals_numpy() -> None:
+    """The unrolled solve of M s = f (adjugate for n ≤ 3, elimination beyond) agrees with LAPACK
+    on symmetric positive definite matrices like mass matrices, condition numbers up to ~10⁴."""
+    from pendviz.mechanics._codegen import _Printer, _solve_lines
+
+    rng = np.random.default_rng(12)
+    for n in (1, 2, 3, 4, 5):
+        for scale in (1.0, 1e2, 1e4):
+            q, _ = np.linalg.qr(rng.normal(size=(n, n)))
+            mass = q @ np.diag(np.geomspace(1.0, scale, n)) @ q.T
+            f = rng.normal(size=n)
+            reduced = [sp.Float(float(x), 17) for x in [*mass.ravel(), *f]]
+            code = "def solve():\n" + "\n".join(_solve_lines(_Printer(), reduced, n))
+            code += f"\n    return [{', '.join(f'_s{i}' for i in range(n))}]\n"
+            namespace: dict[str, object] = {}
+            exec(code, namespace)
+            exact = np.linalg.solve(mass, f)
+            got = np.array(namespace["solve"]())  # type: ignore[operator]
+            assert np.max(np.abs(got - exact)) <= 1e-15 * scale * np.max(np.abs(exact)) * 50, (n, scale)

@@ -193,15 +193,19 @@ def _cse_lines(printer: _Printer, outputs: Sequence[Any], prefix: str,
 
 
 def _solve_lines(printer: _Printer, reduced: Sequence[Any], n: int, *, keep_matrix: bool = False) -> list[str]:
-    """Straight-line code solving M s = f for ``_s0.._s{n-1}`` by Gaussian elimination, where
-    ``reduced`` holds M (row-major) then f. ``keep_matrix`` saves M as ``_m{i}_{j}`` first (the
-    Jacobian kernel solves with it again)."""
+    """Straight-line code solving M s = f for ``_s0.._s{n-1}``, where ``reduced`` holds M
+    (row-major) then f: by the adjugate for n ≤ 3 (its cofactors are independent products and
+    one division ends it: a short dependency chain, where elimination chains n(n+1)/2 divisions
+    and the updates between them), by Gaussian elimination beyond. ``keep_matrix`` saves M as
+    ``_m{i}_{j}`` first (the Jacobian kernel solves with it again)."""
     a = [[f"_a{i}_{j}" for j in range(n)] for i in range(n)]
     b = [f"_b{i}" for i in range(n)]
     lines = [f"    {a[i][j]} = {printer.doprint(reduced[i * n + j])}" for i in range(n) for j in range(n)]
     lines += [f"    {b[i]} = {printer.doprint(reduced[n * n + i])}" for i in range(n)]
     if keep_matrix:
         lines += [f"    _m{i}_{j} = {a[i][j]}" for i in range(n) for j in range(n)]
+    if n <= 3:
+        return lines + _adjugate_solve(a, b)
     for k in range(n):
         for i in range(k + 1, n):
             lines.append(f"    _l = {a[i][k]} / {a[k][k]}")
@@ -210,6 +214,28 @@ def _solve_lines(printer: _Printer, reduced: Sequence[Any], n: int, *, keep_matr
     for i in reversed(range(n)):
         terms = "".join(f" - {a[i][j]} * _s{j}" for j in range(i + 1, n))
         lines.append(f"    _s{i} = ({b[i]}{terms}) / {a[i][i]}")
+    return lines
+
+
+def _adjugate_solve(a: list[list[str]], b: list[str]) -> list[str]:
+    """s = adj(M) f / det M for n ≤ 3 (names of M's entries ``a``, of f ``b``)."""
+    n = len(b)
+    if n == 1:
+        return [f"    _s0 = {b[0]} / {a[0][0]}"]
+    if n == 2:
+        return [f"    _r = 1.0 / ({a[0][0]} * {a[1][1]} - {a[0][1]} * {a[1][0]})",
+                f"    _s0 = ({a[1][1]} * {b[0]} - {a[0][1]} * {b[1]}) * _r",
+                f"    _s1 = ({a[0][0]} * {b[1]} - {a[1][0]} * {b[0]}) * _r"]
+
+    def cofactor(i: int, j: int) -> str:  # of entry (i, j), sign included
+        r, c = [k for k in range(3) if k != i], [k for k in range(3) if k != j]
+        first, second = f"{a[r[0]][c[0]]} * {a[r[1]][c[1]]}", f"{a[r[0]][c[1]]} * {a[r[1]][c[0]]}"
+        return f"({first} - {second})" if (i + j) % 2 == 0 else f"({second} - {first})"
+
+    lines = [f"    _c{i}_{j} = {cofactor(i, j)}" for i in range(3) for j in range(3)]
+    lines.append(f"    _r = 1.0 / ({a[0][0]} * _c0_0 + {a[0][1]} * _c0_1 + {a[0][2]} * _c0_2)")
+    for i in range(3):  # row i of M⁻¹ is column i of the cofactors over det M
+        lines.append(f"    _s{i} = (_c0_{i} * {b[0]} + _c1_{i} * {b[1]} + _c2_{i} * {b[2]}) * _r")
     return lines
 
 
