@@ -64,7 +64,13 @@ def _simd_overload(symbol: str) -> Any:
 
         def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
             vector = ir.VectorType(ir.DoubleType(), WIDTH)
-            function = builder.module.globals.get(symbol) or ir.Function(builder.module, ir.FunctionType(vector, [vector]), symbol)
+            function = builder.module.globals.get(symbol)
+            if function is None:
+                function = ir.Function(builder.module, ir.FunctionType(vector, [vector]), symbol)
+                # a pure function: LLVM may merge equal calls (the junction kernels' slope and
+                # accelerations take sines of the same angles) and move them
+                function.attributes.add("nounwind")
+                function.attributes.add("readnone")
             packed = ir.Constant(vector, ir.Undefined)
             for i, value in enumerate(args):
                 packed = builder.insert_element(packed, value, ir.Constant(ir.IntType(32), i))
