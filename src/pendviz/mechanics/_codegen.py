@@ -149,46 +149,57 @@ def _cse(outputs: Sequence[Any], prefix: str, terms: _ParameterTerms | None = No
     return sp.cse(exprs, symbols=sp.numbered_symbols(prefix), optimizations="basic")
 
 
-def _cse_lines(printer: _Printer, outputs: Sequence[Any], prefix: str,
-               terms: _ParameterTerms | None = None) -> tuple[list[str], list[Any]]:
+SPLIT = "    # split"
+"""Where :func:`_cse_lines` leaves room for the definition of its ``split`` symbol."""
+
+
+def _cse_lines(printer: _Printer, outputs: Sequence[Any], prefix: str, terms: _ParameterTerms | None = None,
+               split: sp.Symbol | None = None) -> tuple[list[str], list[Any]]:
     """Assignment lines of the common subexpressions of ``outputs`` (as :func:`_cse`) and the
     reduced outputs, with every sine and cosine whose argument holds none computed up front, four
     at a time (``_vsin4``/``_vcos4``: one SIMD call each where the machine has a vector math
-    library, about the cost of one scalar call). Lines that need none of them come first."""
+    library, about the cost of one scalar call). Lines that need none of them come first. Given
+    ``split`` (a symbol the caller defines from outputs that do not contain it), the lines that
+    need it follow the line :data:`SPLIT`, all others precede it."""
     exprs = [_pythagoras(_trig_of_sums_expanded(sp.sympify(o))) for o in outputs]
     if terms is not None:
         exprs = [terms.hoist(e) for e in exprs]
     calls = sorted({a for e in exprs for a in e.atoms(sp.sin, sp.cos) if not a.args[0].has(sp.sin, sp.cos)},
                    key=sp.default_sort_key)
     if len(calls) < 2:
-        replacements, reduced = sp.cse(exprs, symbols=sp.numbered_symbols(prefix), optimizations="basic")
-        return [f"    {printer.doprint(a)} = {printer.doprint(b)}" for a, b in replacements], reduced
+        calls = []
     named = {c: sp.Symbol(f"{prefix}t{k}") for k, c in enumerate(calls)}
     exprs = [e.xreplace(named) for e in exprs]
     args = [c.args[0] for c in calls]
     replacements, reduced = sp.cse(args + exprs, symbols=sp.numbered_symbols(prefix), optimizations="basic")
     arg_values, reduced = reduced[:len(args)], reduced[len(args):]
+    late = {split} if split is not None else set()
     needs_trig = set(named.values())
     before, after = [], []
     for sym, e in replacements:
+        if e.free_symbols & late:
+            late.add(sym)
         if e.free_symbols & needs_trig:
             needs_trig.add(sym)
             after.append((sym, e))
         else:
             before.append((sym, e))
-    lines = [f"    {printer.doprint(a)} = {printer.doprint(b)}" for a, b in before]
+    entries = [(sym in late, f"    {printer.doprint(sym)} = {printer.doprint(e)}") for sym, e in before]
     for func, vector in ((sp.sin, "_vsin4"), (sp.cos, "_vcos4")):
         group = [(named[c], v) for c, v in zip(calls, arg_values) if c.func is func]
         for k in range(0, len(group), _VECTOR_WIDTH):
             part = group[k:k + _VECTOR_WIDTH]
             if len(part) == 1:
-                lines.append(f"    {part[0][0]} = {func.__name__}({printer.doprint(part[0][1])})")
+                entries.append((False, f"    {part[0][0]} = {func.__name__}({printer.doprint(part[0][1])})"))
                 continue
             pad = _VECTOR_WIDTH - len(part)
             names = ", ".join([str(n) for n, _ in part] + ["_"] * pad)
             values = ", ".join([printer.doprint(v) for _, v in part] + ["0.0"] * pad)
-            lines.append(f"    {names} = {vector}({values})")
-    lines += [f"    {printer.doprint(a)} = {printer.doprint(b)}" for a, b in after]
+            entries.append((False, f"    {names} = {vector}({values})"))
+    entries += [(sym in late, f"    {printer.doprint(sym)} = {printer.doprint(e)}") for sym, e in after]
+    lines = [line for is_late, line in entries if not is_late]
+    if split is not None:
+        lines += [SPLIT, *(line for is_late, line in entries if is_late)]
     return lines, reduced
 
 
@@ -319,10 +330,12 @@ def _junction_reduction_source(d: Derivation, n_vec: list[float], G: list[list[f
     """Straight-line kernels of the massless-junction right-hand side, state y = (q, u) with
     q' = G u + λ N:
 
-    - ``junction_slope(t, y, p) -> (g0, g1)``: the junction equation g = N·f(q, G u + λ N) = 0 as
-      g0 + g1 λ where it is affine in λ (damping in the junction; g1 = 0 where the damping is
-      zero and the junction is algebraic); (nan, 0.0) where g is not affine in λ;
-    - ``reduced_accel_into(t, q, qd, p, out)``: u' solving (Gᵀ M G) u' = Gᵀ f(q, q')."""
+    - ``junction_damped_rhs_into(t, y, p, dy) -> g1``: with damping in the junction its equation
+      g = N·f(q, G u + λ N) = 0 is affine, g0 + g1 λ; this solves it for λ and writes dy = (q', u')
+      with u' solving (Gᵀ M G) u' = Gᵀ f(q, q'), all in one body (the slope and the accelerations
+      share their sines and cosines). It returns g1; where g1 = 0 (no damping in the junction:
+      algebraic, or g not affine in λ) dy is not written meaningfully and the caller projects.
+    - ``reduced_accel_into(t, q, qd, p, out)``: u' for given q, q' (the algebraic junction's path)."""
     printer = _Printer()
     n, k = len(d.q), len(G[0])
     u = [sp.Symbol(f"u_{a}") for a in range(k)]
@@ -335,19 +348,26 @@ def _junction_reduction_source(d: Derivation, n_vec: list[float], G: list[list[f
     along = {qd: sum(Ge[i, a] * u[a] for a in range(k)) + lam * Ne[i] for i, qd in enumerate(d.qd)}
     g = sp.expand(sum(Ne[i] * d.forcing[i] for i in range(n)).xreplace(along).xreplace(rename))
     slope = sp.diff(g, lam)
-    lines = ["def junction_slope(t, y, p):"]
-    if sp.diff(slope, lam) != 0:
-        lines.append("    return (nan, 0.0)")
-    else:
-        lines += [f"    q_{i} = y[{i}]" for i in range(n)] + [f"    u_{a} = y[{n + a}]" for a in range(k)] + params
-        body, (g0, g1) = _cse_lines(printer, [g.subs(lam, 0), sp.trigsimp(slope)], "_w", terms)
-        lines += terms.header()
-        lines += body
-        lines.append(f"    return ({printer.doprint(g0)}, {printer.doprint(g1)})")
     qd_sym = [sp.Symbol(f"qd_{i}") for i in range(n)]
     rename.update({s: qd_sym[i] for i, s in enumerate(d.qd)})
     reduced_mass = (Ge.T * d.mass * Ge).xreplace(rename).applyfunc(sp.trigsimp)
     reduced_force = (Ge.T * d.forcing).xreplace(rename)
+    lines = ["def junction_damped_rhs_into(t, y, p, dy):"]
+    if sp.diff(slope, lam) != 0:
+        lines.append("    return 0.0")
+    else:
+        lines += [f"    q_{i} = y[{i}]" for i in range(n)] + [f"    u_{a} = y[{n + a}]" for a in range(k)] + params
+        rates = [along[qd] for qd in d.qd]
+        force = reduced_force.xreplace(dict(zip(qd_sym, rates)))
+        outputs = [g.subs(lam, 0), sp.trigsimp(slope), *rates, *reduced_mass, *force]
+        body, reduced = _cse_lines(printer, outputs, "_x", terms, split=lam)
+        g0, g1 = (printer.doprint(r) for r in reduced[:2])
+        body[body.index(SPLIT)] = f"    _g1 = {g1}\n    _lam = -({g0}) / _g1"
+        lines += terms.header() + body
+        lines += [f"    dy[{i}] = {printer.doprint(r)}" for i, r in enumerate(reduced[2:2 + n])]
+        lines += _solve_lines(printer, reduced[2 + n:], k)
+        lines += [f"    dy[{n + a}] = _s{a}" for a in range(k)]
+        lines.append("    return _g1")
     assignments, reduced = _cse_lines(printer, list(reduced_mass) + list(reduced_force), "_x", terms)
     body = ["def reduced_accel_into(t, q, qd, p, out):"]
     body += [f"    q_{i} = q[{i}]" for i in range(n)] + [f"    qd_{i} = qd[{i}]" for i in range(n)] + params
@@ -356,6 +376,7 @@ def _junction_reduction_source(d: Derivation, n_vec: list[float], G: list[list[f
     body += _solve_lines(printer, reduced, k)
     body += [f"    out[{a}] = _s{a}" for a in range(k)]
     return "\n".join(lines) + "\n\n\n" + "\n".join(body) + "\n"
+
 
 def kernel_source(d: Derivation) -> str:
     """Array-based kernels for compiled integrators (numba): ``rhs_into(t, y, p, dy)`` writes

@@ -1,36 +1,28 @@
 """The right-hand side of a massless-junction system for the compiled integrators, appended as
-text to the generated ``junction_terms_into``, ``junction_slope``, ``reduced_accel_into`` and the
+text to the generated ``junction_terms_into``, ``junction_damped_rhs_into``, ``reduced_accel_into`` and the
 junction's ``_N`` (massless direction) and ``_G`` (reduced rates). The state is (q, u) with
 q' = G u + λ N; λ solves the junction equation N·f(q, q') = 0 — affine in λ with junction
 damping; without it the junction is algebraic, q is projected onto N·f = 0 by Newton and λ follows
 from its derivative. Not imported on its own."""
-# ruff: noqa: F821  (the generated kernels define junction_terms_into, junction_slope, reduced_accel_into, _N, _G)
+# ruff: noqa: F821  (the generated kernels define junction_terms_into, junction_damped_rhs_into, reduced_accel_into, _N, _G)
 
 import numpy as _npj
 from numba import njit as _njitj
 
 _JITJ = dict(cache=True, error_model="numpy", fastmath={"contract", "nsz", "arcp"})
 _terms = _njitj(**_JITJ)(junction_terms_into)
-# inlined into the damped path, which every stage evaluates (a call passes arrays as structs);
-# the algebraic path keeps a call (one inlined copy less to compile)
-_slope = _njitj(**_JITJ, inline="always")(junction_slope)
-_reduced_inline = _njitj(**_JITJ, inline="always")(reduced_accel_into)
+# inlined: every stage evaluates the damped path (a call passes arrays as structs); the algebraic
+# path is a call
+_damped = _njitj(**_JITJ, inline="always")(junction_damped_rhs_into)
 _reduced = _njitj(**_JITJ)(reduced_accel_into)
 
 
-def rhs_into(t, y, p, dy):
+@_njitj(**_JITJ)
+def _algebraic(t, y, p, dy):
+    """The right-hand side of an undamped (algebraic) junction: compiled once, called, not
+    inlined where the right-hand side is (the integrators inline that into every stage loop)."""
     n = _N.size
     k = _G.shape[1]
-    g0, g1 = _slope(t, y, p)
-    if g1 != 0.0:  # damped junction: λ from the affine junction equation
-        lam = -g0 / g1
-        for i in range(n):
-            acc = lam * _N[i]
-            for j in range(k):
-                acc += _G[i, j] * y[n + j]
-            dy[i] = acc
-        _reduced_inline(t, y[:n], dy[:n], p, dy[n:])
-        return
     q = y[:n].copy()
     u = y[n:]
     qd = _npj.zeros(n)
@@ -52,3 +44,8 @@ def rhs_into(t, y, p, dy):
     for i in range(n):
         dy[i] = qd[i]
     _reduced(t, q, qd, p, dy[n:])
+
+
+def rhs_into(t, y, p, dy):
+    if _damped(t, y, p, dy) == 0.0:  # no damping in the junction: project onto it
+        _algebraic(t, y, p, dy)
