@@ -10,7 +10,11 @@ The adaptive method is scipy's DOP853 (Dormand–Prince 8(5,3), Hairer's step-si
 dense output) re-expressed over scipy's own coefficient tables, so it takes the same steps as
 ``scipy.integrate.DOP853`` up to rounding.
 """
-# ruff: noqa: F821  (rhs_into is defined by the generated code this text is appended to)
+# ruff: noqa: F821  (rhs_into and _STATE_SIZE are defined by the generated code this text is appended to)
+#
+# Every loop over the state runs to _STATE_SIZE, the model's state size as a module constant: numba
+# folds it, so LLVM unrolls the loops and keeps the stage vectors in registers (RK4 on trbp: 72.6
+# -> 51.4 ns per evaluation against y.size, interleaved in one process).
 
 import numpy as _np
 from numba import njit as _njit
@@ -45,7 +49,7 @@ jac = _njit(**_JIT)(jac_into) if "jac_into" in globals() else None
 def _combine(K, A, s, count, y, h, out):
     """out = y + h Σ_{j<count} A[s, j] K[j] with two interleaved partial sums per component (one
     chain of dependent additions is latency-bound; two halve it)."""
-    for k in range(y.size):
+    for k in range(_STATE_SIZE):
         a0 = 0.0
         a1 = 0.0
         j = 0
@@ -80,7 +84,7 @@ def _rms(x):
 def first_step(t0, y0, f0, t_bound, max_step, rtol, atol, p, order):
     """scipy's select_initial_step for a method with an error estimate of ``order`` (DOP853: 7,
     RK45: 4)."""
-    n = y0.size
+    n = _STATE_SIZE
     scale = atol + _np.abs(y0) * rtol
     d0 = _rms(y0 / scale)
     d1 = _rms(f0 / scale)
@@ -100,7 +104,7 @@ def first_step(t0, y0, f0, t_bound, max_step, rtol, atol, p, order):
 
 @_njit(**_JIT)
 def _dense(x, F, y_old, out):
-    n = y_old.size
+    n = _STATE_SIZE
     for k in range(n):
         out[k] = 0.0
     for i in range(F.shape[0] - 1, -1, -1):
@@ -122,7 +126,7 @@ def dop853_run(st, y, f, F, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_
     ``grid`` every step is an output sample. Returns (status, samples written): status 0 = buffer
     full, 1 = reached t_bound, -1 = step size too small, -2 = non-finite or beyond ``blowup``.
     """
-    n = y.size
+    n = _STATE_SIZE
     cap = out_t.size
     nout = 0
     K = _np.empty((16, n))
@@ -247,7 +251,7 @@ def dop853_run(st, y, f, F, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_
 @_njit(**_JIT)
 def rk4_run(st, y, dt, n_steps, last, out_t, out_y, blowup, p):
     """Classical RK4 with step dt (the last step ``last`` if > 0). ``st`` = [t0, k, nfev]."""
-    n = y.size
+    n = _STATE_SIZE
     k1 = _np.empty(n)
     k2 = _np.empty(n)
     k3 = _np.empty(n)
@@ -297,7 +301,7 @@ def rk4_run(st, y, dt, n_steps, last, out_t, out_y, blowup, p):
 def dop853_batch(Y0, P, t0, t_bound, grid, rtol, atol, max_step, blowup, out_y, status, nfev):
     """Integrate every row of Y0 with the parameters of the same row of P onto ``grid``."""
     for b in _prange(Y0.shape[0]):
-        n = Y0.shape[1]
+        n = _STATE_SIZE
         y = Y0[b].copy()
         f = _np.empty(n)
         rhs(t0, y, P[b], f)
@@ -335,7 +339,7 @@ _B45_ROW = _B45.reshape(1, -1).copy()
 
 @_njit(**_JIT)
 def _dense45(x, h, Q, y_old, out):
-    for k in range(y_old.size):
+    for k in range(_STATE_SIZE):
         acc = 0.0
         xp = 1.0
         for j in range(4):
@@ -348,7 +352,7 @@ def _dense45(x, h, Q, y_old, out):
 def rk45_run(st, y, f, Q, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_step, blowup, p):
     """scipy's RK45 (Dormand–Prince 5(4)) with its dense output; the protocol of ``dop853_run``
     (``Q`` holds the dense-output coefficients, rows 0..3)."""
-    n = y.size
+    n = _STATE_SIZE
     cap = out_t.size
     nout = 0
     K = _np.empty((7, n))
@@ -463,7 +467,7 @@ def dop853_section(st, y, f, t_bound, w, c, direction, out_t, out_y, rtol, atol,
     """DOP853 recording the crossings of the section w·y = c (``direction`` +1: increasing, −1:
     decreasing, 0: both), located on the dense output by the Illinois method to 1e-13 relative.
     Same state protocol as ``dop853_run`` (no grid); returns (status, crossings written)."""
-    n = y.size
+    n = _STATE_SIZE
     cap = out_t.size
     nout = 0
     F = _np.empty((7, n))
