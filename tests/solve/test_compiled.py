@@ -127,6 +127,27 @@ def test_massless_junction_compiled_equals_python(over: dict, rng: np.random.Gen
     assert np.max(np.abs(a.y - b.y)) < 1e-8
 
 
+def test_junction_kernels_compile_only_the_path_the_parameters_need() -> None:
+    """A damped junction's kernel module binds the damped right-hand side alone (the algebraic
+    projection is never compiled); an undamped one, and a batch that undamps some rows, get both
+    paths; the batch equals one-by-one runs (bit for bit; the algebraic rows to rounding, since
+    ``simulate`` reports those samples re-projected onto the junction constraint)."""
+    damped = pendviz.load_model("series-springs")
+    undamped = damped.with_parameters(c1=0.0, c2=0.0)
+    assert not damped.algebraic_junction and undamped.algebraic_junction
+    assert _compiled.kernels(damped).rhs_into is _compiled.kernels(damped).damped_rhs_into
+    assert _compiled.kernels(undamped).rhs_into is not _compiled.kernels(undamped).damped_rhs_into
+    sets = [{}, {"c1": 0.0, "c2": 0.0}]
+    batch = pendviz.simulate_batch(damped, t_end=2.0, dt=0.1, parameters=sets)
+    for i, over in enumerate(sets):
+        one = pendviz.simulate(damped.with_parameters(**over), t_end=2.0, dt=0.1, backend="compiled")
+        assert batch.nfev[i] == one.nfev
+        if over:
+            np.testing.assert_allclose(batch.y[i], one.y, rtol=0, atol=1e-12)
+        else:
+            np.testing.assert_array_equal(batch.y[i], one.y)
+
+
 @pytest.mark.parametrize("name", ["trbp", "rotating-spring-pendulum", "duffing"])
 def test_compiled_rk45_takes_scipys_steps(name: str) -> None:
     m = _model(name)

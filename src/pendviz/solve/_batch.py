@@ -61,9 +61,11 @@ def simulate_batch(
 
     from . import _compiled
 
-    k = _compiled.kernels(model)
     Y0 = np.array([np.asarray(s, dtype=float) for s in states])
     P = np.array([_compiled.parameters(m) for m in models])
+    # a massless junction's rows run with the kernels each would get alone (damped-only or with
+    # the algebraic projection): the same compiled code, so the same bits as one by one
+    algebraic = np.array([m.massless_junction and m.algebraic_junction for m in models], dtype=bool)
     out = np.empty((count, grid.size, model.state_size))
     status = np.zeros(count, dtype=np.int64)
     nfev = np.zeros(count)
@@ -74,8 +76,15 @@ def simulate_batch(
     # instead of in equal static blocks per thread.
     chunk = set_parallel_chunksize(1)
     try:
-        k.dop853_batch(Y0, P, 0.0, float(t_end), grid, float(rtol), float(atol),
-                       float(max_step) if math.isfinite(max_step) else np.inf, BLOWUP, out, status, nfev)
+        for rows in (np.flatnonzero(~algebraic), np.flatnonzero(algebraic)):
+            if not rows.size:
+                continue
+            k = _compiled.kernels(model, algebraic=bool(algebraic[rows[0]]))
+            part_out, part_status, part_nfev = np.empty((rows.size, *out.shape[1:])), np.zeros(rows.size, dtype=np.int64), np.zeros(rows.size)
+            k.dop853_batch(np.ascontiguousarray(Y0[rows]), np.ascontiguousarray(P[rows]), 0.0, float(t_end), grid,
+                           float(rtol), float(atol), float(max_step) if math.isfinite(max_step) else np.inf, BLOWUP,
+                           part_out, part_status, part_nfev)
+            out[rows], status[rows], nfev[rows] = part_out, part_status, part_nfev
     finally:
         set_parallel_chunksize(chunk)
         set_num_threads(previous)

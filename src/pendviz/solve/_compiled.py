@@ -41,21 +41,27 @@ def supports(model: Model) -> bool:
     return True
 
 
-def kernels(model: Model) -> ModuleType:
-    """The compiled kernel module of ``model`` (compiled on first use, cached on disk)."""
+def kernels(model: Model, algebraic: bool | None = None) -> ModuleType:
+    """The compiled kernel module of ``model`` (compiled on first use, cached on disk). A
+    massless-junction model gets the damped-only right-hand side unless its junction is algebraic
+    (``algebraic`` overrides the model's own: a batch over parameters that undamp it)."""
     base = model._compiled.kernel_path
+    variant = ""
     if model.massless_junction:
         base = base.with_name(base.stem + "_junction.py")
-    path = base.with_name(f"{base.stem}_{_template_digest()}.py")
+        if not (model.algebraic_junction if algebraic is None else algebraic):
+            variant = "_damped"
+    path = base.with_name(f"{base.stem}{variant}_{_template_digest()}.py")
     key = str(path)
     if key not in _MODULES:
         if not path.exists():
             template = _TEMPLATE.read_text()
             import tempfile
 
+            binding = "\n\nrhs_into = damped_rhs_into\n" if variant else ""
             fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp")
             with os.fdopen(fd, "w") as out:
-                out.write(base.read_text() + "\n\n" + template)
+                out.write(base.read_text() + binding + "\n\n" + template)
             os.replace(tmp, path)
         spec = importlib.util.spec_from_file_location(path.stem, path)
         module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]

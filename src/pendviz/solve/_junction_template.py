@@ -49,3 +49,10 @@ def _algebraic(t, y, p, dy):
 def rhs_into(t, y, p, dy):
     if _damped(t, y, p, dy) == 0.0:  # no damping in the junction: project onto it
         _algebraic(t, y, p, dy)
+
+
+def damped_rhs_into(t, y, p, dy):
+    """The right-hand side for parameters whose junction is damped (``Model.algebraic_junction``
+    false): the kernel module of such a model binds it as ``rhs_into``, so the algebraic path
+    (≈ 3 s of first-call compile) is never compiled."""
+    _damped(t, y, p, dy)
