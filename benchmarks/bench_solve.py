@@ -94,15 +94,26 @@ def single(model_id: str) -> list[str]:
             f"{ta / tc:8.0f}x {tb / tc:8.0f}x {err(ya):9.1e} {err(run.y[-1]):9.1e}"]
 
 
-def rk4_cost(model_id: str, steps: int) -> float:
+def rk4_cost(model_id: str, steps: int) -> tuple[float, float]:
+    """ns per right-hand-side evaluation of fixed-step RK4 (dt = 1e-4, a sample every step):
+    the compiled integrator alone (its kernel writing into preallocated output), and through
+    ``simulate`` (chunks joined into a Trajectory, q and q' split off)."""
+    from pendviz.solve import _compiled
+
     m = pendviz.load_model(model_id)
     pendviz.simulate(m, t_end=0.01, dt=0.001, method="rk4")
-    best = np.inf
+    k, p = _compiled.kernels(m), _compiled.parameters(m)
+    out_t, out_y = np.empty(steps), np.empty((steps, m.state_size))
+    alone = through = np.inf
     for _ in range(REPEATS):
+        y, st = np.array(m.default_initial_state(), dtype=float), np.zeros(3)
+        t0 = time.perf_counter()
+        k.rk4_run(st, y, 1e-4, steps, 0.0, out_t, out_y, 1e12, p)
+        alone = min(alone, time.perf_counter() - t0)
         t0 = time.perf_counter()
         pendviz.simulate(m, t_end=steps * 1e-4, dt=1e-4, method="rk4")
-        best = min(best, time.perf_counter() - t0)
-    return best / (4 * steps) * 1e9
+        through = min(through, time.perf_counter() - t0)
+    return alone / (4 * steps) * 1e9, through / (4 * steps) * 1e9
 
 
 def libm_sine(calls: int = 2_000_000) -> float:
@@ -182,11 +193,13 @@ def main(quick: bool = False) -> None:
         for line in single(model_id):
             print(line)
     steps = 20_000 if quick else 200_000
-    print(f"\nfixed-step RK4, ns per right-hand-side evaluation ({steps} steps)")
+    print(f"\nfixed-step RK4, ns per right-hand-side evaluation ({steps} steps; best of {REPEATS})")
+    print(f"{'model':<26} {'kernel':>8} {'simulate':>9}")
     for model_id in ("trbp", "triple-pendulum", "spring-pendulum"):
-        print(f"{model_id:<26} {rk4_cost(model_id, steps):8.1f}")
+        alone, through = rk4_cost(model_id, steps)
+        print(f"{model_id:<26} {alone:8.1f} {through:9.1f}")
     mj = mujoco_step(steps)
-    tp = rk4_cost("triple-pendulum", steps) * 4 / 1e3
+    tp = rk4_cost("triple-pendulum", steps)[1] * 4 / 1e3
     print("MuJoCo RK4 step, triple pendulum: " + (f"{mj:.2f} µs; pendviz RK4 step {tp:.3f} µs ({mj / tp:.0f}x cheaper)"
                                                   if mj else "mujoco not installed (pip install mujoco)"))
     count = 100 if quick else 1000
