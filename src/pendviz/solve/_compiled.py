@@ -168,18 +168,20 @@ def rk4_chunks(model: Model, y0: np.ndarray, t0: float, t_end: float, dt: float,
     last = t_end - (t0 + n_steps * dt)
     last = last if last > 1e-9 * dt else 0.0
     st = np.array([t0, 0.0, 0.0])
-    out_t, out_y = np.empty(chunk_size), np.empty((chunk_size, n))
-    pending_t, pending_y = [t0], [y.copy()]
+    first = True
     while True:
+        # fresh buffers each chunk, handed on without a copy; the first starts with the initial state
+        start = 1 if first else 0
+        ts, ys = np.empty(chunk_size + start), np.empty((chunk_size + start, n))
+        if first:
+            ts[0], ys[0] = t0, y
         try:
-            code, written = k.rk4_run(st, y, dt, n_steps, last, out_t, out_y, blowup, p)
+            code, written = k.rk4_run(st, y, dt, n_steps, last, ts[start:], ys[start:], blowup, p)
         except KeyboardInterrupt:
-            yield Chunk(np.array(pending_t), np.array(pending_y).reshape(-1, n), int(st[2]), INTERRUPTED,
-                        f"interrupted at t = {t0 + st[1] * dt:.9g}")
+            yield Chunk(ts[:start], ys[:start], int(st[2]), INTERRUPTED, f"interrupted at t = {t0 + st[1] * dt:.9g}")
             return
-        ts = np.concatenate([np.array(pending_t), out_t[:written]])
-        ys = np.concatenate([np.array(pending_y).reshape(-1, n), out_y[:written]])
-        pending_t, pending_y = [], []
+        ts, ys = ts[:start + written], ys[:start + written]
+        first = False
         if code == 0:
             yield Chunk(ts, ys, int(st[2]))
             continue

@@ -55,6 +55,8 @@ def _grid(t0: float, t_end: float, t_eval: Any, dt: float | None, method: str) -
         if grid[0] < t0 or grid[-1] > t_end:
             raise InputError(f"t_eval must lie in [{t0:g}, {t_end:g}]")
         return grid
+    if method == "rk4":  # it samples every step: no grid
+        return None
     if dt is not None:
         n = int(math.floor((t_end - t0) / dt + 1e-9))
         grid = t0 + dt * np.arange(n + 1)
@@ -271,6 +273,10 @@ def trajectory_from_chunks(model: Model, chunks: list[Chunk], *, method: str, se
     )
 
 
+SIMULATE_CHUNK = 1 << 16
+"""Samples per chunk when :func:`simulate` integrates (``integrate`` streams 2048 by default)."""
+
+
 def simulate(
     model: Model, *, t_end: float, y0: Any = None, t_eval: Any = None, dt: float | None = None,
     method: str = "DOP853", rtol: float = 1e-9, atol: float = 1e-12, t0: float = 0.0,
@@ -296,8 +302,10 @@ def simulate(
         with ``status == FAILED`` and a message naming the time; Ctrl-C returns it with
         ``status == INTERRUPTED``.
     """
+    # one trajectory held whole: large chunks (fewer compiled calls and joins; results do not
+    # depend on the chunking)
     chunks = list(integrate(model, t_end=t_end, y0=y0, t_eval=t_eval, dt=dt, method=method, rtol=rtol,
-                            atol=atol, t0=t0, max_step=max_step, backend=backend))
+                            atol=atol, t0=t0, max_step=max_step, backend=backend, chunk_size=SIMULATE_CHUNK))
     settings = {"t0": t0, "t_end": float(t_end), "dt": dt, "rtol": rtol, "atol": atol, "method": method,
                 "backend": backend}
     return trajectory_from_chunks(model, chunks, method=method, settings=settings)
