@@ -175,9 +175,10 @@ def test_interrupt_leaves_valid_files(tmp_path: Path, sig: signal.Signals, code:
 def test_sigkill_leaves_recoverable_files(tmp_path: Path) -> None:
     """A killed writer leaves files from which replay recovers the flushed frames, with a warning."""
     p = _record_cli(["triple-pendulum", "--t-end", "100000", "--out", "killed"], tmp_path)
-    mcap_path = tmp_path / "killed.mcap"
+    mcap_path, rrd_path = tmp_path / "killed.mcap", tmp_path / "killed.rrd"
     deadline = time.time() + 120
-    while time.time() < deadline and (not mcap_path.exists() or mcap_path.stat().st_size < 600_000):
+    # both writers well past their first flushes (under load Rerun's writer thread can lag the MCAP)
+    while time.time() < deadline and not all(f.exists() and f.stat().st_size >= 600_000 for f in (mcap_path, rrd_path)):
         time.sleep(0.2)
     p.kill()
     p.communicate(timeout=60)
