@@ -143,10 +143,14 @@ class _ParameterTerms:
 def _cse(outputs: Sequence[Any], prefix: str, terms: _ParameterTerms | None = None) -> tuple[list[tuple[Any, Any]], list[Any]]:
     """Common subexpressions of ``outputs`` (after expanding trigonometric functions of sums and,
     given ``terms``, naming their parameter-only subexpressions)."""
+    return sp.cse(_prepared(outputs, terms), symbols=sp.numbered_symbols(prefix), optimizations="basic")
+
+
+def _prepared(outputs: Sequence[Any], terms: _ParameterTerms | None) -> list[Any]:
+    """``outputs`` with trigonometric functions of sums expanded, c·sin² + c·cos² reduced and,
+    given ``terms``, their parameter-only subexpressions named: what every CSE here starts from."""
     exprs = [_pythagoras(_trig_of_sums_expanded(sp.sympify(o))) for o in outputs]
-    if terms is not None:
-        exprs = [terms.hoist(e) for e in exprs]
-    return sp.cse(exprs, symbols=sp.numbered_symbols(prefix), optimizations="basic")
+    return [terms.hoist(e) for e in exprs] if terms is not None else exprs
 
 
 SPLIT = "    # split"
@@ -161,9 +165,7 @@ def _cse_lines(printer: _Printer, outputs: Sequence[Any], prefix: str, terms: _P
     library, about the cost of one scalar call). Lines that need none of them come first. Given
     ``split`` (a symbol the caller defines from outputs that do not contain it), the lines that
     need it follow the line :data:`SPLIT`, all others precede it."""
-    exprs = [_pythagoras(_trig_of_sums_expanded(sp.sympify(o))) for o in outputs]
-    if terms is not None:
-        exprs = [terms.hoist(e) for e in exprs]
+    exprs = _prepared(outputs, terms)
     calls = sorted({a for e in exprs for a in e.atoms(sp.sin, sp.cos) if not a.args[0].has(sp.sin, sp.cos)},
                    key=sp.default_sort_key)
     if len(calls) < 2:
