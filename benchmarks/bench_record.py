@@ -63,8 +63,10 @@ def _mcap_messages(path: Path) -> list[tuple[str, str, bytes, int, bytes]]:
     from mcap.reader import make_reader
 
     with open(path, "rb") as f:
-        return [(ch.topic, sc.name, sc.data, m.log_time, m.data)
-                for sc, ch, m in make_reader(f).iter_messages(log_time_order=False)]
+        return [
+            (ch.topic, sc.name, sc.data, m.log_time, m.data)
+            for sc, ch, m in make_reader(f).iter_messages(log_time_order=False)
+        ]
 
 
 def _raw_messages(path: Path, messages: list[tuple[str, str, bytes, int, bytes]]) -> float:
@@ -74,15 +76,22 @@ def _raw_messages(path: Path, messages: list[tuple[str, str, bytes, int, bytes]]
 
     t0 = time.perf_counter()
     ctx = foxglove.Context()
-    w = foxglove.open_mcap(str(path), allow_overwrite=True, context=ctx,
-                           writer_options=MCAPWriteOptions(compression=MCAPCompression.Zstd, chunk_size=256 * 1024))
+    w = foxglove.open_mcap(
+        str(path),
+        allow_overwrite=True,
+        context=ctx,
+        writer_options=MCAPWriteOptions(compression=MCAPCompression.Zstd, chunk_size=256 * 1024),
+    )
     channels = {}
     for topic, name, data, log_time, payload in messages:
         ch = channels.get(topic)
         if ch is None:
-            ch = channels[topic] = foxglove.Channel(topic, schema=foxglove.Schema(name=name, encoding="protobuf",
-                                                                                  data=data),
-                                                    message_encoding="protobuf", context=ctx)
+            ch = channels[topic] = foxglove.Channel(
+                topic,
+                schema=foxglove.Schema(name=name, encoding="protobuf", data=data),
+                message_encoding="protobuf",
+                context=ctx,
+            )
         ch.log(payload, log_time=log_time)
     w.close()
     return time.perf_counter() - t0
@@ -141,9 +150,11 @@ def throughput(model_id: str, n: int, folder: Path, rate: float = 30.0) -> list[
 
 
 def peak_memory(n: int, folder: Path) -> float:
-    code = ("import resource, pendviz; from pendviz.record import record; "
-            f"record(pendviz.load_model('trbp'), t_end={(n - 1) / 30.0}, out={str(folder / 'mem')!r}); "
-            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+    code = (
+        "import resource, pendviz; from pendviz.record import record; "
+        f"record(pendviz.load_model('trbp'), t_end={(n - 1) / 30.0}, out={str(folder / 'mem')!r}); "
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+    )
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
     return int(out.stdout.strip().splitlines()[-1]) / 1024.0
 
@@ -160,9 +171,10 @@ def main(quick: bool = False) -> None:
                     print(f"{name:<38} {fps:10.0f} {ratio:8.2f}")
         small, big = (10_000, 100_000) if quick else (100_000, 1_000_000)
         m_small, m_big = peak_memory(small, folder), peak_memory(big, folder)
-        print(f"\npeak RSS of `record trbp`: {small} frames {m_small:.0f} MB, {big} frames {m_big:.0f} MB "
-              f"(growth {m_big - m_small:.0f} MB)")
-
+        print(
+            f"\npeak RSS of `record trbp`: {small} frames {m_small:.0f} MB, {big} frames {m_big:.0f} MB "
+            f"(growth {m_big - m_small:.0f} MB)"
+        )
 
 
 if __name__ == "__main__":

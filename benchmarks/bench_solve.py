@@ -11,7 +11,6 @@ fixed-step RK4 cost, batch throughput on 1 and 2 cores, and first-call compile t
 
 from __future__ import annotations
 
-
 import os
 import subprocess
 import sys
@@ -50,7 +49,9 @@ def _lambdified_rhs(model: pendviz.Model):  # type: ignore[no-untyped-def]
     f = eval(meta["srepr"]["forcing"], sp.__dict__)  # noqa: S307
     q = [sp.Symbol(c, real=True) for c in model.coordinates]
     qd = [sp.Symbol(c + "_d", real=True) for c in model.coordinates]
-    params = [sp.Symbol(p, real=True) for p in model.parameter_info] + [sp.Symbol(d, real=True) for d in meta["derived"]]
+    params = [sp.Symbol(p, real=True) for p in model.parameter_info] + [
+        sp.Symbol(d, real=True) for d in meta["derived"]
+    ]
     t = sp.Symbol("t")
     fM = sp.lambdify((t, q, params), M, "numpy", cse=True)
     ff = sp.lambdify((t, q, qd, params), f, "numpy", cse=True)
@@ -59,8 +60,14 @@ def _lambdified_rhs(model: pendviz.Model):  # type: ignore[no-untyped-def]
 
     def rhs(tt, y):  # type: ignore[no-untyped-def]
         qq, vv = y[:n], y[n:]
-        return np.concatenate([vv, np.linalg.solve(np.asarray(fM(tt, qq, p), dtype=float),
-                                                   np.asarray(ff(tt, qq, vv, p), dtype=float).ravel())])
+        return np.concatenate(
+            [
+                vv,
+                np.linalg.solve(
+                    np.asarray(fM(tt, qq, p), dtype=float), np.asarray(ff(tt, qq, vv, p), dtype=float).ravel()
+                ),
+            ]
+        )
 
     return rhs
 
@@ -90,8 +97,10 @@ def single(model_id: str) -> list[str]:
     # series-springs' massless junction: (a) is pendviz's Python junction solve, (b) does not apply
     tb, nb, yb = _scipy(_lambdified_rhs(m), y0, t_end, rtol, atol) if not m.massless_junction else (np.nan, 1, ya)
     err = lambda y: float(np.max(np.abs(y - ref)))  # noqa: E731
-    return [f"{model_id:<26} {t_end:8.1f} {ta * 1e6 / na:9.2f} {tb * 1e6 / nb:9.2f} {tc * 1e6 / run.nfev:9.3f} "
-            f"{ta / tc:8.0f}x {tb / tc:8.0f}x {err(ya):9.1e} {err(run.y[-1]):9.1e}"]
+    return [
+        f"{model_id:<26} {t_end:8.1f} {ta * 1e6 / na:9.2f} {tb * 1e6 / nb:9.2f} {tc * 1e6 / run.nfev:9.3f} "
+        f"{ta / tc:8.0f}x {tb / tc:8.0f}x {err(ya):9.1e} {err(run.y[-1]):9.1e}"
+    ]
 
 
 def rk4_cost(model_id: str, steps: int) -> tuple[float, float]:
@@ -170,25 +179,39 @@ def batch(count: int, threads: int) -> tuple[float, float]:
 
 
 def compile_time(model_id: str) -> tuple[float, float]:
-    code = ("import time, pendviz; m = pendviz.load_model(%r); t0 = time.perf_counter(); "
-            "pendviz.simulate(m, t_end=0.01, dt=0.001); print(time.perf_counter() - t0)") % model_id
+    code = (
+        f"import time, pendviz; m = pendviz.load_model({model_id!r}); t0 = time.perf_counter(); "
+        "pendviz.simulate(m, t_end=0.01, dt=0.001); print(time.perf_counter() - t0)"
+    )
     with tempfile.TemporaryDirectory() as tmp:
         env = {**os.environ, "NUMBA_CACHE_DIR": tmp}
-        first = float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
-                                     check=True).stdout.split()[-1])
-        again = float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
-                                     check=True).stdout.split()[-1])
+        first = float(
+            subprocess.run(
+                [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+            ).stdout.split()[-1]
+        )
+        again = float(
+            subprocess.run(
+                [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+            ).stdout.split()[-1]
+        )
     return first, again
 
 
 def main(quick: bool = False) -> None:
     sine = libm_sine()
-    print(f"this machine: one libm sine {sine:.1f} ns, so trbp's 12 sines/cosines alone cost {12 * sine:.0f} ns per "
-          "evaluation (the issue's floor, 12 sin/cos + 107 flops in 55 ns, implies ≤ 4 ns per sine)\n")
-    print("single trajectory, DOP853 rtol 1e-9 atol 1e-12 (µs per right-hand-side evaluation; compiled: best of "
-          f"{REPEATS})")
-    print(f"{'model':<26} {'t_end':>8} {'(a) np':>9} {'(b) lamb':>9} {'compiled':>9} {'vs (a)':>9} {'vs (b)':>9} "
-          f"{'err (a)':>9} {'err comp':>9}")
+    print(
+        f"this machine: one libm sine {sine:.1f} ns, so trbp's 12 sines/cosines alone cost {12 * sine:.0f} ns per "
+        "evaluation (the issue's floor, 12 sin/cos + 107 flops in 55 ns, implies ≤ 4 ns per sine)\n"
+    )
+    print(
+        "single trajectory, DOP853 rtol 1e-9 atol 1e-12 (µs per right-hand-side evaluation; compiled: best of "
+        f"{REPEATS})"
+    )
+    print(
+        f"{'model':<26} {'t_end':>8} {'(a) np':>9} {'(b) lamb':>9} {'compiled':>9} {'vs (a)':>9} {'vs (b)':>9} "
+        f"{'err (a)':>9} {'err comp':>9}"
+    )
     for model_id in pendviz.models():
         for line in single(model_id):
             print(line)
@@ -200,18 +223,25 @@ def main(quick: bool = False) -> None:
         print(f"{model_id:<26} {alone:8.1f} {through:9.1f}")
     mj = mujoco_step(steps)
     tp = rk4_cost("triple-pendulum", steps)[1] * 4 / 1e3
-    print("MuJoCo RK4 step, triple pendulum: " + (f"{mj:.2f} µs; pendviz RK4 step {tp:.3f} µs ({mj / tp:.0f}x cheaper)"
-                                                  if mj else "mujoco not installed (pip install mujoco)"))
+    print(
+        "MuJoCo RK4 step, triple pendulum: "
+        + (
+            f"{mj:.2f} µs; pendviz RK4 step {tp:.3f} µs ({mj / tp:.0f}x cheaper)"
+            if mj
+            else "mujoco not installed (pip install mujoco)"
+        )
+    )
     count = 100 if quick else 1000
     runs = [(batch(count, 1), batch(count, 2)) for _ in range(3)]  # interleaved: the machine's speed drifts
     (one, rate1), (two, rate2) = min(r[0] for r in runs), min(r[1] for r in runs)
-    print(f"\nbatch of {count} trbp trajectories, τ in [0, 500] (best of 3): 1 core {one:.2f} s ({rate1:.3g} steps/s), "
-          f"2 cores {two:.2f} s ({rate2:.3g} steps/s), speed-up {one / two:.2f}x")
+    print(
+        f"\nbatch of {count} trbp trajectories, τ in [0, 500] (best of 3): 1 core {one:.2f} s ({rate1:.3g} steps/s), "
+        f"2 cores {two:.2f} s ({rate2:.3g} steps/s), speed-up {one / two:.2f}x"
+    )
     print("\nfirst-call compile (fresh numba cache) and from cache, s")
-    for model_id in (("trbp",) if quick else ("trbp", "triple-pendulum", "series-springs")):
+    for model_id in ("trbp",) if quick else ("trbp", "triple-pendulum", "series-springs"):
         first, again = compile_time(model_id)
         print(f"{model_id:<26} {first:8.2f} {again:8.2f}")
-
 
 
 if __name__ == "__main__":

@@ -29,8 +29,12 @@ def main(quick: bool = False) -> None:
         ("pendviz --help", _time([py, "-m", "pendviz", "--help"], repeat)),
     ]
     for model in ("trbp", "triple-pendulum", "series-springs"):
-        rows.append((f"import + load_model('{model}') (cached)",
-                     _time([py, "-c", f"import pendviz; pendviz.load_model('{model}')"], repeat)))
+        rows.append(
+            (
+                f"import + load_model('{model}') (cached)",
+                _time([py, "-c", f"import pendviz; pendviz.load_model('{model}')"], repeat),
+            )
+        )
     print(f"{'start-up (median of ' + str(repeat) + ')':<48} {'s':>8} {'x baseline':>11}")
     for name, seconds in rows:
         print(f"{name:<48} {seconds:8.3f} {seconds / base:11.1f}")

@@ -28,9 +28,9 @@ def main(quick: bool = False) -> None:
     print(f"{'model':28s} {'first (s)':>10s} {'cached (s)':>11s} {'ratio':>7s}")
     for mid in ("trbp", "triple-pendulum", "series-springs", "spring-pendulum", "rotating-spring-pendulum"):
         model = pendviz.load_model(mid)
-        first, res = _timed(lambda: asymptotic(model, use_cache=False))
+        first, res = _timed(lambda model=model: asymptotic(model, use_cache=False))
         asymptotic(model)  # store in the cache
-        cached, _ = _timed(lambda: asymptotic(model))
+        cached, _ = _timed(lambda model=model: asymptotic(model))
         print(f"{mid:28s} {first:10.3f} {cached:11.3f} {first / cached:7.1f}")
 
     print("\n## asymptotic frequency-response curve, Duffing, 400 points (goal < 0.5 s)")

@@ -21,15 +21,29 @@ def _client(url: str, stop: threading.Event) -> None:
     import websockets
 
     async def run() -> None:
-        async with websockets.connect(url.replace("http", "ws"), subprotocols=[f"viser-v{viser.__version__}"],
-                                      max_size=None) as ws:
-            await ws.send(msgspec.msgpack.encode({
-                "type": "ViewerCameraMessage", "wxyz": [1, 0, 0, 0], "position": [0, -3, 0], "fov": 1.0, "near": 0.01,
-                "far": 100.0, "image_height": 480, "image_width": 640, "look_at": [0, 0, 0], "up_direction": [0, 0, 1]}))
+        async with websockets.connect(
+            url.replace("http", "ws"), subprotocols=[f"viser-v{viser.__version__}"], max_size=None
+        ) as ws:
+            await ws.send(
+                msgspec.msgpack.encode(
+                    {
+                        "type": "ViewerCameraMessage",
+                        "wxyz": [1, 0, 0, 0],
+                        "position": [0, -3, 0],
+                        "fov": 1.0,
+                        "near": 0.01,
+                        "far": 100.0,
+                        "image_height": 480,
+                        "image_width": 640,
+                        "look_at": [0, 0, 0],
+                        "up_direction": [0, 0, 1],
+                    }
+                )
+            )
             while not stop.is_set():
                 try:
                     await asyncio.wait_for(ws.recv(), timeout=0.2)
-                except asyncio.TimeoutError:
+                except TimeoutError:
                     pass
 
     try:

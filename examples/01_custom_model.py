@@ -29,10 +29,22 @@ def declare(s):  # s: pendviz.mechanics.PlanarSystem
     pivot = s.pivot(Lissajous(ax, ay, wx, wy), parameters=("ax", "ay"))
     elbow = s.point("elbow", pivot + l1 * s.e(th1))
     s.point("tip", elbow + l2 * s.e(th2))
-    s.rigid_body("rod1", m1, pivot + l1 / 2 * s.e(th1), th1, m1 * l1**2 / 12,
-                 shape={"type": "rod", "from": "pivot", "to": "elbow", "width": 0.04})
-    s.rigid_body("rod2", m2, elbow + l2 / 2 * s.e(th2), th2, m2 * l2**2 / 12,
-                 shape={"type": "rod", "from": "elbow", "to": "tip", "width": 0.04})
+    s.rigid_body(
+        "rod1",
+        m1,
+        pivot + l1 / 2 * s.e(th1),
+        th1,
+        m1 * l1**2 / 12,
+        shape={"type": "rod", "from": "pivot", "to": "elbow", "width": 0.04},
+    )
+    s.rigid_body(
+        "rod2",
+        m2,
+        elbow + l2 / 2 * s.e(th2),
+        th2,
+        m2 * l2**2 / 12,
+        shape={"type": "rod", "from": "elbow", "to": "tip", "width": 0.04},
+    )
     s.gravity(g)
     s.damper("shoulder", c, th1.diff(s.t))
     s.damper("elbow", c, th2.diff(s.t) - th1.diff(s.t))
@@ -49,8 +61,10 @@ def main() -> None:
     model = pendviz.build_model(DEFINITION, c=0.02)
     result = record(model, t_end=2.0 if args.smoke else 20.0)  # recordings/double-lissajous.*
     viewer = Viewer(model, port=0 if args.smoke else 8080, t_end=2.0 if args.smoke else None)
-    print(f"{model}: ω = {model.natural_frequencies().round(4)} rad/s; {result.message}; wrote "
-          f"{', '.join(map(str, result.paths))}; animated at {viewer.url}")
+    print(
+        f"{model}: ω = {model.natural_frequencies().round(4)} rad/s; {result.message}; wrote "
+        f"{', '.join(map(str, result.paths))}; animated at {viewer.url}"
+    )
     _ = args.smoke or input("press Enter to stop the viewer\n")
     viewer.stop()
 

@@ -36,7 +36,10 @@ def main() -> None:
     t = np.linspace(0, (100 if args.smoke else 1500), 1000 if args.smoke else 6000)
     run = pendviz.simulate(model, t_end=t[-1], t_eval=t, y0=y0, rtol=1e-11, atol=1e-14)
     rows = []
-    for name, res in (("modal", asymptotic(model, resonances=modal.used)), ("paper", asymptotic(model, ordering="paper"))):
+    for name, res in (
+        ("modal", asymptotic(model, resonances=modal.used)),
+        ("paper", asymptotic(model, ordering="paper")),
+    ):
         approx = res.approximate(t, y0)
         err = max(v["max"] for v in accuracy(approx, run).values()) / np.abs(run.q).max()
         rows.append((name, res.frequencies, err))

@@ -37,8 +37,14 @@ def main() -> None:
     plots.time_histories(out / "triple_pendulum_chaotic.png", run, "triple-pendulum, chaotic set: time history")
     period = 2 * math.pi / CHAOTIC["Omega"]
     strobe = stroboscopic(chaotic, period=period, periods=(60 if args.smoke else 1500) + 20, skip=20)
-    plots.poincare(out / "triple_pendulum_poincare.png", strobe.y, 0, 3, ("phi1", "phi1'"),
-                   "triple-pendulum, chaotic set: Poincaré map at the pivot period")
+    plots.poincare(
+        out / "triple_pendulum_poincare.png",
+        strobe.y,
+        0,
+        3,
+        ("phi1", "phi1'"),
+        "triple-pendulum, chaotic set: Poincaré map at the pivot period",
+    )
     L = lyapunov(chaotic, t_end=20.0 if args.smoke else 200.0, t_transient=5.0 if args.smoke else 20.0)
     print(f"largest Lyapunov exponent {L.largest:+.4f} 1/s (convergence {L.convergence:.3g})")
     small = pendviz.load_model("triple-pendulum")  # the paper's pivot amplitude a = 0.005 m
@@ -54,8 +60,13 @@ def main() -> None:
     w1 = forced.natural_frequencies()[0]
     fres = asymptotic(forced, resonances=["Omega1 ≈ ω[phi1]"])
     curve = frequency_response(fres, "Omega1", (w1 - 0.1, w1 + 0.1), points=100 if args.smoke else 400)
-    plots.response_png(out / "triple_pendulum_response.png", curve, fres.mode_names, None,
-                       "triple-pendulum: torque resonance of the first mode")
+    plots.response_png(
+        out / "triple_pendulum_response.png",
+        curve,
+        fres.mode_names,
+        None,
+        "triple-pendulum: torque resonance of the first mode",
+    )
     for p in curve.points:
         print(f"{p.kind} at Ω₁ = {p.value:.5f}")
     print("natural frequencies", np.round(res.frequencies, 4), "resonances", [r.relation for r in res.used])

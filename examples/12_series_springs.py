@@ -40,8 +40,12 @@ def main() -> None:
         err = max(v["max"] / (np.ptp(num.q[:, i]) / 2) for i, v in enumerate(accuracy(approx, num).values()))
         print(f"{label}: φ amplitude {np.ptp(num.q[:, 2]) / 2:.3f} rad, overlay max error {err:.1%} of the amplitude")
         if scale < 1:
-            plots.compare(out / "series_springs_compare.png", num, approx,
-                          f"series-springs ({label}): multiple scales vs numerical")
+            plots.compare(
+                out / "series_springs_compare.png",
+                num,
+                approx,
+                f"series-springs ({label}): multiple scales vs numerical",
+            )
             print(res.text())
     forced = pendviz.load_model("series-springs", Ft=0.0, M0=0.0, a=0.0, b=0.0, Fr=0.5, Wr=11.0)
     w = forced.natural_frequencies()[1]
@@ -49,8 +53,13 @@ def main() -> None:
     values = np.linspace(w - 0.5, w + 0.5, 9 if args.smoke else 41)
     curve = frequency_response(fres, "Wr", (values[0], values[-1]), points=200)
     sweeps = numerical_sweeps(forced, "Wr", values, transient=30 if args.smoke else 100, measure=10)
-    plots.response_png(out / "series_springs_response.png", curve, fres.mode_names, sweeps,
-                       "series-springs: spring-mode resonance (radial force)")
+    plots.response_png(
+        out / "series_springs_response.png",
+        curve,
+        fres.mode_names,
+        sweeps,
+        "series-springs: spring-mode resonance (radial force)",
+    )
     record(model, t_end=t[-1] / 2, out=out / "series-springs-asymptotic", mcap=False, asymptotic=res)  # a tenth
     print("wrote", ", ".join(str(p) for p in sorted(out.glob("series*"))))
 

@@ -21,8 +21,12 @@ from pendviz.asymptotics import accuracy, asymptotic, resonances
 from pendviz.record import record
 from pendviz.steady import frequency_response
 
-CASES = {"internal 2:1 (ξ, φ)": {"w2": 0.5}, "internal 1:1 (φ, γ)": {"w2": 0.3, "w3": 0.3},
-         "internal 3:1 (φ, γ)": {"w2": 0.6, "w3": 0.2}, "combination ξ ≈ φ + γ": {"w2": 0.6, "w3": 0.4}}
+CASES = {
+    "internal 2:1 (ξ, φ)": {"w2": 0.5},
+    "internal 1:1 (φ, γ)": {"w2": 0.3, "w3": 0.3},
+    "internal 3:1 (φ, γ)": {"w2": 0.6, "w3": 0.2},
+    "combination ξ ≈ φ + γ": {"w2": 0.6, "w3": 0.4},
+}
 
 
 def main() -> None:
@@ -31,8 +35,14 @@ def main() -> None:
     args = parser.parse_args()
     out = Path("recordings")
     model = pendviz.load_model("spring-pendulum")
-    print("uncoupled 1, w2, w3:", 1.0, model.parameters["w2"], model.parameters["w3"],
-          "| true linear frequencies:", np.round(model.natural_frequencies(), 5))
+    print(
+        "uncoupled 1, w2, w3:",
+        1.0,
+        model.parameters["w2"],
+        model.parameters["w3"],
+        "| true linear frequencies:",
+        np.round(model.natural_frequencies(), 5),
+    )
     for name, values in CASES.items():
         found = resonances(pendviz.load_model("spring-pendulum", s=0.002, alpha=0.01, **values), within=0.02)
         print(f"{name:26s} → " + "; ".join(f"{r.kind}: {r.relation}" for r in found[:2]))
@@ -47,8 +57,13 @@ def main() -> None:
     w = forced.natural_frequencies()[2]
     fres = asymptotic(forced, resonances=["p1 ≈ ω[xi]"])
     curve = frequency_response(fres, "p1", (w - 0.05, w + 0.05), points=60 if args.smoke else 400)
-    plots.response_png(out / "spring_pendulum_response.png", curve, fres.mode_names, None,
-                       "spring-pendulum: primary resonance of the spring mode")
+    plots.response_png(
+        out / "spring_pendulum_response.png",
+        curve,
+        fres.mode_names,
+        None,
+        "spring-pendulum: primary resonance of the spring mode",
+    )
     record(model, t_end=t[-1] / 4, out=out / "spring-pendulum-asymptotic", mcap=False, asymptotic=res)
     print("wrote", ", ".join(str(p) for p in sorted(out.glob("spring*"))))
 

@@ -36,16 +36,27 @@ def main() -> None:
         plots.time_histories(out / f"{tag}_time.png", run, f"h = {h:g} m: time histories ({run.message})")
         plots.phase_planes(out / f"{tag}_phase.png", run, f"h = {h:g} m: phase planes")
         plots.curves_3d(out / f"{tag}_3d.png", run, f"h = {h:g} m: (t, q, q')")
-        print(f"h = {h:g}: {len(run)} samples, max |ρ − ρ0| {np.abs(run.q[:, 0] - model.equilibrium()[0]).max():.4f} m, "
-              f"{run.message}")
-    print("relative equilibrium", np.round(model.equilibrium(), 4), "frequencies", np.round(model.natural_frequencies(), 4))
+        print(
+            f"h = {h:g}: {len(run)} samples, max |ρ − ρ0| {np.abs(run.q[:, 0] - model.equilibrium()[0]).max():.4f} m, "
+            f"{run.message}"
+        )
+    print(
+        "relative equilibrium",
+        np.round(model.equilibrium(), 4),
+        "frequencies",
+        np.round(model.natural_frequencies(), 4),
+    )
     model = pendviz.load_model("rotating-spring-pendulum")
     res = asymptotic(model)
     t = np.linspace(0, t_end, 3000)
     num = pendviz.simulate(model, t_end=t_end, t_eval=t, rtol=1e-11, atol=1e-13)
     approx = res.approximate(t)
-    plots.compare(out / "rotating_spring_pendulum_compare.png", num, approx,
-                  "rotating-spring-pendulum: multiple scales vs numerical")
+    plots.compare(
+        out / "rotating_spring_pendulum_compare.png",
+        num,
+        approx,
+        "rotating-spring-pendulum: multiple scales vs numerical",
+    )
     print("overlay max error:", {c: f"{v['max']:.2e}" for c, v in accuracy(approx, num).items()})
     record(model, t_end=t_end, out=out / "rotating-spring-pendulum-asymptotic", mcap=False, asymptotic=res)
     print("wrote", ", ".join(str(p) for p in sorted(out.glob("rotating*"))))

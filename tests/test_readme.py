@@ -26,8 +26,14 @@ def test_quick_start_records_the_demo(tmp_path: Path) -> None:
     """The quick start's last step, `pendviz record trbp`, writes recordings/trbp.rrd and .mcap."""
     quick = next(b.strip() for b in _blocks() if "pendviz record trbp" in b)
     assert quick.startswith("python3 -m venv .venv && .venv/bin/pip install -e . && ")
-    out = subprocess.run([sys.executable, "-m", "pendviz", "record", "trbp"], cwd=tmp_path, capture_output=True,
-                         text=True, env={**os.environ, "RERUN_ANALYTICS": "0"}, timeout=600)
+    out = subprocess.run(
+        [sys.executable, "-m", "pendviz", "record", "trbp"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        env={**os.environ, "RERUN_ANALYTICS": "0"},
+        timeout=600,
+    )
     assert out.returncode == 0, out.stderr
     assert (tmp_path / "recordings" / "trbp.rrd").stat().st_size > 0
     assert (tmp_path / "recordings" / "trbp.mcap").stat().st_size > 0

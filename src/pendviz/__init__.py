@@ -1,10 +1,11 @@
 """pendviz: equations of motion, asymptotics, recordings and a 3D viewer for pendulum-like machines.
 
-    >>> import pendviz
-    >>> model = pendviz.load_model("trbp", f3=0.05)
-    >>> run = pendviz.simulate(model, t_end=100.0, dt=0.1)
+>>> import pendviz
+>>> model = pendviz.load_model("trbp", f3=0.05)
+>>> run = pendviz.simulate(model, t_end=100.0, dt=0.1)
 """
 
+from . import replay as replay  # noqa: E402  (reads recordings; imports rerun/mcap lazily)
 from ._errors import InputError as InputError
 from ._version import __version__ as __version__
 from .mechanics import ModelDefinition as ModelDefinition
@@ -18,8 +19,6 @@ from .solve import Trajectory as Trajectory
 from .solve import integrate as integrate
 from .solve import simulate as simulate
 from .solve import simulate_batch as simulate_batch
-
-from . import replay as replay  # noqa: E402  (reads recordings; imports rerun/mcap lazily)
 
 _LAZY = {
     "asymptotic": ("asymptotics", "asymptotic"),
@@ -40,6 +39,22 @@ def __getattr__(name: str):  # type: ignore[no-untyped-def]
 
 
 __all__ = [
-    "InputError", "Linearization", "asymptotic", "frequency_response", "lyapunov", "numerical_sweeps", "METHODS", "Model", "ModelDefinition", "Trajectory", "__version__",
-    "build_model", "integrate", "load_model", "models", "replay", "simulate", "simulate_batch",
+    "InputError",
+    "Linearization",
+    "asymptotic",
+    "frequency_response",
+    "lyapunov",
+    "numerical_sweeps",
+    "METHODS",
+    "Model",
+    "ModelDefinition",
+    "Trajectory",
+    "__version__",
+    "build_model",
+    "integrate",
+    "load_model",
+    "models",
+    "replay",
+    "simulate",
+    "simulate_batch",
 ]

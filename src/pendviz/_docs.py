@@ -22,11 +22,16 @@ def model_page(model_id: str) -> str:
     lines += ["## Coordinates", "", "| name | unit | description |", "|---|---|---|"]
     lines += [f"| `{c.name}` | {c.unit} | {c.description} |" for c in m.coordinate_info]
     lines += ["", f"State: {', '.join(f'`{s}`' for s in m.state_names)}; time unit: {m.time_unit}.", ""]
-    lines += ["## Parameters", "", "| name | default | unit | allowed | provenance | role | description |",
-              "|---|---|---|---|---|---|---|"]
+    lines += [
+        "## Parameters",
+        "",
+        "| name | default | unit | allowed | provenance | role | description |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for p in m.parameter_info.values():
-        lines.append(f"| `{p.name}` | {p.default:g} | {p.unit} | {p.allowed()} | {p.provenance} | {p.role} | "
-                     f"{p.description} |")
+        lines.append(
+            f"| `{p.name}` | {p.default:g} | {p.unit} | {p.allowed()} | {p.provenance} | {p.role} | {p.description} |"
+        )
     lines += ["", "## Linear frequencies (default parameters)", ""]
     lines += [f"- ω[{n}] = {w:.6g}" for n, w in zip(mode_names(m), m.natural_frequencies())]
     lines += ["", "## Equations of motion (derived: M(q, t) q'' = f(q, q', t))", ""]

@@ -25,8 +25,11 @@ def test_duffing_primary_resonance_slow_flow_is_nayfehs():
     """Forced damped Duffing, Ω ≈ ω₀: a' = −μa + F/(2ω₀) sin γ, aγ' = σa − 3α/(8ω₀) a³ + F/(2ω₀) cos γ
     (Nayfeh & Mook §4.1.1), with ω₀ ≠ 1 so every ω₀ factor is checked."""
     w0, alpha, mu, F, W = 1.3, 0.2, 0.05, 0.1, 1.32
-    res = asymptotic(pendviz.load_model("duffing", omega0=w0, alpha=alpha, mu=mu, F=F, Omega=W),
-                     resonances=["Omega ≈ ω[x]"], use_cache=False)
+    res = asymptotic(
+        pendviz.load_model("duffing", omega0=w0, alpha=alpha, mu=mu, F=F, Omega=W),
+        resonances=["Omega ≈ ω[x]"],
+        use_cache=False,
+    )
     a, g, s, m, f = sp.symbols("a1 gamma1 sigma1 mu F")
     eq = _polar(res)
     expected_a = -m * a + f / (2 * w0) * sp.sin(g)
@@ -41,8 +44,9 @@ def test_duffing_primary_resonance_slow_flow_is_nayfehs():
 def test_duffing_backbone_to_second_order_in_the_amplitude():
     """Free Duffing oscillation: β' = 3αa²/(8ω₀) − 15α²a⁴/(256ω₀³) (fifth-order expansion)."""
     w0, alpha = 1.3, 0.2
-    res = asymptotic(pendviz.load_model("duffing", omega0=w0, alpha=alpha, mu=0, F=0), resonances="none",
-                     order=5, use_cache=False)
+    res = asymptotic(
+        pendviz.load_model("duffing", omega0=w0, alpha=alpha, mu=0, F=0), resonances="none", order=5, use_cache=False
+    )
     a = sp.Symbol("a1")
     rate = sp.Poly(sp.expand(_polar(res)["beta1"]), a)
     assert float(rate.coeff_monomial(a**2)) == pytest.approx(3 * alpha / (8 * w0), rel=1e-12)
@@ -52,8 +56,9 @@ def test_duffing_backbone_to_second_order_in_the_amplitude():
 def test_quadratic_and_cubic_oscillator_effective_coefficient():
     """ẍ + ω₀²x + α₂x² + α₃x³ = 0: β' = (9α₃ω₀² − 10α₂²)/(24ω₀³)·a² (Nayfeh & Mook §4.1.3)."""
     w0, a2, a3 = 1.3, 0.3, 0.2
-    res = asymptotic(pendviz.load_model("duffing", omega0=w0, alpha=a3, alpha2=a2, mu=0, F=0), resonances="none",
-                     use_cache=False)
+    res = asymptotic(
+        pendviz.load_model("duffing", omega0=w0, alpha=a3, alpha2=a2, mu=0, F=0), resonances="none", use_cache=False
+    )
     a = sp.Symbol("a1")
     rate = sp.expand(_polar(res)["beta1"])
     assert float(rate.coeff(a, 2)) == pytest.approx((9 * a3 * w0**2 - 10 * a2**2) / (24 * w0**3), rel=1e-12)
@@ -117,7 +122,10 @@ def test_elastic_pendulum_2_to_1_autoparametric_coupling_and_energy_split():
     sol = solve_ivp(lambda t, z: f(z), (0, 200), [0.002, 0.02, 0.3], rtol=1e-11, atol=1e-14)
     M0 = model.mass_matrix(0.0, res.q0)
     masses = np.diag(res.modes.T @ M0 @ res.modes)
-    energy = 0.5 * masses[0] * res.frequencies[0] ** 2 * sol.y[0] ** 2 + 0.5 * masses[1] * res.frequencies[1] ** 2 * sol.y[1] ** 2
+    energy = (
+        0.5 * masses[0] * res.frequencies[0] ** 2 * sol.y[0] ** 2
+        + 0.5 * masses[1] * res.frequencies[1] ** 2 * sol.y[1] ** 2
+    )
     swing_share = 0.5 * masses[0] * res.frequencies[0] ** 2 * sol.y[0] ** 2 / energy
     assert swing_share.max() - swing_share.min() > 0.3  # the energy does move between the modes
     assert np.ptp(energy) / energy[0] < 1e-8
@@ -270,12 +278,15 @@ def test_phase_eliminated_frequency_response_equation_is_nayfehs():
     """Duffing primary resonance: eliminating γ from a′ = 0, γ′ = 0 gives (up to a constant factor)
     [μ² + (σ − 3αa²/8ω₀)²] a² − F²/(4ω₀²) = 0; it is in the JSON document too."""
     w0, alpha, mu, F = 1.3, 0.2, 0.05, 0.1
-    res = asymptotic(pendviz.load_model("duffing", omega0=w0, alpha=alpha, mu=mu, F=F, Omega=1.32),
-                     resonances=["Omega ≈ ω[x]"])
+    res = asymptotic(
+        pendviz.load_model("duffing", omega0=w0, alpha=alpha, mu=mu, F=F, Omega=1.32), resonances=["Omega ≈ ω[x]"]
+    )
     G = res.phase_eliminated()
     a, s, m, f = sp.symbols("a1 sigma1 mu F")
     closed = (m**2 + (s - 3 * alpha * a**2 / (8 * w0)) ** 2) * a**2 - f**2 / (4 * w0**2)
-    ratios = {float((G / closed).subs({a: av, s: sv, m: mu, f: F})) for av, sv in ((0.3, 0.01), (0.8, -0.05), (1.4, 0.2))}
+    ratios = {
+        float((G / closed).subs({a: av, s: sv, m: mu, f: F})) for av, sv in ((0.3, 0.01), (0.8, -0.05), (1.4, 0.2))
+    }
     assert max(ratios) == pytest.approx(min(ratios), rel=1e-10)
     assert json.loads(res.to_json())["slow_flow"]["phase_eliminated"].endswith(" = 0")
     assert asymptotic(pendviz.load_model("elastic-pendulum")).phase_eliminated() is None  # two amplitudes

@@ -36,14 +36,16 @@ def _has(found: list, kind: str, modes: dict[str, int], excitations: dict[str, i
         if r.kind != kind:
             continue
         for sign in (1, -1):
-            if {k: sign * v for k, v in r.modes.items()} == modes and \
-                    {k: sign * v for k, v in r.excitations.items()} == excitations:
+            if {k: sign * v for k, v in r.modes.items()} == modes and {
+                k: sign * v for k, v in r.excitations.items()
+            } == excitations:
                 return True
     return False
 
 
-@pytest.mark.parametrize(("overrides", "kind", "modes", "excitations"), SEED_003_CASES,
-                         ids=[f"{c[1]} {c[2]}" for c in SEED_003_CASES])
+@pytest.mark.parametrize(
+    ("overrides", "kind", "modes", "excitations"), SEED_003_CASES, ids=[f"{c[1]} {c[2]}" for c in SEED_003_CASES]
+)
 def test_spring_pendulum_cases_of_seed_003(overrides: dict, kind: str, modes: dict, excitations: dict) -> None:
     m = pendviz.load_model("spring-pendulum", **overrides)
     assert sorted(mode_names(m)) == ["gamma", "phi", "xi"]
@@ -51,8 +53,10 @@ def test_spring_pendulum_cases_of_seed_003(overrides: dict, kind: str, modes: di
     assert _has(found, kind, modes, excitations), [(r.kind, r.relation, round(r.relative, 4)) for r in found]
 
 
-@pytest.mark.parametrize(("Omega", "kind", "coefficient"), [(1.0, "primary", 1), (1 / 3, "superharmonic", 3),
-                                                           (3.0, "subharmonic", 1), (2.0, "principal parametric", 1)])
+@pytest.mark.parametrize(
+    ("Omega", "kind", "coefficient"),
+    [(1.0, "primary", 1), (1 / 3, "superharmonic", 3), (3.0, "subharmonic", 1), (2.0, "principal parametric", 1)],
+)
 def test_duffing_external_cases(Omega: float, kind: str, coefficient: int) -> None:
     found = resonances(pendviz.load_model("duffing", Omega=Omega), within=1e-9)
     assert found and found[0].kind == kind and found[0].excitations == {"Omega": coefficient}
@@ -72,12 +76,20 @@ def test_cli_lists_and_writes_json(tmp_path) -> None:  # type: ignore[no-untyped
     import sys
 
     out_file = tmp_path / "res.json"
-    out = subprocess.run([sys.executable, "-m", "pendviz", "resonances", "duffing", "--set", "Omega=1.02",
-                          "--json", str(out_file)], capture_output=True, text=True, timeout=120)
+    out = subprocess.run(
+        [sys.executable, "-m", "pendviz", "resonances", "duffing", "--set", "Omega=1.02", "--json", str(out_file)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert out.returncode == 0, out.stderr
     assert "primary" in out.stdout and "Omega ≈ ω[x]" in out.stdout
     data = json.loads(out_file.read_text())
     assert data["resonances"][0]["kind"] == "primary" and abs(data["resonances"][0]["detuning"] - 0.02) < 1e-12
-    bad = subprocess.run([sys.executable, "-m", "pendviz", "resonances", "duffing", "--within", "5"],
-                         capture_output=True, text=True, timeout=120)
+    bad = subprocess.run(
+        [sys.executable, "-m", "pendviz", "resonances", "duffing", "--within", "5"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1

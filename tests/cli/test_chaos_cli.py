@@ -21,23 +21,41 @@ def test_lyapunov_reports_chaos_for_ueda(tmp_path: Path) -> None:
 
 def test_poincare_of_a_periodic_response_and_bifurcation_png(tmp_path: Path) -> None:
     c = tmp_path / "p.csv"
-    out = run("poincare", "duffing", "--set", "mu=0.1", "--set", "F=0.05", "--periods", "20", "--skip", "200",
-              "--csv", str(c))
+    out = run(
+        "poincare", "duffing", "--set", "mu=0.1", "--set", "F=0.05", "--periods", "20", "--skip", "200", "--csv", str(c)
+    )
     assert out.returncode == 0, out.stderr
     rows = c.read_text().splitlines()
     assert rows[0] == "x,x_dot" and len(rows) == 22
     png = tmp_path / "b.png"
-    out = run("bifurcation", "duffing", *UEDA[:6], "--vary", "F", "--range", "4:9:8", "--periods", "30", "--skip", "60",
-              "--workers", "2", "--png", str(png))
+    out = run(
+        "bifurcation",
+        "duffing",
+        *UEDA[:6],
+        "--vary",
+        "F",
+        "--range",
+        "4:9:8",
+        "--periods",
+        "30",
+        "--skip",
+        "60",
+        "--workers",
+        "2",
+        "--png",
+        str(png),
+    )
     assert out.returncode == 0, out.stderr
     assert png.read_bytes()[:4] == b"\x89PNG"
 
 
 def test_bad_chaos_requests(tmp_path: Path) -> None:
-    for args, message in ((["lyapunov", "duffing", "--chaotic"], "--chaotic is the shipped chaotic set of triple-pendulum"),
-                          (["lyapunov", "duffing", "--count", "9"], "count=9 is out of range; allowed: 1 to 2"),
-                          (["poincare", "duffing", "--set", "F=0"], "no active excitation"),
-                          (["bifurcation", "duffing", "--vary", "F", "--range", "1:1:5"], "START = STOP")):
+    for args, message in (
+        (["lyapunov", "duffing", "--chaotic"], "--chaotic is the shipped chaotic set of triple-pendulum"),
+        (["lyapunov", "duffing", "--count", "9"], "count=9 is out of range; allowed: 1 to 2"),
+        (["poincare", "duffing", "--set", "F=0"], "no active excitation"),
+        (["bifurcation", "duffing", "--vary", "F", "--range", "1:1:5"], "START = STOP"),
+    ):
         out = run(*args)
         assert out.returncode == 2 and "Traceback" not in out.stderr, out.stderr
         assert len(out.stderr.strip().splitlines()) == 1 and message in out.stderr, out.stderr

@@ -35,8 +35,20 @@ def test_show_prints_parameters_frequencies_equations_and_errata() -> None:
 
 def test_simulate_writes_csv_with_header(tmp_path: Path) -> None:
     out_file = tmp_path / "run.csv"
-    out = run("simulate", "triple-pendulum", "--t-end", "1", "--dt", "0.1", "--set", "a=0.01",
-              "--ic", "phi1=0.2", "--out", str(out_file))
+    out = run(
+        "simulate",
+        "triple-pendulum",
+        "--t-end",
+        "1",
+        "--dt",
+        "0.1",
+        "--set",
+        "a=0.01",
+        "--ic",
+        "phi1=0.2",
+        "--out",
+        str(out_file),
+    )
     assert out.returncode == 0, out.stderr
     header = out_file.read_text().splitlines()[0]
     assert header == "t,phi1,phi2,phi3,phi1_dot,phi2_dot,phi3_dot"
@@ -132,8 +144,20 @@ def test_unwritable_folder() -> None:
 
 def test_diverging_run_writes_what_it_computed_and_exits_1(tmp_path: Path) -> None:
     out_file = tmp_path / "escape.csv"
-    out = run("simulate", "duffing", "--t-end", "100", "--dt", "0.01", "--set", "alpha=-1", "--set", "F=1",
-              "--out", str(out_file))
+    out = run(
+        "simulate",
+        "duffing",
+        "--t-end",
+        "100",
+        "--dt",
+        "0.01",
+        "--set",
+        "alpha=-1",
+        "--set",
+        "F=1",
+        "--out",
+        str(out_file),
+    )
     assert out.returncode == 1
     assert "diverged" in out.stderr and "t = " in out.stderr and "Traceback" not in out.stderr
     data = np.loadtxt(out_file, delimiter=",", skiprows=1)

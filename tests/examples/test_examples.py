@@ -16,16 +16,36 @@ EXAMPLES = sorted((Path(__file__).parents[2] / "examples").glob("[0-9][0-9]_*.py
 WRITES = {
     "00_quickstart.py": ["trbp.rrd", "trbp.mcap"],
     "01_custom_model.py": ["double-lissajous.rrd", "double-lissajous.mcap"],
-    "10_trbp.py": ["trbp-asymptotic.rrd", "trbp_compare_modal.png", "trbp_compare_paper.png", "trbp_modulation.png",
-                   "trbp_response.png"],
-    "11_triple_pendulum.py": ["triple-pendulum-chaotic.rrd", "triple_pendulum_chaotic.png",
-                              "triple_pendulum_poincare.png", "triple_pendulum_compare.png",
-                              "triple_pendulum_modulation.png", "triple_pendulum_response.png"],
-    "12_series_springs.py": ["series-springs-asymptotic.rrd", "series_springs_compare.png",
-                             "series_springs_response.png"],
-    "13_spring_pendulum.py": ["spring-pendulum-asymptotic.rrd", "spring_pendulum_compare.png",
-                              "spring_pendulum_modulation.png", "spring_pendulum_response.png"],
-    "14_rotating_spring_pendulum.py": ["rotating-spring-pendulum-asymptotic.rrd", "rotating_spring_pendulum_compare.png"]
+    "10_trbp.py": [
+        "trbp-asymptotic.rrd",
+        "trbp_compare_modal.png",
+        "trbp_compare_paper.png",
+        "trbp_modulation.png",
+        "trbp_response.png",
+    ],
+    "11_triple_pendulum.py": [
+        "triple-pendulum-chaotic.rrd",
+        "triple_pendulum_chaotic.png",
+        "triple_pendulum_poincare.png",
+        "triple_pendulum_compare.png",
+        "triple_pendulum_modulation.png",
+        "triple_pendulum_response.png",
+    ],
+    "12_series_springs.py": [
+        "series-springs-asymptotic.rrd",
+        "series_springs_compare.png",
+        "series_springs_response.png",
+    ],
+    "13_spring_pendulum.py": [
+        "spring-pendulum-asymptotic.rrd",
+        "spring_pendulum_compare.png",
+        "spring_pendulum_modulation.png",
+        "spring_pendulum_response.png",
+    ],
+    "14_rotating_spring_pendulum.py": [
+        "rotating-spring-pendulum-asymptotic.rrd",
+        "rotating_spring_pendulum_compare.png",
+    ]
     + [f"rotating_spring_pendulum_h{h}_{k}.png" for h in ("0", "2.5", "4.5") for k in ("time", "phase", "3d")],
 }
 
@@ -48,8 +68,14 @@ def _check_png(path: Path) -> None:
 def test_example_runs_in_smoke_mode(example: Path, tmp_path: Path) -> None:
     doc = example.read_text().split('"""')[1].strip().splitlines()[0]
     assert doc and not doc.endswith(":"), "the module docstring's first line is the title"
-    out = subprocess.run([sys.executable, str(example), "--smoke"], cwd=tmp_path, capture_output=True, text=True,
-                         timeout=600, env={**os.environ, "RERUN_ANALYTICS": "0"})
+    out = subprocess.run(
+        [sys.executable, str(example), "--smoke"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env={**os.environ, "RERUN_ANALYTICS": "0"},
+    )
     assert out.returncode == 0, out.stderr
     for name in WRITES.get(example.name, []):
         path = tmp_path / "recordings" / name

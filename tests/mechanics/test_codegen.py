@@ -38,7 +38,7 @@ def test_trbp_kernel_calls_sine_and_cosine_of_coordinates_only() -> None:
     values in three four-wide calls (one SIMD call each where libmvec exists), no scalar call."""
     m = pendviz.load_model("trbp")
     source = m._compiled.kernel_path.read_text()
-    rhs = source[source.index("def rhs_into"): source.index("def jac_into")]
+    rhs = source[source.index("def rhs_into") : source.index("def jac_into")]
     trig = _trig_arguments(rhs)
     assert sorted(trig["sin"]) == ["q_0", "q_1", "q_2"]
     assert sorted(a for a in trig["cos"] if a.startswith("q_")) == ["q_0", "q_1", "q_2"]
@@ -70,7 +70,7 @@ def test_batched_trig_calls_come_after_their_arguments_and_before_their_uses() -
                     call = re.match(r"\s+(.+?) = _v(?:sin|cos)4\(", line)
                     if call:
                         names = {n.strip() for n in call.group(1).split(",")} - {"_"}
-                        before = "\n".join(lines[:lines.index(line)])
+                        before = "\n".join(lines[: lines.index(line)])
                         assert not any(re.search(rf"\b{n}\b", before) for n in names), (model_id, line)
 
 
@@ -82,8 +82,13 @@ def test_pythagorean_sums_reduce_exactly_and_only_with_equal_coefficients() -> N
     assert _pythagoras(sp.sin(x) ** 2 + sp.cos(x) ** 2) == 1
     assert _pythagoras(a * sp.sin(x) ** 2 + b * sp.cos(x) ** 2) == a * sp.sin(x) ** 2 + b * sp.cos(x) ** 2
     assert _pythagoras(a * sp.sin(x) ** 2 + a * sp.cos(y) ** 2) == a * sp.sin(x) ** 2 + a * sp.cos(y) ** 2
-    expr = sp.cos(y) * (a * sp.sin(x) ** 2 * sp.cos(y) ** 2 + a * sp.cos(x) ** 2 * sp.cos(y) ** 2
-                        + b * sp.sin(y) ** 2 + b * sp.cos(y) ** 2 + sp.sin(x) ** 2)
+    expr = sp.cos(y) * (
+        a * sp.sin(x) ** 2 * sp.cos(y) ** 2
+        + a * sp.cos(x) ** 2 * sp.cos(y) ** 2
+        + b * sp.sin(y) ** 2
+        + b * sp.cos(y) ** 2
+        + sp.sin(x) ** 2
+    )
     out = _pythagoras(expr)
     assert sp.count_ops(out) < sp.count_ops(expr)
     f, g = sp.lambdify((x, y, a, b), expr), sp.lambdify((x, y, a, b), out)
@@ -94,7 +99,7 @@ def test_pythagorean_sums_reduce_exactly_and_only_with_equal_coefficients() -> N
 def _parameter_only_parts(source: str, function: str, n_parameters: int) -> list[str]:
     """The lines of ``function``'s body with a subexpression of the model's own parameters
     (p_0 … p_{n-1}) alone, or a sum or product with two or more of them among its terms."""
-    body = source[source.index(f"def {function}"):]
+    body = source[source.index(f"def {function}") :]
     body = body[: body.find("\ndef ", 1) if "\ndef " in body[1:] else None]
     params = {sp.Symbol(f"p_{k}") for k in range(n_parameters)}
     found = []
@@ -104,8 +109,11 @@ def _parameter_only_parts(source: str, function: str, n_parameters: int) -> list
             continue
         expr = sp.sympify(rhs)
         for node in sp.preorder_traversal(expr):
-            if isinstance(node, (sp.Add, sp.Mul)) and sum(a in params for a in node.args) >= 2 or (
-                    not node.is_Atom and node.free_symbols and node.free_symbols <= params):
+            if (
+                isinstance(node, (sp.Add, sp.Mul))
+                and sum(a in params for a in node.args) >= 2
+                or (not node.is_Atom and node.free_symbols and node.free_symbols <= params)
+            ):
                 found.append(f"{target} = {rhs}")
                 break
     return found

@@ -40,13 +40,18 @@ def test_double_pendulum_on_lissajous_pivot(rng: np.random.Generator) -> None:
         ydd = -p["ay"] * p["wy"] ** 2 * sin(p["wy"] * t)
         c12, s12 = cos(th[0] - th[1]), sin(th[0] - th[1])
         M = np.array([[(m1 / 3 + m2) * l1**2, m2 / 2 * l1 * l2 * c12], [m2 / 2 * l1 * l2 * c12, m2 * l2**2 / 3]])
-        F = np.array([
-            -m2 / 2 * l1 * l2 * s12 * om[1] ** 2
-            - (m1 / 2 + m2) * l1 * (g * sin(th[0]) + xdd * cos(th[0]) - ydd * sin(th[0]))
-            - c * om[0] + c * (om[1] - om[0]) + p["M0"] * cos(p["W"] * t),
-            m2 / 2 * l1 * l2 * s12 * om[0] ** 2
-            - m2 / 2 * l2 * (g * sin(th[1]) + xdd * cos(th[1]) - ydd * sin(th[1])) - c * (om[1] - om[0]),
-        ])
+        F = np.array(
+            [
+                -m2 / 2 * l1 * l2 * s12 * om[1] ** 2
+                - (m1 / 2 + m2) * l1 * (g * sin(th[0]) + xdd * cos(th[0]) - ydd * sin(th[0]))
+                - c * om[0]
+                + c * (om[1] - om[0])
+                + p["M0"] * cos(p["W"] * t),
+                m2 / 2 * l1 * l2 * s12 * om[0] ** 2
+                - m2 / 2 * l2 * (g * sin(th[1]) + xdd * cos(th[1]) - ydd * sin(th[1]))
+                - c * (om[1] - om[0]),
+            ]
+        )
         ref = np.linalg.solve(M, F)
         acc = model.acceleration(t, th, om)
         assert np.max(np.abs(acc - ref)) <= 1e-10 * max(1.0, np.max(np.abs(ref)))

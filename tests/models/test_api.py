@@ -13,10 +13,12 @@ import pytest
 import pendviz
 
 EXPECTED = {
-    "trbp": (("psi1", "psi2", "psi3"), "B1 B2 B3 N1 N2 N3 M1 M2 M3 S1 S2 w wt C1 C2 C3 mu1 mu2 f1 f2 f3 sigma1 sigma2 sigma3"),
+    "trbp": (
+        ("psi1", "psi2", "psi3"),
+        "B1 B2 B3 N1 N2 N3 M1 M2 M3 S1 S2 w wt C1 C2 C3 mu1 mu2 f1 f2 f3 sigma1 sigma2 sigma3",
+    ),
     "triple-pendulum": (("phi1", "phi2", "phi3"), "m1 m2 m3 l1 l2 l3 g a Omega M0 Omega1 F0 Omega2 c1 c2 c3"),
-    "series-springs": (("x1", "x2", "phi"),
-                       "m l1 l2 k1 k2 kn1 kn2 c1 c2 a b omega g Fr Wr Ft Wt M0 WM m1"),
+    "series-springs": (("x1", "x2", "phi"), "m l1 l2 k1 k2 kn1 kn2 c1 c2 a b omega g Fr Wr Ft Wt M0 WM m1"),
     "spring-pendulum": (("xi", "phi", "gamma"), "alpha w2 w3 s c1 c2 c3 f1 f2 f3 p1 p2 p3"),
     "rotating-spring-pendulum": (("rho", "phi1", "phi2"), "m g J1 J2 J3 ell k a omega h"),
     "duffing": (("x",), "mu omega0 alpha alpha2 F Omega"),
@@ -45,8 +47,9 @@ def test_coordinates_parameters_and_metadata(model_id: str) -> None:
 
 def test_default_initial_states_are_the_papers() -> None:
     np.testing.assert_array_equal(pendviz.load_model("trbp").default_initial_state(), [1e-4, 2e-4, 0.3, 0, 1e-5, 0])
-    np.testing.assert_array_equal(pendviz.load_model("spring-pendulum").default_initial_state(),
-                                  [0.04, 0.04, 0.004, 0, 0, 0])
+    np.testing.assert_array_equal(
+        pendviz.load_model("spring-pendulum").default_initial_state(), [0.04, 0.04, 0.004, 0, 0, 0]
+    )
     y = pendviz.load_model("rotating-spring-pendulum").default_initial_state()
     np.testing.assert_allclose(y[:3], [3.001, 1.3948906 + 0.1, 1.3948906 + 0.01], atol=1e-6)
     assert pendviz.load_model("series-springs").state_names == ("x1", "x2", "phi", "s_dot", "phi_dot")
@@ -90,8 +93,10 @@ def test_bad_values_are_refused_with_a_clear_message(model_id: str, overrides: d
 def test_cached_load_does_not_import_sympy() -> None:
     """After the first derivation, import + load reads generated code only (no sympy import)."""
     pendviz.load_model("triple-pendulum")  # make sure the cache is filled
-    code = ("import sys, pendviz; m = pendviz.load_model('triple-pendulum'); m.rhs(0.0, m.default_initial_state()); "
-            "print('sympy' in sys.modules)")
+    code = (
+        "import sys, pendviz; m = pendviz.load_model('triple-pendulum'); m.rhs(0.0, m.default_initial_state()); "
+        "print('sympy' in sys.modules)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=os.environ)
     assert out.stdout.strip() == "False"
 

@@ -153,9 +153,13 @@ def test_physical_entry_point_gives_the_same_motion(model_id: str) -> None:
         m = pendviz.load_model("trbp", **groups)
         # Physical mass and stiffness matrices at rest.
         m1, m2, m3, J1, J2, J3, e1, e2, e3, l1, l2, g = 2.0, 1.0, 0.5, 0.05, 0.02, 0.01, 0.2, 0.15, 0.1, 0.4, 0.3, 9.81
-        M = np.array([[J1 + m1 * e1**2 + (m2 + m3) * l1**2, (m2 * e2 + m3 * l2) * l1, m3 * e3 * l1],
-                      [(m2 * e2 + m3 * l2) * l1, J2 + m2 * e2**2 + m3 * l2**2, m3 * e3 * l2],
-                      [m3 * e3 * l1, m3 * e3 * l2, J3 + m3 * e3**2]])
+        M = np.array(
+            [
+                [J1 + m1 * e1**2 + (m2 + m3) * l1**2, (m2 * e2 + m3 * l2) * l1, m3 * e3 * l1],
+                [(m2 * e2 + m3 * l2) * l1, J2 + m2 * e2**2 + m3 * l2**2, m3 * e3 * l2],
+                [m3 * e3 * l1, m3 * e3 * l2, J3 + m3 * e3**2],
+            ]
+        )
         K = np.diag([(m1 * e1 + (m2 + m3) * l1) * g, (m2 * e2 + m3 * l2) * g, m3 * e3 * g])
         w1 = np.sqrt(m1 * g * e1 / J1)
     else:

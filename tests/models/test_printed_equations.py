@@ -32,13 +32,23 @@ def test_trbp_matches_the_papers_dimensionless_equations(rng: np.random.Generato
         t, q, qd = _random_angles_and_rates(rng)
         c = lambda i, j: cos(q[i] - q[j])  # noqa: E731
         s = lambda i, j: sin(q[i] - q[j])  # noqa: E731
-        A = np.array([[1 + p["B1"], p["N1"] * c(0, 1), p["M1"] * c(0, 2)],
-                      [p["N2"] * c(1, 0), 1 + p["B2"], p["M2"] * c(1, 2)],
-                      [p["M3"] * c(0, 2), p["N3"] * c(2, 1), 1 + p["B3"]]])
-        B = np.array([[p["C1"] + p["C2"], -p["C2"], 0], [-p["mu1"], p["C3"] + p["mu1"], -p["C3"]],
-                      [0, -p["mu2"], p["mu2"]]])
-        C = np.array([[0, p["N1"] * s(0, 1), p["M1"] * s(0, 2)], [p["N2"] * s(1, 0), 0, p["M2"] * s(1, 2)],
-                      [p["M3"] * s(2, 0), p["N3"] * s(2, 1), 0]])
+        A = np.array(
+            [
+                [1 + p["B1"], p["N1"] * c(0, 1), p["M1"] * c(0, 2)],
+                [p["N2"] * c(1, 0), 1 + p["B2"], p["M2"] * c(1, 2)],
+                [p["M3"] * c(0, 2), p["N3"] * c(2, 1), 1 + p["B3"]],
+            ]
+        )
+        B = np.array(
+            [[p["C1"] + p["C2"], -p["C2"], 0], [-p["mu1"], p["C3"] + p["mu1"], -p["C3"]], [0, -p["mu2"], p["mu2"]]]
+        )
+        C = np.array(
+            [
+                [0, p["N1"] * s(0, 1), p["M1"] * s(0, 2)],
+                [p["N2"] * s(1, 0), 0, p["M2"] * s(1, 2)],
+                [p["M3"] * s(2, 0), p["N3"] * s(2, 1), 0],
+            ]
+        )
         D = np.array([(1 + p["S1"]) * sin(q[0]), (p["w"] ** 2 + p["S2"]) * sin(q[1]), p["wt"] ** 2 * sin(q[2])])
         P = [1 + p["sigma1"], p["w"] + p["sigma2"], p["wt"] + p["sigma3"]]
         F = np.array([p[f"f{j + 1}"] * cos(P[j] * t) for j in range(3)])
@@ -64,22 +74,44 @@ def test_triple_pendulum_matches_models_md(rng: np.random.Generator) -> None:
         t, q, qd = _random_angles_and_rates(rng)
         c = lambda i, j: cos(q[i] - q[j])  # noqa: E731
         s = lambda i, j: sin(q[i] - q[j])  # noqa: E731
-        M = np.array([[(m1 / 3 + m2 + m3) * l1**2, (m2 / 2 + m3) * l1 * l2 * c(0, 1), m3 / 2 * l1 * l3 * c(0, 2)],
-                      [0, (m2 / 3 + m3) * l2**2, m3 / 2 * l2 * l3 * c(1, 2)], [0, 0, m3 * l3**2 / 3]])
+        M = np.array(
+            [
+                [(m1 / 3 + m2 + m3) * l1**2, (m2 / 2 + m3) * l1 * l2 * c(0, 1), m3 / 2 * l1 * l3 * c(0, 2)],
+                [0, (m2 / 3 + m3) * l2**2, m3 / 2 * l2 * l3 * c(1, 2)],
+                [0, 0, m3 * l3**2 / 3],
+            ]
+        )
         M = np.triu(M) + np.triu(M, 1).T
         Mt = p["M0"] * cos(p["Omega1"] * t)
         Ft = p["F0"] * cos(p["Omega2"] * t)
         grav = lambda i: g * sin(q[i]) - a * W**2 * sin(W * t - q[i])  # noqa: E731
-        damp = np.array([-p["c1"] * qd[0] - p["c2"] * (qd[0] - qd[1]),
-                         p["c2"] * (qd[0] - qd[1]) - p["c3"] * (qd[1] - qd[2]), p["c3"] * (qd[1] - qd[2])])
-        F = np.array([
-            -(m2 / 2 + m3) * l1 * l2 * s(0, 1) * qd[1] ** 2 - m3 / 2 * l1 * l3 * s(0, 2) * qd[2] ** 2
-            - (m1 / 2 + m2 + m3) * l1 * grav(0) + Mt + Ft * l1 * cos(q[0] - q[2]),
-            (m2 / 2 + m3) * l1 * l2 * s(0, 1) * qd[0] ** 2 - m3 / 2 * l2 * l3 * s(1, 2) * qd[2] ** 2
-            - (m2 / 2 + m3) * l2 * grav(1) + Ft * l2 * cos(q[1] - q[2]),
-            m3 / 2 * l1 * l3 * s(0, 2) * qd[0] ** 2 + m3 / 2 * l2 * l3 * s(1, 2) * qd[1] ** 2
-            - m3 / 2 * l3 * grav(2) + Ft * l3,
-        ]) + damp
+        damp = np.array(
+            [
+                -p["c1"] * qd[0] - p["c2"] * (qd[0] - qd[1]),
+                p["c2"] * (qd[0] - qd[1]) - p["c3"] * (qd[1] - qd[2]),
+                p["c3"] * (qd[1] - qd[2]),
+            ]
+        )
+        F = (
+            np.array(
+                [
+                    -(m2 / 2 + m3) * l1 * l2 * s(0, 1) * qd[1] ** 2
+                    - m3 / 2 * l1 * l3 * s(0, 2) * qd[2] ** 2
+                    - (m1 / 2 + m2 + m3) * l1 * grav(0)
+                    + Mt
+                    + Ft * l1 * cos(q[0] - q[2]),
+                    (m2 / 2 + m3) * l1 * l2 * s(0, 1) * qd[0] ** 2
+                    - m3 / 2 * l2 * l3 * s(1, 2) * qd[2] ** 2
+                    - (m2 / 2 + m3) * l2 * grav(1)
+                    + Ft * l2 * cos(q[1] - q[2]),
+                    m3 / 2 * l1 * l3 * s(0, 2) * qd[0] ** 2
+                    + m3 / 2 * l2 * l3 * s(1, 2) * qd[1] ** 2
+                    - m3 / 2 * l3 * grav(2)
+                    + Ft * l3,
+                ]
+            )
+            + damp
+        )
         _close(m.acceleration(t, q, qd), np.linalg.solve(M, F))
 
 
@@ -112,9 +144,9 @@ def _newton_euler_triple(p: dict[str, float], t: float, q: np.ndarray, qd: np.nd
         rows = slice(3 * j, 3 * j + 2)
         A[rows, 0:3] = m[j] * acc_lin
         force_const = np.array([0.0, m[j] * g])
-        A[rows, 3 + 2 * j: 5 + 2 * j] -= np.eye(2)
+        A[rows, 3 + 2 * j : 5 + 2 * j] -= np.eye(2)
         if j < 2:
-            A[rows, 5 + 2 * j: 7 + 2 * j] += np.eye(2)
+            A[rows, 5 + 2 * j : 7 + 2 * j] += np.eye(2)
         tip = None
         if j == 2:
             tip = Ft * n[2]
@@ -125,9 +157,9 @@ def _newton_euler_triple(p: dict[str, float], t: float, q: np.ndarray, qd: np.nd
         mom = lambda r: np.array([r[1], -r[0]])  # noqa: E731  moment of (Fx, Fy) at r: F·mom(r)
         k = 3 * j + 2
         A[k, j] = m[j] * L[j] ** 2 / 12
-        A[k, 3 + 2 * j: 5 + 2 * j] -= mom(r_up)
+        A[k, 3 + 2 * j : 5 + 2 * j] -= mom(r_up)
         if j < 2:
-            A[k, 5 + 2 * j: 7 + 2 * j] += mom(r_low)
+            A[k, 5 + 2 * j : 7 + 2 * j] += mom(r_low)
         torque = Mt if j == 0 else 0.0
         if tip is not None:
             torque += tip @ mom(r_low)
@@ -169,8 +201,13 @@ def _series_springs_reference(p: dict[str, float], t: float, y: np.ndarray) -> n
     Ft = p["Ft"] * cos(p["Wt"] * t)
     Mt = p["M0"] * cos(p["WM"] * t)
     sdd = R * phid**2 + g * cos(phi) + w**2 * (a * cos(w * t) * sin(phi) + b * sin(w * t) * cos(phi)) + (Fr - T) / m
-    phidd = (-m * g * R * sin(phi) + m * w**2 * R * (a * cos(w * t) * cos(phi) - b * sin(w * t) * sin(phi))
-             + R * Ft + Mt - 2 * m * R * sd * phid) / (m * R**2)
+    phidd = (
+        -m * g * R * sin(phi)
+        + m * w**2 * R * (a * cos(w * t) * cos(phi) - b * sin(w * t) * sin(phi))
+        + R * Ft
+        + Mt
+        - 2 * m * R * sd * phid
+    ) / (m * R**2)
     return np.array([x1d, sd - x1d, phid, sdd, phidd])
 
 
@@ -210,12 +247,21 @@ def test_spring_pendulum_matches_corrected_equations(rng: np.random.Generator) -
         c, sn = cos(phi - gam), sin(phi - gam)
         A = np.array([[1, 0, s * sn], [0, (1 + xi) ** 2, s * (1 + xi) * c], [kappa * sn, kappa * (1 + xi) * c, 1]])
         f = [p[f"f{j}"] * cos(p[f"p{j}"] * t) for j in (1, 2, 3)]
-        r1 = f[0] - (p["c1"] * xid + xi + p["alpha"] * (xi**3 + 3 * xr * xi**2 + 3 * xr**2 * xi)
-                     - p["w2"] ** 2 * (cos(phi) - 1) - (1 + xi) * phid**2 - s * c * gamd**2)
-        r2 = f[1] - (p["w2"] ** 2 * (1 + xi) * sin(phi) + p["c2"] * phid + 2 * (1 + xi) * xid * phid
-                     + s * (1 + xi) * sn * gamd**2)
-        r3 = f[2] - (p["w3"] ** 2 * sin(gam) + p["c3"] * gamd
-                     + kappa * (2 * c * xid * phid - (1 + xi) * sn * phid**2))
+        r1 = f[0] - (
+            p["c1"] * xid
+            + xi
+            + p["alpha"] * (xi**3 + 3 * xr * xi**2 + 3 * xr**2 * xi)
+            - p["w2"] ** 2 * (cos(phi) - 1)
+            - (1 + xi) * phid**2
+            - s * c * gamd**2
+        )
+        r2 = f[1] - (
+            p["w2"] ** 2 * (1 + xi) * sin(phi)
+            + p["c2"] * phid
+            + 2 * (1 + xi) * xid * phid
+            + s * (1 + xi) * sn * gamd**2
+        )
+        r3 = f[2] - (p["w3"] ** 2 * sin(gam) + p["c3"] * gamd + kappa * (2 * c * xid * phid - (1 + xi) * sn * phid**2))
         ref = np.linalg.solve(A, [r1, r2, r3])
         _close(m.acceleration(t, [xi, phi, gam], [xid, phid, gamd]), ref)
 
@@ -231,14 +277,29 @@ def test_rotating_spring_pendulum_matches_corrected_equations(rng: np.random.Gen
         f1, f2 = rng.uniform(-np.pi, np.pi, 2)
         rd, f1d, f2d = rng.uniform(-2, 2, 3)
         X = 2 * h * sin(w * t) + rho * sin(f1) + a * sin(f2)
-        Mm = np.array([[M_, 0, M_ * a * sin(f1 - f2)], [0, M_ * rho**2, M_ * a * rho * cos(f1 - f2)],
-                       [M_ * a * sin(f1 - f2), M_ * a * rho * cos(f1 - f2), p["J3"] + M_ * a**2]])
-        F = np.array([
-            M_ * rho * f1d**2 + M_ * a * cos(f1 - f2) * f2d**2 + M_ * w**2 * X * sin(f1) + M_ * g * cos(f1) - k * (rho - ell),
-            rho * (-2 * M_ * rd * f1d - M_ * a * sin(f1 - f2) * f2d**2 + M_ * w**2 * X * cos(f1) - M_ * g * sin(f1)),
-            M_ * a * rho * sin(f1 - f2) * f1d**2 - 2 * M_ * a * cos(f1 - f2) * rd * f1d + M_ * a * w**2 * X * cos(f2)
-            + (p["J1"] - p["J2"]) * w**2 * sin(f2) * cos(f2) - M_ * g * a * sin(f2),
-        ])
+        Mm = np.array(
+            [
+                [M_, 0, M_ * a * sin(f1 - f2)],
+                [0, M_ * rho**2, M_ * a * rho * cos(f1 - f2)],
+                [M_ * a * sin(f1 - f2), M_ * a * rho * cos(f1 - f2), p["J3"] + M_ * a**2],
+            ]
+        )
+        F = np.array(
+            [
+                M_ * rho * f1d**2
+                + M_ * a * cos(f1 - f2) * f2d**2
+                + M_ * w**2 * X * sin(f1)
+                + M_ * g * cos(f1)
+                - k * (rho - ell),
+                rho
+                * (-2 * M_ * rd * f1d - M_ * a * sin(f1 - f2) * f2d**2 + M_ * w**2 * X * cos(f1) - M_ * g * sin(f1)),
+                M_ * a * rho * sin(f1 - f2) * f1d**2
+                - 2 * M_ * a * cos(f1 - f2) * rd * f1d
+                + M_ * a * w**2 * X * cos(f2)
+                + (p["J1"] - p["J2"]) * w**2 * sin(f2) * cos(f2)
+                - M_ * g * a * sin(f2),
+            ]
+        )
         _close(m.acceleration(t, [rho, f1, f2], [rd, f1d, f2d]), np.linalg.solve(Mm, F))
 
 
@@ -248,8 +309,13 @@ def test_duffing_matches_its_equation(rng: np.random.Generator) -> None:
     p = m.parameters
     for _ in range(N_STATES):
         t, x, v = rng.uniform(0, 50), rng.uniform(-2, 2), rng.uniform(-2, 2)
-        ref = (p["F"] * cos(p["Omega"] * t) - 2 * p["mu"] * v - p["omega0"] ** 2 * x - p["alpha2"] * x**2
-               - p["alpha"] * x**3)
+        ref = (
+            p["F"] * cos(p["Omega"] * t)
+            - 2 * p["mu"] * v
+            - p["omega0"] ** 2 * x
+            - p["alpha2"] * x**2
+            - p["alpha"] * x**3
+        )
         _close(m.acceleration(t, [x], [v]), np.array([ref]))
 
 

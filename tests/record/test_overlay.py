@@ -62,8 +62,14 @@ def test_ghost_bodies_and_series_are_in_both_files(overlay_run) -> None:
     _, _, result = overlay_run
     rrd = next(p for p in result.paths if p.suffix == ".rrd")
     props, series, _, rows = read_rrd(rrd)
-    for entity in ("/world/plane/ghost/bob", "/world/plane/ghost/bob/centre", "/plots/theta/asymptotic",
-                   "/plots/theta/error", "/plots/amplitudes/theta", "/plots/phases/u"):
+    for entity in (
+        "/world/plane/ghost/bob",
+        "/world/plane/ghost/bob/centre",
+        "/plots/theta/asymptotic",
+        "/plots/theta/error",
+        "/plots/amplitudes/theta",
+        "/plots/phases/u",
+    ):
         assert rows.get(entity, 0) > 0, entity
     mcap = next(p for p in result.paths if p.suffix == ".mcap")
     meta, messages, _, _ = read_mcap(mcap, topics=["/tf", "/scene", "/state"])
@@ -82,8 +88,13 @@ def test_files_with_an_overlay_pass_the_rerun_checks(overlay_run) -> None:
     _, _, result = overlay_run
     for p in result.paths:
         verb = ["rrd", "verify"] if p.suffix == ".rrd" else ["mcap", "check", "--full"]
-        out = subprocess.run([cli, *verb, str(p)], capture_output=True, text=True, timeout=120,
-                             env={**os.environ, "RERUN_ANALYTICS": "0"})
+        out = subprocess.run(
+            [cli, *verb, str(p)],
+            capture_output=True,
+            text=True,
+            timeout=120,
+            env={**os.environ, "RERUN_ANALYTICS": "0"},
+        )
         assert out.returncode == 0, out.stdout + out.stderr
 
 

@@ -20,8 +20,15 @@ from pendviz.record import record
 from pendviz.record._record import CHUNK_SAMPLES
 from tests.components import rerun_cli
 
-SHORT = {"trbp": 20.0, "triple-pendulum": 3.0, "series-springs": 1.0, "spring-pendulum": 20.0,
-         "rotating-spring-pendulum": 3.0, "duffing": 10.0, "elastic-pendulum": 5.0}
+SHORT = {
+    "trbp": 20.0,
+    "triple-pendulum": 3.0,
+    "series-springs": 1.0,
+    "spring-pendulum": 20.0,
+    "rotating-spring-pendulum": 3.0,
+    "duffing": 10.0,
+    "elastic-pendulum": 5.0,
+}
 
 
 @pytest.fixture(scope="module")
@@ -48,8 +55,12 @@ def test_round_trip_is_bit_exact(recorded: dict[str, Path], model_id: str, fmt: 
     np.testing.assert_array_equal(back.qd, ref.qd)
     np.testing.assert_array_equal(back.extra["time_ns"], np.rint(ref.t * 1e9).astype(np.int64))
     assert np.max(np.abs(back.t - ref.t)) < 1e-9
-    pivot = np.array([m.point_positions(t, q)["pivot" if "pivot" in m.metadata["points"] else "origin"]
-                      for t, q in zip(ref.t, ref.q)])
+    pivot = np.array(
+        [
+            m.point_positions(t, q)["pivot" if "pivot" in m.metadata["points"] else "origin"]
+            for t, q in zip(ref.t, ref.q)
+        ]
+    )
     np.testing.assert_allclose(back.extra["pivot"][:, 0], pivot[:, 0], atol=1e-15)
     np.testing.assert_allclose(back.extra["pivot"][:, 2], -pivot[:, 1], atol=1e-15)
 
@@ -60,12 +71,29 @@ def test_rerun_and_mcap_tools_accept_the_files(recorded: dict[str, Path], model_
     cli = rerun_cli()
     stem = recorded[model_id]
     env = {**os.environ, "RERUN_ANALYTICS": "0"}
-    for args in (["rrd", "verify", str(stem.with_suffix(".rrd"))], ["mcap", "check", "--full", str(stem.with_suffix(".mcap"))]):
+    for args in (
+        ["rrd", "verify", str(stem.with_suffix(".rrd"))],
+        ["mcap", "check", "--full", str(stem.with_suffix(".mcap"))],
+    ):
         out = subprocess.run([cli, *args], capture_output=True, text=True, env=env, timeout=300)
         assert out.returncode == 0, out.stdout + out.stderr
     converted = tmp_path / "converted.rrd"
-    out = subprocess.run([cli, "mcap", "convert", str(stem.with_suffix(".mcap")), "-o", str(converted),
-                          "--application-id", "pendviz-check"], capture_output=True, text=True, env=env, timeout=300)
+    out = subprocess.run(
+        [
+            cli,
+            "mcap",
+            "convert",
+            str(stem.with_suffix(".mcap")),
+            "-o",
+            str(converted),
+            "--application-id",
+            "pendviz-check",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
     assert out.returncode == 0, out.stderr
     from rerun.chunk import RrdReader
 
@@ -91,12 +119,16 @@ def test_mcap_reader_decodes_every_message(recorded: dict[str, Path]) -> None:
         summary = reader.get_summary()
         topics = {c.topic for c in summary.channels.values()}
         assert {"/tf", "/scene", "/state", "/events", "/trails", "/loads"} <= topics
-        assert {s.name for s in summary.schemas.values()} >= {"foxglove.FrameTransforms", "foxglove.SceneUpdate",
-                                                             "foxglove.Log", "pendviz.State"}
+        assert {s.name for s in summary.schemas.values()} >= {
+            "foxglove.FrameTransforms",
+            "foxglove.SceneUpdate",
+            "foxglove.Log",
+            "pendviz.State",
+        }
         for idx in summary.chunk_indexes:
             assert idx.compression == "zstd" and idx.uncompressed_size <= 300 * 1024
         count = 0
-        for schema, channel, message, decoded in reader.iter_decoded_messages():
+        for _schema, _channel, message, decoded in reader.iter_decoded_messages():
             assert decoded is not None and message.log_time == message.publish_time >= EPOCH_NS
             count += 1
         assert count == sum(summary.statistics.channel_message_counts.values())
@@ -115,15 +147,31 @@ def test_rrd_holds_documented_entities_and_blueprint(recorded: dict[str, Path]) 
     entities = {c.entity_path for c in reader.stream()}
     for name in ("x1", "x2", "phi", "s_dot", "phi_dot", "energy"):
         assert f"/plots/{name}/numeric" in entities
-    for path in ("/world/plane/pivot", "/world/plane/particle", "/world/plane/springs/spring1",
-                 "/world/plane/springs/spring2", "/world/plane/paths/pivot", "/__properties/pendviz",
-                 "/phase/x1", "/world/plane/trails/particle", "/world/plane/dampers/c1", "/world/plane/dampers/c2"):
+    for path in (
+        "/world/plane/pivot",
+        "/world/plane/particle",
+        "/world/plane/springs/spring1",
+        "/world/plane/springs/spring2",
+        "/world/plane/paths/pivot",
+        "/__properties/pendviz",
+        "/phase/x1",
+        "/world/plane/trails/particle",
+        "/world/plane/dampers/c1",
+        "/world/plane/dampers/c2",
+    ):
         assert path in entities, path
 
 
 def _record_cli(args: list[str], cwd: Path, **kw) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "pendviz", "record", *args], cwd=cwd, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env={**os.environ, "RERUN_ANALYTICS": "0"}, **kw)
+    return subprocess.Popen(
+        [sys.executable, "-m", "pendviz", "record", *args],
+        cwd=cwd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "RERUN_ANALYTICS": "0"},
+        **kw,
+    )
 
 
 def test_cli_record_defaults_and_determinism(tmp_path: Path) -> None:
@@ -161,7 +209,9 @@ def test_interrupt_leaves_valid_files(tmp_path: Path, sig: signal.Signals, code:
     assert len(err.strip().splitlines()) == 1 and "interrupted at t = " in err
     env = {**os.environ, "RERUN_ANALYTICS": "0"}
     assert subprocess.run([cli, "rrd", "verify", str(rrd_path)], capture_output=True, env=env).returncode == 0
-    assert subprocess.run([cli, "mcap", "check", "--full", str(mcap_path)], capture_output=True, env=env).returncode == 0
+    assert (
+        subprocess.run([cli, "mcap", "check", "--full", str(mcap_path)], capture_output=True, env=env).returncode == 0
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # a complete file: no recovery warning
         m, r = pendviz.replay.load(mcap_path), pendviz.replay.load(rrd_path)
@@ -202,8 +252,12 @@ def test_diverging_record_is_kept_up_to_the_divergence(tmp_path: Path) -> None:
     from mcap_protobuf.decoder import DecoderFactory
 
     with open(tmp_path / "esc.mcap", "rb") as f:
-        logs = [d.message for _, _, _, d in make_reader(f, decoder_factories=[DecoderFactory()])
-                .iter_decoded_messages(topics=["/events"])]
+        logs = [
+            d.message
+            for _, _, _, d in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
+                topics=["/events"]
+            )
+        ]
     assert any("divergence" in text for text in logs)
 
 
@@ -253,7 +307,9 @@ def test_mcap_springs_are_the_scene_coils(recorded: dict[str, Path]) -> None:
     expected = spring_strips_many(spec, frames, np.arange(len(back)))
     checked = 0
     with open(stem.with_suffix(".mcap"), "rb") as f:
-        for _, channel, message, decoded in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(topics=["/springs"]):
+        for _, _channel, message, decoded in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
+            topics=["/springs"]
+        ):
             k = int(np.argmin(np.abs(back.extra["time_ns"] + pendviz.sinks.EPOCH_NS - message.log_time)))
             for j, spring in enumerate(spec.springs):
                 entity = next(e for e in decoded.entities if e.id == spring.path)

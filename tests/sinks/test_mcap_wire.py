@@ -15,8 +15,9 @@ different layouts in one chunk."""
 
 
 def test_vectorized_varints_equal_the_scalar_encoding() -> None:
-    values = np.array([0, 1, 127, 128, 300, 16383, 16384, 2**31 - 1, EPOCH_NS // 10**9, 999_999_999, 2**63 - 1],
-                      dtype=np.uint64)
+    values = np.array(
+        [0, 1, 127, 128, 300, 16383, 16384, 2**31 - 1, EPOCH_NS // 10**9, 999_999_999, 2**63 - 1], dtype=np.uint64
+    )
     assert varints(values) == [varint(int(v)) for v in values]
 
 
@@ -50,15 +51,27 @@ def test_state_messages_parse_as_the_api_builds_them() -> None:
 
     rng = np.random.default_rng(11)
     count, n = 300, 3  # steps 16 300 … 16 599: varints of 2 and 3 bytes in one chunk
-    piece = SimpleNamespace(t=np.linspace(0.0, 1.0, count), y=rng.normal(size=(count, 2 * n)),
-                            qd=rng.normal(size=(count, n)), energy=rng.normal(size=count),
-                            excitations=rng.normal(size=(count, 2)), step0=16_300)
+    piece = SimpleNamespace(
+        t=np.linspace(0.0, 1.0, count),
+        y=rng.normal(size=(count, 2 * n)),
+        qd=rng.normal(size=(count, n)),
+        energy=rng.normal(size=count),
+        excitations=rng.normal(size=(count, 2)),
+        step0=16_300,
+    )
     overlay = rng.normal(size=(count, 5))
     State = state_message_class()
     for k, data in enumerate(_state_rows(piece, n, overlay)):
-        api = State(t=piece.t[k], step=piece.step0 + k, q=piece.y[k, :n].tolist(), qd=piece.qd[k].tolist(),
-                    y=piece.y[k].tolist(), energy=piece.energy[k], excitation=piece.excitations[k].tolist(),
-                    overlay=overlay[k].tolist())
+        api = State(
+            t=piece.t[k],
+            step=piece.step0 + k,
+            q=piece.y[k, :n].tolist(),
+            qd=piece.qd[k].tolist(),
+            y=piece.y[k].tolist(),
+            energy=piece.energy[k],
+            excitation=piece.excitations[k].tolist(),
+            overlay=overlay[k].tolist(),
+        )
         assert State.FromString(data) == api
 
 
@@ -70,15 +83,20 @@ def test_spring_updates_parse_as_the_api_builds_them() -> None:
     from pendviz.sinks._mcap import McapSink, _foxglove, _LineEntities, _points_column, _pose_segments
 
     _, _, su = _foxglove()
-    lines = [_Line("world/plane/springs/a", (230, 230, 230, 255), 0.006, 0, posed=True),
-             _Line("world/plane/dampers/b", (1, 2, 3, 4), 0.01, 2)]
+    lines = [
+        _Line("world/plane/springs/a", (230, 230, 230, 255), 0.006, 0, posed=True),
+        _Line("world/plane/dampers/b", (1, 2, 3, 4), 0.01, 2),
+    ]
     rng = np.random.default_rng(5)
     count = len(STAMPS)
     coils, dash = rng.normal(size=(count, 49, 3)), rng.normal(size=(count, 4, 3))
     origin, rotation = rng.normal(size=(count, 3)), rng.normal(size=(count, 4))
     encoded = _LineEntities(su, lines)
-    rows = encoded.updates(_Stamps(np.array(STAMPS)), [_points_column(coils), _points_column(dash)],
-                           poses=[_pose_segments(origin, rotation)])
+    rows = encoded.updates(
+        _Stamps(np.array(STAMPS)),
+        [_points_column(coils), _points_column(dash)],
+        poses=[_pose_segments(origin, rotation)],
+    )
     for k, (ns, data) in enumerate(zip(STAMPS, rows)):
         api = su.SceneUpdate()
         for line, pts in zip(lines, (coils[k], dash[k])):

@@ -21,7 +21,7 @@ def test_segments_join_into_the_body_path_across_chunks(spacing: int, chunk: int
     positions = np.random.default_rng(2).normal(size=(3000, 3))
     history, joined, last = _Trail(), [positions[0]], 0
     for start in range(0, len(positions), chunk):
-        part = positions[start: start + chunk]
+        part = positions[start : start + chunk]
         ends = [k for k in range(len(part)) if (start + k) % spacing == 0]
         for k, segment in trail_segments(_Piece(start, history.segments(part, ends))):
             np.testing.assert_array_equal(segment[0], joined[-1])

@@ -14,7 +14,14 @@ import pendviz
 from pendviz.solve import _compiled
 from tests.components import require
 
-COMPILED_IDS = ["trbp", "triple-pendulum", "spring-pendulum", "rotating-spring-pendulum", "duffing", "series-springs-m1"]
+COMPILED_IDS = [
+    "trbp",
+    "triple-pendulum",
+    "spring-pendulum",
+    "rotating-spring-pendulum",
+    "duffing",
+    "series-springs-m1",
+]
 
 
 def _model(name: str) -> pendviz.Model:
@@ -106,10 +113,17 @@ def test_compiled_divergence_keeps_the_samples() -> None:
 
 
 def test_without_numba_the_python_path_is_chosen() -> None:
-    code = ("import pendviz; m = pendviz.load_model('duffing'); r = pendviz.simulate(m, t_end=1.0, dt=0.1); "
-            "import sys; print(r.success, 'numba' in sys.modules)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         env={**os.environ, "PENDVIZ_NO_NUMBA": "1"}, check=True)
+    code = (
+        "import pendviz; m = pendviz.load_model('duffing'); r = pendviz.simulate(m, t_end=1.0, dt=0.1); "
+        "import sys; print(r.success, 'numba' in sys.modules)"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PENDVIZ_NO_NUMBA": "1"},
+        check=True,
+    )
     assert out.stdout.split() == ["True", "False"]
 
 

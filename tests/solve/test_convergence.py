@@ -62,8 +62,9 @@ def test_small_junction_mass_converges_to_massless_junction() -> None:
     for m1 in (4e-4, 2e-4, 1e-4):
         m = pendviz.load_model("series-springs", m1=m1)
         assert m.state_names == ("x1", "x2", "phi", "x1_dot", "x2_dot", "phi_dot")
-        r = pendviz.simulate(m, t_end=2.0, y0=np.concatenate([y0[:3], qd0]), method="Radau", rtol=1e-10,
-                             atol=1e-13, t_eval=[2.0])
+        r = pendviz.simulate(
+            m, t_end=2.0, y0=np.concatenate([y0[:3], qd0]), method="Radau", rtol=1e-10, atol=1e-13, t_eval=[2.0]
+        )
         y = r.y[-1]
         reduced = np.array([y[0], y[1], y[2], y[3] + y[4], y[5]])
         errors.append(np.max(np.abs(reduced - ref)))

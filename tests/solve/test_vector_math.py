@@ -29,7 +29,7 @@ def test_compiled_four_wide_trig_equals_math() -> None:
     rng = np.random.default_rng(8)
     args = np.concatenate([rng.uniform(-7, 7, 4000), rng.uniform(-1e5, 1e5, 4000), [0.0, -0.0, math.pi, 1e-300]])
     for k in range(0, args.size - 3, 4):
-        a = [float(x) for x in args[k:k + 4]]
+        a = [float(x) for x in args[k : k + 4]]
         s, c = both(*a)
         assert np.max(np.abs(np.array(s) - np.sin(a))) <= 4 * 2.0**-52
         assert np.max(np.abs(np.array(c) - np.cos(a))) <= 4 * 2.0**-52
@@ -45,8 +45,12 @@ def test_simd_form_is_used_where_libmvec_and_avx2_exist() -> None:
 
     from pendviz.solve._vector_math import mode
 
-    eligible = (platform.system() == "Linux" and platform.machine() == "x86_64"
-                and llvm.get_host_cpu_features().get("avx2", False) and ctypes.util.find_library("mvec") is not None)
+    eligible = (
+        platform.system() == "Linux"
+        and platform.machine() == "x86_64"
+        and llvm.get_host_cpu_features().get("avx2", False)
+        and ctypes.util.find_library("mvec") is not None
+    )
     if not eligible or os.environ.get("PENDVIZ_NO_LIBMVEC"):
         if os.environ.get("PENDVIZ_REQUIRE_COMPONENTS"):
             pytest.fail("libmvec with AVX2 is required here (PENDVIZ_REQUIRE_COMPONENTS) but not available")

@@ -49,8 +49,9 @@ def test_dask_local_cluster_equals_the_local_pool():
         require("dask.distributed", None)
     local = numerical_sweeps(_model(), "Omega", VALUES, workers=2, transient=30, measure=5)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-        remote = numerical_sweeps(_model(), "Omega", VALUES, scheduler=cluster.scheduler_address, transient=30,
-                                  measure=5)
+        remote = numerical_sweeps(
+            _model(), "Omega", VALUES, scheduler=cluster.scheduler_address, transient=30, measure=5
+        )
     _same(local, remote)
 
 

@@ -114,8 +114,9 @@ def test_series_springs_primary_curve_matches_the_full_equations_at_small_amplit
 def test_trbp_curve_has_stable_and_unstable_branches():
     """trbp, seed 000's ordering, primary resonance of link 3 (f₃ = 0.001, μ₂ = 0.004): the curve
     a₃(σ₃) bends to lower frequency (softening) and has an unstable part between two folds."""
-    res = asymptotic(pendviz.load_model("trbp", f1=0.0, f2=0.0, f3=0.001, mu2=0.004), ordering="paper",
-                     resonances=["P3 ≈ ω[psi3]"])
+    res = asymptotic(
+        pendviz.load_model("trbp", f1=0.0, f2=0.0, f3=0.001, mu2=0.004), ordering="paper", resonances=["P3 ≈ ω[psi3]"]
+    )
     curve = frequency_response(res, "sigma3", (-0.03, 0.01), points=300)
     _agree(curve)
     b = curve.branches[0]

@@ -74,8 +74,9 @@ def test_refused_model_keeps_animating_and_says_why() -> None:
     from pendviz.viewer import Viewer
 
     lines: list[str] = []
-    viewer = Viewer(pendviz.load_model("rotating-spring-pendulum", omega=6.0), port=0, t_end=1.0, asymptotic=True,
-                    log=lines.append)
+    viewer = Viewer(
+        pendviz.load_model("rotating-spring-pendulum", omega=6.0), port=0, t_end=1.0, asymptotic=True, log=lines.append
+    )
     try:
         _wait_done(viewer)
         deadline = time.time() + 10

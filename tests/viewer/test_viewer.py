@@ -20,8 +20,15 @@ import pytest
 import pendviz
 from tests.components import require
 
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--no-first-run"]
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
 SCENE = {"x": 330, "y": 160, "width": 500, "height": 560}  # the 3D view, clear of the GUI panel and toasts
 
 
@@ -36,9 +43,14 @@ class Server:
 
     def __init__(self, *args: str, cwd: Path | None = None) -> None:
         self.port = free_port()
-        self.proc = subprocess.Popen([sys.executable, "-m", "pendviz", "serve", *args, "--port", str(self.port)],
-                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=cwd,
-                                     env={**os.environ, "RERUN_ANALYTICS": "0"})
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "pendviz", "serve", *args, "--port", str(self.port)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            cwd=cwd,
+            env={**os.environ, "RERUN_ANALYTICS": "0"},
+        )
         self.lines: list[str] = []
         threading.Thread(target=self._read, daemon=True).start()
         deadline = time.time() + 120
@@ -177,8 +189,12 @@ def test_port_in_use_is_one_line_and_exit_2() -> None:
         s.bind(("127.0.0.1", 0))
         s.listen()
         port = s.getsockname()[1]
-        out = subprocess.run([sys.executable, "-m", "pendviz", "serve", "duffing", "--port", str(port)],
-                             capture_output=True, text=True, timeout=120)
+        out = subprocess.run(
+            [sys.executable, "-m", "pendviz", "serve", "duffing", "--port", str(port)],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
     assert out.returncode == 2 and f"port {port} on 127.0.0.1 is in use" in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
 
@@ -186,7 +202,9 @@ def test_port_in_use_is_one_line_and_exit_2() -> None:
 def test_unreadable_replay_file_is_one_line_and_exit_2(tmp_path: Path) -> None:
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(b"nothing")
-    out = subprocess.run([sys.executable, "-m", "pendviz", "view", str(bad)], capture_output=True, text=True, timeout=120)
+    out = subprocess.run(
+        [sys.executable, "-m", "pendviz", "view", str(bad)], capture_output=True, text=True, timeout=120
+    )
     assert out.returncode == 2 and str(bad) in out.stderr and len(out.stderr.strip().splitlines()) == 1
 
 
@@ -199,11 +217,21 @@ def _ws_client(url: str, rounds: int) -> int:
     import websockets
 
     async def one() -> int:
-        async with websockets.connect(url.replace("http", "ws"), subprotocols=[f"viser-v{viser.__version__}"],
-                                      max_size=None) as ws:
-            camera = {"type": "ViewerCameraMessage", "wxyz": [1, 0, 0, 0], "position": [0, -3, 0], "fov": 1.0,
-                      "near": 0.01, "far": 100.0, "image_height": 480, "image_width": 640, "look_at": [0, 0, 0],
-                      "up_direction": [0, 0, 1]}
+        async with websockets.connect(
+            url.replace("http", "ws"), subprotocols=[f"viser-v{viser.__version__}"], max_size=None
+        ) as ws:
+            camera = {
+                "type": "ViewerCameraMessage",
+                "wxyz": [1, 0, 0, 0],
+                "position": [0, -3, 0],
+                "fov": 1.0,
+                "near": 0.01,
+                "far": 100.0,
+                "image_height": 480,
+                "image_width": 640,
+                "look_at": [0, 0, 0],
+                "up_direction": [0, 0, 1],
+            }
             await ws.send(msgspec.msgpack.encode(camera))
             received = 0
             end = time.time() + 0.5
@@ -211,7 +239,7 @@ def _ws_client(url: str, rounds: int) -> int:
                 try:
                     await asyncio.wait_for(ws.recv(), timeout=0.5)
                     received += 1
-                except asyncio.TimeoutError:
+                except TimeoutError:
                     break
             return received
 

@@ -5,11 +5,11 @@ from ._api import Asymptotic as Asymptotic
 from ._api import accuracy as accuracy
 from ._api import asymptotic as asymptotic
 from ._api import parse_relation as parse_relation
+from ._overlay import ErrorTally as ErrorTally
+from ._overlay import OverlayChunk as OverlayChunk
+from ._overlay import OverlayStream as OverlayStream
 from ._resonance import Resonance as Resonance
 from ._resonance import excitation_frequencies as excitation_frequencies
 from ._resonance import mode_names as mode_names
 from ._resonance import resonances as resonances
 from ._slowflow import SlowFlow as SlowFlow
-from ._overlay import ErrorTally as ErrorTally
-from ._overlay import OverlayChunk as OverlayChunk
-from ._overlay import OverlayStream as OverlayStream

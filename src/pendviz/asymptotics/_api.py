@@ -30,8 +30,24 @@ ORDERS = (2, 3, 4, 5)
 
 PAPER_ORDERINGS: dict[str, tuple[dict[str, int], list[str], str]] = {
     "trbp": (
-        {"B1": 1, "B2": 1, "B3": 1, "N1": 1, "M1": 1, "k23": 1, "S1": 1, "S2": 1,
-         "C1": 1, "C2": 1, "C3": 1, "mu1": 1, "mu2": 1, "f1": 3, "f2": 3, "f3": 3},
+        {
+            "B1": 1,
+            "B2": 1,
+            "B3": 1,
+            "N1": 1,
+            "M1": 1,
+            "k23": 1,
+            "S1": 1,
+            "S2": 1,
+            "C1": 1,
+            "C2": 1,
+            "C3": 1,
+            "mu1": 1,
+            "mu2": 1,
+            "f1": 3,
+            "f2": 3,
+            "f3": 3,
+        },
         ["P1 ≈ ω[psi1]", "P2 ≈ ω[psi2]", "P3 ≈ ω[psi3]"],
         "seed 000 eq (14): B, N, M, S and the damping groups of order ε, the moments of order ε³, "
         "about the uncoupled frequencies 1, ω, ϖ (k23 = N₁M₂/N₂ is the 2–3 coupling)",
@@ -42,7 +58,7 @@ PAPER_ORDERINGS: dict[str, tuple[dict[str, int], list[str], str]] = {
 MISSING_ORDERINGS: dict[str, str] = {
     "triple-pendulum": "seed 001's scalings (its eqs. 15–18, 'Considering that: …') are lost in the text",
     "series-springs": "seed 002's 'Assumptions on smallness are expressed as follows:' is followed by no equation "
-                      "in the text",
+    "in the text",
     "spring-pendulum": "seed 003's text keeps no multiple-scales section",
     "rotating-spring-pendulum": "seed 004 solves numerically, with no ordering",
 }
@@ -135,7 +151,7 @@ class Asymptotic:
         M0 = self.model.mass_matrix(0.0, self.q0)
         T = self.modes
         G = T.T @ M0 @ T
-        qd = self.model.velocities(t, y) if self.model.massless_junction else y[n: 2 * n]
+        qd = self.model.velocities(t, y) if self.model.massless_junction else y[n : 2 * n]
         eta = np.linalg.solve(G, T.T @ M0 @ (y[:n] - self.q0))
         rate = np.linalg.solve(G, T.T @ M0 @ qd)
         return eta, rate
@@ -182,11 +198,25 @@ class Asymptotic:
             status, message = -1, f"the slow flow diverged at t = {t[-1] if len(t) else 0:g}"
         names = self.model.state_names
         return Trajectory(
-            t=t, y=y, q=q, qd=qd, names=names, coordinates=self.model.coordinates, model_id=self.model.id,
-            parameters=dict(self.model.parameters), status=status, message=message,
-            method=f"multiple scales (order {self.order})", settings={"order": self.order},
-            extra={"amplitudes": 2 * np.abs(A), "phases": np.angle(A), "A": A, "modal": eta,
-                   "mode_names": list(self.mode_names)},
+            t=t,
+            y=y,
+            q=q,
+            qd=qd,
+            names=names,
+            coordinates=self.model.coordinates,
+            model_id=self.model.id,
+            parameters=dict(self.model.parameters),
+            status=status,
+            message=message,
+            method=f"multiple scales (order {self.order})",
+            settings={"order": self.order},
+            extra={
+                "amplitudes": 2 * np.abs(A),
+                "phases": np.angle(A),
+                "A": A,
+                "modal": eta,
+                "mode_names": list(self.mode_names),
+            },
         )
 
     # --- output -------------------------------------------------------------------------------
@@ -202,9 +232,12 @@ class Asymptotic:
             "order": self.order,
             "ordering": {
                 "name": self.ordering_label,
-                "modes": ("exact linear modes (generalized eigenproblem of M0, K0)" if self.ordering_label == "modal"
-                          else "modes of the linear system without the structural small parameters")
-                         + ", each scaled to a unit dominant coordinate",
+                "modes": (
+                    "exact linear modes (generalized eigenproblem of M0, K0)"
+                    if self.ordering_label == "modal"
+                    else "modes of the linear system without the structural small parameters"
+                )
+                + ", each scaled to a unit dominant coordinate",
                 "weights": dict(self.ordering),
                 "meaning": "a small parameter of weight w enters at ε^w; coordinates at ε",
             },
@@ -215,9 +248,11 @@ class Asymptotic:
             "resonances": [
                 {"kind": r.kind, "relation": r.relation, "detuning": r.detuning, "used": r.relation in used_rel}
                 for r in self.table
-            ] + [
+            ]
+            + [
                 {"kind": r.kind, "relation": r.relation, "detuning": r.detuning, "used": True}
-                for r in self.used if r.relation not in {x.relation for x in self.table}
+                for r in self.used
+                if r.relation not in {x.relation for x in self.table}
             ],
             "slow_flow": {
                 "form": "polar: A_j = a_j/2 exp(i beta_j), gamma_k = sigma_k t + sum_l r_kl beta_l",
@@ -272,13 +307,20 @@ class Asymptotic:
             shape = ", ".join(f"{c}:{x:+.4g}" for c, x in zip(self.model.coordinates, self.modes[:, j]))
             out.append(f"  {j + 1}. ω = {self.frequencies[j]:.6g}  ({n})  [{shape}]")
         out.append("")
-        out.append("ordering: " + (", ".join(f"{k}: ε^{v}" for k, v in self.ordering.items()) or "no small parameters")
-                   + ("" if self.ordering_label == "modal" else f"  ({self.ordering_label})"))
-        out.append("resonances used: " + ("; ".join(f"{r.relation} (σ = {r.detuning:+.4g}, {r.kind})"
-                                                    for r in self.used) or "none (non-resonant)"))
+        out.append(
+            "ordering: "
+            + (", ".join(f"{k}: ε^{v}" for k, v in self.ordering.items()) or "no small parameters")
+            + ("" if self.ordering_label == "modal" else f"  ({self.ordering_label})")
+        )
+        out.append(
+            "resonances used: "
+            + ("; ".join(f"{r.relation} (σ = {r.detuning:+.4g}, {r.kind})" for r in self.used) or "none (non-resonant)")
+        )
         out.append("")
         polar = self.polar()
-        out.append("slow flow (polar; A_j = a_j/2·exp(iβ_j)" + (", γ_k = σ_k t + Σ r_kl β_l" if self.used else "") + "):")
+        out.append(
+            "slow flow (polar; A_j = a_j/2·exp(iβ_j)" + (", γ_k = σ_k t + Σ r_kl β_l" if self.used else "") + "):"
+        )
         for v in polar.variables:
             out.append(f"  d{v}/dt = {sp.sstr(sp.N(polar.equations[v], 6))}")
         if polar.parameters:
@@ -300,7 +342,9 @@ def _unit_modes(model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 _TERM = re.compile(r"^\s*(\d*)\s*[*·]?\s*(.+?)\s*$")
 
 
-def parse_relation(text: str, modes: Sequence[str], excitations: Sequence[str]) -> tuple[dict[str, int], dict[str, int]]:
+def parse_relation(
+    text: str, modes: Sequence[str], excitations: Sequence[str]
+) -> tuple[dict[str, int], dict[str, int]]:
     """``"Omega ≈ omega[x]"``, ``"ω[xi] = 2*ω[phi]"`` → (mode coefficients, excitation coefficients)."""
     parts = re.split(r"≈|==|=|~", text)
     if len(parts) != 2:
@@ -322,14 +366,18 @@ def parse_relation(text: str, modes: Sequence[str], excitations: Sequence[str]) 
             mode = re.fullmatch(r"(?:ω|omega|w)\[(.+)\]", name)
             if mode:
                 if mode.group(1) not in modes:
-                    raise InputError(f"resonance {text!r}: mode {mode.group(1)!r} is unknown; allowed: "
-                                     + ", ".join(f"ω[{x}]" for x in modes))
+                    raise InputError(
+                        f"resonance {text!r}: mode {mode.group(1)!r} is unknown; allowed: "
+                        + ", ".join(f"ω[{x}]" for x in modes)
+                    )
                 m[mode.group(1)] = m.get(mode.group(1), 0) + c
             elif name in excitations:
                 k[name] = k.get(name, 0) + c
             else:
-                raise InputError(f"resonance {text!r}: {name!r} is neither a mode nor an excitation "
-                                 f"frequency of the model; allowed: " + ", ".join([f"ω[{x}]" for x in modes] + list(excitations)))
+                raise InputError(
+                    f"resonance {text!r}: {name!r} is neither a mode nor an excitation "
+                    f"frequency of the model; allowed: " + ", ".join([f"ω[{x}]" for x in modes] + list(excitations))
+                )
     if not any(m.values()):
         raise InputError(f"resonance {text!r} involves no mode")
     return {a: b for a, b in m.items() if b}, {a: b for a, b in k.items() if b}
@@ -386,7 +434,9 @@ def default_ordering(used: Sequence[Resonance], small: Mapping[str, str], order:
     return out
 
 
-def _unperturbed_modes(model: Model, q0: np.ndarray, structural: Mapping[str, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
+def _unperturbed_modes(
+    model: Model, q0: np.ndarray, structural: Mapping[str, int]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
     """Modes, frequencies, modal masses and names of the linear part without the structural
     small parameters (a paper's "uncoupled" system)."""
     from scipy.linalg import eigh
@@ -404,9 +454,16 @@ def _unperturbed_modes(model: Model, q0: np.ndarray, structural: Mapping[str, in
     return T, np.sqrt(w2), np.diag(T.T @ Mm @ T), names_by_share(T, Mm, model.coordinates)
 
 
-def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "auto", order: int = 3,
-               ordering: str | Mapping[str, int] | None = None, weights: Mapping[str, int] | None = None,
-               within: float = 0.1, use_cache: bool = True) -> Asymptotic:
+def asymptotic(
+    model: Model,
+    *,
+    resonances: str | Sequence[str | Resonance] = "auto",
+    order: int = 3,
+    ordering: str | Mapping[str, int] | None = None,
+    weights: Mapping[str, int] | None = None,
+    within: float = 0.1,
+    use_cache: bool = True,
+) -> Asymptotic:
     """Multiple scales for ``model`` about its equilibrium.
 
     Args:
@@ -436,8 +493,10 @@ def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "a
         elif ordering == "paper":
             if model.id not in PAPER_ORDERINGS:
                 why = f" ({MISSING_ORDERINGS[model.id]})" if model.id in MISSING_ORDERINGS else ""
-                raise InputError(f"ordering='paper': no printed ordering is known for {model.id}{why}; allowed: "
-                                 f"'modal', a dict of weights, or 'paper' for {', '.join(PAPER_ORDERINGS)}")
+                raise InputError(
+                    f"ordering='paper': no printed ordering is known for {model.id}{why}; allowed: "
+                    f"'modal', a dict of weights, or 'paper' for {', '.join(PAPER_ORDERINGS)}"
+                )
             weights_p, relations_p, label = PAPER_ORDERINGS[model.id]
             ordering = dict(weights_p)
             if isinstance(resonances, str) and resonances == "auto":
@@ -452,8 +511,10 @@ def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "a
     structural = {k: v for k, v in (ordering or {}).items() if k not in small_all}
     for k in structural:
         if k not in values:
-            raise InputError(f"ordering: {k!r} is not a small parameter of {model.id}; allowed: "
-                             f"{', '.join(small_all) or 'none'}, or any parameter as a structural perturbation")
+            raise InputError(
+                f"ordering: {k!r} is not a small parameter of {model.id}; allowed: "
+                f"{', '.join(small_all) or 'none'}, or any parameter as a structural perturbation"
+            )
     if structural and getattr(model, "massless_junction", False):
         raise InputError("structural small parameters are not supported with a massless junction")
     if structural:
@@ -465,20 +526,25 @@ def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "a
         names = mode_names(model)
         normalize = None
     if np.any(freqs <= 0):
-        raise InputError(f"model {model.id}: the equilibrium is not stable (ω² = {np.round(np.sign(freqs) * freqs**2, 6)}); "
-                         "multiple scales needs oscillatory linear modes")
+        raise InputError(
+            f"model {model.id}: the equilibrium is not stable (ω² = {np.round(np.sign(freqs) * freqs**2, 6)}); "
+            "multiple scales needs oscillatory linear modes"
+        )
     exc = {**frequency_basis(model), **excitation_frequencies(model)}
     table = find_resonances(model, within=within, frequencies=freqs, modes=names)
     fmap = dict(zip(names, freqs))
     if isinstance(resonances, str):
         if resonances == "auto":
-            candidates = [r for r in table if r.relative <= AUTO_WITHIN
-                          and sum(abs(c) for c in (*r.modes.values(), *r.excitations.values())) <= order + 1]
+            candidates = [
+                r
+                for r in table
+                if r.relative <= AUTO_WITHIN
+                and sum(abs(c) for c in (*r.modes.values(), *r.excitations.values())) <= order + 1
+            ]
         elif resonances in ("none", ""):
             candidates = []
         else:
-            candidates = [_as_resonance(*parse_relation(x, names, list(exc)), fmap, exc)
-                          for x in resonances.split(";")]
+            candidates = [_as_resonance(*parse_relation(x, names, list(exc)), fmap, exc) for x in resonances.split(";")]
     else:
         candidates = []
         for x in resonances:
@@ -535,9 +601,20 @@ def asymptotic(model: Model, *, resonances: str | Sequence[str | Resonance] = "a
             raise InputError(f"model {model.id}: {str(e).strip(chr(39))}") from None
         if use_cache:
             _store_cached(key, scales)
-    return Asymptotic(model, order, {k: weights[k] for k in scales.small}, T, names, freqs, q0, table, used,
-                      scales, list(scales.warnings), ordering_label=label)
-
+    return Asymptotic(
+        model,
+        order,
+        {k: weights[k] for k in scales.small},
+        T,
+        names,
+        freqs,
+        q0,
+        table,
+        used,
+        scales,
+        list(scales.warnings),
+        ordering_label=label,
+    )
 
 
 def _junction_direction(model: Model) -> np.ndarray | None:
@@ -552,8 +629,12 @@ def _cache_key(model: Model, order: int, weights: Mapping[str, int], vectors: Se
     for f in sorted(here.glob("*.py")):
         h.update(f.read_bytes())
     h.update(json.dumps(model.metadata["srepr"], sort_keys=True).encode())
-    h.update(json.dumps({"p": model.parameters, "order": order, "w": dict(weights),
-                         "rel": [v.tolist() for v in vectors]}, sort_keys=True).encode())
+    h.update(
+        json.dumps(
+            {"p": model.parameters, "order": order, "w": dict(weights), "rel": [v.tolist() for v in vectors]},
+            sort_keys=True,
+        ).encode()
+    )
     return h.hexdigest()[:24]
 
 

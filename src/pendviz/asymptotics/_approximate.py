@@ -26,7 +26,7 @@ class CompiledSeries:
         if not len(self.coef):
             return np.zeros(np.shape(variables)[:-1], dtype=complex)
         v = np.asarray(variables)[..., None, :]
-        mono = np.prod(np.where(self.exps > 0, v ** self.exps, 1.0), axis=-1)
+        mono = np.prod(np.where(self.exps > 0, v**self.exps, 1.0), axis=-1)
         phase = np.exp(1j * np.multiply.outer(np.asarray(t, dtype=float), self.freq))
         return (mono * phase) @ self.coef
 
@@ -79,8 +79,15 @@ class Reconstruction:
             return np.concatenate([d.real, d.imag])
 
         z0 = np.concatenate([np.real(A0), np.imag(A0)])
-        sol = solve_ivp(rhs, (float(t[0]), float(t[-1])), z0, method="DOP853", t_eval=t, rtol=rtol,
-                        atol=1e-14 * max(1.0, float(np.abs(z0).max())))
+        sol = solve_ivp(
+            rhs,
+            (float(t[0]), float(t[-1])),
+            z0,
+            method="DOP853",
+            t_eval=t,
+            rtol=rtol,
+            atol=1e-14 * max(1.0, float(np.abs(z0).max())),
+        )
         z = sol.y.T
         if z.shape[0] < len(t):  # the slow flow blew up: keep what was computed
             z = np.vstack([z, np.full((len(t) - z.shape[0], 2 * r), np.nan)])

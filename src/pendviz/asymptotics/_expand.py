@@ -90,8 +90,16 @@ def frequency_slopes(model: Model, vary: str) -> dict[str, float]:
 class _Evaluator:
     """Evaluates a sympy tree in series (memoized on nodes)."""
 
-    def __init__(self, mapping: Mapping[str, Any], basis: Sequence[str], basis_values: Sequence[float],
-                 weights: Sequence[float], limit: float, nvar: int, t_name: str = "t"):
+    def __init__(
+        self,
+        mapping: Mapping[str, Any],
+        basis: Sequence[str],
+        basis_values: Sequence[float],
+        weights: Sequence[float],
+        limit: float,
+        nvar: int,
+        t_name: str = "t",
+    ):
         self.mapping = mapping
         self.basis = list(basis)
         self.basis_values = list(basis_values)
@@ -159,7 +167,9 @@ class _Evaluator:
             for term in sp.Add.make_args(sp.expand(rate)):
                 k, sym = term.as_coeff_Mul()
                 if not (sym.is_Symbol and sym.name in self.basis and float(k) == int(k)):
-                    raise ValueError(f"the frequency {term} in {e} is not an integer multiple of an excitation frequency")
+                    raise ValueError(
+                        f"the frequency {term} in {e} is not an integer multiple of an excitation frequency"
+                    )
                 nu[self.basis.index(sym.name)] += int(k)
         else:
             rest = arg
@@ -172,8 +182,16 @@ class _Evaluator:
         return S.add(S.scale(plus, -0.5j), S.scale(minus, 0.5j))
 
 
-def expand(model: Model, transform: np.ndarray, q0: np.ndarray, small: Mapping[str, float], order: int,
-           *, normalize: np.ndarray | None = None, junction: np.ndarray | None = None) -> Expansion:
+def expand(
+    model: Model,
+    transform: np.ndarray,
+    q0: np.ndarray,
+    small: Mapping[str, float],
+    order: int,
+    *,
+    normalize: np.ndarray | None = None,
+    junction: np.ndarray | None = None,
+) -> Expansion:
     """Series of Tᵀ(M T η'' − f)/m about ``q0`` with q = q0 + T η (``transform`` = T, n × r).
 
     ``small`` maps the small parameters to their ordering weights; every other parameter is
@@ -186,8 +204,13 @@ def expand(model: Model, transform: np.ndarray, q0: np.ndarray, small: Mapping[s
     basis = frequency_basis(model)
     small_names = [s for s in small if s in symbols]
     extra = ["z", "zd"] if junction is not None else []
-    variables = ([f"eta{j}" for j in range(r)] + [f"etad{j}" for j in range(r)] + [f"etadd{j}" for j in range(r)]
-                 + extra + small_names)
+    variables = (
+        [f"eta{j}" for j in range(r)]
+        + [f"etad{j}" for j in range(r)]
+        + [f"etadd{j}" for j in range(r)]
+        + extra
+        + small_names
+    )
     weights = tuple([1.0] * (3 * r + len(extra)) + [float(small[s]) for s in small_names])
     nvar = len(variables)
     nf = len(basis)
@@ -265,5 +288,3 @@ def linear_part(expansion: Expansion) -> tuple[np.ndarray, np.ndarray, np.ndarra
             elif i < 3 * r:
                 Mm[j, i - 2 * r] += c.real
     return Mm, Cm, Km
-
-

@@ -94,8 +94,9 @@ class _Lattice:
         return k.astype(int)
 
 
-def multiple_scales(ex: Expansion, omegas: Sequence[float], relations: Sequence[Sequence[int]], order: int,
-                    mode_names: Sequence[str]) -> Scales:
+def multiple_scales(
+    ex: Expansion, omegas: Sequence[float], relations: Sequence[Sequence[int]], order: int, mode_names: Sequence[str]
+) -> Scales:
     """Solve ``ex`` (rows: η''_j + ω_j² η_j + N_j) by multiple scales to ``order``."""
     r = len(ex.rows)
     e = len(ex.frequencies)
@@ -134,7 +135,9 @@ def multiple_scales(ex: Expansion, omegas: Sequence[float], relations: Sequence[
                 if i == 3 * r:
                     continue  # the z of z + J' = 0
                 if abs(c) > 1e-8:
-                    raise ValueError(f"the junction balance has a linear term {c} in {ex.variables[i]} that is not small")
+                    raise ValueError(
+                        f"the junction balance has a linear term {c} in {ex.variables[i]} that is not small"
+                    )
                 continue
             junction_items.append(split(nu, m, c))
 
@@ -156,8 +159,10 @@ def multiple_scales(ex: Expansion, omegas: Sequence[float], relations: Sequence[
             if pw == 0 and sum(state) <= 1:
                 if abs(c) > 1e-9 * max(1.0, omegas[j] ** 2):
                     name = ex.variables[state.index(1)] if sum(state) else "a constant"
-                    raise ValueError(f"mode {mode_names[j]}: a term {c:.4g} in {name} of order <= 1 carries no small "
-                                     "parameter; give its coefficient the role damping, forcing or pivot")
+                    raise ValueError(
+                        f"mode {mode_names[j]}: a term {c:.4g} in {name} of order <= 1 carries no small "
+                        "parameter; give its coefficient the role damping, forcing or pivot"
+                    )
                 continue
             items.append(split(nu, m, c))
         monomials.append(items)
@@ -267,8 +272,10 @@ def multiple_scales(ex: Expansion, omegas: Sequence[float], relations: Sequence[
                     if vec[np.flatnonzero(vec)[0]] < 0:
                         vec = -vec  # one spelling for a term and its conjugate
                     text = relation_text(list(vec), names)
-                    msg = (f"undeclared near-resonance {text} (detuning {float(np.dot(vec, W)):+.4g}) met at "
-                           f"order {k} in mode {mode_names[j]}: declare it to treat it as secular")
+                    msg = (
+                        f"undeclared near-resonance {text} (detuning {float(np.dot(vec, W)):+.4g}) met at "
+                        f"order {k} in mode {mode_names[j]}: declare it to treat it as secular"
+                    )
                     if msg not in warnings:
                         warnings.append(msg)
                 if abs(den) <= 1e-12 * omegas[j] ** 2:
@@ -276,14 +283,18 @@ def multiple_scales(ex: Expansion, omegas: Sequence[float], relations: Sequence[
 
                     sign = 1 if w > 0 else -1
                     text = relation_text(list(sign * nu_arr - ej), names)
-                    raise InputError(f"exact resonance {text} met at order {k} in mode {mode_names[j]} is not "
-                                     "declared; allowed: declare it (resonances=[...] / --resonance)")
+                    raise InputError(
+                        f"exact resonance {text} met at order {k} in mode {mode_names[j]} is not "
+                        "declared; allowed: declare it (resonances=[...] / --resonance)"
+                    )
                 particular[(nu, mono)] = c / den
             if k == 1:
                 if secular:
                     d, _ = next(iter(secular))
-                    raise ValueError(f"the excitation in {relation_text(list(d), names)} is resonant "
-                                     "at first order (weight 1, hard); allowed: weight >= 2 for a resonant excitation")
+                    raise ValueError(
+                        f"the excitation in {relation_text(list(d), names)} is resonant "
+                        "at first order (weight 1, hard); allowed: weight >= 2 for a resonant excitation"
+                    )
                 hom = {}
                 mA = [0] * nvar
                 mA[j] = 1
@@ -299,10 +310,22 @@ def multiple_scales(ex: Expansion, omegas: Sequence[float], relations: Sequence[
             Zd[k] = S.add(*(D(m, Z[k - m]) for m in range(k)))
         for j in range(r):
             V[j][k] = S.add(*(D(m, X[j][k - m]) for m in range(k)))
-            Acc[j][k] = S.add(*(D(m1, D(m2, X[j][k - m1 - m2])) for m1 in range(k) for m2 in range(k - m1)
-                                if k - m1 - m2 >= 1))
+            Acc[j][k] = S.add(
+                *(D(m1, D(m2, X[j][k - m1 - m2])) for m1 in range(k) for m2 in range(k - m1) if k - m1 - m2 >= 1)
+            )
     eta = [[X[j][k] for k in range(1, order + 1)] for j in range(r)]
     rates = [[V[j][k] for k in range(1, order + 1)] for j in range(r)]
-    return Scales(order, r, W, names, rel, small, eta, rates, Sm, warnings,
-                  [Z[k] for k in range(1, order + 1)] if junction_items else [],
-                  [Zd[k] for k in range(1, order + 1)] if junction_items else [])
+    return Scales(
+        order,
+        r,
+        W,
+        names,
+        rel,
+        small,
+        eta,
+        rates,
+        Sm,
+        warnings,
+        [Z[k] for k in range(1, order + 1)] if junction_items else [],
+        [Zd[k] for k in range(1, order + 1)] if junction_items else [],
+    )

@@ -84,11 +84,18 @@ class ErrorTally:
             return {}
         rms = np.sqrt(self.sq / self.count)
         amplitude = (self.high - self.low) / 2
-        return {c: {"rms": float(r), "max": float(m), "amplitude": float(a),
-                    "relative_max": float(m / a) if a > 0 else float("nan")}
-                for c, r, m, a in zip(self.coordinates, rms, self.worst, amplitude)}
+        return {
+            c: {
+                "rms": float(r),
+                "max": float(m),
+                "amplitude": float(a),
+                "relative_max": float(m / a) if a > 0 else float("nan"),
+            }
+            for c, r, m, a in zip(self.coordinates, rms, self.worst, amplitude)
+        }
 
     def text(self) -> str:
         rep = self.report()
         return "asymptotic overlay vs numerical run: " + ", ".join(
-            f"{c} rms {v['rms']:.3g} max {v['max']:.3g}" for c, v in rep.items())
+            f"{c} rms {v['rms']:.3g} max {v['max']:.3g}" for c, v in rep.items()
+        )

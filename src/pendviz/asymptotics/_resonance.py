@@ -107,8 +107,9 @@ def _text(m: dict[str, int], k: dict[str, int]) -> str:
     return f"{_side(left)} ≈ {_side(right)}"
 
 
-def resonances(model: Model, *, within: float = 0.1, frequencies: Sequence[float] | None = None,
-               modes: Sequence[str] | None = None) -> list[Resonance]:
+def resonances(
+    model: Model, *, within: float = 0.1, frequencies: Sequence[float] | None = None, modes: Sequence[str] | None = None
+) -> list[Resonance]:
     """Every relation m·ω + k·Ω ≈ 0 (|m|₁ + |k|₁ ≤ 4, at least one mode) whose detuning is within
     ``within`` of the largest frequency involved, closest first. ``frequencies`` and ``modes``
     replace the model's linear frequencies and mode names (e.g. a paper's unperturbed ones)."""
@@ -126,7 +127,7 @@ def resonances(model: Model, *, within: float = 0.1, frequencies: Sequence[float
         first = next(c for c in coeffs if c)
         if first < 0 or math.gcd(*[abs(c) for c in coeffs if c]) != 1:
             continue  # one sign and reduced form per relation
-        k_part = coeffs[len(modes):]
+        k_part = coeffs[len(modes) :]
         if sum(1 for c in k_part if c) > 1:
             continue  # one excitation frequency at a time
         sigma = float(np.dot(coeffs, values))

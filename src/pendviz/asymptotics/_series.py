@@ -103,8 +103,9 @@ def split_constant(s: Series) -> tuple[complex, Series]:
     return c, rest
 
 
-def _power_series(rest: Series, coefficients: Iterable[complex], weights: Sequence[float], limit: float,
-                  nfreq: int, nvar: int) -> Series:
+def _power_series(
+    rest: Series, coefficients: Iterable[complex], weights: Sequence[float], limit: float, nfreq: int, nvar: int
+) -> Series:
     """Σ_k coefficients[k] · rest^k, truncated (``rest`` must have no weight-0 term)."""
     if any(weight(m, weights) <= 1e-12 for (_, m) in rest):
         raise ValueError("a series of a non-small quantity (weight-0 term) cannot be truncated")

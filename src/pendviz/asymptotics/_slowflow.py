@@ -83,7 +83,7 @@ def polar(sc: Scales, small_values: Mapping[str, float]) -> SlowFlow:
                 e = mono[l] + mono[r + l]
                 if e:
                     amp *= (a[l] / 2) ** e
-            for i, e in enumerate(mono[2 * r:]):
+            for i, e in enumerate(mono[2 * r :]):
                 if e:
                     amp *= p[i] ** e
             cr, ci = _re_im(c)
@@ -103,8 +103,9 @@ def polar(sc: Scales, small_values: Mapping[str, float]) -> SlowFlow:
         eqs[f"beta{j + 1}"] = sp.expand(adb[j] / a[j])
     params = {f"sigma{k + 1}": float(np.dot(rel, sc.frequencies)) for k, rel in enumerate(sc.relations)}
     params.update({names[n]: float(small_values[n]) for n in sc.small})
-    variables = ([f"a{j + 1}" for j in range(r)] + [f"gamma{k + 1}" for k in range(nrel)]
-                 + [f"beta{j + 1}" for j in free])
+    variables = (
+        [f"a{j + 1}" for j in range(r)] + [f"gamma{k + 1}" for k in range(nrel)] + [f"beta{j + 1}" for j in free]
+    )
     return SlowFlow(variables, eqs, params, "polar")
 
 
@@ -138,11 +139,11 @@ def cartesian(sc: Scales, small_values: Mapping[str, float]) -> SlowFlow | None:
     for j in range(r):
         lam = sum(sp.nsimplify(lam_matrix[j, k], rational=True) * sig[k] for k in range(nrel))
         expr = -sp.I * lam * B[j]
-        for (d, mono), c in flow[j].items():
+        for (_d, mono), c in flow[j].items():
             term = sp.Float(c.real, 15) + sp.I * sp.Float(c.imag, 15)
             for l in range(r):
                 term *= B[l] ** mono[l] * Bc[l] ** mono[r + l]
-            for i, e in enumerate(mono[2 * r:]):
+            for i, e in enumerate(mono[2 * r :]):
                 term *= prm[i] ** e
             expr += term
         expr = sp.expand(expr)
@@ -180,7 +181,7 @@ def solvability(sc: Scales, small_values: Mapping[str, float]) -> list[tuple[int
                 term = sp.Float(cc.real, 12) + sp.I * sp.Float(cc.imag, 12)
                 for l in range(r):
                     term *= A[l] ** mono[l] * Ab[l] ** mono[r + l]
-                for i, e in enumerate(mono[2 * r:]):
+                for i, e in enumerate(mono[2 * r :]):
                     term *= prm[i] ** e
                 n = lattice.coordinates(d)
                 if n is not None and n.any():

@@ -1,7 +1,7 @@
 """Chaos tools: Lyapunov exponents from the variational equations; Poincaré maps and bifurcation
 diagrams are in :mod:`pendviz.solve` (sections, stroboscopic maps) and :mod:`._bifurcation`."""
 
-from ._lyapunov import Lyapunov as Lyapunov
-from ._lyapunov import lyapunov as lyapunov
 from ._bifurcation import Bifurcation as Bifurcation
 from ._bifurcation import bifurcation as bifurcation
+from ._lyapunov import Lyapunov as Lyapunov
+from ._lyapunov import lyapunov as lyapunov

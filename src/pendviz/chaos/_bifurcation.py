@@ -24,8 +24,16 @@ class Bifurcation:
     warnings: list[str]
 
 
-def poincare_task(model_id: str, parameters: dict[str, float], truncate: int | None, vary: str, value: float,
-                  frequency: str, periods: int, skip: int) -> list[list[float]]:
+def poincare_task(
+    model_id: str,
+    parameters: dict[str, float],
+    truncate: int | None,
+    vary: str,
+    value: float,
+    frequency: str,
+    periods: int,
+    skip: int,
+) -> list[list[float]]:
     from ..models import load_model
     from ..solve import stroboscopic
 
@@ -37,9 +45,18 @@ def poincare_task(model_id: str, parameters: dict[str, float], truncate: int | N
     return run.y.tolist()
 
 
-def bifurcation(model: Any, vary: str, values: Sequence[float], *, frequency: str | None = None, periods: int = 100,
-                skip: int = 200, workers: int | None = None, scheduler: str | None = None,
-                progress: Any = None) -> Bifurcation:
+def bifurcation(
+    model: Any,
+    vary: str,
+    values: Sequence[float],
+    *,
+    frequency: str | None = None,
+    periods: int = 100,
+    skip: int = 200,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: Any = None,
+) -> Bifurcation:
     from ..steady import run_tasks
 
     if vary not in model.parameters:
@@ -49,8 +66,10 @@ def bifurcation(model: Any, vary: str, values: Sequence[float], *, frequency: st
 
         frequency = measured_frequency(model, vary)
     vals = [float(v) for v in values]
-    tasks = [(model.id, dict(model.parameters), model.metadata.get("truncate"), vary, v, frequency, periods, skip)
-             for v in vals]
+    tasks = [
+        (model.id, dict(model.parameters), model.metadata.get("truncate"), vary, v, frequency, periods, skip)
+        for v in vals
+    ]
     out = run_tasks(poincare_task, tasks, workers=workers, scheduler=scheduler, progress=progress)
     points, warnings = [], []
     for v, r in zip(vals, out):

@@ -41,9 +41,19 @@ class Lyapunov:
         return float(self.exponents[0])
 
 
-def lyapunov(model: Any, *, t_end: float, y0: Any = None, t_transient: float = 0.0, count: int = 1,
-             renormalize: float | None = None, rtol: float = 1e-9, atol: float = 1e-11, seed: int = 0,
-             steps: int = 200) -> Lyapunov:
+def lyapunov(
+    model: Any,
+    *,
+    t_end: float,
+    y0: Any = None,
+    t_transient: float = 0.0,
+    count: int = 1,
+    renormalize: float | None = None,
+    rtol: float = 1e-9,
+    atol: float = 1e-11,
+    seed: int = 0,
+    steps: int = 200,
+) -> Lyapunov:
     """The ``count`` largest Lyapunov exponents of ``model`` from ``y0`` averaged over ``t_end``
     (after ``t_transient``). ``renormalize`` defaults to the shortest period among the linear modes
     and the excitations."""

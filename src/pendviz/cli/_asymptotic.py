@@ -14,14 +14,22 @@ def asymptotic_command(
     model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
     set_: list[str] = SET_OPTION,
     resonance: list[str] = typer.Option(
-        None, "--resonance", "-r",
+        None,
+        "--resonance",
+        "-r",
         help="Declare a resonance relation, e.g. 'Omega ≈ ω[x]' or 'ω[u] = 2·ω[theta]' (repeatable); "
-             "'none' for the non-resonant case. Default: the near-resonances within 5 % (see `pendviz resonances`)."),
+        "'none' for the non-resonant case. Default: the near-resonances within 5 % (see `pendviz resonances`).",
+    ),
     order: int = typer.Option(3, "--order", help="Expansion order, 2 to 5 (3: three time scales, cubic terms)."),
-    ordering: str = typer.Option("modal", "--ordering", help="'modal' (exact linear modes) or 'paper' (the seed "
-                                 "paper's ordering and resonances, where one is printed: trbp)."),
+    ordering: str = typer.Option(
+        "modal",
+        "--ordering",
+        help="'modal' (exact linear modes) or 'paper' (the seed "
+        "paper's ordering and resonances, where one is printed: trbp).",
+    ),
     weight: list[str] = typer.Option(
-        None, "--weight", help="Override a small parameter's ordering weight name=w (it enters at ε^w; repeatable)."),
+        None, "--weight", help="Override a small parameter's ordering weight name=w (it enters at ε^w; repeatable)."
+    ),
     json_out: Path = typer.Option(None, "--json", help="Write the analysis (modes, resonances, slow flow) as JSON."),
     latex_out: Path = typer.Option(None, "--latex", help="Write the modulation equations as LaTeX."),
 ) -> None:
@@ -55,8 +63,9 @@ def asymptotic_command(
                 check_output(path, (suffix,))
         if ordering not in ("modal", "paper"):
             fail(f"--ordering {ordering!r} is unknown; allowed: modal, paper")
-        result = asymptotic(m, resonances=declared_resonances(resonance), order=order, ordering=ordering,
-                            weights=weights or None)
+        result = asymptotic(
+            m, resonances=declared_resonances(resonance), order=order, ordering=ordering, weights=weights or None
+        )
         text = result.text()
         doc = result.to_json() if json_out is not None else None
         tex = result.latex() if latex_out is not None else None

@@ -53,16 +53,27 @@ def lyapunov_command(
         if steps < 1:
             fail(f"--steps {steps} is out of range; allowed: >= 1")
         L = lyapunov(m, t_end=t_end, t_transient=transient, count=count, steps=steps)
-    typer.echo(f"{m.id}: Lyapunov exponents over t = {transient:g} .. {transient + t_end:g} "
-               f"({m.time_unit if m.time_unit != 'dimensionless' else 'per unit time'}):")
+    typer.echo(
+        f"{m.id}: Lyapunov exponents over t = {transient:g} .. {transient + t_end:g} "
+        f"({m.time_unit if m.time_unit != 'dimensionless' else 'per unit time'}):"
+    )
     for k, v in enumerate(L.exponents, start=1):
         typer.echo(f"  λ{k} = {v:+.5g}")
-    typer.echo(f"  convergence of λ1 over the second half: {L.convergence:.3g}; "
-               + ("chaotic (λ1 > 0)" if L.largest > max(0.01, 3 * L.convergence) else "not chaotic at this resolution"))
+    typer.echo(
+        f"  convergence of λ1 over the second half: {L.convergence:.3g}; "
+        + ("chaotic (λ1 > 0)" if L.largest > max(0.01, 3 * L.convergence) else "not chaotic at this resolution")
+    )
     if json_out is not None:
-        doc = {"model": m.id, "parameters": m.parameters, "exponents": L.exponents.tolist(),
-               "convergence": L.convergence, "t_transient": transient, "t_average": t_end, "steps": steps,
-               "history": {"t": L.history[0].tolist(), "largest": L.history[1][:, 0].tolist()}}
+        doc = {
+            "model": m.id,
+            "parameters": m.parameters,
+            "exponents": L.exponents.tolist(),
+            "convergence": L.convergence,
+            "t_transient": transient,
+            "t_average": t_end,
+            "steps": steps,
+            "history": {"t": L.history[0].tolist(), "largest": L.history[1][:, 0].tolist()},
+        }
         write_atomic(json_out, lambda tmp: tmp.write_text(json.dumps(doc, indent=1)))
 
 
@@ -70,8 +81,9 @@ def poincare_command(
     model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
     set_: list[str] = SET_OPTION,
     chaotic: bool = typer.Option(False, "--chaotic", help="triple-pendulum: the shipped chaotic parameter set."),
-    frequency: str = typer.Option(None, "--frequency", help="Strobe at this excitation frequency's period "
-                                  "(default: the first active excitation)."),
+    frequency: str = typer.Option(
+        None, "--frequency", help="Strobe at this excitation frequency's period (default: the first active excitation)."
+    ),
     periods: int = typer.Option(500, "--periods", help="Poincaré points kept."),
     skip: int = typer.Option(100, "--skip", help="Periods discarded first (the transient)."),
     coordinate: str = typer.Option(None, "--coordinate", help="Coordinate of the plotted plane (default: the first)."),
@@ -98,7 +110,9 @@ def poincare_command(
                 fail(f"{m.id} has no active excitation: nothing to strobe at")
             frequency = next(iter(exc))
         elif frequency not in exc:
-            fail(f"--frequency {frequency!r} is not an active excitation frequency; allowed: {', '.join(exc) or 'none'}")
+            fail(
+                f"--frequency {frequency!r} is not an active excitation frequency; allowed: {', '.join(exc) or 'none'}"
+            )
         c = coordinate or m.coordinates[0]
         if c not in m.coordinates:
             fail(f"--coordinate {c!r} is unknown; allowed: {', '.join(m.coordinates)}")
@@ -106,12 +120,19 @@ def poincare_command(
     y = run.y
     i = m.coordinates.index(c)
     spread = float(np.ptp(y, axis=0).max()) if len(y) else float("nan")
-    typer.echo(f"{m.id}: {len(y)} Poincaré points at the period of {frequency}; spread of the states {spread:.3g}"
-               + (f" ({run.message})" if not run.success else ""))
+    typer.echo(
+        f"{m.id}: {len(y)} Poincaré points at the period of {frequency}; spread of the states {spread:.3g}"
+        + (f" ({run.message})" if not run.success else "")
+    )
     if csv_out is not None:
-        write_atomic(csv_out, lambda tmp: tmp.write_text(
-            ",".join(m.state_names) + "\n" + "\n".join(",".join(repr(float(v)) for v in row) for row in y) + "\n"))
+        write_atomic(
+            csv_out,
+            lambda tmp: tmp.write_text(
+                ",".join(m.state_names) + "\n" + "\n".join(",".join(repr(float(v)) for v in row) for row in y) + "\n"
+            ),
+        )
     if png_out is not None:
+
         def plot(tmp: Path) -> None:
             import matplotlib
 
@@ -126,6 +147,7 @@ def poincare_command(
             fig.tight_layout()
             fig.savefig(tmp, dpi=120)
             plt.close(fig)
+
         write_atomic(png_out, plot)
 
 
@@ -161,22 +183,40 @@ def bifurcation_command(
         c = coordinate or m.coordinates[0]
         if c not in m.coordinates:
             fail(f"--coordinate {c!r} is unknown; allowed: {', '.join(m.coordinates)}")
-        with Progress(TextColumn("[bold]bifurcation"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
-                      transient=True) as progress:
+        with Progress(
+            TextColumn("[bold]bifurcation"), BarColumn(), TextColumn("{task.completed}/{task.total}"), transient=True
+        ) as progress:
             task = progress.add_task("values", total=len(values))
-            diagram = bifurcation(m, vary, values, periods=periods, skip=skip, workers=workers, scheduler=scheduler,
-                                  progress=lambda done, total: progress.update(task, completed=done))
+            diagram = bifurcation(
+                m,
+                vary,
+                values,
+                periods=periods,
+                skip=skip,
+                workers=workers,
+                scheduler=scheduler,
+                progress=lambda done, total: progress.update(task, completed=done),
+            )
     for w in diagram.warnings:
         typer.echo(f"warning: {w}", err=True)
     i = m.coordinates.index(c)
     distinct = [len(np.unique(np.round(p[:, i], 6))) if len(p) else 0 for p in diagram.points]
-    typer.echo(f"{m.id}: {len(values)} values of {vary}; distinct Poincaré values of {c} per value: "
-               f"min {min(distinct)}, max {max(distinct)}")
+    typer.echo(
+        f"{m.id}: {len(values)} values of {vary}; distinct Poincaré values of {c} per value: "
+        f"min {min(distinct)}, max {max(distinct)}"
+    )
     if json_out is not None:
-        doc = {"model": m.id, "vary": vary, "values": diagram.values.tolist(), "state": list(m.state_names),
-               "points": [p.tolist() for p in diagram.points], "warnings": diagram.warnings}
+        doc = {
+            "model": m.id,
+            "vary": vary,
+            "values": diagram.values.tolist(),
+            "state": list(m.state_names),
+            "points": [p.tolist() for p in diagram.points],
+            "warnings": diagram.warnings,
+        }
         write_atomic(json_out, lambda tmp: tmp.write_text(json.dumps(doc)))
     if png_out is not None:
+
         def plot(tmp: Path) -> None:
             import matplotlib
 
@@ -193,4 +233,5 @@ def bifurcation_command(
             fig.tight_layout()
             fig.savefig(tmp, dpi=120)
             plt.close(fig)
+
         write_atomic(png_out, plot)

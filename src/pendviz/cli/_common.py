@@ -16,10 +16,16 @@ from .._errors import InputError, unknown
 
 EXIT_BAD_INPUT = 2
 SET_OPTION = typer.Option(None, "--set", help="Parameter override name=value (repeatable).")
-TRUNCATE_OPTION = typer.Option(None, "--truncate", help="Integrate the equations Taylor-expanded to this order "
-                               "about the equilibrium (3: the papers' cubic 'numerical solution').")
+TRUNCATE_OPTION = typer.Option(
+    None,
+    "--truncate",
+    help="Integrate the equations Taylor-expanded to this order "
+    "about the equilibrium (3: the papers' cubic 'numerical solution').",
+)
 IC_OPTION = typer.Option(None, "--ic", help="Initial state override name=value (repeatable).")
-METHOD_OPTION = typer.Option("DOP853", "--method", help="DOP853, RK45 (compiled), Radau, LSODA (scipy) or rk4 (needs --dt).")
+METHOD_OPTION = typer.Option(
+    "DOP853", "--method", help="DOP853, RK45 (compiled), Radau, LSODA (scipy) or rk4 (needs --dt)."
+)
 RTOL_OPTION = typer.Option(1e-9, "--rtol", help="Relative tolerance (adaptive methods).")
 ATOL_OPTION = typer.Option(1e-12, "--atol", help="Absolute tolerance (adaptive methods).")
 EXIT_RUN_FAILED = 1
@@ -85,8 +91,9 @@ def check_output(path: Path, suffixes: tuple[str, ...]) -> Path:
 
 def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
     """Write through a temporary file in the same folder, then rename: no half-written file."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent if str(path.parent) else ".", prefix=f".{path.name}.",
-                               suffix=path.suffix)
+    fd, tmp = tempfile.mkstemp(
+        dir=path.parent if str(path.parent) else ".", prefix=f".{path.name}.", suffix=path.suffix
+    )
     os.close(fd)
     try:
         write(Path(tmp))

@@ -47,8 +47,16 @@ def show(
     for col in ("name", "symbol", "value", "default", "unit", "allowed", "provenance", "description"):
         table.add_column(col)
     for name, info in m.parameter_info.items():
-        table.add_row(name, info.symbol, f"{m.parameters[name]:.6g}", f"{info.default:.6g}", info.unit,
-                      info.allowed(), info.provenance, info.description)
+        table.add_row(
+            name,
+            info.symbol,
+            f"{m.parameters[name]:.6g}",
+            f"{info.default:.6g}",
+            info.unit,
+            info.allowed(),
+            info.provenance,
+            info.description,
+        )
     console.print(table)
     ctable = Table(title="coordinates")
     for col in ("name", "symbol", "unit", "description", "equilibrium"):

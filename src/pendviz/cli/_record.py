@@ -29,7 +29,9 @@ from ._common import (
 
 def record_command(
     model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
-    t_end: float = typer.Option(None, "--t-end", help="Final time (s, or τ). Default: ten periods of the slowest mode."),
+    t_end: float = typer.Option(
+        None, "--t-end", help="Final time (s, or τ). Default: ten periods of the slowest mode."
+    ),
     dt: float = typer.Option(None, "--dt", help="Sample interval (default 1/fps); the fixed step for --method rk4."),
     set_: list[str] = SET_OPTION,
     truncate: int = TRUNCATE_OPTION,
@@ -37,14 +39,27 @@ def record_command(
     method: str = METHOD_OPTION,
     rtol: float = RTOL_OPTION,
     atol: float = ATOL_OPTION,
-    out: Path = typer.Option(None, "--out", help="Output stem: writes STEM.rrd and STEM.mcap. Default recordings/MODEL."),
+    out: Path = typer.Option(
+        None, "--out", help="Output stem: writes STEM.rrd and STEM.mcap. Default recordings/MODEL."
+    ),
     rrd: bool = typer.Option(True, "--rrd/--no-rrd", help="Write the Rerun recording."),
     mcap: bool = typer.Option(True, "--mcap/--no-mcap", help="Write the MCAP log."),
-    fps: float = typer.Option(30.0, "--fps", help="Display rate for springs, trails and arrows (frames per model second)."),
-    asymptotic: bool = typer.Option(False, "--asymptotic", help="Add the multiple-scales approximate solution as an "
-                                    "overlay (series, modal amplitudes, ghost bodies) and print its accuracy."),
-    resonance: list[str] = typer.Option(None, "--resonance", "-r", help="With --asymptotic: declare a resonance "
-                                        "(see `pendviz asymptotic --help`); default: the near-resonances within 5 %."),
+    fps: float = typer.Option(
+        30.0, "--fps", help="Display rate for springs, trails and arrows (frames per model second)."
+    ),
+    asymptotic: bool = typer.Option(
+        False,
+        "--asymptotic",
+        help="Add the multiple-scales approximate solution as an "
+        "overlay (series, modal amplitudes, ghost bodies) and print its accuracy.",
+    ),
+    resonance: list[str] = typer.Option(
+        None,
+        "--resonance",
+        "-r",
+        help="With --asymptotic: declare a resonance "
+        "(see `pendviz asymptotic --help`); default: the near-resonances within 5 %.",
+    ),
     order: int = typer.Option(3, "--order", help="With --asymptotic: the expansion order (2 to 5)."),
 ) -> None:
     """Simulate MODEL and record it as a Rerun recording (.rrd) and an MCAP log (.mcap).
@@ -77,23 +92,45 @@ def record_command(
                 typer.echo(f"warning: {w}", err=True)
         elif resonance:
             fail("--resonance needs --asymptotic")
-        with Progress(TextColumn(f"[bold]record {m.id}"), BarColumn(), TextColumn("t = {task.fields[t]:.4g}"),
-                      TimeRemainingColumn(), transient=True) as progress:
+        with Progress(
+            TextColumn(f"[bold]record {m.id}"),
+            BarColumn(),
+            TextColumn("t = {task.fields[t]:.4g}"),
+            TimeRemainingColumn(),
+            transient=True,
+        ) as progress:
             task = progress.add_task("run", total=horizon, t=0.0)
-            result = record(m, t_end=horizon, out=out, rrd=rrd, mcap=mcap, dt=dt, fps=fps, y0=y0, method=method,
-                            rtol=rtol, atol=atol, asymptotic=analysis,
-                            progress=lambda t: progress.update(task, completed=t, t=t))
+            result = record(
+                m,
+                t_end=horizon,
+                out=out,
+                rrd=rrd,
+                mcap=mcap,
+                dt=dt,
+                fps=fps,
+                y0=y0,
+                method=method,
+                rtol=rtol,
+                atol=atol,
+                asymptotic=analysis,
+                progress=lambda t: progress.update(task, completed=t, t=t),
+            )
     files = ", ".join(str(p) for p in result.paths)
     typer.echo(f"wrote {files}: {result.samples} samples, t = 0 .. {result.t_last:g} ({result.message})")
     if result.accuracy:
         typer.echo(f"asymptotic overlay (order {order}) against the run, t = 0 .. {result.t_last:g}:")
         for c, v in result.accuracy.items():
-            typer.echo(f"  {c}: rms error {v['rms']:.3g}, max error {v['max']:.3g} "
-                       f"({v['relative_max']:.1%} of the half-range {v['amplitude']:.3g})")
+            typer.echo(
+                f"  {c}: rms error {v['rms']:.3g}, max error {v['max']:.3g} "
+                f"({v['relative_max']:.1%} of the half-range {v['amplitude']:.3g})"
+            )
         worst = max(v["relative_max"] for v in result.accuracy.values())
         if worst > 0.2:
-            typer.echo(f"warning: the overlay misses the run by {worst:.0%} of its amplitude: the motion is too large "
-                       "for the expansion, or a resonance is not declared (see `pendviz resonances`)", err=True)
+            typer.echo(
+                f"warning: the overlay misses the run by {worst:.0%} of its amplitude: the motion is too large "
+                "for the expansion, or a resonance is not declared (see `pendviz resonances`)",
+                err=True,
+            )
     if result.status == FAILED:
         fail(f"{result.message}; recorded up to there", EXIT_RUN_FAILED)
     if result.status == INTERRUPTED:
@@ -119,16 +156,26 @@ def replay_command(
         run = load(file)
         contents = _contents(file)
     summary = {
-        "file": str(file), "model": run.model_id, "parameters": run.parameters, "samples": len(run),
-        "t_start": float(run.t[0]) if len(run) else None, "t_end": float(run.t[-1]) if len(run) else None,
-        "state": list(run.names), "method": run.method, "recovered": run.extra.get("recovered", False),
-        "version": run.extra.get("version", ""), "contents": contents,
+        "file": str(file),
+        "model": run.model_id,
+        "parameters": run.parameters,
+        "samples": len(run),
+        "t_start": float(run.t[0]) if len(run) else None,
+        "t_end": float(run.t[-1]) if len(run) else None,
+        "state": list(run.names),
+        "method": run.method,
+        "recovered": run.extra.get("recovered", False),
+        "version": run.extra.get("version", ""),
+        "contents": contents,
     }
     if as_json:
         typer.echo(json.dumps(summary, indent=1))
         return
-    typer.echo(f"{file}: model {run.model_id}, {len(run)} samples, t = {summary['t_start']:g} .. {summary['t_end']:g}"
-               if len(run) else f"{file}: model {run.model_id}, no samples")
+    typer.echo(
+        f"{file}: model {run.model_id}, {len(run)} samples, t = {summary['t_start']:g} .. {summary['t_end']:g}"
+        if len(run)
+        else f"{file}: model {run.model_id}, no samples"
+    )
     typer.echo("parameters: " + ", ".join(f"{k}={v:g}" for k, v in run.parameters.items()))
     typer.echo(f"state: {', '.join(run.names)}; method {run.method}; pendviz {summary['version']}")
     typer.echo(("channels" if file.suffix == ".mcap" else "entities") + ":")

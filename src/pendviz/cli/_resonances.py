@@ -38,10 +38,15 @@ def resonances_command(
         names = mode_names(m)
     freqs = m.natural_frequencies()
     console = Console()
-    console.print(f"[bold]{m.id}[/bold] natural frequencies: " + escape(", ".join(
-        f"ω[{n}] = {w:.6g}" for n, w in zip(names, freqs))))
-    console.print("excitation frequencies: " + (", ".join(f"{k} = {v:g}" for k, v in excitation_frequencies(m).items())
-                                                 or "none"), markup=False)
+    console.print(
+        f"[bold]{m.id}[/bold] natural frequencies: "
+        + escape(", ".join(f"ω[{n}] = {w:.6g}" for n, w in zip(names, freqs)))
+    )
+    console.print(
+        "excitation frequencies: "
+        + (", ".join(f"{k} = {v:g}" for k, v in excitation_frequencies(m).items()) or "none"),
+        markup=False,
+    )
     table = Table(title=f"near-resonances (relative detuning ≤ {within:g})")
     for col in ("kind", "relation", "detuning σ", "relative"):
         table.add_column(col)
@@ -49,8 +54,20 @@ def resonances_command(
         table.add_row(r.kind, escape(r.relation), f"{r.detuning:+.4g}", f"{r.relative:.3g}")
     console.print(table)
     if json_out is not None:
-        data = {"model": m.id, "parameters": m.parameters,
-                "frequencies": [{"mode": n, "omega": float(w)} for n, w in zip(names, freqs)],
-                "resonances": [{"kind": r.kind, "relation": r.relation, "modes": r.modes, "excitations": r.excitations,
-                                "detuning": r.detuning, "relative": r.relative} for r in found]}
+        data = {
+            "model": m.id,
+            "parameters": m.parameters,
+            "frequencies": [{"mode": n, "omega": float(w)} for n, w in zip(names, freqs)],
+            "resonances": [
+                {
+                    "kind": r.kind,
+                    "relation": r.relation,
+                    "modes": r.modes,
+                    "excitations": r.excitations,
+                    "detuning": r.detuning,
+                    "relative": r.relative,
+                }
+                for r in found
+            ],
+        }
         write_atomic(json_out, lambda tmp: tmp.write_text(json.dumps(data, indent=1)))

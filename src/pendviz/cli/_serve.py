@@ -15,13 +15,21 @@ from ._common import IC_OPTION, SET_OPTION, initial_state, parse_assignments, us
 def serve_command(
     model: str = typer.Argument("trbp", help="Model id (see `pendviz models`)."),
     port: int = typer.Option(8080, "--port", help="TCP port (0 picks a free one). A port in use is an error."),
-    host: str = typer.Option("127.0.0.1", "--host", help="Interface to bind; anything but localhost is reachable from the network."),
+    host: str = typer.Option(
+        "127.0.0.1", "--host", help="Interface to bind; anything but localhost is reachable from the network."
+    ),
     set_: list[str] = SET_OPTION,
     ic: list[str] = IC_OPTION,
-    t_end: float = typer.Option(None, "--t-end", help="Length of the animated run (default: 30 periods of the slowest mode)."),
+    t_end: float = typer.Option(
+        None, "--t-end", help="Length of the animated run (default: 30 periods of the slowest mode)."
+    ),
     replay: Path = typer.Option(None, "--replay", help="Play a .rrd or .mcap recording instead of simulating."),
-    asymptotic: bool = typer.Option(False, "--asymptotic", help="Show the multiple-scales approximation as a "
-                                    "translucent ghost (also a checkbox in the page; a replay shows its recorded overlay)."),
+    asymptotic: bool = typer.Option(
+        False,
+        "--asymptotic",
+        help="Show the multiple-scales approximation as a "
+        "translucent ghost (also a checkbox in the page; a replay shows its recorded overlay).",
+    ),
 ) -> None:
     """Animate MODEL in the browser: bodies, springs, pivot path, trails, excitation arrows; play,
     pause, scrub, change parameters and re-run, record.
@@ -53,7 +61,9 @@ def serve_command(
         warn_public(host)
         ghost = asymptotic or bool(run is not None and run.extra.get("overlay"))
         viewer = Viewer(m, host=host, port=port, t_end=t_end, y0=y0, replay=run, asymptotic=ghost)
-    typer.echo(f"pendviz viewer at {viewer.url} (Ctrl-C stops)", )
+    typer.echo(
+        f"pendviz viewer at {viewer.url} (Ctrl-C stops)",
+    )
     stopped = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stopped.set())
     try:
@@ -75,6 +85,3 @@ def view_command(
     Example: pendviz view recordings/trbp.rrd
     """
     serve_command(model="trbp", port=port, host=host, set_=None, ic=None, t_end=None, replay=file, asymptotic=False)
-
-
-

@@ -41,9 +41,18 @@ def write_trajectory(run: Trajectory, path: Path) -> None:
             np.savetxt(tmp, data, delimiter=",", header=",".join(("t", *run.names)), comments="", fmt="%.17g")
         else:
             with open(tmp, "wb") as f:
-                np.savez(f, t=run.t, y=run.y, q=run.q, qd=run.qd, names=np.array(run.names),
-                         model=run.model_id, parameters=json.dumps(run.parameters), status=run.status,
-                         message=run.message)
+                np.savez(
+                    f,
+                    t=run.t,
+                    y=run.y,
+                    q=run.q,
+                    qd=run.qd,
+                    names=np.array(run.names),
+                    model=run.model_id,
+                    parameters=json.dumps(run.parameters),
+                    status=run.status,
+                    message=run.message,
+                )
 
     write_atomic(path, write)
 
@@ -77,8 +86,13 @@ def simulate_command(
             fail(f"--t-end {t_end!r} is out of range; allowed: finite and > 0")
         chunks = []
         stream = integrate(m, t_end=t_end, y0=y0, dt=dt, method=method, rtol=rtol, atol=atol, chunk_size=256)
-        with Progress(TextColumn("[bold]simulate"), BarColumn(), TextColumn("t = {task.fields[t]:.4g}"),
-                      TimeRemainingColumn(), transient=True) as progress:
+        with Progress(
+            TextColumn("[bold]simulate"),
+            BarColumn(),
+            TextColumn("t = {task.fields[t]:.4g}"),
+            TimeRemainingColumn(),
+            transient=True,
+        ) as progress:
             task = progress.add_task("run", total=t_end, t=0.0)
             first = next(stream)  # raises InputError before any work
             chunks.append(first)

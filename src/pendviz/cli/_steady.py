@@ -41,11 +41,17 @@ def parse_range(text: str, name: str = "--range") -> np.ndarray:
 
 def frequency_response_command(
     model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
-    vary: str = typer.Option(..., "--vary", help="Varied parameter: an excitation frequency (e.g. Omega), a detuning "
-                             "or a small parameter (forcing amplitude: a force-response curve)."),
+    vary: str = typer.Option(
+        ...,
+        "--vary",
+        help="Varied parameter: an excitation frequency (e.g. Omega), a detuning "
+        "or a small parameter (forcing amplitude: a force-response curve).",
+    ),
     range_: str = typer.Option(..., "--range", help="START:STOP:N values of the varied parameter."),
     set_: list[str] = SET_OPTION,
-    resonance: list[str] = typer.Option(None, "--resonance", "-r", help="Declared resonance (see `pendviz asymptotic`)."),
+    resonance: list[str] = typer.Option(
+        None, "--resonance", "-r", help="Declared resonance (see `pendviz asymptotic`)."
+    ),
     order: int = typer.Option(3, "--order", help="Expansion order of the slow flow (2 to 5)."),
     ordering: str = typer.Option("modal", "--ordering", help="modal or paper (see `pendviz asymptotic`)."),
     numerical: bool = typer.Option(False, "--numerical", help="Also sweep the full equations up and down."),
@@ -56,7 +62,9 @@ def frequency_response_command(
     truncate: int = TRUNCATE_OPTION,
     json_out: Path = typer.Option(None, "--json", help="Write the curves as JSON."),
     png_out: Path = typer.Option(None, "--png", help="Write a plot (needs matplotlib: pendviz[plots])."),
-    csv_out: Path = typer.Option(None, "--csv", help="Write the branch points as CSV (branch, value, stable, amplitudes)."),
+    csv_out: Path = typer.Option(
+        None, "--csv", help="Write the branch points as CSV (branch, value, stable, amplitudes)."
+    ),
     rrd_out: Path = typer.Option(None, "--rrd", help="Write the curves as a Rerun recording (2D views)."),
 ) -> None:
     """Frequency- (or force-) response curves of MODEL: every branch of steady states of the
@@ -94,42 +102,69 @@ def frequency_response_command(
         curve = frequency_response(res, vary, values, points=len(values))
         sweeps = None
         if numerical:
-            with Progress(TextColumn("[bold]sweeps"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
-                          transient=True) as progress:
+            with Progress(
+                TextColumn("[bold]sweeps"), BarColumn(), TextColumn("{task.completed}/{task.total}"), transient=True
+            ) as progress:
                 task = progress.add_task("sweep", total=2)
-                sweeps = numerical_sweeps(m, vary, values, transient=transient, measure=measure, workers=workers,
-                                          scheduler=scheduler,
-                                          progress=lambda done, total: progress.update(task, completed=done))
+                sweeps = numerical_sweeps(
+                    m,
+                    vary,
+                    values,
+                    transient=transient,
+                    measure=measure,
+                    workers=workers,
+                    scheduler=scheduler,
+                    progress=lambda done, total: progress.update(task, completed=done),
+                )
             for s in sweeps:
                 for w in s.warnings:
                     typer.echo(f"warning: {s.direction}-sweep: {w}", err=True)
-    typer.echo(f"{m.id}: {len(curve.branches)} branch(es) of steady states for {vary} in "
-               f"[{values.min():g}, {values.max():g}] ({', '.join(r.relation for r in res.used) or 'non-resonant'})")
+    typer.echo(
+        f"{m.id}: {len(curve.branches)} branch(es) of steady states for {vary} in "
+        f"[{values.min():g}, {values.max():g}] ({', '.join(r.relation for r in res.used) or 'non-resonant'})"
+    )
     for p in curve.points:
         amps = ", ".join(f"{k} = {v:.4g}" for k, v in p.amplitudes.items())
         typer.echo(f"  {p.kind} at {vary} = {p.value:.6g}: {amps}")
     unstable = sum(int((~b.stable).sum()) for b in curve.branches)
     agree = all(bool(np.array_equal(b.stable, b.stable_rh)) for b in curve.branches)
-    typer.echo(f"  {unstable} unstable point(s); eigenvalue and Routh–Hurwitz verdicts "
-               + ("agree everywhere" if agree else "DISAGREE somewhere"))
-    doc = {"model": m.id, "vary": vary, "parameters": m.parameters, "mode_names": res.mode_names,
-           "resonances": [r.relation for r in res.used], "asymptotic": curve.to_dict()}
+    typer.echo(
+        f"  {unstable} unstable point(s); eigenvalue and Routh–Hurwitz verdicts "
+        + ("agree everywhere" if agree else "DISAGREE somewhere")
+    )
+    doc = {
+        "model": m.id,
+        "vary": vary,
+        "parameters": m.parameters,
+        "mode_names": res.mode_names,
+        "resonances": [r.relation for r in res.used],
+        "asymptotic": curve.to_dict(),
+    }
     if sweeps is not None:
-        doc["numerical"] = {s.direction: {"values": s.values.tolist(),
-                                          "amplitudes": {k: v.tolist() for k, v in s.harmonic.items()},
-                                          "peak": {k: v.tolist() for k, v in s.peak.items()}, "warnings": s.warnings}
-                            for s in sweeps}
+        doc["numerical"] = {
+            s.direction: {
+                "values": s.values.tolist(),
+                "amplitudes": {k: v.tolist() for k, v in s.harmonic.items()},
+                "peak": {k: v.tolist() for k, v in s.peak.items()},
+                "warnings": s.warnings,
+            }
+            for s in sweeps
+        }
     if json_out is not None:
         write_atomic(json_out, lambda tmp: tmp.write_text(json.dumps(doc, indent=1)))
     if csv_out is not None:
+
         def write_csv(tmp: Path) -> None:
             names = curve.amplitude_names
             lines = ["branch,value,stable,stable_routh_hurwitz," + ",".join(names)]
             for i, b in enumerate(curve.branches):
                 for k in range(len(b.values)):
-                    lines.append(f"{i},{b.values[k]!r},{int(b.stable[k])},{int(b.stable_rh[k])},"
-                                 + ",".join(repr(float(b.amplitudes[n][k])) for n in names))
+                    lines.append(
+                        f"{i},{b.values[k]!r},{int(b.stable[k])},{int(b.stable_rh[k])},"
+                        + ",".join(repr(float(b.amplitudes[n][k])) for n in names)
+                    )
             tmp.write_text("\n".join(lines) + "\n")
+
         write_atomic(csv_out, write_csv)
     if rrd_out is not None:
         from ..sinks._curves import write_response_rrd
@@ -138,4 +173,6 @@ def frequency_response_command(
     if png_out is not None:
         from ..steady._plot import response_png
 
-        write_atomic(png_out, lambda tmp: response_png(tmp, curve, res.mode_names, sweeps, f"{m.id}: response to {vary}"))
+        write_atomic(
+            png_out, lambda tmp: response_png(tmp, curve, res.mode_names, sweeps, f"{m.id}: response to {vary}")
+        )

@@ -161,9 +161,15 @@ def _metadata(system: Any, derivation: Any, definition: ModelDefinition) -> dict
         "points": list(derivation.points),
         "load_anchors": [[g[0], bool(g[3])] for g in derivation.load_geometry],
         "angles": list(derivation.angles),
-        "pivot": {"kind": system.pivot_path.kind, "parameters": system.pivot_parameters,
-                  "frequencies": [str(getattr(system.pivot_path, a)) for a in ("rate", "frequency", "wx", "wy")
-                                  if hasattr(system.pivot_path, a)]},
+        "pivot": {
+            "kind": system.pivot_path.kind,
+            "parameters": system.pivot_parameters,
+            "frequencies": [
+                str(getattr(system.pivot_path, a))
+                for a in ("rate", "frequency", "wx", "wy")
+                if hasattr(system.pivot_path, a)
+            ],
+        },
         "frame_rate": None if system.frame_rate is None else str(system.frame_rate),
         "junction": junction,
         "junction_mass": system.junction_mass,

@@ -26,8 +26,11 @@ def _trig_of_sums_expanded(expr: Any) -> Any:
     products of sines and cosines of its terms, so that the code evaluates one sine and one cosine
     per coordinate (which the compiler pairs into one ``sincos``) instead of one per combination.
     Transcendental calls dominate the right-hand side's cost."""
-    trig = {a for a in expr.atoms(sp.sin, sp.cos) if isinstance(a.args[0], sp.Add) or
-            (isinstance(a.args[0], sp.Mul) and a.args[0].args[0].is_Integer)}
+    trig = {
+        a
+        for a in expr.atoms(sp.sin, sp.cos)
+        if isinstance(a.args[0], sp.Add) or (isinstance(a.args[0], sp.Mul) and a.args[0].args[0].is_Integer)
+    }
     expanded = {a: sp.expand_trig(a) for a in trig}
     # a long sum or a high multiple would cost more arithmetic than the calls it saves
     return expr.xreplace({a: e for a, e in expanded.items() if sp.count_ops(e) <= _MAX_EXPANDED_OPS})
@@ -43,7 +46,7 @@ def _pythagoras(expr: Any) -> Any:
         out = []
         for j, f in enumerate(factors):
             if f.is_Pow and f.exp == 2 and isinstance(f.base, (sp.sin, sp.cos)):
-                out.append((f.base.func, f.base.args[0], sp.Mul(*factors[:j], *factors[j + 1:])))
+                out.append((f.base.func, f.base.args[0], sp.Mul(*factors[:j], *factors[j + 1 :])))
         return out
 
     def reduce(add: Any) -> Any:
@@ -140,7 +143,9 @@ class _ParameterTerms:
         return "\n".join(lines) + "\n"
 
 
-def _cse(outputs: Sequence[Any], prefix: str, terms: _ParameterTerms | None = None) -> tuple[list[tuple[Any, Any]], list[Any]]:
+def _cse(
+    outputs: Sequence[Any], prefix: str, terms: _ParameterTerms | None = None
+) -> tuple[list[tuple[Any, Any]], list[Any]]:
     """Common subexpressions of ``outputs`` (after expanding trigonometric functions of sums and,
     given ``terms``, naming their parameter-only subexpressions)."""
     return sp.cse(_prepared(outputs, terms), symbols=sp.numbered_symbols(prefix), optimizations="basic")
@@ -157,8 +162,13 @@ SPLIT = "    # split"
 """Where :func:`_cse_lines` leaves room for the definition of its ``split`` symbol."""
 
 
-def _cse_lines(printer: _Printer, outputs: Sequence[Any], prefix: str, terms: _ParameterTerms | None = None,
-               split: sp.Symbol | None = None) -> tuple[list[str], list[Any]]:
+def _cse_lines(
+    printer: _Printer,
+    outputs: Sequence[Any],
+    prefix: str,
+    terms: _ParameterTerms | None = None,
+    split: sp.Symbol | None = None,
+) -> tuple[list[str], list[Any]]:
     """Assignment lines of the common subexpressions of ``outputs`` (as :func:`_cse`) and the
     reduced outputs, with every sine and cosine whose argument holds none computed up front, four
     at a time (``_vsin4``/``_vcos4``: one SIMD call each where the machine has a vector math
@@ -166,15 +176,17 @@ def _cse_lines(printer: _Printer, outputs: Sequence[Any], prefix: str, terms: _P
     ``split`` (a symbol the caller defines from outputs that do not contain it), the lines that
     need it follow the line :data:`SPLIT`, all others precede it."""
     exprs = _prepared(outputs, terms)
-    calls = sorted({a for e in exprs for a in e.atoms(sp.sin, sp.cos) if not a.args[0].has(sp.sin, sp.cos)},
-                   key=sp.default_sort_key)
+    calls = sorted(
+        {a for e in exprs for a in e.atoms(sp.sin, sp.cos) if not a.args[0].has(sp.sin, sp.cos)},
+        key=sp.default_sort_key,
+    )
     if len(calls) < 2:
         calls = []
     named = {c: sp.Symbol(f"{prefix}t{k}") for k, c in enumerate(calls)}
     exprs = [e.xreplace(named) for e in exprs]
     args = [c.args[0] for c in calls]
     replacements, reduced = sp.cse(args + exprs, symbols=sp.numbered_symbols(prefix), optimizations="basic")
-    arg_values, reduced = reduced[:len(args)], reduced[len(args):]
+    arg_values, reduced = reduced[: len(args)], reduced[len(args) :]
     late = {split} if split is not None else set()
     needs_trig = set(named.values())
     before, after = [], []
@@ -190,7 +202,7 @@ def _cse_lines(printer: _Printer, outputs: Sequence[Any], prefix: str, terms: _P
     for func, vector in ((sp.sin, "_vsin4"), (sp.cos, "_vcos4")):
         group = [(named[c], v) for c, v in zip(calls, arg_values) if c.func is func]
         for k in range(0, len(group), _VECTOR_WIDTH):
-            part = group[k:k + _VECTOR_WIDTH]
+            part = group[k : k + _VECTOR_WIDTH]
             if len(part) == 1:
                 entries.append((False, f"    {part[0][0]} = {func.__name__}({printer.doprint(part[0][1])})"))
                 continue
@@ -236,9 +248,11 @@ def _adjugate_solve(a: list[list[str]], b: list[str]) -> list[str]:
     if n == 1:
         return [f"    _s0 = {b[0]} / {a[0][0]}"]
     if n == 2:
-        return [f"    _r = 1.0 / ({a[0][0]} * {a[1][1]} - {a[0][1]} * {a[1][0]})",
-                f"    _s0 = ({a[1][1]} * {b[0]} - {a[0][1]} * {b[1]}) * _r",
-                f"    _s1 = ({a[0][0]} * {b[1]} - {a[1][0]} * {b[0]}) * _r"]
+        return [
+            f"    _r = 1.0 / ({a[0][0]} * {a[1][1]} - {a[0][1]} * {a[1][0]})",
+            f"    _s0 = ({a[1][1]} * {b[0]} - {a[0][1]} * {b[1]}) * _r",
+            f"    _s1 = ({a[0][0]} * {b[1]} - {a[1][0]} * {b[0]}) * _r",
+        ]
 
     def cofactor(i: int, j: int) -> str:  # of entry (i, j), sign included
         r, c = [k for k in range(3) if k != i], [k for k in range(3) if k != j]
@@ -253,8 +267,11 @@ def _adjugate_solve(a: list[list[str]], b: list[str]) -> list[str]:
 
 
 def _function(
-    name: str, arguments: Sequence[tuple[str, Sequence[sp.Symbol]]], outputs: Sequence[Any],
-    *, solve: int = 0,
+    name: str,
+    arguments: Sequence[tuple[str, Sequence[sp.Symbol]]],
+    outputs: Sequence[Any],
+    *,
+    solve: int = 0,
 ) -> str:
     """Source of ``def name(<arguments>)`` returning ``outputs`` (with CSE). With ``solve = n``,
     ``outputs`` are an n×n matrix (row-major) and an n-vector and the function returns the
@@ -285,8 +302,13 @@ def _function(
     return "\n".join(lines) + "\n"
 
 
-def _into(name: str, arrays: list[tuple[str, list[sp.Symbol]]], outputs: list[Any], out: str,
-          terms: _ParameterTerms | None = None) -> str:
+def _into(
+    name: str,
+    arrays: list[tuple[str, list[sp.Symbol]]],
+    outputs: list[Any],
+    out: str,
+    terms: _ParameterTerms | None = None,
+) -> str:
     """``def name(t, <arrays...>, p, out)`` writing ``outputs`` into ``out`` (with CSE; given
     ``terms``, parameter-only subexpressions read from ``p`` after the parameters)."""
     printer = _Printer()
@@ -315,7 +337,7 @@ def junction_kernel_source(d: Derivation) -> str:
     qqdp = [("q", d.q), ("qd", d.qd), ("p", d.params)]
     N = sp.Matrix([sp.Rational(x) for x in n_vec])
     g = (N.T * d.forcing)[0]
-    dg = (N.T * d.forcing.jacobian(d.q))  # ∂g/∂q as a row
+    dg = N.T * d.forcing.jacobian(d.q)  # ∂g/∂q as a row
     qd = sp.Matrix(d.qd)
     terms = _ParameterTerms([sp.Symbol(f"p_{k}") for k in range(len(d.params))])
     parts = [
@@ -325,7 +347,9 @@ def junction_kernel_source(d: Derivation) -> str:
         f"import numpy as _np0\n_N = _np0.array({n_vec!r})\n_G = _np0.array({G!r})\n_STATE_SIZE = {len(names) + len(G[0])}\n",
         terms.source(),
     ]
-    return "# Generated by pendviz.mechanics: junction kernels. Do not edit.\n" + _KERNEL_IMPORTS + "\n" + "\n".join(parts)
+    return (
+        "# Generated by pendviz.mechanics: junction kernels. Do not edit.\n" + _KERNEL_IMPORTS + "\n" + "\n".join(parts)
+    )
 
 
 def _junction_reduction_source(d: Derivation, n_vec: list[float], G: list[list[float]], terms: _ParameterTerms) -> str:
@@ -366,8 +390,8 @@ def _junction_reduction_source(d: Derivation, n_vec: list[float], G: list[list[f
         g0, g1 = (printer.doprint(r) for r in reduced[:2])
         body[body.index(SPLIT)] = f"    _g1 = {g1}\n    _lam = -({g0}) / _g1"
         lines += terms.header() + body
-        lines += [f"    dy[{i}] = {printer.doprint(r)}" for i, r in enumerate(reduced[2:2 + n])]
-        lines += _solve_lines(printer, reduced[2 + n:], k)
+        lines += [f"    dy[{i}] = {printer.doprint(r)}" for i, r in enumerate(reduced[2 : 2 + n])]
+        lines += _solve_lines(printer, reduced[2 + n :], k)
         lines += [f"    dy[{n + a}] = _s{a}" for a in range(k)]
         lines.append("    return _g1")
     assignments, reduced = _cse_lines(printer, list(reduced_mass) + list(reduced_force), "_x", terms)
@@ -414,8 +438,10 @@ def kernel_source(d: Derivation) -> str:
         lines.append(f"    dy[{i}] = qd_{i}")
         lines.append(f"    dy[{n + i}] = _s{i}")
     head = "# Generated by pendviz.mechanics: compiled kernels. Do not edit.\n" + _KERNEL_IMPORTS + "\n"
-    size = f"_STATE_SIZE = {2 * n}\n\"\"\"Length of the state y = (q, q').\"\"\"\n"
-    return head + "\n".join(lines) + "\n\n" + _jacobian_source(lines, jacobian, n) + "\n\n" + terms.source() + "\n" + size
+    size = f'_STATE_SIZE = {2 * n}\n"""Length of the state y = (q, q\')."""\n'
+    return (
+        head + "\n".join(lines) + "\n\n" + _jacobian_source(lines, jacobian, n) + "\n\n" + terms.source() + "\n" + size
+    )
 
 
 def _jacobian_source(rhs_lines: list[str], jacobian: tuple[list[tuple[Any, Any]], list[Any]], n: int) -> str:

@@ -127,15 +127,25 @@ def derive(system: PlanarSystem) -> Derivation:
     load_geometry = [_load_geometry(system, display, subs) for display in system.excitation_display]
     params = [system.symbols[n] for n in system.parameters] + [system.symbols[n] for n in system.derived_names]
     return Derivation(
-        system=system, q=q, qd=qd, params=params,
-        mass=_to_plain(mass, subs), forcing=_to_plain(forcing, subs),
-        kinetic=_to_plain(kinetic, subs), potential=_to_plain(potential, subs),
-        energy=_to_plain(energy, subs), points=points, angles=angles, excitations=excitations,
+        system=system,
+        q=q,
+        qd=qd,
+        params=params,
+        mass=_to_plain(mass, subs),
+        forcing=_to_plain(forcing, subs),
+        kinetic=_to_plain(kinetic, subs),
+        potential=_to_plain(potential, subs),
+        energy=_to_plain(energy, subs),
+        points=points,
+        angles=angles,
+        excitations=excitations,
         load_geometry=load_geometry,
     )
 
 
-def _load_geometry(system: PlanarSystem, display: tuple[Any, Any, Any], subs: dict[Any, sp.Symbol]) -> tuple[str, Any, Any, bool]:
+def _load_geometry(
+    system: PlanarSystem, display: tuple[Any, Any, Any], subs: dict[Any, sp.Symbol]
+) -> tuple[str, Any, Any, bool]:
     anchor, direction, target = display
     plane = system.plane
     if anchor is not None:  # a force at a point

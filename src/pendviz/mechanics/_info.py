@@ -13,8 +13,16 @@ PROVENANCES = ("printed", "garbled", "assumed", "derived")
 (never printed), or derived from other values."""
 
 ROLES = (
-    "inertia", "geometry", "stiffness", "damping", "forcing", "frequency", "pivot", "frame",
-    "gravity", "other",
+    "inertia",
+    "geometry",
+    "stiffness",
+    "damping",
+    "forcing",
+    "frequency",
+    "pivot",
+    "frame",
+    "gravity",
+    "other",
 )
 """What a parameter does; ``forcing`` and ``pivot`` amplitudes are zeroed by ``Model.unforced()``,
 ``damping`` coefficients by ``Model.undamped()``."""
@@ -59,9 +67,7 @@ class ParameterInfo:
         try:
             x = float(value)
         except (TypeError, ValueError):
-            raise InputError(
-                f"parameter {self.name}={value!r} is not a number; allowed: {self.allowed()}"
-            ) from None
+            raise InputError(f"parameter {self.name}={value!r} is not a number; allowed: {self.allowed()}") from None
         if not math.isfinite(x):
             raise InputError(f"parameter {self.name}={value!r} is not finite; allowed: {self.allowed()}")
         lo_bad = x < self.minimum or (self.exclusive_minimum and x == self.minimum)

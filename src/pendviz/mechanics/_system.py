@@ -119,8 +119,17 @@ class PlanarSystem:
         if nonnegative:
             minimum = 0.0
         info = ParameterInfo(
-            name, float(default), unit, description, symbol or name, minimum, maximum,
-            exclusive_minimum, exclusive_maximum, provenance, role,
+            name,
+            float(default),
+            unit,
+            description,
+            symbol or name,
+            minimum,
+            maximum,
+            exclusive_minimum,
+            exclusive_maximum,
+            provenance,
+            role,
         )
         info.check(default)
         self.parameters[name] = info
@@ -199,8 +208,15 @@ class PlanarSystem:
         self.gravity_value = g
 
     def spring(
-        self, name: str, *, k: Any, k3: Any = 0, elongation: Any = None, between: tuple[str, str] | None = None,
-        rest_length: Any = None, preload: Any = 0,
+        self,
+        name: str,
+        *,
+        k: Any,
+        k3: Any = 0,
+        elongation: Any = None,
+        between: tuple[str, str] | None = None,
+        rest_length: Any = None,
+        preload: Any = 0,
     ) -> None:
         """A spring of force k x + k3 x³ for elongation x. Give ``elongation`` as an expression,
         or ``between`` two named points with a ``rest_length``. ``preload`` adds a constant to
@@ -245,8 +261,17 @@ class PlanarSystem:
         """A generalized force on one coordinate (virtual work value·δq)."""
         self.loads.append(("generalized", value, coordinate))
 
-    def harmonic(self, name: str, kind: str, amplitude: sp.Symbol, frequency: sp.Symbol, target: Any,
-                 *, direction: Any = None, weight: Any = 1) -> Any:
+    def harmonic(
+        self,
+        name: str,
+        kind: str,
+        amplitude: sp.Symbol,
+        frequency: sp.Symbol,
+        target: Any,
+        *,
+        direction: Any = None,
+        weight: Any = 1,
+    ) -> Any:
         """A harmonic load amplitude·cos(frequency·t); ``kind`` is "moment" (target: an angle),
         "force" (target: a point name; ``direction`` a plane vector) or "generalized" (target: a
         coordinate). ``weight`` scales the generalized force (row scaling of dimensionless

@@ -46,8 +46,12 @@ def truncate_derivation(derivation: Any, order: int) -> Any:
 
     q, qd = derivation.q, derivation.qd
     q0 = [sp.Symbol(f"q0_{s.name}", real=True) for s in q]
-    mass = sp.Matrix(derivation.mass.shape[0], derivation.mass.shape[1],
-                     lambda i, j: taylor(derivation.mass[i, j], list(q), q0, order - 1))
-    forcing = sp.Matrix([taylor(f, list(q) + list(qd), q0 + [sp.Integer(0)] * len(qd), order)
-                         for f in derivation.forcing])
+    mass = sp.Matrix(
+        derivation.mass.shape[0],
+        derivation.mass.shape[1],
+        lambda i, j: taylor(derivation.mass[i, j], list(q), q0, order - 1),
+    )
+    forcing = sp.Matrix(
+        [taylor(f, list(q) + list(qd), q0 + [sp.Integer(0)] * len(qd), order) for f in derivation.forcing]
+    )
     return dataclasses.replace(derivation, mass=mass, forcing=forcing)

@@ -188,7 +188,7 @@ class Model:
         """The coordinates' rates q' at state y."""
         y = np.asarray(y, dtype=float)
         if not self.massless_junction:
-            return y[self.n:].copy()
+            return y[self.n :].copy()
         return np.array(self._junction_velocities(t, y)[1], dtype=float)
 
     def energy(self, t: float, y: Any) -> float:
@@ -239,7 +239,7 @@ class Model:
 
     def _junction_velocities(self, t: float, y: Any) -> tuple[list[float], tuple[float, ...]]:
         yl = y.tolist() if isinstance(y, np.ndarray) else list(y)
-        q, u = yl[: self.n], yl[self.n:]
+        q, u = yl[: self.n], yl[self.n :]
         if self.algebraic_junction:
             q = self._project_junction(t, q, u)
             qd0 = self._qd(u, 0.0)
@@ -276,7 +276,7 @@ class Model:
         """The state with an algebraic junction solved exactly (Newton); other states unchanged."""
         y = np.array(y, dtype=float)
         if self.massless_junction and self.algebraic_junction:
-            y[: self.n] = self._project_junction(t, y[: self.n], y[self.n:].tolist())
+            y[: self.n] = self._project_junction(t, y[: self.n], y[self.n :].tolist())
         return y
 
     # --- states and linearization ----------------------------------------------------------
@@ -367,8 +367,9 @@ class Model:
     def energy_many(self, t: np.ndarray, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """Energy at N samples of coordinates q (N, n) and rates qd (N, n)."""
         t = np.asarray(t, dtype=float)
-        out = self._compiled.vectorized["energy"](t, tuple(np.asarray(q, dtype=float).T),
-                                                  tuple(np.asarray(qd, dtype=float).T), self._p)[0]
+        out = self._compiled.vectorized["energy"](
+            t, tuple(np.asarray(q, dtype=float).T), tuple(np.asarray(qd, dtype=float).T), self._p
+        )[0]
         return np.broadcast_to(np.asarray(out, dtype=float), t.shape).copy()
 
     def excitation_values_many(self, t: np.ndarray) -> np.ndarray:

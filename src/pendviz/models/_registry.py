@@ -73,8 +73,10 @@ def truncated(defn: ModelDefinition, order: int) -> ModelDefinition:
     def declare(s: Any) -> None:
         base.declare(s)
         s.title = f"{s.title} (truncated to order {order})"
-        s.description = (f"{s.description} Equations Taylor-expanded to order {order} in the deviations from "
-                         "the equilibrium and the rates (excitations exact in amplitude); energy of the full system.")
+        s.description = (
+            f"{s.description} Equations Taylor-expanded to order {order} in the deviations from "
+            "the equilibrium and the rates (excitations exact in amplitude); energy of the full system."
+        )
         for c in list(s.coordinates):
             s.derived(f"q0_{c.name}")
 

@@ -14,18 +14,57 @@ def declare(s: Any) -> None:
     s.reference = "A. H. Nayfeh, D. T. Mook, Nonlinear Oscillations, Wiley 1979, ch. 4"
     s.time_unit = "dimensionless"
     s.length_unit = "dimensionless"
-    mu = s.parameter("mu", 0.05, unit="dimensionless", symbol="μ", description="damping ratio times ω₀",
-                     nonnegative=True, provenance="assumed", role="damping")
-    w0 = s.parameter("omega0", 1.0, unit="dimensionless", symbol="ω₀", description="linear natural frequency",
-                     positive=True, provenance="assumed", role="stiffness")
-    alpha = s.parameter("alpha", 0.1, unit="dimensionless", symbol="α", description="cubic stiffness",
-                        provenance="assumed", role="stiffness")
-    alpha2 = s.parameter("alpha2", 0.0, unit="dimensionless", symbol="α₂", description="quadratic stiffness",
-                         provenance="assumed", role="stiffness")
-    F = s.parameter("F", 0.1, unit="dimensionless", description="forcing amplitude",
-                    provenance="assumed", role="forcing")
-    W = s.parameter("Omega", 1.0, unit="dimensionless", symbol="Ω", description="forcing frequency",
-                    nonnegative=True, provenance="assumed", role="frequency")
+    mu = s.parameter(
+        "mu",
+        0.05,
+        unit="dimensionless",
+        symbol="μ",
+        description="damping ratio times ω₀",
+        nonnegative=True,
+        provenance="assumed",
+        role="damping",
+    )
+    w0 = s.parameter(
+        "omega0",
+        1.0,
+        unit="dimensionless",
+        symbol="ω₀",
+        description="linear natural frequency",
+        positive=True,
+        provenance="assumed",
+        role="stiffness",
+    )
+    alpha = s.parameter(
+        "alpha",
+        0.1,
+        unit="dimensionless",
+        symbol="α",
+        description="cubic stiffness",
+        provenance="assumed",
+        role="stiffness",
+    )
+    alpha2 = s.parameter(
+        "alpha2",
+        0.0,
+        unit="dimensionless",
+        symbol="α₂",
+        description="quadratic stiffness",
+        provenance="assumed",
+        role="stiffness",
+    )
+    F = s.parameter(
+        "F", 0.1, unit="dimensionless", description="forcing amplitude", provenance="assumed", role="forcing"
+    )
+    W = s.parameter(
+        "Omega",
+        1.0,
+        unit="dimensionless",
+        symbol="Ω",
+        description="forcing frequency",
+        nonnegative=True,
+        provenance="assumed",
+        role="frequency",
+    )
     x = s.coordinate("x", unit="dimensionless", description="displacement")
     s.particle("mass", 1, s.vec(x, 0), radius=0.1)
     s.spring("spring", k=w0**2, k3=alpha, elongation=x)

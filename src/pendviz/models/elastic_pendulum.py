@@ -20,21 +20,48 @@ from ..mechanics import ModelDefinition
 
 def declare(s: Any) -> None:
     s.title = "Elastic (spring) pendulum"
-    s.description = ("Point mass on a linear spring from a fixed pivot, swinging in a vertical plane; "
-                     "damping on the stretch and swing rates, a harmonic force along the spring.")
+    s.description = (
+        "Point mass on a linear spring from a fixed pivot, swinging in a vertical plane; "
+        "damping on the stretch and swing rates, a harmonic force along the spring."
+    )
     s.reference = "A. H. Nayfeh, D. T. Mook, Nonlinear Oscillations, Wiley 1979, §6.5 (2:1 internal resonance)"
     A = dict(provenance="assumed")
     m = s.parameter("m", 1.0, unit="kg", positive=True, role="inertia", description="particle mass", **A)
-    k = s.parameter("k", 3 * 9.81, unit="N/m", positive=True, role="stiffness",
-                    description="spring stiffness (default: k = 3mg/L, spring frequency = 2 × swing frequency)", **A)
+    k = s.parameter(
+        "k",
+        3 * 9.81,
+        unit="N/m",
+        positive=True,
+        role="stiffness",
+        description="spring stiffness (default: k = 3mg/L, spring frequency = 2 × swing frequency)",
+        **A,
+    )
     L = s.parameter("L", 1.0, unit="m", positive=True, role="geometry", description="rest length of the spring", **A)
     g = s.parameter("g", 9.81, unit="m/s^2", nonnegative=True, role="gravity", **A)
-    cu = s.parameter("cu", 0.02, unit="N*s/m", nonnegative=True, role="damping", description="damping on the stretch rate", **A)
-    ct = s.parameter("ctheta", 0.005, unit="N*m*s", nonnegative=True, role="damping", symbol="c_θ",
-                     description="damping on the swing rate", **A)
+    cu = s.parameter(
+        "cu", 0.02, unit="N*s/m", nonnegative=True, role="damping", description="damping on the stretch rate", **A
+    )
+    ct = s.parameter(
+        "ctheta",
+        0.005,
+        unit="N*m*s",
+        nonnegative=True,
+        role="damping",
+        symbol="c_θ",
+        description="damping on the swing rate",
+        **A,
+    )
     F = s.parameter("F", 0.0, unit="N", role="forcing", description="amplitude of the force along the spring", **A)
-    W = s.parameter("Omega", 5.4249, unit="rad/s", symbol="Ω", nonnegative=True, role="frequency",
-                    description="frequency of the force along the spring", **A)
+    W = s.parameter(
+        "Omega",
+        5.4249,
+        unit="rad/s",
+        symbol="Ω",
+        nonnegative=True,
+        role="frequency",
+        description="frequency of the force along the spring",
+        **A,
+    )
     u = s.coordinate("u", unit="m", description="elongation of the spring beyond its rest length")
     th = s.coordinate("theta", description="swing angle from the downward vertical", symbol="θ")
     t = s.t

@@ -41,20 +41,54 @@ def declare(s: Any) -> None:
     s.errata = list(_ERRATA)
     m = s.parameter("m", 50.0, unit="kg", positive=True, role="inertia", description="body mass")
     g = s.parameter("g", 9.8, unit="m/s^2", nonnegative=True, role="gravity")
-    J = [s.parameter(f"J{j}", 8.0, unit="kg*m^2", symbol=f"J{'₁₂₃'[j - 1]}", nonnegative=True, role="inertia",
-                     provenance="assumed" if j == 3 else "printed", description=d)
-         for j, d in ((1, "central inertia about Cξ (in plane, ⊥ O₂C)"), (2, "central inertia about Cη (along O₂C)"),
-                      (3, "central inertia about Cζ (⊥ plane)"))]
-    ell = s.parameter("ell", 0.7, unit="m", symbol="ℓ", positive=True, role="geometry",
-                      description="natural length of the spring")
-    k = s.parameter("k", 50.0 * 16.0 * 3.5 / 2.3, unit="N/m", positive=True, role="stiffness", provenance="derived",
-                    description="spring constant (chosen so that the relative equilibrium has ρ = 3 m)")
+    J = [
+        s.parameter(
+            f"J{j}",
+            8.0,
+            unit="kg*m^2",
+            symbol=f"J{'₁₂₃'[j - 1]}",
+            nonnegative=True,
+            role="inertia",
+            provenance="assumed" if j == 3 else "printed",
+            description=d,
+        )
+        for j, d in (
+            (1, "central inertia about Cξ (in plane, ⊥ O₂C)"),
+            (2, "central inertia about Cη (along O₂C)"),
+            (3, "central inertia about Cζ (⊥ plane)"),
+        )
+    ]
+    ell = s.parameter(
+        "ell", 0.7, unit="m", symbol="ℓ", positive=True, role="geometry", description="natural length of the spring"
+    )
+    k = s.parameter(
+        "k",
+        50.0 * 16.0 * 3.5 / 2.3,
+        unit="N/m",
+        positive=True,
+        role="stiffness",
+        provenance="derived",
+        description="spring constant (chosen so that the relative equilibrium has ρ = 3 m)",
+    )
     a = s.parameter("a", 0.5, unit="m", positive=True, role="geometry", description="|O₂C|")
     w = s.parameter("omega", 4.0, unit="rad/s", symbol="ω", role="frame", description="rotation rate of the plane")
-    h = s.parameter("h", 0.0, unit="m", nonnegative=True, role="pivot",
-                    description="amplitude of the spring top's motion along the plane's axis (paper: 0, 2.5, 4.5)")
-    c = s.parameter("c", 0.0, unit="N*s/m", nonnegative=True, role="damping", provenance="assumed",
-                    description="viscous damper parallel to the spring (the paper has none)")
+    h = s.parameter(
+        "h",
+        0.0,
+        unit="m",
+        nonnegative=True,
+        role="pivot",
+        description="amplitude of the spring top's motion along the plane's axis (paper: 0, 2.5, 4.5)",
+    )
+    c = s.parameter(
+        "c",
+        0.0,
+        unit="N*s/m",
+        nonnegative=True,
+        role="damping",
+        provenance="assumed",
+        description="viscous damper parallel to the spring (the paper has none)",
+    )
     rho = s.coordinate("rho", unit="m", description="spring length", symbol="ρ")
     phi1 = s.coordinate("phi1", description="spring angle from the downward vertical", symbol="φ₁")
     phi2 = s.coordinate("phi2", description="angle of O₂C from the downward vertical", symbol="φ₂")
@@ -90,6 +124,4 @@ def initial_state(model: Any) -> np.ndarray:
     return np.concatenate([q0 + np.array([0.001, 0.1, 0.01]), np.zeros(3)])
 
 
-DEFINITION = ModelDefinition(
-    "rotating-spring-pendulum", declare, equilibrium=equilibrium, initial_state=initial_state
-)
+DEFINITION = ModelDefinition("rotating-spring-pendulum", declare, equilibrium=equilibrium, initial_state=initial_state)

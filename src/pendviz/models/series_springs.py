@@ -29,12 +29,15 @@ def declare(s: Any) -> None:
     s.errata = ["no equation survives in the paper's text; MODELS.md's geometry is the specification"]
     A = dict(provenance="assumed")
     m = s.parameter("m", 1.0, unit="kg", positive=True, role="inertia", description="particle mass", **A)
-    m1 = s.parameter("m1", 0.0, unit="kg", nonnegative=True, role="inertia",
-                     description="junction mass (0: massless junction)", **A)
-    l1 = s.parameter("l1", 0.5, unit="m", symbol="l₁", positive=True, role="geometry",
-                     description="natural length of spring 1", **A)
-    l2 = s.parameter("l2", 0.4, unit="m", symbol="l₂", positive=True, role="geometry",
-                     description="natural length of spring 2", **A)
+    m1 = s.parameter(
+        "m1", 0.0, unit="kg", nonnegative=True, role="inertia", description="junction mass (0: massless junction)", **A
+    )
+    l1 = s.parameter(
+        "l1", 0.5, unit="m", symbol="l₁", positive=True, role="geometry", description="natural length of spring 1", **A
+    )
+    l2 = s.parameter(
+        "l2", 0.4, unit="m", symbol="l₂", positive=True, role="geometry", description="natural length of spring 2", **A
+    )
     k1 = s.parameter("k1", 200.0, unit="N/m", symbol="k₁", positive=True, role="stiffness", **A)
     k2 = s.parameter("k2", 300.0, unit="N/m", symbol="k₂", positive=True, role="stiffness", **A)
     kn1 = s.parameter("kn1", 1000.0, unit="N/m^3", symbol="kn₁", nonnegative=True, role="stiffness", **A)
@@ -43,7 +46,9 @@ def declare(s: Any) -> None:
     c2 = s.parameter("c2", 0.8, unit="N*s/m", symbol="c₂", nonnegative=True, role="damping", **A)
     a = s.parameter("a", 0.05, unit="m", nonnegative=True, role="pivot", description="ellipse semi-axis along x", **A)
     b = s.parameter("b", 0.03, unit="m", nonnegative=True, role="pivot", description="ellipse semi-axis along y", **A)
-    w = s.parameter("omega", 2.0, unit="rad/s", symbol="ω", role="frequency", description="pin's rate on the ellipse", **A)
+    w = s.parameter(
+        "omega", 2.0, unit="rad/s", symbol="ω", role="frequency", description="pin's rate on the ellipse", **A
+    )
     g = s.parameter("g", 9.81, unit="m/s^2", nonnegative=True, role="gravity", **A)
     Fr = s.parameter("Fr", 0.5, unit="N", role="forcing", description="radial force amplitude", **A)
     Wr = s.parameter("Wr", 8.0, unit="rad/s", nonnegative=True, role="frequency", **A)

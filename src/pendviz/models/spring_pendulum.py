@@ -40,12 +40,18 @@ def declare(s: Any) -> None:
     w2 = s.parameter("w2", 0.32, symbol="w₂", positive=True, role="gravity", description="√(g/L)/ω₁", **D)
     s.parameter("w3", 0.24, symbol="w₃", positive=True, role="gravity", description="√(gS)/(R_A ω₁)", **D)
     sp_ = s.parameter("s", 0.03, positive=True, role="geometry", description="S/L (printed as 'e')", **D)
-    c = [s.parameter(f"c{j}", v, symbol=f"c{'₁₂₃'[j - 1]}", nonnegative=True, role="damping", **D)
-         for j, v in ((1, 0.1), (2, 0.01), (3, 0.001))]
-    f = [s.parameter(f"f{j}", v, symbol=f"f{'₁₂₃'[j - 1]}", role="forcing", **D)
-         for j, v in ((1, 1.0), (2, 0.05), (3, 0.01))]
-    p = [s.parameter(f"p{j}", v, symbol=f"p{'₁₂₃'[j - 1]}", nonnegative=True, role="frequency", **D)
-         for j, v in ((1, 3.13), (2, 1.58), (3, 1.78))]
+    c = [
+        s.parameter(f"c{j}", v, symbol=f"c{'₁₂₃'[j - 1]}", nonnegative=True, role="damping", **D)
+        for j, v in ((1, 0.1), (2, 0.01), (3, 0.001))
+    ]
+    f = [
+        s.parameter(f"f{j}", v, symbol=f"f{'₁₂₃'[j - 1]}", role="forcing", **D)
+        for j, v in ((1, 1.0), (2, 0.05), (3, 0.01))
+    ]
+    p = [
+        s.parameter(f"p{j}", v, symbol=f"p{'₁₂₃'[j - 1]}", nonnegative=True, role="frequency", **D)
+        for j, v in ((1, 3.13), (2, 1.58), (3, 1.78))
+    ]
     xi_r, r2 = s.derived("xi_r"), s.derived("r2")
     xi = s.coordinate("xi", unit="dimensionless", description="elongation from the static one, over L", symbol="ξ")
     phi = s.coordinate("phi", description="spring angle from the downward vertical", symbol="φ")
@@ -96,8 +102,18 @@ def initial_state(model: Any) -> list[float]:
 
 
 def from_physical(
-    *, m: float, k1: float, k2: float, L0: float, S: float, R_A: float, g: float = 9.81,
-    C: tuple[float, float, float] = (0.0, 0.0, 0.0), F0: float = 0.0, M01: float = 0.0, M02: float = 0.0,
+    *,
+    m: float,
+    k1: float,
+    k2: float,
+    L0: float,
+    S: float,
+    R_A: float,
+    g: float = 9.81,
+    C: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    F0: float = 0.0,
+    M01: float = 0.0,
+    M02: float = 0.0,
     Omega: tuple[float, float, float] = (0.0, 0.0, 0.0),
 ) -> dict[str, float]:
     """Dimensionless parameters from physical ones (SI: kg, N/m, N/m³, m, m/s², N·s/m and N·m·s, N,
@@ -106,10 +122,19 @@ def from_physical(
     L = L0 + Xr
     w1 = math.sqrt(k1 / m)
     return {
-        "alpha": k2 * L**2 / k1, "w2": math.sqrt(g / (L * w1**2)), "w3": math.sqrt(g * S / (R_A**2 * w1**2)),
-        "s": S / L, "c1": C[0] / (m * w1), "c2": C[1] / (m * L**2 * w1), "c3": C[2] / (m * R_A**2 * w1),
-        "f1": F0 / (m * L * w1**2), "f2": M01 / (m * L**2 * w1**2), "f3": M02 / (m * R_A**2 * w1**2),
-        "p1": Omega[0] / w1, "p2": Omega[1] / w1, "p3": Omega[2] / w1,
+        "alpha": k2 * L**2 / k1,
+        "w2": math.sqrt(g / (L * w1**2)),
+        "w3": math.sqrt(g * S / (R_A**2 * w1**2)),
+        "s": S / L,
+        "c1": C[0] / (m * w1),
+        "c2": C[1] / (m * L**2 * w1),
+        "c3": C[2] / (m * R_A**2 * w1),
+        "f1": F0 / (m * L * w1**2),
+        "f2": M01 / (m * L**2 * w1**2),
+        "f3": M02 / (m * R_A**2 * w1**2),
+        "p1": Omega[0] / w1,
+        "p2": Omega[1] / w1,
+        "p3": Omega[2] / w1,
     }
 
 

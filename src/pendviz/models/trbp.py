@@ -26,8 +26,7 @@ _ERRATA = [
     "eq (9): (ω²+S₁) should be (ω²+S₂), and +C₃ψ₃′ should be −C₃ψ₃′",
     "eq (10): ϖ(ψ₃−ψ₃³/6) should be ϖ²(ψ₃−ψ₃³/6)",
     "eq (4) defines only F₁'s scaling; pendviz uses fⱼ/(Jⱼω₁²) for all j",
-    "the printed groups force B₁ ≥ 1.85 for a physical TRBP while 0.202 is printed: no physical "
-    "TRBP realizes them",
+    "the printed groups force B₁ ≥ 1.85 for a physical TRBP while 0.202 is printed: no physical TRBP realizes them",
     "the damping groups are inconsistent: C₂/μ₁ should equal J₂/J₁ = N₁/N₂ ≈ 18.18, printed ≈ 1.82",
     "the expansion assumes linear frequencies 1, ω, ϖ; with N₁ = 0.649 (not small) the printed set "
     "has 0.4139, 0.4995, 0.9466",
@@ -50,40 +49,71 @@ def declare(s: Any) -> None:
     B3 = s.parameter("B3", 0.00187, symbol="B₃", nonnegative=True, role="inertia", **P)
     N1 = s.parameter("N1", 0.649, symbol="N₁", positive=True, role="inertia", **P)
     s.parameter("N2", 0.0357, symbol="N₂", positive=True, role="inertia", **P)
-    s.parameter("N3", 0.0075, symbol="N₃", positive=True, role="inertia",
-                description="must equal N₁M₂M₃/(N₂M₁) within 1e-3 (J-symmetry)", **P)
+    s.parameter(
+        "N3",
+        0.0075,
+        symbol="N₃",
+        positive=True,
+        role="inertia",
+        description="must equal N₁M₂M₃/(N₂M₁) within 1e-3 (J-symmetry)",
+        **P,
+    )
     M1 = s.parameter("M1", 0.1159, symbol="M₁", positive=True, role="inertia", **P)
     s.parameter("M2", 0.00375, symbol="M₂", positive=True, role="inertia", **P)
     s.parameter("M3", 0.01275, symbol="M₃", positive=True, role="inertia", **P)
     S1 = s.parameter("S1", 0.05, symbol="S₁", nonnegative=True, role="gravity", provenance="assumed", **P)
     S2 = s.parameter("S2", 0.01, symbol="S₂", nonnegative=True, role="gravity", provenance="assumed", **P)
-    w = s.parameter("w", 0.4062, symbol="ω", positive=True, role="stiffness",
-                    description="ω₂/ω₁ (the paper also uses 0.3829 and 0.4690)", **P)
-    wt = s.parameter("wt", 0.5, symbol="ϖ", positive=True, role="stiffness", provenance="assumed",
-                     description="ω₃/ω₁", **P)
+    w = s.parameter(
+        "w",
+        0.4062,
+        symbol="ω",
+        positive=True,
+        role="stiffness",
+        description="ω₂/ω₁ (the paper also uses 0.3829 and 0.4690)",
+        **P,
+    )
+    wt = s.parameter(
+        "wt", 0.5, symbol="ϖ", positive=True, role="stiffness", provenance="assumed", description="ω₃/ω₁", **P
+    )
     C1 = s.parameter("C1", 7.61e-5, symbol="C₁", nonnegative=True, role="damping", **P)
     C2 = s.parameter("C2", 3.04e-5, symbol="C₂", nonnegative=True, role="damping", **P)
     C3 = s.parameter("C3", 6.09e-5, symbol="C₃", nonnegative=True, role="damping", **P)
     mu1 = s.parameter("mu1", 1.67e-5, symbol="μ₁", nonnegative=True, role="damping", **P)
     mu2 = s.parameter("mu2", 6.70e-5, symbol="μ₂", nonnegative=True, role="damping", **P)
-    f = [s.parameter(f"f{j}", v, symbol=f"f{'₁₂₃'[j - 1]}", role="forcing",
-                     description=f"moment amplitude on link {j} over J{j}ω₁²", **P)
-         for j, v in ((1, 0.02), (2, 0.05), (3, 1.0))]
+    f = [
+        s.parameter(
+            f"f{j}",
+            v,
+            symbol=f"f{'₁₂₃'[j - 1]}",
+            role="forcing",
+            description=f"moment amplitude on link {j} over J{j}ω₁²",
+            **P,
+        )
+        for j, v in ((1, 0.02), (2, 0.05), (3, 1.0))
+    ]
     for j, v in ((1, -0.1), (2, 0.2), (3, 0.3)):
-        s.parameter(f"sigma{j}", v, symbol=f"σ{'₁₂₃'[j - 1]}", role="frequency",
-                    description=f"detuning: P{j} = {('1', 'ω', 'ϖ')[j - 1]} + σ{j}", **P)
+        s.parameter(
+            f"sigma{j}",
+            v,
+            symbol=f"σ{'₁₂₃'[j - 1]}",
+            role="frequency",
+            description=f"detuning: P{j} = {('1', 'ω', 'ϖ')[j - 1]} + σ{j}",
+            **P,
+        )
     w2, w3, k23 = s.derived("w2"), s.derived("w3"), s.derived("k23")
     Pj = [s.derived(f"P{j}") for j in (1, 2, 3)]
 
-    q = [s.coordinate(f"psi{j}", description=f"absolute angle of link {j}", symbol=f"ψ{'₁₂₃'[j - 1]}")
-         for j in (1, 2, 3)]
+    q = [
+        s.coordinate(f"psi{j}", description=f"absolute angle of link {j}", symbol=f"ψ{'₁₂₃'[j - 1]}") for j in (1, 2, 3)
+    ]
     t = s.t
     d = [qi.diff(t) for qi in q]
     from sympy import cos
 
     s.kinetic_energy(
         ((1 + B1) * d[0] ** 2 + w2 * (1 + B2) * d[1] ** 2 + w3 * (1 + B3) * d[2] ** 2) / 2
-        + N1 * cos(q[0] - q[1]) * d[0] * d[1] + M1 * cos(q[0] - q[2]) * d[0] * d[2]
+        + N1 * cos(q[0] - q[1]) * d[0] * d[1]
+        + M1 * cos(q[0] - q[2]) * d[0] * d[2]
         + k23 * cos(q[1] - q[2]) * d[1] * d[2]
     )
     s.potential_energy(-(1 + S1) * cos(q[0]) - w2 * (w**2 + S2) * cos(q[1]) - w3 * wt**2 * cos(q[2]))
@@ -118,8 +148,14 @@ def derived(p: Mapping[str, float]) -> dict[str, float]:
             f"parameter N3={p['N3']:g} is inconsistent with N1, N2, M1, M2, M3; allowed: "
             f"N1·M2·M3/(N2·M1) = {n3:.6g} within 1e-3 (the equations have an energy only then)"
         )
-    return {"w2": w2, "w3": w3, "k23": k23, "P1": 1 + p["sigma1"], "P2": p["w"] + p["sigma2"],
-            "P3": p["wt"] + p["sigma3"]}
+    return {
+        "w2": w2,
+        "w3": w3,
+        "k23": k23,
+        "P1": 1 + p["sigma1"],
+        "P2": p["w"] + p["sigma2"],
+        "P3": p["wt"] + p["sigma3"],
+    }
 
 
 def resolve(given: dict[str, Any], values: dict[str, float]) -> dict[str, float]:
@@ -147,9 +183,13 @@ def dissipation_matrix(p: Mapping[str, float], d: Mapping[str, float]) -> Any:
     import numpy as np
 
     w2, w3 = d["w2"], d["w3"]
-    return np.array([[p["C1"] + p["C2"], -p["C2"], 0.0],
-                     [-w2 * p["mu1"], w2 * (p["C3"] + p["mu1"]), -w2 * p["C3"]],
-                     [0.0, -w3 * p["mu2"], w3 * p["mu2"]]])
+    return np.array(
+        [
+            [p["C1"] + p["C2"], -p["C2"], 0.0],
+            [-w2 * p["mu1"], w2 * (p["C3"] + p["mu1"]), -w2 * p["C3"]],
+            [0.0, -w3 * p["mu2"], w3 * p["mu2"]],
+        ]
+    )
 
 
 def consistent_damping(p: Mapping[str, float]) -> dict[str, float]:
@@ -177,9 +217,15 @@ def notes(p: Mapping[str, float], d: Mapping[str, float]) -> list[str]:
 
 
 def from_physical(
-    *, m: tuple[float, float, float], J: tuple[float, float, float], e: tuple[float, float, float],
-    l: tuple[float, float], g: float = 9.81, c: tuple[float, float, float] = (0.0, 0.0, 0.0),
-    f: tuple[float, float, float] = (0.0, 0.0, 0.0), Omega: tuple[float, float, float] | None = None,
+    *,
+    m: tuple[float, float, float],
+    J: tuple[float, float, float],
+    e: tuple[float, float, float],
+    l: tuple[float, float],
+    g: float = 9.81,
+    c: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    f: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    Omega: tuple[float, float, float] | None = None,
 ) -> dict[str, float]:
     """The dimensionless groups of a physical TRBP (SI: kg, kg·m², m, m/s², N·m·s, N·m, rad/s).
 
@@ -191,14 +237,27 @@ def from_physical(
     l1, l2 = l
     w1 = math.sqrt(m1 * g * e1 / J1)
     groups = {
-        "B1": (m1 * e1**2 + (m2 + m3) * l1**2) / J1, "B2": (m2 * e2**2 + m3 * l2**2) / J2, "B3": m3 * e3**2 / J3,
-        "N1": (m2 * e2 + m3 * l2) * l1 / J1, "N2": (m2 * e2 + m3 * l2) * l1 / J2, "N3": m3 * e3 * l2 / J3,
-        "M1": m3 * e3 * l1 / J1, "M2": m3 * e3 * l2 / J2, "M3": m3 * e3 * l1 / J3,
-        "w": math.sqrt(m2 * g * e2 / J2) / w1, "wt": math.sqrt(m3 * g * e3 / J3) / w1,
-        "S1": (m2 + m3) * g * l1 / (J1 * w1**2), "S2": m3 * g * l2 / (J2 * w1**2),
-        "C1": c[0] / (J1 * w1), "C2": c[1] / (J1 * w1), "C3": c[2] / (J2 * w1),
-        "mu1": c[1] / (J2 * w1), "mu2": c[2] / (J3 * w1),
-        "f1": f[0] / (J1 * w1**2), "f2": f[1] / (J2 * w1**2), "f3": f[2] / (J3 * w1**2),
+        "B1": (m1 * e1**2 + (m2 + m3) * l1**2) / J1,
+        "B2": (m2 * e2**2 + m3 * l2**2) / J2,
+        "B3": m3 * e3**2 / J3,
+        "N1": (m2 * e2 + m3 * l2) * l1 / J1,
+        "N2": (m2 * e2 + m3 * l2) * l1 / J2,
+        "N3": m3 * e3 * l2 / J3,
+        "M1": m3 * e3 * l1 / J1,
+        "M2": m3 * e3 * l2 / J2,
+        "M3": m3 * e3 * l1 / J3,
+        "w": math.sqrt(m2 * g * e2 / J2) / w1,
+        "wt": math.sqrt(m3 * g * e3 / J3) / w1,
+        "S1": (m2 + m3) * g * l1 / (J1 * w1**2),
+        "S2": m3 * g * l2 / (J2 * w1**2),
+        "C1": c[0] / (J1 * w1),
+        "C2": c[1] / (J1 * w1),
+        "C3": c[2] / (J2 * w1),
+        "mu1": c[1] / (J2 * w1),
+        "mu2": c[2] / (J3 * w1),
+        "f1": f[0] / (J1 * w1**2),
+        "f2": f[1] / (J2 * w1**2),
+        "f3": f[2] / (J3 * w1**2),
     }
     if Omega is not None:
         P = [W / w1 for W in Omega]
@@ -207,6 +266,11 @@ def from_physical(
 
 
 DEFINITION = ModelDefinition(
-    "trbp", declare, derived=derived, initial_state=initial_state, aliases=("P1", "P2", "P3"),
-    resolve=resolve, notes=notes,
+    "trbp",
+    declare,
+    derived=derived,
+    initial_state=initial_state,
+    aliases=("P1", "P2", "P3"),
+    resolve=resolve,
+    notes=notes,
 )

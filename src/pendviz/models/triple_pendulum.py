@@ -23,26 +23,88 @@ def declare(s: Any) -> None:
     )
     s.reference = "seed 001 (../shared/seeds/001_de5738ebb601399e.txt)"
     s.errata = list(_ERRATA)
-    m = [s.parameter(f"m{j}", v, unit="kg", symbol=f"m{'₁₂₃'[j - 1]}", positive=True, role="inertia",
-                     description=f"mass of rod {j}") for j, v in ((1, 10.0), (2, 5.0), (3, 8.0))]
-    l = [s.parameter(f"l{j}", v, unit="m", symbol=f"l{'₁₂₃'[j - 1]}", positive=True, role="geometry",
-                     description=f"length of rod {j}") for j, v in ((1, 1.0), (2, 0.5), (3, 0.8))]
+    m = [
+        s.parameter(
+            f"m{j}",
+            v,
+            unit="kg",
+            symbol=f"m{'₁₂₃'[j - 1]}",
+            positive=True,
+            role="inertia",
+            description=f"mass of rod {j}",
+        )
+        for j, v in ((1, 10.0), (2, 5.0), (3, 8.0))
+    ]
+    l = [
+        s.parameter(
+            f"l{j}",
+            v,
+            unit="m",
+            symbol=f"l{'₁₂₃'[j - 1]}",
+            positive=True,
+            role="geometry",
+            description=f"length of rod {j}",
+        )
+        for j, v in ((1, 1.0), (2, 0.5), (3, 0.8))
+    ]
     g = s.parameter("g", 9.81, unit="m/s^2", nonnegative=True, role="gravity", description="gravity")
-    a = s.parameter("a", 0.005, unit="m", nonnegative=True, role="pivot", provenance="garbled",
-                    description="radius of the pivot's circle")
-    W = s.parameter("Omega", 0.2, unit="rad/s", symbol="Ω", role="frequency", provenance="garbled",
-                    description="angular rate of the pivot on its circle")
+    a = s.parameter(
+        "a",
+        0.005,
+        unit="m",
+        nonnegative=True,
+        role="pivot",
+        provenance="garbled",
+        description="radius of the pivot's circle",
+    )
+    W = s.parameter(
+        "Omega",
+        0.2,
+        unit="rad/s",
+        symbol="Ω",
+        role="frequency",
+        provenance="garbled",
+        description="angular rate of the pivot on its circle",
+    )
     M0 = s.parameter("M0", 0.02, unit="N*m", symbol="M₀", role="forcing", description="torque amplitude on rod 1")
-    W1 = s.parameter("Omega1", 3.288, unit="rad/s", symbol="Ω₁", nonnegative=True, role="frequency",
-                     provenance="assumed", description="torque frequency (uncoupled-rod resonance)")
+    W1 = s.parameter(
+        "Omega1",
+        3.288,
+        unit="rad/s",
+        symbol="Ω₁",
+        nonnegative=True,
+        role="frequency",
+        provenance="assumed",
+        description="torque frequency (uncoupled-rod resonance)",
+    )
     F0 = s.parameter("F0", 0.001, unit="N", symbol="F₀", role="forcing", description="tip force amplitude")
-    W2 = s.parameter("Omega2", 4.289, unit="rad/s", symbol="Ω₂", nonnegative=True, role="frequency",
-                     provenance="assumed", description="tip force frequency (uncoupled-rod resonance)")
-    c = [s.parameter(f"c{j}", 0.0, unit="N*m*s", symbol=f"c{'₁₂₃'[j - 1]}", nonnegative=True, role="damping",
-                     provenance="assumed", description=d)
-         for j, d in ((1, "damper ground-rod 1"), (2, "damper rod 1-rod 2"), (3, "damper rod 2-rod 3"))]
-    phi = [s.coordinate(f"phi{j}", description=f"angle of rod {j} from the downward vertical",
-                        symbol=f"φ{'₁₂₃'[j - 1]}") for j in (1, 2, 3)]
+    W2 = s.parameter(
+        "Omega2",
+        4.289,
+        unit="rad/s",
+        symbol="Ω₂",
+        nonnegative=True,
+        role="frequency",
+        provenance="assumed",
+        description="tip force frequency (uncoupled-rod resonance)",
+    )
+    c = [
+        s.parameter(
+            f"c{j}",
+            0.0,
+            unit="N*m*s",
+            symbol=f"c{'₁₂₃'[j - 1]}",
+            nonnegative=True,
+            role="damping",
+            provenance="assumed",
+            description=d,
+        )
+        for j, d in ((1, "damper ground-rod 1"), (2, "damper rod 1-rod 2"), (3, "damper rod 2-rod 3"))
+    ]
+    phi = [
+        s.coordinate(f"phi{j}", description=f"angle of rod {j} from the downward vertical", symbol=f"φ{'₁₂₃'[j - 1]}")
+        for j in (1, 2, 3)
+    ]
     t = s.t
     pivot = s.pivot(Circle(a, W), parameters=("a",))
     joints = [pivot]
@@ -50,8 +112,9 @@ def declare(s: Any) -> None:
     for j in range(3):
         end = s.point(names[j + 1], joints[j] + l[j] * s.e(phi[j]))
         shape = {"type": "rod", "from": names[j], "to": names[j + 1], "width": 0.04}
-        s.rigid_body(f"rod{j + 1}", m[j], joints[j] + l[j] / 2 * s.e(phi[j]), phi[j], m[j] * l[j] ** 2 / 12,
-                     shape=shape)
+        s.rigid_body(
+            f"rod{j + 1}", m[j], joints[j] + l[j] / 2 * s.e(phi[j]), phi[j], m[j] * l[j] ** 2 / 12, shape=shape
+        )
         joints.append(end)
     s.gravity(g)
     from sympy import cos, sin

@@ -59,7 +59,11 @@ def output_paths(stem: str | Path, *, rrd: bool, mcap: bool, create_folder: bool
         raise InputError(f"output {str(stem)!r} has an unknown format; allowed: a stem, STEM.rrd or STEM.mcap")
     if not (rrd or mcap):
         raise InputError("nothing to write: --no-rrd and --no-mcap together")
-    paths = tuple(p for p, want in ((stem.with_name(stem.name + ".rrd"), rrd), (stem.with_name(stem.name + ".mcap"), mcap)) if want)
+    paths = tuple(
+        p
+        for p, want in ((stem.with_name(stem.name + ".rrd"), rrd), (stem.with_name(stem.name + ".mcap"), mcap))
+        if want
+    )
     folder = stem.parent if str(stem.parent) else Path(".")
     if create_folder and not folder.exists():
         folder.mkdir(parents=True)
@@ -116,9 +120,20 @@ def _signals_blocked() -> Iterator[None]:
 
 
 def record(
-    model: Model, *, t_end: float | None = None, out: str | Path | None = None, rrd: bool = True, mcap: bool = True,
-    dt: float | None = None, fps: float = 30.0, y0: Any = None, method: str = "DOP853", rtol: float = 1e-9,
-    atol: float = 1e-12, progress: Callable[[float], None] | None = None, chunk_size: int = CHUNK_SAMPLES,
+    model: Model,
+    *,
+    t_end: float | None = None,
+    out: str | Path | None = None,
+    rrd: bool = True,
+    mcap: bool = True,
+    dt: float | None = None,
+    fps: float = 30.0,
+    y0: Any = None,
+    method: str = "DOP853",
+    rtol: float = 1e-9,
+    atol: float = 1e-12,
+    progress: Callable[[float], None] | None = None,
+    chunk_size: int = CHUNK_SAMPLES,
     asymptotic: Any = None,
 ) -> RecordResult:
     """Simulate ``model`` and write ``STEM.rrd`` and ``STEM.mcap`` (default stem
@@ -142,21 +157,35 @@ def record(
     step = float(dt) if dt is not None else 1.0 / fps
     display_every = max(1, int(round((1.0 / fps) / step))) if step > 0 else 1
     y_start = model.default_initial_state() if y0 is None else check_finite_state(model, y0)
-    stream = integrate(model, t_end=t_end, y0=y_start, dt=step, method=method, rtol=rtol, atol=atol,
-                       chunk_size=chunk_size)
+    stream = integrate(
+        model, t_end=t_end, y0=y_start, dt=step, method=method, rtol=rtol, atol=atol, chunk_size=chunk_size
+    )
     if not (rrd or mcap):
         raise InputError("nothing to write: --no-rrd and --no-mcap together")
     first = next(stream)  # validates every argument before a file or folder is created
-    paths = output_paths(Path("recordings") / model.id if out is None else out, rrd=rrd, mcap=mcap,
-                         create_folder=out is None)
+    paths = output_paths(
+        Path("recordings") / model.id if out is None else out, rrd=rrd, mcap=mcap, create_folder=out is None
+    )
     spec = build_scene(model, t_end=float(t_end))
     overlay, tally, overlay_info = _overlay(model, asymptotic, y_start)
     solver = {"method": method, "rtol": rtol, "atol": atol, "dt": step, "t0": 0.0, "t_end": float(t_end), "fps": fps}
-    info = RunInfo(model.id, model.title, dict(model.parameters), model.state_names, model.coordinates,
-                   tuple(e.name for e in model.excitations), tuple(float(v) for v in y_start), solver,
-                   model.time_unit, __version__, display_every,
-                   extra={**({"asymptotic": overlay_info} if overlay_info else {}),
-                          **({"truncate": model.metadata["truncate"]} if model.metadata.get("truncate") else {})})
+    info = RunInfo(
+        model.id,
+        model.title,
+        dict(model.parameters),
+        model.state_names,
+        model.coordinates,
+        tuple(e.name for e in model.excitations),
+        tuple(float(v) for v in y_start),
+        solver,
+        model.time_unit,
+        __version__,
+        display_every,
+        extra={
+            **({"asymptotic": overlay_info} if overlay_info else {}),
+            **({"truncate": model.metadata["truncate"]} if model.metadata.get("truncate") else {}),
+        },
+    )
     sinks: list[Any] = []
     for p in paths:
         sinks.append(RerunSink(p) if p.suffix == ".rrd" else McapSink(p))
@@ -213,9 +242,14 @@ def _overlay(model: Model, asymptotic: Any, y0: np.ndarray) -> tuple[Any, Any, d
         raise InputError("asymptotic must be True or an Asymptotic of the recorded model")
     if result.model.parameters != model.parameters:
         raise InputError("the asymptotic analysis was made for other parameter values than the recorded model's")
-    info = {"order": result.order, "resonances": [r.relation for r in result.used], "ordering": result.ordering,
-            "modes": list(result.mode_names), "frequencies": [float(w) for w in result.frequencies],
-            "warnings": list(result.warnings)}
+    info = {
+        "order": result.order,
+        "resonances": [r.relation for r in result.used],
+        "ordering": result.ordering,
+        "modes": list(result.mode_names),
+        "frequencies": [float(w) for w in result.frequencies],
+        "warnings": list(result.warnings),
+    }
     return OverlayStream(result, y0), ErrorTally(model.coordinates), info
 
 
@@ -234,15 +268,16 @@ class _Trail:
         out: dict[int, np.ndarray] = {}
         previous = None if self.since is None else 0
         for k in ends:
-            out[k] = history[off + k: off + k + 1] if previous is None else history[previous: off + k + 1]
+            out[k] = history[off + k : off + k + 1] if previous is None else history[previous : off + k + 1]
             previous = off + k
         if previous is not None:
             self.since = history[previous:].copy()
         return out
 
 
-def _piece(model: Model, spec: Any, chunk: Any, step0: int, every: int, trail: _Trail,
-           overlay: Any = None, tally: Any = None) -> Piece:
+def _piece(
+    model: Model, spec: Any, chunk: Any, step0: int, every: int, trail: _Trail, overlay: Any = None, tally: Any = None
+) -> Piece:
     t, y = chunk.t, chunk.y
     frames = compute_frames(model, spec, t, y)
     ghost = None
@@ -255,7 +290,7 @@ def _piece(model: Model, spec: Any, chunk: Any, step0: int, every: int, trail: _
     if model.massless_junction:
         qd = np.array([model.velocities(ti, yi) for ti, yi in zip(t.tolist(), y)]).reshape(-1, model.n)
     else:
-        qd = y[:, model.n:]
+        qd = y[:, model.n :]
     energy = model.energy_many(t, y[:, : model.n], qd)
     exc = model.excitation_values_many(t)
     indices = np.arange(step0, step0 + t.size)

@@ -15,8 +15,17 @@ class ReplayError(InputError):
     """A file that cannot be read as a pendviz recording; the message says what is wrong."""
 
 
-def trajectory(info: dict[str, Any], t: np.ndarray, y: np.ndarray, qd: np.ndarray, *, path: str,
-               recovered: bool, warnings: list[str], extra: dict[str, Any]) -> Trajectory:
+def trajectory(
+    info: dict[str, Any],
+    t: np.ndarray,
+    y: np.ndarray,
+    qd: np.ndarray,
+    *,
+    path: str,
+    recovered: bool,
+    warnings: list[str],
+    extra: dict[str, Any],
+) -> Trajectory:
     names = tuple(json.loads(info["state_names"]))
     coords = tuple(json.loads(info["coordinates"]))
     status = SUCCESS
@@ -25,10 +34,25 @@ def trajectory(info: dict[str, Any], t: np.ndarray, y: np.ndarray, qd: np.ndarra
         message += " (recovered from a file without footer)"
         status = FAILED
     return Trajectory(
-        t=t, y=y, q=y[:, : len(coords)].copy(), qd=qd, names=names, coordinates=coords, model_id=info["model"],
-        parameters=json.loads(info["parameters"]), status=status, message=message, nfev=0,
-        method=json.loads(info.get("solver", "{}")).get("method", ""), settings=json.loads(info.get("solver", "{}")),
-        extra={"file": path, "recovered": recovered, "warnings": warnings,
-               "initial_state": json.loads(info.get("initial_state", "[]")), "version": info.get("version", ""),
-               **extra},
+        t=t,
+        y=y,
+        q=y[:, : len(coords)].copy(),
+        qd=qd,
+        names=names,
+        coordinates=coords,
+        model_id=info["model"],
+        parameters=json.loads(info["parameters"]),
+        status=status,
+        message=message,
+        nfev=0,
+        method=json.loads(info.get("solver", "{}")).get("method", ""),
+        settings=json.loads(info.get("solver", "{}")),
+        extra={
+            "file": path,
+            "recovered": recovered,
+            "warnings": warnings,
+            "initial_state": json.loads(info.get("initial_state", "[]")),
+            "version": info.get("version", ""),
+            **extra,
+        },
     )

@@ -19,7 +19,9 @@ def _decoders() -> list[Any]:
     return [DecoderFactory()]
 
 
-def read_mcap(path: str | Path, topics: list[str] | None = None) -> tuple[dict[str, str], list[tuple[str, int, Any]], bool, dict[str, int]]:
+def read_mcap(
+    path: str | Path, topics: list[str] | None = None
+) -> tuple[dict[str, str], list[tuple[str, int, Any]], bool, dict[str, int]]:
     """(pendviz metadata, [(topic, log_time, decoded message)], recovered, topic → count)."""
     from mcap.exceptions import McapError
     from mcap.reader import NonSeekingReader, make_reader
@@ -52,7 +54,9 @@ def read_mcap(path: str | Path, topics: list[str] | None = None) -> tuple[dict[s
                 f.seek(0)
                 reader = NonSeekingReader(f, decoder_factories=_decoders(), record_size_limit=64 * 1024 * 1024)
                 try:
-                    for _, channel, message, decoded in reader.iter_decoded_messages(topics=topics, log_time_order=False):
+                    for _, channel, message, decoded in reader.iter_decoded_messages(
+                        topics=topics, log_time_order=False
+                    ):
                         messages.append((channel.topic, message.log_time, decoded))
                         counts[channel.topic] = counts.get(channel.topic, 0) + 1
                 except (McapError, EOFError, ValueError, Exception):
@@ -89,9 +93,15 @@ def load_mcap(path: str | Path) -> Trajectory:
     y = np.array([list(s.y) for s in states], dtype=float).reshape(-1, len(names))
     qd = np.array([list(s.qd) for s in states], dtype=float).reshape(-1, len(coords))
     ns = np.array([lt for topic, lt, _ in messages if topic == "/state"], dtype=np.int64) - int(meta.get("epoch_ns", 0))
-    pivot = np.array([[tr.translation.x, tr.translation.y, tr.translation.z]
-                      for topic, _, m in messages if topic == "/tf"
-                      for tr in m.transforms if tr.child_frame_id == "world/plane/pivot"]).reshape(-1, 3)[: len(t)]
+    pivot = np.array(
+        [
+            [tr.translation.x, tr.translation.y, tr.translation.z]
+            for topic, _, m in messages
+            if topic == "/tf"
+            for tr in m.transforms
+            if tr.child_frame_id == "world/plane/pivot"
+        ]
+    ).reshape(-1, 3)[: len(t)]
     notes = []
     if recovered:
         notes.append("the file has no footer (writer killed?): recovered the complete chunks")
@@ -101,6 +111,10 @@ def load_mcap(path: str | Path) -> Trajectory:
     if overlay:
         n, r, ns = len(coords), len(overlay["modes"]), len(names)
         rows = np.array([list(s.overlay) for s in states], dtype=float).reshape(-1, ns + 2 * r)
-        extra["overlay"] = {"q": rows[:, :n], "amplitudes": rows[:, ns: ns + r], "info": overlay,
-                            "accuracy": json.loads(meta["accuracy"]) if "accuracy" in meta else None}
+        extra["overlay"] = {
+            "q": rows[:, :n],
+            "amplitudes": rows[:, ns : ns + r],
+            "info": overlay,
+            "accuracy": json.loads(meta["accuracy"]) if "accuracy" in meta else None,
+        }
     return trajectory(meta, t, y, qd, path=str(path), recovered=recovered, warnings=notes, extra=extra)

@@ -45,7 +45,9 @@ def read_rrd(path: str | Path) -> tuple[dict[str, Any], dict[str, tuple[np.ndarr
         stream = reader.stream()
         chunks = list(stream)
     except Exception as e:
-        raise ReplayError(f"{path}: not a readable Rerun recording ({str(e).splitlines()[0] if str(e) else type(e).__name__})") from None
+        raise ReplayError(
+            f"{path}: not a readable Rerun recording ({str(e).splitlines()[0] if str(e) else type(e).__name__})"
+        ) from None
     props: dict[str, Any] = {}
     series: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
     rows: dict[str, int] = {}
@@ -103,12 +105,19 @@ def load_rrd(path: str | Path) -> Trajectory:
     if recovered:
         notes.append("the file has no footer (writer killed?): recovered what was flushed")
         warnings.warn(f"{path}: {notes[-1]}", stacklevel=2)
-    extra = {"time_ns": ns_ref[:n] if ns_ref is not None else np.zeros(0, dtype=np.int64),
-             "format": "rrd", "pivot": series.get("/world/plane/pivot", (None, np.zeros((0, 3))))[1][:n]}
+    extra = {
+        "time_ns": ns_ref[:n] if ns_ref is not None else np.zeros(0, dtype=np.int64),
+        "format": "rrd",
+        "pivot": series.get("/world/plane/pivot", (None, np.zeros((0, 3))))[1][:n],
+    }
     overlay = json.loads(props.get("extra", "{}") or "{}").get("asymptotic")
     if overlay:
         q = [series.get(f"/plots/{c}/asymptotic", (None, np.zeros((0, 1))))[1][:n, 0] for c in coords]
         amps = [series.get(f"/plots/amplitudes/{m}", (None, np.zeros((0, 1))))[1][:n, 0] for m in overlay["modes"]]
-        extra["overlay"] = {"q": np.column_stack(q), "amplitudes": np.column_stack(amps), "info": overlay,
-                            "accuracy": json.loads(props["accuracy"]) if "accuracy" in props else None}
+        extra["overlay"] = {
+            "q": np.column_stack(q),
+            "amplitudes": np.column_stack(amps),
+            "info": overlay,
+            "accuracy": json.loads(props["accuracy"]) if "accuracy" in props else None,
+        }
     return trajectory(props, t, y, qd, path=str(path), recovered=recovered, warnings=notes, extra=extra)

@@ -10,9 +10,8 @@ rotation about +Y by −θ. Quaternions here are (x, y, z, w).
 from __future__ import annotations
 
 import math
-from functools import lru_cache
 from dataclasses import dataclass, field
-
+from functools import lru_cache
 
 import numpy as np
 
@@ -148,9 +147,14 @@ class Frames:
 def _pivot_path(model: Model, q0: np.ndarray, t_end: float) -> np.ndarray:
     kind = model.metadata["pivot"]["kind"]
     if kind == "fixed":
-        return plane_to_3d(np.array([model.point_positions(0.0, q0)["pivot" if "pivot" in model.metadata["points"] else "origin"]]))
-    freqs = [abs(v) for k, v in {**model.parameters, **model.derived}.items()
-             if k in model.metadata["pivot"].get("frequencies", [])] or [2 * math.pi / max(t_end, 1e-9)]
+        return plane_to_3d(
+            np.array([model.point_positions(0.0, q0)["pivot" if "pivot" in model.metadata["points"] else "origin"]])
+        )
+    freqs = [
+        abs(v)
+        for k, v in {**model.parameters, **model.derived}.items()
+        if k in model.metadata["pivot"].get("frequencies", [])
+    ] or [2 * math.pi / max(t_end, 1e-9)]
     slowest = min(f for f in freqs if f > 0) if any(f > 0 for f in freqs) else 2 * math.pi / max(t_end, 1e-9)
     span = min(t_end, 20 * 2 * math.pi / slowest) if t_end > 0 else 2 * math.pi / slowest
     ts = np.linspace(0.0, span, 2000)
@@ -193,20 +197,43 @@ def build_scene(model: Model, *, t_end: float = 0.0) -> SceneSpec:
             radius = float(shape.get("radius", 0.05 * length))
             shapes.append(Shape("sphere", (0.0, 0.0, 0.0), radius=radius, color=(230, 150, 60, 255)))
         bodies.append(Body(name, f"{PLANE}/{name}", tuple(shapes), display_only))
-    springs = tuple(Spring(s["name"], f"{PLANE}/springs/{s['name']}", s["start"], s["end"], 8, 0.04 * length)
-                    for s in meta["springs"])
+    springs = tuple(
+        Spring(s["name"], f"{PLANE}/springs/{s['name']}", s["start"], s["end"], 8, 0.04 * length)
+        for s in meta["springs"]
+    )
     loads = []
     for e, (anchor, moment) in zip(model.excitations, meta["load_anchors"]):
         values = {**model.parameters, **model.derived}
         amp = values.get(e.amplitude, 0.0)
-        loads.append(Load(e.name, f"{PLANE}/loads/{e.name.replace(' ', '_')}", anchor, bool(moment),
-                          float(values.get(e.frequency, 0.0)), float(np.sign(amp))))
-    dampers = tuple(Damper(d["name"], f"{PLANE}/dampers/{d['name']}", d["start"], d["end"], 0.1 * length)
-                    for d in meta.get("dampers", []))
+        loads.append(
+            Load(
+                e.name,
+                f"{PLANE}/loads/{e.name.replace(' ', '_')}",
+                anchor,
+                bool(moment),
+                float(values.get(e.frequency, 0.0)),
+                float(np.sign(amp)),
+            )
+        )
+    dampers = tuple(
+        Damper(d["name"], f"{PLANE}/dampers/{d['name']}", d["start"], d["end"], 0.1 * length)
+        for d in meta.get("dampers", [])
+    )
     trail = bodies[-1].name if bodies else "origin"
     half = (1.3 * length, 1.3 * length)
-    return SceneSpec(model.id, tuple(bodies), springs, tuple(loads), _pivot_path(model, q0, t_end), length,
-                     meta["frame_rate"] is not None, half, trail, tuple(meta["points"]), dampers)
+    return SceneSpec(
+        model.id,
+        tuple(bodies),
+        springs,
+        tuple(loads),
+        _pivot_path(model, q0, t_end),
+        length,
+        meta["frame_rate"] is not None,
+        half,
+        trail,
+        tuple(meta["points"]),
+        dampers,
+    )
 
 
 def compute_frames(model: Model, spec: SceneSpec, t: np.ndarray, y: np.ndarray) -> Frames:
@@ -217,8 +244,9 @@ def compute_frames(model: Model, spec: SceneSpec, t: np.ndarray, y: np.ndarray) 
     pts = model.point_positions_many(t, q)
     angle_index = {name: j for j, name in enumerate(model.metadata["angles"])}
     all_angles = model.body_angles_many(t, q)
-    body_angle = np.array([all_angles[angle_index[b.name]] if b.name in angle_index else np.zeros(t.size)
-                           for b in spec.bodies]).reshape(len(spec.bodies), t.size)
+    body_angle = np.array(
+        [all_angles[angle_index[b.name]] if b.name in angle_index else np.zeros(t.size) for b in spec.bodies]
+    ).reshape(len(spec.bodies), t.size)
     load_dirs = model.load_directions_many(t, q)
     points = {name: plane_to_3d(pts[j]) for j, name in enumerate(names)}
     body_pos = np.array([points[b.name] for b in spec.bodies]).reshape(len(spec.bodies), t.size, 3)
@@ -236,8 +264,15 @@ def compute_frames(model: Model, spec: SceneSpec, t: np.ndarray, y: np.ndarray) 
             v = plane_to_3d(load_dirs[j]) * s[:, None]
         vectors.append(v)
     empty = np.zeros((0, t.size, 3))
-    return Frames(t, plane_quat, points, body_pos, body_quat,
-                  np.array(origins) if origins else empty, np.array(vectors) if vectors else empty)
+    return Frames(
+        t,
+        plane_quat,
+        points,
+        body_pos,
+        body_quat,
+        np.array(origins) if origins else empty,
+        np.array(vectors) if vectors else empty,
+    )
 
 
 @dataclass(frozen=True)
@@ -277,7 +312,9 @@ def _coil_profile(turns: int, radius: float, per_turn: int) -> tuple[np.ndarray,
     return s, -radius * envelope * np.cos(phase), radius * envelope * np.sin(phase)
 
 
-def _spring_axes(start: np.ndarray, end: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _spring_axes(
+    start: np.ndarray, end: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(N, 3) axis = end − start, (N,) its length and the unit axes x, y, z of the springs' frames.
     A spring of zero length points along −Z; one along Y (never, for planar models) takes x = +X."""
     axis = end - start
@@ -323,20 +360,25 @@ def helix(start: np.ndarray, end: np.ndarray, *, turns: int, radius: float, per_
 
 def spring_strips(spec: SceneSpec, frames: Frames, k: int) -> list[np.ndarray]:
     """The coils of every spring at sample ``k``."""
-    return [helix(frames.points[s.start][k], frames.points[s.end][k], turns=s.turns, radius=s.radius)
-            for s in spec.springs]
+    return [
+        helix(frames.points[s.start][k], frames.points[s.end][k], turns=s.turns, radius=s.radius) for s in spec.springs
+    ]
 
 
 def spring_strips_many(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> list[np.ndarray]:
     """Per spring, its coils (len(indices), M, 3) at the given samples."""
-    return [helix(frames.points[s.start][indices], frames.points[s.end][indices], turns=s.turns, radius=s.radius)
-            for s in spec.springs]
+    return [
+        helix(frames.points[s.start][indices], frames.points[s.end][indices], turns=s.turns, radius=s.radius)
+        for s in spec.springs
+    ]
 
 
 def spring_coils_many(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> list[Coils]:
     """Per spring, its coils at the given samples in the spring's own frame (:func:`coils`)."""
-    return [coils(frames.points[s.start][indices], frames.points[s.end][indices], turns=s.turns, radius=s.radius)
-            for s in spec.springs]
+    return [
+        coils(frames.points[s.start][indices], frames.points[s.end][indices], turns=s.turns, radius=s.radius)
+        for s in spec.springs
+    ]
 
 
 def damper_segments(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> list[np.ndarray]:
@@ -376,6 +418,21 @@ def plane_rectangle(spec: SceneSpec) -> np.ndarray:
     return np.array([[-hx, 0, hz * 0.3], [hx, 0, hz * 0.3], [hx, 0, -hz], [-hx, 0, -hz], [-hx, 0, hz * 0.3]])
 
 
-__all__ = ["Body", "Frames", "Load", "PLANE", "SceneSpec", "Shape", "Spring", "build_scene", "compute_frames",
-           "helix", "spring_strips", "spring_strips_many", "damper_segments", "Damper", "plane_rectangle", "plane_to_3d"]
-
+__all__ = [
+    "Body",
+    "Frames",
+    "Load",
+    "PLANE",
+    "SceneSpec",
+    "Shape",
+    "Spring",
+    "build_scene",
+    "compute_frames",
+    "helix",
+    "spring_strips",
+    "spring_strips_many",
+    "damper_segments",
+    "Damper",
+    "plane_rectangle",
+    "plane_to_3d",
+]

@@ -29,7 +29,9 @@ def write_response_rrd(path: Path, curve: Any, mode_names: list[str], numerical:
     import rerun.blueprint as rrb
 
     rec = rr.RecordingStream("pendviz", send_properties=False)
-    views = [rrb.Spatial2DView(origin=f"/response/{a}", name=f"{a} ({m})") for a, m in zip(curve.amplitude_names, mode_names)]
+    views = [
+        rrb.Spatial2DView(origin=f"/response/{a}", name=f"{a} ({m})") for a, m in zip(curve.amplitude_names, mode_names)
+    ]
     bp = rrb.Blueprint(rrb.Vertical(*views))
     rec.save(str(path), default_blueprint=bp)
     rec.send_property("pendviz", rr.AnyValues(kind="frequency-response", json=json.dumps(doc)))
@@ -39,18 +41,30 @@ def write_response_rrd(path: Path, curve: Any, mode_names: list[str], numerical:
             for stable, color in ((True, (40, 110, 220)), (False, (220, 50, 50))):
                 segs = _segments(b.values, y, b.stable == stable)
                 if segs:
-                    rec.log(f"response/{a}/branch{i}/{'stable' if stable else 'unstable'}",
-                            rr.LineStrips2D(segs, colors=[color], radii=rr.Radius.ui_points(1.5)), static=True)
+                    rec.log(
+                        f"response/{a}/branch{i}/{'stable' if stable else 'unstable'}",
+                        rr.LineStrips2D(segs, colors=[color], radii=rr.Radius.ui_points(1.5)),
+                        static=True,
+                    )
         if curve.points:
-            rec.log(f"response/{a}/points", rr.Points2D([[p.value, p.amplitudes[a]] for p in curve.points],
-                                                        labels=[p.kind for p in curve.points],
-                                                        radii=rr.Radius.ui_points(4.0), colors=[(0, 0, 0)]), static=True)
+            rec.log(
+                f"response/{a}/points",
+                rr.Points2D(
+                    [[p.value, p.amplitudes[a]] for p in curve.points],
+                    labels=[p.kind for p in curve.points],
+                    radii=rr.Radius.ui_points(4.0),
+                    colors=[(0, 0, 0)],
+                ),
+                static=True,
+            )
         if numerical is not None:
             coord = mode_names[j]
             for sweep, color in zip(numerical, ((40, 170, 60), (240, 140, 30))):
                 pts = np.column_stack([sweep.values, sweep.harmonic[coord]])
-                rec.log(f"response/{a}/numerical/{sweep.direction}", rr.Points2D(pts[np.all(np.isfinite(pts), axis=1)],
-                                                                                  colors=[color], radii=rr.Radius.ui_points(2.5)),
-                        static=True)
+                rec.log(
+                    f"response/{a}/numerical/{sweep.direction}",
+                    rr.Points2D(pts[np.all(np.isfinite(pts), axis=1)], colors=[color], radii=rr.Radius.ui_points(2.5)),
+                    static=True,
+                )
     rec.flush()
     rec.disconnect()

@@ -40,10 +40,16 @@ def state_message_class() -> Any:
     fdp = descriptor_pb2.FileDescriptorProto(name="pendviz/State.proto", package="pendviz", syntax="proto3")
     msg = fdp.message_type.add(name="State")
     F = descriptor_pb2.FieldDescriptorProto
-    fields = [("t", F.TYPE_DOUBLE, F.LABEL_OPTIONAL), ("step", F.TYPE_UINT64, F.LABEL_OPTIONAL),
-              ("q", F.TYPE_DOUBLE, F.LABEL_REPEATED), ("qd", F.TYPE_DOUBLE, F.LABEL_REPEATED),
-              ("y", F.TYPE_DOUBLE, F.LABEL_REPEATED), ("energy", F.TYPE_DOUBLE, F.LABEL_OPTIONAL),
-              ("excitation", F.TYPE_DOUBLE, F.LABEL_REPEATED), ("overlay", F.TYPE_DOUBLE, F.LABEL_REPEATED)]
+    fields = [
+        ("t", F.TYPE_DOUBLE, F.LABEL_OPTIONAL),
+        ("step", F.TYPE_UINT64, F.LABEL_OPTIONAL),
+        ("q", F.TYPE_DOUBLE, F.LABEL_REPEATED),
+        ("qd", F.TYPE_DOUBLE, F.LABEL_REPEATED),
+        ("y", F.TYPE_DOUBLE, F.LABEL_REPEATED),
+        ("energy", F.TYPE_DOUBLE, F.LABEL_OPTIONAL),
+        ("excitation", F.TYPE_DOUBLE, F.LABEL_REPEATED),
+        ("overlay", F.TYPE_DOUBLE, F.LABEL_REPEATED),
+    ]
     for number, (name, kind, label) in enumerate(fields, start=1):
         msg.field.add(name=name, number=number, type=kind, label=label)
     pool = descriptor_pool.DescriptorPool()
@@ -123,13 +129,16 @@ def _pose_segments(origin: np.ndarray, rotation: np.ndarray) -> list[_wire.Segme
     from foxglove_schemas_protobuf.Quaternion_pb2 import Quaternion
     from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
 
-    pose = [*_wire.nested(Pose.DESCRIPTOR, "position", _wire.doubles(Vector3.DESCRIPTOR, "xyz", origin)),
-            *_wire.nested(Pose.DESCRIPTOR, "orientation", _wire.doubles(Quaternion.DESCRIPTOR, "xyzw", rotation))]
+    pose = [
+        *_wire.nested(Pose.DESCRIPTOR, "position", _wire.doubles(Vector3.DESCRIPTOR, "xyz", origin)),
+        *_wire.nested(Pose.DESCRIPTOR, "orientation", _wire.doubles(Quaternion.DESCRIPTOR, "xyzw", rotation)),
+    ]
     return _wire.nested(LinePrimitive.DESCRIPTOR, "pose", pose)
 
 
-def _transform_segments(parents: list[str], children: list[str], moving: list[tuple[Any, Any]],
-                        count: int) -> list[list[_wire.Segment]]:
+def _transform_segments(
+    parents: list[str], children: list[str], moving: list[tuple[Any, Any]], count: int
+) -> list[list[_wire.Segment]]:
     """Per transform of a ``FrameTransforms`` message, the segments of its fields but the
     timestamp: frame ids, translation where the frame moves, rotation (identity where it only
     translates), for ``count`` samples."""
@@ -141,10 +150,14 @@ def _transform_segments(parents: list[str], children: list[str], moving: list[tu
     identity = np.tile([0.0, 0.0, 0.0, 1.0], (count, 1))
     out = []
     for parent, child, (pos, quat) in zip(parents, children, moving):
-        segments: list[_wire.Segment] = [_wire.delimited(tr, "parent_frame_id", parent.encode()),
-                                         _wire.delimited(tr, "child_frame_id", child.encode())]
+        segments: list[_wire.Segment] = [
+            _wire.delimited(tr, "parent_frame_id", parent.encode()),
+            _wire.delimited(tr, "child_frame_id", child.encode()),
+        ]
         if pos is not None:
-            segments += _wire.nested(tr, "translation", _wire.doubles(Vector3.DESCRIPTOR, "xyz", np.asarray(pos, dtype=float)))
+            segments += _wire.nested(
+                tr, "translation", _wire.doubles(Vector3.DESCRIPTOR, "xyz", np.asarray(pos, dtype=float))
+            )
         rotation = identity if quat is None else np.asarray(quat, dtype=float)
         segments += _wire.nested(tr, "rotation", _wire.doubles(Quaternion.DESCRIPTOR, "xyzw", rotation))
         out.append(segments)
@@ -193,8 +206,12 @@ class _Stamps:
         from google.protobuf.timestamp_pb2 import Timestamp
 
         ts = Timestamp.DESCRIPTOR
-        payload = [_wire.key(ts, "seconds", _wire.VARINT), _wire.varint_column(*self._seconds, index),
-                   _wire.key(ts, "nanos", _wire.VARINT), _wire.varint_column(*self._nanos, index)]
+        payload = [
+            _wire.key(ts, "seconds", _wire.VARINT),
+            _wire.varint_column(*self._seconds, index),
+            _wire.key(ts, "nanos", _wire.VARINT),
+            _wire.varint_column(*self._nanos, index),
+        ]
         return _wire.nested(descriptor, "timestamp", payload)
 
 
@@ -234,8 +251,13 @@ class _LineEntities:
             McapSink._color(primitive.color, line.rgba)
             self._heads.append((e.SerializeToString(), primitive.SerializeToString()))
 
-    def updates(self, stamps: _Stamps, points: list[np.ndarray | list[bytes]],
-                poses: list[list[_wire.Segment]] | None = None, ids: list[list[str]] | None = None) -> list[bytes]:
+    def updates(
+        self,
+        stamps: _Stamps,
+        points: list[np.ndarray | list[bytes]],
+        poses: list[list[_wire.Segment]] | None = None,
+        ids: list[list[str]] | None = None,
+    ) -> list[bytes]:
         """One ``SceneUpdate`` per frame: ``stamps`` the frames' times, ``points[j]`` line j's
         encoded points in each frame (a :func:`_points_column`, or :func:`_points_fields` when
         their number varies), ``poses[j]`` the posed lines' :func:`_pose_segments` in order,
@@ -252,7 +274,11 @@ class _LineEntities:
             out: list[_wire.Segment] = []
             pose_iter, id_iter = iter(poses or []), iter(encoded)
             for (head, line_head), line, pts in zip(self._heads, self._lines, points):
-                column = _wire.take([pts], index)[0] if isinstance(pts, np.ndarray) else _wire.bytes_column([pts[i] for i in index])
+                column = (
+                    _wire.take([pts], index)[0]
+                    if isinstance(pts, np.ndarray)
+                    else _wire.bytes_column([pts[i] for i in index])
+                )
                 primitive = [line_head, *(_wire.take(next(pose_iter), index) if line.posed else []), column]
                 body = [head, *stamp, *_wire.nested(entity, "lines", primitive)]
                 if line.entity_id is None:
@@ -269,15 +295,20 @@ def _state_rows(piece: Piece, ncoord: int, overlay: np.ndarray) -> list[bytes]:
     d = state_message_class().DESCRIPTOR
     y = np.asarray(piece.y, dtype=float)
     count = y.shape[0]
-    segments = [*_wire.doubles(d, ["t"], piece.t[:, None]), *_wire.packed(d, "q", y[:, :ncoord]),
-                *_wire.packed(d, "qd", np.asarray(piece.qd, dtype=float)), *_wire.packed(d, "y", y),
-                *_wire.doubles(d, ["energy"], np.asarray(piece.energy, dtype=float)[:, None]),
-                *_wire.packed(d, "excitation", np.asarray(piece.excitations, dtype=float).reshape(count, -1)),
-                *_wire.packed(d, "overlay", overlay)]
+    segments = [
+        *_wire.doubles(d, ["t"], piece.t[:, None]),
+        *_wire.packed(d, "q", y[:, :ncoord]),
+        *_wire.packed(d, "qd", np.asarray(piece.qd, dtype=float)),
+        *_wire.packed(d, "y", y),
+        *_wire.doubles(d, ["energy"], np.asarray(piece.energy, dtype=float)[:, None]),
+        *_wire.packed(d, "excitation", np.asarray(piece.excitations, dtype=float).reshape(count, -1)),
+        *_wire.packed(d, "overlay", overlay),
+    ]
     steps = _wire.varint_table(np.arange(piece.step0, piece.step0 + count))
     step_key = _wire.key(d, "step", _wire.VARINT)
-    return _wire.grouped_rows(steps[1], lambda index: [*_wire.take(segments, index), step_key,
-                                                      _wire.varint_column(*steps, index)])
+    return _wire.grouped_rows(
+        steps[1], lambda index: [*_wire.take(segments, index), step_key, _wire.varint_column(*steps, index)]
+    )
 
 
 class McapSink:
@@ -297,9 +328,11 @@ class McapSink:
         ft, lg, su = _foxglove()
         self.spec, self.info = spec, info
         self._ft, self._lg, self._su = ft, lg, su
-        self._springs = _LineEntities(su, [_Line(s.path, (230, 230, 230, 255), 0.006 * spec.length, 0, posed=True)
-                                           for s in spec.springs]
-                                      + [_Line(d.path, (120, 120, 140, 255), 0.012 * spec.length, 2) for d in spec.dampers])
+        self._springs = _LineEntities(
+            su,
+            [_Line(s.path, (230, 230, 230, 255), 0.006 * spec.length, 0, posed=True) for s in spec.springs]
+            + [_Line(d.path, (120, 120, 140, 255), 0.012 * spec.length, 2) for d in spec.dampers],
+        )
         # Each trail segment is a separate entity that lives TRAIL_LIFETIME_NS: the 3D panel shows
         # the recent path.
         self._trail = _LineEntities(su, [_Line(None, (255, 120, 80, 255), 0.003 * spec.length, 0)], TRAIL_LIFETIME_NS)
@@ -307,30 +340,59 @@ class McapSink:
         context = foxglove.Context()
         self._context = context  # the channels close when their context is collected
         # zstd level 1: on these chunks (doubles) faster than the default level 3 and as small
-        options = MCAPWriteOptions(compression=MCAPCompression.Zstd, compression_level=ZSTD_LEVEL, chunk_size=CHUNK_SIZE)
+        options = MCAPWriteOptions(
+            compression=MCAPCompression.Zstd, compression_level=ZSTD_LEVEL, chunk_size=CHUNK_SIZE
+        )
         self._writer = foxglove.open_mcap(str(self.path), allow_overwrite=True, writer_options=options, context=context)
         self._channels: dict[str, Any] = {}
-        for topic, cls in (("/tf", ft.FrameTransforms), ("/scene", su.SceneUpdate), ("/springs", su.SceneUpdate),
-                           ("/trails", su.SceneUpdate), ("/loads", su.SceneUpdate), ("/events", lg.Log),
-                           ("/state", state_message_class())):
-            schema = foxglove.Schema(name=cls.DESCRIPTOR.full_name, encoding="protobuf",
-                                     data=build_file_descriptor_set(cls).SerializeToString())
-            meta = {"names": json.dumps(list(info.state_names)), "coordinates": json.dumps(list(info.coordinates)),
-                    "excitations": json.dumps(list(info.excitations))} if topic == "/state" else {}
+        for topic, cls in (
+            ("/tf", ft.FrameTransforms),
+            ("/scene", su.SceneUpdate),
+            ("/springs", su.SceneUpdate),
+            ("/trails", su.SceneUpdate),
+            ("/loads", su.SceneUpdate),
+            ("/events", lg.Log),
+            ("/state", state_message_class()),
+        ):
+            schema = foxglove.Schema(
+                name=cls.DESCRIPTOR.full_name,
+                encoding="protobuf",
+                data=build_file_descriptor_set(cls).SerializeToString(),
+            )
+            meta = (
+                {
+                    "names": json.dumps(list(info.state_names)),
+                    "coordinates": json.dumps(list(info.coordinates)),
+                    "excitations": json.dumps(list(info.excitations)),
+                }
+                if topic == "/state"
+                else {}
+            )
             overlay = info.extra.get("asymptotic")
             if topic == "/state" and overlay:
                 names = [f"{c} (asymptotic)" for c in info.state_names]
                 names += [f"a[{m}]" for m in overlay["modes"]] + [f"beta[{m}]" for m in overlay["modes"]]
                 meta["overlay"] = json.dumps(names)
-            self._channels[topic] = foxglove.Channel(topic, schema=schema, message_encoding="protobuf",
-                                                     context=context, metadata=meta)
-        self._writer.write_metadata("pendviz", {
-            "model": info.model_id, "title": info.title, "version": info.version, "time_unit": info.time_unit,
-            "parameters": json.dumps(info.parameters), "initial_state": json.dumps(list(info.initial_state)),
-            "solver": json.dumps(info.solver), "state_names": json.dumps(list(info.state_names)),
-            "coordinates": json.dumps(list(info.coordinates)), "excitations": json.dumps(list(info.excitations)),
-            "epoch_ns": str(EPOCH_NS), "extra": json.dumps(info.extra),
-        })
+            self._channels[topic] = foxglove.Channel(
+                topic, schema=schema, message_encoding="protobuf", context=context, metadata=meta
+            )
+        self._writer.write_metadata(
+            "pendviz",
+            {
+                "model": info.model_id,
+                "title": info.title,
+                "version": info.version,
+                "time_unit": info.time_unit,
+                "parameters": json.dumps(info.parameters),
+                "initial_state": json.dumps(list(info.initial_state)),
+                "solver": json.dumps(info.solver),
+                "state_names": json.dumps(list(info.state_names)),
+                "coordinates": json.dumps(list(info.coordinates)),
+                "excitations": json.dumps(list(info.excitations)),
+                "epoch_ns": str(EPOCH_NS),
+                "extra": json.dumps(info.extra),
+            },
+        )
         t0 = float(info.solver.get("t0", 0.0))
         self._put("/scene", self._static_scene(t0), t0)
 
@@ -357,7 +419,9 @@ class McapSink:
         update = su.SceneUpdate()
         ghosts = bool(self.info.extra.get("asymptotic"))
         for body in spec.bodies:
-            for path, color in ((body.path, None), (ghost_path(body.path), ghost_color)) if ghosts else ((body.path, None),):
+            for path, color in (
+                ((body.path, None), (ghost_path(body.path), ghost_color)) if ghosts else ((body.path, None),)
+            ):
                 e = self._entity(su, t, path, path)
                 for s in body.shapes:
                     prim = e.cubes.add() if s.kind == "box" else e.spheres.add()
@@ -388,7 +452,11 @@ class McapSink:
             c = rect[:4].mean(axis=0)
             cube.pose.position.x, cube.pose.position.y, cube.pose.position.z = (float(v) for v in c)
             cube.pose.orientation.w = 1.0
-            cube.size.x, cube.size.y, cube.size.z = 2 * spec.plane_half_size[0], 0.004 * spec.length, float(rect[0, 2] - rect[2, 2])
+            cube.size.x, cube.size.y, cube.size.z = (
+                2 * spec.plane_half_size[0],
+                0.004 * spec.length,
+                float(rect[0, 2] - rect[2, 2]),
+            )
             self._color(cube.color, (120, 160, 255, 50))
             update.entities.append(surf)
         return update
@@ -423,14 +491,23 @@ class McapSink:
         if spec.springs:
             coils = spring_coils_many(spec, f, piece.display)
             dashpots = [_points_column(d) for d in damper_segments(spec, f, piece.display)]
-            springs = self._springs.updates(stamps.subset(piece.display), [*(_coil_column(c) for c in coils), *dashpots],
-                                            poses=[_pose_segments(c.origin, c.rotation) for c in coils])
+            springs = self._springs.updates(
+                stamps.subset(piece.display),
+                [*(_coil_column(c) for c in coils), *dashpots],
+                poses=[_pose_segments(c.origin, c.rotation) for c in coils],
+            )
         trail_frames = [k for k in display if k in piece.trail]
         pieces = trail_segments(piece)
         trail_keys = [k for k, _ in pieces]
         trail_ids = [f"world/plane/trails/{spec.trail_body}/{piece.step0 + k}" for k in trail_keys]
-        trails = dict(zip(trail_keys, self._trail.updates(stamps.subset(trail_keys), [_points_fields([p for _, p in pieces])],
-                                                          ids=[trail_ids])))
+        trails = dict(
+            zip(
+                trail_keys,
+                self._trail.updates(
+                    stamps.subset(trail_keys), [_points_fields([p for _, p in pieces])], ids=[trail_ids]
+                ),
+            )
+        )
         loads: dict[int, bytes] = {}
         if spec.loads and trail_frames:
             tk = np.array(trail_frames)

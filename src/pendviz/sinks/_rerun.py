@@ -38,16 +38,31 @@ def blueprint(spec: SceneSpec, info: RunInfo):  # type: ignore[no-untyped-def]
         extra.append(rrb.TimeSeriesView(origin="/plots/amplitudes", name="modal amplitudes (asymptotic)"))
     if info.excitations:
         extra.append(rrb.TimeSeriesView(origin="/plots/excitations", name="excitations"))
-    phases = [rrb.Spatial2DView(origin=f"/phase/{c}", name=f"{c} phase plane",
-                                time_ranges=rrb.VisibleTimeRange("time", start=rrb.TimeRangeBoundary.infinite(),
-                                                                 end=rrb.TimeRangeBoundary.cursor_relative()))
-              for c in info.coordinates]
+    phases = [
+        rrb.Spatial2DView(
+            origin=f"/phase/{c}",
+            name=f"{c} phase plane",
+            time_ranges=rrb.VisibleTimeRange(
+                "time", start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.cursor_relative()
+            ),
+        )
+        for c in info.coordinates
+    ]
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial3DView(origin="/world", name="3D", overrides={
-                f"/world/plane/trails/{spec.trail_body}": rrb.VisibleTimeRanges(rrb.VisibleTimeRange(
-                    "time", start=rrb.TimeRangeBoundary.cursor_relative(seconds=-TRAIL_SECONDS),
-                    end=rrb.TimeRangeBoundary.cursor_relative()))}),
+            rrb.Spatial3DView(
+                origin="/world",
+                name="3D",
+                overrides={
+                    f"/world/plane/trails/{spec.trail_body}": rrb.VisibleTimeRanges(
+                        rrb.VisibleTimeRange(
+                            "time",
+                            start=rrb.TimeRangeBoundary.cursor_relative(seconds=-TRAIL_SECONDS),
+                            end=rrb.TimeRangeBoundary.cursor_relative(),
+                        )
+                    )
+                },
+            ),
             rrb.Vertical(*series, *extra),
             rrb.Vertical(*phases),
             column_shares=[3, 2, 2],
@@ -81,13 +96,22 @@ class RerunSink:
         rec.save(str(self.path), default_blueprint=bp)
         rec.send_blueprint(bp, make_active=True, make_default=True)
         rec.send_recording_name(f"{info.model_id}")
-        rec.send_property("pendviz", rr.AnyValues(
-            model=info.model_id, title=info.title, version=info.version, time_unit=info.time_unit,
-            parameters=json.dumps(info.parameters), initial_state=json.dumps(list(info.initial_state)),
-            solver=json.dumps(info.solver), state_names=json.dumps(list(info.state_names)),
-            coordinates=json.dumps(list(info.coordinates)), excitations=json.dumps(list(info.excitations)),
-            extra=json.dumps(info.extra),
-        ))
+        rec.send_property(
+            "pendviz",
+            rr.AnyValues(
+                model=info.model_id,
+                title=info.title,
+                version=info.version,
+                time_unit=info.time_unit,
+                parameters=json.dumps(info.parameters),
+                initial_state=json.dumps(list(info.initial_state)),
+                solver=json.dumps(info.solver),
+                state_names=json.dumps(list(info.state_names)),
+                coordinates=json.dumps(list(info.coordinates)),
+                excitations=json.dumps(list(info.excitations)),
+                extra=json.dumps(info.extra),
+            ),
+        )
         self._rec = rec
         self._log_static(rr)
         rec.flush()  # properties and static geometry on disk before any data: a killed writer keeps them
@@ -95,28 +119,55 @@ class RerunSink:
     def _log_static(self, rr) -> None:  # type: ignore[no-untyped-def]
         rec, spec = self._rec, self.spec
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        rec.log("world/plane/paths/pivot", rr.LineStrips3D([spec.pivot_path], radii=0.004 * spec.length,
-                                                            colors=[(200, 200, 80)]), static=True)
-        rec.log("world/plane/pivot/marker", rr.Ellipsoids3D(centers=[(0, 0, 0)], half_sizes=[[0.03 * spec.length] * 3],
-                                                            colors=[(60, 60, 60)], fill_mode="solid"), static=True)
+        rec.log(
+            "world/plane/paths/pivot",
+            rr.LineStrips3D([spec.pivot_path], radii=0.004 * spec.length, colors=[(200, 200, 80)]),
+            static=True,
+        )
+        rec.log(
+            "world/plane/pivot/marker",
+            rr.Ellipsoids3D(
+                centers=[(0, 0, 0)], half_sizes=[[0.03 * spec.length] * 3], colors=[(60, 60, 60)], fill_mode="solid"
+            ),
+            static=True,
+        )
         if spec.rotating:
             rect = plane_rectangle(spec)
-            rec.log("world/plane/surface", rr.Boxes3D(centers=[rect[:4].mean(axis=0)],
-                                                      half_sizes=[[spec.plane_half_size[0], 0.002 * spec.length,
-                                                                   (rect[0, 2] - rect[2, 2]) / 2]],
-                                                      colors=[(120, 160, 255, 50)], fill_mode="solid"), static=True)
+            rec.log(
+                "world/plane/surface",
+                rr.Boxes3D(
+                    centers=[rect[:4].mean(axis=0)],
+                    half_sizes=[[spec.plane_half_size[0], 0.002 * spec.length, (rect[0, 2] - rect[2, 2]) / 2]],
+                    colors=[(120, 160, 255, 50)],
+                    fill_mode="solid",
+                ),
+                static=True,
+            )
         for body in spec.bodies:
             boxes = [s for s in body.shapes if s.kind == "box"]
             spheres = [s for s in body.shapes if s.kind == "sphere"]
             if boxes:
-                rec.log(f"{body.path}/shape", rr.Boxes3D(centers=[b.center for b in boxes],
-                                                         half_sizes=[b.half_sizes for b in boxes],
-                                                         colors=[b.color for b in boxes], fill_mode="solid"), static=True)
+                rec.log(
+                    f"{body.path}/shape",
+                    rr.Boxes3D(
+                        centers=[b.center for b in boxes],
+                        half_sizes=[b.half_sizes for b in boxes],
+                        colors=[b.color for b in boxes],
+                        fill_mode="solid",
+                    ),
+                    static=True,
+                )
             if spheres:
-                rec.log(f"{body.path}/centre", rr.Ellipsoids3D(centers=[s.center for s in spheres],
-                                                               half_sizes=[[s.radius] * 3 for s in spheres],
-                                                               colors=[s.color for s in spheres], fill_mode="solid"),
-                        static=True)
+                rec.log(
+                    f"{body.path}/centre",
+                    rr.Ellipsoids3D(
+                        centers=[s.center for s in spheres],
+                        half_sizes=[[s.radius] * 3 for s in spheres],
+                        colors=[s.color for s in spheres],
+                        fill_mode="solid",
+                    ),
+                    static=True,
+                )
         for c in self.info.coordinates:
             rec.log(f"plots/{c}/numeric", rr.SeriesLines(names=c, widths=1.5), static=True)
             rec.log(f"plots/{c}_dot/numeric", rr.SeriesLines(names=c + "_dot", widths=1.0), static=True)
@@ -131,20 +182,40 @@ class RerunSink:
                 spheres = [s for s in body.shapes if s.kind == "sphere"]
                 path = ghost_path(body.path)
                 if boxes:
-                    rec.log(f"{path}/shape", rr.Boxes3D(centers=[b.center for b in boxes],
-                                                        half_sizes=[b.half_sizes for b in boxes],
-                                                        colors=[ghost_color(b.color) for b in boxes],
-                                                        fill_mode="solid"), static=True)
+                    rec.log(
+                        f"{path}/shape",
+                        rr.Boxes3D(
+                            centers=[b.center for b in boxes],
+                            half_sizes=[b.half_sizes for b in boxes],
+                            colors=[ghost_color(b.color) for b in boxes],
+                            fill_mode="solid",
+                        ),
+                        static=True,
+                    )
                 if spheres:
-                    rec.log(f"{path}/centre", rr.Ellipsoids3D(centers=[s.center for s in spheres],
-                                                              half_sizes=[[s.radius] * 3 for s in spheres],
-                                                              colors=[ghost_color(s.color) for s in spheres],
-                                                              fill_mode="solid"), static=True)
+                    rec.log(
+                        f"{path}/centre",
+                        rr.Ellipsoids3D(
+                            centers=[s.center for s in spheres],
+                            half_sizes=[[s.radius] * 3 for s in spheres],
+                            colors=[ghost_color(s.color) for s in spheres],
+                            fill_mode="solid",
+                        ),
+                        static=True,
+                    )
             for c in self.info.coordinates:
-                rec.log(f"plots/{c}/asymptotic", rr.SeriesLines(names=f"{c} (asymptotic, order {overlay['order']})",
-                                                                colors=[(240, 140, 40)], widths=1.5), static=True)
-                rec.log(f"plots/{c}/error", rr.SeriesLines(names=f"{c} error (asymptotic − numeric)",
-                                                           colors=[(200, 60, 60)], widths=1.0), static=True)
+                rec.log(
+                    f"plots/{c}/asymptotic",
+                    rr.SeriesLines(
+                        names=f"{c} (asymptotic, order {overlay['order']})", colors=[(240, 140, 40)], widths=1.5
+                    ),
+                    static=True,
+                )
+                rec.log(
+                    f"plots/{c}/error",
+                    rr.SeriesLines(names=f"{c} error (asymptotic − numeric)", colors=[(200, 60, 60)], widths=1.0),
+                    static=True,
+                )
             for mode in overlay["modes"]:
                 rec.log(f"plots/amplitudes/{mode}", rr.SeriesLines(names=f"a[{mode}]"), static=True)
                 rec.log(f"plots/phases/{mode}", rr.SeriesLines(names=f"β[{mode}]"), static=True)
@@ -162,57 +233,95 @@ class RerunSink:
         f = piece.frames
         if spec.rotating:
             rec.send_columns("world/plane", indexes=idx, columns=rr.Transform3D.columns(quaternion=f.plane_quat))
-        rec.send_columns("world/plane/pivot", indexes=idx, columns=rr.Transform3D.columns(translation=f.points["pivot"]
-                                                                                          if "pivot" in f.points else f.points["origin"]))
+        rec.send_columns(
+            "world/plane/pivot",
+            indexes=idx,
+            columns=rr.Transform3D.columns(
+                translation=f.points["pivot"] if "pivot" in f.points else f.points["origin"]
+            ),
+        )
         for j, body in enumerate(spec.bodies):
-            rec.send_columns(body.path, indexes=idx,
-                             columns=rr.Transform3D.columns(translation=f.body_pos[j], quaternion=f.body_quat[j]))
+            rec.send_columns(
+                body.path,
+                indexes=idx,
+                columns=rr.Transform3D.columns(translation=f.body_pos[j], quaternion=f.body_quat[j]),
+            )
         for k, name in enumerate(info.state_names):
             rec.send_columns(f"plots/{name}/numeric", indexes=idx, columns=rr.Scalars.columns(scalars=piece.y[:, k]))
         for k, name in enumerate(info.coordinates):
             if f"{name}_dot" not in info.state_names:
-                rec.send_columns(f"plots/{name}_dot/numeric", indexes=idx,
-                                 columns=rr.Scalars.columns(scalars=piece.qd[:, k]))
+                rec.send_columns(
+                    f"plots/{name}_dot/numeric", indexes=idx, columns=rr.Scalars.columns(scalars=piece.qd[:, k])
+                )
         rec.send_columns("plots/energy/numeric", indexes=idx, columns=rr.Scalars.columns(scalars=piece.energy))
         for k, name in enumerate(info.excitations):
-            rec.send_columns(f"plots/excitations/{name.replace(' ', '_')}", indexes=idx,
-                             columns=rr.Scalars.columns(scalars=piece.excitations[:, k]))
+            rec.send_columns(
+                f"plots/excitations/{name.replace(' ', '_')}",
+                indexes=idx,
+                columns=rr.Scalars.columns(scalars=piece.excitations[:, k]),
+            )
         for k, name in enumerate(info.coordinates):
             pts = np.column_stack([piece.y[:, k], piece.qd[:, k]])
             rec.send_columns(f"phase/{name}", indexes=idx, columns=rr.Points2D.columns(positions=pts))
         ov = piece.overlay
         if ov is not None:
             for j, body in enumerate(spec.bodies):
-                rec.send_columns(ghost_path(body.path), indexes=idx, columns=rr.Transform3D.columns(
-                    translation=ov.body_pos[j], quaternion=ov.body_quat[j]))
+                rec.send_columns(
+                    ghost_path(body.path),
+                    indexes=idx,
+                    columns=rr.Transform3D.columns(translation=ov.body_pos[j], quaternion=ov.body_quat[j]),
+                )
             for k, name in enumerate(info.coordinates):
-                rec.send_columns(f"plots/{name}/asymptotic", indexes=idx, columns=rr.Scalars.columns(scalars=ov.y[:, k]))
+                rec.send_columns(
+                    f"plots/{name}/asymptotic", indexes=idx, columns=rr.Scalars.columns(scalars=ov.y[:, k])
+                )
                 rec.send_columns(f"plots/{name}/error", indexes=idx, columns=rr.Scalars.columns(scalars=ov.error[:, k]))
             for j, mode in enumerate(info.extra["asymptotic"]["modes"]):
-                rec.send_columns(f"plots/amplitudes/{mode}", indexes=idx,
-                                 columns=rr.Scalars.columns(scalars=ov.amplitudes[:, j]))
-                rec.send_columns(f"plots/phases/{mode}", indexes=idx, columns=rr.Scalars.columns(scalars=ov.phases[:, j]))
+                rec.send_columns(
+                    f"plots/amplitudes/{mode}", indexes=idx, columns=rr.Scalars.columns(scalars=ov.amplitudes[:, j])
+                )
+                rec.send_columns(
+                    f"plots/phases/{mode}", indexes=idx, columns=rr.Scalars.columns(scalars=ov.phases[:, j])
+                )
         d = piece.display
         if d.size:
             didx = [rr.TimeColumn("time", duration=ns[d]), rr.TimeColumn("step", sequence=steps[d])]
             for damper, seg in zip(spec.dampers, damper_segments(spec, f, d)):
-                rec.send_columns(damper.path, indexes=didx, columns=rr.LineStrips3D.columns(
-                    strips=seg.reshape(-1, 2, 3)).partition(np.full(d.size, 2, dtype=np.int32)))
+                rec.send_columns(
+                    damper.path,
+                    indexes=didx,
+                    columns=rr.LineStrips3D.columns(strips=seg.reshape(-1, 2, 3)).partition(
+                        np.full(d.size, 2, dtype=np.int32)
+                    ),
+                )
             for spring, coils in zip(spec.springs, spring_strips_many(spec, f, d)):
-                rec.send_columns(spring.path, indexes=didx, columns=rr.LineStrips3D.columns(
-                    strips=np.asarray(coils)).partition(np.ones(d.size, dtype=np.int32)))
+                rec.send_columns(
+                    spring.path,
+                    indexes=didx,
+                    columns=rr.LineStrips3D.columns(strips=np.asarray(coils)).partition(
+                        np.ones(d.size, dtype=np.int32)
+                    ),
+                )
             segments = trail_segments(piece)
             if segments:  # shown for TRAIL_SECONDS by the blueprint's visible time range
                 sk = np.array([k for k, _ in segments])
                 sidx = [rr.TimeColumn("time", duration=ns[sk]), rr.TimeColumn("step", sequence=steps[sk])]
-                rec.send_columns(f"world/plane/trails/{spec.trail_body}", indexes=sidx, columns=rr.LineStrips3D.columns(
-                    strips=_strips([p for _, p in segments])).partition(np.ones(sk.size, dtype=np.int32)))
+                rec.send_columns(
+                    f"world/plane/trails/{spec.trail_body}",
+                    indexes=sidx,
+                    columns=rr.LineStrips3D.columns(strips=_strips([p for _, p in segments])).partition(
+                        np.ones(sk.size, dtype=np.int32)
+                    ),
+                )
             if piece.trail:
                 tk = np.array(sorted(piece.trail))
                 tidx = [rr.TimeColumn("time", duration=ns[tk]), rr.TimeColumn("step", sequence=steps[tk])]
                 for j, load in enumerate(spec.loads):
-                    rec.send_columns(load.path, indexes=tidx, columns=rr.Arrows3D.columns(
-                        origins=f.load_origin[j][tk], vectors=f.load_vector[j][tk]))
+                    rec.send_columns(
+                        load.path,
+                        indexes=tidx,
+                        columns=rr.Arrows3D.columns(origins=f.load_origin[j][tk], vectors=f.load_vector[j][tk]),
+                    )
 
     def event(self, t: float, level: str, text: str) -> None:
         import rerun as rr

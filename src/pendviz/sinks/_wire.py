@@ -51,7 +51,7 @@ def varints(values: np.ndarray) -> list[bytes]:
     """:func:`varint` of every non-negative integer of an array (below 2⁶³)."""
     table, length = varint_table(values)
     rows = table.tobytes()
-    return [rows[10 * k: 10 * k + n] for k, n in enumerate(length.tolist())]
+    return [rows[10 * k : 10 * k + n] for k, n in enumerate(length.tolist())]
 
 
 def varint_column(table: np.ndarray, length: np.ndarray, index: np.ndarray) -> np.ndarray:
@@ -90,7 +90,7 @@ def doubles(descriptor: Any, names: Sequence[str], values: np.ndarray) -> list[S
     written explicitly (a parser reads an explicit 0.0 as the unset default)."""
     out: list[Segment] = []
     for j, name in enumerate(names):
-        out += [key(descriptor, name, FIXED64), values[:, j: j + 1]]
+        out += [key(descriptor, name, FIXED64), values[:, j : j + 1]]
     return out
 
 
@@ -163,7 +163,7 @@ def rows(segments: Sequence[Segment], count: int, group: int = 1) -> list[bytes]
     """The bytes of each run of ``group`` consecutive rows (``count`` a multiple of it)."""
     data = table(segments, count)
     width = size(segments) * group
-    return [data[k * width: (k + 1) * width] for k in range(count // group)]
+    return [data[k * width : (k + 1) * width] for k in range(count // group)]
 
 
 def runs(segments: Sequence[Segment], lengths: Sequence[int]) -> list[bytes]:

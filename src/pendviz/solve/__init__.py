@@ -1,5 +1,10 @@
 """Integrating models: :func:`simulate` (whole runs) and :func:`integrate` (chunks)."""
 
+from ._batch import Batch as Batch
+from ._batch import simulate_batch as simulate_batch
+from ._sections import section as section
+from ._sections import stroboscopic as stroboscopic
+from ._simulate import BACKENDS as BACKENDS
 from ._simulate import METHODS as METHODS
 from ._simulate import Chunk as Chunk
 from ._simulate import integrate as integrate
@@ -9,8 +14,3 @@ from ._trajectory import FAILED as FAILED
 from ._trajectory import INTERRUPTED as INTERRUPTED
 from ._trajectory import SUCCESS as SUCCESS
 from ._trajectory import Trajectory as Trajectory
-from ._batch import Batch as Batch
-from ._batch import simulate_batch as simulate_batch
-from ._simulate import BACKENDS as BACKENDS
-from ._sections import section as section
-from ._sections import stroboscopic as stroboscopic

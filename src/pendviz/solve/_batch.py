@@ -29,9 +29,17 @@ class Batch:
 
 
 def simulate_batch(
-    model: Model, *, t_end: float, t_eval: Any = None, dt: float | None = None,
-    y0: Sequence[Any] | None = None, parameters: Sequence[Mapping[str, float]] | None = None,
-    rtol: float = 1e-9, atol: float = 1e-12, max_step: float = math.inf, backend: str = "auto",
+    model: Model,
+    *,
+    t_end: float,
+    t_eval: Any = None,
+    dt: float | None = None,
+    y0: Sequence[Any] | None = None,
+    parameters: Sequence[Mapping[str, float]] | None = None,
+    rtol: float = 1e-9,
+    atol: float = 1e-12,
+    max_step: float = math.inf,
+    backend: str = "auto",
     threads: int | None = None,
 ) -> Batch:
     """Integrate B trajectories of ``model`` onto one time grid (``t_eval`` or every ``dt``).
@@ -51,8 +59,10 @@ def simulate_batch(
         raise InputError("simulate_batch needs a common time grid: give t_eval or dt")
     params = [dict(m.parameters) for m in models]
     if not _use_compiled(model, "DOP853", backend):
-        runs = [simulate(m, t_end=t_end, y0=s, t_eval=grid, rtol=rtol, atol=atol, max_step=max_step, backend="python")
-                for m, s in zip(models, states)]
+        runs = [
+            simulate(m, t_end=t_end, y0=s, t_eval=grid, rtol=rtol, atol=atol, max_step=max_step, backend="python")
+            for m, s in zip(models, states)
+        ]
         y = np.full((count, grid.size, model.state_size), np.nan)
         for b, r in enumerate(runs):
             y[b, : len(r)] = r.y
@@ -80,10 +90,25 @@ def simulate_batch(
             if not rows.size:
                 continue
             k = _compiled.kernels(model, algebraic=bool(algebraic[rows[0]]))
-            part_out, part_status, part_nfev = np.empty((rows.size, *out.shape[1:])), np.zeros(rows.size, dtype=np.int64), np.zeros(rows.size)
-            k.dop853_batch(np.ascontiguousarray(Y0[rows]), np.ascontiguousarray(P[rows]), 0.0, float(t_end), grid,
-                           float(rtol), float(atol), float(max_step) if math.isfinite(max_step) else np.inf, BLOWUP,
-                           part_out, part_status, part_nfev)
+            part_out, part_status, part_nfev = (
+                np.empty((rows.size, *out.shape[1:])),
+                np.zeros(rows.size, dtype=np.int64),
+                np.zeros(rows.size),
+            )
+            k.dop853_batch(
+                np.ascontiguousarray(Y0[rows]),
+                np.ascontiguousarray(P[rows]),
+                0.0,
+                float(t_end),
+                grid,
+                float(rtol),
+                float(atol),
+                float(max_step) if math.isfinite(max_step) else np.inf,
+                BLOWUP,
+                part_out,
+                part_status,
+                part_nfev,
+            )
             out[rows], status[rows], nfev[rows] = part_out, part_status, part_nfev
     finally:
         set_parallel_chunksize(chunk)

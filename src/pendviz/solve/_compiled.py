@@ -78,8 +78,13 @@ def _template_digest() -> str:
     disk cache does not see which implementation an overload chose."""
     from ._vector_math import mode
 
-    text = "".join(_TEMPLATE.with_name(name).read_text()
-                   for name in ("_kernel_template.py", "_junction_template.py", "_vector_math.py")) + mode()
+    text = (
+        "".join(
+            _TEMPLATE.with_name(name).read_text()
+            for name in ("_kernel_template.py", "_junction_template.py", "_vector_math.py")
+        )
+        + mode()
+    )
     return hashlib.sha256(text.encode()).hexdigest()[:10]
 
 
@@ -89,7 +94,8 @@ def parameters(model: Model) -> np.ndarray:
     cached = model.__dict__.get("_kernel_parameters")
     if cached is None:
         cached = model.__dict__["_kernel_parameters"] = np.array(
-            model._p + kernels(model).parameter_terms(model._p), dtype=float)
+            model._p + kernels(model).parameter_terms(model._p), dtype=float
+        )
     return cached
 
 
@@ -110,8 +116,19 @@ def jacobian(model: Model, t: float, y: Any) -> np.ndarray | None:
     return out
 
 
-def dop853_chunks(model: Model, y0: np.ndarray, t0: float, t_end: float, grid: np.ndarray | None, rtol: float,
-                  atol: float, max_step: float, blowup: float, chunk_size: int, method: str = "DOP853") -> Iterator[Any]:
+def dop853_chunks(
+    model: Model,
+    y0: np.ndarray,
+    t0: float,
+    t_end: float,
+    grid: np.ndarray | None,
+    rtol: float,
+    atol: float,
+    max_step: float,
+    blowup: float,
+    chunk_size: int,
+    method: str = "DOP853",
+) -> Iterator[Any]:
     """Adaptive compiled integration (DOP853 or RK45) in chunks of ``chunk_size`` samples."""
     from ._simulate import Chunk
 
@@ -147,8 +164,10 @@ def dop853_chunks(model: Model, y0: np.ndarray, t0: float, t_end: float, grid: n
             yield Chunk(ts, ys, int(st[6]))
             continue
         if code == -1:
-            status, message = FAILED, (f"solver failed at t = {st[0]:.9g}: Required step size is less than spacing "
-                                       "between numbers.")
+            status, message = (
+                FAILED,
+                (f"solver failed at t = {st[0]:.9g}: Required step size is less than spacing between numbers."),
+            )
         elif code == -2:
             status, message = FAILED, f"diverged (non-finite or > {blowup:g} state) at t = {st[0]:.9g}"
         yield Chunk(ts, ys, int(st[6]), status, message)
@@ -156,8 +175,9 @@ def dop853_chunks(model: Model, y0: np.ndarray, t0: float, t_end: float, grid: n
     yield Chunk(np.array(pending[0]), np.array(pending[1]).reshape(-1, n), int(st[6]), status, message)
 
 
-def rk4_chunks(model: Model, y0: np.ndarray, t0: float, t_end: float, dt: float, blowup: float,
-               chunk_size: int) -> Iterator[Any]:
+def rk4_chunks(
+    model: Model, y0: np.ndarray, t0: float, t_end: float, dt: float, blowup: float, chunk_size: int
+) -> Iterator[Any]:
     from ._simulate import Chunk
 
     k = kernels(model)
@@ -180,7 +200,7 @@ def rk4_chunks(model: Model, y0: np.ndarray, t0: float, t_end: float, dt: float,
         except KeyboardInterrupt:
             yield Chunk(ts[:start], ys[:start], int(st[2]), INTERRUPTED, f"interrupted at t = {t0 + st[1] * dt:.9g}")
             return
-        ts, ys = ts[:start + written], ys[:start + written]
+        ts, ys = ts[: start + written], ys[: start + written]
         first = False
         if code == 0:
             yield Chunk(ts, ys, int(st[2]))

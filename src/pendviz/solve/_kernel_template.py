@@ -195,13 +195,13 @@ def dop853_run(st, y, f, F, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_
                 if error_norm == 0:
                     factor = _MAX_FACTOR
                 else:
-                    factor = min(_MAX_FACTOR, _SAFETY * error_norm ** _EXPONENT)
+                    factor = min(_MAX_FACTOR, _SAFETY * error_norm**_EXPONENT)
                 if rejected:
                     factor = min(1.0, factor)
                 h_abs *= factor
                 accepted = True
             else:
-                h_abs *= max(_MIN_FACTOR, _SAFETY * error_norm ** _EXPONENT)
+                h_abs *= max(_MIN_FACTOR, _SAFETY * error_norm**_EXPONENT)
                 rejected = True
         bad = False
         for k in range(n):
@@ -318,8 +318,9 @@ def dop853_batch(Y0, P, t0, t_bound, grid, rtol, atol, max_step, blowup, out_y, 
             out_t[0] = t0
             start = 1
             st[2] = 1.0
-        code, written = dop853_run(st, y, f, F, y_old, t_bound, grid, out_t[start:], out_y[b, start:], rtol, atol,
-                                   max_step, blowup, P[b])
+        code, written = dop853_run(
+            st, y, f, F, y_old, t_bound, grid, out_t[start:], out_y[b, start:], rtol, atol, max_step, blowup, P[b]
+        )
         status[b] = code if code != 0 else 1
         nfev[b] = st[6]
         for i in range(start + written, grid.size):

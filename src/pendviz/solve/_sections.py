@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-
 from typing import Any
 
 import numpy as np
@@ -15,8 +14,17 @@ from ._trajectory import FAILED, SUCCESS, Trajectory
 
 
 def section(
-    model: Model, *, t_end: float, variable: str, value: float = 0.0, direction: int = 1, y0: Any = None,
-    rtol: float = 1e-10, atol: float = 1e-12, max_crossings: int = 100_000, t_transient: float = 0.0,
+    model: Model,
+    *,
+    t_end: float,
+    variable: str,
+    value: float = 0.0,
+    direction: int = 1,
+    y0: Any = None,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    max_crossings: int = 100_000,
+    t_transient: float = 0.0,
 ) -> Trajectory:
     """The states where ``variable`` (a state name) crosses ``value`` (``direction`` +1 upwards,
     −1 downwards, 0 both), found on the dense output of the compiled DOP853 (needs numba).
@@ -39,8 +47,9 @@ def section(
     w = np.zeros(model.state_size)
     w[model.state_names.index(variable)] = 1.0
     out_t, out_y = np.empty(max_crossings), np.empty((max_crossings, model.state_size))
-    code, count = k.dop853_section(st, y, f, t_end, w, float(value), int(direction), out_t, out_y, rtol, atol,
-                                   np.inf, BLOWUP, p)
+    code, count = k.dop853_section(
+        st, y, f, t_end, w, float(value), int(direction), out_t, out_y, rtol, atol, np.inf, BLOWUP, p
+    )
     keep = out_t[:count] >= t_transient
     t, ys = out_t[:count][keep], out_y[:count][keep]
     status = SUCCESS if code in (0, 1) else FAILED
@@ -49,15 +58,34 @@ def section(
         message += " (diverged)"
     elif code == -1:
         message += " (step size too small)"
-    qd = ys[:, model.n:] if not model.massless_junction else np.array([model.velocities(a, b) for a, b in zip(t, ys)])
-    return Trajectory(t=t, y=ys, q=ys[:, : model.n].copy(), qd=np.asarray(qd).reshape(-1, model.n), names=model.state_names,
-                      coordinates=model.coordinates, model_id=model.id, parameters=dict(model.parameters),
-                      status=status, message=message, nfev=int(st[6]), method="DOP853",
-                      settings={"variable": variable, "value": value, "direction": direction, "rtol": rtol})
+    qd = ys[:, model.n :] if not model.massless_junction else np.array([model.velocities(a, b) for a, b in zip(t, ys)])
+    return Trajectory(
+        t=t,
+        y=ys,
+        q=ys[:, : model.n].copy(),
+        qd=np.asarray(qd).reshape(-1, model.n),
+        names=model.state_names,
+        coordinates=model.coordinates,
+        model_id=model.id,
+        parameters=dict(model.parameters),
+        status=status,
+        message=message,
+        nfev=int(st[6]),
+        method="DOP853",
+        settings={"variable": variable, "value": value, "direction": direction, "rtol": rtol},
+    )
 
 
-def stroboscopic(model: Model, *, period: float, periods: int, y0: Any = None, skip: int = 0,
-                 rtol: float = 1e-10, atol: float = 1e-12) -> Trajectory:
+def stroboscopic(
+    model: Model,
+    *,
+    period: float,
+    periods: int,
+    y0: Any = None,
+    skip: int = 0,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+) -> Trajectory:
     """States sampled once per ``period`` (e.g. the forcing period) for ``periods`` periods,
     dropping the first ``skip`` (the transient)."""
     period = _positive("period", period)
@@ -65,6 +93,3 @@ def stroboscopic(model: Model, *, period: float, periods: int, y0: Any = None, s
         raise InputError(f"periods={periods}, skip={skip}; allowed: periods >= 1 and 0 <= skip < periods")
     grid = period * np.arange(skip, periods + 1)
     return simulate(model, t_end=float(grid[-1]), t_eval=grid, y0=y0, rtol=rtol, atol=atol)
-
-
-

@@ -86,9 +86,19 @@ def _use_compiled(model: Model, method: str, backend: str) -> bool:
 
 
 def integrate(
-    model: Model, *, t_end: float, y0: Any = None, t_eval: Any = None, dt: float | None = None,
-    method: str = "DOP853", rtol: float = 1e-9, atol: float = 1e-12, t0: float = 0.0,
-    max_step: float = math.inf, chunk_size: int = 2048, backend: str = "auto",
+    model: Model,
+    *,
+    t_end: float,
+    y0: Any = None,
+    t_eval: Any = None,
+    dt: float | None = None,
+    method: str = "DOP853",
+    rtol: float = 1e-9,
+    atol: float = 1e-12,
+    t0: float = 0.0,
+    max_step: float = math.inf,
+    chunk_size: int = 2048,
+    backend: str = "auto",
 ) -> Iterator[Chunk]:
     """Integrate ``model`` and yield the samples in chunks of about ``chunk_size`` rows.
 
@@ -117,8 +127,9 @@ def integrate(
         if method == "rk4":
             stream = _compiled.rk4_chunks(model, y, t0, t_end, float(dt), BLOWUP, chunk_size)  # type: ignore[arg-type]
         else:
-            stream = _compiled.dop853_chunks(model, y, t0, t_end, grid, rtol, atol, max_step, BLOWUP, chunk_size,
-                                             method)
+            stream = _compiled.dop853_chunks(
+                model, y, t0, t_end, grid, rtol, atol, max_step, BLOWUP, chunk_size, method
+            )
         if model.massless_junction and model.algebraic_junction:  # report the exactly projected state
             for c in stream:
                 ys = np.array([model.project_state(ti, yi) for ti, yi in zip(c.t.tolist(), c.y)]).reshape(c.y.shape)
@@ -181,8 +192,16 @@ def _diverged(y: np.ndarray) -> bool:
 
 
 def _adaptive(
-    model: Model, y0: np.ndarray, t0: float, t_end: float, grid: np.ndarray | None, method: str,
-    rtol: float, atol: float, max_step: float, chunk_size: int,
+    model: Model,
+    y0: np.ndarray,
+    t0: float,
+    t_end: float,
+    grid: np.ndarray | None,
+    method: str,
+    rtol: float,
+    atol: float,
+    max_step: float,
+    chunk_size: int,
 ) -> Iterator[Chunk]:
     from scipy import integrate as si
 
@@ -265,11 +284,21 @@ def trajectory_from_chunks(model: Model, chunks: list[Chunk], *, method: str, se
     if model.massless_junction:
         qd = np.array([model.velocities(ti, yi) for ti, yi in zip(t, y)]).reshape(-1, model.n)
     else:
-        qd = y[:, model.n:].copy()
+        qd = y[:, model.n :].copy()
     return Trajectory(
-        t=t, y=y, q=y[:, : model.n].copy(), qd=qd, names=model.state_names, coordinates=model.coordinates,
-        model_id=model.id, parameters=dict(model.parameters), status=int(last.status if last.status is not None else SUCCESS),
-        message=last.message, nfev=last.nfev, method=method, settings=settings,
+        t=t,
+        y=y,
+        q=y[:, : model.n].copy(),
+        qd=qd,
+        names=model.state_names,
+        coordinates=model.coordinates,
+        model_id=model.id,
+        parameters=dict(model.parameters),
+        status=int(last.status if last.status is not None else SUCCESS),
+        message=last.message,
+        nfev=last.nfev,
+        method=method,
+        settings=settings,
     )
 
 
@@ -278,9 +307,18 @@ SIMULATE_CHUNK = 1 << 16
 
 
 def simulate(
-    model: Model, *, t_end: float, y0: Any = None, t_eval: Any = None, dt: float | None = None,
-    method: str = "DOP853", rtol: float = 1e-9, atol: float = 1e-12, t0: float = 0.0,
-    max_step: float = math.inf, backend: str = "auto",
+    model: Model,
+    *,
+    t_end: float,
+    y0: Any = None,
+    t_eval: Any = None,
+    dt: float | None = None,
+    method: str = "DOP853",
+    rtol: float = 1e-9,
+    atol: float = 1e-12,
+    t0: float = 0.0,
+    max_step: float = math.inf,
+    backend: str = "auto",
 ) -> Trajectory:
     """Integrate ``model`` from ``t0`` to ``t_end``.
 
@@ -304,8 +342,29 @@ def simulate(
     """
     # one trajectory held whole: large chunks (fewer compiled calls and joins; results do not
     # depend on the chunking)
-    chunks = list(integrate(model, t_end=t_end, y0=y0, t_eval=t_eval, dt=dt, method=method, rtol=rtol,
-                            atol=atol, t0=t0, max_step=max_step, backend=backend, chunk_size=SIMULATE_CHUNK))
-    settings = {"t0": t0, "t_end": float(t_end), "dt": dt, "rtol": rtol, "atol": atol, "method": method,
-                "backend": backend}
+    chunks = list(
+        integrate(
+            model,
+            t_end=t_end,
+            y0=y0,
+            t_eval=t_eval,
+            dt=dt,
+            method=method,
+            rtol=rtol,
+            atol=atol,
+            t0=t0,
+            max_step=max_step,
+            backend=backend,
+            chunk_size=SIMULATE_CHUNK,
+        )
+    )
+    settings = {
+        "t0": t0,
+        "t_end": float(t_end),
+        "dt": dt,
+        "rtol": rtol,
+        "atol": atol,
+        "method": method,
+        "backend": backend,
+    }
     return trajectory_from_chunks(model, chunks, method=method, settings=settings)

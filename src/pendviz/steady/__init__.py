@@ -1,16 +1,16 @@
 """Steady states and their stability: frequency-response curves of the slow flow (every branch,
 eigenvalue and Routh–Hurwitz stability, folds, Hopf and branch points)."""
 
+from ._executors import run_tasks as run_tasks
 from ._response import Branch as Branch
-from ._response import backbone as backbone
 from ._response import Point as Point
 from ._response import ResponseCurve as ResponseCurve
 from ._response import SlowFlowSystem as SlowFlowSystem
+from ._response import backbone as backbone
 from ._response import frequency_response as frequency_response
 from ._stability import Stability as Stability
 from ._stability import hurwitz_determinants as hurwitz_determinants
 from ._stability import stability as stability
-from ._executors import run_tasks as run_tasks
 from ._sweep import Sweep as Sweep
 from ._sweep import numerical_sweeps as numerical_sweeps
 from ._sweep import sweep_task as sweep_task

@@ -44,8 +44,9 @@ def _augmented(J: Jac, x: np.ndarray, lam: float, dlam: Callable[[np.ndarray, fl
     return np.column_stack([J(x, lam), dlam(x, lam)])
 
 
-def tangent(J: Jac, dlam: Callable[[np.ndarray, float], np.ndarray], x: np.ndarray, lam: float,
-            previous: np.ndarray | None) -> np.ndarray:
+def tangent(
+    J: Jac, dlam: Callable[[np.ndarray, float], np.ndarray], x: np.ndarray, lam: float, previous: np.ndarray | None
+) -> np.ndarray:
     A = _augmented(J, x, lam, dlam)
     _, _, vt = np.linalg.svd(A)
     t = vt[-1]
@@ -54,9 +55,19 @@ def tangent(J: Jac, dlam: Callable[[np.ndarray, float], np.ndarray], x: np.ndarr
     return t / np.linalg.norm(t)
 
 
-def continue_branch(F: Fun, J: Jac, dlam: Callable[[np.ndarray, float], np.ndarray], x0: np.ndarray, lam0: float,
-                    direction: np.ndarray, bounds: tuple[float, float], *, step: float, max_points: int = 20000,
-                    x_bound: float = 1e6) -> Path:
+def continue_branch(
+    F: Fun,
+    J: Jac,
+    dlam: Callable[[np.ndarray, float], np.ndarray],
+    x0: np.ndarray,
+    lam0: float,
+    direction: np.ndarray,
+    bounds: tuple[float, float],
+    *,
+    step: float,
+    max_points: int = 20000,
+    x_bound: float = 1e6,
+) -> Path:
     """Continue from a solution (x0, λ0) along ``direction`` (in (x, λ)) until λ leaves ``bounds``."""
     path = Path()
     X = np.concatenate([x0, [lam0]])
@@ -105,8 +116,9 @@ def continue_branch(F: Fun, J: Jac, dlam: Callable[[np.ndarray, float], np.ndarr
     return path
 
 
-def second_direction(J: Jac, dlam: Callable[[np.ndarray, float], np.ndarray], x: np.ndarray, lam: float,
-                     current: np.ndarray) -> np.ndarray:
+def second_direction(
+    J: Jac, dlam: Callable[[np.ndarray, float], np.ndarray], x: np.ndarray, lam: float, current: np.ndarray
+) -> np.ndarray:
     """At a branch point: the null direction of [F_x F_λ] other than the current tangent."""
     A = _augmented(J, x, lam, dlam)
     _, _, vt = np.linalg.svd(A)

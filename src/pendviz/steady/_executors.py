@@ -20,8 +20,14 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def run_tasks(fn: Callable[..., Any], tasks: Sequence[tuple[Any, ...]], *, workers: int | None = None,
-              scheduler: str | None = None, progress: Callable[[int, int], None] | None = None) -> list[Any]:
+def run_tasks(
+    fn: Callable[..., Any],
+    tasks: Sequence[tuple[Any, ...]],
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> list[Any]:
     """``[fn(*t) for t in tasks]`` (in order), in parallel; an exception raised by a task is
     returned in its place. ``scheduler`` (``tcp://HOST:PORT``) runs them on that Dask cluster,
     else ``workers`` processes (default: all cores; 1 runs in this process)."""
@@ -59,8 +65,12 @@ def run_tasks(fn: Callable[..., Any], tasks: Sequence[tuple[Any, ...]], *, worke
     return results
 
 
-def _dask(fn: Callable[..., Any], tasks: Sequence[tuple[Any, ...]], scheduler: str,
-          progress: Callable[[int, int], None] | None) -> list[Any]:
+def _dask(
+    fn: Callable[..., Any],
+    tasks: Sequence[tuple[Any, ...]],
+    scheduler: str,
+    progress: Callable[[int, int], None] | None,
+) -> list[Any]:
     try:
         from distributed import Client
     except ImportError:
@@ -68,8 +78,10 @@ def _dask(fn: Callable[..., Any], tasks: Sequence[tuple[Any, ...]], scheduler: s
     try:
         client = Client(scheduler, timeout="3s", set_as_default=False)
     except (OSError, TimeoutError) as e:
-        raise InputError(f"scheduler {scheduler!r} is unreachable ({type(e).__name__}); allowed: the address of a "
-                         "running Dask scheduler, e.g. tcp://127.0.0.1:8786") from None
+        raise InputError(
+            f"scheduler {scheduler!r} is unreachable ({type(e).__name__}); allowed: the address of a "
+            "running Dask scheduler, e.g. tcp://127.0.0.1:8786"
+        ) from None
     results: list[Any] = [None] * len(tasks)
     try:
         futures = [client.submit(fn, *t, pure=False) for t in tasks]

@@ -28,18 +28,37 @@ def response_png(path: Path, curve: Any, mode_names: list[str], numerical: tuple
             a = b.amplitudes[name]
             for stable, style in ((True, "-"), (False, "--")):
                 y = np.where(b.stable == stable, a, np.nan)
-                ax.plot(b.values, y, style, color="C0" if stable else "C3", lw=1.4,
-                        label=("stable" if stable else "unstable") if b is curve.branches[0] else None)
+                ax.plot(
+                    b.values,
+                    y,
+                    style,
+                    color="C0" if stable else "C3",
+                    lw=1.4,
+                    label=("stable" if stable else "unstable") if b is curve.branches[0] else None,
+                )
         for kind, marker in (("fold", "x"), ("hopf", "o"), ("pitchfork", "s"), ("branch point", "D")):
             pts = [p for p in curve.points if p.kind == kind]
             if pts:
-                ax.plot([p.value for p in pts], [p.amplitudes[name] for p in pts], marker, color="k", ms=6,
-                        mfc="none", label=kind)
+                ax.plot(
+                    [p.value for p in pts],
+                    [p.amplitudes[name] for p in pts],
+                    marker,
+                    color="k",
+                    ms=6,
+                    mfc="none",
+                    label=kind,
+                )
         if numerical is not None:
             coord = mode_names[j]
             for sweep, marker in zip(numerical, ("^", "v")):
-                ax.plot(sweep.values, sweep.harmonic[coord], marker, ms=4, color="C2" if marker == "^" else "C1",
-                        label=f"numerical {sweep.direction} ({coord})")
+                ax.plot(
+                    sweep.values,
+                    sweep.harmonic[coord],
+                    marker,
+                    ms=4,
+                    color="C2" if marker == "^" else "C1",
+                    label=f"numerical {sweep.direction} ({coord})",
+                )
         ax.set_ylabel(f"{name} ({mode_names[j]})")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="best")

@@ -68,16 +68,24 @@ class ResponseCurve:
 
     def to_dict(self) -> dict[str, Any]:
         return {
-            "branches": [{"kind": b.kind, "values": b.values.tolist(),
-                          "amplitudes": {k: v.tolist() for k, v in b.amplitudes.items()},
-                          "stable": b.stable.tolist(), "stable_routh_hurwitz": b.stable_rh.tolist()}
-                         for b in self.branches],
+            "branches": [
+                {
+                    "kind": b.kind,
+                    "values": b.values.tolist(),
+                    "amplitudes": {k: v.tolist() for k, v in b.amplitudes.items()},
+                    "stable": b.stable.tolist(),
+                    "stable_routh_hurwitz": b.stable_rh.tolist(),
+                }
+                for b in self.branches
+            ],
             "folds": [{"value": p.value, "amplitudes": p.amplitudes} for p in self.folds],
             "hopf": [{"value": p.value, "amplitudes": p.amplitudes} for p in self.hopf],
-            "pitchforks": [{"value": p.value, "amplitudes": p.amplitudes} for p in self.points
-                           if p.kind == "pitchfork"],
-            "branch_points": [{"value": p.value, "amplitudes": p.amplitudes} for p in self.points
-                              if p.kind == "branch point"],
+            "pitchforks": [
+                {"value": p.value, "amplitudes": p.amplitudes} for p in self.points if p.kind == "pitchfork"
+            ],
+            "branch_points": [
+                {"value": p.value, "amplitudes": p.amplitudes} for p in self.points if p.kind == "branch point"
+            ],
         }
 
 
@@ -110,8 +118,10 @@ class SlowFlowSystem(_CartesianFixedPoints):
 
         cart = result.cartesian()
         if cart is None:
-            raise InputError("the declared resonances have dependent mode parts: no Cartesian slow flow to "
-                             "find steady states in; declare at most one relation per mode")
+            raise InputError(
+                "the declared resonances have dependent mode parts: no Cartesian slow flow to "
+                "find steady states in; declare at most one relation per mode"
+            )
         self.result = result
         self._set_modes(result.scales)
         r = self.r
@@ -143,8 +153,10 @@ class SlowFlowSystem(_CartesianFixedPoints):
                 self.start = params[small_names[vary]]
             else:
                 allowed = list(model.parameters) + list(params)
-                raise InputError(f"vary {vary!r}: not a parameter of {model.id} nor of its slow flow; allowed: "
-                                 f"{', '.join(dict.fromkeys(allowed))}")
+                raise InputError(
+                    f"vary {vary!r}: not a parameter of {model.id} nor of its slow flow; allowed: "
+                    f"{', '.join(dict.fromkeys(allowed))}"
+                )
         for name, value in params.items():
             s = sp.Symbol(name)
             if s not in subs:
@@ -171,7 +183,6 @@ class SlowFlowSystem(_CartesianFixedPoints):
         return np.array(self._dl(list(x), lam), dtype=float).reshape(-1)
 
 
-
 def _thin(path: Path, points: int) -> Path:
     """About ``points`` points evenly spaced in arclength (first and last kept)."""
     X = np.column_stack([np.array(path.x), np.array(path.lam)])
@@ -187,13 +198,20 @@ def _branch_from_path(sys: SlowFlowSystem, path: Path, kind: str) -> Branch:
     lam = np.array(path.lam)
     stab = [stability(sys.J(x, l)) for x, l in zip(xs, lam)]
     amps = sys.amplitudes(xs)
-    return Branch(kind, lam, {n: amps[:, j] for j, n in enumerate(sys.amplitude_names)}, xs,
-                  np.array([s.stable_eigen for s in stab]), np.array([s.stable_rh for s in stab]),
-                  np.array([s.eigenvalues for s in stab]))
+    return Branch(
+        kind,
+        lam,
+        {n: amps[:, j] for j, n in enumerate(sys.amplitude_names)},
+        xs,
+        np.array([s.stable_eigen for s in stab]),
+        np.array([s.stable_rh for s in stab]),
+        np.array([s.eigenvalues for s in stab]),
+    )
 
 
-def frequency_response(result: Any, vary: str, values: Sequence[float] | tuple[float, float], *,
-                       points: int = 400, max_branches: int = 8) -> ResponseCurve:
+def frequency_response(
+    result: Any, vary: str, values: Sequence[float] | tuple[float, float], *, points: int = 400, max_branches: int = 8
+) -> ResponseCurve:
     """Every branch of steady states of ``result``'s slow flow for ``vary`` in [min, max] of
     ``values``: trivial branch, the branch continued from the linear response, and the branches
     leaving each branch point; stability by eigenvalues and Routh–Hurwitz; folds, Hopf points and
@@ -250,15 +268,26 @@ def frequency_response(result: Any, vary: str, values: Sequence[float] | tuple[f
                         continue
                     starts.append(found)
                     t1 = tangent(sys.J, sys.dlam, found[:n], found[n], sign * direction)
-                    paths.append((continue_branch(sys.F, sys.J, sys.dlam, found[:n], found[n], t1, (lo, hi),
-                                                  step=step), "from branch point"))
+                    paths.append(
+                        (
+                            continue_branch(sys.F, sys.J, sys.dlam, found[:n], found[n], t1, (lo, hi), step=step),
+                            "from branch point",
+                        )
+                    )
                 # a pitchfork: the two new branches are mirror images (same amplitudes, same λ),
                 # as where a mode's phase symmetry breaks; otherwise a generic branch point
-                mirror = (len(starts) == 2 and abs(starts[0][n] - starts[1][n]) < 1e-6 * (1 + abs(lm))
-                          and np.allclose(sys.amplitudes(starts[0][:n]), sys.amplitudes(starts[1][:n]), rtol=1e-6,
-                                          atol=1e-12))
-                curve.points.append(Point("pitchfork" if mirror else "branch point", lm,
-                                          dict(zip(sys.amplitude_names, sys.amplitudes(xm)[0].tolist()))))
+                mirror = (
+                    len(starts) == 2
+                    and abs(starts[0][n] - starts[1][n]) < 1e-6 * (1 + abs(lm))
+                    and np.allclose(sys.amplitudes(starts[0][:n]), sys.amplitudes(starts[1][:n]), rtol=1e-6, atol=1e-12)
+                )
+                curve.points.append(
+                    Point(
+                        "pitchfork" if mirror else "branch point",
+                        lm,
+                        dict(zip(sys.amplitude_names, sys.amplitudes(xm)[0].tolist())),
+                    )
+                )
     for full, kind in paths:
         path = _thin(full, points)
         branch = _branch_from_path(sys, path, kind)
@@ -269,7 +298,9 @@ def frequency_response(result: Any, vary: str, values: Sequence[float] | tuple[f
             if ftan[k][-1] * ftan[k + 1][-1] < 0 and kind != "trivial":
                 w = abs(ftan[k][-1]) / (abs(ftan[k][-1]) + abs(ftan[k + 1][-1]))
                 val = float(flam[k] + w * (flam[k + 1] - flam[k]))
-                amps = {a: float(famp[k, j] + w * (famp[k + 1, j] - famp[k, j])) for j, a in enumerate(sys.amplitude_names)}
+                amps = {
+                    a: float(famp[k, j] + w * (famp[k + 1, j] - famp[k, j])) for j, a in enumerate(sys.amplitude_names)
+                }
                 if lo <= val <= hi:
                     curve.points.append(Point("fold", val, amps))
         lam = branch.values
@@ -285,8 +316,11 @@ def frequency_response(result: Any, vary: str, values: Sequence[float] | tuple[f
                     h_a, h_b = e_a.real.max(), e_b.real.max()
                     w = abs(h_a) / (abs(h_a) + abs(h_b))
                     val = float(lam[k] + w * (lam[k + 1] - lam[k]))
-                    curve.points.append(Point("hopf", val, {a: float(v[k] + w * (v[k + 1] - v[k]))
-                                                            for a, v in branch.amplitudes.items()}))
+                    curve.points.append(
+                        Point(
+                            "hopf", val, {a: float(v[k] + w * (v[k + 1] - v[k])) for a, v in branch.amplitudes.items()}
+                        )
+                    )
     return curve
 
 
@@ -333,7 +367,7 @@ def backbone(result: Any, mode: str, amplitudes: Sequence[float]) -> np.ndarray:
     for a in np.asarray(amplitudes, dtype=float):
         v = np.zeros(sc.nvar, dtype=complex)
         v[j], v[sc.r + j] = a / 2, a / 2
-        mono = np.prod(np.where(flow.exps > 0, v ** flow.exps, 1.0), axis=-1)
+        mono = np.prod(np.where(flow.exps > 0, v**flow.exps, 1.0), axis=-1)
         s = complex(np.sum(flow.coef[keep] * mono[keep]))
         out.append(result.frequencies[j] + (s / (a / 2)).imag if a > 0 else result.frequencies[j])
     return np.array(out)
@@ -370,8 +404,12 @@ class RederivedFlow(_CartesianFixedPoints):
         keys: list[list[tuple[Any, ...]]] = [[] for _ in range(sc.r)]
         samples = []
         for lam in lams:
-            other = asymptotic(model.with_parameters(**{vary: float(lam)}), resonances=list(result.used),
-                               order=result.order, ordering=dict(result.ordering) or None)
+            other = asymptotic(
+                model.with_parameters(**{vary: float(lam)}),
+                resonances=list(result.used),
+                order=result.order,
+                ordering=dict(result.ordering) or None,
+            )
             o = other.scales
             if o.r != sc.r or len(o.relations) != len(sc.relations):
                 raise InputError(f"vary {vary!r}: the analysis changes structure inside the range")
@@ -430,7 +468,6 @@ class RederivedFlow(_CartesianFixedPoints):
     def dlam(self, x: np.ndarray, lam: float) -> np.ndarray:
         h = 1e-7 * max(1.0, abs(lam), self.hi - self.lo)
         return (self.F(x, lam + h) - self.F(x, lam - h)) / (2 * h)
-
 
 
 def _system(result: Any, vary: str, lo: float, hi: float) -> Any:

@@ -4,7 +4,6 @@ determinants of its characteristic polynomial det(sI − J) = s^n + c_1 s^(n−1
 from __future__ import annotations
 
 from dataclasses import dataclass
-
 from typing import Any
 
 import numpy as np

@@ -33,8 +33,17 @@ class Sweep:
     warnings: list[str] = field(default_factory=list)
 
 
-def sweep_task(model_id: str, parameters: dict[str, float], truncate: int | None, vary: str, values: list[float],
-               frequency: str, transient: float, measure: float, rtol: float = 1e-9) -> dict[str, Any]:
+def sweep_task(
+    model_id: str,
+    parameters: dict[str, float],
+    truncate: int | None,
+    vary: str,
+    values: list[float],
+    frequency: str,
+    transient: float,
+    measure: float,
+    rtol: float = 1e-9,
+) -> dict[str, Any]:
     """One sweep direction, as plain data (a task for an executor)."""
     from ..models import load_model
     from ..solve import simulate
@@ -42,8 +51,12 @@ def sweep_task(model_id: str, parameters: dict[str, float], truncate: int | None
     base = load_model(model_id, truncate=truncate, **parameters)
     y = base.default_initial_state()
     phase = 0.0
-    out: dict[str, Any] = {"values": list(values), "harmonic": {c: [] for c in base.coordinates},
-                           "peak": {c: [] for c in base.coordinates}, "warnings": []}
+    out: dict[str, Any] = {
+        "values": list(values),
+        "harmonic": {c: [] for c in base.coordinates},
+        "peak": {c: [] for c in base.coordinates},
+        "warnings": [],
+    }
     for v in values:
         model = base.with_parameters(**{vary: v})
         values_all = {**model.parameters, **model.derived}
@@ -53,11 +66,14 @@ def sweep_task(model_id: str, parameters: dict[str, float], truncate: int | None
         t_start = t0 + transient * period
         n = int(round(measure * SAMPLES_PER_PERIOD))
         grid = t_start + np.arange(n + 1) * (period / SAMPLES_PER_PERIOD)
-        run = simulate(model, t0=t0, t_end=float(grid[-1]), t_eval=np.concatenate([[t0], grid]), y0=y, rtol=rtol,
-                       atol=1e-12)
+        run = simulate(
+            model, t0=t0, t_end=float(grid[-1]), t_eval=np.concatenate([[t0], grid]), y0=y, rtol=rtol, atol=1e-12
+        )
         grid = grid[:-1]
         if not run.success or len(run) < n + 2:
-            out["warnings"].append(f"{vary} = {v:.6g}: the run diverged ({run.message}); restarted from the default state")
+            out["warnings"].append(
+                f"{vary} = {v:.6g}: the run diverged ({run.message}); restarted from the default state"
+            )
             for c in base.coordinates:
                 out["harmonic"][c].append(float("nan"))
                 out["peak"][c].append(float("nan"))
@@ -91,9 +107,18 @@ def measured_frequency(model: Any, vary: str) -> str:
     return next(iter(exc))
 
 
-def numerical_sweeps(model: Any, vary: str, values: Sequence[float], *, frequency: str | None = None,
-                     transient: float = 100.0, measure: float = 20.0, workers: int | None = None,
-                     scheduler: str | None = None, progress: Any = None) -> tuple[Sweep, Sweep]:
+def numerical_sweeps(
+    model: Any,
+    vary: str,
+    values: Sequence[float],
+    *,
+    frequency: str | None = None,
+    transient: float = 100.0,
+    measure: float = 20.0,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: Any = None,
+) -> tuple[Sweep, Sweep]:
     """Up- and down-sweeps of ``vary`` over ``values`` (two independent tasks)."""
     from .._errors import InputError
     from ._executors import run_tasks
@@ -106,14 +131,31 @@ def numerical_sweeps(model: Any, vary: str, values: Sequence[float], *, frequenc
     if frequency is None:
         frequency = measured_frequency(model, vary)
     up = sorted(vals)
-    tasks = [(model.id, dict(model.parameters), model.metadata.get("truncate"), vary, up, frequency, transient, measure),
-             (model.id, dict(model.parameters), model.metadata.get("truncate"), vary, up[::-1], frequency, transient,
-              measure)]
+    tasks = [
+        (model.id, dict(model.parameters), model.metadata.get("truncate"), vary, up, frequency, transient, measure),
+        (
+            model.id,
+            dict(model.parameters),
+            model.metadata.get("truncate"),
+            vary,
+            up[::-1],
+            frequency,
+            transient,
+            measure,
+        ),
+    ]
     results = run_tasks(sweep_task, tasks, workers=workers, scheduler=scheduler, progress=progress)
     sweeps = []
-    for direction, r, t in zip(("up", "down"), results, tasks):
+    for direction, r in zip(("up", "down"), results):
         if isinstance(r, Exception):
             raise InputError(f"the {direction}-sweep failed: {r}") from None
-        sweeps.append(Sweep(direction, np.array(r["values"]), {k: np.array(v) for k, v in r["harmonic"].items()},
-                            {k: np.array(v) for k, v in r["peak"].items()}, list(r["warnings"])))
+        sweeps.append(
+            Sweep(
+                direction,
+                np.array(r["values"]),
+                {k: np.array(v) for k, v in r["harmonic"].items()},
+                {k: np.array(v) for k, v in r["peak"].items()},
+                list(r["warnings"]),
+            )
+        )
     return sweeps[0], sweeps[1]

@@ -38,7 +38,9 @@ def check_port(host: str, port: int) -> None:
         try:
             s.bind((host, port))
         except OSError:
-            raise InputError(f"port {port} on {host} is in use; choose another with --port (0 picks a free one)") from None
+            raise InputError(
+                f"port {port} on {host} is in use; choose another with --port (0 picks a free one)"
+            ) from None
 
 
 @dataclass
@@ -60,8 +62,18 @@ class Viewer:
     ``asymptotic``, the multiple-scales approximation is shown as a translucent ghost (a replay
     shows the overlay it recorded)."""
 
-    def __init__(self, model: Model, *, host: str = "127.0.0.1", port: int = 8080, t_end: float | None = None,
-                 y0: Any = None, replay: Any = None, log: Any = None, asymptotic: bool = False) -> None:
+    def __init__(
+        self,
+        model: Model,
+        *,
+        host: str = "127.0.0.1",
+        port: int = 8080,
+        t_end: float | None = None,
+        y0: Any = None,
+        replay: Any = None,
+        log: Any = None,
+        asymptotic: bool = False,
+    ) -> None:
         import viser
 
         check_port(host, port)
@@ -113,16 +125,26 @@ class Viewer:
             run = self.replay
             spec = build_scene(model, t_end=float(run.t[-1]) if len(run) else 1.0)
             overlay = run.extra.get("overlay")
-            timeline = from_arrays(model, spec, run.t, run.y, generation,
-                                   overlay["q"] if overlay is not None and len(overlay["q"]) == len(run) else None)
+            timeline = from_arrays(
+                model,
+                spec,
+                run.t,
+                run.y,
+                generation,
+                overlay["q"] if overlay is not None and len(overlay["q"]) == len(run) else None,
+            )
         else:
             t_end = self.t_end_option or 3 * default_t_end(model)
             spec = build_scene(model, t_end=t_end)
             timeline = Timeline(model, spec, t_end, generation)
             y_start = model.default_initial_state() if y0 is None else y0
-            worker = threading.Thread(target=fill, args=(timeline, lambda: self.generation),
-                                      kwargs={"dt": 1.0 / FPS, "y0": y_start, "ghost": self.asymptotic},
-                                      name="pendviz-sim", daemon=True)
+            worker = threading.Thread(
+                target=fill,
+                args=(timeline, lambda: self.generation),
+                kwargs={"dt": 1.0 / FPS, "y0": y_start, "ghost": self.asymptotic},
+                name="pendviz-sim",
+                daemon=True,
+            )
         self.time = 0.0
         self._build_nodes(timeline)
         if worker is not None:
@@ -157,11 +179,19 @@ class Viewer:
             if spec.rotating:
                 rect = plane_rectangle(spec)
                 c = rect[:4].mean(axis=0)
-                scene.add_box("/world/plane/surface", color=(120, 160, 255), opacity=0.25, position=tuple(c),
-                              dimensions=(2 * spec.plane_half_size[0], 0.004 * spec.length, float(rect[0, 2] - rect[2, 2])))
-            path = scene.add_spline_catmull_rom("/world/plane/paths/pivot", points=spec.pivot_path
-                                                if len(spec.pivot_path) > 1 else np.repeat(spec.pivot_path, 2, axis=0),
-                                                thickness=0.004 * spec.length, color=(200, 200, 80))
+                scene.add_box(
+                    "/world/plane/surface",
+                    color=(120, 160, 255),
+                    opacity=0.25,
+                    position=tuple(c),
+                    dimensions=(2 * spec.plane_half_size[0], 0.004 * spec.length, float(rect[0, 2] - rect[2, 2])),
+                )
+            path = scene.add_spline_catmull_rom(
+                "/world/plane/paths/pivot",
+                points=spec.pivot_path if len(spec.pivot_path) > 1 else np.repeat(spec.pivot_path, 2, axis=0),
+                thickness=0.004 * spec.length,
+                color=(200, 200, 80),
+            )
             pivot = scene.add_frame("/world/plane/pivot", show_axes=False)
             scene.add_icosphere("/world/plane/pivot/marker", radius=0.03 * spec.length, color=(60, 60, 60))
             bodies = []
@@ -170,20 +200,42 @@ class Viewer:
                 for i, s in enumerate(body.shapes):
                     color = tuple(s.color[:3])
                     if s.kind == "box":
-                        scene.add_box(f"{body.path}/shape{i}", color=color, position=s.center,
-                                      dimensions=tuple(2 * h for h in s.half_sizes))
+                        scene.add_box(
+                            f"{body.path}/shape{i}",
+                            color=color,
+                            position=s.center,
+                            dimensions=tuple(2 * h for h in s.half_sizes),
+                        )
                     else:
                         scene.add_icosphere(f"{body.path}/shape{i}", radius=s.radius, color=color, position=s.center)
                 bodies.append(frame)
-            springs = [scene.add_spline_catmull_rom(s.path, points=np.zeros((2, 3)) + [[0, 0, 0], [0, 0, -1e-3]],
-                                                    thickness=0.006 * spec.length, color=(200, 200, 200))
-                       for s in spec.springs]
-            trail = scene.add_line_segments(f"/world/plane/trails/{spec.trail_body}", points=np.zeros((1, 2, 3)),
-                                            colors=(255, 120, 80), thickness=0.004 * spec.length)
-            loads = scene.add_line_segments("/world/plane/loads", points=np.zeros((max(1, len(spec.loads)), 2, 3)),
-                                            colors=(80, 200, 120), thickness=0.01 * spec.length)
-            dampers = [scene.add_line_segments(d.path, points=np.zeros((2, 2, 3)), colors=(120, 120, 140),
-                                               thickness=0.012 * spec.length) for d in spec.dampers]
+            springs = [
+                scene.add_spline_catmull_rom(
+                    s.path,
+                    points=np.zeros((2, 3)) + [[0, 0, 0], [0, 0, -1e-3]],
+                    thickness=0.006 * spec.length,
+                    color=(200, 200, 200),
+                )
+                for s in spec.springs
+            ]
+            trail = scene.add_line_segments(
+                f"/world/plane/trails/{spec.trail_body}",
+                points=np.zeros((1, 2, 3)),
+                colors=(255, 120, 80),
+                thickness=0.004 * spec.length,
+            )
+            loads = scene.add_line_segments(
+                "/world/plane/loads",
+                points=np.zeros((max(1, len(spec.loads)), 2, 3)),
+                colors=(80, 200, 120),
+                thickness=0.01 * spec.length,
+            )
+            dampers = [
+                scene.add_line_segments(
+                    d.path, points=np.zeros((2, 2, 3)), colors=(120, 120, 140), thickness=0.012 * spec.length
+                )
+                for d in spec.dampers
+            ]
             ghosts = []
             for body in spec.bodies:
                 gpath = ghost_path(body.path)
@@ -192,11 +244,17 @@ class Viewer:
                     color = tuple(ghost_color(s.color)[:3])
                     opacity = GHOST_ALPHA / 255
                     if s.kind == "box":
-                        scene.add_box(f"{gpath}/shape{i}", color=color, position=s.center, opacity=opacity,
-                                      dimensions=tuple(2 * h for h in s.half_sizes))
+                        scene.add_box(
+                            f"{gpath}/shape{i}",
+                            color=color,
+                            position=s.center,
+                            opacity=opacity,
+                            dimensions=tuple(2 * h for h in s.half_sizes),
+                        )
                     else:
-                        scene.add_icosphere(f"{gpath}/shape{i}", radius=s.radius, color=color, position=s.center,
-                                            opacity=opacity)
+                        scene.add_icosphere(
+                            f"{gpath}/shape{i}", radius=s.radius, color=color, position=s.center, opacity=opacity
+                        )
                 ghosts.append(frame)
             self._nodes = _Nodes(plane, pivot, bodies, springs, trail, loads, path, dampers, ghosts)
             self._apply_toggles()
@@ -270,8 +328,10 @@ class Viewer:
             self.show_path = gui.add_checkbox("Pivot path", initial_value=True)
             self.show_loads = gui.add_checkbox("Excitation arrows", initial_value=True)
             self.show_ghost = gui.add_checkbox(
-                "Asymptotic ghost", initial_value=self.asymptotic,
-                hint="the multiple-scales approximation from the same initial state, as translucent bodies")
+                "Asymptotic ghost",
+                initial_value=self.asymptotic,
+                hint="the multiple-scales approximation from the same initial state, as translucent bodies",
+            )
         with gui.add_folder("Camera"):
             self.camera_buttons = gui.add_button_group("View", options=("front", "side", "top", "follow"))
         self.record_button = gui.add_button("Record to recordings/")
@@ -352,12 +412,19 @@ class Viewer:
         self.param_inputs, self.state_inputs = {}, {}
         with self.params_folder:
             for name, info in m.parameter_info.items():
-                h = gui.add_number(name, initial_value=m.parameters[name], step=1e-9, hint=f"{info.description} [{info.unit}]; "
-                                   f"allowed {info.allowed()}; {info.provenance}")
+                h = gui.add_number(
+                    name,
+                    initial_value=m.parameters[name],
+                    step=1e-9,
+                    hint=f"{info.description} [{info.unit}]; allowed {info.allowed()}; {info.provenance}",
+                )
                 h.on_update(self._validator(name))
                 self.param_inputs[name] = h
-            y0 = m.default_initial_state() if self.replay is None and self.y0 is None else (
-                self.replay.y[0] if self.replay is not None and len(self.replay) else m.default_initial_state())
+            y0 = (
+                m.default_initial_state()
+                if self.replay is None and self.y0 is None
+                else (self.replay.y[0] if self.replay is not None and len(self.replay) else m.default_initial_state())
+            )
             for name, value in zip(m.state_names, y0):
                 self.state_inputs[name] = gui.add_number(f"initial {name}", initial_value=float(value), step=1e-9)
             self.rerun_button = gui.add_button("Re-run")
@@ -365,15 +432,22 @@ class Viewer:
         if self.plot is not None:
             self.plot.remove()
         colors = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd")
-        series = [{"label": "t"}] + [{"label": c, "stroke": color, "width": 1.5} for c, color in zip(m.coordinates, colors)]
+        series = [{"label": "t"}] + [
+            {"label": c, "stroke": color, "width": 1.5} for c, color in zip(m.coordinates, colors)
+        ]
         self._plot_overlay = bool(self.asymptotic)
         if self._plot_overlay:
-            series += [{"label": f"{c} (asymptotic)", "stroke": color, "width": 1.0, "dash": [6, 4]}
-                       for c, color in zip(m.coordinates, colors)]
+            series += [
+                {"label": f"{c} (asymptotic)", "stroke": color, "width": 1.0, "dash": [6, 4]}
+                for c, color in zip(m.coordinates, colors)
+            ]
         width = len(series) - 1
-        self.plot = gui.add_uplot(data=tuple(np.zeros(2) for _ in range(width + 1)), series=tuple(series),
-                                  title="coordinates (last 10 time units)" + (", dashed: asymptotic" if self._plot_overlay
-                                                                              else ""), aspect=1.6)
+        self.plot = gui.add_uplot(
+            data=tuple(np.zeros(2) for _ in range(width + 1)),
+            series=tuple(series),
+            title="coordinates (last 10 time units)" + (", dashed: asymptotic" if self._plot_overlay else ""),
+            aspect=1.6,
+        )
 
     def _validator(self, name: str) -> Any:
         def check(event: Any) -> None:
@@ -382,6 +456,7 @@ class Viewer:
                 info.check(self.param_inputs[name].value)
             except InputError as e:
                 self._notify(event.client, "Invalid value", str(e))
+
         return check
 
     def _notify(self, client: Any, title: str, body: str) -> None:
@@ -406,7 +481,9 @@ class Viewer:
         if view == "follow":
             self._follow.add(client.client_id)
             return
-        position = {"front": (0.0, -2.5 * L, -0.5 * L), "side": (2.5 * L, 0.0, -0.5 * L), "top": (0.0, 0.0, 2.5 * L)}[view]
+        position = {"front": (0.0, -2.5 * L, -0.5 * L), "side": (2.5 * L, 0.0, -0.5 * L), "top": (0.0, 0.0, 2.5 * L)}[
+            view
+        ]
         with client.atomic():
             client.camera.position = position
             client.camera.look_at = (0.0, 0.0, -0.5 * L)

@@ -96,8 +96,10 @@ class Timeline:
         with self.lock:
             if not any(g is not None for g in self.ghost_q):
                 return None
-            parts = [self.ghost_q[c][lo:hi] if self.ghost_q[c] is not None else np.full((hi - lo, self.model.n), np.nan)
-                     for c, lo, hi in self._window(time, span)]
+            parts = [
+                self.ghost_q[c][lo:hi] if self.ghost_q[c] is not None else np.full((hi - lo, self.model.n), np.nan)
+                for c, lo, hi in self._window(time, span)
+            ]
         return np.concatenate(parts) if parts else np.zeros((0, self.model.n))
 
     def recent(self, time: float, span: float, body: int | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -106,14 +108,16 @@ class Timeline:
         with self.lock:
             window = self._window(time, span)
             ts = [self.t[c][lo:hi] for c, lo, hi in window]
-            vs = [self.frames[c].body_pos[body][lo:hi] if body is not None else self.y[c][lo:hi] for c, lo, hi in window]
+            vs = [
+                self.frames[c].body_pos[body][lo:hi] if body is not None else self.y[c][lo:hi] for c, lo, hi in window
+            ]
         if not ts:
             width = 3 if body is not None else self.model.state_size
             return np.zeros(0), np.zeros((0, width))
         return np.concatenate(ts), np.concatenate(vs)
 
-def fill(timeline: Timeline, current: Any, *, dt: float, y0: Any, method: str = "DOP853",
-         ghost: bool = False) -> None:
+
+def fill(timeline: Timeline, current: Any, *, dt: float, y0: Any, method: str = "DOP853", ghost: bool = False) -> None:
     """Integrate into ``timeline`` chunk by chunk until done or ``current()`` names another run.
     The first chunk is small so that the first frame shows at once. With ``ghost``, the
     multiple-scales approximation from the same state is computed alongside (its frames are the
@@ -141,8 +145,9 @@ def fill(timeline: Timeline, current: Any, *, dt: float, y0: Any, method: str = 
         timeline.done = True
 
 
-def from_arrays(model: Model, spec: SceneSpec, t: np.ndarray, y: np.ndarray, generation: int,
-                ghost_q: np.ndarray | None = None) -> Timeline:
+def from_arrays(
+    model: Model, spec: SceneSpec, t: np.ndarray, y: np.ndarray, generation: int, ghost_q: np.ndarray | None = None
+) -> Timeline:
     """A complete timeline from given samples (a replayed recording), with the recorded overlay's
     coordinates ``ghost_q`` as the ghost."""
     tl = Timeline(model, spec, float(t[-1]) if t.size else 0.0, generation)
