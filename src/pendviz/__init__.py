@@ -6,8 +6,7 @@
 """
 
 from . import replay as replay  # noqa: E402  (reads recordings; imports rerun/mcap lazily)
-from ._errors import InputError as InputError
-from ._version import __version__ as __version__
+from .errors import InputError as InputError
 from .mechanics import ModelDefinition as ModelDefinition
 from .models import Linearization as Linearization
 from .models import Model as Model
@@ -19,6 +18,7 @@ from .solve import Trajectory as Trajectory
 from .solve import integrate as integrate
 from .solve import simulate as simulate
 from .solve import simulate_batch as simulate_batch
+from .version import __version__ as __version__
 
 _LAZY = {
     "asymptotic": ("asymptotics", "asymptotic"),

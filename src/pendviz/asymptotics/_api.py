@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import InputError
+from ..errors import InputError
 from ..models import Model
 from ..solve import Trajectory
 from ._approximate import Reconstruction
@@ -51,7 +51,7 @@ PAPER_ORDERINGS: dict[str, tuple[dict[str, int], list[str], str]] = {
         ["P1 ≈ ω[psi1]", "P2 ≈ ω[psi2]", "P3 ≈ ω[psi3]"],
         "seed 000 eq (14): B, N, M, S and the damping groups of order ε, the moments of order ε³, "
         "about the uncoupled frequencies 1, ω, ϖ (k23 = N₁M₂/N₂ is the 2–3 coupling)",
-    ),
+    )
 }
 """Orderings printed in the seed papers: weights, the resonances they treat, and where they come from."""
 
@@ -639,7 +639,7 @@ def _cache_key(model: Model, order: int, weights: Mapping[str, int], vectors: Se
 
 
 def _cache_path(key: str) -> Any:
-    from ..mechanics._build import cache_dir
+    from ..mechanics import cache_dir
 
     return cache_dir() / "asymptotic" / f"{key}.pkl"
 

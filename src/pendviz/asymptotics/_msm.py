@@ -279,7 +279,7 @@ def multiple_scales(
                     if msg not in warnings:
                         warnings.append(msg)
                 if abs(den) <= 1e-12 * omegas[j] ** 2:
-                    from .._errors import InputError
+                    from ..errors import InputError
 
                     sign = 1 if w > 0 else -1
                     text = relation_text(list(sign * nu_arr - ej), names)

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import InputError
+from ..errors import InputError
 
 
 @dataclass
@@ -62,7 +62,7 @@ def bifurcation(
     if vary not in model.parameters:
         raise InputError(f"vary {vary!r} is not a parameter of {model.id}; allowed: {', '.join(model.parameters)}")
     if frequency is None:
-        from ..steady._sweep import measured_frequency
+        from ..steady import measured_frequency
 
         frequency = measured_frequency(model, vary)
     vals = [float(v) for v in values]

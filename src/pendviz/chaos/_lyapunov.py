@@ -15,7 +15,10 @@ from typing import Any
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .._errors import InputError
+from ..asymptotics import excitation_frequencies
+from ..errors import InputError
+from ..models import Model
+from ..solve import jacobian, simulate, variational_stepper
 
 
 @dataclass(frozen=True)
@@ -42,7 +45,7 @@ class Lyapunov:
 
 
 def lyapunov(
-    model: Any,
+    model: Model,
     *,
     t_end: float,
     y0: Any = None,
@@ -65,15 +68,11 @@ def lyapunov(
     if not (math.isfinite(t_end) and t_end > 0):
         raise InputError(f"t_end={t_end!r} is out of range; allowed: > 0")
     if renormalize is None:
-        from ..asymptotics import excitation_frequencies
-
         w = np.concatenate([model.natural_frequencies(), list(excitation_frequencies(model).values())])
         w = w[w > 0]
         renormalize = float(2 * math.pi / w.max()) if w.size else 1.0
     y = model.default_initial_state() if y0 is None else np.asarray(y0, dtype=float)
     if t_transient > 0:
-        from ..solve import simulate
-
         run = simulate(model, t_end=t_transient, y0=y, dt=t_transient, rtol=rtol, atol=atol)
         if not run.success:
             raise InputError(f"the transient run diverged: {run.message}")
@@ -84,15 +83,9 @@ def lyapunov(
     def rhs(t: float, z: np.ndarray) -> np.ndarray:
         yy = z[:n]
         Phi = z[n:].reshape(n, count)
-        return np.concatenate([model.rhs(t, yy), (model.jacobian(t, yy) @ Phi).ravel()])
+        return np.concatenate([model.rhs(t, yy), (jacobian(model, t, yy) @ Phi).ravel()])
 
-    from ..solve import _compiled
-
-    compiled = None
-    if _compiled.available():
-        k = _compiled.kernels(model)
-        if getattr(k, "jac", None) is not None:
-            compiled, p = k, _compiled.parameters(model)
+    compiled = variational_stepper(model)
     t = t_transient
     t_stop = t_transient + t_end
     sums = np.zeros(count)
@@ -103,7 +96,7 @@ def lyapunov(
             y = np.array(y, dtype=float)
             Phi = np.ascontiguousarray(Q, dtype=float)
             m = max(1, int(round(steps * (t_next - t) / renormalize)))
-            if not compiled.variational_rk4(t, y, Phi, (t_next - t) / m, m, p):
+            if not compiled(t, y, Phi, (t_next - t) / m, m):
                 raise InputError(f"the run diverged before t = {t_next:.6g}")
             Z = Phi
         else:

@@ -12,7 +12,7 @@ from typing import Any
 
 import typer
 
-from .._errors import InputError, unknown
+from ..errors import InputError, unknown
 
 EXIT_BAD_INPUT = 2
 SET_OPTION = typer.Option(None, "--set", help="Parameter override name=value (repeatable).")

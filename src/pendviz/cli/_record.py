@@ -10,6 +10,7 @@ import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
 from ..models import load_model
+from ..replay import contents
 from ..solve import FAILED, INTERRUPTED
 from ._common import (
     ATOL_OPTION,
@@ -186,10 +187,4 @@ def replay_command(
 
 
 def _contents(file: Path) -> dict[str, int]:
-    if file.suffix.lower() == ".mcap":
-        from ..replay._mcap import read_mcap
-
-        return dict(sorted(read_mcap(file)[3].items()))
-    from ..replay._rrd import read_rrd
-
-    return dict(sorted(read_rrd(file)[3].items()))
+    return dict(sorted(contents(file).items()))

@@ -40,8 +40,7 @@ def serve_command(
       pendviz serve --replay recordings/trbp.mcap
       pendviz serve elastic-pendulum --asymptotic
     """
-    from ..viewer import Viewer
-    from ..viewer._app import warn_public
+    from ..viewer import Viewer, warn_public
 
     with user_errors():
         run = None
@@ -61,9 +60,7 @@ def serve_command(
         warn_public(host)
         ghost = asymptotic or bool(run is not None and run.extra.get("overlay"))
         viewer = Viewer(m, host=host, port=port, t_end=t_end, y0=y0, replay=run, asymptotic=ghost)
-    typer.echo(
-        f"pendviz viewer at {viewer.url} (Ctrl-C stops)",
-    )
+    typer.echo(f"pendviz viewer at {viewer.url} (Ctrl-C stops)")
     stopped = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stopped.set())
     try:

@@ -11,8 +11,7 @@ import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
 from ..models import load_model
-from ..solve import FAILED, INTERRUPTED, integrate, trajectory_from_chunks
-from ..solve._trajectory import Trajectory
+from ..solve import FAILED, INTERRUPTED, Trajectory, integrate, trajectory_from_chunks
 from ._common import (
     ATOL_OPTION,
     EXIT_RUN_FAILED,

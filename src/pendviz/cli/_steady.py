@@ -167,11 +167,11 @@ def frequency_response_command(
 
         write_atomic(csv_out, write_csv)
     if rrd_out is not None:
-        from ..sinks._curves import write_response_rrd
+        from ..sinks import write_response_rrd
 
         write_atomic(rrd_out, lambda tmp: write_response_rrd(tmp, curve, res.mode_names, sweeps, doc))
     if png_out is not None:
-        from ..steady._plot import response_png
+        from ..plots import response_png
 
         write_atomic(
             png_out, lambda tmp: response_png(tmp, curve, res.mode_names, sweeps, f"{m.id}: response to {vary}")

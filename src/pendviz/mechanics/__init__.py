@@ -23,6 +23,9 @@ from ._paths import Ellipse as Ellipse
 from ._paths import Fixed as Fixed
 from ._paths import HarmonicLine as HarmonicLine
 from ._paths import Lissajous as Lissajous
+from ._vector_math import TRIG_WIDTH as TRIG_WIDTH
+from ._vector_math import vcos4 as vcos4
+from ._vector_math import vsin4 as vsin4
 
 
 def __getattr__(name: str) -> Any:

@@ -267,11 +267,7 @@ def _adjugate_solve(a: list[list[str]], b: list[str]) -> list[str]:
 
 
 def _function(
-    name: str,
-    arguments: Sequence[tuple[str, Sequence[sp.Symbol]]],
-    outputs: Sequence[Any],
-    *,
-    solve: int = 0,
+    name: str, arguments: Sequence[tuple[str, Sequence[sp.Symbol]]], outputs: Sequence[Any], *, solve: int = 0
 ) -> str:
     """Source of ``def name(<arguments>)`` returning ``outputs`` (with CSE). With ``solve = n``,
     ``outputs`` are an n×n matrix (row-major) and an n-vector and the function returns the

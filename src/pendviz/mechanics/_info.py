@@ -6,24 +6,13 @@ import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-from .._errors import InputError
+from ..errors import InputError
 
 PROVENANCES = ("printed", "garbled", "assumed", "derived")
 """Where a default comes from: printed in the paper, read from garbled text, assumed by pendviz
 (never printed), or derived from other values."""
 
-ROLES = (
-    "inertia",
-    "geometry",
-    "stiffness",
-    "damping",
-    "forcing",
-    "frequency",
-    "pivot",
-    "frame",
-    "gravity",
-    "other",
-)
+ROLES = ("inertia", "geometry", "stiffness", "damping", "forcing", "frequency", "pivot", "frame", "gravity", "other")
 """What a parameter does; ``forcing`` and ``pivot`` amplitudes are zeroed by ``Model.unforced()``,
 ``damping`` coefficients by ``Model.undamped()``."""
 

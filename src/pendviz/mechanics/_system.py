@@ -17,14 +17,8 @@ from typing import Any
 import sympy as sp
 from sympy.physics import mechanics as me
 
-from .._errors import InputError
-from ._info import (
-    BodyInfo,
-    CoordinateInfo,
-    ExcitationInfo,
-    ParameterInfo,
-    SpringInfo,
-)
+from ..errors import InputError
+from ._info import BodyInfo, CoordinateInfo, ExcitationInfo, ParameterInfo, SpringInfo
 from ._paths import Fixed, PivotPath
 
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 from math import cos, sin
 
 WIDTH = 4
+TRIG_WIDTH = WIDTH  # the public name
 """Arguments per call; generated code pads the last call with 0.0."""
 
 

@@ -2,6 +2,7 @@
 
 from ._model import Linearization as Linearization
 from ._model import Model as Model
+from ._model import check_finite_state as check_finite_state
 from ._registry import build_model as build_model
 from ._registry import definition as definition
 from ._registry import load_model as load_model

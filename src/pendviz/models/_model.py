@@ -7,12 +7,14 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .._errors import InputError
+from ..errors import InputError
 from ..mechanics import Compiled, CoordinateInfo, ExcitationInfo, ModelDefinition, ParameterInfo
+from ._binding import checked_values
 
 
 @dataclass(frozen=True)
@@ -32,9 +34,24 @@ class Linearization:
 
 
 class Model:
-    """A system with numeric parameter values. Build with :func:`pendviz.load_model`."""
+    """A system with numeric parameter values. Build with :func:`pendviz.load_model`, or from
+    any definition with :meth:`Model.bind`."""
+
+    @classmethod
+    def bind(
+        cls,
+        definition: ModelDefinition,
+        compiled: Compiled,
+        values: Mapping[str, Any],
+        *,
+        base: Mapping[str, float] | None = None,
+    ) -> Model:
+        """The model with ``values`` checked against each parameter's range (aliases resolved);
+        raises :class:`InputError` naming the first bad name or value."""
+        return cls(definition, compiled, checked_values(definition, compiled, values))
 
     def __init__(self, definition: ModelDefinition, compiled: Compiled, values: Mapping[str, float]):
+        """Bind ``values`` (every parameter, unchecked: use :meth:`bind` for user input)."""
         self._definition = definition
         self._compiled = compiled
         meta = compiled.meta
@@ -95,16 +112,11 @@ class Model:
 
     def with_parameters(self, **overrides: Any) -> Model:
         """A copy with some parameters changed (validated like :func:`load_model`)."""
-        from ._registry import _bind
-
-        return _bind(self._definition, self._compiled, {**self.parameters, **overrides}, base=self.parameters)
+        return Model.bind(self._definition, self._compiled, {**self.parameters, **overrides})
 
     def _zeroed(self, roles: tuple[str, ...], extra: tuple[str, ...] = ()) -> Model:
         zero = {n: 0.0 for n, p in self.parameter_info.items() if p.role in roles or n in extra}
-        values = {**self.parameters, **zero}
-        from ._registry import _bind_unchecked
-
-        return _bind_unchecked(self._definition, self._compiled, values)
+        return Model(self._definition, self._compiled, {**self.parameters, **zero})
 
     def unforced(self) -> Model:
         """The same system with every excitation amplitude and the pivot motion set to zero."""
@@ -117,7 +129,37 @@ class Model:
     # --- equations ------------------------------------------------------------------------
     @property
     def state_size(self) -> int:
+        """Length of the state vector (see :attr:`state_names`)."""
         return len(self.state_names)
+
+    @property
+    def parameter_values(self) -> tuple[float, ...]:
+        """The generated code's parameter tuple: every parameter (order of
+        :attr:`parameter_info`), then the derived values (order of ``metadata["derived"]``)."""
+        return self._p
+
+    @property
+    def kernel_path(self) -> Path:
+        """The generated kernel source (``rhs_into``, ``jac_into``, ``parameter_terms``) in the
+        derivation cache, from which ``pendviz.solve`` assembles the compiled integrators."""
+        return self._compiled.kernel_path
+
+    @property
+    def junction_direction(self) -> np.ndarray:
+        """Massless junction: the unit direction n in q along which the junction moves (its
+        equation is n·f = 0)."""
+        self._require_junction()
+        return self._n_vec.copy()
+
+    @property
+    def junction_rate_basis(self) -> np.ndarray:
+        """Massless junction: G (n × k), q' = G u + λ n for the reduced rates u of the state."""
+        self._require_junction()
+        return self._G.copy()
+
+    def _require_junction(self) -> None:
+        if not self.massless_junction:
+            raise TypeError(f"model {self.id!r} has no massless junction")
 
     def mass_matrix(self, t: float, q: Any) -> np.ndarray:
         """M(q, t) of Lagrange's equations M q'' = f."""
@@ -154,15 +196,10 @@ class Model:
         return self._junction_rhs(float(t), y)
 
     def jacobian(self, t: float, y: Any) -> np.ndarray:
-        """∂(dy/dt)/∂y at state y: the generated analytic Jacobian (compiled when numba is there),
-        else central differences of :meth:`rhs` (massless junction)."""
-        from ..solve import _compiled
-
-        if _compiled.available():
-            J = _compiled.jacobian(self, t, y)
-            if J is not None:
-                return J
-        elif not self.massless_junction:
+        """∂(dy/dt)/∂y at state y: the generated analytic Jacobian evaluated in Python, else
+        central differences of :meth:`rhs` (massless junction). ``pendviz.solve.jacobian`` is
+        the compiled evaluation of the same kernel."""
+        if not self.massless_junction:
             namespace = self._python_kernels()
             J = np.empty((self.state_size, self.state_size))
             p = np.array(self._p + namespace["parameter_terms"](self._p))

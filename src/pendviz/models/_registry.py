@@ -5,7 +5,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from .._errors import InputError, unknown
+from ..errors import InputError, unknown
 from ..mechanics import Compiled, ModelDefinition, build
 from ._model import Model
 
@@ -99,32 +99,4 @@ def build_model(defn: ModelDefinition, **overrides: Any) -> Model:
     """A :class:`Model` from any definition (built-in or your own), with parameter overrides."""
     c = compiled(defn)
     defaults = {p.name: p.default for p in c.parameters}
-    return _bind(defn, c, {**defaults, **overrides}, base=defaults)
-
-
-def _bind(defn: ModelDefinition, c: Compiled, values: dict[str, Any], *, base: dict[str, float]) -> Model:
-    info = {p.name: p for p in c.parameters}
-    allowed = set(info) | set(defn.aliases)
-    for name in values:
-        if name not in allowed:
-            raise unknown(f"parameter of {defn.id}", name, allowed)
-    checked: dict[str, Any] = {}
-    for name, value in values.items():
-        if name in info:
-            checked[name] = info[name].check(value)
-        else:
-            checked[name] = value
-    given = {k: v for k, v in checked.items() if k in defn.aliases}
-    plain = {k: v for k, v in checked.items() if k in info}
-    if defn.resolve is not None:
-        plain = defn.resolve(given, plain)
-        for name, value in plain.items():
-            info[name].check(value)
-    return Model(defn, c, plain)
-
-
-def _bind_unchecked(defn: ModelDefinition, c: Compiled, values: dict[str, float]) -> Model:
-    return Model(defn, c, values)
-
-
-__all__ = ["models", "load_model", "build_model", "definition", "InputError"]
+    return Model.bind(defn, c, {**defaults, **overrides})

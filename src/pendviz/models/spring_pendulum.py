@@ -13,7 +13,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from .._errors import InputError
+from ..errors import InputError
 from ..mechanics import ModelDefinition
 
 _ERRATA = [

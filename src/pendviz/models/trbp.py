@@ -16,7 +16,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from .._errors import InputError
+from ..errors import InputError
 from ..mechanics import ModelDefinition
 
 DISPLAY_LENGTHS = (1.0, 0.8, 0.6)

@@ -2,10 +2,10 @@
 numerical, modulation amplitudes and phases, phase planes, 3D (t, q, q') curves, Poincaré maps and
 response curves. A figure only draws arrays it is given."""
 
-from ..steady._plot import response_png as response_png
 from ._figures import compare as compare
 from ._figures import curves_3d as curves_3d
 from ._figures import modulation as modulation
 from ._figures import phase_planes as phase_planes
 from ._figures import poincare as poincare
 from ._figures import time_histories as time_histories
+from ._response import response_png as response_png

@@ -14,13 +14,12 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import InputError
-from .._version import __version__
-from ..models import Model
-from ..models._model import check_finite_state
+from ..errors import InputError
+from ..models import Model, check_finite_state
 from ..scene import build_scene, compute_frames
 from ..sinks import McapSink, OverlayPiece, Piece, RerunSink, RunInfo
 from ..solve import FAILED, INTERRUPTED, SUCCESS, integrate
+from ..version import __version__
 
 CHUNK_SAMPLES = 4096
 """Samples integrated and written per chunk: each sink call costs ≈ 0.1 ms per entity whatever its

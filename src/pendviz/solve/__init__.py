@@ -2,15 +2,17 @@
 
 from ._batch import Batch as Batch
 from ._batch import simulate_batch as simulate_batch
+from ._compiled import jacobian as jacobian
+from ._compiled import variational_stepper as variational_stepper
 from ._sections import section as section
 from ._sections import stroboscopic as stroboscopic
 from ._simulate import BACKENDS as BACKENDS
 from ._simulate import METHODS as METHODS
-from ._simulate import Chunk as Chunk
 from ._simulate import integrate as integrate
 from ._simulate import simulate as simulate
 from ._simulate import trajectory_from_chunks as trajectory_from_chunks
 from ._trajectory import FAILED as FAILED
 from ._trajectory import INTERRUPTED as INTERRUPTED
 from ._trajectory import SUCCESS as SUCCESS
+from ._trajectory import Chunk as Chunk
 from ._trajectory import Trajectory as Trajectory

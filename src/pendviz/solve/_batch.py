@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import InputError
+from ..errors import InputError
 from ..models import Model
 from ._simulate import BLOWUP, _grid, _use_compiled, simulate
 from ._trajectory import FAILED, SUCCESS

@@ -11,7 +11,8 @@ import importlib.util
 import math
 import os
 import sys
-from collections.abc import Iterator
+import weakref
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -19,10 +20,11 @@ from typing import Any
 import numpy as np
 
 from ..models import Model
-from ._trajectory import FAILED, INTERRUPTED, SUCCESS
+from ._trajectory import FAILED, INTERRUPTED, SUCCESS, Chunk
 
 _TEMPLATE = Path(__file__).with_name("_kernel_template.py")
 _MODULES: dict[str, ModuleType] = {}
+_PARAMETERS: weakref.WeakKeyDictionary[Model, np.ndarray] = weakref.WeakKeyDictionary()
 
 
 def available() -> bool:
@@ -45,7 +47,7 @@ def kernels(model: Model, algebraic: bool | None = None) -> ModuleType:
     """The compiled kernel module of ``model`` (compiled on first use, cached on disk). A
     massless-junction model gets the damped-only right-hand side unless its junction is algebraic
     (``algebraic`` overrides the model's own: a batch over parameters that undamp it)."""
-    base = model._compiled.kernel_path
+    base = model.kernel_path
     variant = ""
     if model.massless_junction:
         base = base.with_name(base.stem + "_junction.py")
@@ -91,11 +93,10 @@ def _template_digest() -> str:
 def parameters(model: Model) -> np.ndarray:
     """The kernels' parameter array: the model's parameters, then their parameter-only terms
     (evaluated once per model: ``jacobian`` is called at every point of a continuation)."""
-    cached = model.__dict__.get("_kernel_parameters")
+    cached = _PARAMETERS.get(model)
     if cached is None:
-        cached = model.__dict__["_kernel_parameters"] = np.array(
-            model._p + kernels(model).parameter_terms(model._p), dtype=float
-        )
+        values = model.parameter_values
+        cached = _PARAMETERS[model] = np.array(values + kernels(model).parameter_terms(values), dtype=float)
     return cached
 
 
@@ -106,7 +107,7 @@ def rhs(model: Model, t: float, y: Any) -> np.ndarray:
     return out
 
 
-def jacobian(model: Model, t: float, y: Any) -> np.ndarray | None:
+def kernel_jacobian(model: Model, t: float, y: Any) -> np.ndarray | None:
     """The compiled Jacobian ∂(dy/dt)/∂y at one state, or None where no kernel exists."""
     k = kernels(model)
     if k.jac is None:
@@ -114,6 +115,35 @@ def jacobian(model: Model, t: float, y: Any) -> np.ndarray | None:
     out = np.empty((model.state_size, model.state_size))
     k.jac(float(t), np.asarray(y, dtype=float), parameters(model), out)
     return out
+
+
+def jacobian(model: Model, t: float, y: Any) -> np.ndarray:
+    """∂(dy/dt)/∂y at state ``y`` and time ``t``: the generated analytic Jacobian, compiled where
+    numba is there (else :meth:`Model.jacobian`: the same kernel in Python, or central
+    differences for a massless junction)."""
+    if available():
+        J = kernel_jacobian(model, t, y)
+        if J is not None:
+            return J
+    return model.jacobian(t, y)
+
+
+def variational_stepper(model: Model) -> Callable[[float, np.ndarray, np.ndarray, float, int], bool] | None:
+    """The compiled fixed-step RK4 of the state and its variational equations, or None without
+    numba or a kernel Jacobian: ``step(t, y, Phi, h, m)`` advances y (state size,) and Phi
+    (state size × k, C order) in place by ``m`` steps of size ``h`` and says whether every state
+    stayed finite."""
+    if not available():
+        return None
+    k = kernels(model)
+    if getattr(k, "jac", None) is None:
+        return None
+    p = parameters(model)
+
+    def step(t: float, y: np.ndarray, Phi: np.ndarray, h: float, m: int) -> bool:
+        return bool(k.variational_rk4(t, y, Phi, h, m, p))
+
+    return step
 
 
 def dop853_chunks(
@@ -130,8 +160,6 @@ def dop853_chunks(
     method: str = "DOP853",
 ) -> Iterator[Any]:
     """Adaptive compiled integration (DOP853 or RK45) in chunks of ``chunk_size`` samples."""
-    from ._simulate import Chunk
-
     k = kernels(model)
     run, order = (k.dop853_run, 7) if method == "DOP853" else (k.rk45_run, 4)
     p = parameters(model)
@@ -178,8 +206,6 @@ def dop853_chunks(
 def rk4_chunks(
     model: Model, y0: np.ndarray, t0: float, t_end: float, dt: float, blowup: float, chunk_size: int
 ) -> Iterator[Any]:
-    from ._simulate import Chunk
-
     k = kernels(model)
     p = parameters(model)
     n = model.state_size

@@ -6,9 +6,8 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import InputError, unknown
-from ..models import Model
-from ..models._model import check_finite_state
+from ..errors import InputError, unknown
+from ..models import Model, check_finite_state
 from ._simulate import BLOWUP, _positive, simulate
 from ._trajectory import FAILED, SUCCESS, Trajectory
 

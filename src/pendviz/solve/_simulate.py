@@ -4,35 +4,24 @@ classical Runge-Kutta method."""
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from .._errors import InputError
-from ..models import Model
-from ..models._model import check_finite_state
-from ._trajectory import FAILED, INTERRUPTED, SUCCESS, Trajectory
+from ..errors import InputError
+from ..models import Model, check_finite_state
+from . import _compiled
+from ._compiled import jacobian
+from ._trajectory import FAILED, INTERRUPTED, SUCCESS, Chunk, Trajectory
 
 METHODS = ("DOP853", "RK45", "Radau", "LSODA", "rk4")
 """Integration methods: scipy's adaptive ones and fixed-step classical RK4 (needs ``dt``)."""
 
 BLOWUP = 1e12
 """A state component beyond this magnitude counts as divergence."""
-
-
-@dataclass(frozen=True)
-class Chunk:
-    """A piece of a run: samples ``t`` (N,) and ``y`` (N, state size); ``status`` and
-    ``message`` are set on the last chunk."""
-
-    t: np.ndarray
-    y: np.ndarray
-    nfev: int
-    status: int | None = None
-    message: str = ""
 
 
 def _positive(name: str, value: Any) -> float:
@@ -73,8 +62,6 @@ method and model allow it."""
 
 
 def _use_compiled(model: Model, method: str, backend: str) -> bool:
-    from . import _compiled
-
     if backend not in BACKENDS:
         raise InputError(f"unknown backend {backend!r}; allowed: {', '.join(BACKENDS)}")
     if backend == "python":
@@ -122,8 +109,6 @@ def integrate(
     y = model.project_state(t0, y)
     grid = _grid(t0, t_end, t_eval, dt, method)
     if _use_compiled(model, method, backend):
-        from . import _compiled
-
         if method == "rk4":
             stream = _compiled.rk4_chunks(model, y, t0, t_end, float(dt), BLOWUP, chunk_size)  # type: ignore[arg-type]
         else:
@@ -210,7 +195,7 @@ def _adaptive(
     buffer = _Buffer(model, chunk_size)
     options: dict[str, Any] = {}
     if method in ("Radau", "LSODA"):
-        options["jac"] = model.jacobian  # analytic (generated) Jacobian for the implicit methods
+        options["jac"] = functools.partial(jacobian, model)  # analytic (generated) Jacobian for the implicit methods
     solver = solver_class(fun, t0, y0, t_end, rtol=rtol, atol=atol, max_step=max_step, **options)
     next_index = 0
     if grid is None or grid[0] == t0:

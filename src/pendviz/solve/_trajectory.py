@@ -58,3 +58,15 @@ class Trajectory:
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """A piece of a run: samples ``t`` (N,) and ``y`` (N, state size); ``status`` and
+    ``message`` are set on the last chunk."""
+
+    t: np.ndarray
+    y: np.ndarray
+    nfev: int
+    status: int | None = None
+    message: str = ""

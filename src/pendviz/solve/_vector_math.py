@@ -12,7 +12,8 @@ import os
 import platform
 from typing import Any
 
-from ..mechanics._vector_math import WIDTH, vcos4, vsin4
+from ..mechanics import TRIG_WIDTH as WIDTH
+from ..mechanics import vcos4, vsin4
 
 _SYMBOLS = {vsin4: "_ZGVdN4v_sin", vcos4: "_ZGVdN4v_cos"}
 

@@ -12,5 +12,6 @@ from ._stability import Stability as Stability
 from ._stability import hurwitz_determinants as hurwitz_determinants
 from ._stability import stability as stability
 from ._sweep import Sweep as Sweep
+from ._sweep import measured_frequency as measured_frequency
 from ._sweep import numerical_sweeps as numerical_sweeps
 from ._sweep import sweep_task as sweep_task

@@ -10,7 +10,7 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any
 
-from .._errors import InputError
+from ..errors import InputError
 
 
 def default_workers() -> int:

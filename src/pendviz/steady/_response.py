@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import InputError
+from ..errors import InputError
 from ._continuation import Path, continue_branch, newton, second_direction, tangent
 from ._stability import stability
 
@@ -131,7 +131,7 @@ class SlowFlowSystem(_CartesianFixedPoints):
         lam = sp.Symbol("__lambda")
         subs: dict[Any, Any] = {}
         if vary in model.parameters and model.parameter_info[vary].role in ("frequency",):
-            from ..asymptotics._expand import frequency_slopes
+            from ..asymptotics import frequency_slopes
 
             base = model.parameters[vary]
             dW = np.array(list(frequency_slopes(model, vary).values()))
@@ -145,7 +145,7 @@ class SlowFlowSystem(_CartesianFixedPoints):
             subs[sp.Symbol(vary)] = lam
             self.start = params[vary]
         else:
-            from ..asymptotics._slowflow import symbol_names
+            from ..asymptotics import symbol_names
 
             small_names = symbol_names(result.scales.small, len(result.scales.relations), r)
             if vary in small_names and small_names[vary] in params:
@@ -355,7 +355,7 @@ def backbone(result: Any, mode: str, amplitudes: Sequence[float]) -> np.ndarray:
     """Backbone curve of one mode: the frequency ω_j + β_j'(a) of its free, undamped single-mode
     oscillation at each amplitude a (modal, unit dominant coordinate), from the slow flow with
     every small parameter and every other amplitude zero."""
-    from ..asymptotics._approximate import CompiledSeries
+    from ..asymptotics import CompiledSeries
 
     if mode not in result.mode_names:
         raise InputError(f"mode {mode!r} is unknown; allowed: {', '.join(result.mode_names)}")
@@ -384,9 +384,7 @@ class RederivedFlow(_CartesianFixedPoints):
     def __init__(self, result: Any, vary: str, lo: float, hi: float):
         from numpy.polynomial import chebyshev as C
 
-        from ..asymptotics import asymptotic
-        from ..asymptotics._approximate import CompiledSeries
-        from ..asymptotics._slowflow import phase_rates
+        from ..asymptotics import CompiledSeries, asymptotic, phase_rates
 
         sc = result.scales
         self._set_modes(sc)

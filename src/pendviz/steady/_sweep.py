@@ -93,9 +93,8 @@ def sweep_task(
 def measured_frequency(model: Any, vary: str) -> str:
     """The excitation frequency a sweep of ``vary`` measures at: the one ``vary`` moves (itself, or
     e.g. trbp's P3 for σ3), else the first active excitation."""
-    from .._errors import InputError
-    from ..asymptotics import excitation_frequencies
-    from ..asymptotics._expand import frequency_slopes
+    from ..asymptotics import excitation_frequencies, frequency_slopes
+    from ..errors import InputError
 
     exc = excitation_frequencies(model)
     if model.parameter_info[vary].role == "frequency":
@@ -120,7 +119,7 @@ def numerical_sweeps(
     progress: Any = None,
 ) -> tuple[Sweep, Sweep]:
     """Up- and down-sweeps of ``vary`` over ``values`` (two independent tasks)."""
-    from .._errors import InputError
+    from ..errors import InputError
     from ._executors import run_tasks
 
     if vary not in model.parameters:

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import InputError
+from ..errors import InputError
 from ..models import Model, load_model, models
 from ..scene import GHOST_ALPHA, build_scene, damper_segments, ghost_color, ghost_path, helix, plane_rectangle
 from ._timeline import Timeline, fill, from_arrays

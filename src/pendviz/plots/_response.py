@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from .._errors import InputError
+from ..errors import InputError
 
 
 def response_png(path: Path, curve: Any, mode_names: list[str], numerical: tuple[Any, Any] | None, title: str) -> None:

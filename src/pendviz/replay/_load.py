@@ -1,0 +1,45 @@
+"""Dispatch on a recording's format (.rrd or .mcap); the format modules are imported on first use
+(they pull in rerun or mcap)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..solve import Trajectory
+from ._common import ReplayError
+
+
+def _checked(path: str | Path) -> tuple[Path, str]:
+    p = Path(path)
+    if not p.exists():
+        raise ReplayError(f"{p}: no such file")
+    if p.is_dir():
+        raise ReplayError(f"{p}: is a directory, not a recording")
+    suffix = p.suffix.lower()
+    if suffix not in (".rrd", ".mcap"):
+        raise ReplayError(f"{p}: unknown format {suffix or '(none)'}; allowed: .rrd, .mcap")
+    return p, suffix
+
+
+def load(path: str | Path) -> Trajectory:
+    """Read a pendviz recording (.rrd or .mcap)."""
+    p, suffix = _checked(path)
+    if suffix == ".rrd":
+        from ._rrd import load_rrd
+
+        return load_rrd(p)
+    from ._mcap import load_mcap
+
+    return load_mcap(p)
+
+
+def contents(path: str | Path) -> dict[str, int]:
+    """What a recording holds: entity path (.rrd) or topic (.mcap) → number of rows/messages."""
+    p, suffix = _checked(path)
+    if suffix == ".rrd":
+        from ._rrd import read_rrd
+
+        return read_rrd(p)[3]
+    from ._mcap import read_mcap
+
+    return read_mcap(p)[3]
