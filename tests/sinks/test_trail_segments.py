@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pendviz.record._record import _Trail
+from pendviz.record._pump import _Trail
 from pendviz.sinks._protocol import trail_segments
 
 

@@ -164,12 +164,12 @@ class Asymptotic:
         qd = rate @ self.modes.T
         model = self.model
         if model.massless_junction:
-            nvec = np.asarray(model._n_vec, dtype=float)
+            nvec, G = model.junction_direction, model.junction_rate_basis
             z, zd = rec.junction(t, A)
             q = q + np.outer(z, nvec)
             qd = qd + np.outer(zd, nvec)
-            basis = np.column_stack([model._G, nvec])
-            u = np.linalg.solve(basis, qd.T).T[:, : model._G.shape[1]]
+            basis = np.column_stack([G, nvec])
+            u = np.linalg.solve(basis, qd.T).T[:, : G.shape[1]]
             return np.hstack([q, u]), q, qd
         return np.hstack([q, qd]), q, qd
 
@@ -618,7 +618,7 @@ def asymptotic(
 
 
 def _junction_direction(model: Model) -> np.ndarray | None:
-    return np.asarray(model._n_vec, dtype=float) if getattr(model, "massless_junction", False) else None
+    return model.junction_direction if getattr(model, "massless_junction", False) else None
 
 
 def _cache_key(model: Model, order: int, weights: Mapping[str, int], vectors: Sequence[np.ndarray]) -> str:

@@ -77,6 +77,8 @@ def record_command(
     from ..record import record
 
     with user_errors():
+        if not (rrd or mcap):
+            fail("nothing to write: --no-rrd and --no-mcap together")
         m = load_model(model, truncate=truncate, **parse_assignments(set_, "--set"))
         y0 = initial_state(m, parse_assignments(ic, "--ic"))
         if t_end is not None and (not math.isfinite(t_end) or t_end <= 0):

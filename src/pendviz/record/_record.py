@@ -4,28 +4,31 @@ not grow with t_end), with events for start, end, divergence and interruption.""
 from __future__ import annotations
 
 import contextlib
+import itertools
 import math
 import signal
 import threading
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InputError
 from ..models import Model, check_finite_state
-from ..scene import build_scene, compute_frames
-from ..sinks import McapSink, OverlayPiece, Piece, RerunSink, RunInfo
+from ..scene import build_scene
+from ..sinks import McapSink, RerunSink, RunInfo, Sink
 from ..solve import FAILED, INTERRUPTED, SUCCESS, integrate
+from ._pump import Pump
+
+if TYPE_CHECKING:  # imported when used: the multiple-scales engine costs 0.4 s of start-up
+    from ..asymptotics import Asymptotic, ErrorTally, OverlayStream
 from ..version import __version__
 
 CHUNK_SAMPLES = 4096
 """Samples integrated and written per chunk: each sink call costs ≈ 0.1 ms per entity whatever its
 length (4× fewer calls than 1024 doubled .rrd throughput); a killed writer loses at most one."""
-TRAIL_RATE = 10.0
-"""The trail is re-drawn at most this many times per model time unit."""
 
 
 @dataclass(frozen=True)
@@ -57,7 +60,7 @@ def output_paths(stem: str | Path, *, rrd: bool, mcap: bool, create_folder: bool
     elif stem.suffix:
         raise InputError(f"output {str(stem)!r} has an unknown format; allowed: a stem, STEM.rrd or STEM.mcap")
     if not (rrd or mcap):
-        raise InputError("nothing to write: --no-rrd and --no-mcap together")
+        raise InputError("nothing to write: rrd and mcap are both False")
     paths = tuple(
         p
         for p, want in ((stem.with_name(stem.name + ".rrd"), rrd), (stem.with_name(stem.name + ".mcap"), mcap))
@@ -133,7 +136,7 @@ def record(
     atol: float = 1e-12,
     progress: Callable[[float], None] | None = None,
     chunk_size: int = CHUNK_SAMPLES,
-    asymptotic: Any = None,
+    asymptotic: Asymptotic | bool | None = None,
 ) -> RecordResult:
     """Simulate ``model`` and write ``STEM.rrd`` and ``STEM.mcap`` (default stem
     ``recordings/<model id>``).
@@ -151,6 +154,8 @@ def record(
     """
     if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
         raise InputError(f"fps={fps!r} is out of range; allowed: finite and > 0")
+    if not (rrd or mcap):
+        raise InputError("nothing to write: rrd and mcap are both False")
     if t_end is None:
         t_end = default_t_end(model)
     step = float(dt) if dt is not None else 1.0 / fps
@@ -159,8 +164,6 @@ def record(
     stream = integrate(
         model, t_end=t_end, y0=y_start, dt=step, method=method, rtol=rtol, atol=atol, chunk_size=chunk_size
     )
-    if not (rrd or mcap):
-        raise InputError("nothing to write: --no-rrd and --no-mcap together")
     first = next(stream)  # validates every argument before a file or folder is created
     paths = output_paths(
         Path("recordings") / model.id if out is None else out, rrd=rrd, mcap=mcap, create_folder=out is None
@@ -168,69 +171,71 @@ def record(
     spec = build_scene(model, t_end=float(t_end))
     overlay, tally, overlay_info = _overlay(model, asymptotic, y_start)
     solver = {"method": method, "rtol": rtol, "atol": atol, "dt": step, "t0": 0.0, "t_end": float(t_end), "fps": fps}
-    info = RunInfo(
+    info = _run_info(model, y_start, solver, display_every, overlay_info)
+    sinks: list[Sink] = [RerunSink(p) if p.suffix == ".rrd" else McapSink(p) for p in paths]
+    pump = Pump(model, spec, display_every=display_every, overlay=overlay, tally=tally)
+    status, message = SUCCESS, ""
+    with _sigterm_as_interrupt() as received:
+        try:
+            for s in sinks:
+                s.begin(spec, info)
+                s.event(0.0, "info", f"start: {model.id}, t_end = {t_end:g}, method {method}")
+            ended, text = pump.run(itertools.chain([first], stream), sinks, progress=progress)
+            if ended is not None:
+                status, message = ended, text
+        except KeyboardInterrupt:
+            status, message = INTERRUPTED, f"interrupted at t = {pump.t_last:.9g}"
+        finally:
+            with _signals_blocked():
+                _close(sinks, status, message, pump.t_last, tally)
+    if status == INTERRUPTED and received:
+        message = f"{message} (signal {signal.Signals(received[0]).name})"
+    accuracy = tally.report() if tally is not None and tally.count else None
+    return RecordResult(paths, pump.samples, pump.t_last, status, message, accuracy)
+
+
+def _run_info(
+    model: Model, y0: np.ndarray, solver: dict[str, Any], display_every: int, overlay_info: dict[str, Any]
+) -> RunInfo:
+    extra: dict[str, Any] = {}
+    if overlay_info:
+        extra["asymptotic"] = overlay_info
+    if model.metadata.get("truncate"):
+        extra["truncate"] = model.metadata["truncate"]
+    return RunInfo(
         model.id,
         model.title,
         dict(model.parameters),
         model.state_names,
         model.coordinates,
         tuple(e.name for e in model.excitations),
-        tuple(float(v) for v in y_start),
+        tuple(float(v) for v in y0),
         solver,
         model.time_unit,
         __version__,
         display_every,
-        extra={
-            **({"asymptotic": overlay_info} if overlay_info else {}),
-            **({"truncate": model.metadata["truncate"]} if model.metadata.get("truncate") else {}),
-        },
+        extra=extra,
     )
-    sinks: list[Any] = []
-    for p in paths:
-        sinks.append(RerunSink(p) if p.suffix == ".rrd" else McapSink(p))
-    samples, t_last = 0, 0.0
-    status, message = SUCCESS, ""
-    trail = _Trail()
-    with _sigterm_as_interrupt() as received:
-        try:
-            for s in sinks:
-                s.begin(spec, info)
-                s.event(0.0, "info", f"start: {model.id}, t_end = {t_end:g}, method {method}")
-            chunk = first
-            while True:
-                if chunk.t.size:
-                    piece = _piece(model, spec, chunk, samples, display_every, trail, overlay, tally)
-                    for s in sinks:
-                        s.write(piece)
-                    samples += chunk.t.size
-                    t_last = float(chunk.t[-1])
-                    if progress:
-                        progress(t_last)
-                if chunk.status is not None:
-                    status, message = chunk.status, chunk.message
-                    break
-                chunk = next(stream)
-        except KeyboardInterrupt:
-            status, message = INTERRUPTED, f"interrupted at t = {t_last:.9g}"
-        finally:
-            with _signals_blocked():
-                level = {SUCCESS: "info", FAILED: "error", INTERRUPTED: "warning"}.get(status, "info")
-                text = {SUCCESS: "end", FAILED: "divergence", INTERRUPTED: "interrupted"}.get(status, "end")
-                for s in sinks:
-                    with contextlib.suppress(Exception):
-                        s.event(t_last, level, f"{text}: {message or 'done'}")
-                    if tally is not None and tally.count:
-                        with contextlib.suppress(Exception):
-                            s.event(t_last, "info", tally.text())
-                            s.annotate("accuracy", {"window": [0.0, t_last], **tally.report()})
-                    s.close()
-    if status == INTERRUPTED and received:
-        message = f"{message} (signal {signal.Signals(received[0]).name})"
-    accuracy = tally.report() if tally is not None and tally.count else None
-    return RecordResult(paths, samples, t_last, status, message, accuracy)
 
 
-def _overlay(model: Model, asymptotic: Any, y0: np.ndarray) -> tuple[Any, Any, dict[str, Any]]:
+def _close(sinks: list[Sink], status: int, message: str, t_last: float, tally: ErrorTally | None) -> None:
+    """The closing events (end, divergence or interruption; the overlay's accuracy), then close
+    every sink; a sink that fails to log still gets closed."""
+    level = {SUCCESS: "info", FAILED: "error", INTERRUPTED: "warning"}.get(status, "info")
+    text = {SUCCESS: "end", FAILED: "divergence", INTERRUPTED: "interrupted"}.get(status, "end")
+    for s in sinks:
+        with contextlib.suppress(Exception):
+            s.event(t_last, level, f"{text}: {message or 'done'}")
+        if tally is not None and tally.count:
+            with contextlib.suppress(Exception):
+                s.event(t_last, "info", tally.text())
+                s.annotate("accuracy", {"window": [0.0, t_last], **tally.report()})
+        s.close()
+
+
+def _overlay(
+    model: Model, asymptotic: Asymptotic | bool | None, y0: np.ndarray
+) -> tuple[OverlayStream | None, ErrorTally | None, dict[str, Any]]:
     if asymptotic is None or asymptotic is False:
         return None, None, {}
     from ..asymptotics import Asymptotic, ErrorTally, OverlayStream
@@ -250,58 +255,3 @@ def _overlay(model: Model, asymptotic: Any, y0: np.ndarray) -> tuple[Any, Any, d
         "warnings": list(result.warnings),
     }
     return OverlayStream(result, y0), ErrorTally(model.coordinates), info
-
-
-class _Trail:
-    """The trail body's positions since the last trail frame, carried from chunk to chunk."""
-
-    def __init__(self) -> None:
-        self.since: np.ndarray | None = None  # None before the first trail frame
-
-    def segments(self, positions: np.ndarray, ends: list[int]) -> dict[int, np.ndarray]:
-        """For each trail frame k of this chunk (ascending sample indices), the positions from the
-        previous trail frame to k, both included (views of one array); the first trail frame of
-        the run gets its single position."""
-        history = positions if self.since is None else np.concatenate([self.since, positions])
-        off = len(history) - len(positions)
-        out: dict[int, np.ndarray] = {}
-        previous = None if self.since is None else 0
-        for k in ends:
-            out[k] = history[off + k : off + k + 1] if previous is None else history[previous : off + k + 1]
-            previous = off + k
-        if previous is not None:
-            self.since = history[previous:].copy()
-        return out
-
-
-def _piece(
-    model: Model, spec: Any, chunk: Any, step0: int, every: int, trail: _Trail, overlay: Any = None, tally: Any = None
-) -> Piece:
-    t, y = chunk.t, chunk.y
-    frames = compute_frames(model, spec, t, y)
-    ghost = None
-    if overlay is not None:
-        approx = overlay.advance(t)
-        ya = np.where(np.isfinite(approx.y), approx.y, np.nan)
-        gframes = compute_frames(model, spec, t, np.nan_to_num(ya, nan=0.0))
-        error = tally.add(y[:, : model.n], ya[:, : model.n])
-        ghost = OverlayPiece(ya, approx.amplitudes, approx.phases, gframes.body_pos, gframes.body_quat, error)
-    if model.massless_junction:
-        qd = np.array([model.velocities(ti, yi) for ti, yi in zip(t.tolist(), y)]).reshape(-1, model.n)
-    else:
-        qd = y[:, model.n :]
-    energy = model.energy_many(t, y[:, : model.n], qd)
-    exc = model.excitation_values_many(t)
-    indices = np.arange(step0, step0 + t.size)
-    display = np.nonzero(indices % every == 0)[0]
-    names = [b.name for b in spec.bodies]
-    last = frames.body_pos[names.index(spec.trail_body)] if spec.trail_body in names else frames.points["origin"]
-    trail_every = max(every, int(round(every * (fps_of(every, t) / TRAIL_RATE)))) if t.size > 1 else every
-    trails = trail.segments(last, [k for k in display.tolist() if (step0 + k) % trail_every == 0])
-    return Piece(step0, t, y, qd, energy, exc, frames, display, trails, ghost)
-
-
-def fps_of(every: int, t: np.ndarray) -> float:
-    """Display frames per model time unit, from the sample spacing."""
-    dt = float(t[1] - t[0])
-    return 1.0 / (every * dt) if dt > 0 else TRAIL_RATE

@@ -22,3 +22,6 @@ from ._geometry import plane_to_3d as plane_to_3d
 from ._geometry import spring_coils_many as spring_coils_many
 from ._geometry import spring_strips as spring_strips
 from ._geometry import spring_strips_many as spring_strips_many
+from ._style import STYLE as STYLE
+from ._style import LineStyle as LineStyle
+from ._style import SceneStyle as SceneStyle

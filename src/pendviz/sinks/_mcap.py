@@ -18,7 +18,16 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..scene import Coils, SceneSpec, damper_segments, ghost_color, ghost_path, plane_rectangle, spring_coils_many
+from ..scene import (
+    STYLE,
+    Coils,
+    SceneSpec,
+    damper_segments,
+    ghost_color,
+    ghost_path,
+    plane_rectangle,
+    spring_coils_many,
+)
 from . import _wire
 from ._protocol import TRAIL_SECONDS, Piece, RunInfo, time_ns, trail_segments
 from ._wire import varint
@@ -330,13 +339,20 @@ class McapSink:
         self._ft, self._lg, self._su = ft, lg, su
         self._springs = _LineEntities(
             su,
-            [_Line(s.path, (230, 230, 230, 255), 0.006 * spec.length, 0, posed=True) for s in spec.springs]
-            + [_Line(d.path, (120, 120, 140, 255), 0.012 * spec.length, 2) for d in spec.dampers],
+            [
+                _Line(s.path, STYLE.spring.color, STYLE.spring.thickness(spec.length), 0, posed=True)
+                for s in spec.springs
+            ]
+            + [_Line(d.path, STYLE.damper.color, STYLE.damper.thickness(spec.length), 2) for d in spec.dampers],
         )
         # Each trail segment is a separate entity that lives TRAIL_LIFETIME_NS: the 3D panel shows
         # the recent path.
-        self._trail = _LineEntities(su, [_Line(None, (255, 120, 80, 255), 0.003 * spec.length, 0)], TRAIL_LIFETIME_NS)
-        self._loads = _LineEntities(su, [_Line("world/plane/loads", (80, 200, 120, 255), 0.01 * spec.length, 2)])
+        self._trail = _LineEntities(
+            su, [_Line(None, STYLE.trail.color, STYLE.trail.thickness(spec.length), 0)], TRAIL_LIFETIME_NS
+        )
+        self._loads = _LineEntities(
+            su, [_Line("world/plane/loads", STYLE.load.color, STYLE.load.thickness(spec.length), 2)]
+        )
         context = foxglove.Context()
         self._context = context  # the channels close when their context is collected
         # zstd level 1: on these chunks (doubles) faster than the default level 3 and as small
@@ -432,18 +448,18 @@ class McapSink:
                     self._color(prim.color, color(s.color) if color else s.color)
                 update.entities.append(e)
         path = self._entity(su, t, "world/plane", "world/plane/paths/pivot")
-        line = path.lines.add(type=0, thickness=0.004 * spec.length)  # LINE_STRIP
+        line = path.lines.add(type=0, thickness=STYLE.pivot_path.thickness(spec.length))  # LINE_STRIP
         line.pose.orientation.w = 1.0
         for p in spec.pivot_path:
             pt = line.points.add()
             pt.x, pt.y, pt.z = (float(v) for v in p)
-        self._color(line.color, (200, 200, 80, 255))
+        self._color(line.color, STYLE.pivot_path.color)
         update.entities.append(path)
         marker = self._entity(su, t, "world/plane/pivot", "world/plane/pivot/marker")
         sphere = marker.spheres.add()
         sphere.pose.orientation.w = 1.0
-        sphere.size.x = sphere.size.y = sphere.size.z = 0.06 * spec.length
-        self._color(sphere.color, (60, 60, 60, 255))
+        sphere.size.x = sphere.size.y = sphere.size.z = 2 * STYLE.pivot_marker_radius * spec.length
+        self._color(sphere.color, STYLE.pivot_marker_color)
         update.entities.append(marker)
         if spec.rotating:
             rect = plane_rectangle(spec)
@@ -454,10 +470,10 @@ class McapSink:
             cube.pose.orientation.w = 1.0
             cube.size.x, cube.size.y, cube.size.z = (
                 2 * spec.plane_half_size[0],
-                0.004 * spec.length,
+                STYLE.plane_thickness * spec.length,
                 float(rect[0, 2] - rect[2, 2]),
             )
-            self._color(cube.color, (120, 160, 255, 50))
+            self._color(cube.color, STYLE.plane_color)
             update.entities.append(surf)
         return update
 

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..scene import SceneSpec, damper_segments, ghost_color, ghost_path, plane_rectangle, spring_strips_many
+from ..scene import STYLE, SceneSpec, damper_segments, ghost_color, ghost_path, plane_rectangle, spring_strips_many
 from ._protocol import TRAIL_SECONDS, Piece, RunInfo, time_ns, trail_segments
 
 APP_ID = "pendviz"
@@ -121,13 +121,18 @@ class RerunSink:
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         rec.log(
             "world/plane/paths/pivot",
-            rr.LineStrips3D([spec.pivot_path], radii=0.004 * spec.length, colors=[(200, 200, 80)]),
+            rr.LineStrips3D(
+                [spec.pivot_path], radii=STYLE.pivot_path.radius(spec.length), colors=[STYLE.pivot_path.color]
+            ),
             static=True,
         )
         rec.log(
             "world/plane/pivot/marker",
             rr.Ellipsoids3D(
-                centers=[(0, 0, 0)], half_sizes=[[0.03 * spec.length] * 3], colors=[(60, 60, 60)], fill_mode="solid"
+                centers=[(0, 0, 0)],
+                half_sizes=[[STYLE.pivot_marker_radius * spec.length] * 3],
+                colors=[STYLE.pivot_marker_color],
+                fill_mode="solid",
             ),
             static=True,
         )
@@ -137,11 +142,26 @@ class RerunSink:
                 "world/plane/surface",
                 rr.Boxes3D(
                     centers=[rect[:4].mean(axis=0)],
-                    half_sizes=[[spec.plane_half_size[0], 0.002 * spec.length, (rect[0, 2] - rect[2, 2]) / 2]],
-                    colors=[(120, 160, 255, 50)],
+                    half_sizes=[
+                        [
+                            spec.plane_half_size[0],
+                            STYLE.plane_thickness / 2 * spec.length,
+                            (rect[0, 2] - rect[2, 2]) / 2,
+                        ]
+                    ],
+                    colors=[STYLE.plane_color],
                     fill_mode="solid",
                 ),
                 static=True,
+            )
+        L = spec.length
+        lines = [(s.path, STYLE.spring) for s in spec.springs] + [(d.path, STYLE.damper) for d in spec.dampers]
+        lines.append((f"world/plane/trails/{spec.trail_body}", STYLE.trail))
+        for path, style in lines:
+            rec.log(path, rr.LineStrips3D.from_fields(colors=[style.color], radii=[style.radius(L)]), static=True)
+        for load in spec.loads:
+            rec.log(
+                load.path, rr.Arrows3D.from_fields(colors=[STYLE.load.color], radii=[STYLE.load.radius(L)]), static=True
             )
         for body in spec.bodies:
             boxes = [s for s in body.shapes if s.kind == "box"]
@@ -207,13 +227,15 @@ class RerunSink:
                 rec.log(
                     f"plots/{c}/asymptotic",
                     rr.SeriesLines(
-                        names=f"{c} (asymptotic, order {overlay['order']})", colors=[(240, 140, 40)], widths=1.5
+                        names=f"{c} (asymptotic, order {overlay['order']})",
+                        colors=[STYLE.asymptotic_series],
+                        widths=1.5,
                     ),
                     static=True,
                 )
                 rec.log(
                     f"plots/{c}/error",
-                    rr.SeriesLines(names=f"{c} error (asymptotic − numeric)", colors=[(200, 60, 60)], widths=1.0),
+                    rr.SeriesLines(names=f"{c} error (asymptotic − numeric)", colors=[STYLE.error_series], widths=1.0),
                     static=True,
                 )
             for mode in overlay["modes"]:

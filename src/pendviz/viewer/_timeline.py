@@ -1,22 +1,27 @@
-"""The frames the viewer plays: computed ahead of playback by a background worker, in chunks."""
+"""The frames the viewer plays: pieces of the run pumped ahead of playback by a background worker
+(the same :class:`pendviz.record.Pump` as ``record``'s; the timeline is its sink)."""
 
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from ..models import Model
-from ..scene import Frames, SceneSpec, compute_frames
+from ..record import Pump, RecordedOverlay
+from ..scene import Frames, SceneSpec
+from ..sinks import OverlayPiece, Piece, RunInfo
 from ..solve import integrate
 
 
 @dataclass
 class Timeline:
-    """Samples computed so far (t, y, frames) for one model and parameter set; ``generation``
-    identifies the run, so a worker for an outdated run stops adding to it."""
+    """Samples pumped so far (t, y, frames, overlay) for one model and parameter set; a sink of
+    the pump. ``generation`` identifies the run, so a worker for an outdated run stops adding to
+    it."""
 
     model: Model
     spec: SceneSpec
@@ -25,10 +30,8 @@ class Timeline:
     t: list[np.ndarray] = field(default_factory=list)
     y: list[np.ndarray] = field(default_factory=list)
     frames: list[Frames] = field(default_factory=list)
-    ghost: list[Frames | None] = field(default_factory=list)
-    """Per chunk, the asymptotic overlay's frames (None where there is none)."""
-    ghost_q: list[np.ndarray | None] = field(default_factory=list)
-    """Per chunk, the overlay's coordinates (for the plots)."""
+    ghost: list[OverlayPiece | None] = field(default_factory=list)
+    """Per chunk, the asymptotic overlay with its ghost poses (None where there is none)."""
     done: bool = False
     message: str = ""
     ghost_message: str = ""
@@ -36,17 +39,32 @@ class Timeline:
     ghost_reported: bool = False
     lock: threading.Lock = field(default_factory=threading.Lock)
 
-    def add(self, t: np.ndarray, y: np.ndarray, ghost_y: np.ndarray | None = None) -> None:
-        frames = compute_frames(self.model, self.spec, t, y)
-        ghost = None
-        if ghost_y is not None:
-            ghost = compute_frames(self.model, self.spec, t, np.nan_to_num(ghost_y[:, : y.shape[1]]))
+    # --- the Sink protocol ----------------------------------------------------------------
+    def begin(self, spec: SceneSpec, info: RunInfo) -> None:
+        """Nothing to set up: the timeline was made for its scene."""
+
+    def write(self, piece: Piece) -> None:
+        """Keep a piece of the run."""
         with self.lock:
-            self.t.append(t)
-            self.y.append(y)
-            self.frames.append(frames)
-            self.ghost.append(ghost)
-            self.ghost_q.append(None if ghost_y is None else ghost_y[:, : self.model.n])
+            self.t.append(piece.t)
+            self.y.append(piece.y)
+            self.frames.append(piece.frames)
+            self.ghost.append(piece.overlay)
+
+    def event(self, t: float, level: str, text: str) -> None:
+        """The run's end or divergence: shown as the timeline's message."""
+        self.message = text
+
+    def annotate(self, name: str, data: dict[str, Any]) -> None:
+        """Plain-data records are not shown in the viewer."""
+
+    def close(self) -> None:
+        self.done = True
+
+    @property
+    def ghost_q(self) -> list[np.ndarray | None]:
+        """Per chunk, the overlay's coordinates (for the plots)."""
+        return [None if g is None else g.y[:, : self.model.n] for g in self.ghost]
 
     def _chunk_at(self, time: float) -> tuple[int, int]:
         """(chunk, index) of the last sample at or before ``time`` (call with the lock held)."""
@@ -94,10 +112,11 @@ class Timeline:
         """The overlay's coordinates on the samples of ``recent(time, span)`` (NaN where a chunk has
         none), or None when no chunk has an overlay."""
         with self.lock:
-            if not any(g is not None for g in self.ghost_q):
+            if not any(g is not None for g in self.ghost):
                 return None
+            ghost_q = self.ghost_q
             parts = [
-                self.ghost_q[c][lo:hi] if self.ghost_q[c] is not None else np.full((hi - lo, self.model.n), np.nan)
+                ghost_q[c][lo:hi] if ghost_q[c] is not None else np.full((hi - lo, self.model.n), np.nan)
                 for c, lo, hi in self._window(time, span)
             ]
         return np.concatenate(parts) if parts else np.zeros((0, self.model.n))
@@ -117,12 +136,20 @@ class Timeline:
         return np.concatenate(ts), np.concatenate(vs)
 
 
-def fill(timeline: Timeline, current: Any, *, dt: float, y0: Any, method: str = "DOP853", ghost: bool = False) -> None:
-    """Integrate into ``timeline`` chunk by chunk until done or ``current()`` names another run.
-    The first chunk is small so that the first frame shows at once. With ``ghost``, the
+def fill(
+    timeline: Timeline,
+    current: Callable[[], int],
+    *,
+    dt: float,
+    y0: Any,
+    method: str = "DOP853",
+    ghost: bool = False,
+    chunk_size: int = 32,
+) -> None:
+    """Pump the run into ``timeline`` chunk by chunk until done or ``current()`` names another
+    run. Chunks are small so that the first frame shows at once. With ``ghost``, the
     multiple-scales approximation from the same state is computed alongside (its frames are the
     translucent ghost); if the engine refuses the model, ``timeline.ghost_message`` says why."""
-    size = 32
     overlay = None
     if ghost:
         try:
@@ -131,32 +158,24 @@ def fill(timeline: Timeline, current: Any, *, dt: float, y0: Any, method: str = 
             overlay = OverlayStream(asymptotic(timeline.model), y0)
         except Exception as e:  # the animation goes on without the ghost
             timeline.ghost_message = str(e).splitlines()[0] if str(e) else type(e).__name__
+    pump = Pump(timeline.model, timeline.spec, overlay=overlay)
     try:
-        for chunk in integrate(timeline.model, t_end=timeline.t_end, y0=y0, dt=dt, method=method, chunk_size=size):
-            if current() != timeline.generation:
-                return
-            if chunk.t.size:
-                timeline.add(chunk.t, chunk.y, overlay.advance(chunk.t).y if overlay is not None else None)
-            if chunk.status is not None:
-                timeline.message = chunk.message
-                break
-            size = 512
+        chunks = integrate(timeline.model, t_end=timeline.t_end, y0=y0, dt=dt, method=method, chunk_size=chunk_size)
+        status, message = pump.run(chunks, [timeline], stop=lambda: current() != timeline.generation)
+        if status is not None:
+            timeline.message = message
     finally:
-        timeline.done = True
+        timeline.close()
 
 
 def from_arrays(
     model: Model, spec: SceneSpec, t: np.ndarray, y: np.ndarray, generation: int, ghost_q: np.ndarray | None = None
 ) -> Timeline:
     """A complete timeline from given samples (a replayed recording), with the recorded overlay's
-    coordinates ``ghost_q`` as the ghost."""
+    coordinates ``ghost_q`` as the ghost, pumped like a run."""
     tl = Timeline(model, spec, float(t[-1]) if t.size else 0.0, generation)
-    for start in range(0, t.size, 2048):
-        sl = slice(start, start + 2048)
-        gy = None
-        if ghost_q is not None:
-            gy = np.hstack([ghost_q[sl], np.zeros((len(t[sl]), y.shape[1] - ghost_q.shape[1]))])
-        tl.add(t[sl], y[sl], gy)
-    tl.done = True
+    overlay = RecordedOverlay(ghost_q, y.shape[1]) if ghost_q is not None else None
+    Pump(model, spec, overlay=overlay).arrays(t, y, [tl])
+    tl.close()
     tl.message = "replay"
     return tl

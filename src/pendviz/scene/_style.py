@@ -1,0 +1,51 @@
+"""How the scene is drawn, read by every output (Rerun, MCAP, the viewer): colours as RGBA bytes,
+line widths and marker sizes as fractions of the scene's length scale ``SceneSpec.length``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+RGBA = tuple[int, int, int, int]
+
+
+@dataclass(frozen=True)
+class LineStyle:
+    """A drawn line: its colour and its full width (thickness) in units of ``SceneSpec.length``."""
+
+    color: RGBA
+    width: float
+
+    def thickness(self, length: float) -> float:
+        """The full width in the model's length unit."""
+        return self.width * length
+
+    def radius(self, length: float) -> float:
+        """Half the width (Rerun's line radius) in the model's length unit."""
+        return 0.5 * self.width * length
+
+
+@dataclass(frozen=True)
+class SceneStyle:
+    """Every style constant of the scene; ``STYLE`` is the one in use."""
+
+    pivot_path: LineStyle = LineStyle((200, 200, 80, 255), 0.006)
+    spring: LineStyle = LineStyle((230, 230, 230, 255), 0.006)
+    damper: LineStyle = LineStyle((120, 120, 140, 255), 0.012)
+    trail: LineStyle = LineStyle((255, 120, 80, 255), 0.004)
+    load: LineStyle = LineStyle((80, 200, 120, 255), 0.01)
+    pivot_marker_color: RGBA = (60, 60, 60, 255)
+    pivot_marker_radius: float = 0.03
+    """In units of ``SceneSpec.length``."""
+    plane_color: RGBA = (120, 160, 255, 50)
+    """The rotating plane's translucent surface."""
+    plane_thickness: float = 0.004
+    """In units of ``SceneSpec.length``."""
+    asymptotic_series: RGBA = (240, 140, 40, 255)
+    error_series: RGBA = (200, 60, 60, 255)
+
+    @property
+    def plane_opacity(self) -> float:
+        return self.plane_color[3] / 255
+
+
+STYLE = SceneStyle()
