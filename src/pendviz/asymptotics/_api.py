@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from ..files import write_bytes_atomic
 from ..models import Model
 from ..solve import Trajectory
 from ._approximate import Reconstruction
@@ -655,18 +656,12 @@ def _load_cached(key: str) -> Scales | None:
 
 
 def _store_cached(key: str, scales: Scales) -> None:
-    import os
-    import tempfile
-
     path = _cache_path(key)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-        with os.fdopen(fd, "wb") as f:
-            pickle.dump(scales, f)
-        os.replace(tmp, path)
+        write_bytes_atomic(path, pickle.dumps(scales))
     except OSError:
-        pass
+        pass  # an unwritable cache only costs speed
 
 
 def accuracy(approx: Trajectory, run: Trajectory) -> dict[str, dict[str, float]]:

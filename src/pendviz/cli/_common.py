@@ -5,14 +5,14 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
-import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import typer
 
 from ..errors import InputError, unknown
+from ..files import write_atomic as write_atomic
 
 EXIT_BAD_INPUT = 2
 SET_OPTION = typer.Option(None, "--set", help="Parameter override name=value (repeatable).")
@@ -87,21 +87,6 @@ def check_output(path: Path, suffixes: tuple[str, ...]) -> Path:
     if not os.access(folder, os.W_OK):
         raise InputError(f"output folder {str(folder)!r} is not writable")
     return path
-
-
-def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
-    """Write through a temporary file in the same folder, then rename: no half-written file."""
-    fd, tmp = tempfile.mkstemp(
-        dir=path.parent if str(path.parent) else ".", prefix=f".{path.name}.", suffix=path.suffix
-    )
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
 
 
 def stderr_is_terminal() -> bool:

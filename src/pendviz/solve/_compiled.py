@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from ..files import write_text_atomic
 from ..models import Model
 from ._trajectory import FAILED, INTERRUPTED, SUCCESS, Chunk
 
@@ -58,13 +59,8 @@ def kernels(model: Model, algebraic: bool | None = None) -> ModuleType:
     if key not in _MODULES:
         if not path.exists():
             template = _TEMPLATE.read_text()
-            import tempfile
-
             binding = "\n\nrhs_into = damped_rhs_into\n" if variant else ""
-            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp")
-            with os.fdopen(fd, "w") as out:
-                out.write(base.read_text() + binding + "\n\n" + template)
-            os.replace(tmp, path)
+            write_text_atomic(path, base.read_text() + binding + "\n\n" + template)
         spec = importlib.util.spec_from_file_location(path.stem, path)
         module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
         sys.modules[path.stem] = module  # numba's disk cache re-imports the module by name

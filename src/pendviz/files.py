@@ -1,0 +1,46 @@
+"""Writing files whole or not at all: every file pendviz writes (outputs, the derivation and
+kernel caches, the asymptotics cache) goes through a temporary file in the same folder that is
+renamed over the target only once complete, so a failure or an interrupt never leaves a
+half-written file nor destroys an older one."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def write_atomic(path: str | Path, write: Callable[[Path], None]) -> None:
+    """Call ``write(tmp)`` to fill a temporary file beside ``path``, then rename it to ``path``
+    (mode 0666 less the umask, like a plainly created file). On any error, or
+    KeyboardInterrupt, the temporary file is removed and ``path`` is left as it was."""
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=path.suffix or ".tmp")
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def write_text_atomic(path: str | Path, text: str) -> None:
+    """:func:`write_atomic` of a text file (UTF-8)."""
+    write_atomic(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+
+
+def write_bytes_atomic(path: str | Path, data: bytes) -> None:
+    """:func:`write_atomic` of a binary file."""
+    write_atomic(path, lambda tmp: tmp.write_bytes(data))
