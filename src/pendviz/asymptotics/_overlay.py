@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from ._api import Asymptotic
+from ._result import Asymptotic
 
 
 @dataclass(frozen=True)

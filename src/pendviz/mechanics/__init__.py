@@ -10,6 +10,7 @@ from typing import Any
 
 from ._build import Compiled as Compiled
 from ._build import ModelDefinition as ModelDefinition
+from ._build import PaperOrdering as PaperOrdering
 from ._build import build as build
 from ._build import cache_dir as cache_dir
 from ._info import BodyInfo as BodyInfo

@@ -25,6 +25,16 @@ FORMAT = 5
 
 
 @dataclass(frozen=True)
+class PaperOrdering:
+    """A seed paper's own multiple-scales ordering: the weight (power of ε) of each small
+    parameter, the resonances it treats, and where the paper states it."""
+
+    weights: Mapping[str, int]
+    resonances: tuple[str, ...]
+    source: str
+
+
+@dataclass(frozen=True)
 class ModelDefinition:
     """Everything needed to build a model.
 
@@ -50,6 +60,10 @@ class ModelDefinition:
     aliases: tuple[str, ...] = ()
     resolve: Callable[[dict[str, Any], dict[str, float]], dict[str, float]] | None = None
     notes: Callable[[Mapping[str, float], Mapping[str, float]], list[str]] | None = None
+    paper_ordering: PaperOrdering | None = None
+    """The paper's ordering, for ``asymptotic(model, ordering="paper")``."""
+    no_paper_ordering: str = ""
+    """Why there is no paper ordering (e.g. the paper's smallness assumptions are lost in its text)."""
     truncate: int | None = None
     """With an order: the equations are replaced by their polynomial truncation about the
     equilibrium (see :mod:`._truncate`); the declaration must then define the derived values

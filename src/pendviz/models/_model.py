@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..mechanics import Compiled, CoordinateInfo, ExcitationInfo, ModelDefinition, ParameterInfo
+from ..mechanics import Compiled, CoordinateInfo, ExcitationInfo, ModelDefinition, PaperOrdering, ParameterInfo
 from ._binding import checked_values
 
 
@@ -156,6 +156,16 @@ class Model:
         """Massless junction: G (n × k), q' = G u + λ n for the reduced rates u of the state."""
         self._require_junction()
         return self._G.copy()
+
+    @property
+    def paper_ordering(self) -> PaperOrdering | None:
+        """The seed paper's multiple-scales ordering, where the model definition carries one."""
+        return self._definition.paper_ordering
+
+    @property
+    def no_paper_ordering(self) -> str:
+        """Why the definition carries no paper ordering ("" when unknown or when it has one)."""
+        return self._definition.no_paper_ordering
 
     def _require_junction(self) -> None:
         if not self.massless_junction:

@@ -124,4 +124,10 @@ def initial_state(model: Any) -> np.ndarray:
     return np.concatenate([q0 + np.array([0.001, 0.1, 0.01]), np.zeros(3)])
 
 
-DEFINITION = ModelDefinition("rotating-spring-pendulum", declare, equilibrium=equilibrium, initial_state=initial_state)
+DEFINITION = ModelDefinition(
+    "rotating-spring-pendulum",
+    declare,
+    equilibrium=equilibrium,
+    initial_state=initial_state,
+    no_paper_ordering="seed 004 solves numerically, with no ordering",
+)

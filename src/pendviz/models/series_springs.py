@@ -89,4 +89,11 @@ def initial_state(model: Any) -> np.ndarray:
     return np.concatenate([q, np.zeros(model.state_size - 3)])
 
 
-DEFINITION = ModelDefinition("series-springs", declare, equilibrium=equilibrium, initial_state=initial_state)
+DEFINITION = ModelDefinition(
+    "series-springs",
+    declare,
+    equilibrium=equilibrium,
+    initial_state=initial_state,
+    no_paper_ordering="seed 002's 'Assumptions on smallness are expressed as follows:' is followed by no "
+    "equation in the text",
+)

@@ -148,4 +148,10 @@ def _physical_static(m: float, k1: float, k2: float, g: float) -> float:
     return x
 
 
-DEFINITION = ModelDefinition("spring-pendulum", declare, derived=derived, initial_state=initial_state)
+DEFINITION = ModelDefinition(
+    "spring-pendulum",
+    declare,
+    derived=derived,
+    initial_state=initial_state,
+    no_paper_ordering="seed 003's text keeps no multiple-scales section",
+)

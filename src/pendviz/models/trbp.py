@@ -17,7 +17,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from ..errors import InputError
-from ..mechanics import ModelDefinition
+from ..mechanics import ModelDefinition, PaperOrdering
 
 DISPLAY_LENGTHS = (1.0, 0.8, 0.6)
 """Link lengths used for drawing only (the dimensionless equations have no length)."""
@@ -273,4 +273,27 @@ DEFINITION = ModelDefinition(
     aliases=("P1", "P2", "P3"),
     resolve=resolve,
     notes=notes,
+    paper_ordering=PaperOrdering(
+        {
+            "B1": 1,
+            "B2": 1,
+            "B3": 1,
+            "N1": 1,
+            "M1": 1,
+            "k23": 1,
+            "S1": 1,
+            "S2": 1,
+            "C1": 1,
+            "C2": 1,
+            "C3": 1,
+            "mu1": 1,
+            "mu2": 1,
+            "f1": 3,
+            "f2": 3,
+            "f3": 3,
+        },
+        ("P1 ≈ ω[psi1]", "P2 ≈ ω[psi2]", "P3 ≈ ω[psi3]"),
+        "seed 000 eq (14): B, N, M, S and the damping groups of order ε, the moments of order ε³, "
+        "about the uncoupled frequencies 1, ω, ϖ (k23 = N₁M₂/N₂ is the 2–3 coupling)",
+    ),
 )

@@ -132,7 +132,12 @@ def initial_state(model: Any) -> list[float]:
     return [0.05, 0.03, 0.02, 0.0, 0.0, 0.0]
 
 
-DEFINITION = ModelDefinition("triple-pendulum", declare, initial_state=initial_state)
+DEFINITION = ModelDefinition(
+    "triple-pendulum",
+    declare,
+    initial_state=initial_state,
+    no_paper_ordering="seed 001's scalings (its eqs. 15–18, 'Considering that: …') are lost in the text",
+)
 
 
 CHAOTIC = {"a": 0.2, "Omega": 3.0, "M0": 2.0, "F0": 0.0, "c1": 0.01, "c2": 0.01, "c3": 0.01}

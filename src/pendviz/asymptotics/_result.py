@@ -1,0 +1,286 @@
+"""The result of a multiple-scales analysis: modes, ordering, slow flow in every form, the
+reconstructed approximate solution, and its text, LaTeX and JSON."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from ..models import Model
+from ..solve import Trajectory
+from ._approximate import Reconstruction
+from ._msm import Scales
+from ._resonance import Resonance
+
+
+@dataclass
+class Asymptotic:
+    """The multiple-scales analysis of one model with its parameter values.
+
+    Attributes:
+        model: the analysed model.
+        order: the expansion order (η to ε^order, time scales T0..T_{order−1}).
+        ordering: ordering weight of each small parameter (damping, excitation amplitudes,
+            pivot motion): it enters at ε^weight.
+        modes: mode shapes (n × r), each scaled so that its dominant coordinate has coefficient 1:
+            q − q0 ≈ Σ_j modes[:, j] η_j.
+        mode_names: each mode's dominant coordinate.
+        frequencies: linear natural frequencies ω_j.
+        q0: the expansion point (equilibrium, or relative equilibrium in a rotating plane).
+        table: every near-resonance found (see :func:`resonances`), closest first.
+        used: the declared resonances (secular terms), in the order of their γ and σ.
+        scales: the raw solution (series).
+        warnings: undeclared small denominators met.
+    """
+
+    model: Model
+    order: int
+    ordering: dict[str, int]
+    modes: np.ndarray
+    mode_names: list[str]
+    frequencies: np.ndarray
+    q0: np.ndarray
+    table: list[Resonance]
+    used: list[Resonance]
+    scales: Scales
+    warnings: list[str] = field(default_factory=list)
+    ordering_label: str = "modal"
+    """``"modal"`` or ``"paper: …"`` (where the ordering comes from)."""
+    _recon: Reconstruction | None = None
+    _forms: dict[str, Any] = field(default_factory=dict)
+
+    # --- the modulation equations -------------------------------------------------------------
+    @property
+    def small_values(self) -> dict[str, float]:
+        values = {**self.model.parameters, **self.model.derived}
+        return {n: float(values[n]) for n in self.scales.small}
+
+    def polar(self) -> Any:
+        """The polar slow flow (a_j, γ_r) as a :class:`SlowFlow` of sympy expressions."""
+        if "polar" not in self._forms:
+            from ._slowflow import polar
+
+            self._forms["polar"] = polar(self.scales, self.small_values)
+        return self._forms["polar"]
+
+    def cartesian(self) -> Any:
+        """The Cartesian slow flow (p_j, q_j), or None when no autonomous one exists."""
+        if "cartesian" not in self._forms:
+            from ._slowflow import cartesian
+
+            self._forms["cartesian"] = cartesian(self.scales, self.small_values)
+        return self._forms["cartesian"]
+
+    def phase_eliminated(self) -> Any | None:
+        """The steady-state (frequency-response) equation G = 0 with the phase eliminated, where
+        the slow flow has one amplitude and one phase (see :func:`._slowflow.phase_eliminated`)."""
+        from ._slowflow import phase_eliminated
+
+        return phase_eliminated(self.polar())
+
+    def solvability(self) -> list[tuple[int, int, Any]]:
+        """(order m, mode j, 2iω_j D_m A_j as sympy) — the solvability conditions."""
+        from ._slowflow import solvability
+
+        return solvability(self.scales, self.small_values)
+
+    # --- approximate solution -------------------------------------------------------------------
+    @property
+    def reconstruction(self) -> Reconstruction:
+        if self._recon is None:
+            self._recon = Reconstruction(self.scales, list(self.small_values.values()))
+        return self._recon
+
+    def modal_state(self, y: Sequence[float], t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """Modal coordinates η and rates η' of a model state (mass-weighted projection, which
+        ignores a massless junction's displacement along its null direction)."""
+        y = np.asarray(y, dtype=float)
+        n = self.model.n
+        M0 = self.model.mass_matrix(0.0, self.q0)
+        T = self.modes
+        G = T.T @ M0 @ T
+        qd = self.model.velocities(t, y) if self.model.massless_junction else y[n : 2 * n]
+        eta = np.linalg.solve(G, T.T @ M0 @ (y[:n] - self.q0))
+        rate = np.linalg.solve(G, T.T @ M0 @ qd)
+        return eta, rate
+
+    def states(self, t: np.ndarray, A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(y in the model's state layout, q, q') of the reconstruction at ``t`` for amplitudes ``A``."""
+        rec = self.reconstruction
+        eta, rate = rec.modal(t, A)
+        q = self.q0 + eta @ self.modes.T
+        qd = rate @ self.modes.T
+        model = self.model
+        if model.massless_junction:
+            nvec, G = model.junction_direction, model.junction_rate_basis
+            z, zd = rec.junction(t, A)
+            q = q + np.outer(z, nvec)
+            qd = qd + np.outer(zd, nvec)
+            basis = np.column_stack([G, nvec])
+            u = np.linalg.solve(basis, qd.T).T[:, : G.shape[1]]
+            return np.hstack([q, u]), q, qd
+        return np.hstack([q, qd]), q, qd
+
+    def approximate(self, t: Sequence[float], y0: Sequence[float] | None = None) -> Trajectory:
+        """The approximate motion on the grid ``t``, its slow flow started from amplitudes matched
+        to the state ``y0`` at ``t[0]`` (default: the model's default initial state).
+
+        ``extra`` holds ``amplitudes`` a_j(t), ``phases`` β_j(t) (rad), ``A`` (complex) and
+        ``modal`` η_j(t).
+        """
+        t = np.asarray(t, dtype=float)
+        if t.ndim != 1 or len(t) < 1 or not np.all(np.isfinite(t)):
+            raise InputError("t must be a finite 1-D grid of times")
+        y0 = self.model.default_initial_state() if y0 is None else np.asarray(y0, dtype=float)
+        eta0, rate0 = self.modal_state(y0, float(t[0]))
+        rec = self.reconstruction
+        A0 = rec.match(float(t[0]), eta0, rate0)
+        A = rec.integrate(t, A0)
+        eta, _ = rec.modal(t, A)
+        y, q, qd = self.states(t, A)
+        ok = np.all(np.isfinite(y), axis=1)
+        status, message = 0, f"multiple scales, order {self.order}"
+        if not ok.all():
+            last = int(np.argmin(ok))
+            t, y, q, qd, A, eta = t[:last], y[:last], q[:last], qd[:last], A[:last], eta[:last]
+            status, message = -1, f"the slow flow diverged at t = {t[-1] if len(t) else 0:g}"
+        names = self.model.state_names
+        return Trajectory(
+            t=t,
+            y=y,
+            q=q,
+            qd=qd,
+            names=names,
+            coordinates=self.model.coordinates,
+            model_id=self.model.id,
+            parameters=dict(self.model.parameters),
+            status=status,
+            message=message,
+            method=f"multiple scales (order {self.order})",
+            settings={"order": self.order},
+            extra={
+                "amplitudes": 2 * np.abs(A),
+                "phases": np.angle(A),
+                "A": A,
+                "modal": eta,
+                "mode_names": list(self.mode_names),
+            },
+        )
+
+    # --- output -------------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON document of ``pendviz asymptotic --json``."""
+        import sympy as sp
+
+        polar = self.polar()
+        cart = self.cartesian()
+        used_rel = {r.relation for r in self.used}
+        out: dict[str, Any] = {
+            "model": self.model.id,
+            "order": self.order,
+            "ordering": {
+                "name": self.ordering_label,
+                "modes": (
+                    "exact linear modes (generalized eigenproblem of M0, K0)"
+                    if self.ordering_label == "modal"
+                    else "modes of the linear system without the structural small parameters"
+                )
+                + ", each scaled to a unit dominant coordinate",
+                "weights": dict(self.ordering),
+                "meaning": "a small parameter of weight w enters at ε^w; coordinates at ε",
+            },
+            "frequencies": [float(w) for w in self.frequencies],
+            "modes": {n: [float(x) for x in self.modes[:, j]] for j, n in enumerate(self.mode_names)},
+            "coordinates": list(self.model.coordinates),
+            "equilibrium": [float(x) for x in self.q0],
+            "resonances": [
+                {"kind": r.kind, "relation": r.relation, "detuning": r.detuning, "used": r.relation in used_rel}
+                for r in self.table
+            ]
+            + [
+                {"kind": r.kind, "relation": r.relation, "detuning": r.detuning, "used": True}
+                for r in self.used
+                if r.relation not in {x.relation for x in self.table}
+            ],
+            "slow_flow": {
+                "form": "polar: A_j = a_j/2 exp(i beta_j), gamma_k = sigma_k t + sum_l r_kl beta_l",
+                "variables": polar.variables,
+                "parameters": polar.parameters,
+                "equations": {v: sp.sstr(e, full_prec=True) for v, e in polar.equations.items()},
+                "relations": [r.relation for r in self.used],
+            },
+            "warnings": list(self.warnings),
+        }
+        from ._slowflow import phase_eliminated
+
+        G = phase_eliminated(polar)
+        if G is not None:
+            out["slow_flow"]["phase_eliminated"] = sp.sstr(G, full_prec=True) + " = 0"
+        if cart is not None:
+            out["cartesian"] = {
+                "form": "A_j = (p_j - i q_j)/2 exp(i lambda_j t)",
+                "variables": cart.variables,
+                "parameters": cart.parameters,
+                "equations": {v: sp.sstr(e, full_prec=True) for v, e in cart.equations.items()},
+            }
+        return out
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=1, ensure_ascii=False)
+
+    def latex(self) -> str:
+        """The modulation equations (polar, and Cartesian where it exists) as a LaTeX document body."""
+        import sympy as sp
+
+        lines = [f"% pendviz asymptotic {self.model.id}, order {self.order}"]
+        for form in (self.polar(), self.cartesian()):
+            if form is None:
+                continue
+            lines.append(r"\begin{align}")
+            rows = []
+            for v in form.variables:
+                lhs = sp.latex(sp.Symbol(v))
+                rhs = sp.latex(sp.N(form.equations[v], 6))
+                rows.append(rf"\dot{{{lhs}}} &= {rhs}")
+            lines.append(" \\\\\n".join(rows))
+            lines.append(r"\end{align}")
+        return "\n".join(lines) + "\n"
+
+    def text(self) -> str:
+        """A readable report: modes, resonances, ordering, modulation equations, warnings."""
+        import sympy as sp
+
+        out = [f"{self.model.id}: multiple scales to order {self.order}", "", "linear modes (q − q0 ≈ Σ mode·η):"]
+        for j, n in enumerate(self.mode_names):
+            shape = ", ".join(f"{c}:{x:+.4g}" for c, x in zip(self.model.coordinates, self.modes[:, j]))
+            out.append(f"  {j + 1}. ω = {self.frequencies[j]:.6g}  ({n})  [{shape}]")
+        out.append("")
+        out.append(
+            "ordering: "
+            + (", ".join(f"{k}: ε^{v}" for k, v in self.ordering.items()) or "no small parameters")
+            + ("" if self.ordering_label == "modal" else f"  ({self.ordering_label})")
+        )
+        out.append(
+            "resonances used: "
+            + ("; ".join(f"{r.relation} (σ = {r.detuning:+.4g}, {r.kind})" for r in self.used) or "none (non-resonant)")
+        )
+        out.append("")
+        polar = self.polar()
+        out.append(
+            "slow flow (polar; A_j = a_j/2·exp(iβ_j)" + (", γ_k = σ_k t + Σ r_kl β_l" if self.used else "") + "):"
+        )
+        for v in polar.variables:
+            out.append(f"  d{v}/dt = {sp.sstr(sp.N(polar.equations[v], 6))}")
+        if polar.parameters:
+            out.append("  with " + ", ".join(f"{k} = {v:.6g}" for k, v in polar.parameters.items()))
+        for w in self.warnings:
+            out.append(f"warning: {w}")
+        return "\n".join(out)
+
+
+# --- building ------------------------------------------------------------------------------------
