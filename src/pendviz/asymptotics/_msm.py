@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InputError
 from . import _series as S
 from ._expand import Expansion
 
@@ -98,38 +99,69 @@ def multiple_scales(
     ex: Expansion, omegas: Sequence[float], relations: Sequence[Sequence[int]], order: int, mode_names: Sequence[str]
 ) -> Scales:
     """Solve ``ex`` (rows: η''_j + ω_j² η_j + N_j) by multiple scales to ``order``."""
-    r = len(ex.rows)
-    e = len(ex.frequencies)
-    nj = 2 if ex.junction is not None else 0
-    ns = 3 * r + nj
-    small = list(ex.variables[ns:])
-    psmall = len(small)
-    nvar = 2 * r + psmall
-    nfull = r + e
-    W = np.concatenate([np.asarray(omegas, float), np.asarray(ex.frequency_values, float)])
-    names = [f"ω[{n}]" for n in mode_names] + list(ex.frequencies)
-    rel = [np.asarray(x, dtype=int) for x in relations]
-    lattice = _Lattice(rel, nfull)
-    small_w = [round(w) for w in ex.weights[ns:]]
-    swap = list(range(r, 2 * r)) + list(range(r)) + list(range(2 * r, nvar))
-    warnings: list[str] = []
+    return _Solver(ex, omegas, relations, order, mode_names).solve()
 
-    # N_j as monomials: (coefficient series in the small parameters with full ν, param weight,
-    # list of state factors (kind, mode)); the linear part η'' + ω²η is dropped.
-    def split(nu: tuple[int, ...], m: tuple[int, ...], c: complex) -> tuple[S.Series, int, tuple[tuple[int, int], ...]]:
-        state, params = m[:ns], m[ns:]
+
+_Monomial = tuple[S.Series, int, tuple[tuple[int, int], ...]]
+"""A term of N_j: (coefficient series in the small parameters with full ν, parameter weight, the
+state factors (kind, mode); kind 0: η, 1: η', 2: η'', 3: z, 4: z')."""
+
+
+class _Solver:
+    """The order-by-order solution: at each order k, z^(k) from lower orders, then per mode the
+    right-hand side, its secular part (→ the slow flow D_{k−1} A) and its particular solution."""
+
+    def __init__(
+        self,
+        ex: Expansion,
+        omegas: Sequence[float],
+        relations: Sequence[Sequence[int]],
+        order: int,
+        mode_names: Sequence[str],
+    ) -> None:
+        self.ex, self.omegas, self.order, self.mode_names = ex, omegas, order, mode_names
+        r = self.r = len(ex.rows)
+        e = len(ex.frequencies)
+        self.ns = 3 * r + (2 if ex.junction is not None else 0)
+        self.small = list(ex.variables[self.ns :])
+        self.nvar = 2 * r + len(self.small)
+        self.nfull = r + e
+        self.W = np.concatenate([np.asarray(omegas, float), np.asarray(ex.frequency_values, float)])
+        self.names = [f"ω[{n}]" for n in mode_names] + list(ex.frequencies)
+        self.rel = [np.asarray(x, dtype=int) for x in relations]
+        self.lattice = _Lattice(self.rel, self.nfull)
+        self.small_w = [round(w) for w in ex.weights[self.ns :]]
+        self.swap = list(range(r, 2 * r)) + list(range(r)) + list(range(2 * r, self.nvar))
+        self.warnings: list[str] = []
+        self.junction_items = self._junction_monomials()
+        self.monomials = [self._row_monomials(j, row) for j, row in enumerate(ex.rows)]
+        self.X: list[list[S.Series]] = [[{} for _ in range(order + 1)] for _ in range(r)]  # index k = order
+        self.V: list[list[S.Series]] = [[{} for _ in range(order + 1)] for _ in range(r)]
+        self.Acc: list[list[S.Series]] = [[{} for _ in range(order + 1)] for _ in range(r)]
+        self.Sm: list[list[S.Series]] = [[{} for _ in range(r)] for _ in range(order)]
+        self.Z: list[S.Series] = [{} for _ in range(order + 1)]
+        self.Zd: list[S.Series] = [{} for _ in range(order + 1)]
+        self.memo: dict[tuple[tuple[tuple[int, int], ...], int], S.Series] = {}
+
+    # --- the nonlinear terms as monomials (the linear part η'' + ω²η dropped) ---------------
+    def _split(self, nu: tuple[int, ...], m: tuple[int, ...], c: complex) -> _Monomial:
+        r = self.r
+        state, params = m[: self.ns], m[self.ns :]
         factors: list[tuple[int, int]] = []
         for i, k in enumerate(state):
             kind = (i // r, i % r) if i < 3 * r else (3 + i - 3 * r, 0)  # 3: z, 4: z'
             factors += [kind] * k
         coef = {((0,) * r + tuple(nu), (0,) * (2 * r) + tuple(params)): c}
-        return coef, sum(a * b for a, b in zip(params, small_w)), tuple(factors)
+        return coef, sum(a * b for a, b in zip(params, self.small_w)), tuple(factors)
 
-    junction_items = []
-    if ex.junction is not None:
+    def _junction_monomials(self) -> list[_Monomial]:
+        ex, r = self.ex, self.r
+        items: list[_Monomial] = []
+        if ex.junction is None:
+            return items
         for (nu, m), c in ex.junction.items():
-            state = m[:ns]
-            pw = sum(a * b for a, b in zip(m[ns:], small_w))
+            state = m[: self.ns]
+            pw = sum(a * b for a, b in zip(m[self.ns :], self.small_w))
             if pw == 0 and not any(nu) and sum(state) == 1:
                 i = state.index(1)
                 if i == 3 * r:
@@ -139,70 +171,68 @@ def multiple_scales(
                         f"the junction balance has a linear term {c} in {ex.variables[i]} that is not small"
                     )
                 continue
-            junction_items.append(split(nu, m, c))
+            items.append(self._split(nu, m, c))
+        return items
 
-    monomials: list[list[tuple[S.Series, int, tuple[tuple[int, int], ...]]]] = []
-    for j, row in enumerate(ex.rows):
-        items = []
+    def _row_monomials(self, j: int, row: S.Series) -> list[_Monomial]:
+        ex, r, omegas = self.ex, self.r, self.omegas
+        items: list[_Monomial] = []
         for (nu, m), c in row.items():
-            state = m[:ns]
-            params = m[ns:]
-            pw = sum(a * b for a, b in zip(params, small_w))
+            state = m[: self.ns]
+            pw = sum(a * b for a, b in zip(m[self.ns :], self.small_w))
             if pw == 0 and not any(nu) and sum(state) == 1:
                 i = state.index(1)
                 expected = 1.0 if i == 2 * r + j else (omegas[j] ** 2 if i == j else 0.0)
                 if i >= 3 * r:
                     expected = 0.0
                 if abs(c - expected) > 1e-8 * max(1.0, omegas[j] ** 2):
-                    raise ValueError(f"mode {mode_names[j]}: the linear part is not modal ({ex.variables[i]}: {c})")
+                    raise ValueError(
+                        f"mode {self.mode_names[j]}: the linear part is not modal ({ex.variables[i]}: {c})"
+                    )
                 continue
             if pw == 0 and sum(state) <= 1:
                 if abs(c) > 1e-9 * max(1.0, omegas[j] ** 2):
                     name = ex.variables[state.index(1)] if sum(state) else "a constant"
                     raise ValueError(
-                        f"mode {mode_names[j]}: a term {c:.4g} in {name} of order <= 1 carries no small "
+                        f"mode {self.mode_names[j]}: a term {c:.4g} in {name} of order <= 1 carries no small "
                         "parameter; give its coefficient the role damping, forcing or pivot"
                     )
                 continue
-            items.append(split(nu, m, c))
-        monomials.append(items)
+            items.append(self._split(nu, m, c))
+        return items
 
-    X: list[list[S.Series]] = [[{} for _ in range(order + 1)] for _ in range(r)]  # index k = order
-    V: list[list[S.Series]] = [[{} for _ in range(order + 1)] for _ in range(r)]
-    Acc: list[list[S.Series]] = [[{} for _ in range(order + 1)] for _ in range(r)]
-    Sm: list[list[S.Series]] = [[{} for _ in range(r)] for _ in range(order)]
-    Z: list[S.Series] = [{} for _ in range(order + 1)]
-    Zd: list[S.Series] = [{} for _ in range(order + 1)]
-
-    def D(m: int, x: S.Series) -> S.Series:
+    # --- derivatives and products of the expansion ------------------------------------------
+    def D(self, m: int, x: S.Series) -> S.Series:
+        """D_m x: D_0 by the exact frequencies, D_m (m ≥ 1) by the chain rule through the slow flow."""
         if not x:
             return {}
         if m == 0:
             out = {}
             for (nu, mono), c in x.items():
-                w = float(np.dot(nu, W))
+                w = float(np.dot(nu, self.W))
                 if w != 0.0:
                     out[(nu, mono)] = c * 1j * w
             return out
         parts = []
-        for l in range(r):
-            if Sm[m][l]:
+        for l in range(self.r):
+            if self.Sm[m][l]:
                 da = S.derivative(x, l)
                 if da:
-                    parts.append(S.mul(da, Sm[m][l]))
-                db = S.derivative(x, r + l)
+                    parts.append(S.mul(da, self.Sm[m][l]))
+                db = S.derivative(x, self.r + l)
                 if db:
-                    parts.append(S.mul(db, S.conjugate(Sm[m][l], swap)))
+                    parts.append(S.mul(db, S.conjugate(self.Sm[m][l], self.swap)))
         return S.add(*parts)
 
-    def factor_series(kind: int, l: int, k: int) -> S.Series:
+    def _factor(self, kind: int, l: int, k: int) -> S.Series:
         if kind == 3:
-            return Z[k]
+            return self.Z[k]
         if kind == 4:
-            return Zd[k]
-        return (X, V, Acc)[kind][l][k]
+            return self.Zd[k]
+        return (self.X, self.V, self.Acc)[kind][l][k]
 
-    def order_part(items: list[tuple[S.Series, int, tuple[tuple[int, int], ...]]], k: int) -> S.Series:
+    def order_part(self, items: list[_Monomial], k: int) -> S.Series:
+        """The order-k part of a sum of monomials."""
         parts = []
         for coef, pw, factors in items:
             need = k - pw
@@ -211,121 +241,136 @@ def multiple_scales(
             if not factors:
                 parts.append(coef)
                 continue
-            p = product(factors, need)
+            p = self.product(factors, need)
             if p:
                 parts.append(S.mul(coef, p))
         return S.add(*parts)
 
-    memo: dict[tuple[tuple[tuple[int, int], ...], int], S.Series] = {}
-
-    def product(factors: tuple[tuple[int, int], ...], target: int) -> S.Series:
+    def product(self, factors: tuple[tuple[int, int], ...], target: int) -> S.Series:
         """Σ over k_1 + … + k_d = target (each ≥ 1) of Π factor_i^(k_i)."""
         key = (factors, target)
-        if key in memo:
-            return memo[key]
+        if key in self.memo:
+            return self.memo[key]
         if len(factors) == 1:
-            out = factor_series(*factors[0], target) if 1 <= target <= order else {}
+            out = self._factor(*factors[0], target) if 1 <= target <= self.order else {}
         else:
             parts = []
             for k in range(1, target - len(factors) + 2):
-                head = factor_series(*factors[0], k)
+                head = self._factor(*factors[0], k)
                 if head:
-                    tail = product(factors[1:], target - k)
+                    tail = self.product(factors[1:], target - k)
                     if tail:
                         parts.append(S.mul(head, tail))
             out = S.add(*parts)
-        memo[key] = out
+        self.memo[key] = out
         return out
 
-    for k in range(1, order + 1):
-        memo.clear()
-        if junction_items:
-            Z[k] = S.scale(order_part(junction_items, k), -1.0)  # z^(k) from lower orders only
-            memo.clear()
-        for j in range(r):
-            parts = [S.scale(order_part(monomials[j], k), -1.0)]
-            for m1 in range(k):
-                for m2 in range(k - m1):
-                    lp = k - m1 - m2
-                    if (m1, m2) == (0, 0) or lp < 1 or (lp == 1 and m1 + m2 == k - 1 and 0 in (m1, m2)):
-                        continue
-                    term = D(m1, D(m2, X[j][lp]))
-                    if term:
-                        parts.append(S.scale(term, -1.0))
-            R = S.add(*parts)
-            ej = np.zeros(nfull, dtype=int)
-            ej[j] = 1
-            secular: S.Series = {}
-            particular: S.Series = {}
-            for (nu, mono), c in R.items():
-                nu_arr = np.asarray(nu)
-                if lattice.coordinates(nu_arr - ej) is not None:
-                    secular[(tuple(int(v) for v in nu_arr - ej), mono)] = c / (2j * omegas[j])
-                    continue
-                if lattice.coordinates(nu_arr + ej) is not None:
-                    continue  # the conjugate of a secular term
-                w = float(np.dot(nu_arr, W))
-                den = omegas[j] ** 2 - w * w
-                if abs(abs(w) - omegas[j]) < SMALL_DENOMINATOR * omegas[j]:
-                    sign = 1 if w > 0 else -1
-                    vec = sign * nu_arr - ej
-                    if vec[np.flatnonzero(vec)[0]] < 0:
-                        vec = -vec  # one spelling for a term and its conjugate
-                    text = relation_text(list(vec), names)
-                    msg = (
-                        f"undeclared near-resonance {text} (detuning {float(np.dot(vec, W)):+.4g}) met at "
-                        f"order {k} in mode {mode_names[j]}: declare it to treat it as secular"
+    # --- order by order -------------------------------------------------------------------
+    def solve(self) -> Scales:
+        r, order = self.r, self.order
+        for k in range(1, order + 1):
+            self.memo.clear()
+            if self.junction_items:
+                self.Z[k] = S.scale(self.order_part(self.junction_items, k), -1.0)  # z^(k) from lower orders only
+                self.memo.clear()
+            for j in range(r):
+                self._mode_order(j, k)
+            if self.junction_items:
+                self.Zd[k] = S.add(*(self.D(m, self.Z[k - m]) for m in range(k)))
+            for j in range(r):
+                X = self.X[j]
+                self.V[j][k] = S.add(*(self.D(m, X[k - m]) for m in range(k)))
+                self.Acc[j][k] = S.add(
+                    *(
+                        self.D(m1, self.D(m2, X[k - m1 - m2]))
+                        for m1 in range(k)
+                        for m2 in range(k - m1)
+                        if k - m1 - m2 >= 1
                     )
-                    if msg not in warnings:
-                        warnings.append(msg)
-                if abs(den) <= 1e-12 * omegas[j] ** 2:
-                    from ..errors import InputError
+                )
+        eta = [[self.X[j][k] for k in range(1, order + 1)] for j in range(r)]
+        rates = [[self.V[j][k] for k in range(1, order + 1)] for j in range(r)]
+        junction = bool(self.junction_items)
+        return Scales(
+            order,
+            r,
+            self.W,
+            self.names,
+            self.rel,
+            self.small,
+            eta,
+            rates,
+            self.Sm,
+            self.warnings,
+            [self.Z[k] for k in range(1, order + 1)] if junction else [],
+            [self.Zd[k] for k in range(1, order + 1)] if junction else [],
+        )
 
-                    sign = 1 if w > 0 else -1
-                    text = relation_text(list(sign * nu_arr - ej), names)
-                    raise InputError(
-                        f"exact resonance {text} met at order {k} in mode {mode_names[j]} is not "
-                        "declared; allowed: declare it (resonances=[...] / --resonance)"
-                    )
-                particular[(nu, mono)] = c / den
-            if k == 1:
-                if secular:
-                    d, _ = next(iter(secular))
-                    raise ValueError(
-                        f"the excitation in {relation_text(list(d), names)} is resonant "
-                        "at first order (weight 1, hard); allowed: weight >= 2 for a resonant excitation"
-                    )
-                hom = {}
-                mA = [0] * nvar
-                mA[j] = 1
-                mB = [0] * nvar
-                mB[r + j] = 1
-                hom[(tuple(int(v) for v in ej), tuple(mA))] = 1.0 + 0j
-                hom[(tuple(int(-v) for v in ej), tuple(mB))] = 1.0 + 0j
-                X[j][1] = S.add(hom, particular)
-            else:
-                Sm[k - 1][j] = secular
-                X[j][k] = particular
-        if junction_items:
-            Zd[k] = S.add(*(D(m, Z[k - m]) for m in range(k)))
-        for j in range(r):
-            V[j][k] = S.add(*(D(m, X[j][k - m]) for m in range(k)))
-            Acc[j][k] = S.add(
-                *(D(m1, D(m2, X[j][k - m1 - m2])) for m1 in range(k) for m2 in range(k - m1) if k - m1 - m2 >= 1)
+    def _mode_order(self, j: int, k: int) -> None:
+        """Mode j at order k: the right-hand side from lower orders, split into secular and
+        particular parts; order 1 is the homogeneous solution A e^{iωt} + c.c."""
+        parts = [S.scale(self.order_part(self.monomials[j], k), -1.0)]
+        for m1 in range(k):
+            for m2 in range(k - m1):
+                lp = k - m1 - m2
+                if (m1, m2) == (0, 0) or lp < 1 or (lp == 1 and m1 + m2 == k - 1 and 0 in (m1, m2)):
+                    continue
+                term = self.D(m1, self.D(m2, self.X[j][lp]))
+                if term:
+                    parts.append(S.scale(term, -1.0))
+        ej = np.zeros(self.nfull, dtype=int)
+        ej[j] = 1
+        secular, particular = self._secular_split(S.add(*parts), j, k, ej)
+        if k > 1:
+            self.Sm[k - 1][j] = secular
+            self.X[j][k] = particular
+            return
+        if secular:
+            d, _ = next(iter(secular))
+            raise ValueError(
+                f"the excitation in {relation_text(list(d), self.names)} is resonant "
+                "at first order (weight 1, hard); allowed: weight >= 2 for a resonant excitation"
             )
-    eta = [[X[j][k] for k in range(1, order + 1)] for j in range(r)]
-    rates = [[V[j][k] for k in range(1, order + 1)] for j in range(r)]
-    return Scales(
-        order,
-        r,
-        W,
-        names,
-        rel,
-        small,
-        eta,
-        rates,
-        Sm,
-        warnings,
-        [Z[k] for k in range(1, order + 1)] if junction_items else [],
-        [Zd[k] for k in range(1, order + 1)] if junction_items else [],
-    )
+        mA = [0] * self.nvar
+        mA[j] = 1
+        mB = [0] * self.nvar
+        mB[self.r + j] = 1
+        hom = {(tuple(int(v) for v in ej), tuple(mA)): 1.0 + 0j, (tuple(int(-v) for v in ej), tuple(mB)): 1.0 + 0j}
+        self.X[j][1] = S.add(hom, particular)
+
+    def _secular_split(self, R: S.Series, j: int, k: int, ej: np.ndarray) -> tuple[S.Series, S.Series]:
+        """(secular terms / 2iω_j, particular solution) of η''_j + ω_j² η_j = R; warns of undeclared
+        small denominators and refuses an exact undeclared resonance."""
+        omegas, names = self.omegas, self.names
+        secular: S.Series = {}
+        particular: S.Series = {}
+        for (nu, mono), c in R.items():
+            nu_arr = np.asarray(nu)
+            if self.lattice.coordinates(nu_arr - ej) is not None:
+                secular[(tuple(int(v) for v in nu_arr - ej), mono)] = c / (2j * omegas[j])
+                continue
+            if self.lattice.coordinates(nu_arr + ej) is not None:
+                continue  # the conjugate of a secular term
+            w = float(np.dot(nu_arr, self.W))
+            den = omegas[j] ** 2 - w * w
+            if abs(abs(w) - omegas[j]) < SMALL_DENOMINATOR * omegas[j]:
+                sign = 1 if w > 0 else -1
+                vec = sign * nu_arr - ej
+                if vec[np.flatnonzero(vec)[0]] < 0:
+                    vec = -vec  # one spelling for a term and its conjugate
+                msg = (
+                    f"undeclared near-resonance {relation_text(list(vec), names)} (detuning "
+                    f"{float(np.dot(vec, self.W)):+.4g}) met at order {k} in mode {self.mode_names[j]}: "
+                    "declare it to treat it as secular"
+                )
+                if msg not in self.warnings:
+                    self.warnings.append(msg)
+            if abs(den) <= 1e-12 * omegas[j] ** 2:
+                sign = 1 if w > 0 else -1
+                text = relation_text(list(sign * nu_arr - ej), names)
+                raise InputError(
+                    f"exact resonance {text} met at order {k} in mode {self.mode_names[j]} is not "
+                    "declared; allowed: declare it (resonances=[...] / --resonance)"
+                )
+            particular[(nu, mono)] = c / den
+        return secular, particular
