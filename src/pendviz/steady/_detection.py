@@ -1,0 +1,72 @@
+"""Special points on continued branches of steady states: branch points (det J changes sign
+away from a fold), folds (the tangent's λ component changes sign) and Hopf points (stability
+changes through a complex pair while det J keeps its sign), each located by linear
+interpolation between the two points that bracket it."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ._continuation import Path, second_direction
+
+if TYPE_CHECKING:
+    from ._response import Branch, Point
+    from ._systems import SlowFlowSystem
+
+
+def branch_points(sys: SlowFlowSystem, path: Path, kind: str) -> Iterator[tuple[int, np.ndarray, float, np.ndarray]]:
+    """(index, x, λ, direction of the crossing branch) at each sign change of det J along
+    ``path`` that is not a fold."""
+    dets = [np.linalg.det(sys.J(x, l)) for x, l in zip(path.x, path.lam)]
+    for k in range(len(path.x) - 1):
+        fold = path.tangents[k][-1] * path.tangents[k + 1][-1] < 0
+        if dets[k] * dets[k + 1] < 0 and not fold:
+            xm = 0.5 * (path.x[k] + path.x[k + 1])
+            lm = 0.5 * (path.lam[k] + path.lam[k + 1])
+            if kind == "trivial":
+                _, _, vt = np.linalg.svd(sys.J(xm, lm))
+                direction = np.concatenate([vt[-1], [0.0]])
+            else:
+                direction = second_direction(sys.J, sys.dlam, xm, lm, path.tangents[k])
+            yield k, xm, lm, direction
+
+
+def folds(sys: SlowFlowSystem, path: Path, lo: float, hi: float) -> list[Point]:
+    """The folds of a continued path inside [lo, hi]."""
+    from ._response import Point
+
+    out = []
+    flam, ftan = np.array(path.lam), np.array(path.tangents)
+    famp = sys.amplitudes(np.array(path.x))
+    for k in range(len(flam) - 1):
+        if ftan[k][-1] * ftan[k + 1][-1] < 0:
+            w = abs(ftan[k][-1]) / (abs(ftan[k][-1]) + abs(ftan[k + 1][-1]))
+            val = float(flam[k] + w * (flam[k + 1] - flam[k]))
+            amps = {a: float(famp[k, j] + w * (famp[k + 1, j] - famp[k, j])) for j, a in enumerate(sys.amplitude_names)}
+            if lo <= val <= hi:
+                out.append(Point("fold", val, amps))
+    return out
+
+
+def hopf_points(branch: Branch, n: int) -> list[Point]:
+    """The Hopf points of a branch of an ``n``-dimensional slow flow."""
+    from ._response import Point
+
+    out = []
+    lam = branch.values
+    for k in range(len(lam) - 1):
+        e_a, e_b = branch.eigenvalues[k], branch.eigenvalues[k + 1]
+        if n < 2 or branch.stable[k] == branch.stable[k + 1]:
+            continue
+        complex_a = np.abs(e_a[np.argmax(e_a.real)].imag) > 1e-9 * (1 + np.abs(e_a).max())
+        complex_b = np.abs(e_b[np.argmax(e_b.real)].imag) > 1e-9 * (1 + np.abs(e_b).max())
+        if complex_a and complex_b and np.prod(e_a).real * np.prod(e_b).real > 0:
+            h_a, h_b = e_a.real.max(), e_b.real.max()
+            w = abs(h_a) / (abs(h_a) + abs(h_b))
+            val = float(lam[k] + w * (lam[k + 1] - lam[k]))
+            amps = {a: float(v[k] + w * (v[k + 1] - v[k])) for a, v in branch.amplitudes.items()}
+            out.append(Point("hopf", val, amps))
+    return out

@@ -1,0 +1,208 @@
+"""The slow flow as a fixed-point problem F(x, λ) = 0 in the Cartesian amplitudes (p_j, q_j)
+against a varied parameter λ: directly from the analysed slow flow (frequencies, detunings,
+small parameters), or re-derived along the range for a structural parameter."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..asymptotics import CompiledSeries, phase_rates
+from ..errors import InputError
+
+
+class _CartesianFixedPoints:
+    """What both slow-flow systems share: the modes in declared relations (the others sit at
+    a = 0, an invariant set whose stability is their own damping), the variables (p, q of those
+    modes) and the amplitudes a_j of every mode at fixed points."""
+
+    def _set_modes(self, scales: Any) -> None:
+        r = scales.r
+        self.r = r
+        self.active = [j for j in range(r) if any(rel[j] for rel in scales.relations)] or list(range(r))
+        self.variables = [f"p{j + 1}" for j in self.active] + [f"q{j + 1}" for j in self.active]
+        self.amplitude_names = [f"a{j + 1}" for j in range(r)]
+
+    def amplitudes(self, x: np.ndarray) -> np.ndarray:
+        """a_j of every mode (zero for the modes left out) at fixed points ``x`` (N, 2·active)."""
+        x = np.atleast_2d(x)
+        k = len(self.active)
+        out = np.zeros((x.shape[0], self.r))
+        out[:, self.active] = np.sqrt(x[:, :k] ** 2 + x[:, k:] ** 2)
+        return out
+
+
+class SlowFlowSystem(_CartesianFixedPoints):
+    """The Cartesian slow flow as numeric F(x, λ), its Jacobian and ∂F/∂λ for a varied parameter."""
+
+    def __init__(self, result: Any, vary: str):
+        import sympy as sp
+
+        cart = result.cartesian()
+        if cart is None:
+            raise InputError(
+                "the declared resonances have dependent mode parts: no Cartesian slow flow to "
+                "find steady states in; declare at most one relation per mode"
+            )
+        self.result = result
+        self._set_modes(result.scales)
+        r = self.r
+        syms = [sp.Symbol(v) for v in self.variables]
+        params = dict(cart.parameters)
+        model = result.model
+        lam = sp.Symbol("__lambda")
+        subs: dict[Any, Any] = {}
+        if vary in model.parameters and model.parameter_info[vary].role in ("frequency",):
+            from ..asymptotics import frequency_slopes
+
+            base = model.parameters[vary]
+            dW = np.array(list(frequency_slopes(model, vary).values()))
+            nm = len(result.frequencies)
+            for k, rel in enumerate(result.scales.relations):
+                slope = float(np.dot(rel[nm:], dW))
+                name = f"sigma{k + 1}"
+                subs[sp.Symbol(name)] = params[name] + slope * (lam - base)
+            self.start = base
+        elif vary in params:
+            subs[sp.Symbol(vary)] = lam
+            self.start = params[vary]
+        else:
+            from ..asymptotics import symbol_names
+
+            small_names = symbol_names(result.scales.small, len(result.scales.relations), r)
+            if vary in small_names and small_names[vary] in params:
+                subs[sp.Symbol(small_names[vary])] = lam
+                self.start = params[small_names[vary]]
+            else:
+                allowed = list(model.parameters) + list(params)
+                raise InputError(
+                    f"vary {vary!r}: not a parameter of {model.id} nor of its slow flow; allowed: "
+                    f"{', '.join(dict.fromkeys(allowed))}"
+                )
+        for name, value in params.items():
+            s = sp.Symbol(name)
+            if s not in subs:
+                subs[s] = value
+        for j in range(r):
+            if j not in self.active:
+                subs[sp.Symbol(f"p{j + 1}")] = 0
+                subs[sp.Symbol(f"q{j + 1}")] = 0
+        exprs = [cart.equations[v].xreplace(subs) for v in self.variables]
+        jac = sp.Matrix(exprs).jacobian(syms)
+        dl = sp.Matrix(exprs).diff(lam)
+        self._f = sp.lambdify([syms, lam], exprs, "numpy")
+        self._j = sp.lambdify([syms, lam], jac, "numpy")
+        self._dl = sp.lambdify([syms, lam], list(dl), "numpy")
+        self.vary = vary
+
+    def F(self, x: np.ndarray, lam: float) -> np.ndarray:
+        return np.array(self._f(list(x), lam), dtype=float).reshape(-1)
+
+    def J(self, x: np.ndarray, lam: float) -> np.ndarray:
+        return np.array(self._j(list(x), lam), dtype=float).reshape(len(x), len(x))
+
+    def dlam(self, x: np.ndarray, lam: float) -> np.ndarray:
+        return np.array(self._dl(list(x), lam), dtype=float).reshape(-1)
+
+
+class RederivedFlow(_CartesianFixedPoints):
+    """The Cartesian slow flow for a *structural* varied parameter (a stiffness, a mass, …): the
+    analysis is re-derived at Chebyshev points of the range and every numeric coefficient (and each
+    detuning) is interpolated in the parameter, so F(x, λ) is smooth for continuation. Jacobians
+    by central differences. The modal amplitudes refer to each λ's own modes."""
+
+    POINTS = 17
+
+    def __init__(self, result: Any, vary: str, lo: float, hi: float):
+        from numpy.polynomial import chebyshev as C
+
+        from ..asymptotics import asymptotic
+
+        sc = result.scales
+        self._set_modes(sc)
+        k = len(self.active)
+        self.vary = vary
+        span = hi - lo
+        self.lo, self.hi = lo - 0.02 * span, hi + 0.02 * span
+        nodes = np.cos(np.pi * (np.arange(self.POINTS) + 0.5) / self.POINTS)
+        lams = 0.5 * (self.lo + self.hi) + 0.5 * (self.hi - self.lo) * nodes
+        lam_matrix = phase_rates(sc)
+        if lam_matrix is None:
+            raise InputError("the declared resonances have dependent mode parts: no Cartesian slow flow")
+        self._L = lam_matrix
+        model = result.model
+        keys: list[list[tuple[Any, ...]]] = [[] for _ in range(sc.r)]
+        samples = []
+        for lam in lams:
+            other = asymptotic(
+                model.with_parameters(**{vary: float(lam)}),
+                resonances=list(result.used),
+                order=result.order,
+                ordering=dict(result.ordering) or None,
+            )
+            o = other.scales
+            if o.r != sc.r or len(o.relations) != len(sc.relations):
+                raise InputError(f"vary {vary!r}: the analysis changes structure inside the range")
+            flow = o.slow_flow()
+            values = {**other.model.parameters, **other.model.derived}
+            p = np.array([values[n] for n in o.small])
+            sig = np.array([float(np.dot(rel, o.frequencies)) for rel in o.relations])
+            per_mode = []
+            for j in range(sc.r):
+                comp = CompiledSeries(flow[j], o.frequencies, o.nvar)
+                per_mode.append({tuple(e.astype(int)): c for e, c in zip(comp.exps, comp.coef)})
+                for key in per_mode[-1]:
+                    if key not in keys[j]:
+                        keys[j].append(key)
+            samples.append((per_mode, sig, p))
+        self._exps = [np.array(kj, dtype=float).reshape(len(kj), sc.nvar) for kj in keys]
+        self._coef = []
+        for j in range(sc.r):
+            table = np.array([[s[0][j].get(key, 0.0) for key in keys[j]] for s in samples])
+            self._coef.append(C.chebfit(nodes, table, self.POINTS - 1))
+        self._sig = C.chebfit(nodes, np.array([s[1] for s in samples]), self.POINTS - 1)
+        self._p = samples[0][2]
+        self._C = C
+        self._k = k
+
+    def _x(self, lam: float) -> float:
+        return (2 * lam - (self.lo + self.hi)) / (self.hi - self.lo)
+
+    def F(self, x: np.ndarray, lam: float) -> np.ndarray:
+        C, r, k = self._C, self.r, self._k
+        u = self._x(lam)
+        sig = np.atleast_1d(C.chebval(u, self._sig))
+        rates = self._L @ sig if self._L.size else np.zeros(r)
+        B = np.zeros(r, dtype=complex)
+        B[self.active] = 0.5 * (x[:k] - 1j * x[k:])
+        v = np.concatenate([B, np.conj(B), self._p])
+        out_p, out_q = [], []
+        for j in self.active:
+            coef = C.chebval(u, self._coef[j])
+            mono = np.prod(np.where(self._exps[j] > 0, v ** self._exps[j], 1.0), axis=-1)
+            dB = -1j * rates[j] * B[j] + np.sum(coef * mono)
+            out_p.append(2 * dB.real)
+            out_q.append(-2 * dB.imag)
+        return np.array(out_p + out_q)
+
+    def J(self, x: np.ndarray, lam: float) -> np.ndarray:
+        n = len(x)
+        out = np.empty((n, n))
+        h = 1e-7 * max(1.0, float(np.abs(x).max()))
+        for i in range(n):
+            e = np.zeros(n)
+            e[i] = h
+            out[:, i] = (self.F(x + e, lam) - self.F(x - e, lam)) / (2 * h)
+        return out
+
+    def dlam(self, x: np.ndarray, lam: float) -> np.ndarray:
+        h = 1e-7 * max(1.0, abs(lam), self.hi - self.lo)
+        return (self.F(x, lam + h) - self.F(x, lam - h)) / (2 * h)
+
+
+def _system(result: Any, vary: str, lo: float, hi: float) -> Any:
+    model = result.model
+    if vary in model.parameters and model.parameter_info[vary].role not in ("frequency", "damping", "forcing", "pivot"):
+        return RederivedFlow(result, vary, lo, hi)
+    return SlowFlowSystem(result, vary)
