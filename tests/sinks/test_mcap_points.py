@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
 
-from pendviz.sinks._mcap import _points_column, _points_fields
+from pendviz.sinks._mcap_encoding import _points_column, _points_fields
 
 
 def test_encoded_points_equal_the_message_api() -> None:
@@ -31,7 +31,7 @@ def test_encoded_points_equal_the_message_api() -> None:
 def test_coil_column_equals_the_general_encoding() -> None:
     """A coil in its own frame (x, y fixed, z per frame) encodes as the same points would."""
     from pendviz.scene import coils
-    from pendviz.sinks._mcap import _coil_column
+    from pendviz.sinks._mcap_encoding import _coil_column
 
     rng = np.random.default_rng(4)
     start, end = rng.normal(size=(6, 3)), rng.normal(size=(6, 3))

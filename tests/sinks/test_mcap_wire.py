@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 
-from pendviz.sinks._mcap import EPOCH_NS, _frame_transforms, _Line, _Stamps, _transform_segments, state_message_class
+from pendviz.sinks._mcap import EPOCH_NS
+from pendviz.sinks._mcap_encoding import _frame_transforms, _Line, _Stamps, _transform_segments, state_message_class
 from pendviz.sinks._wire import varint, varints
 
 STAMPS = [0, 1, 127, 128, 999_999_999, EPOCH_NS, EPOCH_NS + 7, EPOCH_NS + 123_456_789, EPOCH_NS + 123_456_789_012]
@@ -47,7 +48,7 @@ def test_frame_transforms_parse_as_the_api_builds_them() -> None:
 def test_state_messages_parse_as_the_api_builds_them() -> None:
     from types import SimpleNamespace
 
-    from pendviz.sinks._mcap import _state_rows
+    from pendviz.sinks._mcap_encoding import _state_rows
 
     rng = np.random.default_rng(11)
     count, n = 300, 3  # steps 16 300 … 16 599: varints of 2 and 3 bytes in one chunk
@@ -80,7 +81,8 @@ def test_spring_updates_parse_as_the_api_builds_them() -> None:
     float32, the precision Rerun draws them with."""
     from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
 
-    from pendviz.sinks._mcap import McapSink, _foxglove, _LineEntities, _points_column, _pose_segments
+    from pendviz.sinks._mcap import McapSink, _foxglove
+    from pendviz.sinks._mcap_encoding import _LineEntities, _points_column, _pose_segments
 
     _, _, su = _foxglove()
     lines = [
@@ -118,7 +120,8 @@ def test_spring_updates_parse_as_the_api_builds_them() -> None:
 def test_trail_segments_with_lifetime_and_per_frame_id_parse_as_the_api_builds_them() -> None:
     """Trail segments: entities whose id (the step) is joined in per frame, whose number of points
     varies, and that Foxglove drops after their lifetime."""
-    from pendviz.sinks._mcap import TRAIL_LIFETIME_NS, McapSink, _foxglove, _LineEntities, _points_fields
+    from pendviz.sinks._mcap import TRAIL_LIFETIME_NS, McapSink, _foxglove
+    from pendviz.sinks._mcap_encoding import _LineEntities, _points_fields
 
     _, _, su = _foxglove()
     rng = np.random.default_rng(6)

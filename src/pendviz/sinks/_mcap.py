@@ -12,58 +12,34 @@ report is the metadata record ``pendviz.accuracy``.
 from __future__ import annotations
 
 import json
-from functools import lru_cache
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
-from ..scene import (
-    STYLE,
-    Coils,
-    SceneSpec,
-    damper_segments,
-    ghost_color,
-    ghost_path,
-    plane_rectangle,
-    spring_coils_many,
+from ..scene import STYLE, SceneSpec, damper_segments, ghost_color, ghost_path, plane_rectangle, spring_coils_many
+from ._mcap_encoding import (
+    _coil_column,
+    _frame_transforms,
+    _Line,
+    _LineEntities,
+    _points_column,
+    _points_fields,
+    _pose_segments,
+    _Stamps,
+    _state_rows,
+    _transform_segments,
+    set_color,
+    state_message_class,
 )
-from . import _wire
 from ._protocol import TRAIL_SECONDS, Piece, RunInfo, time_ns, trail_segments
-from ._wire import varint
 
 EPOCH_NS = 946_684_800 * 1_000_000_000
 """2000-01-01T00:00:00Z: model time 0 in every MCAP file."""
 CHUNK_SIZE = 256 * 1024
 ZSTD_LEVEL = 1
-STATE_SCHEMA = "pendviz.State"
 TRAIL_LIFETIME_NS = int(TRAIL_SECONDS * 1e9)
 """How long a trail segment stays in Foxglove's 3D panel (3 model time units)."""
-
-
-@lru_cache(maxsize=1)
-def state_message_class() -> Any:
-    """The ``pendviz.State`` protobuf message class, built at run time (no protoc step)."""
-    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
-
-    fdp = descriptor_pb2.FileDescriptorProto(name="pendviz/State.proto", package="pendviz", syntax="proto3")
-    msg = fdp.message_type.add(name="State")
-    F = descriptor_pb2.FieldDescriptorProto
-    fields = [
-        ("t", F.TYPE_DOUBLE, F.LABEL_OPTIONAL),
-        ("step", F.TYPE_UINT64, F.LABEL_OPTIONAL),
-        ("q", F.TYPE_DOUBLE, F.LABEL_REPEATED),
-        ("qd", F.TYPE_DOUBLE, F.LABEL_REPEATED),
-        ("y", F.TYPE_DOUBLE, F.LABEL_REPEATED),
-        ("energy", F.TYPE_DOUBLE, F.LABEL_OPTIONAL),
-        ("excitation", F.TYPE_DOUBLE, F.LABEL_REPEATED),
-        ("overlay", F.TYPE_DOUBLE, F.LABEL_REPEATED),
-    ]
-    for number, (name, kind, label) in enumerate(fields, start=1):
-        msg.field.add(name=name, number=number, type=kind, label=label)
-    pool = descriptor_pool.DescriptorPool()
-    pool.Add(fdp)
-    return message_factory.GetMessageClass(pool.FindMessageTypeByName(STATE_SCHEMA))
 
 
 def _foxglove() -> Any:
@@ -80,244 +56,22 @@ def _foxglove() -> Any:
     return ft, lg, su
 
 
-def _float32(values: np.ndarray) -> np.ndarray:
-    """Display coordinates rounded to float32, the precision Rerun draws the same lines with:
-    their doubles end in 29 zero bits, which zstd compresses in about half the time and space."""
-    with np.errstate(over="ignore"):  # beyond float32's range (a diverging run): ±inf
-        return np.asarray(values).astype(np.float32).astype(float)
-
-
-def _point_segments(pts: np.ndarray) -> list[_wire.Segment]:
-    """One ``LinePrimitive.points`` field (a ``Point3``, x y z in this order) per row of an
-    (n, 3) array, rounded by :func:`_float32`."""
-    from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
-    from foxglove_schemas_protobuf.Point3_pb2 import Point3
-
-    xyz = _wire.doubles(Point3.DESCRIPTOR, "xyz", _float32(pts))
-    return _wire.nested(LinePrimitive.DESCRIPTOR, "points", xyz)
-
-
-def _coil_column(coils: Coils) -> np.ndarray:
-    """:func:`_points_column` of coils in their own frames, whose x, y are the same in every
-    frame: one frame's bytes copied to every row and only z (each point's last 8 bytes) written."""
-    count, n = coils.z.shape
-    one = _point_segments(np.column_stack([coils.xy, np.zeros(n)]))
-    template = np.frombuffer(_wire.table(one, n), dtype=np.uint8)
-    width = _wire.size(one)
-    rows = np.empty((count, template.size), dtype=np.uint8)
-    rows[:] = template
-    last = np.dtype({"names": ["z"], "formats": ["<f8"], "offsets": [width - 8], "itemsize": width})
-    rows.reshape(-1).view(last)["z"] = _float32(coils.z).reshape(-1)
-    return _wire.bytes_column(rows)
-
-
-def _points_column(lines: np.ndarray) -> np.ndarray:
-    """The wire bytes of ``LinePrimitive.points`` (repeated ``Point3``) of each line of an
-    (lines, n, 3) array, as a per-row bytes segment (:func:`_point_segments`): encoded in one pass
-    with numpy, where building each point through the message API costs ≈ 2 µs a point."""
-    lines = np.asarray(lines, dtype=float)
-    count, n = lines.shape[0], lines.shape[1]
-    segments = _point_segments(lines.reshape(-1, 3))
-    data = np.frombuffer(_wire.table(segments, count * n), dtype=np.uint8)
-    return _wire.bytes_column(data.reshape(count, n * _wire.size(segments)))
-
-
-def _points_fields(lines: list[np.ndarray]) -> list[bytes]:
-    """As :func:`_points_column`, for lines of different lengths: the bytes of each."""
-    lengths = [len(line) for line in lines]
-    if not lengths:
-        return []
-    pts = np.concatenate([np.asarray(line, dtype=float).reshape(-1, 3) for line in lines])
-    return _wire.runs(_point_segments(pts), lengths)
-
-
-def _pose_segments(origin: np.ndarray, rotation: np.ndarray) -> list[_wire.Segment]:
-    """``LinePrimitive.pose`` of each row: position (N, 3) and quaternion (N, 4), (x, y, z, w)."""
-    from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
-    from foxglove_schemas_protobuf.Pose_pb2 import Pose
-    from foxglove_schemas_protobuf.Quaternion_pb2 import Quaternion
-    from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
-
-    pose = [
-        *_wire.nested(Pose.DESCRIPTOR, "position", _wire.doubles(Vector3.DESCRIPTOR, "xyz", origin)),
-        *_wire.nested(Pose.DESCRIPTOR, "orientation", _wire.doubles(Quaternion.DESCRIPTOR, "xyzw", rotation)),
-    ]
-    return _wire.nested(LinePrimitive.DESCRIPTOR, "pose", pose)
-
-
-def _transform_segments(
-    parents: list[str], children: list[str], moving: list[tuple[Any, Any]], count: int
-) -> list[list[_wire.Segment]]:
-    """Per transform of a ``FrameTransforms`` message, the segments of its fields but the
-    timestamp: frame ids, translation where the frame moves, rotation (identity where it only
-    translates), for ``count`` samples."""
-    from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
-    from foxglove_schemas_protobuf.Quaternion_pb2 import Quaternion
-    from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
-
-    tr = FrameTransform.DESCRIPTOR
-    identity = np.tile([0.0, 0.0, 0.0, 1.0], (count, 1))
-    out = []
-    for parent, child, (pos, quat) in zip(parents, children, moving):
-        segments: list[_wire.Segment] = [
-            _wire.delimited(tr, "parent_frame_id", parent.encode()),
-            _wire.delimited(tr, "child_frame_id", child.encode()),
-        ]
-        if pos is not None:
-            segments += _wire.nested(
-                tr, "translation", _wire.doubles(Vector3.DESCRIPTOR, "xyz", np.asarray(pos, dtype=float))
-            )
-        rotation = identity if quat is None else np.asarray(quat, dtype=float)
-        segments += _wire.nested(tr, "rotation", _wire.doubles(Quaternion.DESCRIPTOR, "xyzw", rotation))
-        out.append(segments)
-    return out
-
-
-def _frame_transforms(transforms: list[list[_wire.Segment]], stamps: _Stamps) -> list[bytes]:
-    """Each sample's ``FrameTransforms`` bytes: the transforms of :func:`_transform_segments`,
-    each stamped with the sample's time."""
-    from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
-    from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
-
-    def build(index: np.ndarray) -> list[_wire.Segment]:
-        stamp = stamps.field(FrameTransform.DESCRIPTOR, index)
-        out: list[_wire.Segment] = []
-        for segments in transforms:
-            out += _wire.nested(FrameTransforms.DESCRIPTOR, "transforms", [*_wire.take(segments, index), *stamp])
-        return out
-
-    return _wire.grouped_rows(stamps.keys, build)
-
-
-class _Stamps:
-    """``google.protobuf.Timestamp`` payloads of samples (integer ns since the Unix epoch), as
-    varint columns; samples whose seconds and nanos have the same byte lengths share a layout
-    (``keys``)."""
-
-    def __init__(self, ns: np.ndarray) -> None:
-        seconds, nanos = np.divmod(np.asarray(ns, dtype=np.int64), 1_000_000_000)
-        self._seconds, self._nanos = _wire.varint_table(seconds), _wire.varint_table(nanos)
-        self.keys = np.column_stack([self._seconds[1], self._nanos[1]])
-
-    def __len__(self) -> int:
-        return len(self.keys)
-
-    def subset(self, index: Any) -> _Stamps:
-        out = object.__new__(_Stamps)
-        index = np.asarray(index, dtype=np.int64)
-        out._seconds = (self._seconds[0][index], self._seconds[1][index])
-        out._nanos = (self._nanos[0][index], self._nanos[1][index])
-        out.keys = self.keys[index]
-        return out
-
-    def field(self, descriptor: Any, index: np.ndarray) -> list[_wire.Segment]:
-        """The ``timestamp`` field of message ``descriptor`` for rows ``index`` (one layout)."""
-        from google.protobuf.timestamp_pb2 import Timestamp
-
-        ts = Timestamp.DESCRIPTOR
-        payload = [
-            _wire.key(ts, "seconds", _wire.VARINT),
-            _wire.varint_column(*self._seconds, index),
-            _wire.key(ts, "nanos", _wire.VARINT),
-            _wire.varint_column(*self._nanos, index),
-        ]
-        return _wire.nested(descriptor, "timestamp", payload)
-
-
-class _Line(NamedTuple):
-    entity_id: str | None
-    """``None``: the id is given per frame."""
-    rgba: tuple[int, int, int, int]
-    width: float
-    kind: int
-    """``LinePrimitive.Type``: 0 line strip, 2 line list."""
-    posed: bool = False
-    """The line's pose is given per frame (a spring's coil in its own frame)."""
-
-
-class _LineEntities:
-    """``SceneUpdate`` bytes of entities that each hold one line whose points change from frame to
-    frame (springs, dampers, trail segments, load arrows), in the frame ``world/plane``: every
-    constant part serialized once by the protobuf API; the timestamp, the points, the pose (posed
-    lines) and the entity id (lines declared without one) laid out per frame with numpy.
-    ``lifetime_ns`` > 0 gives every entity that lifetime (Foxglove drops it after)."""
-
-    def __init__(self, su: Any, lines: list[_Line], lifetime_ns: int = 0) -> None:
-        from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
-
-        self._entity, self._update = su.SceneEntity.DESCRIPTOR, su.SceneUpdate.DESCRIPTOR
-        self._lines = [_Line(*line) for line in lines]
-        self._heads = []
-        for line in self._lines:
-            e = su.SceneEntity(frame_id="world/plane", frame_locked=True)
-            if line.entity_id is not None:
-                e.id = line.entity_id
-            if lifetime_ns:
-                e.lifetime.seconds, e.lifetime.nanos = divmod(lifetime_ns, 1_000_000_000)
-            primitive = LinePrimitive(type=line.kind, thickness=line.width)
-            if not line.posed:
-                primitive.pose.orientation.w = 1.0
-            McapSink._color(primitive.color, line.rgba)
-            self._heads.append((e.SerializeToString(), primitive.SerializeToString()))
-
-    def updates(
-        self,
-        stamps: _Stamps,
-        points: list[np.ndarray | list[bytes]],
-        poses: list[list[_wire.Segment]] | None = None,
-        ids: list[list[str]] | None = None,
-    ) -> list[bytes]:
-        """One ``SceneUpdate`` per frame: ``stamps`` the frames' times, ``points[j]`` line j's
-        encoded points in each frame (a :func:`_points_column`, or :func:`_points_fields` when
-        their number varies), ``poses[j]`` the posed lines' :func:`_pose_segments` in order,
-        ``ids[j]`` the entity ids of the lines declared without one, in order."""
-        keys = [stamps.keys]
-        keys += [np.array([len(p) for p in pts]) for pts in points if not isinstance(pts, np.ndarray)]
-        encoded = [[i.encode() for i in line_ids] for line_ids in ids or []]
-        keys += [np.array([len(i) for i in line_ids]) for line_ids in encoded]
-        entity, update = self._entity, self._update
-        id_key = _wire.key(entity, "id", _wire.LENGTH_DELIMITED)
-
-        def build(index: np.ndarray) -> list[_wire.Segment]:
-            stamp = stamps.field(entity, index)
-            out: list[_wire.Segment] = []
-            pose_iter, id_iter = iter(poses or []), iter(encoded)
-            for (head, line_head), line, pts in zip(self._heads, self._lines, points):
-                column = (
-                    _wire.take([pts], index)[0]
-                    if isinstance(pts, np.ndarray)
-                    else _wire.bytes_column([pts[i] for i in index])
-                )
-                primitive = [line_head, *(_wire.take(next(pose_iter), index) if line.posed else []), column]
-                body = [head, *stamp, *_wire.nested(entity, "lines", primitive)]
-                if line.entity_id is None:
-                    line_ids = next(id_iter)
-                    body += [id_key + varint(len(line_ids[index[0]])), _wire.bytes_column([line_ids[i] for i in index])]
-                out += _wire.nested(update, "entities", body)
-            return out
-
-        return _wire.grouped_rows(np.column_stack(keys), build)
-
-
-def _state_rows(piece: Piece, ncoord: int, overlay: np.ndarray) -> list[bytes]:
-    """Each sample's ``pendviz.State`` bytes (``step`` = ``piece.step0`` + its index)."""
-    d = state_message_class().DESCRIPTOR
-    y = np.asarray(piece.y, dtype=float)
-    count = y.shape[0]
-    segments = [
-        *_wire.doubles(d, ["t"], piece.t[:, None]),
-        *_wire.packed(d, "q", y[:, :ncoord]),
-        *_wire.packed(d, "qd", np.asarray(piece.qd, dtype=float)),
-        *_wire.packed(d, "y", y),
-        *_wire.doubles(d, ["energy"], np.asarray(piece.energy, dtype=float)[:, None]),
-        *_wire.packed(d, "excitation", np.asarray(piece.excitations, dtype=float).reshape(count, -1)),
-        *_wire.packed(d, "overlay", overlay),
-    ]
-    steps = _wire.varint_table(np.arange(piece.step0, piece.step0 + count))
-    step_key = _wire.key(d, "step", _wire.VARINT)
-    return _wire.grouped_rows(
-        steps[1], lambda index: [*_wire.take(segments, index), step_key, _wire.varint_column(*steps, index)]
-    )
+def _metadata(info: RunInfo) -> dict[str, str]:
+    """The ``pendviz`` metadata record: the run's description as strings (JSON where structured)."""
+    return {
+        "model": info.model_id,
+        "title": info.title,
+        "version": info.version,
+        "time_unit": info.time_unit,
+        "parameters": json.dumps(info.parameters),
+        "initial_state": json.dumps(list(info.initial_state)),
+        "solver": json.dumps(info.solver),
+        "state_names": json.dumps(list(info.state_names)),
+        "coordinates": json.dumps(list(info.coordinates)),
+        "excitations": json.dumps(list(info.excitations)),
+        "epoch_ns": str(EPOCH_NS),
+        "extra": json.dumps(info.extra),
+    }
 
 
 class McapSink:
@@ -331,8 +85,6 @@ class McapSink:
     # --- setup ----------------------------------------------------------------------------
     def begin(self, spec: SceneSpec, info: RunInfo) -> None:
         import foxglove
-        from foxglove.mcap import MCAPCompression, MCAPWriteOptions
-        from mcap_protobuf.schema import build_file_descriptor_set
 
         ft, lg, su = _foxglove()
         self.spec, self.info = spec, info
@@ -353,6 +105,18 @@ class McapSink:
         self._loads = _LineEntities(
             su, [_Line("world/plane/loads", STYLE.load.color, STYLE.load.thickness(spec.length), 2)]
         )
+        self._open(foxglove, info)
+        self._writer.write_metadata("pendviz", _metadata(info))
+        t0 = float(info.solver.get("t0", 0.0))
+        self._put("/scene", self._static_scene(t0), t0)
+
+    def _open(self, foxglove: Any, info: RunInfo) -> None:
+        """The writer and its channels, each with its schema (``/state`` also with the state's
+        names and the overlay's)."""
+        from foxglove.mcap import MCAPCompression, MCAPWriteOptions
+        from mcap_protobuf.schema import build_file_descriptor_set
+
+        ft, lg, su = self._ft, self._lg, self._su
         context = foxglove.Context()
         self._context = context  # the channels close when their context is collected
         # zstd level 1: on these chunks (doubles) faster than the default level 3 and as small
@@ -392,25 +156,6 @@ class McapSink:
             self._channels[topic] = foxglove.Channel(
                 topic, schema=schema, message_encoding="protobuf", context=context, metadata=meta
             )
-        self._writer.write_metadata(
-            "pendviz",
-            {
-                "model": info.model_id,
-                "title": info.title,
-                "version": info.version,
-                "time_unit": info.time_unit,
-                "parameters": json.dumps(info.parameters),
-                "initial_state": json.dumps(list(info.initial_state)),
-                "solver": json.dumps(info.solver),
-                "state_names": json.dumps(list(info.state_names)),
-                "coordinates": json.dumps(list(info.coordinates)),
-                "excitations": json.dumps(list(info.excitations)),
-                "epoch_ns": str(EPOCH_NS),
-                "extra": json.dumps(info.extra),
-            },
-        )
-        t0 = float(info.solver.get("t0", 0.0))
-        self._put("/scene", self._static_scene(t0), t0)
 
     def _stamp(self, msg: Any, t: float) -> None:
         ns = EPOCH_NS + int(time_ns(np.array([t]))[0])
@@ -428,7 +173,7 @@ class McapSink:
 
     @staticmethod
     def _color(msg: Any, rgba: tuple[int, int, int, int]) -> None:
-        msg.r, msg.g, msg.b, msg.a = (c / 255 for c in rgba)
+        set_color(msg, rgba)
 
     def _static_scene(self, t: float) -> Any:
         su, spec = self._su, self.spec

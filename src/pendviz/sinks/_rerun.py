@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..scene import STYLE, SceneSpec, damper_segments, ghost_color, ghost_path, plane_rectangle, spring_strips_many
-from ._protocol import TRAIL_SECONDS, Piece, RunInfo, time_ns, trail_segments
+from ._protocol import TRAIL_SECONDS, OverlayPiece, Piece, RunInfo, time_ns, trail_segments
 
 APP_ID = "pendviz"
 
@@ -163,31 +163,11 @@ class RerunSink:
             rec.log(
                 load.path, rr.Arrows3D.from_fields(colors=[STYLE.load.color], radii=[STYLE.load.radius(L)]), static=True
             )
-        for body in spec.bodies:
-            boxes = [s for s in body.shapes if s.kind == "box"]
-            spheres = [s for s in body.shapes if s.kind == "sphere"]
-            if boxes:
-                rec.log(
-                    f"{body.path}/shape",
-                    rr.Boxes3D(
-                        centers=[b.center for b in boxes],
-                        half_sizes=[b.half_sizes for b in boxes],
-                        colors=[b.color for b in boxes],
-                        fill_mode="solid",
-                    ),
-                    static=True,
-                )
-            if spheres:
-                rec.log(
-                    f"{body.path}/centre",
-                    rr.Ellipsoids3D(
-                        centers=[s.center for s in spheres],
-                        half_sizes=[[s.radius] * 3 for s in spheres],
-                        colors=[s.color for s in spheres],
-                        fill_mode="solid",
-                    ),
-                    static=True,
-                )
+        self._log_bodies(rr, ghost=False)
+        self._log_series_styles(rr)
+
+    def _log_series_styles(self, rr) -> None:  # type: ignore[no-untyped-def]
+        rec = self._rec
         for c in self.info.coordinates:
             rec.log(f"plots/{c}/numeric", rr.SeriesLines(names=c, widths=1.5), static=True)
             rec.log(f"plots/{c}_dot/numeric", rr.SeriesLines(names=c + "_dot", widths=1.0), static=True)
@@ -197,32 +177,7 @@ class RerunSink:
         rec.log("plots/energy/numeric", rr.SeriesLines(names="energy"), static=True)
         overlay = self.info.extra.get("asymptotic")
         if overlay:
-            for body in spec.bodies:
-                boxes = [s for s in body.shapes if s.kind == "box"]
-                spheres = [s for s in body.shapes if s.kind == "sphere"]
-                path = ghost_path(body.path)
-                if boxes:
-                    rec.log(
-                        f"{path}/shape",
-                        rr.Boxes3D(
-                            centers=[b.center for b in boxes],
-                            half_sizes=[b.half_sizes for b in boxes],
-                            colors=[ghost_color(b.color) for b in boxes],
-                            fill_mode="solid",
-                        ),
-                        static=True,
-                    )
-                if spheres:
-                    rec.log(
-                        f"{path}/centre",
-                        rr.Ellipsoids3D(
-                            centers=[s.center for s in spheres],
-                            half_sizes=[[s.radius] * 3 for s in spheres],
-                            colors=[ghost_color(s.color) for s in spheres],
-                            fill_mode="solid",
-                        ),
-                        static=True,
-                    )
+            self._log_bodies(rr, ghost=True)
             for c in self.info.coordinates:
                 rec.log(
                     f"plots/{c}/asymptotic",
@@ -241,6 +196,37 @@ class RerunSink:
             for mode in overlay["modes"]:
                 rec.log(f"plots/amplitudes/{mode}", rr.SeriesLines(names=f"a[{mode}]"), static=True)
                 rec.log(f"plots/phases/{mode}", rr.SeriesLines(names=f"β[{mode}]"), static=True)
+
+    def _log_bodies(self, rr, *, ghost: bool) -> None:  # type: ignore[no-untyped-def]
+        """Each body's shapes in its frame, static: boxes under ``shape``, spheres under
+        ``centre``; with ``ghost``, the translucent ghost of the overlay."""
+        for body in self.spec.bodies:
+            boxes = [s for s in body.shapes if s.kind == "box"]
+            spheres = [s for s in body.shapes if s.kind == "sphere"]
+            path = ghost_path(body.path) if ghost else body.path
+            color = ghost_color if ghost else (lambda c: c)
+            if boxes:
+                self._rec.log(
+                    f"{path}/shape",
+                    rr.Boxes3D(
+                        centers=[b.center for b in boxes],
+                        half_sizes=[b.half_sizes for b in boxes],
+                        colors=[color(b.color) for b in boxes],
+                        fill_mode="solid",
+                    ),
+                    static=True,
+                )
+            if spheres:
+                self._rec.log(
+                    f"{path}/centre",
+                    rr.Ellipsoids3D(
+                        centers=[s.center for s in spheres],
+                        half_sizes=[[s.radius] * 3 for s in spheres],
+                        colors=[color(s.color) for s in spheres],
+                        fill_mode="solid",
+                    ),
+                    static=True,
+                )
 
     def write(self, piece: Piece) -> None:
         import rerun as rr
@@ -285,65 +271,66 @@ class RerunSink:
         for k, name in enumerate(info.coordinates):
             pts = np.column_stack([piece.y[:, k], piece.qd[:, k]])
             rec.send_columns(f"phase/{name}", indexes=idx, columns=rr.Points2D.columns(positions=pts))
-        ov = piece.overlay
-        if ov is not None:
-            for j, body in enumerate(spec.bodies):
+        if piece.overlay is not None:
+            self._write_overlay(rr, piece.overlay, idx)
+        if piece.display.size:
+            self._write_display(rr, piece, ns, steps)
+
+    def _write_overlay(self, rr, ov: OverlayPiece, idx: list) -> None:  # type: ignore[no-untyped-def, type-arg]
+        rec, spec, info = self._rec, self.spec, self.info
+        for j, body in enumerate(spec.bodies):
+            rec.send_columns(
+                ghost_path(body.path),
+                indexes=idx,
+                columns=rr.Transform3D.columns(translation=ov.body_pos[j], quaternion=ov.body_quat[j]),
+            )
+        for k, name in enumerate(info.coordinates):
+            rec.send_columns(f"plots/{name}/asymptotic", indexes=idx, columns=rr.Scalars.columns(scalars=ov.y[:, k]))
+            rec.send_columns(f"plots/{name}/error", indexes=idx, columns=rr.Scalars.columns(scalars=ov.error[:, k]))
+        for j, mode in enumerate(info.extra["asymptotic"]["modes"]):
+            rec.send_columns(
+                f"plots/amplitudes/{mode}", indexes=idx, columns=rr.Scalars.columns(scalars=ov.amplitudes[:, j])
+            )
+            rec.send_columns(f"plots/phases/{mode}", indexes=idx, columns=rr.Scalars.columns(scalars=ov.phases[:, j]))
+
+    def _write_display(self, rr, piece: Piece, ns: np.ndarray, steps: np.ndarray) -> None:  # type: ignore[no-untyped-def]
+        """Springs, dampers, trails and load arrows at the display samples."""
+        rec, spec, f, d = self._rec, self.spec, piece.frames, piece.display
+        didx = [rr.TimeColumn("time", duration=ns[d]), rr.TimeColumn("step", sequence=steps[d])]
+        for damper, seg in zip(spec.dampers, damper_segments(spec, f, d)):
+            rec.send_columns(
+                damper.path,
+                indexes=didx,
+                columns=rr.LineStrips3D.columns(strips=seg.reshape(-1, 2, 3)).partition(
+                    np.full(d.size, 2, dtype=np.int32)
+                ),
+            )
+        for spring, coils in zip(spec.springs, spring_strips_many(spec, f, d)):
+            rec.send_columns(
+                spring.path,
+                indexes=didx,
+                columns=rr.LineStrips3D.columns(strips=np.asarray(coils)).partition(np.ones(d.size, dtype=np.int32)),
+            )
+        segments = trail_segments(piece)
+        if segments:  # shown for TRAIL_SECONDS by the blueprint's visible time range
+            sk = np.array([k for k, _ in segments])
+            sidx = [rr.TimeColumn("time", duration=ns[sk]), rr.TimeColumn("step", sequence=steps[sk])]
+            rec.send_columns(
+                f"world/plane/trails/{spec.trail_body}",
+                indexes=sidx,
+                columns=rr.LineStrips3D.columns(strips=_strips([p for _, p in segments])).partition(
+                    np.ones(sk.size, dtype=np.int32)
+                ),
+            )
+        if piece.trail:
+            tk = np.array(sorted(piece.trail))
+            tidx = [rr.TimeColumn("time", duration=ns[tk]), rr.TimeColumn("step", sequence=steps[tk])]
+            for j, load in enumerate(spec.loads):
                 rec.send_columns(
-                    ghost_path(body.path),
-                    indexes=idx,
-                    columns=rr.Transform3D.columns(translation=ov.body_pos[j], quaternion=ov.body_quat[j]),
+                    load.path,
+                    indexes=tidx,
+                    columns=rr.Arrows3D.columns(origins=f.load_origin[j][tk], vectors=f.load_vector[j][tk]),
                 )
-            for k, name in enumerate(info.coordinates):
-                rec.send_columns(
-                    f"plots/{name}/asymptotic", indexes=idx, columns=rr.Scalars.columns(scalars=ov.y[:, k])
-                )
-                rec.send_columns(f"plots/{name}/error", indexes=idx, columns=rr.Scalars.columns(scalars=ov.error[:, k]))
-            for j, mode in enumerate(info.extra["asymptotic"]["modes"]):
-                rec.send_columns(
-                    f"plots/amplitudes/{mode}", indexes=idx, columns=rr.Scalars.columns(scalars=ov.amplitudes[:, j])
-                )
-                rec.send_columns(
-                    f"plots/phases/{mode}", indexes=idx, columns=rr.Scalars.columns(scalars=ov.phases[:, j])
-                )
-        d = piece.display
-        if d.size:
-            didx = [rr.TimeColumn("time", duration=ns[d]), rr.TimeColumn("step", sequence=steps[d])]
-            for damper, seg in zip(spec.dampers, damper_segments(spec, f, d)):
-                rec.send_columns(
-                    damper.path,
-                    indexes=didx,
-                    columns=rr.LineStrips3D.columns(strips=seg.reshape(-1, 2, 3)).partition(
-                        np.full(d.size, 2, dtype=np.int32)
-                    ),
-                )
-            for spring, coils in zip(spec.springs, spring_strips_many(spec, f, d)):
-                rec.send_columns(
-                    spring.path,
-                    indexes=didx,
-                    columns=rr.LineStrips3D.columns(strips=np.asarray(coils)).partition(
-                        np.ones(d.size, dtype=np.int32)
-                    ),
-                )
-            segments = trail_segments(piece)
-            if segments:  # shown for TRAIL_SECONDS by the blueprint's visible time range
-                sk = np.array([k for k, _ in segments])
-                sidx = [rr.TimeColumn("time", duration=ns[sk]), rr.TimeColumn("step", sequence=steps[sk])]
-                rec.send_columns(
-                    f"world/plane/trails/{spec.trail_body}",
-                    indexes=sidx,
-                    columns=rr.LineStrips3D.columns(strips=_strips([p for _, p in segments])).partition(
-                        np.ones(sk.size, dtype=np.int32)
-                    ),
-                )
-            if piece.trail:
-                tk = np.array(sorted(piece.trail))
-                tidx = [rr.TimeColumn("time", duration=ns[tk]), rr.TimeColumn("step", sequence=steps[tk])]
-                for j, load in enumerate(spec.loads):
-                    rec.send_columns(
-                        load.path,
-                        indexes=tidx,
-                        columns=rr.Arrows3D.columns(origins=f.load_origin[j][tk], vectors=f.load_vector[j][tk]),
-                    )
 
     def event(self, t: float, level: str, text: str) -> None:
         import rerun as rr
