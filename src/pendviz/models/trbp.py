@@ -43,6 +43,13 @@ def declare(s: Any) -> None:
     s.time_unit = "dimensionless"
     s.length_unit = "display"
     s.errata = list(_ERRATA)
+    g = _parameters(s)
+    _equations(s, g)
+    _display(s, g["q"])
+
+
+def _parameters(s: Any) -> dict[str, Any]:
+    """The paper's dimensionless groups, derived values and coordinates, by name."""
     P = dict(unit="dimensionless")
     B1 = s.parameter("B1", 0.202, symbol="B₁", nonnegative=True, role="inertia", **P)
     B2 = s.parameter("B2", 0.0168, symbol="B₂", nonnegative=True, role="inertia", **P)
@@ -106,6 +113,15 @@ def declare(s: Any) -> None:
     q = [
         s.coordinate(f"psi{j}", description=f"absolute angle of link {j}", symbol=f"ψ{'₁₂₃'[j - 1]}") for j in (1, 2, 3)
     ]
+    names = "B1 B2 B3 N1 M1 S1 S2 w wt C1 C2 C3 mu1 mu2 f w2 w3 k23 Pj q".split()
+    local = locals()
+    return {n: local[n] for n in names}
+
+
+def _equations(s: Any, g: dict[str, Any]) -> None:
+    """The paper's kinetic and potential energies (eqs 4-5), the moments and the dampers (eq 6)."""
+    B1, B2, B3, N1, M1, S1, S2, w, wt = (g[n] for n in "B1 B2 B3 N1 M1 S1 S2 w wt".split())
+    C1, C2, C3, mu1, mu2, f, w2, w3, k23, Pj, q = (g[n] for n in "C1 C2 C3 mu1 mu2 f w2 w3 k23 Pj q".split())
     t = s.t
     d = [qi.diff(t) for qi in q]
     from sympy import cos
@@ -126,6 +142,9 @@ def declare(s: Any) -> None:
     s.generalized_force("damper c3 on link 2", -w2 * C3 * (d[1] - d[2]), q[1])
     s.generalized_force("damper c3 on link 3", w3 * mu2 * (d[1] - d[2]), q[2])
 
+
+def _display(s: Any, q: list[Any]) -> None:
+    """Display-only links of :data:`DISPLAY_LENGTHS` (the groups fix no lengths)."""
     l1, l2, l3 = DISPLAY_LENGTHS
     o2 = s.point("O2", s.e(q[0]) * l1)
     o3 = s.point("O3", o2 + s.e(q[1]) * l2)

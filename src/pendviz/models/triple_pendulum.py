@@ -23,6 +23,12 @@ def declare(s: Any) -> None:
     )
     s.reference = "seed 001 (../shared/seeds/001_de5738ebb601399e.txt)"
     s.errata = list(_ERRATA)
+    m, l, g, a, W, M0, W1, F0, W2, c = _parameters(s)
+    _machine(s, m, l, g, a, W, M0, W1, F0, W2, c)
+
+
+def _parameters(s: Any) -> tuple[Any, ...]:
+    """The parameters (values, units, roles, provenance), in the order ``pendviz show`` lists them."""
     m = [
         s.parameter(
             f"m{j}",
@@ -101,6 +107,11 @@ def declare(s: Any) -> None:
         )
         for j, d in ((1, "damper ground-rod 1"), (2, "damper rod 1-rod 2"), (3, "damper rod 2-rod 3"))
     ]
+    return m, l, g, a, W, M0, W1, F0, W2, c
+
+
+def _machine(s: Any, m: Any, l: Any, g: Any, a: Any, W: Any, M0: Any, W1: Any, F0: Any, W2: Any, c: Any) -> None:
+    """Coordinates, the moving pivot, the three rods, gravity, the excitations and the dampers."""
     phi = [
         s.coordinate(f"phi{j}", description=f"angle of rod {j} from the downward vertical", symbol=f"φ{'₁₂₃'[j - 1]}")
         for j in (1, 2, 3)
