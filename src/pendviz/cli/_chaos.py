@@ -5,12 +5,17 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import typer
 from rich.progress import BarColumn, Progress, TextColumn
 
 from ..models import load_model
+
+if TYPE_CHECKING:
+    from ..chaos import Bifurcation
+
 from ._common import SET_OPTION, TRUNCATE_OPTION, check_output, fail, parse_assignments, user_errors, write_atomic
 from ._steady import parse_range
 
@@ -216,22 +221,22 @@ def bifurcation_command(
         }
         write_atomic(json_out, lambda tmp: tmp.write_text(json.dumps(doc)))
     if png_out is not None:
+        write_atomic(png_out, lambda tmp: _bifurcation_png(tmp, diagram, i, vary, c, m.id))
 
-        def plot(tmp: Path) -> None:
-            import matplotlib
 
-            matplotlib.use("Agg")
-            import matplotlib.pyplot as plt
+def _bifurcation_png(tmp: Path, diagram: Bifurcation, i: int, vary: str, c: str, model_id: str) -> None:
+    import matplotlib
 
-            fig, ax = plt.subplots(figsize=(7, 4))
-            for v, p in zip(diagram.values, diagram.points):
-                if len(p):
-                    ax.plot(np.full(len(p), v), p[:, i], ",k")
-            ax.set_xlabel(vary)
-            ax.set_ylabel(c)
-            ax.set_title(f"{m.id}: bifurcation diagram", fontsize=9)
-            fig.tight_layout()
-            fig.savefig(tmp, dpi=120)
-            plt.close(fig)
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
 
-        write_atomic(png_out, plot)
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for v, p in zip(diagram.values, diagram.points):
+        if len(p):
+            ax.plot(np.full(len(p), v), p[:, i], ",k")
+    ax.set_xlabel(vary)
+    ax.set_ylabel(c)
+    ax.set_title(f"{model_id}: bifurcation diagram", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(tmp, dpi=120)
+    plt.close(fig)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
@@ -12,6 +13,12 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from ..models import load_model
 from ..replay import contents
 from ..solve import FAILED, INTERRUPTED
+
+if TYPE_CHECKING:
+    from ..asymptotics import Asymptotic
+    from ..models import Model
+    from ..record import RecordResult
+
 from ._common import (
     ATOL_OPTION,
     EXIT_RUN_FAILED,
@@ -74,8 +81,6 @@ def record_command(
       pendviz record series-springs --t-end 10 --dt 0.005 --out recordings/springs --no-mcap
       pendviz record elastic-pendulum --asymptotic --t-end 60
     """
-    from ..record import record
-
     with user_errors():
         if not (rrd or mcap):
             fail("nothing to write: --no-rrd and --no-mcap together")
@@ -83,9 +88,6 @@ def record_command(
         y0 = initial_state(m, parse_assignments(ic, "--ic"))
         if t_end is not None and (not math.isfinite(t_end) or t_end <= 0):
             fail(f"--t-end {t_end!r} is out of range; allowed: finite and > 0")
-        from ..record import default_t_end
-
-        horizon = t_end if t_end is not None else default_t_end(m)
         analysis = None
         if asymptotic:
             from ..asymptotics import asymptotic as analyse
@@ -95,29 +97,30 @@ def record_command(
                 typer.echo(f"warning: {w}", err=True)
         elif resonance:
             fail("--resonance needs --asymptotic")
-        with Progress(
-            TextColumn(f"[bold]record {m.id}"),
-            BarColumn(),
-            TextColumn("t = {task.fields[t]:.4g}"),
-            TimeRemainingColumn(),
-            transient=True,
-        ) as progress:
-            task = progress.add_task("run", total=horizon, t=0.0)
-            result = record(
-                m,
-                t_end=horizon,
-                out=out,
-                rrd=rrd,
-                mcap=mcap,
-                dt=dt,
-                fps=fps,
-                y0=y0,
-                method=method,
-                rtol=rtol,
-                atol=atol,
-                asymptotic=analysis,
-                progress=lambda t: progress.update(task, completed=t, t=t),
-            )
+        options = dict(out=out, rrd=rrd, mcap=mcap, dt=dt, fps=fps, y0=y0, method=method, rtol=rtol, atol=atol)
+        result = _record_with_progress(m, t_end, analysis, options)
+    _report(result, order)
+
+
+def _record_with_progress(m: Model, t_end: float | None, analysis: Asymptotic | None, options: dict) -> RecordResult:  # type: ignore[type-arg]
+    from ..record import default_t_end, record
+
+    horizon = t_end if t_end is not None else default_t_end(m)
+    with Progress(
+        TextColumn(f"[bold]record {m.id}"),
+        BarColumn(),
+        TextColumn("t = {task.fields[t]:.4g}"),
+        TimeRemainingColumn(),
+        transient=True,
+    ) as progress:
+        task = progress.add_task("run", total=horizon, t=0.0)
+        return record(
+            m, t_end=horizon, asymptotic=analysis, progress=lambda t: progress.update(task, completed=t, t=t), **options
+        )
+
+
+def _report(result: RecordResult, order: int) -> None:
+    """What was written, the overlay's accuracy, and the exit code of a failed or interrupted run."""
     files = ", ".join(str(p) for p in result.paths)
     typer.echo(f"wrote {files}: {result.samples} samples, t = 0 .. {result.t_last:g} ({result.message})")
     if result.accuracy:

@@ -6,12 +6,18 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import typer
 from rich.progress import BarColumn, Progress, TextColumn
 
-from ..models import load_model
+from ..models import Model, load_model
+
+if TYPE_CHECKING:  # imported when used: the asymptotics engine and steady states take 0.5 s to import
+    from ..asymptotics import Asymptotic
+    from ..steady import ResponseCurve, Sweep
+
 from ._common import (
     SET_OPTION,
     TRUNCATE_OPTION,
@@ -80,47 +86,78 @@ def frequency_response_command(
 
       pendviz frequency-response trbp --ordering paper --set f1=0 --set f2=0 --set f3=0.001 --set mu2=0.004 -r 'P3 ≈ ω[psi3]' --vary sigma3 --range -0.03:0.01:300 --json trbp.json
     """
-    from ..asymptotics import asymptotic
-    from ..steady import frequency_response, numerical_sweeps
-
     with user_errors():
         values = parse_range(range_)
         m = load_model(model, truncate=truncate, **parse_assignments(set_, "--set"))
-        for path, suffix in ((json_out, ".json"), (png_out, ".png"), (csv_out, ".csv"), (rrd_out, ".rrd")):
-            if path is not None:
-                check_output(path, (suffix,))
-        if png_out is not None:
-            try:
-                import matplotlib  # noqa: F401
-            except ImportError:
-                fail("--png needs matplotlib; allowed: install pendviz[plots]")
+        outputs = {".json": json_out, ".png": png_out, ".csv": csv_out, ".rrd": rrd_out}
+        _check_outputs(outputs)
         if ordering not in ("modal", "paper"):
             fail(f"--ordering {ordering!r} is unknown; allowed: modal, paper")
-        res = asymptotic(m, resonances=declared_resonances(resonance), order=order, ordering=ordering)
-        for w in res.warnings:
-            typer.echo(f"warning: {w}", err=True)
-        curve = frequency_response(res, vary, values, points=len(values))
+        res, curve = _curve(m, vary, values, resonance, order, ordering)
         sweeps = None
         if numerical:
-            with Progress(
-                TextColumn("[bold]sweeps"), BarColumn(), TextColumn("{task.completed}/{task.total}"), transient=True
-            ) as progress:
-                task = progress.add_task("sweep", total=2)
-                sweeps = numerical_sweeps(
-                    m,
-                    vary,
-                    values,
-                    transient=transient,
-                    measure=measure,
-                    workers=workers,
-                    scheduler=scheduler,
-                    progress=lambda done, total: progress.update(task, completed=done),
-                )
-            for s in sweeps:
-                for w in s.warnings:
-                    typer.echo(f"warning: {s.direction}-sweep: {w}", err=True)
+            sweeps = _sweeps(m, vary, values, transient, measure, workers, scheduler)
+    _summary(m.id, vary, values, res, curve)
+    _write_outputs(outputs, _document(m, vary, res, curve, sweeps), m.id, vary, res, curve, sweeps)
+
+
+def _check_outputs(outputs: dict[str, Path | None]) -> None:
+    for suffix, path in outputs.items():
+        if path is not None:
+            check_output(path, (suffix,))
+    if outputs[".png"] is not None:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            fail("--png needs matplotlib; allowed: install pendviz[plots]")
+
+
+def _curve(
+    m: Model, vary: str, values: np.ndarray, resonance: list[str] | None, order: int, ordering: str
+) -> tuple[Asymptotic, ResponseCurve]:
+    from ..asymptotics import asymptotic
+    from ..steady import frequency_response
+
+    res = asymptotic(m, resonances=declared_resonances(resonance), order=order, ordering=ordering)
+    for w in res.warnings:
+        typer.echo(f"warning: {w}", err=True)
+    return res, frequency_response(res, vary, values, points=len(values))
+
+
+def _sweeps(
+    m: Model,
+    vary: str,
+    values: np.ndarray,
+    transient: float,
+    measure: float,
+    workers: int | None,
+    scheduler: str | None,
+) -> list[Sweep]:
+    from ..steady import numerical_sweeps
+
+    with Progress(
+        TextColumn("[bold]sweeps"), BarColumn(), TextColumn("{task.completed}/{task.total}"), transient=True
+    ) as progress:
+        task = progress.add_task("sweep", total=2)
+        sweeps = numerical_sweeps(
+            m,
+            vary,
+            values,
+            transient=transient,
+            measure=measure,
+            workers=workers,
+            scheduler=scheduler,
+            progress=lambda done, total: progress.update(task, completed=done),
+        )
+    for s in sweeps:
+        for w in s.warnings:
+            typer.echo(f"warning: {s.direction}-sweep: {w}", err=True)
+    return sweeps
+
+
+def _summary(model_id: str, vary: str, values: np.ndarray, res: Asymptotic, curve: ResponseCurve) -> None:
     typer.echo(
-        f"{m.id}: {len(curve.branches)} branch(es) of steady states for {vary} in "
+        f"{model_id}: {len(curve.branches)} branch(es) of steady states for {vary} in "
         f"[{values.min():g}, {values.max():g}] ({', '.join(r.relation for r in res.used) or 'non-resonant'})"
     )
     for p in curve.points:
@@ -132,6 +169,9 @@ def frequency_response_command(
         f"  {unstable} unstable point(s); eigenvalue and Routh–Hurwitz verdicts "
         + ("agree everywhere" if agree else "DISAGREE somewhere")
     )
+
+
+def _document(m: Model, vary: str, res: Asymptotic, curve: ResponseCurve, sweeps: list[Sweep] | None) -> dict:  # type: ignore[type-arg]
     doc = {
         "model": m.id,
         "vary": vary,
@@ -150,22 +190,23 @@ def frequency_response_command(
             }
             for s in sweeps
         }
+    return doc
+
+
+def _write_outputs(
+    outputs: dict[str, Path | None],
+    doc: dict,  # type: ignore[type-arg]
+    model_id: str,
+    vary: str,
+    res: Asymptotic,
+    curve: ResponseCurve,
+    sweeps: list[Sweep] | None,
+) -> None:
+    json_out, png_out, csv_out, rrd_out = (outputs[k] for k in (".json", ".png", ".csv", ".rrd"))
     if json_out is not None:
         write_atomic(json_out, lambda tmp: tmp.write_text(json.dumps(doc, indent=1)))
     if csv_out is not None:
-
-        def write_csv(tmp: Path) -> None:
-            names = curve.amplitude_names
-            lines = ["branch,value,stable,stable_routh_hurwitz," + ",".join(names)]
-            for i, b in enumerate(curve.branches):
-                for k in range(len(b.values)):
-                    lines.append(
-                        f"{i},{b.values[k]!r},{int(b.stable[k])},{int(b.stable_rh[k])},"
-                        + ",".join(repr(float(b.amplitudes[n][k])) for n in names)
-                    )
-            tmp.write_text("\n".join(lines) + "\n")
-
-        write_atomic(csv_out, write_csv)
+        write_atomic(csv_out, lambda tmp: tmp.write_text(_csv(curve)))
     if rrd_out is not None:
         from ..sinks import write_response_rrd
 
@@ -173,6 +214,17 @@ def frequency_response_command(
     if png_out is not None:
         from ..plots import response_png
 
-        write_atomic(
-            png_out, lambda tmp: response_png(tmp, curve, res.mode_names, sweeps, f"{m.id}: response to {vary}")
-        )
+        title = f"{model_id}: response to {vary}"
+        write_atomic(png_out, lambda tmp: response_png(tmp, curve, res.mode_names, sweeps, title))
+
+
+def _csv(curve: ResponseCurve) -> str:
+    names = curve.amplitude_names
+    lines = ["branch,value,stable,stable_routh_hurwitz," + ",".join(names)]
+    for i, b in enumerate(curve.branches):
+        for k in range(len(b.values)):
+            lines.append(
+                f"{i},{b.values[k]!r},{int(b.stable[k])},{int(b.stable_rh[k])},"
+                + ",".join(repr(float(b.amplitudes[n][k])) for n in names)
+            )
+    return "\n".join(lines) + "\n"

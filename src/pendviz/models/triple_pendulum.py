@@ -28,7 +28,8 @@ def declare(s: Any) -> None:
 
 
 def _parameters(s: Any) -> tuple[Any, ...]:
-    """The parameters (values, units, roles, provenance), in the order ``pendviz show`` lists them."""
+    """The parameters (values, units, roles, provenance), in the order ``pendviz show`` lists them:
+    the rods and gravity here, then :func:`_drive_parameters`."""
     m = [
         s.parameter(
             f"m{j}",
@@ -54,6 +55,11 @@ def _parameters(s: Any) -> tuple[Any, ...]:
         for j, v in ((1, 1.0), (2, 0.5), (3, 0.8))
     ]
     g = s.parameter("g", 9.81, unit="m/s^2", nonnegative=True, role="gravity", description="gravity")
+    return (m, l, g, *_drive_parameters(s))
+
+
+def _drive_parameters(s: Any) -> tuple[Any, ...]:
+    """The pivot's circle, the torque, the tip force and the joint dampers."""
     a = s.parameter(
         "a",
         0.005,
@@ -107,7 +113,7 @@ def _parameters(s: Any) -> tuple[Any, ...]:
         )
         for j, d in ((1, "damper ground-rod 1"), (2, "damper rod 1-rod 2"), (3, "damper rod 2-rod 3"))
     ]
-    return m, l, g, a, W, M0, W1, F0, W2, c
+    return a, W, M0, W1, F0, W2, c
 
 
 def _machine(s: Any, m: Any, l: Any, g: Any, a: Any, W: Any, M0: Any, W1: Any, F0: Any, W2: Any, c: Any) -> None:

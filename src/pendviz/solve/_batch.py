@@ -12,6 +12,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..models import Model
+from . import _compiled
 from ._simulate import BLOWUP, _grid, _use_compiled, simulate
 from ._trajectory import FAILED, SUCCESS
 
@@ -67,10 +68,25 @@ def simulate_batch(
         for b, r in enumerate(runs):
             y[b, : len(r)] = r.y
         return Batch(grid, y, np.array([r.status for r in runs]), np.array([r.nfev for r in runs]), params)
+    out, status, nfev = _compiled_batch(model, models, states, grid, float(t_end), rtol, atol, max_step, threads)
+    return Batch(grid, out, np.where(status == 1, SUCCESS, FAILED), nfev.astype(np.int64), params)
+
+
+def _compiled_batch(
+    model: Model,
+    models: list[Model],
+    states: list[np.ndarray],
+    grid: np.ndarray,
+    t_end: float,
+    rtol: float,
+    atol: float,
+    max_step: float,
+    threads: int | None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The compiled DOP853 over all rows in parallel (numba prange): (states, status, nfev)."""
     from numba import get_num_threads, set_num_threads, set_parallel_chunksize
 
-    from . import _compiled
-
+    count = len(models)
     Y0 = np.array([np.asarray(s, dtype=float) for s in states])
     P = np.array([_compiled.parameters(m) for m in models])
     # a massless junction's rows run with the kernels each would get alone (damped-only or with
@@ -99,7 +115,7 @@ def simulate_batch(
                 np.ascontiguousarray(Y0[rows]),
                 np.ascontiguousarray(P[rows]),
                 0.0,
-                float(t_end),
+                t_end,
                 grid,
                 float(rtol),
                 float(atol),
@@ -113,4 +129,4 @@ def simulate_batch(
     finally:
         set_parallel_chunksize(chunk)
         set_num_threads(previous)
-    return Batch(grid, out, np.where(status == 1, SUCCESS, FAILED), nfev.astype(np.int64), params)
+    return out, status, nfev

@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import InputError, unknown
 from ..models import Model, check_finite_state
+from . import _compiled
 from ._simulate import BLOWUP, _positive, simulate
 from ._trajectory import FAILED, SUCCESS, Trajectory
 
@@ -28,7 +29,6 @@ def section(
     """The states where ``variable`` (a state name) crosses ``value`` (``direction`` +1 upwards,
     −1 downwards, 0 both), found on the dense output of the compiled DOP853 (needs numba).
     Crossings before ``t_transient`` are dropped."""
-    from . import _compiled
 
     if variable not in model.state_names:
         raise unknown(f"state variable of {model.id}", variable, model.state_names)
