@@ -215,24 +215,7 @@ def expand(
     nvar = len(variables)
     nf = len(basis)
     values = {**model.parameters, **model.derived}
-    mapping: dict[str, Any] = {}
-    for name in symbols:
-        if name in small_names:
-            mapping[name] = S.variable(variables.index(name), nf, nvar)
-        elif name in values:
-            mapping[name] = values[name]
-    for i, c in enumerate(model.coordinates):
-        q = S.constant(q0[i], nf, nvar)
-        qd: S.Series = {}
-        for j in range(r):
-            if transform[i, j] != 0:
-                q = S.add(q, S.variable(j, nf, nvar, transform[i, j]))
-                qd = S.add(qd, S.variable(r + j, nf, nvar, transform[i, j]))
-        if junction is not None and junction[i] != 0:
-            q = S.add(q, S.variable(3 * r, nf, nvar, junction[i]))
-            qd = S.add(qd, S.variable(3 * r + 1, nf, nvar, junction[i]))
-        mapping[c] = q
-        mapping[c + "_d"] = qd
+    mapping = _substitutions(model, symbols, small_names, variables, values, transform, q0, junction, nf)
     ev = _Evaluator(mapping, list(basis), list(basis.values()), weights, order, nvar)
     qdd = []
     for i in range(n):
@@ -258,18 +241,57 @@ def expand(
             if transform[i, j] != 0:
                 row = S.add(row, S.scale(residual[i], transform[i, j] / normalize[j]))
         rows.append(row)
-    balance = None
-    if junction is not None:
-        balance = {}
-        for i in range(n):
-            if junction[i] != 0:
-                balance = S.add(balance, S.scale(residual[i], junction[i]))
-        zkey = ((0,) * nf, tuple(1 if v == 3 * r else 0 for v in range(nvar)))
-        kz = balance.get(zkey, 0.0)
-        if abs(kz) == 0:
-            raise ValueError("the junction balance does not depend on the junction coordinate")
-        balance = S.scale(balance, 1.0 / kz)
+    balance = _junction_balance(residual, junction, r, nf, nvar) if junction is not None else None
     return Expansion(rows, balance, tuple(variables), weights, tuple(basis), tuple(basis.values()), order)
+
+
+def _substitutions(
+    model: Model,
+    symbols: Any,
+    small_names: list[str],
+    variables: list[str],
+    values: Mapping[str, float],
+    transform: np.ndarray,
+    q0: np.ndarray,
+    junction: np.ndarray | None,
+    nf: int,
+) -> dict[str, Any]:
+    """What each symbol of the equations becomes: a small parameter its variable, another
+    parameter its value, each coordinate and rate its modal series q0 + T η (+ n z)."""
+    nvar = len(variables)
+    r = transform.shape[1]
+    mapping: dict[str, Any] = {}
+    for name in symbols:
+        if name in small_names:
+            mapping[name] = S.variable(variables.index(name), nf, nvar)
+        elif name in values:
+            mapping[name] = values[name]
+    for i, c in enumerate(model.coordinates):
+        q = S.constant(q0[i], nf, nvar)
+        qd: S.Series = {}
+        for j in range(r):
+            if transform[i, j] != 0:
+                q = S.add(q, S.variable(j, nf, nvar, transform[i, j]))
+                qd = S.add(qd, S.variable(r + j, nf, nvar, transform[i, j]))
+        if junction is not None and junction[i] != 0:
+            q = S.add(q, S.variable(3 * r, nf, nvar, junction[i]))
+            qd = S.add(qd, S.variable(3 * r + 1, nf, nvar, junction[i]))
+        mapping[c] = q
+        mapping[c + "_d"] = qd
+    return mapping
+
+
+def _junction_balance(residual: list[S.Series], junction: np.ndarray, r: int, nf: int, nvar: int) -> S.Series:
+    """nᵀ(M q'' − f), normalized so that the junction coordinate z has coefficient 1."""
+    balance: S.Series = {}
+    for i in range(len(residual)):
+        if junction[i] != 0:
+            balance = S.add(balance, S.scale(residual[i], junction[i]))
+    zkey = ((0,) * nf, tuple(1 if v == 3 * r else 0 for v in range(nvar)))
+    kz = balance.get(zkey, 0.0)
+    if abs(kz) == 0:
+        raise ValueError("the junction balance does not depend on the junction coordinate")
+    return S.scale(balance, 1.0 / kz)
 
 
 def linear_part(expansion: Expansion) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

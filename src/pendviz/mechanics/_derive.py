@@ -64,28 +64,7 @@ def derive(system: PlanarSystem) -> Derivation:
     t = system.t
     qdots = [qi.diff(t) for qi in system.q]
 
-    # Kinetic energy in the inertial frame of every particle and rigid body.
-    kinetic = sp.Integer(0)
-    gravity_potential = sp.Integer(0)
-    for body in system.bodies:
-        point = me.Point(body.info.name)
-        point.set_pos(system.origin, body.position)
-        point.set_vel(N, body.position.dt(N))
-        if body.info.kind == "particle":
-            element: Any = me.Particle(body.info.name, point, body.mass)
-        else:
-            frame = system.plane.orientnew(body.info.name + "_frame", "Axis", [-body.angle, system.plane.z])
-            if isinstance(body.inertia, (tuple, list)):
-                j_perp, j_along, j_normal = body.inertia
-            else:
-                if system.frame_rate is not None:
-                    raise ValueError(f"body {body.info.name!r} in a rotating plane needs three inertias")
-                j_perp, j_along, j_normal = 0, 0, body.inertia
-            dyadic = me.inertia(frame, j_perp, j_along, j_normal)
-            element = me.RigidBody(body.info.name, point, frame, body.mass, (dyadic, point))
-        kinetic += element.kinetic_energy(N)
-        if system.gravity_value is not None:
-            gravity_potential -= body.mass * system.gravity_value * body.position.dot(N.y)
+    kinetic, gravity_potential = _body_energies(system)
     kinetic += system.extra_kinetic
     potential = system.potential + gravity_potential
     lagrangian = kinetic - potential
@@ -95,19 +74,7 @@ def derive(system: PlanarSystem) -> Derivation:
     mass = method.mass_matrix
     forcing = method.forcing
 
-    # Non-conservative generalized forces: dampers (Rayleigh) and loads (virtual work).
-    generalized = sp.zeros(len(system.q), 1)
-    for i, (qi, qdi) in enumerate(zip(system.q, qdots)):
-        generalized[i] -= sp.diff(system.rayleigh, qdi)
-        for kind, value, target in system.loads:
-            if kind == "moment":
-                generalized[i] += value * sp.diff(target, qi)
-            elif kind == "generalized":
-                if target == qi:
-                    generalized[i] += value
-            else:
-                velocity = system.points[target].dt(N)
-                generalized[i] += value.dot(velocity.diff(qdi, N))
+    generalized = _generalized_forces(system, qdots)
     forcing = forcing + generalized
 
     # Energy: T + V, or the Jacobi integral q'·∂L/∂q' − L in a rotating plane.
@@ -141,6 +108,52 @@ def derive(system: PlanarSystem) -> Derivation:
         excitations=excitations,
         load_geometry=load_geometry,
     )
+
+
+def _body_energies(system: PlanarSystem) -> tuple[Any, Any]:
+    """Kinetic energy in the inertial frame of every particle and rigid body, and their gravity
+    potential."""
+    N = system.inertial
+    kinetic = sp.Integer(0)
+    gravity_potential = sp.Integer(0)
+    for body in system.bodies:
+        point = me.Point(body.info.name)
+        point.set_pos(system.origin, body.position)
+        point.set_vel(N, body.position.dt(N))
+        if body.info.kind == "particle":
+            element: Any = me.Particle(body.info.name, point, body.mass)
+        else:
+            frame = system.plane.orientnew(body.info.name + "_frame", "Axis", [-body.angle, system.plane.z])
+            if isinstance(body.inertia, (tuple, list)):
+                j_perp, j_along, j_normal = body.inertia
+            else:
+                if system.frame_rate is not None:
+                    raise ValueError(f"body {body.info.name!r} in a rotating plane needs three inertias")
+                j_perp, j_along, j_normal = 0, 0, body.inertia
+            dyadic = me.inertia(frame, j_perp, j_along, j_normal)
+            element = me.RigidBody(body.info.name, point, frame, body.mass, (dyadic, point))
+        kinetic += element.kinetic_energy(N)
+        if system.gravity_value is not None:
+            gravity_potential -= body.mass * system.gravity_value * body.position.dot(N.y)
+    return kinetic, gravity_potential
+
+
+def _generalized_forces(system: PlanarSystem, qdots: list[Any]) -> Any:
+    """Non-conservative generalized forces: dampers (Rayleigh) and loads (virtual work)."""
+    N = system.inertial
+    generalized = sp.zeros(len(system.q), 1)
+    for i, (qi, qdi) in enumerate(zip(system.q, qdots)):
+        generalized[i] -= sp.diff(system.rayleigh, qdi)
+        for kind, value, target in system.loads:
+            if kind == "moment":
+                generalized[i] += value * sp.diff(target, qi)
+            elif kind == "generalized":
+                if target == qi:
+                    generalized[i] += value
+            else:
+                velocity = system.points[target].dt(N)
+                generalized[i] += value.dot(velocity.diff(qdi, N))
+    return generalized
 
 
 def _load_geometry(

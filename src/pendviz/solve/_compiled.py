@@ -1,6 +1,6 @@
 """Running a model's compiled integrators (numba): DOP853 with dense output, fixed-step RK4 and
 batches over cores. The kernels are the model's generated ``rhs_into`` plus
-``_kernel_template.py``, assembled into one file in the derivation cache so that numba caches
+``_kernel_template.py`` and ``_kernel_template_rk45.py``, assembled into one file in the derivation cache so that numba caches
 the machine code per model."""
 
 from __future__ import annotations
@@ -23,7 +23,9 @@ from ..files import write_text_atomic
 from ..models import Model
 from ._trajectory import FAILED, INTERRUPTED, SUCCESS, Chunk
 
-_TEMPLATE = Path(__file__).with_name("_kernel_template.py")
+_TEMPLATES = ("_kernel_template.py", "_kernel_template_rk45.py")
+"""The integrators' source, appended in this order to each model's generated kernels."""
+_HERE = Path(__file__).parent
 _MODULES: dict[str, ModuleType] = {}
 _PARAMETERS: weakref.WeakKeyDictionary[Model, np.ndarray] = weakref.WeakKeyDictionary()
 
@@ -58,7 +60,7 @@ def kernels(model: Model, algebraic: bool | None = None) -> ModuleType:
     key = str(path)
     if key not in _MODULES:
         if not path.exists():
-            template = _TEMPLATE.read_text()
+            template = "\n\n".join((_HERE / name).read_text() for name in _TEMPLATES)
             binding = "\n\nrhs_into = damped_rhs_into\n" if variant else ""
             write_text_atomic(path, base.read_text() + binding + "\n\n" + template)
         spec = importlib.util.spec_from_file_location(path.stem, path)
@@ -77,10 +79,7 @@ def _template_digest() -> str:
     from ._vector_math import mode
 
     text = (
-        "".join(
-            _TEMPLATE.with_name(name).read_text()
-            for name in ("_kernel_template.py", "_junction_template.py", "_vector_math.py")
-        )
+        "".join((_HERE / name).read_text() for name in (*_TEMPLATES, "_junction_template.py", "_vector_math.py"))
         + mode()
     )
     return hashlib.sha256(text.encode()).hexdigest()[:10]
