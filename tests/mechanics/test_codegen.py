@@ -9,7 +9,7 @@ import numpy as np
 import sympy as sp
 
 import pendviz
-from pendviz.mechanics._codegen import _pythagoras, _trig_of_sums_expanded
+from pendviz.mechanics._cse import _pythagoras, _trig_of_sums_expanded
 
 
 def test_trig_of_sums_is_expanded_exactly_and_high_multiples_are_kept() -> None:
@@ -139,7 +139,8 @@ def test_parameter_only_terms_are_computed_once_per_trajectory_not_per_evaluatio
 def test_generated_linear_solve_equals_numpy() -> None:
     """The unrolled solve of M s = f (adjugate for n ≤ 3, elimination beyond) agrees with LAPACK
     on symmetric positive definite matrices like mass matrices, condition numbers up to ~10⁴."""
-    from pendviz.mechanics._codegen import _Printer, _solve_lines
+    from pendviz.mechanics._codegen import _solve_lines
+    from pendviz.mechanics._cse import _Printer
 
     rng = np.random.default_rng(12)
     for n in (1, 2, 3, 4, 5):

@@ -43,28 +43,6 @@ def recorded(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     return stems
 
 
-@pytest.mark.parametrize("fmt", ["rrd", "mcap"])
-def test_round_trip_is_bit_exact(recorded: dict[str, Path], model_id: str, fmt: str) -> None:
-    """replay.load gives back simulate's t (to the ns), y and q' bit for bit, from both formats."""
-    m = pendviz.load_model(model_id)
-    ref = pendviz.simulate(m, t_end=SHORT[model_id], dt=1 / 30)
-    back = pendviz.replay.load(recorded[model_id].with_suffix("." + fmt))
-    assert back.model_id == model_id and back.parameters == m.parameters and back.names == m.state_names
-    np.testing.assert_array_equal(back.y, ref.y)
-    np.testing.assert_array_equal(back.q, ref.q)
-    np.testing.assert_array_equal(back.qd, ref.qd)
-    np.testing.assert_array_equal(back.extra["time_ns"], np.rint(ref.t * 1e9).astype(np.int64))
-    assert np.max(np.abs(back.t - ref.t)) < 1e-9
-    pivot = np.array(
-        [
-            m.point_positions(t, q)["pivot" if "pivot" in m.metadata["points"] else "origin"]
-            for t, q in zip(ref.t, ref.q)
-        ]
-    )
-    np.testing.assert_allclose(back.extra["pivot"][:, 0], pivot[:, 0], atol=1e-15)
-    np.testing.assert_allclose(back.extra["pivot"][:, 2], -pivot[:, 1], atol=1e-15)
-
-
 def test_rerun_and_mcap_tools_accept_the_files(recorded: dict[str, Path], model_id: str, tmp_path: Path) -> None:
     """`rerun rrd verify` and `rerun mcap check --full` pass; `rerun mcap convert` reads our MCAP
     (an independent MCAP reader) into an .rrd holding the frame transforms."""
@@ -278,16 +256,6 @@ def test_bad_record_input(tmp_path: Path, args: list[str], message: str) -> None
     out, err = p.communicate(timeout=300)
     assert p.returncode == 2 and message in err and len(err.strip().splitlines()) == 1, err
     assert sorted(x.name for x in tmp_path.iterdir()) == ["adir.rrd"]
-
-
-@pytest.mark.parametrize("content", [b"", b"garbage that is not a recording", b"\x89MCAP0\r\n\x01\x02"])
-@pytest.mark.parametrize("suffix", [".rrd", ".mcap"])
-def test_replay_of_a_corrupt_or_foreign_file(tmp_path: Path, content: bytes, suffix: str) -> None:
-    bad = tmp_path / ("bad" + suffix)
-    bad.write_bytes(content)
-    out = subprocess.run([sys.executable, "-m", "pendviz", "replay", str(bad)], capture_output=True, text=True)
-    assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
-    assert str(bad) in out.stderr
 
 
 def test_mcap_springs_are_the_scene_coils(recorded: dict[str, Path]) -> None:

@@ -1,10 +1,10 @@
 """Steady states and their stability: frequency-response curves of the slow flow (every branch,
 eigenvalue and Routh–Hurwitz stability, folds, Hopf and branch points)."""
 
+from ._curve import Branch as Branch
+from ._curve import Point as Point
+from ._curve import ResponseCurve as ResponseCurve
 from ._executors import run_tasks as run_tasks
-from ._response import Branch as Branch
-from ._response import Point as Point
-from ._response import ResponseCurve as ResponseCurve
 from ._response import SlowFlowSystem as SlowFlowSystem
 from ._response import backbone as backbone
 from ._response import frequency_response as frequency_response

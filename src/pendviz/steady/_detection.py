@@ -11,9 +11,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ._continuation import Path, second_direction
+from ._curve import Branch, Point
 
 if TYPE_CHECKING:
-    from ._response import Branch, Point
     from ._systems import SlowFlowSystem
 
 
@@ -36,8 +36,6 @@ def branch_points(sys: SlowFlowSystem, path: Path, kind: str) -> Iterator[tuple[
 
 def folds(sys: SlowFlowSystem, path: Path, lo: float, hi: float) -> list[Point]:
     """The folds of a continued path inside [lo, hi]."""
-    from ._response import Point
-
     out = []
     flam, ftan = np.array(path.lam), np.array(path.tangents)
     famp = sys.amplitudes(np.array(path.x))
@@ -53,8 +51,6 @@ def folds(sys: SlowFlowSystem, path: Path, lo: float, hi: float) -> list[Point]:
 
 def hopf_points(branch: Branch, n: int) -> list[Point]:
     """The Hopf points of a branch of an ``n``-dimensional slow flow."""
-    from ._response import Point
-
     out = []
     lam = branch.values
     for k in range(len(lam) - 1):

@@ -12,7 +12,6 @@ slow flow stay those of the analysed parameter set (the usual multiple-scales pr
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -20,76 +19,10 @@ import numpy as np
 from ..asymptotics import Asymptotic
 from ..errors import InputError
 from ._continuation import Path, continue_branch, newton, tangent
+from ._curve import Branch, Point, ResponseCurve
 from ._detection import branch_points, folds, hopf_points
 from ._stability import stability
 from ._systems import SlowFlowSystem, _system
-
-
-@dataclass
-class Branch:
-    """One branch: parameter values, modal amplitudes a_j and stability at each point."""
-
-    kind: str
-    """``"trivial"``, ``"from linear"`` or ``"from branch point"``."""
-    values: np.ndarray
-    amplitudes: dict[str, np.ndarray]
-    states: np.ndarray
-    """(N, 2k) fixed points (p, q of the k modes in declared relations, in that order)."""
-    stable: np.ndarray
-    """By the eigenvalues."""
-    stable_rh: np.ndarray
-    """By Routh–Hurwitz."""
-    eigenvalues: np.ndarray
-
-
-@dataclass
-class Point:
-    kind: str
-    """``"fold"`` (saddle-node), ``"hopf"``, ``"pitchfork"`` (two mirror-image branches leave) or
-    ``"branch point"`` (any other crossing of branches)."""
-    value: float
-    amplitudes: dict[str, float]
-
-
-@dataclass
-class ResponseCurve:
-    """A frequency- or force-response curve of the slow flow."""
-
-    vary: str
-    variables: list[str]
-    amplitude_names: list[str]
-    branches: list[Branch] = field(default_factory=list)
-    points: list[Point] = field(default_factory=list)
-
-    @property
-    def folds(self) -> list[Point]:
-        return [p for p in self.points if p.kind == "fold"]
-
-    @property
-    def hopf(self) -> list[Point]:
-        return [p for p in self.points if p.kind == "hopf"]
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "branches": [
-                {
-                    "kind": b.kind,
-                    "values": b.values.tolist(),
-                    "amplitudes": {k: v.tolist() for k, v in b.amplitudes.items()},
-                    "stable": b.stable.tolist(),
-                    "stable_routh_hurwitz": b.stable_rh.tolist(),
-                }
-                for b in self.branches
-            ],
-            "folds": [{"value": p.value, "amplitudes": p.amplitudes} for p in self.folds],
-            "hopf": [{"value": p.value, "amplitudes": p.amplitudes} for p in self.hopf],
-            "pitchforks": [
-                {"value": p.value, "amplitudes": p.amplitudes} for p in self.points if p.kind == "pitchfork"
-            ],
-            "branch_points": [
-                {"value": p.value, "amplitudes": p.amplitudes} for p in self.points if p.kind == "branch point"
-            ],
-        }
 
 
 def _thin(path: Path, points: int) -> Path:

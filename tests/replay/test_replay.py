@@ -1,0 +1,87 @@
+"""``pendviz.replay``: recordings read back with the real readers give the run back bit for bit;
+a corrupt or foreign file is one line and exit code 2."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pendviz
+from pendviz.record import record
+
+SHORT = {
+    "trbp": 20.0,
+    "triple-pendulum": 3.0,
+    "series-springs": 1.0,
+    "spring-pendulum": 20.0,
+    "rotating-spring-pendulum": 3.0,
+    "duffing": 10.0,
+    "elastic-pendulum": 5.0,
+}
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    folder = tmp_path_factory.mktemp("recordings")
+    stems = {}
+    for model_id, t_end in SHORT.items():
+        stem = folder / model_id
+        result = record(pendviz.load_model(model_id), t_end=t_end, out=stem, fps=30.0)
+        assert result.status == 0, result.message
+        stems[model_id] = stem
+    return stems
+
+
+@pytest.mark.parametrize("fmt", ["rrd", "mcap"])
+def test_round_trip_is_bit_exact(recorded: dict[str, Path], model_id: str, fmt: str) -> None:
+    """replay.load gives back simulate's t (to the ns), y and q' bit for bit, from both formats."""
+    m = pendviz.load_model(model_id)
+    ref = pendviz.simulate(m, t_end=SHORT[model_id], dt=1 / 30)
+    back = pendviz.replay.load(recorded[model_id].with_suffix("." + fmt))
+    assert back.model_id == model_id and back.parameters == m.parameters and back.names == m.state_names
+    np.testing.assert_array_equal(back.y, ref.y)
+    np.testing.assert_array_equal(back.q, ref.q)
+    np.testing.assert_array_equal(back.qd, ref.qd)
+    np.testing.assert_array_equal(back.extra["time_ns"], np.rint(ref.t * 1e9).astype(np.int64))
+    assert np.max(np.abs(back.t - ref.t)) < 1e-9
+    pivot = np.array(
+        [
+            m.point_positions(t, q)["pivot" if "pivot" in m.metadata["points"] else "origin"]
+            for t, q in zip(ref.t, ref.q)
+        ]
+    )
+    np.testing.assert_allclose(back.extra["pivot"][:, 0], pivot[:, 0], atol=1e-15)
+    np.testing.assert_allclose(back.extra["pivot"][:, 2], -pivot[:, 1], atol=1e-15)
+
+
+@pytest.mark.parametrize("content", [b"", b"garbage that is not a recording", b"\x89MCAP0\r\n\x01\x02"])
+@pytest.mark.parametrize("suffix", [".rrd", ".mcap"])
+def test_replay_of_a_corrupt_or_foreign_file(tmp_path: Path, content: bytes, suffix: str) -> None:
+    bad = tmp_path / ("bad" + suffix)
+    bad.write_bytes(content)
+    out = subprocess.run([sys.executable, "-m", "pendviz", "replay", str(bad)], capture_output=True, text=True)
+    assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
+    assert str(bad) in out.stderr
+
+
+def test_contents_counts_what_each_format_holds(recorded: dict[str, Path]) -> None:
+    """replay.contents names the entities (.rrd) and topics (.mcap) of a recording with their row
+    counts: the state series of every sample in the .rrd, a /state message per sample in the .mcap."""
+    run = pendviz.replay.load(recorded["duffing"].with_suffix(".mcap"))
+    mcap = pendviz.replay.contents(recorded["duffing"].with_suffix(".mcap"))
+    rrd = pendviz.replay.contents(recorded["duffing"].with_suffix(".rrd"))
+    assert mcap["/state"] == len(run) and mcap["/tf"] == len(run)
+    assert any(k.startswith("/plots/x") or k.startswith("plots/x") for k in rrd)
+
+
+def test_contents_refuses_what_is_no_recording(tmp_path: Path) -> None:
+    """A missing file, a folder and an unknown suffix are ReplayErrors naming the path."""
+    for bad in (tmp_path / "missing.mcap", tmp_path, tmp_path / "x.txt"):
+        if bad.suffix == ".txt":
+            bad.write_text("x")
+        with pytest.raises(pendviz.replay.ReplayError, match=str(bad.name) or str(bad)):
+            pendviz.replay.contents(bad)

@@ -1,0 +1,143 @@
+"""The house rules of ``src/pendviz``, kept by a test: data flows one way (no import cycle between
+modules, function-local imports included), packages talk through their public faces (no import of
+another package's underscore module or name), and rooms stay small (no file over 450 lines, no
+function over 80, the numba step loops of the kernel templates excepted: see their comment)."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+SRC = Path(__file__).parents[1] / "src" / "pendviz"
+MAX_FILE_LINES = 450
+MAX_FUNCTION_LINES = 80
+KERNEL_STEP_LOOPS = {
+    ("pendviz.solve._kernel_template", "dop853_run"),
+    ("pendviz.solve._kernel_template_rk45", "rk45_run"),
+    ("pendviz.solve._kernel_template_rk45", "dop853_section"),
+}
+
+
+def _modules() -> dict[str, Path]:
+    out = {}
+    for path in SRC.rglob("*.py"):
+        parts = list(path.relative_to(SRC.parent).with_suffix("").parts)
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        out[".".join(parts)] = path
+    return out
+
+
+def _is_package(path: Path) -> bool:
+    return path.name == "__init__.py"
+
+
+def _target(module: str, path: Path, node: ast.ImportFrom) -> str:
+    if node.level == 0:
+        return node.module or ""
+    base = module.split(".")
+    if not _is_package(path):
+        base = base[:-1]
+    base = base[: len(base) - (node.level - 1)]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
+def _imports(modules: dict[str, Path]) -> list[tuple[str, str, list[str]]]:
+    """(importing module, imported module, imported names) for every import, at any depth."""
+    out = []
+    for module, path in modules.items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                out.append((module, _target(module, path, node), [a.name for a in node.names]))
+            elif isinstance(node, ast.Import):
+                out.extend((module, a.name, []) for a in node.names)
+    return out
+
+
+def _package(module: str) -> str:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 2 or (len(parts) == 2 and not parts[1].startswith("_")) else ""
+
+
+def _edges(modules: dict[str, Path]) -> dict[str, set[str]]:
+    """Module → the modules it needs (``from . import x`` needs x, not the package)."""
+    graph: dict[str, set[str]] = {m: set() for m in modules}
+    for a, b, names in _imports(modules):
+        if not b.startswith("pendviz"):
+            continue
+        subs = [f"{b}.{n}" for n in names if f"{b}.{n}" in modules]
+        targets = subs + ([b] if not names or len(subs) < len(names) else [])
+        graph[a].update(t for t in targets if t in modules and t != a)
+    return graph
+
+
+def test_no_import_cycle() -> None:
+    """No module imports (directly or through others) a module that imports it back."""
+    graph = _edges(_modules())
+    state: dict[str, int] = {}
+    cycles: list[list[str]] = []
+
+    def visit(v: str, stack: list[str]) -> None:
+        state[v] = 1
+        stack.append(v)
+        for w in sorted(graph[v]):
+            if state.get(w) == 1:
+                cycles.append(stack[stack.index(w) :] + [w])
+            elif w not in state:
+                visit(w, stack)
+        stack.pop()
+        state[v] = 2
+
+    for v in sorted(graph):
+        if v not in state:
+            visit(v, [])
+    assert not cycles, cycles
+
+
+def _private_imports(modules: dict[str, Path]) -> list[tuple[str, str]]:
+    bad = []
+    for a, b, names in _imports(modules):
+        if not b.startswith("pendviz"):
+            continue
+        for t in [b] + [f"{b}.{n}" for n in names if f"{b}.{n}" in modules]:
+            private = any(p.startswith("_") and not p.startswith("__") for p in t.split(".")[1:])
+            if private and _package(t) != _package(a):
+                bad.append((a, t))
+        if _package(b) != _package(a):
+            bad += [(a, f"{b}:{n}") for n in names if n.startswith("_") and not n.startswith("__")]
+    return bad
+
+
+def test_no_cross_package_import_of_a_private_module_or_name() -> None:
+    """A package takes from another only what that package exports: no ``other._module`` and no
+    ``_name`` from another package (the root's public modules errors, files, version are shared)."""
+    bad = _private_imports(_modules())
+    assert not bad, bad
+
+
+def test_rooms_hold_one_idea() -> None:
+    """No source file over 450 lines; no function over 80 lines but the kernel step loops."""
+    long_files = {m: n for m, p in _modules().items() if (n := len(p.read_text().splitlines())) > MAX_FILE_LINES}
+    assert not long_files, long_files
+    long_functions = []
+    for module, path in _modules().items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                lines = (node.end_lineno or node.lineno) - node.lineno + 1
+                if lines > MAX_FUNCTION_LINES and (module, node.name) not in KERNEL_STEP_LOOPS:
+                    long_functions.append((module, node.name, lines))
+    assert not long_functions, long_functions
+
+
+def test_the_checks_see_a_violation(tmp_path: Path) -> None:
+    """The cycle and privacy checks are not vacuous: they find what they look for in a sample."""
+    sample = {"pendviz.a._x": tmp_path / "x.py", "pendviz.b._y": tmp_path / "y.py"}
+    sample["pendviz.a._x"].write_text("from ..b._y import f\n")
+    sample["pendviz.b._y"].write_text("def f():\n    from ..a._x import _g\n")
+    graph = _edges(sample)
+    assert graph["pendviz.a._x"] == {"pendviz.b._y"} and graph["pendviz.b._y"] == {"pendviz.a._x"}
+    assert set(_private_imports(sample)) == {
+        ("pendviz.a._x", "pendviz.b._y"),
+        ("pendviz.b._y", "pendviz.a._x"),
+        ("pendviz.b._y", "pendviz.a._x:_g"),
+    }
