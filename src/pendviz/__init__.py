@@ -5,6 +5,8 @@
 >>> run = pendviz.simulate(model, t_end=100.0, dt=0.1)
 """
 
+from typing import TYPE_CHECKING
+
 from . import replay as replay  # noqa: E402  (reads recordings; imports rerun/mcap lazily)
 from .errors import InputError as InputError
 from .mechanics import ModelDefinition as ModelDefinition
@@ -19,6 +21,12 @@ from .solve import integrate as integrate
 from .solve import simulate as simulate
 from .solve import simulate_batch as simulate_batch
 from .version import __version__ as __version__
+
+if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __getattr__
+    from .asymptotics import asymptotic as asymptotic
+    from .chaos import lyapunov as lyapunov
+    from .steady import frequency_response as frequency_response
+    from .steady import numerical_sweeps as numerical_sweeps
 
 _LAZY = {
     "asymptotic": ("asymptotics", "asymptotic"),

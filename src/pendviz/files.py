@@ -18,7 +18,7 @@ def _umask() -> int:
     return mask
 
 
-def write_atomic(path: str | Path, write: Callable[[Path], None]) -> None:
+def write_atomic(path: str | Path, write: Callable[[Path], object]) -> None:
     """Call ``write(tmp)`` to fill a temporary file beside ``path``, then rename it to ``path``
     (mode 0666 less the umask, like a plainly created file). On any error, or
     KeyboardInterrupt, the temporary file is removed and ``path`` is left as it was."""

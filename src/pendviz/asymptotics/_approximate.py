@@ -47,10 +47,10 @@ class Reconstruction:
 
     def junction(self, t: np.ndarray, A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The junction displacement z and its rate along n (zeros without a junction)."""
-        if self.z is None:
+        if self.z is None or self.zd is None:
             return np.zeros(len(t)), np.zeros(len(t))
         v = self.variables(A)
-        return self.z(v, t).real, self.zd(v, t).real
+        return np.real(self.z(v, t)), np.real(self.zd(v, t))
 
     def variables(self, A: np.ndarray) -> np.ndarray:
         A = np.asarray(A, dtype=complex)
@@ -64,8 +64,8 @@ class Reconstruction:
     def modal(self, t: np.ndarray, A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """η and η' at times ``t`` (N,) for amplitudes ``A`` (N, r)."""
         v = self.variables(A)
-        eta = np.stack([f(v, t).real for f in self.eta], axis=-1)
-        rate = np.stack([f(v, t).real for f in self.rate], axis=-1)
+        eta = np.stack([np.real(f(v, t)) for f in self.eta], axis=-1)
+        rate = np.stack([np.real(f(v, t)) for f in self.rate], axis=-1)
         return eta, rate
 
     def integrate(self, t: np.ndarray, A0: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
@@ -76,7 +76,7 @@ class Reconstruction:
 
         def rhs(tt: float, z: np.ndarray) -> np.ndarray:
             d = self.dA(tt, z[:r] + 1j * z[r:])
-            return np.concatenate([d.real, d.imag])
+            return np.concatenate([np.real(d), np.imag(d)])
 
         z0 = np.concatenate([np.real(A0), np.imag(A0)])
         sol = solve_ivp(

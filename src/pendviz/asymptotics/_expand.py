@@ -11,6 +11,9 @@ frequencies. The result is exact Taylor coefficients (to round-off) of
 up to a total weight (the expansion order), where a coordinate, rate or acceleration weighs 1 and
 a small parameter its ordering weight.
 """
+# pyright: reportAttributeAccessIssue=false, reportArgumentType=false, reportCallIssue=false
+# pyright: reportIndexIssue=false, reportReturnType=false
+# (sympy's stubs type printer output, Matrix iteration and Expr attributes too narrowly)
 
 from __future__ import annotations
 

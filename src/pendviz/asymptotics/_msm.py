@@ -81,7 +81,7 @@ class _Lattice:
         if len(relations) and np.linalg.matrix_rank(self.R) < len(relations):
             raise ValueError("the declared resonance relations are not independent")
 
-    def coordinates(self, d: Sequence[int]) -> np.ndarray | None:
+    def coordinates(self, d: Sequence[int] | np.ndarray) -> np.ndarray | None:
         """Integer n with Σ n_r relation_r = d, or None."""
         d = np.asarray(d, dtype=float)
         if not d.any():
@@ -96,7 +96,11 @@ class _Lattice:
 
 
 def multiple_scales(
-    ex: Expansion, omegas: Sequence[float], relations: Sequence[Sequence[int]], order: int, mode_names: Sequence[str]
+    ex: Expansion,
+    omegas: Sequence[float] | np.ndarray,
+    relations: Sequence[Sequence[int] | np.ndarray],
+    order: int,
+    mode_names: Sequence[str],
 ) -> Scales:
     """Solve ``ex`` (rows: η''_j + ω_j² η_j + N_j) by multiple scales to ``order``."""
     return _Solver(ex, omegas, relations, order, mode_names).solve()
@@ -114,8 +118,8 @@ class _Solver:
     def __init__(
         self,
         ex: Expansion,
-        omegas: Sequence[float],
-        relations: Sequence[Sequence[int]],
+        omegas: Sequence[float] | np.ndarray,
+        relations: Sequence[Sequence[int] | np.ndarray],
         order: int,
         mode_names: Sequence[str],
     ) -> None:

@@ -52,7 +52,7 @@ def names_by_share(modes: np.ndarray, mass: np.ndarray, coordinates: Sequence[st
         v = modes[:, j]
         for i in np.argsort(-np.abs(v * (mass @ v))):
             if coordinates[i] not in names:
-                names.append(coordinates[i])
+                names.append(str(coordinates[i]))
                 break
     return names
 
@@ -108,7 +108,11 @@ def _text(m: dict[str, int], k: dict[str, int]) -> str:
 
 
 def resonances(
-    model: Model, *, within: float = 0.1, frequencies: Sequence[float] | None = None, modes: Sequence[str] | None = None
+    model: Model,
+    *,
+    within: float = 0.1,
+    frequencies: Sequence[float] | np.ndarray | None = None,
+    modes: Sequence[str] | None = None,
 ) -> list[Resonance]:
     """Every relation m·ω + k·Ω ≈ 0 (|m|₁ + |k|₁ ≤ 4, at least one mode) whose detuning is within
     ``within`` of the largest frequency involved, closest first. ``frequencies`` and ``modes``

@@ -96,16 +96,16 @@ class Asymptotic:
             self._recon = Reconstruction(self.scales, list(self.small_values.values()))
         return self._recon
 
-    def modal_state(self, y: Sequence[float], t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    def modal_state(self, y: Sequence[float] | np.ndarray, t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """Modal coordinates η and rates η' of a model state (mass-weighted projection, which
         ignores a massless junction's displacement along its null direction)."""
-        y = np.asarray(y, dtype=float)
+        y_arr = np.asarray(y, dtype=float)
         n = self.model.n
         M0 = self.model.mass_matrix(0.0, self.q0)
         T = self.modes
         G = T.T @ M0 @ T
-        qd = self.model.velocities(t, y) if self.model.massless_junction else y[n : 2 * n]
-        eta = np.linalg.solve(G, T.T @ M0 @ (y[:n] - self.q0))
+        qd = self.model.velocities(t, y_arr) if self.model.massless_junction else y_arr[n : 2 * n]
+        eta = np.linalg.solve(G, T.T @ M0 @ (y_arr[:n] - self.q0))
         rate = np.linalg.solve(G, T.T @ M0 @ qd)
         return eta, rate
 
@@ -126,7 +126,9 @@ class Asymptotic:
             return np.hstack([q, u]), q, qd
         return np.hstack([q, qd]), q, qd
 
-    def approximate(self, t: Sequence[float], y0: Sequence[float] | None = None) -> Trajectory:
+    def approximate(
+        self, t: Sequence[float] | np.ndarray, y0: Sequence[float] | np.ndarray | None = None
+    ) -> Trajectory:
         """The approximate motion on the grid ``t``, its slow flow started from amplitudes matched
         to the state ``y0`` at ``t[0]`` (default: the model's default initial state).
 
@@ -136,8 +138,8 @@ class Asymptotic:
         t = np.asarray(t, dtype=float)
         if t.ndim != 1 or len(t) < 1 or not np.all(np.isfinite(t)):
             raise InputError("t must be a finite 1-D grid of times")
-        y0 = self.model.default_initial_state() if y0 is None else np.asarray(y0, dtype=float)
-        eta0, rate0 = self.modal_state(y0, float(t[0]))
+        start = self.model.default_initial_state() if y0 is None else np.asarray(y0, dtype=float)
+        eta0, rate0 = self.modal_state(start, float(t[0]))
         rec = self.reconstruction
         A0 = rec.match(float(t[0]), eta0, rate0)
         A = rec.integrate(t, A0)

@@ -48,7 +48,7 @@ def poincare_task(
 def bifurcation(
     model: Any,
     vary: str,
-    values: Sequence[float],
+    values: Sequence[float] | np.ndarray,
     *,
     frequency: str | None = None,
     periods: int = 100,

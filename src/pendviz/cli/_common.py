@@ -7,7 +7,7 @@ import os
 import sys
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import typer
 
@@ -31,7 +31,7 @@ ATOL_OPTION = typer.Option(1e-12, "--atol", help="Absolute tolerance (adaptive m
 EXIT_RUN_FAILED = 1
 
 
-def fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
+def fail(message: str, code: int = EXIT_BAD_INPUT) -> NoReturn:
     """Print one line to stderr and exit with ``code``."""
     typer.echo(f"pendviz: error: {message}", err=True)
     raise typer.Exit(code)
@@ -46,9 +46,9 @@ def user_errors() -> Iterator[None]:
         fail(str(e))
 
 
-def parse_assignments(items: list[str] | None, option: str) -> dict[str, str]:
+def parse_assignments(items: list[str] | None, option: str) -> dict[str, Any]:
     """``["a=1", "b=2"]`` → ``{"a": "1", "b": "2"}``; raises :class:`InputError` on a bad item."""
-    out: dict[str, str] = {}
+    out: dict[str, Any] = {}
     for item in items or []:
         name, sep, value = item.partition("=")
         if not sep or not name.strip() or not value.strip():

@@ -5,6 +5,7 @@ from __future__ import annotations
 import signal
 import threading
 from pathlib import Path
+from typing import Any
 
 import typer
 
@@ -18,9 +19,9 @@ def serve_command(
     host: str = typer.Option(
         "127.0.0.1", "--host", help="Interface to bind; anything but localhost is reachable from the network."
     ),
-    set_: list[str] = SET_OPTION,
-    ic: list[str] = IC_OPTION,
-    t_end: float = typer.Option(
+    set_: list[str] | None = SET_OPTION,
+    ic: list[str] | None = IC_OPTION,
+    t_end: float | None = typer.Option(
         None, "--t-end", help="Length of the animated run (default: 30 periods of the slowest mode)."
     ),
     replay: Path = typer.Option(None, "--replay", help="Play a .rrd or .mcap recording instead of simulating."),
@@ -52,7 +53,8 @@ def serve_command(
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 run = load(replay)
-            m = load_model(run.model_id, **run.parameters)
+            overrides: dict[str, Any] = dict(run.parameters)
+            m = load_model(run.model_id, **overrides)
             y0 = None
         else:
             m = load_model(model, **parse_assignments(set_, "--set"))

@@ -89,7 +89,7 @@ def frequency_response_command(
     with user_errors():
         values = parse_range(range_)
         m = load_model(model, truncate=truncate, **parse_assignments(set_, "--set"))
-        outputs = {".json": json_out, ".png": png_out, ".csv": csv_out, ".rrd": rrd_out}
+        outputs: dict[str, Path | None] = {".json": json_out, ".png": png_out, ".csv": csv_out, ".rrd": rrd_out}
         _check_outputs(outputs)
         if ordering not in ("modal", "paper"):
             fail(f"--ordering {ordering!r} is unknown; allowed: modal, paper")
@@ -132,7 +132,7 @@ def _sweeps(
     measure: float,
     workers: int | None,
     scheduler: str | None,
-) -> list[Sweep]:
+) -> tuple[Sweep, Sweep]:
     from ..steady import numerical_sweeps
 
     with Progress(
@@ -171,7 +171,7 @@ def _summary(model_id: str, vary: str, values: np.ndarray, res: Asymptotic, curv
     )
 
 
-def _document(m: Model, vary: str, res: Asymptotic, curve: ResponseCurve, sweeps: list[Sweep] | None) -> dict:  # type: ignore[type-arg]
+def _document(m: Model, vary: str, res: Asymptotic, curve: ResponseCurve, sweeps: tuple[Sweep, Sweep] | None) -> dict:  # type: ignore[type-arg]
     doc = {
         "model": m.id,
         "vary": vary,
@@ -200,7 +200,7 @@ def _write_outputs(
     vary: str,
     res: Asymptotic,
     curve: ResponseCurve,
-    sweeps: list[Sweep] | None,
+    sweeps: tuple[Sweep, Sweep] | None,
 ) -> None:
     json_out, png_out, csv_out, rrd_out = (outputs[k] for k in (".json", ".png", ".csv", ".rrd"))
     if json_out is not None:

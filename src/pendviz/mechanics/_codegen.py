@@ -1,6 +1,9 @@
 """Python source for the numeric functions of a :class:`Derivation`, with common subexpression
 elimination. The source is plain ``math`` code (no sympy at run time) so that it can be cached on
 disk and loaded fast; its functions take tuples ``q``, ``qd``, ``p`` and return tuples."""
+# pyright: reportAttributeAccessIssue=false, reportArgumentType=false, reportCallIssue=false
+# pyright: reportIndexIssue=false, reportReturnType=false
+# (sympy's stubs type printer output, Matrix iteration and Expr attributes too narrowly)
 
 from __future__ import annotations
 
@@ -185,6 +188,7 @@ def junction_kernel_source(d: Derivation) -> str:
     case, its coefficients in λ for the damped case, the reduced accelerations, and the
     junction's constant direction ``_N`` and reduced-rate basis ``_G``."""
     junction = d.system.junction
+    assert junction is not None, "junction_kernel_source needs a massless junction"
     names = [c.name for c in d.system.coordinates]
     n_vec = [float(junction.direction.get(c, 0.0)) for c in names]
     G = [[float(combo.get(c, 0.0)) for combo in junction.rates.values()] for c in names]

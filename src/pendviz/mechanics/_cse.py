@@ -1,5 +1,8 @@
 """Preparing generated expressions for common-subexpression elimination: the code printer, trig of
 sums expanded, c·sin² + c·cos² reduced to c, parameter-only terms hoisted into ``parameter_terms``."""
+# pyright: reportAttributeAccessIssue=false, reportArgumentType=false, reportCallIssue=false
+# pyright: reportIndexIssue=false, reportReturnType=false
+# (sympy's stubs type printer output, Matrix iteration and Expr attributes too narrowly)
 
 from __future__ import annotations
 

@@ -81,8 +81,10 @@ class JunctionMixin:
         n, G = self.n, self._G_items
         k = len(G)
         # Reduced equations G^T M G u' = G^T f, solved by Gaussian elimination on k x k.
-        A = [[sum(ci * cj * M[i * n + j] for i, ci in G[a] for j, cj in G[b]) for b in range(k)] for a in range(k)]
-        r = [sum(ci * f[i] for i, ci in G[a]) for a in range(k)]
+        A: list[list[float]] = [
+            [sum(ci * cj * M[i * n + j] for i, ci in G[a] for j, cj in G[b]) for b in range(k)] for a in range(k)
+        ]
+        r: list[float] = [sum(ci * f[i] for i, ci in G[a]) for a in range(k)]
         for c in range(k):
             for i in range(c + 1, k):
                 l_ = A[i][c] / A[c][c]

@@ -94,6 +94,7 @@ class Model(JunctionMixin):
             self.algebraic_junction = False
             return
         index = {c: i for i, c in enumerate(self.coordinates)}
+        assert junction is not None
         self._n_vec = np.zeros(self.n)
         for c, v in junction["direction"].items():
             self._n_vec[index[c]] = v
@@ -143,7 +144,10 @@ class Model(JunctionMixin):
     def kernel_path(self) -> Path:
         """The generated kernel source (``rhs_into``, ``jac_into``, ``parameter_terms``) in the
         derivation cache, from which ``pendviz.solve`` assembles the compiled integrators."""
-        return self._compiled.kernel_path
+        path = self._compiled.kernel_path
+        if path is None:
+            raise RuntimeError(f"model {self.id}: no kernel source was generated")
+        return path
 
     @property
     def junction_direction(self) -> np.ndarray:
@@ -228,7 +232,7 @@ class Model(JunctionMixin):
     def _python_kernels(self) -> dict[str, Any]:
         if not hasattr(self, "_py_kernels"):
             ns: dict[str, Any] = {}
-            exec(compile(self._compiled.kernel_path.read_text(), str(self._compiled.kernel_path), "exec"), ns)
+            exec(compile(self.kernel_path.read_text(), str(self.kernel_path), "exec"), ns)
             self._py_kernels = ns
         return self._py_kernels
 

@@ -4,6 +4,7 @@ points on top."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -12,7 +13,7 @@ import numpy as np
 from ..errors import InputError
 
 
-def response_png(path: Path, curve: Any, mode_names: list[str], numerical: tuple[Any, Any] | None, title: str) -> None:
+def response_png(path: Path, curve: Any, mode_names: list[str], numerical: Sequence[Any] | None, title: str) -> None:
     try:
         import matplotlib
 

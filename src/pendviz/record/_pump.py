@@ -24,9 +24,12 @@ class OverlaySamples(Protocol):
     """The approximate solution on a chunk's samples (``y`` in the model's state layout, modal
     ``amplitudes`` and ``phases``)."""
 
-    y: np.ndarray
-    amplitudes: np.ndarray
-    phases: np.ndarray
+    @property
+    def y(self) -> np.ndarray: ...
+    @property
+    def amplitudes(self) -> np.ndarray: ...
+    @property
+    def phases(self) -> np.ndarray: ...
 
 
 class OverlaySource(Protocol):
@@ -54,17 +57,15 @@ class RecordedOverlay:
     def advance(self, t: np.ndarray) -> OverlaySamples:
         lo, self._next = self._next, self._next + t.size
         q = self.q[lo : self._next]
-        return _Samples(np.hstack([q, np.zeros((t.size, self.state_size - q.shape[1]))]), np.zeros((t.size, 0)))
+        none = np.zeros((t.size, 0))
+        return _Samples(np.hstack([q, np.zeros((t.size, self.state_size - q.shape[1]))]), none, none)
 
 
 @dataclass
 class _Samples:
     y: np.ndarray
     amplitudes: np.ndarray
-
-    @property
-    def phases(self) -> np.ndarray:
-        return self.amplitudes
+    phases: np.ndarray
 
 
 class _Trail:

@@ -221,7 +221,7 @@ class _LineEntities:
                 e.id = line.entity_id
             if lifetime_ns:
                 e.lifetime.seconds, e.lifetime.nanos = divmod(lifetime_ns, 1_000_000_000)
-            primitive = LinePrimitive(type=line.kind, thickness=line.width)
+            primitive = LinePrimitive(type=line.kind, thickness=line.width)  # pyright: ignore[reportArgumentType]  (protobuf enum as int)
             if not line.posed:
                 primitive.pose.orientation.w = 1.0
             set_color(primitive.color, line.rgba)

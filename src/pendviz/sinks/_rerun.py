@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import uuid
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -84,7 +85,7 @@ class RerunSink:
 
     def __init__(self, path: Path) -> None:
         self.path = Path(path)
-        self._rec = None
+        self._rec: Any = None
 
     def begin(self, spec: SceneSpec, info: RunInfo) -> None:
         import rerun as rr
@@ -344,7 +345,7 @@ class RerunSink:
         import rerun as rr
 
         if self._rec is not None:
-            self._rec.send_property(name, rr.AnyValues(**{"json": json.dumps(data)}))
+            self._rec.send_property(name, rr.AnyValues(json=json.dumps(data)))
 
     def close(self) -> None:
         if self._rec is not None:

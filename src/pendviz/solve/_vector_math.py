@@ -83,7 +83,7 @@ def _simd_overload(symbol: str) -> Any:
 
     def typer(a, b, c, d):  # type: ignore[no-untyped-def]  (numba matches the signatures, annotations too)
         def implementation(a, b, c, d):  # type: ignore[no-untyped-def]
-            return call(float(a), float(b), float(c), float(d))
+            return call(float(a), float(b), float(c), float(d))  # pyright: ignore[reportCallIssue]  (the intrinsic takes its typing context first)
 
         return implementation
 

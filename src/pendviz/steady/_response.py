@@ -52,12 +52,7 @@ def _branch_from_path(sys: SlowFlowSystem, path: Path, kind: str) -> Branch:
 
 
 def frequency_response(
-    result: Asymptotic,
-    vary: str,
-    values: Sequence[float] | tuple[float, float],
-    *,
-    points: int = 400,
-    max_branches: int = 8,
+    result: Asymptotic, vary: str, values: Sequence[float] | np.ndarray, *, points: int = 400, max_branches: int = 8
 ) -> ResponseCurve:
     """Every branch of steady states of ``result``'s slow flow for ``vary`` in [min, max] of
     ``values``: trivial branch, the branch continued from the linear response, and the branches

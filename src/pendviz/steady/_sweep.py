@@ -109,7 +109,7 @@ def measured_frequency(model: Any, vary: str) -> str:
 def numerical_sweeps(
     model: Any,
     vary: str,
-    values: Sequence[float],
+    values: Sequence[float] | np.ndarray,
     *,
     frequency: str | None = None,
     transient: float = 100.0,

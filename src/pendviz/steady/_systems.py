@@ -1,6 +1,9 @@
 """The slow flow as a fixed-point problem F(x, λ) = 0 in the Cartesian amplitudes (p_j, q_j)
 against a varied parameter λ: directly from the analysed slow flow (frequencies, detunings,
 small parameters), or re-derived along the range for a structural parameter."""
+# pyright: reportAttributeAccessIssue=false, reportArgumentType=false, reportCallIssue=false
+# pyright: reportIndexIssue=false, reportReturnType=false
+# (sympy's stubs type printer output, Matrix iteration and Expr attributes too narrowly)
 
 from __future__ import annotations
 

@@ -211,6 +211,8 @@ class Viewer(PanelMixin):
             client.camera.look_at = (0.0, 0.0, -0.5 * L)
 
     def _record(self, client: Any) -> None:
+        if self.timeline is None:
+            return
         try:
             result = record(self.model, t_end=self.timeline.t_end, out=Path("recordings") / f"{self.model.id}-viewer")
             text = ", ".join(str(p.resolve()) for p in result.paths)

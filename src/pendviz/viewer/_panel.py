@@ -139,7 +139,7 @@ class PanelMixin:
         gui = self.server.gui
         self.about.content = f"**{m.title}**  \n{m.description}  \n*{m.reference}*"
         self.model_dropdown.value = m.id
-        self.time_slider.max = max(float(self.timeline.t_end), 1e-3)
+        self.time_slider.max = max(float(self.timeline.t_end if self.timeline else 1.0), 1e-3)
         self.time_slider.step = max(self.time_slider.max / 1000, 1e-4)
         for handle in list(self.param_inputs.values()) + list(self.state_inputs.values()):
             handle.remove()

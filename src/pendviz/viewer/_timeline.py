@@ -115,11 +115,12 @@ class Timeline:
             if not any(g is not None for g in self.ghost):
                 return None
             ghost_q = self.ghost_q
+            empty = np.full((0, self.model.n), np.nan)
             parts = [
-                ghost_q[c][lo:hi] if ghost_q[c] is not None else np.full((hi - lo, self.model.n), np.nan)
+                (g[lo:hi] if (g := ghost_q[c]) is not None else np.full((hi - lo, self.model.n), np.nan))
                 for c, lo, hi in self._window(time, span)
-            ]
-        return np.concatenate(parts) if parts else np.zeros((0, self.model.n))
+            ] or [empty]
+        return np.concatenate(parts)
 
     def recent(self, time: float, span: float, body: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Times and states in [time − span, time] (for plots), or with ``body`` the times and
