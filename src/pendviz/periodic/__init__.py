@@ -1,0 +1,11 @@
+"""Exact periodic responses of the full equations: shooting with the compiled variational
+equations, pseudo-arclength continuation in any parameter, Floquet multipliers, bifurcations
+(fold, period doubling with the doubled branch, Neimark–Sacker, branch points)."""
+
+from ._api import PeriodicBranch as PeriodicBranch
+from ._api import PeriodicCurve as PeriodicCurve
+from ._api import periodic as periodic
+from ._branch import OrbitPoint as OrbitPoint
+from ._detect import Bifurcation as Bifurcation
+from ._period import base_frequency as base_frequency
+from ._period import forcing_period as forcing_period

@@ -1,0 +1,293 @@
+"""``pendviz.periodic``: exact periodic responses of the full equations against a varied
+parameter — every branch reachable from the seeds (a simulated steady state at each end of the
+range and the orbits the multiple-scales curve predicts, stable or not), continued through folds,
+with Floquet stability, bifurcations and the doubled branch at each period doubling."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from ..models import Model
+from ..solve import simulate
+from ._branch import OrbitPoint, Tracer, check_range
+from ._detect import Bifurcation, detect
+from ._shooting import Flow, initial_steps
+from ._shooting import newton as shoot
+
+MAX_POINTS = 20_000
+"""Budget of orbits per branch (a branch that needs more is truncated, with a warning)."""
+PHASES = 8
+"""Phases tried per asymptotic amplitude when seeding (the orbit's phase is not in the slow flow's
+amplitude)."""
+
+
+@dataclass
+class PeriodicBranch:
+    """One continued branch: ``kind`` says where it was seeded; ``multiple``: its period in
+    forcing periods (2 after a period doubling)."""
+
+    kind: str
+    multiple: int
+    points: list[OrbitPoint]
+    amplitudes: dict[str, np.ndarray]
+    """Per coordinate, half the peak-to-peak excursion over the orbit."""
+
+    @property
+    def values(self) -> np.ndarray:
+        return np.array([p.value for p in self.points])
+
+    @property
+    def stable(self) -> np.ndarray:
+        return np.array([p.stable for p in self.points])
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "kind": self.kind,
+            "multiple": self.multiple,
+            "values": self.values.tolist(),
+            "period": [p.period for p in self.points],
+            "state": [p.state.tolist() for p in self.points],
+            "amplitudes": {k: v.tolist() for k, v in self.amplitudes.items()},
+            "multipliers": [[[float(m.real), float(m.imag)] for m in p.multipliers] for p in self.points],
+            "stable": self.stable.tolist(),
+        }
+
+
+@dataclass
+class PeriodicCurve:
+    """Periodic orbits of the full equations of ``model_id`` against ``vary``."""
+
+    model_id: str
+    vary: str
+    branches: list[PeriodicBranch] = field(default_factory=list)
+    bifurcations: list[Bifurcation] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+    steps: int = 0
+    """RK4 steps per forcing period of the shooting (refined until y(T) changes < 1e-11)."""
+
+    def folds(self) -> list[Bifurcation]:
+        return [b for b in self.bifurcations if b.kind == "fold"]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "model": self.model_id,
+            "vary": self.vary,
+            "steps_per_period": self.steps,
+            "branches": [b.to_dict() for b in self.branches],
+            "bifurcations": [b.to_dict() for b in self.bifurcations],
+            "warnings": list(self.warnings),
+        }
+
+
+def periodic(
+    model: Model,
+    vary: str,
+    values: Sequence[float] | np.ndarray,
+    *,
+    multiple: int = 1,
+    seeds: str = "auto",
+    resonances: str | Sequence[str] = "auto",
+    order: int = 3,
+    transient: float = 300.0,
+    max_points: int = MAX_POINTS,
+    double: bool = True,
+    progress: Callable[[str], None] | None = None,
+) -> PeriodicCurve:
+    """Periodic orbits of period ``multiple`` × the forcing period for ``vary`` over [min, max]
+    of ``values`` (``len(values)`` sets the step: about that many orbits across the range).
+
+    ``seeds``: ``"simulation"`` (the steady state reached after ``transient`` forcing periods
+    from the default initial state, at both ends of the range), ``"asymptotic"`` (the orbits
+    predicted by the multiple-scales curve with ``resonances`` and ``order``: every branch, its
+    unstable parts too, each amplitude tried at :data:`PHASES` phases) or ``"auto"`` (both). Each
+    seed not on a branch already found is continued both ways; with ``double``, the doubled
+    branch leaves each period doubling.
+    """
+    vals = np.asarray(values, dtype=float)
+    lo, hi = check_range(model, vary, vals)
+    if seeds not in ("auto", "simulation", "asymptotic"):
+        raise InputError(f"seeds={seeds!r} is unknown; allowed: auto, simulation, asymptotic")
+    if not isinstance(multiple, int) or not 1 <= multiple <= 8:
+        raise InputError(f"multiple={multiple!r} is out of range; allowed: an integer in [1, 8]")
+    if not isinstance(max_points, int) or max_points < 10:
+        raise InputError(f"max_points={max_points!r} is out of range; allowed: an integer >= 10")
+    start = model.with_parameters(**{vary: lo})
+    Flow.at(start, multiple, 2)  # refuses an unforced or incommensurate model before any work
+    steps = initial_steps(start, multiple)
+    curve = PeriodicCurve(model.id, vary)
+    guesses = _simulated_guesses(model, vary, (lo, hi), multiple, transient) if seeds != "asymptotic" else []
+    if seeds != "simulation":
+        guesses += _asymptotic_guesses(model, vary, vals, resonances, order, curve.warnings)
+    if not guesses:
+        raise InputError(f"no periodic orbit to start from in {vary} = [{lo:g}, {hi:g}]")
+    steps = Flow.at(model.with_parameters(**{vary: guesses[0][1]}), multiple, steps).refined(guesses[0][0]).steps
+    curve.steps = steps
+    y_scale = max(1e-6, max(float(np.max(np.abs(g[0]))) for g in guesses))
+    tracer = Tracer(
+        model, vary, lo, hi, multiple, steps, y_scale, 1.0 / max(10, len(vals)), 2.0 / max(10, len(vals)), max_points
+    )
+    _trace_seeds(tracer, guesses, curve, multiple, "simulation", progress)
+    if double:
+        _double(curve, model, vary, lo, hi, steps, y_scale, len(vals), max_points, progress)
+    curve.warnings += tracer.warnings
+    return curve
+
+
+def _trace_seeds(
+    tracer: Tracer,
+    guesses: list[tuple[np.ndarray, float, str]],
+    curve: PeriodicCurve,
+    multiple: int,
+    kind: str,
+    progress: Callable[[str], None] | None,
+) -> None:
+    for y0, value, origin in guesses:
+        seed = tracer.start(y0, value)
+        if seed is None or _on_curve(seed, curve, tracer):
+            continue
+        points = tracer.both_ways(seed)
+        index = len(curve.branches)
+        curve.branches.append(PeriodicBranch(f"from {origin}", multiple, points, _amplitudes(tracer, points)))
+        curve.bifurcations += detect(points, index, tracer.weights)
+        if progress:
+            progress(f"branch {index + 1}: {len(points)} orbits from {origin}")
+
+
+def _on_curve(p: OrbitPoint, curve: PeriodicCurve, tracer: Tracer) -> bool:
+    """Whether orbit ``p`` lies on a branch already found (within two steps, scaled)."""
+    w = tracer.weights
+    Z = np.concatenate([p.state, [p.value]]) * w
+    for b in curve.branches:
+        if b.multiple != tracer.multiple:
+            continue
+        pts = np.array([np.concatenate([q.state, [q.value]]) for q in b.points]) * w
+        if np.min(np.linalg.norm(pts - Z, axis=1)) < 2 * tracer.max_step:
+            return True
+    return False
+
+
+def _simulated_guesses(
+    model: Model, vary: str, ends: tuple[float, float], multiple: int, transient: float
+) -> list[tuple[np.ndarray, float, str]]:
+    """The state at phase 0 after ``transient`` forcing periods from the default initial state,
+    at each end of the range."""
+    out = []
+    for value in ends:
+        m = model.with_parameters(**{vary: value})
+        T = Flow.at(m, multiple, 2).T
+        periods = max(1, int(transient / multiple))
+        run = simulate(m, t_end=periods * T, dt=T)
+        if run.success and np.all(np.isfinite(run.y[-1])):
+            out.append((run.y[-1].copy(), value, "simulation"))
+    return out
+
+
+def _asymptotic_guesses(
+    model: Model, vary: str, values: np.ndarray, resonances: str | Sequence[str], order: int, warnings: list[str]
+) -> list[tuple[np.ndarray, float, str]]:
+    """Orbits guessed from the multiple-scales response curve: at a few points of each branch,
+    the modal amplitudes at :data:`PHASES` phases (the Newton corrections find the exact orbits)."""
+    from ..asymptotics import asymptotic
+    from ..steady import frequency_response
+
+    try:
+        res = asymptotic(model, resonances=resonances, order=order)
+        curve = frequency_response(res, vary, values, points=min(len(values), 200))
+    except (InputError, ValueError, np.linalg.LinAlgError) as e:
+        warnings.append(f"no asymptotic seeds: {str(e).splitlines()[0]}")
+        return []
+    if model.massless_junction:
+        warnings.append("no asymptotic seeds: the state of a massless junction is not reconstructed here")
+        return []
+    out = []
+    n = model.n
+    for branch in curve.branches:
+        for k in np.linspace(0, len(branch.values) - 1, min(5, len(branch.values))).astype(int):
+            a = np.array([branch.amplitudes[name][k] for name in curve.amplitude_names])
+            if not np.any(a > 0):
+                continue
+            m = model.with_parameters(**{vary: float(branch.values[k])})
+            w = np.asarray(res.frequencies, dtype=float)
+            for theta in np.linspace(0, 2 * np.pi, PHASES, endpoint=False):
+                eta = a[: len(w)] * np.cos(theta)
+                rate = -a[: len(w)] * w * np.sin(theta)
+                q = res.q0 + res.modes @ eta
+                y = np.concatenate([q, res.modes @ rate])[: m.state_size]
+                out.append((y, float(branch.values[k]), "asymptotic"))
+    del n
+    return out
+
+
+def _amplitudes(tracer: Tracer, points: list[OrbitPoint], samples: int = 64) -> dict[str, np.ndarray]:
+    """Half the peak-to-peak excursion of each coordinate over each orbit."""
+    model = tracer.model
+    out = np.zeros((len(points), model.n))
+    for i, p in enumerate(points):
+        flow = tracer.flow(p.value)
+        chunk = max(1, flow.steps // samples)
+        y = p.state.copy()
+        Q = np.zeros((y.size, 1))
+        lo, hi = y[: model.n].copy(), y[: model.n].copy()
+        h = flow.T / flow.steps
+        for s in range(0, flow.steps, chunk):
+            flow._stepper(s * h, y, Q, h, min(chunk, flow.steps - s))
+            lo, hi = np.minimum(lo, y[: model.n]), np.maximum(hi, y[: model.n])
+        out[i] = (hi - lo) / 2
+    return {c: out[:, j] for j, c in enumerate(model.coordinates)}
+
+
+def _double(
+    curve: PeriodicCurve,
+    model: Model,
+    vary: str,
+    lo: float,
+    hi: float,
+    steps: int,
+    y_scale: float,
+    count: int,
+    max_points: int,
+    progress: Callable[[str], None] | None,
+) -> None:
+    """At each period doubling of a period-1 branch, the doubled branch (period 2T) continued
+    away from it."""
+    for bif in [b for b in curve.bifurcations if b.kind == "period-doubling"]:
+        parent = curve.branches[bif.branch]
+        if parent.multiple != 1:
+            continue
+        tracer = Tracer(
+            model, vary, lo, hi, 2, 2 * steps, y_scale, 1.0 / max(10, count), 2.0 / max(10, count), max_points
+        )
+        flow = tracer.flow(bif.value)
+        found = shoot(Flow(flow.model, flow.T / 2, steps, flow._stepper), bif.state)
+        if found is None:
+            continue
+        y_star, M = found
+        mu, vecs = np.linalg.eig(M)
+        v = np.real(vecs[:, int(np.argmin(np.abs(mu + 1)))])
+        v /= np.linalg.norm(v)
+        for eps in (1e-2, 3e-3):
+            w = tracer.weights
+            Z0 = np.concatenate([y_star + eps * y_scale * v, [bif.value]]) * w
+            direction = np.concatenate([v * w[:-1], [0.0]])
+            out = tracer.correct(Z0, direction / np.linalg.norm(direction))
+            if out is None:
+                continue
+            Z, J, Mm, _ = out
+            seed = tracer.point(Z, J, Mm, direction)
+            if np.linalg.norm((seed.state - y_star) / y_scale) < 1e-4:
+                continue  # fell back onto the period-1 orbit
+            points = tracer.both_ways(seed)
+            index = len(curve.branches)
+            curve.branches.append(PeriodicBranch("period-doubled", 2, points, _amplitudes(tracer, points)))
+            curve.bifurcations += [b for b in detect(points, index, tracer.weights) if b.kind != "branch-point"]
+            curve.warnings += tracer.warnings
+            if progress:
+                progress(
+                    f"branch {index + 1}: {len(points)} period-2 orbits from the period doubling at {bif.value:.6g}"
+                )
+            break

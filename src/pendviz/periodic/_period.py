@@ -1,0 +1,45 @@
+"""The forcing period of a model: the common period of its excitations (harmonic loads with a
+non-zero amplitude and the pivot motion), when their frequencies are commensurate."""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+from ..asymptotics import excitation_frequencies
+from ..errors import InputError
+from ..models import Model
+
+MAX_DENOMINATOR = 12
+"""Frequency ratios are recognized as p/q with q up to this (within 1e-9 relative)."""
+
+
+def base_frequency(model: Model) -> float:
+    """The largest ω with every excitation frequency an integer multiple of it (rad per unit
+    time); :class:`InputError` when the model is unforced or its frequencies are incommensurate."""
+    freqs = excitation_frequencies(model)
+    if not freqs:
+        raise InputError(
+            f"model {model.id} has no excitation with a non-zero amplitude and frequency: its periodic "
+            "motions are free oscillations of unknown period; allowed: a forced model (set an amplitude)"
+        )
+    names = list(freqs)
+    f0 = freqs[names[0]]
+    ratios = {}
+    for n in names:
+        r = Fraction(freqs[n] / f0).limit_denominator(MAX_DENOMINATOR)
+        if abs(float(r) * f0 - freqs[n]) > 1e-9 * freqs[n]:
+            listed = ", ".join(f"{k} = {v:g}" for k, v in freqs.items())
+            raise InputError(
+                f"the excitations of {model.id} have no common period ({listed}: {n}/{names[0]} is not a "
+                f"ratio p/q with q <= {MAX_DENOMINATOR}); allowed: commensurate excitation frequencies"
+            )
+        ratios[n] = r
+    lcm_den = math.lcm(*(r.denominator for r in ratios.values()))
+    g = math.gcd(*(r.numerator * lcm_den // r.denominator for r in ratios.values()))
+    return f0 * g / lcm_den
+
+
+def forcing_period(model: Model, multiple: int = 1) -> float:
+    """``multiple`` times the common period 2π/ω of the excitations (model time units)."""
+    return multiple * 2 * math.pi / base_frequency(model)

@@ -1,0 +1,120 @@
+"""Asymptotic against exact: the multiple-scales response curve next to the periodic orbits of the
+full equations — the amplitude error along the exact branches, the folds of each, and the
+amplitude beyond which the asymptotic result is no longer within a stated tolerance."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..asymptotics import Asymptotic
+from ..steady import ResponseCurve
+from ._api import PeriodicCurve
+
+TOLERANCE = 0.05
+"""Relative amplitude error up to which the asymptotic curve counts as agreeing."""
+
+
+@dataclass
+class Comparison:
+    """The two curves of one coordinate (the exact orbits' half peak-to-peak excursion, the
+    asymptotic amplitude of that coordinate's mode), their folds, and the relative error of the
+    asymptotic amplitude at each exact orbit (against the nearest asymptotic branch)."""
+
+    coordinate: str
+    vary: str
+    exact: PeriodicCurve
+    asymptotic: ResponseCurve
+    mode: str
+    tolerance: float
+    errors: list[np.ndarray] = field(default_factory=list)
+    """Per exact branch, the relative error at each orbit (NaN where no asymptotic branch covers it)."""
+
+    @property
+    def exact_folds(self) -> list[float]:
+        return sorted(b.value for b in self.exact.folds())
+
+    @property
+    def asymptotic_folds(self) -> list[float]:
+        return sorted(p.value for p in self.asymptotic.folds())
+
+    @property
+    def valid_up_to(self) -> float | None:
+        """The largest exact amplitude below which every orbit's error is within the tolerance
+        (None when even the smallest is not)."""
+        pairs = sorted(
+            (float(a), float(e))
+            for b, err in zip(self.exact.branches, self.errors)
+            for a, e in zip(b.amplitudes[self.coordinate], err)
+            if b.multiple == 1 and np.isfinite(e)
+        )
+        last = None
+        for a, e in pairs:
+            if e > self.tolerance:
+                return last
+            last = a
+        return last
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "coordinate": self.coordinate,
+            "vary": self.vary,
+            "tolerance": self.tolerance,
+            "folds": {"exact": self.exact_folds, "asymptotic": self.asymptotic_folds},
+            "valid_up_to_amplitude": self.valid_up_to,
+            "max_error": float(np.nanmax(np.concatenate(self.errors))) if self.errors else None,
+            "errors": [e.tolist() for e in self.errors],
+        }
+
+    def text(self) -> str:
+        fe = ", ".join(f"{v:.6g}" for v in self.exact_folds) or "none"
+        fa = ", ".join(f"{v:.6g}" for v in self.asymptotic_folds) or "none"
+        valid = self.valid_up_to
+        lines = [
+            f"asymptotic vs exact periodic orbits, {self.coordinate} against {self.vary}:",
+            f"  folds: exact {fe}; asymptotic {fa}",
+            f"  largest amplitude error {np.nanmax(np.concatenate(self.errors)):.1%}"
+            if self.errors and np.any(np.isfinite(np.concatenate(self.errors)))
+            else "  no exact orbit is covered by an asymptotic branch",
+            f"  within {self.tolerance:.0%} up to amplitude {valid:.4g}"
+            if valid is not None
+            else f"  not within {self.tolerance:.0%} anywhere",
+        ]
+        return "\n".join(lines)
+
+
+def compare(
+    exact: PeriodicCurve, asymptotic: ResponseCurve, result: Asymptotic, *, tolerance: float = TOLERANCE
+) -> Comparison:
+    """The comparison on the coordinate with the largest exact excursion (its mode's asymptotic
+    amplitude scaled by the mode shape's component in that coordinate)."""
+    coordinates = list(exact.branches[0].amplitudes) if exact.branches else []
+    coordinate = max(coordinates, key=lambda c: max(float(np.max(b.amplitudes[c])) for b in exact.branches))
+    i = result.model.coordinates.index(coordinate)
+    j = int(np.argmax(np.abs(result.modes[i, :])))
+    name = asymptotic.amplitude_names[j]
+    share = abs(float(result.modes[i, j]))
+    comp = Comparison(coordinate, exact.vary, exact, asymptotic, name, tolerance)
+    pieces = [p for ab in asymptotic.branches for p in _monotone_pieces(ab.values, share * ab.amplitudes[name])]
+    for b in exact.branches:
+        err = np.full(len(b.points), np.nan)
+        for k, (value, a) in enumerate(zip(b.values, b.amplitudes[coordinate])):
+            candidates = [float(np.interp(value, x, y)) for x, y in pieces if x[0] <= value <= x[-1]]
+            if candidates and a > 0:
+                err[k] = min(abs(c - a) for c in candidates) / a
+        comp.errors.append(err)
+    return comp
+
+
+def _monotone_pieces(x: np.ndarray, y: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The pieces of a branch between its turns, each with x ascending."""
+    cuts = [0] + [k + 1 for k in range(1, len(x) - 1) if (x[k] - x[k - 1]) * (x[k + 1] - x[k]) < 0] + [len(x)]
+    out = []
+    for a, b in zip(cuts, cuts[1:]):
+        xs, ys = x[max(0, a - 1) : b], y[max(0, a - 1) : b]
+        if len(xs) > 1:
+            order = np.argsort(xs)
+            out.append((xs[order], ys[order]))
+    return out

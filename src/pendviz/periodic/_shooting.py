@@ -1,0 +1,95 @@
+"""Single shooting: the state after one period y(T; y₀, λ) and its monodromy matrix ∂y(T)/∂y₀ from
+one integration of the state and its variational equations (the model's compiled RK4 with the
+generated Jacobian), and Newton's method on y(T) − y₀ = 0."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+from ..models import Model
+from ..solve import variational_stepper
+from ._period import forcing_period
+
+STEP_LIMIT = 1 << 16
+"""At most this many RK4 steps per period (the refinement stops there and says so)."""
+
+
+@dataclass
+class Flow:
+    """The period map at one parameter value: ``model`` with the value set, its period ``T`` and
+    the RK4 ``steps`` per period."""
+
+    model: Model
+    T: float
+    steps: int
+    _stepper: Callable[[float, np.ndarray, np.ndarray, float, int], bool]
+
+    @classmethod
+    def at(cls, model: Model, multiple: int, steps: int) -> Flow:
+        stepper = variational_stepper(model)
+        if stepper is None:
+            raise InputError("periodic orbits need numba (the compiled variational equations); pip install numba")
+        return cls(model, forcing_period(model, multiple), steps, stepper)
+
+    def map(self, y0: np.ndarray, *, monodromy: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+        """(y(T), ∂y(T)/∂y₀ or None) from y(0) = y₀; NaN state when the run stops being finite."""
+        n = y0.size
+        y = np.array(y0, dtype=float)
+        Q = np.eye(n) if monodromy else np.zeros((n, 1))
+        ok = self._stepper(0.0, y, Q, self.T / self.steps, self.steps)
+        if not ok:
+            return np.full(n, np.nan), None
+        return y, (Q if monodromy else None)
+
+    def refined(self, y0: np.ndarray, tol: float = 1e-11) -> Flow:
+        """This flow with its steps doubled until y(T) changes by less than ``tol`` (relative)
+        when they double again."""
+        flow = self
+        while flow.steps < STEP_LIMIT:
+            a = flow.map(y0, monodromy=False)[0]
+            finer = Flow(flow.model, flow.T, 2 * flow.steps, flow._stepper)
+            b = finer.map(y0, monodromy=False)[0]
+            if not np.all(np.isfinite(b)):
+                return finer
+            if np.max(np.abs(a - b)) <= tol * (1.0 + np.max(np.abs(b))):
+                return flow
+            flow = finer
+        return flow
+
+
+def initial_steps(model: Model, multiple: int) -> int:
+    """A first guess of RK4 steps per period: 64 per period of the fastest linear mode or
+    excitation, at least 256."""
+    w = model.natural_frequencies()
+    fastest = float(np.max(np.abs(w))) if w.size else 0.0
+    T = forcing_period(model, multiple)
+    return int(max(256, 2 ** math.ceil(math.log2(max(1.0, 64 * T * fastest / (2 * math.pi))))))
+
+
+def newton(
+    flow: Flow, y0: np.ndarray, *, tol: float = 1e-10, iterations: int = 30
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """A periodic orbit y₀ with y(T) = y₀ near the guess (at fixed parameters), with its monodromy
+    matrix, or None when Newton does not converge."""
+    y = np.array(y0, dtype=float)
+    n = y.size
+    for _ in range(iterations):
+        yT, M = flow.map(y)
+        if M is None or not np.all(np.isfinite(yT)):
+            return None
+        g = yT - y
+        if np.max(np.abs(g)) <= tol * (1.0 + np.max(np.abs(y))):
+            return y, M
+        try:
+            step = np.linalg.solve(M - np.eye(n), -g)
+        except np.linalg.LinAlgError:
+            return None
+        y = y + step
+        if not np.all(np.isfinite(y)) or np.max(np.abs(y)) > 1e8:
+            return None
+    return None
