@@ -7,6 +7,7 @@ import typer
 from ._asymptotic import asymptotic_command
 from ._chaos import bifurcation_command, lyapunov_command, poincare_command
 from ._models import list_models, show
+from ._periodic import periodic_command
 from ._record import record_command, replay_command
 from ._resonances import resonances_command
 from ._serve import serve_command, view_command
@@ -30,6 +31,7 @@ app.command("replay")(replay_command)
 app.command("resonances")(resonances_command)
 app.command("asymptotic")(asymptotic_command)
 app.command("frequency-response")(frequency_response_command)
+app.command("periodic")(periodic_command)
 app.command("lyapunov")(lyapunov_command)
 app.command("poincare")(poincare_command)
 app.command("bifurcation")(bifurcation_command)

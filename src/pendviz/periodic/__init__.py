@@ -9,3 +9,5 @@ from ._branch import OrbitPoint as OrbitPoint
 from ._detect import Bifurcation as Bifurcation
 from ._period import base_frequency as base_frequency
 from ._period import forcing_period as forcing_period
+from ._report import Comparison as Comparison
+from ._report import compare as compare

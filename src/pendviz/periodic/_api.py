@@ -69,6 +69,9 @@ class PeriodicCurve:
     warnings: list[str] = field(default_factory=list)
     steps: int = 0
     """RK4 steps per forcing period of the shooting (refined until y(T) changes < 1e-11)."""
+    reference: tuple[Any, Any] | None = None
+    """(Asymptotic, ResponseCurve): the multiple-scales analysis and its curve over the same range,
+    when the asymptotic seeds were made."""
 
     def folds(self) -> list[Bifurcation]:
         return [b for b in self.bifurcations if b.kind == "fold"]
@@ -122,7 +125,8 @@ def periodic(
     curve = PeriodicCurve(model.id, vary)
     guesses = _simulated_guesses(model, vary, (lo, hi), multiple, transient) if seeds != "asymptotic" else []
     if seeds != "simulation":
-        guesses += _asymptotic_guesses(model, vary, vals, resonances, order, curve.warnings)
+        more, curve.reference = _asymptotic_guesses(model, vary, vals, resonances, order, curve.warnings)
+        guesses += more
     if not guesses:
         raise InputError(f"no periodic orbit to start from in {vary} = [{lo:g}, {hi:g}]")
     steps = Flow.at(model.with_parameters(**{vary: guesses[0][1]}), multiple, steps).refined(guesses[0][0]).steps
@@ -140,15 +144,23 @@ def periodic(
 
 def _trace_seeds(
     tracer: Tracer,
-    guesses: list[tuple[np.ndarray, float, str]],
+    guesses: list[tuple[np.ndarray, float, str, int]],
     curve: PeriodicCurve,
     multiple: int,
     kind: str,
     progress: Callable[[str], None] | None,
 ) -> None:
-    for y0, value, origin in guesses:
+    """Correct each guess; continue each orbit not on a branch yet. Guesses that differ only in
+    phase (consecutive, same value and origin) stop at the first that converges."""
+    settled = None
+    for y0, value, origin, group in guesses:
+        if group == settled or not tracer.lo <= value <= tracer.hi:
+            continue
         seed = tracer.start(y0, value)
-        if seed is None or _on_curve(seed, curve, tracer):
+        if seed is None:
+            continue
+        settled = group
+        if _on_curve(seed, curve, tracer):
             continue
         points = tracer.both_ways(seed)
         index = len(curve.branches)
@@ -173,7 +185,7 @@ def _on_curve(p: OrbitPoint, curve: PeriodicCurve, tracer: Tracer) -> bool:
 
 def _simulated_guesses(
     model: Model, vary: str, ends: tuple[float, float], multiple: int, transient: float
-) -> list[tuple[np.ndarray, float, str]]:
+) -> list[tuple[np.ndarray, float, str, int]]:
     """The state at phase 0 after ``transient`` forcing periods from the default initial state,
     at each end of the range."""
     out = []
@@ -183,13 +195,13 @@ def _simulated_guesses(
         periods = max(1, int(transient / multiple))
         run = simulate(m, t_end=periods * T, dt=T)
         if run.success and np.all(np.isfinite(run.y[-1])):
-            out.append((run.y[-1].copy(), value, "simulation"))
+            out.append((run.y[-1].copy(), value, "simulation", -1 - len(out)))
     return out
 
 
 def _asymptotic_guesses(
     model: Model, vary: str, values: np.ndarray, resonances: str | Sequence[str], order: int, warnings: list[str]
-) -> list[tuple[np.ndarray, float, str]]:
+) -> tuple[list[tuple[np.ndarray, float, str, int]], tuple[Any, Any] | None]:
     """Orbits guessed from the multiple-scales response curve: at a few points of each branch,
     the modal amplitudes at :data:`PHASES` phases (the Newton corrections find the exact orbits)."""
     from ..asymptotics import asymptotic
@@ -200,12 +212,12 @@ def _asymptotic_guesses(
         curve = frequency_response(res, vary, values, points=min(len(values), 200))
     except (InputError, ValueError, np.linalg.LinAlgError) as e:
         warnings.append(f"no asymptotic seeds: {str(e).splitlines()[0]}")
-        return []
+        return [], None
     if model.massless_junction:
         warnings.append("no asymptotic seeds: the state of a massless junction is not reconstructed here")
-        return []
+        return [], (res, curve)
     out = []
-    n = model.n
+    group = 0
     for branch in curve.branches:
         for k in np.linspace(0, len(branch.values) - 1, min(5, len(branch.values))).astype(int):
             a = np.array([branch.amplitudes[name][k] for name in curve.amplitude_names])
@@ -218,9 +230,9 @@ def _asymptotic_guesses(
                 rate = -a[: len(w)] * w * np.sin(theta)
                 q = res.q0 + res.modes @ eta
                 y = np.concatenate([q, res.modes @ rate])[: m.state_size]
-                out.append((y, float(branch.values[k]), "asymptotic"))
-    del n
-    return out
+                out.append((y, float(branch.values[k]), "asymptotic", group))
+            group += 1
+    return out, (res, curve)
 
 
 def _amplitudes(tracer: Tracer, points: list[OrbitPoint], samples: int = 64) -> dict[str, np.ndarray]:
@@ -231,7 +243,7 @@ def _amplitudes(tracer: Tracer, points: list[OrbitPoint], samples: int = 64) -> 
         flow = tracer.flow(p.value)
         chunk = max(1, flow.steps // samples)
         y = p.state.copy()
-        Q = np.zeros((y.size, 1))
+        Q = np.zeros((y.size, 0))
         lo, hi = y[: model.n].copy(), y[: model.n].copy()
         h = flow.T / flow.steps
         for s in range(0, flow.steps, chunk):

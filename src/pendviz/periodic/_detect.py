@@ -64,9 +64,10 @@ def detect(points: list[OrbitPoint], branch: int, scale: np.ndarray) -> list[Bif
             _, state = _lerp(a, b, sigma)
             out.append(Bifurcation("fold", _hermite_value(a, b, scale, sigma), branch, state, nearer))
         pd_a, pd_b = float(np.real(np.prod(1 + a.multipliers))), float(np.real(np.prod(1 + b.multipliers)))
-        if pd_a * pd_b < 0 and _has_real_near(a.multipliers, b.multipliers, -1.0):
+        if pd_a * pd_b < 0:  # only a real multiplier passing -1 changes the sign of det(M + I)
             sigma = _crossing(pd_a, pd_b)
-            out.append(Bifurcation("period-doubling", *_lerp(a, b, sigma), branch, nearer))
+            value, state = _lerp(a, b, sigma)
+            out.append(Bifurcation("period-doubling", value, branch, state, nearer))
         ca, cb = _outer_complex(a.multipliers), _outer_complex(b.multipliers)
         if (
             (ca > 0) != (cb > 0)
@@ -75,11 +76,13 @@ def detect(points: list[OrbitPoint], branch: int, scale: np.ndarray) -> list[Bif
         ):
             ra, rb = _complex_radius(a.multipliers), _complex_radius(b.multipliers)
             sigma = _crossing(ra - 1.0, rb - 1.0)  # type: ignore[operator]
-            out.append(Bifurcation("neimark-sacker", *_lerp(a, b, sigma), branch, nearer))
+            value, state = _lerp(a, b, sigma)
+            out.append(Bifurcation("neimark-sacker", value, branch, state, nearer))
         da, db = float(np.real(np.prod(a.multipliers - 1))), float(np.real(np.prod(b.multipliers - 1)))
         if da * db < 0 and not fold:
             sigma = _crossing(da, db)
-            out.append(Bifurcation("branch-point", *_lerp(a, b, sigma), branch, nearer))
+            value, state = _lerp(a, b, sigma)
+            out.append(Bifurcation("branch-point", value, branch, state, nearer))
     return out
 
 
@@ -94,15 +97,6 @@ def _hermite_value(a: OrbitPoint, b: OrbitPoint, scale: np.ndarray, sigma: float
     h01 = -2 * sigma**3 + 3 * sigma**2
     h11 = sigma**3 - sigma**2
     return float(h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1)
-
-
-def _has_real_near(ma: np.ndarray, mb: np.ndarray, target: float) -> bool:
-    """Whether both ends have a real multiplier near ``target`` (a real crossing, not a pair)."""
-
-    def nearest(m: np.ndarray) -> complex:
-        return complex(m[np.argmin(np.abs(m - target))])
-
-    return abs(nearest(ma).imag) < 1e-6 and abs(nearest(mb).imag) < 1e-6
 
 
 def _outer_complex(m: np.ndarray) -> int:

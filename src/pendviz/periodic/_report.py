@@ -28,6 +28,8 @@ class Comparison:
     exact: PeriodicCurve
     asymptotic: ResponseCurve
     mode: str
+    share: float
+    """The mode shape's component in ``coordinate`` (the asymptotic amplitude is scaled by it)."""
     tolerance: float
     errors: list[np.ndarray] = field(default_factory=list)
     """Per exact branch, the relative error at each orbit (NaN where no asymptotic branch covers it)."""
@@ -38,7 +40,7 @@ class Comparison:
 
     @property
     def asymptotic_folds(self) -> list[float]:
-        return sorted(p.value for p in self.asymptotic.folds())
+        return sorted(p.value for p in self.asymptotic.folds)
 
     @property
     def valid_up_to(self) -> float | None:
@@ -57,9 +59,30 @@ class Comparison:
             last = a
         return last
 
+    @property
+    def outside(self) -> list[tuple[float, float]]:
+        """The intervals of the varied parameter where some exact orbit's asymptotic amplitude
+        misses by more than the tolerance (period-1 branches)."""
+        bad = sorted(
+            float(v)
+            for b, err in zip(self.exact.branches, self.errors)
+            for v, e in zip(b.values, err)
+            if b.multiple == 1 and np.isfinite(e) and e > self.tolerance
+        )
+        values = sorted(float(v) for b in self.exact.branches if b.multiple == 1 for v in b.values)
+        gap = 3 * (values[-1] - values[0]) / max(1, len(values)) if values else 0.0
+        out: list[tuple[float, float]] = []
+        for v in bad:
+            if out and v - out[-1][1] <= gap:
+                out[-1] = (out[-1][0], v)
+            else:
+                out.append((v, v))
+        return out
+
     def to_dict(self) -> dict[str, Any]:
         return {
             "coordinate": self.coordinate,
+            "outside_tolerance": [list(x) for x in self.outside],
             "vary": self.vary,
             "tolerance": self.tolerance,
             "folds": {"exact": self.exact_folds, "asymptotic": self.asymptotic_folds},
@@ -78,9 +101,11 @@ class Comparison:
             f"  largest amplitude error {np.nanmax(np.concatenate(self.errors)):.1%}"
             if self.errors and np.any(np.isfinite(np.concatenate(self.errors)))
             else "  no exact orbit is covered by an asymptotic branch",
-            f"  within {self.tolerance:.0%} up to amplitude {valid:.4g}"
+            f"  within {self.tolerance:.0%} for every orbit of amplitude up to {valid:.4g}"
             if valid is not None
-            else f"  not within {self.tolerance:.0%} anywhere",
+            else f"  the smallest orbit already misses by more than {self.tolerance:.0%}",
+            "  beyond the tolerance for "
+            + (", ".join(f"{self.vary} in [{a:.6g}, {b:.6g}]" for a, b in self.outside) or "no orbit"),
         ]
         return "\n".join(lines)
 
@@ -96,7 +121,7 @@ def compare(
     j = int(np.argmax(np.abs(result.modes[i, :])))
     name = asymptotic.amplitude_names[j]
     share = abs(float(result.modes[i, j]))
-    comp = Comparison(coordinate, exact.vary, exact, asymptotic, name, tolerance)
+    comp = Comparison(coordinate, exact.vary, exact, asymptotic, name, share, tolerance)
     pieces = [p for ab in asymptotic.branches for p in _monotone_pieces(ab.values, share * ab.amplitudes[name])]
     for b in exact.branches:
         err = np.full(len(b.points), np.nan)

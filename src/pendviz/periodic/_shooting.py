@@ -40,7 +40,7 @@ class Flow:
         """(y(T), ∂y(T)/∂y₀ or None) from y(0) = y₀; NaN state when the run stops being finite."""
         n = y0.size
         y = np.array(y0, dtype=float)
-        Q = np.eye(n) if monodromy else np.zeros((n, 1))
+        Q = np.eye(n) if monodromy else np.zeros((n, 0))
         ok = self._stepper(0.0, y, Q, self.T / self.steps, self.steps)
         if not ok:
             return np.full(n, np.nan), None

@@ -8,4 +8,5 @@ from ._figures import modulation as modulation
 from ._figures import phase_planes as phase_planes
 from ._figures import poincare as poincare
 from ._figures import time_histories as time_histories
+from ._periodic import periodic_png as periodic_png
 from ._response import response_png as response_png

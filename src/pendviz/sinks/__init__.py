@@ -1,6 +1,7 @@
 """Sinks: where recorded runs go. A sink never computes physics or geometry; it writes what the
 scene module gives it."""
 
+from ._curves import write_periodic_rrd as write_periodic_rrd
 from ._curves import write_response_rrd as write_response_rrd
 from ._mcap import EPOCH_NS as EPOCH_NS
 from ._mcap import McapSink as McapSink

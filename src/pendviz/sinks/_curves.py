@@ -68,3 +68,39 @@ def write_response_rrd(path: Path, curve: Any, mode_names: list[str], numerical:
                 )
     rec.flush()
     rec.disconnect()
+
+
+def write_periodic_rrd(path: Path, curve: Any, coordinate: str, doc: dict[str, Any]) -> None:
+    """Periodic orbits' amplitudes of ``coordinate`` against the varied parameter in one 2D view:
+    ``periodic/branch<i>/stable|unstable`` line strips and ``periodic/bifurcations`` labelled
+    points; the document as the ``pendviz`` property."""
+    import rerun as rr
+    import rerun.blueprint as rrb
+
+    rec = rr.RecordingStream("pendviz", send_properties=False)
+    bp = rrb.Blueprint(rrb.Spatial2DView(origin="/periodic", name=f"{coordinate} amplitude against {curve.vary}"))
+    rec.save(str(path), default_blueprint=bp)
+    rec.send_property("pendviz", rr.AnyValues(kind="periodic", json=json.dumps(doc)))
+    for i, b in enumerate(curve.branches):
+        y = b.amplitudes[coordinate]
+        for stable, color in ((True, (40, 110, 220)), (False, (220, 50, 50))):
+            segs = _segments(b.values, y, b.stable == stable)
+            if segs:
+                rec.log(
+                    f"periodic/branch{i}/{'stable' if stable else 'unstable'}",
+                    rr.LineStrips2D(segs, colors=[color], radii=rr.Radius.ui_points(1.5)),
+                    static=True,
+                )
+    if curve.bifurcations:
+        points = []
+        for p in curve.bifurcations:
+            b = curve.branches[p.branch]
+            k = int(np.argmin(np.abs(b.values - p.value)))
+            points.append([p.value, float(b.amplitudes[coordinate][k])])
+        rec.log(
+            "periodic/bifurcations",
+            rr.Points2D(points, labels=[p.kind for p in curve.bifurcations], radii=rr.Radius.ui_points(4.0)),
+            static=True,
+        )
+    rec.flush()
+    rec.disconnect()

@@ -225,35 +225,55 @@ def dop853_section(st, y, f, t_bound, w, c, direction, out_t, out_y, rtol, atol,
 @_njit(**_JIT)
 def _variational_f(t, y, Q, p, J, dy, dQ):
     rhs(t, y, p, dy)
+    n, k = Q.shape
+    if k == 0:
+        return
     jac(t, y, p, J)
-    dQ[:, :] = J @ Q
+    # J Q by loops: numba's @ calls BLAS, whose call costs more than these small products
+    for i in range(n):
+        for j in range(k):
+            acc = 0.0
+            for m in range(n):
+                acc += J[i, m] * Q[m, j]
+            dQ[i, j] = acc
 
 
 @_njit(**_JIT)
 def variational_rk4(t, y, Q, dt, steps, p):
-    """RK4 on y' = f(t, y), Q' = J(t, y) Q for ``steps`` steps of ``dt`` (in place); returns False
-    when the state stops being finite."""
+    """RK4 on y' = f(t, y), Q' = J(t, y) Q for ``steps`` steps of ``dt`` (in place; Q may have no
+    columns: the state alone); returns False when the state stops being finite. Loops without
+    temporaries: an array expression allocates at every stage."""
     n, k = Q.shape
     J = _np.empty((n, n))
-    dy = [_np.empty(n) for _ in range(4)]
-    dQ = [_np.empty((n, k)) for _ in range(4)]
+    d0, d1, d2, d3 = _np.empty(n), _np.empty(n), _np.empty(n), _np.empty(n)
+    Q0, Q1, Q2, Q3 = _np.empty((n, k)), _np.empty((n, k)), _np.empty((n, k)), _np.empty((n, k))
     ty = _np.empty(n)
     tQ = _np.empty((n, k))
+    h2, h6 = dt / 2, dt / 6
     for s in range(steps):
         tt = t + s * dt
-        _variational_f(tt, y, Q, p, J, dy[0], dQ[0])
-        ty[:] = y + dt / 2 * dy[0]
-        tQ[:, :] = Q + dt / 2 * dQ[0]
-        _variational_f(tt + dt / 2, ty, tQ, p, J, dy[1], dQ[1])
-        ty[:] = y + dt / 2 * dy[1]
-        tQ[:, :] = Q + dt / 2 * dQ[1]
-        _variational_f(tt + dt / 2, ty, tQ, p, J, dy[2], dQ[2])
-        ty[:] = y + dt * dy[2]
-        tQ[:, :] = Q + dt * dQ[2]
-        _variational_f(tt + dt, ty, tQ, p, J, dy[3], dQ[3])
-        y += dt / 6 * (dy[0] + 2 * dy[1] + 2 * dy[2] + dy[3])
-        Q += dt / 6 * (dQ[0] + 2 * dQ[1] + 2 * dQ[2] + dQ[3])
+        _variational_f(tt, y, Q, p, J, d0, Q0)
         for i in range(n):
-            if not _np.isfinite(y[i]):
-                return False
+            ty[i] = y[i] + h2 * d0[i]
+            for j in range(k):
+                tQ[i, j] = Q[i, j] + h2 * Q0[i, j]
+        _variational_f(tt + h2, ty, tQ, p, J, d1, Q1)
+        for i in range(n):
+            ty[i] = y[i] + h2 * d1[i]
+            for j in range(k):
+                tQ[i, j] = Q[i, j] + h2 * Q1[i, j]
+        _variational_f(tt + h2, ty, tQ, p, J, d2, Q2)
+        for i in range(n):
+            ty[i] = y[i] + dt * d2[i]
+            for j in range(k):
+                tQ[i, j] = Q[i, j] + dt * Q2[i, j]
+        _variational_f(tt + dt, ty, tQ, p, J, d3, Q3)
+        finite = True
+        for i in range(n):
+            y[i] += h6 * (d0[i] + 2 * d1[i] + 2 * d2[i] + d3[i])
+            for j in range(k):
+                Q[i, j] += h6 * (Q0[i, j] + 2 * Q1[i, j] + 2 * Q2[i, j] + Q3[i, j])
+            finite = finite and _np.isfinite(y[i])
+        if not finite:
+            return False
     return True

@@ -1,0 +1,192 @@
+"""``pendviz periodic``: exact periodic responses of the full equations, continued in a parameter,
+with Floquet stability, bifurcations and the comparison with the multiple-scales curve."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+import typer
+
+from ..models import load_model
+from ._common import (
+    SET_OPTION,
+    TRUNCATE_OPTION,
+    check_output,
+    declared_resonances,
+    fail,
+    parse_assignments,
+    user_errors,
+    write_atomic,
+)
+from ._steady import parse_range
+
+if TYPE_CHECKING:
+    from ..models import Model
+    from ..periodic import Comparison, PeriodicCurve
+
+
+def periodic_command(
+    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    vary: str = typer.Option(
+        ..., "--vary", help="Varied parameter: an excitation frequency, an amplitude or any other."
+    ),
+    range_: str = typer.Option(..., "--range", help="START:STOP:N; N sets the step (about N orbits across the range)."),
+    set_: list[str] = SET_OPTION,
+    resonance: list[str] = typer.Option(
+        None, "--resonance", "-r", help="Resonance of the asymptotic seeds and comparison (see `pendviz asymptotic`)."
+    ),
+    order: int = typer.Option(3, "--order", help="Expansion order of the asymptotic curve (2 to 5)."),
+    multiple: int = typer.Option(
+        1, "--multiple", help="Orbits of this many forcing periods (k for a 1/k subharmonic)."
+    ),
+    seeds: str = typer.Option("auto", "--seeds", help="auto, simulation or asymptotic: where branches start."),
+    tolerance: float = typer.Option(
+        0.05, "--tolerance", help="Relative amplitude error of the asymptotic curve accepted."
+    ),
+    max_points: int = typer.Option(
+        20000, "--max-points", help="Orbits per branch at most (a longer branch is cut, with a warning)."
+    ),
+    truncate: int = TRUNCATE_OPTION,
+    json_out: Path = typer.Option(None, "--json", help="Write the branches and bifurcations as JSON."),
+    png_out: Path = typer.Option(None, "--png", help="Plot exact against asymptotic (needs pendviz[plots])."),
+    csv_out: Path = typer.Option(
+        None, "--csv", help="Write every orbit as CSV (branch, value, period, stable, amplitudes)."
+    ),
+    rrd_out: Path = typer.Option(None, "--rrd", help="Write the curves as a Rerun recording (a 2D view)."),
+) -> None:
+    """Periodic orbits of MODEL's full equations against a varied parameter: single shooting with
+    the compiled variational equations (each Newton step one integration of the state and its
+    monodromy matrix), pseudo-arclength continuation through folds, Floquet multipliers of every
+    orbit, folds, period doublings (with the doubled branch), Neimark–Sacker and branch points;
+    seeded from a simulated steady state at both ends and from the multiple-scales curve (its
+    unstable branches too); with the asymptotic curve, the error of the asymptotic amplitudes
+    along the branches and the amplitude up to which they stay within --tolerance.
+
+    Each JSON "state" is y(0) at the excitation's phase 0: integrating the model for one "period"
+    from it at its "values" returns to it.
+
+    Examples:
+
+      pendviz periodic duffing --set mu=0.01 --set alpha=0.1 --set F=0.03 -r 'Omega ≈ ω[x]' --vary Omega --range 0.95:1.12:200 --png duffing-periodic.png
+
+      pendviz periodic duffing --set omega0=0.001 --set alpha=1 --set mu=0.025 --vary F --range 4:9:200 --seeds simulation --json ueda.json
+    """
+    with user_errors():
+        values = parse_range(range_)
+        m = load_model(model, truncate=truncate, **parse_assignments(set_, "--set"))
+        outputs: dict[str, Path | None] = {".json": json_out, ".png": png_out, ".csv": csv_out, ".rrd": rrd_out}
+        for suffix, path in outputs.items():
+            if path is not None:
+                check_output(path, (suffix,))
+        if not 0 < tolerance < 1:
+            fail(f"--tolerance {tolerance!r} is out of range; allowed: 0 < tolerance < 1")
+        curve = _compute(m, vary, values, resonance, order, multiple, seeds, max_points)
+        comparison = _comparison(curve, tolerance)
+    _summary(curve, comparison)
+    _write(outputs, m, curve, comparison)
+
+
+def _compute(
+    m: Model,
+    vary: str,
+    values: np.ndarray,
+    resonance: list[str] | None,
+    order: int,
+    multiple: int,
+    seeds: str,
+    max_points: int,
+) -> PeriodicCurve:
+    from rich.progress import Progress, SpinnerColumn, TextColumn
+
+    from ..periodic import periodic
+
+    with Progress(SpinnerColumn(), TextColumn("[bold]periodic[/] {task.description}"), transient=True) as progress:
+        task = progress.add_task("seeding", total=None)
+        curve = periodic(
+            m,
+            vary,
+            values,
+            multiple=multiple,
+            seeds=seeds,
+            resonances=declared_resonances(resonance),
+            order=order,
+            max_points=max_points,
+            progress=lambda text: progress.update(task, description=text),
+        )
+    for w in curve.warnings:
+        typer.echo(f"warning: {w}", err=True)
+    return curve
+
+
+def _comparison(curve: PeriodicCurve, tolerance: float) -> Comparison | None:
+    from ..periodic import compare
+
+    if curve.reference is None or not curve.branches:
+        return None
+    result, asymptotic_curve = curve.reference
+    return compare(curve, asymptotic_curve, result, tolerance=tolerance)
+
+
+def _summary(curve: PeriodicCurve, comparison: Comparison | None) -> None:
+    typer.echo(
+        f"{curve.model_id}: {len(curve.branches)} branch(es) of periodic orbits against {curve.vary} "
+        f"({curve.steps} RK4 steps per forcing period)"
+    )
+    for i, b in enumerate(curve.branches):
+        unstable = int((~b.stable).sum())
+        typer.echo(
+            f"  branch {i} ({b.kind}, period {b.multiple}T): {len(b.points)} orbits, {curve.vary} in "
+            f"[{b.values.min():.6g}, {b.values.max():.6g}], {unstable} unstable"
+        )
+    for p in curve.bifurcations:
+        typer.echo(f"  {p.kind} at {curve.vary} = {p.value:.6g} (branch {p.branch})")
+    if comparison is not None:
+        typer.echo(comparison.text())
+
+
+def _write(outputs: dict[str, Path | None], m: Model, curve: PeriodicCurve, comparison: Comparison | None) -> None:
+    doc = curve.to_dict()
+    doc["parameters"] = m.parameters
+    if comparison is not None:
+        doc["comparison"] = comparison.to_dict()
+    coordinate = comparison.coordinate if comparison is not None else _main_coordinate(curve)
+    if (path := outputs[".json"]) is not None:
+        write_atomic(path, lambda tmp: tmp.write_text(json.dumps(doc, indent=1)))
+        typer.echo(f"wrote {path}")
+    if (path := outputs[".csv"]) is not None:
+        write_atomic(path, lambda tmp: tmp.write_text(_csv(curve)))
+        typer.echo(f"wrote {path}")
+    if (path := outputs[".rrd"]) is not None:
+        from ..sinks import write_periodic_rrd
+
+        write_atomic(path, lambda tmp: write_periodic_rrd(tmp, curve, coordinate, doc))
+        typer.echo(f"wrote {path}")
+    if (path := outputs[".png"]) is not None:
+        from ..plots import periodic_png
+
+        units = (m.parameter_info[curve.vary].unit, next(c.unit for c in m.coordinate_info if c.name == coordinate))
+        title = f"{m.id}: periodic orbits against {curve.vary}, " + ", ".join(
+            f"{k}={v:g}" for k, v in m.parameters.items() if k != curve.vary and v
+        )
+        write_atomic(
+            path, lambda tmp: periodic_png(tmp, curve, coordinate, comparison=comparison, title=title, units=units)
+        )
+        typer.echo(f"wrote {path}")
+
+
+def _main_coordinate(curve: PeriodicCurve) -> str:
+    names = list(curve.branches[0].amplitudes) if curve.branches else [""]
+    return max(names, key=lambda c: max((float(np.max(b.amplitudes[c])) for b in curve.branches), default=0.0))
+
+
+def _csv(curve: PeriodicCurve) -> str:
+    names = list(curve.branches[0].amplitudes) if curve.branches else []
+    lines = ["branch,multiple,value,period,stable," + ",".join(names)]
+    for i, b in enumerate(curve.branches):
+        for k, p in enumerate(b.points):
+            amps = ",".join(repr(float(b.amplitudes[n][k])) for n in names)
+            lines.append(f"{i},{b.multiple},{p.value!r},{p.period!r},{int(p.stable)},{amps}")
+    return "\n".join(lines) + "\n"

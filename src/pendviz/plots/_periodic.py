@@ -1,0 +1,75 @@
+"""Periodic orbits of the full equations as a PNG (matplotlib, the ``plots`` extra): each branch's
+amplitude against the varied parameter (stable solid, unstable dashed, period-doubled green),
+folds (×), period doublings (◇), Neimark–Sacker points (○); with a comparison, the asymptotic
+curve underneath and a second panel with the asymptotic amplitude's relative error."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+
+
+def periodic_png(
+    path: Path,
+    curve: Any,
+    coordinate: str,
+    *,
+    comparison: Any = None,
+    title: str = "",
+    units: tuple[str, str] = ("", ""),
+) -> Any:
+    """Write the figure; returns the matplotlib figure (closed) for inspection."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        raise InputError("--png needs matplotlib; allowed: install pendviz[plots]") from None
+    rows = 2 if comparison is not None else 1
+    fig, axes = plt.subplots(rows, 1, figsize=(7.5, 3.4 * rows + 0.4), sharex=True, squeeze=False)
+    ax = axes[0, 0]
+    if comparison is not None:
+        for i, b in enumerate(comparison.asymptotic.branches):
+            a = np.abs(comparison.share) * b.amplitudes[comparison.mode]
+            ax.plot(b.values, a, "-", color="0.6", lw=3, alpha=0.5, label="multiple scales" if i == 0 else None)
+    for i, b in enumerate(curve.branches):
+        a = b.amplitudes[coordinate]
+        color = "C2" if b.multiple > 1 else None
+        for stable, style in ((True, "-"), (False, "--")):
+            y = np.where(b.stable == stable, a, np.nan)
+            label = f"exact, period {b.multiple}T, {'stable' if stable else 'unstable'}" if i < 3 else None
+            ax.plot(b.values, y, style, lw=1.3, color=color or ("C0" if stable else "C3"), label=label)
+    for kind, marker in (("fold", "x"), ("period-doubling", "D"), ("neimark-sacker", "o"), ("branch-point", "s")):
+        pts = [p for p in curve.bifurcations if p.kind == kind]
+        if pts:
+            amps = [_amplitude_at(curve.branches[p.branch], coordinate, p.value) for p in pts]
+            ax.plot([p.value for p in pts], amps, marker, color="k", mfc="none", ms=7, label=kind)
+    vary_unit, coordinate_unit = units
+    ax.set_ylabel(f"{coordinate} amplitude" + (f" [{coordinate_unit}]" if coordinate_unit else ""))
+    ax.legend(fontsize=7, loc="best")
+    ax.set_title(title, fontsize=9)
+    if comparison is not None:
+        ax2 = axes[1, 0]
+        for b, err in zip(curve.branches, comparison.errors):
+            ax2.plot(b.values, 100 * err, ".", ms=2, color="C2" if b.multiple > 1 else "C0")
+        ax2.axhline(
+            100 * comparison.tolerance, color="k", lw=0.8, ls=":", label=f"tolerance {comparison.tolerance:.0%}"
+        )
+        ax2.set_ylabel("asymptotic amplitude error [%]")
+        ax2.set_yscale("log")
+        ax2.legend(fontsize=7)
+    axes[-1, 0].set_xlabel(curve.vary + (f" [{vary_unit}]" if vary_unit else ""))
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return fig
+
+
+def _amplitude_at(branch: Any, coordinate: str, value: float) -> float:
+    k = int(np.argmin(np.abs(branch.values - value)))
+    return float(branch.amplitudes[coordinate][k])

@@ -1,0 +1,196 @@
+"""Periodic orbits of the full equations, checked against independent computations: every
+reported state closes under scipy's DOP853 on the numpy right-hand side, the Floquet verdicts equal
+those of a finite-difference monodromy matrix, the folds bracket a change in the number of periodic
+solutions that scipy's fsolve finds, the middle branch is unstable, a period doubling is followed by
+orbits of period 2T that a long simulation reaches, and bad input is one clear error."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import fsolve
+
+import pendviz
+from pendviz.periodic import compare, forcing_period, periodic
+
+DUFFING = {"mu": 0.01, "alpha": 0.1, "F": 0.03}
+
+
+def _scipy_map(model: pendviz.Model, y0: np.ndarray, T: float) -> np.ndarray:
+    """y(T) by scipy's DOP853 on the model's numpy right-hand side (independent of the shooting)."""
+    sol = solve_ivp(model.rhs, (0.0, T), y0, method="DOP853", rtol=1e-12, atol=1e-13)
+    return sol.y[:, -1]
+
+
+@pytest.fixture(scope="module")
+def duffing_curve():
+    model = pendviz.load_model("duffing", **DUFFING)
+    curve = periodic(model, "Omega", np.linspace(0.95, 1.12, 160), resonances=["Omega ≈ ω[x]"])
+    return model, curve
+
+
+def test_every_reported_state_closes_under_scipy(duffing_curve) -> None:
+    """Integrating the model for one period from any reported state returns to it within 1e-8."""
+    model, curve = duffing_curve
+    (branch,) = curve.branches
+    for p in branch.points[::12]:
+        m = model.with_parameters(Omega=p.value)
+        assert abs(p.period - 2 * np.pi / p.value) < 1e-12
+        assert np.max(np.abs(_scipy_map(m, p.state, p.period) - p.state)) < 1e-8
+
+
+def test_floquet_stability_equals_a_finite_difference_monodromy(duffing_curve) -> None:
+    """The multipliers equal the eigenvalues of a central-difference monodromy matrix of scipy's
+    flow, and so do the stability verdicts, on stable and unstable orbits alike."""
+    model, curve = duffing_curve
+    (branch,) = curve.branches
+    checked = {True: 0, False: 0}
+    for p in branch.points[::15]:
+        m = model.with_parameters(Omega=p.value)
+        h = 1e-6
+        M = np.column_stack(
+            [
+                (_scipy_map(m, p.state + h * e, p.period) - _scipy_map(m, p.state - h * e, p.period)) / (2 * h)
+                for e in np.eye(2)
+            ]
+        )
+        fd = np.sort_complex(np.linalg.eigvals(M))
+        np.testing.assert_allclose(np.sort_complex(p.multipliers), fd, atol=1e-5)
+        assert p.stable == bool(np.max(np.abs(fd)) < 1)
+        checked[p.stable] += 1
+    assert checked[True] and checked[False]
+
+
+def _count_orbits(model: pendviz.Model, guesses: list[np.ndarray]) -> int:
+    """Distinct periodic orbits that scipy's fsolve finds from the guesses (residual < 1e-9)."""
+    T = forcing_period(model)
+    found: list[np.ndarray] = []
+    for g in guesses:
+        y, _, ok, _ = fsolve(lambda y: _scipy_map(model, y, T) - y, g, full_output=True, xtol=1e-12)
+        if ok == 1 and np.max(np.abs(_scipy_map(model, y, T) - y)) < 1e-9:
+            if all(np.max(np.abs(y - f)) > 1e-5 for f in found):
+                found.append(y)
+    return len(found)
+
+
+def test_folds_bracket_the_change_in_the_number_of_orbits(duffing_curve) -> None:
+    """1e-4 inside the hysteresis window scipy finds three orbits, 1e-4 outside one: the folds are
+    located to 1e-4 (brute force from a grid of guesses plus guesses around each fold)."""
+    model, curve = duffing_curve
+    folds = sorted(curve.folds(), key=lambda b: b.value)
+    assert len(folds) == 2
+    lower, upper = folds
+    assert abs(upper.value - 1.0717) < 5e-4  # the exact curve's fold quoted in the issue
+    grid = [np.array([a, b]) for a in np.linspace(-1.5, 1.5, 5) for b in np.linspace(-1.5, 1.5, 5)]
+    for fold, inside in ((lower, +1), (upper, -1)):
+        near = [fold.state + d for d in (np.array([s1, s2]) * 0.05 for s1 in (-1, 0, 1) for s2 in (-1, 0, 1))]
+        counts = {}
+        for side, delta in (("in", inside * 1e-4), ("out", -inside * 1e-4)):
+            counts[side] = _count_orbits(model.with_parameters(Omega=fold.value + delta), grid + near)
+        assert counts == {"in": 3, "out": 1}, (fold.value, counts)
+
+
+def test_the_middle_branch_is_unstable(duffing_curve) -> None:
+    """Between the folds, the orbits of amplitude between the fold amplitudes are the unstable ones."""
+    model, curve = duffing_curve
+    (branch,) = curve.branches
+    lower, upper = sorted(curve.folds(), key=lambda b: b.value)
+    lo_a, hi_a = sorted(np.max(np.abs(b.state)) for b in (lower, upper))
+    values, stable = branch.values, branch.stable
+    # along the branch: stable, then unstable between the two fold crossings, then stable again
+    changes = np.flatnonzero(stable[1:] != stable[:-1])
+    assert len(changes) == 2
+    between = values[changes[0] + 1 : changes[1] + 1]
+    assert np.all((between >= lower.value - 1e-3) & (between <= upper.value + 1e-3))
+    assert not np.any(stable[changes[0] + 1 : changes[1] + 1])
+    assert lo_a > 0 and hi_a > lo_a
+
+
+def test_asymptotic_comparison_names_the_folds_and_the_error(duffing_curve) -> None:
+    """The first-order multiple-scales upper fold (1.0847) lies beyond the exact one (1.0717), and
+    the report says where the asymptotic amplitude is off by more than the tolerance."""
+    model, curve = duffing_curve
+    result, asymptotic_curve = curve.reference
+    report = compare(curve, asymptotic_curve, result, tolerance=0.05)
+    assert abs(max(report.asymptotic_folds) - 1.0847) < 2e-3
+    assert abs(max(report.exact_folds) - 1.0717) < 5e-4
+    assert report.outside and "beyond the tolerance" in report.text()
+    assert report.to_dict()["folds"]["exact"] == report.exact_folds
+
+
+def test_period_doubling_of_the_ueda_oscillator() -> None:
+    """Ueda's x'' + k x' + x³ = B cos t (k = 0.05): the period-1 orbit doubles near B = 4.76; the
+    doubled branch is continued, and a long simulation just past the doubling settles on a period-2
+    orbit (its stroboscopic points alternate) that lies on that branch."""
+    model = pendviz.load_model("duffing", omega0=0.001, alpha=1.0, mu=0.025)
+    curve = periodic(model, "F", np.linspace(4.0, 5.0, 60), seeds="simulation")
+    doublings = [b for b in curve.bifurcations if b.kind == "period-doubling"]
+    assert doublings and all(4.6 < b.value < 4.9 for b in doublings)
+    doubled = [b for b in curve.branches if b.multiple == 2]
+    assert doubled
+    B = doublings[0].value + 0.05
+    m = model.with_parameters(F=B)
+    run = pendviz.simulate(m, t_end=2 * np.pi * 600, dt=2 * np.pi, y0=doublings[0].state)
+    a, b, c = run.y[-3], run.y[-2], run.y[-1]
+    assert np.max(np.abs(a - c)) < 1e-6 and np.max(np.abs(a - b)) > 1e-3  # period 2, not 1
+    near = [p for br in doubled for p in br.points if abs(p.value - B) < 0.02]
+    assert near and min(min(np.max(np.abs(p.state - a)), np.max(np.abs(p.state - b))) for p in near) < 0.05
+
+
+@pytest.mark.parametrize(
+    "kwargs, overrides, message",
+    [
+        ({"vary": "Omega"}, {"F": 0.0}, "no excitation"),
+        ({"vary": "Omega"}, {}, ""),
+        ({"vary": "nope"}, {}, "is not a parameter"),
+    ],
+)
+def test_bad_input_is_one_clear_error(kwargs: dict, overrides: dict, message: str) -> None:
+    """An unforced model, an unknown parameter, a range outside the parameter's bounds: InputError."""
+    model = pendviz.load_model("duffing", **{**DUFFING, **overrides})
+    values = np.linspace(0.95, 1.1, 20) if message else np.linspace(-1.0, 1.1, 20)
+    with pytest.raises(pendviz.InputError, match=message or "out of range"):
+        periodic(model, values=values, **kwargs)
+
+
+def test_incommensurate_excitations_are_refused() -> None:
+    """triple-pendulum's pivot at 0.2 rad/s and torque at 3.288 rad/s share no period."""
+    model = pendviz.load_model("triple-pendulum")
+    with pytest.raises(pendviz.InputError, match="no common period"):
+        periodic(model, "Omega1", np.linspace(3.2, 3.4, 20))
+
+
+def test_cli_writes_orbits_that_close(tmp_path: Path) -> None:
+    """`pendviz periodic --json` holds every branch with values, periods, states, amplitudes,
+    multipliers and stability, and the bifurcations; a state integrated for its period returns."""
+    out = tmp_path / "p.json"
+    args = ["periodic", "duffing", "--set", "mu=0.01", "--set", "alpha=0.1", "--set", "F=0.03"]
+    args += ["-r", "Omega ≈ ω[x]", "--vary", "Omega", "--range", "1.0:1.1:40", "--json", str(out)]
+    done = subprocess.run([sys.executable, "-m", "pendviz", *args], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    doc = json.loads(out.read_text())
+    assert {"model", "vary", "branches", "bifurcations"} <= set(doc)
+    branch = doc["branches"][0]
+    assert {"values", "period", "state", "amplitudes", "multipliers", "stable"} <= set(branch)
+    assert {b["kind"] for b in doc["bifurcations"]} == {"fold"}
+    model = pendviz.load_model("duffing", **DUFFING)
+    k = len(branch["values"]) // 2
+    m = model.with_parameters(Omega=branch["values"][k])
+    y0 = np.array(branch["state"][k])
+    assert np.max(np.abs(_scipy_map(m, y0, branch["period"][k]) - y0)) < 1e-8
+
+
+def test_cli_refuses_n_below_two() -> None:
+    done = subprocess.run(
+        [sys.executable, "-m", "pendviz", "periodic", "duffing", "--vary", "Omega", "--range", "1:1.1:1"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1 and "N >= 2" in done.stderr
