@@ -194,3 +194,20 @@ def test_cli_refuses_n_below_two() -> None:
         timeout=120,
     )
     assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1 and "N >= 2" in done.stderr
+
+
+def test_trbp_exact_orbits_sit_next_to_the_asymptotic_curve() -> None:
+    """trbp near its third mode's resonance (P3 ≈ ω[psi3]): the exact ψ₃ orbits lie within a few
+    per cent of the multiple-scales curve at two forcing levels (the error does not fall with f₃:
+    it is not the nonlinearity's but the first-order slow flow's, which leaves out the non-resonant
+    modes' forced response, a fixed share of the amplitude)."""
+    medians = []
+    for f3 in (0.0005, 0.00025):
+        m = pendviz.load_model("trbp", f1=0, f2=0, f3=f3, mu2=0.02)
+        curve = periodic(m, "sigma3", np.linspace(-0.04, 0.03, 60), resonances=["P3 ≈ ω[psi3]"])
+        result, asymptotic_curve = curve.reference
+        report = compare(curve, asymptotic_curve, result, coordinate="psi3")
+        errors = np.concatenate(report.errors)
+        assert np.isfinite(errors).sum() > 40
+        medians.append(float(np.nanmedian(errors)))
+    assert max(medians) < 0.03, medians

@@ -66,11 +66,21 @@ class Tracer:
         """(G = y(T) − y₀, ∂G/∂(y₀, λ) (n × n+1), monodromy) at X = (y₀, λ), or None."""
         n = X.size - 1
         y, lam = X[:n], float(X[n])
-        yT, M = self.flow(lam).map(y)
+        width = self.hi - self.lo
+        if not self.lo - width <= lam <= self.hi + width:
+            return None  # the corrector left the range far behind: a failed step
+        try:
+            yT, M = self.flow(lam).map(y)
+        except InputError:  # a value the parameter does not allow
+            return None
         if M is None or not np.all(np.isfinite(yT)):
             return None
         h = 1e-7 * max(1.0, abs(lam))
-        yh, _ = self.flow(lam + h).map(y, monodromy=False)
+        try:
+            yh, _ = self.flow(lam + h).map(y, monodromy=False)
+        except InputError:
+            h = -h
+            yh, _ = self.flow(lam + h).map(y, monodromy=False)
         if not np.all(np.isfinite(yh)):
             return None
         J = np.column_stack([M - np.eye(n), (yh - yT) / h])

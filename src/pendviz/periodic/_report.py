@@ -111,12 +111,19 @@ class Comparison:
 
 
 def compare(
-    exact: PeriodicCurve, asymptotic: ResponseCurve, result: Asymptotic, *, tolerance: float = TOLERANCE
+    exact: PeriodicCurve,
+    asymptotic: ResponseCurve,
+    result: Asymptotic,
+    *,
+    tolerance: float = TOLERANCE,
+    coordinate: str | None = None,
 ) -> Comparison:
-    """The comparison on the coordinate with the largest exact excursion (its mode's asymptotic
-    amplitude scaled by the mode shape's component in that coordinate)."""
+    """The comparison on ``coordinate`` (default: the one with the largest exact excursion): its
+    mode's asymptotic amplitude, scaled by the mode shape's component in that coordinate, against
+    the exact orbits' half peak-to-peak excursion."""
     coordinates = list(exact.branches[0].amplitudes) if exact.branches else []
-    coordinate = max(coordinates, key=lambda c: max(float(np.max(b.amplitudes[c])) for b in exact.branches))
+    if coordinate is None:
+        coordinate = max(coordinates, key=lambda c: max(float(np.max(b.amplitudes[c])) for b in exact.branches))
     i = result.model.coordinates.index(coordinate)
     j = int(np.argmax(np.abs(result.modes[i, :])))
     name = asymptotic.amplitude_names[j]
