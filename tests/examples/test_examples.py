@@ -42,6 +42,7 @@ WRITES = {
         "spring_pendulum_modulation.png",
         "spring_pendulum_response.png",
     ],
+    "15_periodic.py": ["duffing_periodic.png", "trbp_periodic.png", "duffing_periodic.json"],
     "14_rotating_spring_pendulum.py": [
         "rotating-spring-pendulum-asymptotic.rrd",
         "rotating_spring_pendulum_compare.png",

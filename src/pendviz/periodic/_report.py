@@ -63,20 +63,27 @@ class Comparison:
     def outside(self) -> list[tuple[float, float]]:
         """The intervals of the varied parameter where some exact orbit's asymptotic amplitude
         misses by more than the tolerance (period-1 branches)."""
-        bad = sorted(
-            float(v)
-            for b, err in zip(self.exact.branches, self.errors)
-            for v, e in zip(b.values, err)
-            if b.multiple == 1 and np.isfinite(e) and e > self.tolerance
-        )
-        values = sorted(float(v) for b in self.exact.branches if b.multiple == 1 for v in b.values)
-        gap = 3 * (values[-1] - values[0]) / max(1, len(values)) if values else 0.0
+        runs: list[tuple[float, float]] = []
+        for b, err in zip(self.exact.branches, self.errors):
+            if b.multiple != 1:
+                continue
+            bad = np.isfinite(err) & (err > self.tolerance)
+            k = 0
+            while k < len(bad):  # each run of consecutive orbits beyond the tolerance
+                if not bad[k]:
+                    k += 1
+                    continue
+                j = k
+                while j + 1 < len(bad) and bad[j + 1]:
+                    j += 1
+                runs.append((float(b.values[k : j + 1].min()), float(b.values[k : j + 1].max())))
+                k = j + 1
         out: list[tuple[float, float]] = []
-        for v in bad:
-            if out and v - out[-1][1] <= gap:
-                out[-1] = (out[-1][0], v)
+        for a, z in sorted(runs):
+            if out and a <= out[-1][1]:
+                out[-1] = (out[-1][0], max(out[-1][1], z))
             else:
-                out.append((v, v))
+                out.append((a, z))
         return out
 
     def to_dict(self) -> dict[str, Any]:
