@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from . import bench_record, bench_solve, bench_startup, bench_steady, bench_viewer
+from . import bench_periodic, bench_record, bench_solve, bench_startup, bench_steady, bench_viewer
 
 
 def main() -> None:
@@ -14,6 +14,7 @@ def main() -> None:
     bench_record.main(quick=quick)
     bench_viewer.main(quick=quick)
     bench_steady.main(quick=quick)
+    bench_periodic.main(quick=quick)
 
 
 if __name__ == "__main__":

@@ -133,7 +133,7 @@ def _comparison(curve: PeriodicCurve, tolerance: float) -> Comparison | None:
 def _summary(curve: PeriodicCurve, comparison: Comparison | None) -> None:
     typer.echo(
         f"{curve.model_id}: {len(curve.branches)} branch(es) of periodic orbits against {curve.vary} "
-        f"({curve.steps} RK4 steps per forcing period)"
+        f"({curve.steps} DOP853 steps per forcing period)"
     )
     for i, b in enumerate(curve.branches):
         unstable = int((~b.stable).sum())

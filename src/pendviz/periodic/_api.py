@@ -68,7 +68,7 @@ class PeriodicCurve:
     bifurcations: list[Bifurcation] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
     steps: int = 0
-    """RK4 steps per forcing period of the shooting (refined until y(T) changes < 1e-11)."""
+    """DOP853 steps per forcing period of the shooting (refined until y(T) changes < 1e-11)."""
     reference: tuple[Any, Any] | None = None
     """(Asymptotic, ResponseCurve): the multiple-scales analysis and its curve over the same range,
     when the asymptotic seeds were made."""

@@ -1,5 +1,5 @@
 """Single shooting: the state after one period y(T; y₀, λ) and its monodromy matrix ∂y(T)/∂y₀ from
-one integration of the state and its variational equations (the model's compiled RK4 with the
+one integration of the state and its variational equations (the model's compiled fixed-step DOP853 with the
 generated Jacobian), and Newton's method on y(T) − y₀ = 0."""
 
 from __future__ import annotations
@@ -16,13 +16,13 @@ from ..solve import variational_stepper
 from ._period import forcing_period
 
 STEP_LIMIT = 1 << 16
-"""At most this many RK4 steps per period (the refinement stops there and says so)."""
+"""At most this many DOP853 steps per period (the refinement stops there and says so)."""
 
 
 @dataclass
 class Flow:
     """The period map at one parameter value: ``model`` with the value set, its period ``T`` and
-    the RK4 ``steps`` per period."""
+    the DOP853 ``steps`` per period."""
 
     model: Model
     T: float
@@ -31,7 +31,7 @@ class Flow:
 
     @classmethod
     def at(cls, model: Model, multiple: int, steps: int) -> Flow:
-        stepper = variational_stepper(model)
+        stepper = variational_stepper(model, "dop853")
         if stepper is None:
             raise InputError("periodic orbits need numba (the compiled variational equations); pip install numba")
         return cls(model, forcing_period(model, multiple), steps, stepper)
@@ -63,12 +63,12 @@ class Flow:
 
 
 def initial_steps(model: Model, multiple: int) -> int:
-    """A first guess of RK4 steps per period: 64 per period of the fastest linear mode or
-    excitation, at least 256."""
+    """A first guess of DOP853 steps per period: 8 per period of the fastest linear mode or
+    excitation, at least 32 (refined by :meth:`Flow.refined`)."""
     w = model.natural_frequencies()
     fastest = float(np.max(np.abs(w))) if w.size else 0.0
     T = forcing_period(model, multiple)
-    return int(max(256, 2 ** math.ceil(math.log2(max(1.0, 64 * T * fastest / (2 * math.pi))))))
+    return int(max(32, 2 ** math.ceil(math.log2(max(1.0, 8 * T * fastest / (2 * math.pi))))))
 
 
 def newton(

@@ -123,20 +123,23 @@ def jacobian(model: Model, t: float, y: Any) -> np.ndarray:
     return model.jacobian(t, y)
 
 
-def variational_stepper(model: Model) -> Callable[[float, np.ndarray, np.ndarray, float, int], bool] | None:
-    """The compiled fixed-step RK4 of the state and its variational equations, or None without
-    numba or a kernel Jacobian: ``step(t, y, Phi, h, m)`` advances y (state size,) and Phi
-    (state size × k, C order) in place by ``m`` steps of size ``h`` and says whether every state
-    stayed finite."""
+def variational_stepper(
+    model: Model, method: str = "rk4"
+) -> Callable[[float, np.ndarray, np.ndarray, float, int], bool] | None:
+    """The compiled fixed-step integrator (``"rk4"`` or the order-8 ``"dop853"``) of the state and
+    its variational equations, or None without numba or a kernel Jacobian: ``step(t, y, Phi, h,
+    m)`` advances y (state size,) and Phi (state size × k, C order; k may be 0) in place by ``m``
+    steps of size ``h`` and says whether every state stayed finite."""
     if not available():
         return None
     k = kernels(model)
     if getattr(k, "jac", None) is None:
         return None
     p = parameters(model)
+    kernel = {"rk4": k.variational_rk4, "dop853": k.variational_dop853}[method]
 
     def step(t: float, y: np.ndarray, Phi: np.ndarray, h: float, m: int) -> bool:
-        return bool(k.variational_rk4(t, y, Phi, h, m, p))
+        return bool(kernel(t, y, Phi, h, m, p))
 
     return step
 

@@ -277,3 +277,46 @@ def variational_rk4(t, y, Q, dt, steps, p):
         if not finite:
             return False
     return True
+
+
+@_njit(**_JIT)
+def variational_dop853(t, y, Q, dt, steps, p):
+    """Fixed-step DOP853 (the 12 stages of scipy's tables, the new state from A[12, :12] = B) on
+    y' = f(t, y), Q' = J(t, y) Q for ``steps`` steps of ``dt`` (in place; Q may have no columns);
+    returns False when the state stops being finite. Order 8: a period in ~16x fewer stage
+    evaluations than RK4 at the same error, for the shooting of periodic orbits."""
+    n, k = Q.shape
+    J = _np.empty((n, n))
+    K = _np.empty((12, n))
+    KQ = _np.empty((12, n, k))
+    ty = _np.empty(n)
+    tQ = _np.empty((n, k))
+    for s in range(steps):
+        t0 = t + s * dt
+        for i in range(12):
+            for a in range(n):
+                acc = y[a]
+                for j in range(i):
+                    acc += dt * _A[i, j] * K[j, a]
+                ty[a] = acc
+                for b in range(k):
+                    accq = Q[a, b]
+                    for j in range(i):
+                        accq += dt * _A[i, j] * KQ[j, a, b]
+                    tQ[a, b] = accq
+            _variational_f(t0 + _C[i] * dt, ty, tQ, p, J, K[i], KQ[i])
+        finite = True
+        for a in range(n):
+            acc = 0.0
+            for j in range(12):
+                acc += _A[12, j] * K[j, a]
+            y[a] += dt * acc
+            for b in range(k):
+                accq = 0.0
+                for j in range(12):
+                    accq += _A[12, j] * KQ[j, a, b]
+                Q[a, b] += dt * accq
+            finite = finite and _np.isfinite(y[a])
+        if not finite:
+            return False
+    return True

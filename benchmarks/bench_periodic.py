@@ -1,0 +1,59 @@
+"""Periodic orbits: a 200-point curve (Duffing's primary resonance, trbp's third-mode resonance)
+by ``pendviz.periodic`` against scipy's ``solve_ivp`` (DOP853, rtol 1e-10) + ``fsolve`` shooting
+of the same orbits, measured in the same run (scipy on a sample of the curve's orbits, each from
+its orbit perturbed by 1e-3: the per-orbit cost, times the orbits of the curve)."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import fsolve
+
+import pendviz
+from pendviz.periodic import periodic
+
+CASES = {
+    "duffing": ({"mu": 0.01, "alpha": 0.1, "F": 0.03}, "Omega", (0.95, 1.12), ["Omega ≈ ω[x]"]),
+    "trbp": ({"f1": 0, "f2": 0, "f3": 0.0005, "mu2": 0.02}, "sigma3", (-0.04, 0.03), ["P3 ≈ ω[psi3]"]),
+}
+
+
+def _scipy_orbit(model: pendviz.Model, y0: np.ndarray, T: float) -> float:
+    def residual(y: np.ndarray) -> np.ndarray:
+        return solve_ivp(model.rhs, (0.0, T), y, method="DOP853", rtol=1e-10, atol=1e-12).y[:, -1] - y
+
+    t0 = time.perf_counter()
+    fsolve(residual, y0, xtol=1e-10)
+    return time.perf_counter() - t0
+
+
+def main(quick: bool = False) -> None:
+    print("\n## periodic orbits: 200-point curves, pendviz against scipy solve_ivp + fsolve shooting")
+    print(f"{'model':10s} {'orbits':>7s} {'pendviz (s)':>12s} {'per orbit':>10s} {'scipy/orbit':>12s} {'ratio':>8s}")
+    for model_id, (values, vary, (lo, hi), relations) in CASES.items():
+        model = pendviz.load_model(model_id, **values)
+        periodic(model, vary, np.linspace(lo, hi, 20), resonances=relations)  # compile and cache
+        t0 = time.perf_counter()
+        curve = periodic(model, vary, np.linspace(lo, hi, 200), resonances=relations)
+        ours = time.perf_counter() - t0
+        points = [p for b in curve.branches for p in b.points]
+        sample = points[:: max(1, len(points) // (3 if quick else 12))]
+        rng = np.random.default_rng(1)
+        cost = [
+            _scipy_orbit(
+                model.with_parameters(**{vary: p.value}), p.state + 1e-3 * rng.normal(size=p.state.size), p.period
+            )
+            for p in sample
+        ]
+        per_orbit = ours / len(points)
+        print(
+            f"{model_id:10s} {len(points):7d} {ours:12.2f} {per_orbit * 1e3:8.2f}ms {np.mean(cost) * 1e3:10.1f}ms "
+            f"{np.mean(cost) / per_orbit:7.0f}x"
+        )
+
+
+if __name__ == "__main__":
+    main(quick="--quick" in sys.argv)
