@@ -101,10 +101,10 @@ def _hermite_value(a: OrbitPoint, b: OrbitPoint, scale: np.ndarray, sigma: float
 
 def _outer_complex(m: np.ndarray) -> int:
     """How many multipliers with a non-zero imaginary part lie outside the unit circle."""
-    return int(np.sum((np.abs(m.imag) > 1e-9) & (np.abs(m) > 1.0)))
+    return int(np.sum((np.abs(np.imag(m)) > 1e-9) & (np.abs(m) > 1.0)))
 
 
 def _complex_radius(m: np.ndarray) -> float | None:
     """The largest modulus of the multipliers with a non-zero imaginary part, or None."""
-    c = m[np.abs(m.imag) > 1e-9]
+    c = m[np.abs(np.imag(m)) > 1e-9]
     return float(np.max(np.abs(c))) if c.size else None
