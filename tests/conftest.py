@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import pendviz
+from pendviz.record import record
 
 
 @pytest.fixture(scope="session")
@@ -16,3 +19,26 @@ def rng() -> np.random.Generator:
 @pytest.fixture(scope="session", params=pendviz.models())
 def model_id(request: pytest.FixtureRequest) -> str:
     return request.param
+
+
+SHORT = {  # model time of the recordings shared by the record and replay tests
+    "trbp": 20.0,
+    "triple-pendulum": 3.0,
+    "series-springs": 1.0,
+    "spring-pendulum": 20.0,
+    "rotating-spring-pendulum": 3.0,
+    "duffing": 10.0,
+    "elastic-pendulum": 5.0,
+}
+
+
+@pytest.fixture(scope="session")
+def recorded(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    folder = tmp_path_factory.mktemp("recordings")
+    stems = {}
+    for model_id, t_end in SHORT.items():
+        stem = folder / model_id
+        result = record(pendviz.load_model(model_id), t_end=t_end, out=stem, fps=30.0)
+        assert result.status == 0, result.message
+        stems[model_id] = stem
+    return stems

@@ -16,31 +16,9 @@ import numpy as np
 import pytest
 
 import pendviz
-from pendviz.record import record
 from pendviz.record._record import CHUNK_SAMPLES
 from tests.components import rerun_cli
-
-SHORT = {
-    "trbp": 20.0,
-    "triple-pendulum": 3.0,
-    "series-springs": 1.0,
-    "spring-pendulum": 20.0,
-    "rotating-spring-pendulum": 3.0,
-    "duffing": 10.0,
-    "elastic-pendulum": 5.0,
-}
-
-
-@pytest.fixture(scope="module")
-def recorded(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    folder = tmp_path_factory.mktemp("recordings")
-    stems = {}
-    for model_id, t_end in SHORT.items():
-        stem = folder / model_id
-        result = record(pendviz.load_model(model_id), t_end=t_end, out=stem, fps=30.0)
-        assert result.status == 0, result.message
-        stems[model_id] = stem
-    return stems
+from tests.conftest import SHORT
 
 
 def test_rerun_and_mcap_tools_accept_the_files(recorded: dict[str, Path], model_id: str, tmp_path: Path) -> None:

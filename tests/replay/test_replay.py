@@ -11,29 +11,7 @@ import numpy as np
 import pytest
 
 import pendviz
-from pendviz.record import record
-
-SHORT = {
-    "trbp": 20.0,
-    "triple-pendulum": 3.0,
-    "series-springs": 1.0,
-    "spring-pendulum": 20.0,
-    "rotating-spring-pendulum": 3.0,
-    "duffing": 10.0,
-    "elastic-pendulum": 5.0,
-}
-
-
-@pytest.fixture(scope="module")
-def recorded(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    folder = tmp_path_factory.mktemp("recordings")
-    stems = {}
-    for model_id, t_end in SHORT.items():
-        stem = folder / model_id
-        result = record(pendviz.load_model(model_id), t_end=t_end, out=stem, fps=30.0)
-        assert result.status == 0, result.message
-        stems[model_id] = stem
-    return stems
+from tests.conftest import SHORT
 
 
 @pytest.mark.parametrize("fmt", ["rrd", "mcap"])

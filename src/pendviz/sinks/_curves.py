@@ -24,6 +24,20 @@ def _segments(x: np.ndarray, y: np.ndarray, mask: np.ndarray) -> list[np.ndarray
     return out
 
 
+def _log_branch(rec: Any, path: str, values: np.ndarray, amplitudes: np.ndarray, stable: np.ndarray) -> None:
+    """A branch as line strips: ``PATH/stable`` in blue, ``PATH/unstable`` in red."""
+    import rerun as rr
+
+    for is_stable, color in ((True, (40, 110, 220)), (False, (220, 50, 50))):
+        segs = _segments(values, amplitudes, stable == is_stable)
+        if segs:
+            rec.log(
+                f"{path}/{'stable' if is_stable else 'unstable'}",
+                rr.LineStrips2D(segs, colors=[color], radii=rr.Radius.ui_points(1.5)),
+                static=True,
+            )
+
+
 def write_response_rrd(path: Path, curve: Any, mode_names: list[str], numerical: Any, doc: dict[str, Any]) -> None:
     import rerun as rr
     import rerun.blueprint as rrb
@@ -37,15 +51,7 @@ def write_response_rrd(path: Path, curve: Any, mode_names: list[str], numerical:
     rec.send_property("pendviz", rr.AnyValues(kind="frequency-response", json=json.dumps(doc)))
     for j, a in enumerate(curve.amplitude_names):
         for i, b in enumerate(curve.branches):
-            y = b.amplitudes[a]
-            for stable, color in ((True, (40, 110, 220)), (False, (220, 50, 50))):
-                segs = _segments(b.values, y, b.stable == stable)
-                if segs:
-                    rec.log(
-                        f"response/{a}/branch{i}/{'stable' if stable else 'unstable'}",
-                        rr.LineStrips2D(segs, colors=[color], radii=rr.Radius.ui_points(1.5)),
-                        static=True,
-                    )
+            _log_branch(rec, f"response/{a}/branch{i}", b.values, b.amplitudes[a], b.stable)
         if curve.points:
             rec.log(
                 f"response/{a}/points",
@@ -82,15 +88,7 @@ def write_periodic_rrd(path: Path, curve: Any, coordinate: str, doc: dict[str, A
     rec.save(str(path), default_blueprint=bp)
     rec.send_property("pendviz", rr.AnyValues(kind="periodic", json=json.dumps(doc)))
     for i, b in enumerate(curve.branches):
-        y = b.amplitudes[coordinate]
-        for stable, color in ((True, (40, 110, 220)), (False, (220, 50, 50))):
-            segs = _segments(b.values, y, b.stable == stable)
-            if segs:
-                rec.log(
-                    f"periodic/branch{i}/{'stable' if stable else 'unstable'}",
-                    rr.LineStrips2D(segs, colors=[color], radii=rr.Radius.ui_points(1.5)),
-                    static=True,
-                )
+        _log_branch(rec, f"periodic/branch{i}", b.values, b.amplitudes[coordinate], b.stable)
     if curve.bifurcations:
         points = []
         for p in curve.bifurcations:
