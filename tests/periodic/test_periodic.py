@@ -196,18 +196,21 @@ def test_cli_refuses_n_below_two() -> None:
     assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1 and "N >= 2" in done.stderr
 
 
-def test_trbp_exact_orbits_sit_next_to_the_asymptotic_curve() -> None:
-    """trbp near its third mode's resonance (P3 ≈ ω[psi3]): the exact ψ₃ orbits lie within a few
-    per cent of the multiple-scales curve at two forcing levels (the error does not fall with f₃:
-    it is not the nonlinearity's but the first-order slow flow's, which leaves out the non-resonant
-    modes' forced response, a fixed share of the amplitude)."""
-    medians = []
-    for f3 in (0.0005, 0.00025):
-        m = pendviz.load_model("trbp", f1=0, f2=0, f3=f3, mu2=0.02)
-        curve = periodic(m, "sigma3", np.linspace(-0.04, 0.03, 60), resonances=["P3 ≈ ω[psi3]"])
+def test_trbp_agreement_improves_as_the_forcing_shrinks_in_its_ordering() -> None:
+    """trbp near its third mode's resonance (P3 ≈ ω[psi3]): with forcing ~ ε³, damping ~ ε² and
+    detuning ~ ε² (the ordering of the expansion), halving ε halves the amplitude and at least
+    nearly halves the largest error of the multiple-scales ψ₃ amplitude against the exact orbits
+    (measured: 4.6 % → 2.1 %); at ε = 1 the exact orbits are within 5 % everywhere."""
+    base = pendviz.load_model("trbp", f1=0, f2=0, f3=0.0005, mu2=0.02)
+    damping = {k: base.parameters[k] for k in ("C1", "C2", "C3", "mu1", "mu2")}
+    worst = []
+    for eps in (1.0, 0.5):
+        values = {"f1": 0, "f2": 0, "f3": 0.0005 * eps**3, **{k: v * eps**2 for k, v in damping.items()}}
+        m = pendviz.load_model("trbp", **values)
+        curve = periodic(m, "sigma3", np.linspace(-0.04 * eps**2, 0.03 * eps**2, 60), resonances=["P3 ≈ ω[psi3]"])
         result, asymptotic_curve = curve.reference
         report = compare(curve, asymptotic_curve, result, coordinate="psi3")
         errors = np.concatenate(report.errors)
         assert np.isfinite(errors).sum() > 40
-        medians.append(float(np.nanmedian(errors)))
-    assert max(medians) < 0.03, medians
+        worst.append(float(np.nanmax(errors)))
+    assert worst[0] < 0.05 and worst[1] < 0.6 * worst[0], worst
