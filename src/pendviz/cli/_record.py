@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
@@ -69,6 +69,12 @@ def record_command(
         "(see `pendviz asymptotic --help`); default: the near-resonances within 5 %.",
     ),
     order: int = typer.Option(3, "--order", help="With --asymptotic: the expansion order (2 to 5)."),
+    orbit: str = typer.Option(
+        None,
+        "--orbit",
+        help="FILE.json:BRANCH:INDEX of `pendviz periodic --json`: record at that orbit's parameters with the "
+        "orbit (stable or not) as the ghost beside the simulated motion.",
+    ),
 ) -> None:
     """Simulate MODEL and record it as a Rerun recording (.rrd) and an MCAP log (.mcap).
 
@@ -80,11 +86,12 @@ def record_command(
       pendviz record triple-pendulum --t-end 30 --set a=0.05 --set Omega=2
       pendviz record series-springs --t-end 10 --dt 0.005 --out recordings/springs --no-mcap
       pendviz record elastic-pendulum --asymptotic --t-end 60
+      pendviz record duffing --orbit periodic.json:0:120
     """
     with user_errors():
         if not (rrd or mcap):
             fail("nothing to write: --no-rrd and --no-mcap together")
-        m = load_model(model, truncate=truncate, **parse_assignments(set_, "--set"))
+        m, ghost = _model_and_ghost(model, orbit, set_, asymptotic, truncate)
         y0 = initial_state(m, parse_assignments(ic, "--ic"))
         if t_end is not None and (not math.isfinite(t_end) or t_end <= 0):
             fail(f"--t-end {t_end!r} is out of range; allowed: finite and > 0")
@@ -97,9 +104,45 @@ def record_command(
                 typer.echo(f"warning: {w}", err=True)
         elif resonance:
             fail("--resonance needs --asymptotic")
-        options = dict(out=out, rrd=rrd, mcap=mcap, dt=dt, fps=fps, y0=y0, method=method, rtol=rtol, atol=atol)
+        options: dict[str, Any] = dict(
+            out=out, rrd=rrd, mcap=mcap, dt=dt, fps=fps, y0=y0, method=method, rtol=rtol, atol=atol
+        )
+        if ghost is not None:
+            options["ghost"] = ghost
         result = _record_with_progress(m, t_end, analysis, options)
     _report(result, order)
+
+
+def _model_and_ghost(
+    model: str, orbit: str | None, set_: list[str] | None, asymptotic: bool, truncate: int | None
+) -> tuple[Model, tuple[Any, dict[str, Any]] | None]:
+    if orbit is None:
+        return load_model(model, truncate=truncate, **parse_assignments(set_, "--set")), None
+    if set_ or asymptotic:
+        fail("--orbit sets the parameters and the overlay; allowed without --set and --asymptotic")
+    return _orbit_ghost(model, orbit, truncate)
+
+
+def _orbit_ghost(model: str, orbit: str, truncate: int | None) -> tuple[Model, tuple[Any, dict[str, Any]]]:
+    """The model at the orbit's parameters and the orbit as a ghost, from FILE.json:BRANCH:INDEX."""
+    from ..periodic import OrbitOverlay, orbit_from_json
+
+    path, _, rest = orbit.rpartition(":")
+    path, _, branch = path.rpartition(":")
+    try:
+        b, k = int(branch), int(rest)
+    except ValueError:
+        fail(f"--orbit {orbit!r} is not FILE.json:BRANCH:INDEX; allowed: e.g. periodic.json:0:120")
+    try:
+        doc = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as e:
+        fail(f"--orbit: cannot read {path!r} as JSON ({type(e).__name__})")
+    if doc.get("model") != model:
+        fail(f"--orbit: {path} holds orbits of {doc.get('model')!r}, not {model!r}")
+    parameters, state, period, label = orbit_from_json(doc, b, k)
+    m = load_model(model, truncate=truncate, **parameters)
+    source = OrbitOverlay(m, state, period)
+    return m, (source, source.info(label))
 
 
 def _record_with_progress(m: Model, t_end: float | None, analysis: Asymptotic | None, options: dict) -> RecordResult:  # type: ignore[type-arg]

@@ -10,7 +10,7 @@ from typing import Any
 import typer
 
 from ..models import load_model
-from ._common import IC_OPTION, SET_OPTION, initial_state, parse_assignments, user_errors
+from ._common import IC_OPTION, SET_OPTION, fail, initial_state, parse_assignments, user_errors
 
 
 def serve_command(
@@ -25,6 +25,9 @@ def serve_command(
         None, "--t-end", help="Length of the animated run (default: 30 periods of the slowest mode)."
     ),
     replay: Path = typer.Option(None, "--replay", help="Play a .rrd or .mcap recording instead of simulating."),
+    orbit: str | None = typer.Option(
+        None, "--orbit", help="FILE.json:BRANCH:INDEX of `pendviz periodic --json`: that orbit as the ghost."
+    ),
     asymptotic: bool = typer.Option(
         False,
         "--asymptotic",
@@ -44,7 +47,9 @@ def serve_command(
     from ..viewer import Viewer, warn_public
 
     with user_errors():
-        run = None
+        run, source = None, None
+        if replay is not None and orbit is not None:
+            fail("--orbit and --replay together; allowed: one of them")
         if replay is not None:
             import warnings
 
@@ -56,12 +61,19 @@ def serve_command(
             overrides: dict[str, Any] = dict(run.parameters)
             m = load_model(run.model_id, **overrides)
             y0 = None
+        elif orbit is not None:
+            from ._record import _orbit_ghost
+
+            if set_:
+                fail("--orbit sets the parameters; allowed without --set")
+            m, (source, _) = _orbit_ghost(model, orbit, None)
+            y0 = initial_state(m, parse_assignments(ic, "--ic"))
         else:
             m = load_model(model, **parse_assignments(set_, "--set"))
             y0 = initial_state(m, parse_assignments(ic, "--ic"))
         warn_public(host)
         ghost = asymptotic or bool(run is not None and run.extra.get("overlay"))
-        viewer = Viewer(m, host=host, port=port, t_end=t_end, y0=y0, replay=run, asymptotic=ghost)
+        viewer = Viewer(m, host=host, port=port, t_end=t_end, y0=y0, replay=run, asymptotic=ghost, orbit=source)
     typer.echo(f"pendviz viewer at {viewer.url} (Ctrl-C stops)")
     stopped = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stopped.set())
@@ -83,4 +95,6 @@ def view_command(
 
     Example: pendviz view recordings/trbp.rrd
     """
-    serve_command(model="trbp", port=port, host=host, set_=None, ic=None, t_end=None, replay=file, asymptotic=False)
+    serve_command(
+        model="trbp", port=port, host=host, set_=None, ic=None, t_end=None, replay=file, orbit=None, asymptotic=False
+    )

@@ -7,6 +7,8 @@ from ._api import PeriodicCurve as PeriodicCurve
 from ._api import periodic as periodic
 from ._branch import OrbitPoint as OrbitPoint
 from ._detect import Bifurcation as Bifurcation
+from ._orbit import OrbitOverlay as OrbitOverlay
+from ._orbit import orbit_from_json as orbit_from_json
 from ._period import base_frequency as base_frequency
 from ._period import forcing_period as forcing_period
 from ._report import Comparison as Comparison

@@ -20,7 +20,7 @@ from ..models import Model, check_finite_state
 from ..scene import build_scene
 from ..sinks import McapSink, RerunSink, RunInfo, Sink
 from ..solve import FAILED, INTERRUPTED, SUCCESS, integrate
-from ._pump import Pump
+from ._pump import OverlaySource, Pump
 
 if TYPE_CHECKING:  # imported when used: the multiple-scales engine costs 0.4 s of start-up
     from ..asymptotics import Asymptotic, ErrorTally, OverlayStream
@@ -137,6 +137,7 @@ def record(
     progress: Callable[[float], None] | None = None,
     chunk_size: int = CHUNK_SAMPLES,
     asymptotic: Asymptotic | bool | None = None,
+    ghost: tuple[OverlaySource, dict[str, Any]] | None = None,
 ) -> RecordResult:
     """Simulate ``model`` and write ``STEM.rrd`` and ``STEM.mcap`` (default stem
     ``recordings/<model id>``).
@@ -151,6 +152,9 @@ def record(
     ``plots/<coordinate>/asymptotic``, modal amplitudes and phases, translucent ghost bodies, and an
     accuracy report (RMS and max error against the run) in the events, the file's metadata and
     ``RecordResult.accuracy``.
+
+    ``ghost``: (an overlay source, its description) drawn the same way instead, e.g. an exact
+    periodic orbit (:class:`pendviz.periodic.OrbitOverlay`, description from its ``info``).
     """
     if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
         raise InputError(f"fps={fps!r} is out of range; allowed: finite and > 0")
@@ -169,7 +173,11 @@ def record(
         Path("recordings") / model.id if out is None else out, rrd=rrd, mcap=mcap, create_folder=out is None
     )
     spec = build_scene(model, t_end=float(t_end))
+    if ghost is not None and asymptotic not in (None, False):
+        raise InputError("one overlay at a time: asymptotic or ghost, not both")
     overlay, tally, overlay_info = _overlay(model, asymptotic, y_start)
+    if ghost is not None:
+        overlay, overlay_info = ghost
     solver = {"method": method, "rtol": rtol, "atol": atol, "dt": step, "t0": 0.0, "t_end": float(t_end), "fps": fps}
     info = _run_info(model, y_start, solver, display_every, overlay_info)
     sinks: list[Sink] = [RerunSink(p) if p.suffix == ".rrd" else McapSink(p) for p in paths]

@@ -116,7 +116,7 @@ def load_rrd(path: str | Path) -> Trajectory:
         amps = [series.get(f"/plots/amplitudes/{m}", (None, np.zeros((0, 1))))[1][:n, 0] for m in overlay["modes"]]
         extra["overlay"] = {
             "q": np.column_stack(q),
-            "amplitudes": np.column_stack(amps),
+            "amplitudes": np.column_stack(amps) if amps else np.zeros((len(q[0]) if q else 0, 0)),
             "info": overlay,
             "accuracy": json.loads(props["accuracy"]) if "accuracy" in props else None,
         }

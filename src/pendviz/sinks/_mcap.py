@@ -150,7 +150,7 @@ class McapSink:
             )
             overlay = info.extra.get("asymptotic")
             if topic == "/state" and overlay:
-                names = [f"{c} (asymptotic)" for c in info.state_names]
+                names = [f"{c} ({overlay.get('label', 'asymptotic')})" for c in info.state_names]
                 names += [f"a[{m}]" for m in overlay["modes"]] + [f"beta[{m}]" for m in overlay["modes"]]
                 meta["overlay"] = json.dumps(names)
             self._channels[topic] = foxglove.Channel(

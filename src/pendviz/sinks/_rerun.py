@@ -178,15 +178,12 @@ class RerunSink:
         rec.log("plots/energy/numeric", rr.SeriesLines(names="energy"), static=True)
         overlay = self.info.extra.get("asymptotic")
         if overlay:
+            label = overlay.get("label") or f"asymptotic, order {overlay['order']}"
             self._log_bodies(rr, ghost=True)
             for c in self.info.coordinates:
                 rec.log(
                     f"plots/{c}/asymptotic",
-                    rr.SeriesLines(
-                        names=f"{c} (asymptotic, order {overlay['order']})",
-                        colors=[STYLE.asymptotic_series],
-                        widths=1.5,
-                    ),
+                    rr.SeriesLines(names=f"{c} ({label})", colors=[STYLE.asymptotic_series], widths=1.5),
                     static=True,
                 )
                 rec.log(

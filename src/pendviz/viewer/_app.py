@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..models import Model
-from ..record import default_t_end, record
+from ..record import OverlaySource, default_t_end, record
 from ..scene import build_scene, damper_segments, helix
 from ._nodes import Nodes, build_nodes, pose_bodies, pose_ghosts
 from ._panel import PanelMixin
@@ -42,7 +42,8 @@ def check_port(host: str, port: int) -> None:
 class Viewer(PanelMixin):
     """A running viewer. ``model`` is animated from its default (or ``y0``) state over
     [0, ``t_end``]; with ``replay`` (a Trajectory) the recorded samples are played instead. With
-    ``asymptotic``, the multiple-scales approximation is shown as a translucent ghost (a replay
+    ``asymptotic``, the multiple-scales approximation is shown as a translucent ghost, with
+    ``orbit`` (an overlay source such as :class:`pendviz.periodic.OrbitOverlay`) that orbit (a replay
     shows the overlay it recorded)."""
 
     def __init__(
@@ -56,6 +57,7 @@ class Viewer(PanelMixin):
         replay: Any = None,
         log: Any = None,
         asymptotic: bool = False,
+        orbit: OverlaySource | None = None,
     ) -> None:
         import viser
 
@@ -68,7 +70,10 @@ class Viewer(PanelMixin):
         self.t_end_option = t_end
         self.y0 = y0
         self.replay = replay
-        self.asymptotic = asymptotic
+        self.asymptotic = asymptotic or orbit is not None
+        self.orbit = orbit
+        """An exact periodic orbit shown as the ghost while the parameters are the orbit's."""
+        self._orbit_parameters = dict(model.parameters)
         self.playing = True
         self.speed = 1.0
         self.loop = True
@@ -122,7 +127,7 @@ class Viewer(PanelMixin):
             worker = threading.Thread(
                 target=fill,
                 args=(timeline, lambda: self.generation),
-                kwargs={"dt": 1.0 / FPS, "y0": y_start, "ghost": self.asymptotic},
+                kwargs={"dt": 1.0 / FPS, "y0": y_start, "ghost": self.asymptotic, "overlay": self._orbit_for(model)},
                 name="pendviz-sim",
                 daemon=True,
             )
@@ -134,6 +139,10 @@ class Viewer(PanelMixin):
         self._refresh_gui()
         values = ", ".join(f"{k}={v:g}" for k, v in model.parameters.items())
         self.log(f"run {self.runs}: {model.id} ({'replay' if self.replay is not None else 'simulate'}) {values}")
+
+    def _orbit_for(self, model: Model) -> OverlaySource | None:
+        """The orbit's ghost, while the run has the orbit's parameters (a re-run with others drops it)."""
+        return self.orbit if self.orbit is not None and model.parameters == self._orbit_parameters else None
 
     def rerun(self, values: dict[str, Any], state: dict[str, Any] | None = None) -> None:
         """Re-run with parameter values (validated; :class:`InputError` leaves the run as it is)."""

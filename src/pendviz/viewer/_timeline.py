@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..models import Model
-from ..record import Pump, RecordedOverlay
+from ..record import OverlaySource, Pump, RecordedOverlay
 from ..scene import Frames, SceneSpec
 from ..sinks import OverlayPiece, Piece, RunInfo
 from ..solve import integrate
@@ -146,13 +146,14 @@ def fill(
     method: str = "DOP853",
     ghost: bool = False,
     chunk_size: int = 32,
+    overlay: OverlaySource | None = None,
 ) -> None:
     """Pump the run into ``timeline`` chunk by chunk until done or ``current()`` names another
     run. Chunks are small so that the first frame shows at once. With ``ghost``, the
     multiple-scales approximation from the same state is computed alongside (its frames are the
-    translucent ghost); if the engine refuses the model, ``timeline.ghost_message`` says why."""
-    overlay = None
-    if ghost:
+    translucent ghost); if the engine refuses the model, ``timeline.ghost_message`` says why.
+    ``overlay``: another ghost instead (e.g. an exact periodic orbit)."""
+    if ghost and overlay is None:
         try:
             from ..asymptotics import OverlayStream, asymptotic
 
