@@ -7,11 +7,14 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InputError
+
+if TYPE_CHECKING:
+    from ..models import Model
 
 
 @dataclass
@@ -46,7 +49,7 @@ def poincare_task(
 
 
 def bifurcation(
-    model: Any,
+    model: Model,
     vary: str,
     values: Sequence[float] | np.ndarray,
     *,

@@ -7,12 +7,17 @@ import os
 import sys
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 import typer
 
 from ..errors import InputError, unknown
 from ..files import write_atomic as write_atomic
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from ..models import Model
 
 EXIT_BAD_INPUT = 2
 SET_OPTION = typer.Option(None, "--set", help="Parameter override name=value (repeatable).")
@@ -57,7 +62,7 @@ def parse_assignments(items: list[str] | None, option: str) -> dict[str, Any]:
     return out
 
 
-def initial_state(model: Any, assignments: dict[str, str]) -> Any:
+def initial_state(model: Model, assignments: dict[str, Any]) -> np.ndarray:
     """The model's default initial state with the ``--ic`` assignments applied."""
     import math
 

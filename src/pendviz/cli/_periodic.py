@@ -83,6 +83,8 @@ def periodic_command(
                 check_output(path, (suffix,))
         if not 0 < tolerance < 1:
             fail(f"--tolerance {tolerance!r} is out of range; allowed: 0 < tolerance < 1")
+        if vary not in m.parameters:
+            fail(f"--vary {vary!r} is not a parameter of {m.id}; allowed: {', '.join(m.parameters)}")
         curve = _compute(m, vary, values, resonance, order, multiple, seeds, max_points)
         comparison = _comparison(curve, tolerance)
     _summary(curve, comparison)

@@ -78,6 +78,8 @@ def simulate_command(
       pendviz simulate duffing --t-end 50 --dt 0.01 --method rk4 --out duffing.csv
     """
     with user_errors():
+        if method == "rk4" and dt is None:
+            fail("--method rk4 needs a step: give --dt (e.g. --dt 0.01)")
         m = load_model(model, truncate=truncate, **parse_assignments(set_, "--set"))
         y0 = initial_state(m, parse_assignments(ic, "--ic"))
         check_output(out, OUTPUT_FORMATS)

@@ -3,9 +3,12 @@ default), the reference system of the asymptotic engine (Nayfeh & Mook, *Nonline
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..mechanics import ModelDefinition
+
+if TYPE_CHECKING:
+    from ._model import Model
 
 
 def declare(s: Any) -> None:
@@ -73,7 +76,7 @@ def declare(s: Any) -> None:
     s.harmonic("F", "generalized", F, W, x)
 
 
-def initial_state(model: Any) -> list[float]:
+def initial_state(model: Model) -> list[float]:
     return [1.0, 0.0]
 
 

@@ -11,11 +11,14 @@ frequency √(g/ℓ) with ℓ = L + m g/k (k = 3 m g / L).
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..mechanics import ModelDefinition
+
+if TYPE_CHECKING:
+    from ._model import Model
 
 
 def declare(s: Any) -> None:
@@ -77,7 +80,7 @@ def equilibrium(p: Mapping[str, float], d: Mapping[str, float]) -> list[float]:
     return [p["m"] * p["g"] / p["k"], 0.0]
 
 
-def initial_state(model: Any) -> np.ndarray:
+def initial_state(model: Model) -> np.ndarray:
     """The spring stretched 2 cm beyond its static length, the swing started at 0.01 rad: the
     energy then flows back and forth between stretch and swing."""
     q = model.equilibrium()

@@ -10,11 +10,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..mechanics import HarmonicLine, ModelDefinition
+
+if TYPE_CHECKING:
+    from ._model import Model
 
 DEFAULT_B = 3.0
 """Spring length (m) at the relative equilibrium that the default k was chosen for."""
@@ -118,7 +121,7 @@ def equilibrium(p: Mapping[str, float], d: Mapping[str, float]) -> list[float]:
     return [b, phi0, phi0]
 
 
-def initial_state(model: Any) -> np.ndarray:
+def initial_state(model: Model) -> np.ndarray:
     """The relative equilibrium plus the paper's offsets (0.001 m, 0.1 rad, 0.01 rad), at rest."""
     q0 = model.equilibrium()
     return np.concatenate([q0 + np.array([0.001, 0.1, 0.01]), np.zeros(3)])

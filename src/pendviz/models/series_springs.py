@@ -11,11 +11,14 @@ c1 = c2 = 0). With a junction mass ``m1 > 0`` the system is a regular ODE with s
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..mechanics import Ellipse, ModelDefinition
+
+if TYPE_CHECKING:
+    from ._model import Model
 
 
 def declare(s: Any) -> None:
@@ -82,7 +85,7 @@ def equilibrium(p: Any, d: Any) -> list[float]:
     return [(weight + p["m1"] * p["g"]) / p["k1"], weight / p["k2"], 0.0]
 
 
-def initial_state(model: Any) -> np.ndarray:
+def initial_state(model: Model) -> np.ndarray:
     """Assumed (the paper's text keeps none): the static elongations, bar at 0.1 rad, at rest."""
     q = model.equilibrium()
     q[2] = 0.1

@@ -11,10 +11,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError
 from ..mechanics import ModelDefinition
+
+if TYPE_CHECKING:
+    from ._model import Model
 
 _ERRATA = [
     "eq (1): the coefficient 'e' of sin(φ−γ)γ̈ is s",
@@ -97,7 +100,7 @@ def derived(p: Mapping[str, float]) -> dict[str, float]:
     return {"xi_r": static_elongation(p["alpha"], p["w2"]), "r2": r2}
 
 
-def initial_state(model: Any) -> list[float]:
+def initial_state(model: Model) -> list[float]:
     return [0.04, 0.04, 0.004, 0.0, 0.0, 0.0]
 
 

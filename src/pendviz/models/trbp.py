@@ -14,10 +14,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError
 from ..mechanics import ModelDefinition, PaperOrdering
+
+if TYPE_CHECKING:
+    from ._model import Model
 
 DISPLAY_LENGTHS = (1.0, 0.8, 0.6)
 """Link lengths used for drawing only (the dimensionless equations have no length)."""
@@ -192,7 +195,7 @@ def resolve(given: dict[str, Any], values: dict[str, float]) -> dict[str, float]
     return values
 
 
-def initial_state(model: Any) -> list[float]:
+def initial_state(model: Model) -> list[float]:
     return [1e-4, 2e-4, 0.3, 0.0, 1e-5, 0.0]
 
 

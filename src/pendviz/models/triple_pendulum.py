@@ -3,9 +3,12 @@ torque on the first rod and a force at the free end of the third (seed 001). SI 
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..mechanics import Circle, ModelDefinition
+
+if TYPE_CHECKING:
+    from ._model import Model
 
 _ERRATA = [
     "the generalized forces put the tip force F only in the third equation and nothing in the "
@@ -144,7 +147,7 @@ def _machine(s: Any, m: Any, l: Any, g: Any, a: Any, W: Any, M0: Any, W1: Any, F
     s.damper("c3", c[2], rates[1] - rates[2])
 
 
-def initial_state(model: Any) -> list[float]:
+def initial_state(model: Model) -> list[float]:
     """Assumed (the paper prints none): small angles, at rest."""
     return [0.05, 0.03, 0.02, 0.0, 0.0, 0.0]
 

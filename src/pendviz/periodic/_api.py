@@ -247,7 +247,7 @@ def _amplitudes(tracer: Tracer, points: list[OrbitPoint], samples: int = 64) -> 
         lo, hi = y[: model.n].copy(), y[: model.n].copy()
         h = flow.T / flow.steps
         for s in range(0, flow.steps, chunk):
-            flow._stepper(s * h, y, Q, h, min(chunk, flow.steps - s))
+            flow.stepper(s * h, y, Q, h, min(chunk, flow.steps - s))
             lo, hi = np.minimum(lo, y[: model.n]), np.maximum(hi, y[: model.n])
         out[i] = (hi - lo) / 2
     return {c: out[:, j] for j, c in enumerate(model.coordinates)}
@@ -275,7 +275,7 @@ def _double(
             model, vary, lo, hi, 2, 2 * steps, y_scale, 1.0 / max(10, count), 2.0 / max(10, count), max_points
         )
         flow = tracer.flow(bif.value)
-        found = shoot(Flow(flow.model, flow.T / 2, steps, flow._stepper), bif.state)
+        found = shoot(Flow(flow.model, flow.T / 2, steps, flow.stepper), bif.state)
         if found is None:
             continue
         y_star, M = found

@@ -191,7 +191,7 @@ class Tracer:
 def check_range(model: Model, vary: str, values: np.ndarray) -> tuple[float, float]:
     """(lo, hi) of ``values`` after checking the name and both ends like ``--set``."""
     if vary not in model.parameters:
-        raise InputError(f"--vary {vary!r} is not a parameter of {model.id}; allowed: {', '.join(model.parameters)}")
+        raise InputError(f"vary={vary!r} is not a parameter of {model.id}; allowed: {', '.join(model.parameters)}")
     if values.size < 2 or not np.all(np.isfinite(values)) or values.min() == values.max():
         raise InputError(f"range of {vary}: needs N >= 2 different finite values")
     info = model.parameter_info[vary]

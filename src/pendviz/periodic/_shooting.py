@@ -27,7 +27,7 @@ class Flow:
     model: Model
     T: float
     steps: int
-    _stepper: Callable[[float, np.ndarray, np.ndarray, float, int], bool]
+    stepper: Callable[[float, np.ndarray, np.ndarray, float, int], bool]
 
     @classmethod
     def at(cls, model: Model, multiple: int, steps: int) -> Flow:
@@ -41,7 +41,7 @@ class Flow:
         n = y0.size
         y = np.array(y0, dtype=float)
         Q = np.eye(n) if monodromy else np.zeros((n, 0))
-        ok = self._stepper(0.0, y, Q, self.T / self.steps, self.steps)
+        ok = self.stepper(0.0, y, Q, self.T / self.steps, self.steps)
         if not ok:
             return np.full(n, np.nan), None
         return y, (Q if monodromy else None)
@@ -52,7 +52,7 @@ class Flow:
         flow = self
         while flow.steps < STEP_LIMIT:
             a = flow.map(y0, monodromy=False)[0]
-            finer = Flow(flow.model, flow.T, 2 * flow.steps, flow._stepper)
+            finer = Flow(flow.model, flow.T, 2 * flow.steps, flow.stepper)
             b = finer.map(y0, monodromy=False)[0]
             if not np.all(np.isfinite(b)):
                 return finer

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InputError
+
+if TYPE_CHECKING:
+    from ..solve import Trajectory
 
 
 def _plt() -> Any:
@@ -30,7 +33,7 @@ def _save(fig: Any, path: str | Path) -> Path:
     return path
 
 
-def time_histories(path: str | Path, run: Any, title: str, *, coordinates: list[str] | None = None) -> Path:
+def time_histories(path: str | Path, run: Trajectory, title: str, *, coordinates: list[str] | None = None) -> Path:
     """One panel per coordinate of a :class:`Trajectory`."""
     plt = _plt()
     names = coordinates or list(run.coordinates)
@@ -44,7 +47,7 @@ def time_histories(path: str | Path, run: Any, title: str, *, coordinates: list[
     return _save(fig, path)
 
 
-def compare(path: str | Path, numeric: Any, approx: Any, title: str) -> Path:
+def compare(path: str | Path, numeric: Trajectory, approx: Trajectory, title: str) -> Path:
     """Numerical and asymptotic coordinates on the same axes, with their difference."""
     plt = _plt()
     n = len(numeric.coordinates)
@@ -62,7 +65,7 @@ def compare(path: str | Path, numeric: Any, approx: Any, title: str) -> Path:
     return _save(fig, path)
 
 
-def modulation(path: str | Path, approx: Any, title: str) -> Path:
+def modulation(path: str | Path, approx: Trajectory, title: str) -> Path:
     """Modal amplitudes a_j(t) and phases β_j(t) of an approximate run."""
     plt = _plt()
     names = approx.extra["mode_names"]
@@ -80,7 +83,7 @@ def modulation(path: str | Path, approx: Any, title: str) -> Path:
     return _save(fig, path)
 
 
-def phase_planes(path: str | Path, run: Any, title: str) -> Path:
+def phase_planes(path: str | Path, run: Trajectory, title: str) -> Path:
     plt = _plt()
     n = len(run.coordinates)
     fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.2), squeeze=False)
@@ -93,7 +96,7 @@ def phase_planes(path: str | Path, run: Any, title: str) -> Path:
     return _save(fig, path)
 
 
-def curves_3d(path: str | Path, run: Any, title: str) -> Path:
+def curves_3d(path: str | Path, run: Trajectory, title: str) -> Path:
     """(t, q_i, q_i') curves, one 3D axes per coordinate."""
     plt = _plt()
     n = len(run.coordinates)

@@ -6,16 +6,19 @@ curve underneath and a second panel with the asymptotic amplitude's relative err
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InputError
 
+if TYPE_CHECKING:
+    from ..periodic import PeriodicCurve
+
 
 def periodic_png(
     path: Path,
-    curve: Any,
+    curve: PeriodicCurve,
     coordinate: str,
     *,
     comparison: Any = None,
@@ -29,7 +32,7 @@ def periodic_png(
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
-        raise InputError("--png needs matplotlib; allowed: install pendviz[plots]") from None
+        raise InputError("PNG figures need matplotlib; allowed: install pendviz[plots]") from None
     rows = 2 if comparison is not None else 1
     fig, axes = plt.subplots(rows, 1, figsize=(7.5, 3.4 * rows + 0.4), sharex=True, squeeze=False)
     ax = axes[0, 0]

@@ -6,21 +6,26 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InputError
 
+if TYPE_CHECKING:
+    from ..steady import ResponseCurve
 
-def response_png(path: Path, curve: Any, mode_names: list[str], numerical: Sequence[Any] | None, title: str) -> None:
+
+def response_png(
+    path: Path, curve: ResponseCurve, mode_names: list[str], numerical: Sequence[Any] | None, title: str
+) -> None:
     try:
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
-        raise InputError("--png needs matplotlib; allowed: install pendviz[plots]") from None
+        raise InputError("PNG figures need matplotlib; allowed: install pendviz[plots]") from None
     r = len(curve.amplitude_names)
     fig, axes = plt.subplots(r, 1, figsize=(7, 2.6 * r + 0.6), sharex=True, squeeze=False)
     for j, name in enumerate(curve.amplitude_names):

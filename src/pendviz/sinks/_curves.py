@@ -7,9 +7,13 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ..periodic import PeriodicCurve
+    from ..steady import ResponseCurve
 
 
 def _segments(x: np.ndarray, y: np.ndarray, mask: np.ndarray) -> list[np.ndarray]:
@@ -38,7 +42,9 @@ def _log_branch(rec: Any, path: str, values: np.ndarray, amplitudes: np.ndarray,
             )
 
 
-def write_response_rrd(path: Path, curve: Any, mode_names: list[str], numerical: Any, doc: dict[str, Any]) -> None:
+def write_response_rrd(
+    path: Path, curve: ResponseCurve, mode_names: list[str], numerical: Any, doc: dict[str, Any]
+) -> None:
     import rerun as rr
     import rerun.blueprint as rrb
 
@@ -76,7 +82,7 @@ def write_response_rrd(path: Path, curve: Any, mode_names: list[str], numerical:
     rec.disconnect()
 
 
-def write_periodic_rrd(path: Path, curve: Any, coordinate: str, doc: dict[str, Any]) -> None:
+def write_periodic_rrd(path: Path, curve: PeriodicCurve, coordinate: str, doc: dict[str, Any]) -> None:
     """Periodic orbits' amplitudes of ``coordinate`` against the varied parameter in one 2D view:
     ``periodic/branch<i>/stable|unstable`` line strips and ``periodic/bifurcations`` labelled
     points; the document as the ``pendviz`` property."""

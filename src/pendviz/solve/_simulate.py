@@ -103,7 +103,7 @@ def integrate(
     if dt is not None:
         dt = _positive("dt", dt)
     if method == "rk4" and dt is None:
-        raise InputError("method 'rk4' needs a step: give dt (e.g. --dt 0.01)")
+        raise InputError("method 'rk4' needs a step: give dt (e.g. dt=0.01)")
     rtol, atol = _positive("rtol", rtol), _positive("atol", atol)
     y = model.default_initial_state() if y0 is None else check_finite_state(model, y0)
     y = model.project_state(t0, y)

@@ -74,7 +74,7 @@ def _dask(
     try:
         from distributed import Client
     except ImportError:
-        raise InputError("--scheduler needs dask.distributed; allowed: install pendviz[cluster]") from None
+        raise InputError("a Dask scheduler needs dask.distributed; allowed: install pendviz[cluster]") from None
     try:
         client = Client(scheduler, timeout="3s", set_as_default=False)
     except (OSError, TimeoutError) as e:

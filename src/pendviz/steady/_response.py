@@ -12,7 +12,6 @@ slow flow stay those of the analysed parameter set (the usual multiple-scales pr
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 
@@ -172,7 +171,7 @@ def _on_any(X: np.ndarray, paths: list[tuple[Path, str]], radius: float) -> bool
     return False
 
 
-def backbone(result: Any, mode: str, amplitudes: Sequence[float]) -> np.ndarray:
+def backbone(result: Asymptotic, mode: str, amplitudes: Sequence[float]) -> np.ndarray:
     """Backbone curve of one mode: the frequency ω_j + β_j'(a) of its free, undamped single-mode
     oscillation at each amplitude a (modal, unit dominant coordinate), from the slow flow with
     every small parameter and every other amplitude zero."""

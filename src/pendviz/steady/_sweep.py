@@ -14,9 +14,12 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ..models import Model
 
 SAMPLES_PER_PERIOD = 64
 
@@ -90,7 +93,7 @@ def sweep_task(
     return out
 
 
-def measured_frequency(model: Any, vary: str) -> str:
+def measured_frequency(model: Model, vary: str) -> str:
     """The excitation frequency a sweep of ``vary`` measures at: the one ``vary`` moves (itself, or
     e.g. trbp's P3 for σ3), else the first active excitation."""
     from ..asymptotics import excitation_frequencies, frequency_slopes
@@ -107,7 +110,7 @@ def measured_frequency(model: Any, vary: str) -> str:
 
 
 def numerical_sweeps(
-    model: Any,
+    model: Model,
     vary: str,
     values: Sequence[float] | np.ndarray,
     *,

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from ..asymptotics import CompiledSeries, phase_rates
+from ..asymptotics import Asymptotic, CompiledSeries, phase_rates
 from ..errors import InputError
 
 
@@ -39,7 +39,7 @@ class _CartesianFixedPoints:
 class SlowFlowSystem(_CartesianFixedPoints):
     """The Cartesian slow flow as numeric F(x, λ), its Jacobian and ∂F/∂λ for a varied parameter."""
 
-    def __init__(self, result: Any, vary: str):
+    def __init__(self, result: Asymptotic, vary: str):
         import sympy as sp
 
         cart = result.cartesian()
@@ -117,7 +117,7 @@ class RederivedFlow(_CartesianFixedPoints):
 
     POINTS = 17
 
-    def __init__(self, result: Any, vary: str, lo: float, hi: float):
+    def __init__(self, result: Asymptotic, vary: str, lo: float, hi: float):
         from numpy.polynomial import chebyshev as C
 
         from ..asymptotics import asymptotic
@@ -204,7 +204,7 @@ class RederivedFlow(_CartesianFixedPoints):
         return (self.F(x, lam + h) - self.F(x, lam - h)) / (2 * h)
 
 
-def _system(result: Any, vary: str, lo: float, hi: float) -> Any:
+def _system(result: Asymptotic, vary: str, lo: float, hi: float) -> SlowFlowSystem:
     model = result.model
     if vary in model.parameters and model.parameter_info[vary].role not in ("frequency", "damping", "forcing", "pivot"):
         return RederivedFlow(result, vary, lo, hi)
