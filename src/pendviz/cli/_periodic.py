@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import typer
@@ -46,6 +46,8 @@ def periodic_command(
     tolerance: float = typer.Option(
         0.05, "--tolerance", help="Relative amplitude error of the asymptotic curve accepted."
     ),
+    workers: int = typer.Option(1, "--workers", help="Local processes tracing the seeds' branches (0: all cores)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="Trace on this Dask scheduler (tcp://HOST:PORT)."),
     max_points: int = typer.Option(
         20000, "--max-points", help="Orbits per branch at most (a longer branch is cut, with a warning)."
     ),
@@ -85,7 +87,10 @@ def periodic_command(
             fail(f"--tolerance {tolerance!r} is out of range; allowed: 0 < tolerance < 1")
         if vary not in m.parameters:
             fail(f"--vary {vary!r} is not a parameter of {m.id}; allowed: {', '.join(m.parameters)}")
-        curve = _compute(m, vary, values, resonance, order, multiple, seeds, max_points)
+        if workers < 0:
+            fail(f"--workers {workers} is out of range; allowed: 0 (all cores) or more")
+        parallel = {"workers": workers or None, "scheduler": scheduler}
+        curve = _compute(m, vary, values, resonance, order, multiple, seeds, max_points, parallel)
         comparison = _comparison(curve, tolerance)
     _summary(curve, comparison)
     _write(outputs, m, curve, comparison)
@@ -100,6 +105,7 @@ def _compute(
     multiple: int,
     seeds: str,
     max_points: int,
+    parallel: dict[str, Any],
 ) -> PeriodicCurve:
     from rich.progress import Progress, SpinnerColumn, TextColumn
 
@@ -117,6 +123,7 @@ def _compute(
             order=order,
             max_points=max_points,
             progress=lambda text: progress.update(task, description=text),
+            **parallel,
         )
     for w in curve.warnings:
         typer.echo(f"warning: {w}", err=True)

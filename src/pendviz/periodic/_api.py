@@ -16,6 +16,7 @@ from ..models import Model
 from ..solve import simulate
 from ._branch import OrbitPoint, Tracer, check_range
 from ._detect import Bifurcation, detect
+from ._parallel import trace_groups
 from ._shooting import Flow, initial_steps
 from ._shooting import newton as shoot
 
@@ -99,6 +100,8 @@ def periodic(
     transient: float = 300.0,
     max_points: int = MAX_POINTS,
     double: bool = True,
+    workers: int | None = 1,
+    scheduler: str | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> PeriodicCurve:
     """Periodic orbits of period ``multiple`` × the forcing period for ``vary`` over [min, max]
@@ -109,7 +112,9 @@ def periodic(
     predicted by the multiple-scales curve with ``resonances`` and ``order``: every branch, its
     unstable parts too, each amplitude tried at :data:`PHASES` phases) or ``"auto"`` (both). Each
     seed not on a branch already found is continued both ways; with ``double``, the doubled
-    branch leaves each period doubling.
+    branch leaves each period doubling. ``workers`` > 1 (``None``: all cores) or a Dask
+    ``scheduler`` trace the seeds' branches in parallel (built-in models; the same branches as
+    one by one).
     """
     vals = np.asarray(values, dtype=float)
     lo, hi = check_range(model, vary, vals)
@@ -135,7 +140,14 @@ def periodic(
     tracer = Tracer(
         model, vary, lo, hi, multiple, steps, y_scale, 1.0 / max(10, len(vals)), 2.0 / max(10, len(vals)), max_points
     )
-    _trace_seeds(tracer, guesses, curve, multiple, "simulation", progress)
+    if workers == 1 and scheduler is None:
+        _trace_seeds(tracer, guesses, curve, multiple, "simulation", progress)
+    else:
+        for origin, seed, points in trace_groups(
+            tracer, guesses, workers=workers, scheduler=scheduler, progress=progress
+        ):
+            if not _on_curve(seed, curve, tracer):
+                _keep(curve, tracer, points, f"from {origin}", multiple)
     if double:
         _double(curve, model, vary, lo, hi, steps, y_scale, len(vals), max_points, progress)
     curve.warnings += tracer.warnings
@@ -163,11 +175,17 @@ def _trace_seeds(
         if _on_curve(seed, curve, tracer):
             continue
         points = tracer.both_ways(seed)
-        index = len(curve.branches)
-        curve.branches.append(PeriodicBranch(f"from {origin}", multiple, points, _amplitudes(tracer, points)))
-        curve.bifurcations += detect(points, index, tracer.weights)
+        index = _keep(curve, tracer, points, f"from {origin}", multiple)
         if progress:
             progress(f"branch {index + 1}: {len(points)} orbits from {origin}")
+
+
+def _keep(curve: PeriodicCurve, tracer: Tracer, points: list[OrbitPoint], kind: str, multiple: int) -> int:
+    """Add a traced branch with its amplitudes and bifurcations; returns its index."""
+    index = len(curve.branches)
+    curve.branches.append(PeriodicBranch(kind, multiple, points, _amplitudes(tracer, points)))
+    curve.bifurcations += detect(points, index, tracer.weights)
+    return index
 
 
 def _on_curve(p: OrbitPoint, curve: PeriodicCurve, tracer: Tracer) -> bool:
