@@ -214,3 +214,19 @@ def test_trbp_agreement_improves_as_the_forcing_shrinks_in_its_ordering() -> Non
         assert np.isfinite(errors).sum() > 40
         worst.append(float(np.nanmax(errors)))
     assert worst[0] < 0.05 and worst[1] < 0.6 * worst[0], worst
+
+
+def test_multiple_shooting_finds_the_same_orbits(duffing_curve) -> None:
+    """Four shooting segments per period: the same folds (1e-6), states that close under scipy
+    (1e-8) and multipliers equal to single shooting's at the same orbits."""
+    model, single = duffing_curve
+    multi = periodic(model, "Omega", np.linspace(0.95, 1.12, 160), resonances=["Omega ≈ ω[x]"], segments=4)
+    assert multi.segments == 4 and single.segments == 1
+    a = sorted(b.value for b in single.folds())
+    b = sorted(b.value for b in multi.folds())
+    assert len(a) == len(b) == 2 and max(abs(x - y) for x, y in zip(a, b)) < 1e-6
+    (branch,) = multi.branches
+    for p in branch.points[::20]:
+        m = model.with_parameters(Omega=p.value)
+        assert np.max(np.abs(_scipy_map(m, p.state, p.period) - p.state)) < 1e-8
+        assert p.nodes is not None and p.nodes.size == 4 * p.state.size

@@ -46,6 +46,9 @@ def periodic_command(
     tolerance: float = typer.Option(
         0.05, "--tolerance", help="Relative amplitude error of the asymptotic curve accepted."
     ),
+    segments: int = typer.Option(
+        0, "--segments", help="Shooting segments per period: 1 single shooting, 2/4/8 multiple; 0 chooses."
+    ),
     workers: int = typer.Option(1, "--workers", help="Local processes tracing the seeds' branches (0: all cores)."),
     scheduler: str = typer.Option(None, "--scheduler", help="Trace on this Dask scheduler (tcp://HOST:PORT)."),
     max_points: int = typer.Option(
@@ -89,7 +92,9 @@ def periodic_command(
             fail(f"--vary {vary!r} is not a parameter of {m.id}; allowed: {', '.join(m.parameters)}")
         if workers < 0:
             fail(f"--workers {workers} is out of range; allowed: 0 (all cores) or more")
-        parallel = {"workers": workers or None, "scheduler": scheduler}
+        if segments not in (0, 1, 2, 4, 8):
+            fail(f"--segments {segments} is not allowed; allowed: 0 (automatic), 1, 2, 4, 8")
+        parallel = {"workers": workers or None, "scheduler": scheduler, "segments": segments or None}
         curve = _compute(m, vary, values, resonance, order, multiple, seeds, max_points, parallel)
         comparison = _comparison(curve, tolerance)
     _summary(curve, comparison)

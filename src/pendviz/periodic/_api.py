@@ -68,6 +68,8 @@ class PeriodicCurve:
     branches: list[PeriodicBranch] = field(default_factory=list)
     bifurcations: list[Bifurcation] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
+    segments: int = 1
+    """Shooting segments per period (1: single shooting)."""
     steps: int = 0
     """DOP853 steps per forcing period of the shooting (refined until y(T) changes < 1e-11)."""
     reference: tuple[Any, Any] | None = None
@@ -82,6 +84,7 @@ class PeriodicCurve:
             "model": self.model_id,
             "vary": self.vary,
             "steps_per_period": self.steps,
+            "segments": self.segments,
             "branches": [b.to_dict() for b in self.branches],
             "bifurcations": [b.to_dict() for b in self.bifurcations],
             "warnings": list(self.warnings),
@@ -100,6 +103,7 @@ def periodic(
     transient: float = 300.0,
     max_points: int = MAX_POINTS,
     double: bool = True,
+    segments: int | None = None,
     workers: int | None = 1,
     scheduler: str | None = None,
     progress: Callable[[str], None] | None = None,
@@ -114,8 +118,12 @@ def periodic(
     seed not on a branch already found is continued both ways; with ``double``, the doubled
     branch leaves each period doubling. ``workers`` > 1 (``None``: all cores) or a Dask
     ``scheduler`` trace the seeds' branches in parallel (built-in models; the same branches as
-    one by one).
+    one by one). ``segments``: shooting segments per period (1: single shooting; None: single
+    unless the first orbit's largest multiplier exceeds 1e3 or the period holds more than 50
+    periods of the fastest mode, then multiple shooting with 4 or 8 segments).
     """
+    if segments is not None and segments not in (1, 2, 4, 8):
+        raise InputError(f"segments={segments!r} is not allowed; allowed: 1, 2, 4, 8 or None (automatic)")
     vals = np.asarray(values, dtype=float)
     lo, hi = check_range(model, vary, vals)
     if seeds not in ("auto", "simulation", "asymptotic"):
@@ -137,9 +145,10 @@ def periodic(
     steps = Flow.at(model.with_parameters(**{vary: guesses[0][1]}), multiple, steps).refined(guesses[0][0]).steps
     curve.steps = steps
     y_scale = max(1e-6, max(float(np.max(np.abs(g[0]))) for g in guesses))
-    tracer = Tracer(
-        model, vary, lo, hi, multiple, steps, y_scale, 1.0 / max(10, len(vals)), 2.0 / max(10, len(vals)), max_points
-    )
+    step = 1.0 / max(10, len(vals))
+    tracer = Tracer(model, vary, lo, hi, multiple, steps, y_scale, step, 2 * step, max_points)
+    tracer.segments = _segments(tracer, guesses, segments)
+    curve.segments = tracer.segments
     if workers == 1 and scheduler is None:
         _trace_seeds(tracer, guesses, curve, multiple, "simulation", progress)
     else:
@@ -180,6 +189,20 @@ def _trace_seeds(
             progress(f"branch {index + 1}: {len(points)} orbits from {origin}")
 
 
+def _segments(tracer: Tracer, guesses: list[tuple[np.ndarray, float, str, int]], asked: int | None) -> int:
+    """The shooting segments: as asked, else 1 unless the first orbit found is strongly unstable
+    (largest multiplier > 1e3: 4 segments, > 1e8: 8) or long (> 50 periods of the fastest mode: 4)."""
+    if asked is not None:
+        return asked
+    w = tracer.model.natural_frequencies()
+    long = bool(w.size) and tracer.flow(tracer.lo).T * float(np.max(np.abs(w))) / (2 * np.pi) > 50
+    for y0, value, _, _ in guesses:
+        if tracer.lo <= value <= tracer.hi and (seed := tracer.start(y0, value)) is not None:
+            largest = float(np.max(np.abs(seed.multipliers)))
+            return 8 if largest > 1e8 else 4 if largest > 1e3 or long else 1
+    return 4 if long else 1
+
+
 def _keep(curve: PeriodicCurve, tracer: Tracer, points: list[OrbitPoint], kind: str, multiple: int) -> int:
     """Add a traced branch with its amplitudes and bifurcations; returns its index."""
     index = len(curve.branches)
@@ -191,11 +214,11 @@ def _keep(curve: PeriodicCurve, tracer: Tracer, points: list[OrbitPoint], kind: 
 def _on_curve(p: OrbitPoint, curve: PeriodicCurve, tracer: Tracer) -> bool:
     """Whether orbit ``p`` lies on a branch already found (within two steps, scaled)."""
     w = tracer.weights
-    Z = np.concatenate([p.state, [p.value]]) * w
+    Z = p.unknowns * w
     for b in curve.branches:
         if b.multiple != tracer.multiple:
             continue
-        pts = np.array([np.concatenate([q.state, [q.value]]) for q in b.points]) * w
+        pts = np.array([q.unknowns for q in b.points]) * w
         if np.min(np.linalg.norm(pts - Z, axis=1)) < 2 * tracer.max_step:
             return True
     return False
@@ -290,7 +313,17 @@ def _double(
         if parent.multiple != 1:
             continue
         tracer = Tracer(
-            model, vary, lo, hi, 2, 2 * steps, y_scale, 1.0 / max(10, count), 2.0 / max(10, count), max_points
+            model,
+            vary,
+            lo,
+            hi,
+            2,
+            2 * steps,
+            y_scale,
+            1.0 / max(10, count),
+            2.0 / max(10, count),
+            max_points,
+            curve.segments,
         )
         flow = tracer.flow(bif.value)
         found = shoot(Flow(flow.model, flow.T / 2, steps, flow.stepper), bif.state)
@@ -301,10 +334,12 @@ def _double(
         v = np.real(vecs[:, int(np.argmin(np.abs(mu + 1)))])
         v /= np.linalg.norm(v)
         for eps in (1e-2, 3e-3):
-            w = tracer.weights
-            Z0 = np.concatenate([y_star + eps * y_scale * v, [bif.value]]) * w
-            direction = np.concatenate([v * w[:-1], [0.0]])
-            out = tracer.correct(Z0, direction / np.linalg.norm(direction))
+            Z0 = tracer.scaled(y_star + eps * y_scale * v, bif.value)
+            Z_star = tracer.scaled(y_star, bif.value)
+            if Z0 is None or Z_star is None:
+                continue
+            direction = (Z0 - Z_star) / np.linalg.norm(Z0 - Z_star)
+            out = tracer.correct(Z0, direction)
             if out is None:
                 continue
             Z, J, Mm, _ = out

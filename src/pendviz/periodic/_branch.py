@@ -24,6 +24,13 @@ class OrbitPoint:
     period: float
     multipliers: np.ndarray
     tangent: np.ndarray
+    nodes: np.ndarray | None = None
+    """With multiple shooting, the state at the start of every segment (state first), flattened."""
+
+    @property
+    def unknowns(self) -> np.ndarray:
+        """(nodes, λ): the point in the continuation's unknowns, unscaled."""
+        return np.concatenate([self.state if self.nodes is None else self.nodes, [self.value]])
 
     @property
     def stable(self) -> bool:
@@ -46,13 +53,27 @@ class Tracer:
     step: float
     max_step: float
     max_points: int
+    segments: int = 1
+    """Shooting segments per period: 1 is single shooting; more split the period into that many
+    arcs whose ends must join (multiple shooting: better conditioned for long or unstable orbits)."""
     warnings: list[str] = field(default_factory=list)
     _flows: dict[float, Flow] = field(default_factory=dict)
 
     @property
     def weights(self) -> np.ndarray:
-        n = self.model.state_size
+        n = self.model.state_size * self.segments
         return np.concatenate([np.full(n, 1.0 / self.y_scale), [1.0 / (self.hi - self.lo)]])
+
+    def scaled(self, y0: np.ndarray, value: float) -> np.ndarray | None:
+        """The scaled unknowns of a guess: the segments' starts integrated from y₀ at ``value``."""
+        flow = self.flow(value)
+        nodes = [np.asarray(y0, dtype=float)]
+        for i in range(self.segments - 1):
+            end, _ = flow.segment(nodes[-1], i, self.segments, monodromy=False)
+            if not np.all(np.isfinite(end)):
+                return None
+            nodes.append(end)
+        return np.concatenate([*nodes, [value]]) * self.weights
 
     def flow(self, value: float) -> Flow:
         if value not in self._flows:
@@ -63,28 +84,48 @@ class Tracer:
         return self._flows[value]
 
     def residual(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-        """(G = y(T) − y₀, ∂G/∂(y₀, λ) (n × n+1), monodromy) at X = (y₀, λ), or None."""
-        n = X.size - 1
-        y, lam = X[:n], float(X[n])
+        """(G, ∂G/∂X, monodromy) at X = (y₀ … y_{m−1}, λ) with G_i = y(t_{i+1}; y_i) − y_{i+1}
+        (y_m = y₀; single shooting: G = y(T) − y₀, ∂G/∂X = [M − I, ∂G/∂λ]), or None."""
+        m, n = self.segments, self.model.state_size
+        nodes, lam = X[:-1].reshape(m, n), float(X[-1])
         width = self.hi - self.lo
         if not self.lo - width <= lam <= self.hi + width:
             return None  # the corrector left the range far behind: a failed step
         try:
-            yT, M = self.flow(lam).map(y)
+            ends, blocks = self._arcs(lam, nodes, monodromy=True)
+            h = 1e-7 * max(1.0, abs(lam))
+            try:
+                shifted, _ = self._arcs(lam + h, nodes, monodromy=False)
+            except InputError:  # the parameter's bound: difference backwards
+                h = -h
+                shifted, _ = self._arcs(lam + h, nodes, monodromy=False)
         except InputError:  # a value the parameter does not allow
             return None
-        if M is None or not np.all(np.isfinite(yT)):
+        if ends is None or shifted is None:
             return None
-        h = 1e-7 * max(1.0, abs(lam))
-        try:
-            yh, _ = self.flow(lam + h).map(y, monodromy=False)
-        except InputError:
-            h = -h
-            yh, _ = self.flow(lam + h).map(y, monodromy=False)
-        if not np.all(np.isfinite(yh)):
-            return None
-        J = np.column_stack([M - np.eye(n), (yh - yT) / h])
-        return yT - y, J, M
+        G = (ends - np.roll(nodes, -1, axis=0)).ravel()
+        J = np.zeros((m * n, m * n + 1))
+        M = np.eye(n)
+        for i, block in enumerate(blocks):
+            J[i * n : (i + 1) * n, i * n : (i + 1) * n] += block
+            j = (i + 1) % m
+            J[i * n : (i + 1) * n, j * n : (j + 1) * n] -= np.eye(n)
+            M = block @ M
+        J[:, -1] = (shifted - ends).ravel() / h
+        return G, J, M
+
+    def _arcs(self, lam: float, nodes: np.ndarray, *, monodromy: bool) -> tuple[np.ndarray | None, list[np.ndarray]]:
+        """The end of every segment from its start (and its monodromy block), at ``lam``."""
+        flow = self.flow(lam)
+        ends, blocks = [], []
+        for i, y in enumerate(nodes):
+            end, block = flow.segment(y, i, self.segments, monodromy=monodromy)
+            if not np.all(np.isfinite(end)) or (monodromy and block is None):
+                return None, []
+            ends.append(end)
+            if block is not None:
+                blocks.append(block)
+        return np.array(ends), blocks
 
     def tangent(self, J: np.ndarray, previous: np.ndarray) -> np.ndarray:
         """The unit null vector of J in scaled coordinates, oriented like ``previous``."""
@@ -105,7 +146,7 @@ class Tracer:
             if out is None:
                 return None
             g, J, M = out
-            y = Z[:-1] / w[:-1]
+            y = Z[:-1] / w[:-1]  # every segment's start
             if np.max(np.abs(g)) <= 1e-10 * (1.0 + np.max(np.abs(y))) and k > 1:
                 return Z, J, M, k
             A = np.vstack([J / w, direction])
@@ -122,12 +163,16 @@ class Tracer:
         w = self.weights
         X = Z / w
         lam = float(X[-1])
-        return OrbitPoint(lam, X[:-1].copy(), self.flow(lam).T, np.linalg.eigvals(M), self.tangent(J, previous))
+        n = self.model.state_size
+        nodes = X[:-1].copy() if self.segments > 1 else None
+        point = OrbitPoint(lam, X[:n].copy(), self.flow(lam).T, np.linalg.eigvals(M), self.tangent(J, previous), nodes)
+        return point
 
     def start(self, y0: np.ndarray, value: float) -> OrbitPoint | None:
         """The orbit through the corrected guess (y₀, value), with λ held fixed."""
-        w = self.weights
-        Z0 = np.concatenate([y0, [value]]) * w
+        Z0 = self.scaled(y0, value)
+        if Z0 is None:
+            return None
         e = np.zeros(Z0.size)
         e[-1] = 1.0
         out = self.correct(Z0, e)
@@ -145,7 +190,7 @@ class Tracer:
         h = self.step
         while len(points) < self.max_points:
             last = points[-1]
-            Z_last = np.concatenate([last.state, [last.value]]) * w
+            Z_last = last.unknowns * w
             out = self.correct(Z_last + h * t, t)
             if out is None:
                 if h <= self.step * 1e-3:

@@ -31,8 +31,8 @@ class Bifurcation:
 def _hermite_turn(a: OrbitPoint, b: OrbitPoint, scale: np.ndarray) -> float:
     """Where λ turns between a and b: the stationary point of the cubic Hermite λ(σ), σ ∈ [0, 1],
     through both points with the tangents' λ components (in scaled arclength)."""
-    Za = np.concatenate([a.state, [a.value]]) * scale
-    Zb = np.concatenate([b.state, [b.value]]) * scale
+    Za = a.unknowns * scale
+    Zb = b.unknowns * scale
     s = float(np.linalg.norm(Zb - Za))
     p0, p1 = a.value, b.value
     m0, m1 = s * a.tangent[-1] / scale[-1], s * b.tangent[-1] / scale[-1]
@@ -87,8 +87,8 @@ def detect(points: list[OrbitPoint], branch: int, scale: np.ndarray) -> list[Bif
 
 
 def _hermite_value(a: OrbitPoint, b: OrbitPoint, scale: np.ndarray, sigma: float) -> float:
-    Za = np.concatenate([a.state, [a.value]]) * scale
-    Zb = np.concatenate([b.state, [b.value]]) * scale
+    Za = a.unknowns * scale
+    Zb = b.unknowns * scale
     s = float(np.linalg.norm(Zb - Za))
     p0, p1 = a.value, b.value
     m0, m1 = s * a.tangent[-1] / scale[-1], s * b.tangent[-1] / scale[-1]

@@ -35,11 +35,20 @@ def _trace_task(spec: dict[str, Any], guesses: list[tuple[list[float], float]]) 
         return {
             "seed": index,
             "points": [
-                (p.value, p.state.tolist(), p.period, p.multipliers.tolist(), p.tangent.tolist()) for p in points
+                (p.value, p.state.tolist(), p.period, p.multipliers.tolist(), p.tangent.tolist(), _nodes(p))
+                for p in points
             ],
             "warnings": list(tracer.warnings),
         }
     return None
+
+
+def _nodes(p: OrbitPoint) -> list[float] | None:
+    return None if p.nodes is None else p.nodes.tolist()
+
+
+def _array(nodes: list[float] | None) -> np.ndarray | None:
+    return None if nodes is None else np.array(nodes)
 
 
 def trace_groups(
@@ -70,6 +79,7 @@ def trace_groups(
             "step": tracer.step,
             "max_step": tracer.max_step,
             "max_points": tracer.max_points,
+            "segments": tracer.segments,
         },
     }
     groups: dict[int, tuple[str, list[tuple[list[float], float]]]] = {}
@@ -98,8 +108,8 @@ def trace_groups(
             continue
         tracer.warnings += [w for w in result["warnings"] if w not in tracer.warnings]
         points = [
-            OrbitPoint(value, np.array(state), period, np.array(mult, dtype=complex), np.array(tangent))
-            for value, state, period, mult, tangent in result["points"]
+            OrbitPoint(value, np.array(state), period, np.array(mult, dtype=complex), np.array(tangent), _array(nodes))
+            for value, state, period, mult, tangent, nodes in result["points"]
         ]
         out.append((groups[g][0], points[result["seed"]], points))
     return out

@@ -46,6 +46,22 @@ class Flow:
             return np.full(n, np.nan), None
         return y, (Q if monodromy else None)
 
+    def segment(
+        self, y0: np.ndarray, index: int, segments: int, *, monodromy: bool = True
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """(state, monodromy block) at the end of segment ``index`` of ``segments`` (equal arcs of
+        the period; ``steps`` divisible by ``segments``) from ``y0`` at its start."""
+        if segments == 1:
+            return self.map(y0, monodromy=monodromy)
+        n = y0.size
+        y = np.array(y0, dtype=float)
+        Q = np.eye(n) if monodromy else np.zeros((n, 0))
+        count = self.steps // segments
+        h = self.T / self.steps
+        if not self.stepper(index * count * h, y, Q, h, count):
+            return np.full(n, np.nan), None
+        return y, (Q if monodromy else None)
+
     def refined(self, y0: np.ndarray, tol: float = 1e-11) -> Flow:
         """This flow with its steps doubled until y(T) changes by less than ``tol`` (relative)
         when they double again."""
