@@ -230,3 +230,21 @@ def test_multiple_shooting_finds_the_same_orbits(duffing_curve) -> None:
         m = model.with_parameters(Omega=p.value)
         assert np.max(np.abs(_scipy_map(m, p.state, p.period) - p.state)) < 1e-8
         assert p.nodes is not None and p.nodes.size == 4 * p.state.size
+
+
+def test_a_massless_junction_shoots_with_a_difference_monodromy() -> None:
+    """series-springs has no kernel Jacobian (its junction is solved in the right-hand side): the
+    monodromy comes from differences of the adaptive integrator, and the orbits close under scipy."""
+    model = pendviz.load_model("series-springs", Fr=0, M0=0, a=0, b=0)
+    curve = periodic(model, "Wt", np.linspace(10.0, 12.5, 20), seeds="simulation")
+    (branch,) = curve.branches
+    for p in branch.points[::6]:
+        m = model.with_parameters(Wt=p.value)
+        assert np.max(np.abs(_scipy_map(m, p.state, p.period) - p.state)) < 1e-7
+
+
+def test_varying_one_of_several_excitation_frequencies_is_refused() -> None:
+    """series-springs' defaults drive it at Wr, Wt, WM and the pivot's omega: varying Wt alone
+    leaves no common period along the range."""
+    with pytest.raises(pendviz.InputError, match="no common\\s+period along the range"):
+        periodic(pendviz.load_model("series-springs"), "Wt", np.linspace(10.0, 12.0, 20))

@@ -134,6 +134,7 @@ def periodic(
         raise InputError(f"max_points={max_points!r} is out of range; allowed: an integer >= 10")
     start = model.with_parameters(**{vary: lo})
     Flow.at(start, multiple, 2)  # refuses an unforced or incommensurate model before any work
+    _check_period_along(model, vary, lo, hi)
     steps = initial_steps(start, multiple)
     curve = PeriodicCurve(model.id, vary)
     guesses = _simulated_guesses(model, vary, (lo, hi), multiple, transient) if seeds != "asymptotic" else []
@@ -160,6 +161,11 @@ def periodic(
     if double:
         _double(curve, model, vary, lo, hi, steps, y_scale, len(vals), max_points, progress)
     curve.warnings += tracer.warnings
+    if not curve.branches:
+        curve.warnings.append(
+            f"no seed converged to a periodic orbit in {vary} = [{lo:g}, {hi:g}] (the motion may not settle on one: "
+            "quasi-periodic or chaotic); nothing to continue"
+        )
     return curve
 
 
@@ -187,6 +193,21 @@ def _trace_seeds(
         index = _keep(curve, tracer, points, f"from {origin}", multiple)
         if progress:
             progress(f"branch {index + 1}: {len(points)} orbits from {origin}")
+
+
+def _check_period_along(model: Model, vary: str, lo: float, hi: float) -> None:
+    """Refuse a parameter whose change breaks the excitations' common period (one excitation
+    frequency varied against others held fixed: quasi-periodic forcing between rational ratios)."""
+    from ._period import base_frequency
+
+    h = 1e-7 * max(1.0, abs(lo), hi - lo)
+    try:
+        base_frequency(model.with_parameters(**{vary: lo + h}))
+    except InputError:
+        raise InputError(
+            f"varying {vary} changes the ratios of {model.id}'s excitation frequencies: the forcing has no common "
+            f"period along the range; allowed: switch the other excitations off (amplitude 0) or vary another parameter"
+        ) from None
 
 
 def _segments(tracer: Tracer, guesses: list[tuple[np.ndarray, float, str, int]], asked: int | None) -> int:

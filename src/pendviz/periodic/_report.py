@@ -50,7 +50,7 @@ class Comparison:
             (float(a), float(e))
             for b, err in zip(self.exact.branches, self.errors)
             for a, e in zip(b.amplitudes[self.coordinate], err)
-            if b.multiple == 1 and np.isfinite(e)
+            if b.kind != "period-doubled" and np.isfinite(e)
         )
         last = None
         for a, e in pairs:
@@ -62,10 +62,10 @@ class Comparison:
     @property
     def outside(self) -> list[tuple[float, float]]:
         """The intervals of the varied parameter where some exact orbit's asymptotic amplitude
-        misses by more than the tolerance (period-1 branches)."""
+        misses by more than the tolerance (branches of the asked period, not doubled ones)."""
         runs: list[tuple[float, float]] = []
         for b, err in zip(self.exact.branches, self.errors):
-            if b.multiple != 1:
+            if b.kind == "period-doubled":
                 continue
             bad = np.isfinite(err) & (err > self.tolerance)
             k = 0
@@ -125,12 +125,20 @@ def compare(
     tolerance: float = TOLERANCE,
     coordinate: str | None = None,
 ) -> Comparison:
-    """The comparison on ``coordinate`` (default: the one with the largest exact excursion): its
+    """The comparison on ``coordinate`` (default: that of the mode with the largest asymptotic
+    amplitude): its
     mode's asymptotic amplitude, scaled by the mode shape's component in that coordinate, against
     the exact orbits' half peak-to-peak excursion."""
-    coordinates = list(exact.branches[0].amplitudes) if exact.branches else []
-    if coordinate is None:
-        coordinate = max(coordinates, key=lambda c: max(float(np.max(b.amplitudes[c])) for b in exact.branches))
+    if coordinate is None:  # the coordinate of the mode the asymptotic curve excites most
+        j = int(
+            np.argmax(
+                [
+                    max((float(np.max(b.amplitudes[a])) for b in asymptotic.branches), default=0.0)
+                    for a in asymptotic.amplitude_names
+                ]
+            )
+        )
+        coordinate = result.model.coordinates[int(np.argmax(np.abs(result.modes[:, j])))]
     i = result.model.coordinates.index(coordinate)
     j = int(np.argmax(np.abs(result.modes[i, :])))
     name = asymptotic.amplitude_names[j]

@@ -10,9 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError
 from ..models import Model
-from ..solve import variational_stepper
+from ..solve import simulate, variational_stepper
 from ._period import forcing_period
 
 STEP_LIMIT = 1 << 16
@@ -31,9 +30,9 @@ class Flow:
 
     @classmethod
     def at(cls, model: Model, multiple: int, steps: int) -> Flow:
-        stepper = variational_stepper(model, "dop853")
-        if stepper is None:
-            raise InputError("periodic orbits need numba (the compiled variational equations); pip install numba")
+        """The flow of ``model``: the compiled variational equations, or (no kernel Jacobian, as
+        for a massless junction, or no numba) finite differences of the adaptive integrator."""
+        stepper = variational_stepper(model, "dop853") or _difference_stepper(model)
         return cls(model, forcing_period(model, multiple), steps, stepper)
 
     def map(self, y0: np.ndarray, *, monodromy: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
@@ -76,6 +75,31 @@ class Flow:
                 return flow
             flow = finer
         return flow
+
+
+def _difference_stepper(model: Model) -> Callable[[float, np.ndarray, np.ndarray, float, int], bool]:
+    """A stepper with the variational stepper's interface from ``solve.simulate`` (DOP853, rtol
+    1e-12): the state at t + m·h, and Q replaced by central differences of the flow along its
+    columns (2k + 1 integrations; the steps do not matter, the integration is adaptive)."""
+
+    def flow(y: np.ndarray, t0: float, t1: float) -> np.ndarray:
+        run = simulate(model, t_end=t1, t0=t0, y0=y, t_eval=[t0, t1], rtol=1e-12, atol=1e-13)
+        return run.y[-1] if run.success and len(run) == 2 else np.full(y.size, np.nan)
+
+    def step(t: float, y: np.ndarray, Q: np.ndarray, h: float, m: int) -> bool:
+        t1 = t + h * m
+        end = flow(y, t, t1)
+        for j in range(Q.shape[1]):
+            d = Q[:, j]
+            size = float(np.linalg.norm(d))
+            if size == 0.0:
+                continue
+            eps = 1e-6 * (1.0 + float(np.max(np.abs(y)))) / size
+            Q[:, j] = (flow(y + eps * d, t, t1) - flow(y - eps * d, t, t1)) / (2 * eps)
+        y[:] = end
+        return bool(np.all(np.isfinite(end)) and np.all(np.isfinite(Q)))
+
+    return step
 
 
 def initial_steps(model: Model, multiple: int) -> int:
