@@ -297,21 +297,19 @@ def _asymptotic_guesses(
     return out, (res, curve)
 
 
-def _amplitudes(tracer: Tracer, points: list[OrbitPoint], samples: int = 64) -> dict[str, np.ndarray]:
+SAMPLES = 512
+"""Samples per orbit (DOP853's dense output) for its excursions: a sinusoid's peak within 2e-5."""
+
+
+def _amplitudes(tracer: Tracer, points: list[OrbitPoint]) -> dict[str, np.ndarray]:
     """Half the peak-to-peak excursion of each coordinate over each orbit."""
     model = tracer.model
     out = np.zeros((len(points), model.n))
     for i, p in enumerate(points):
-        flow = tracer.flow(p.value)
-        chunk = max(1, flow.steps // samples)
-        y = p.state.copy()
-        Q = np.zeros((y.size, 0))
-        lo, hi = y[: model.n].copy(), y[: model.n].copy()
-        h = flow.T / flow.steps
-        for s in range(0, flow.steps, chunk):
-            flow.stepper(s * h, y, Q, h, min(chunk, flow.steps - s))
-            lo, hi = np.minimum(lo, y[: model.n]), np.maximum(hi, y[: model.n])
-        out[i] = (hi - lo) / 2
+        m = tracer.flow(p.value).model
+        run = simulate(m, t_end=p.period, y0=p.state, dt=p.period / SAMPLES, rtol=1e-10, atol=1e-12)
+        q = run.q if len(run) else p.state[None, : model.n]
+        out[i] = (q.max(axis=0) - q.min(axis=0)) / 2
     return {c: out[:, j] for j, c in enumerate(model.coordinates)}
 
 
