@@ -1,7 +1,9 @@
 """Periodic orbits: a 200-point curve (Duffing's primary resonance, trbp's third-mode resonance)
 by ``pendviz.periodic`` against scipy's ``solve_ivp`` (DOP853, rtol 1e-10) + ``fsolve`` shooting
-of the same orbits, measured in the same run (scipy on a sample of the curve's orbits, each from
-its orbit perturbed by 1e-3: the per-orbit cost, times the orbits of the curve)."""
+of the same orbits, measured in the same run on a sample of the curve's orbits (the per-orbit
+cost): (a) each orbit found from the previous orbit of the branch, as a point-by-point scipy
+continuation over the same values would; (b) each from itself perturbed by 1e-3 (scipy's best
+case)."""
 
 from __future__ import annotations
 
@@ -42,17 +44,23 @@ def main(quick: bool = False) -> None:
         points = [p for b in curve.branches for p in b.points]
         sample = points[:: max(1, len(points) // (3 if quick else 12))]
         rng = np.random.default_rng(1)
-        cost = [
+        index = {id(p): k for k, p in enumerate(points)}
+        previous = [
+            _scipy_orbit(model.with_parameters(**{vary: p.value}), points[max(0, index[id(p)] - 1)].state, p.period)
+            for p in sample
+        ]
+        perturbed = [
             _scipy_orbit(
                 model.with_parameters(**{vary: p.value}), p.state + 1e-3 * rng.normal(size=p.state.size), p.period
             )
             for p in sample
         ]
         per_orbit = ours / len(points)
-        print(
-            f"{model_id:10s} {len(points):7d} {ours:12.2f} {per_orbit * 1e3:8.2f}ms {np.mean(cost) * 1e3:10.1f}ms "
-            f"{np.mean(cost) / per_orbit:7.0f}x"
-        )
+        for label, cost in (("(a) previous", previous), ("(b) 1e-3", perturbed)):
+            print(
+                f"{model_id:10s} {len(points):7d} {ours:12.2f} {per_orbit * 1e3:8.2f}ms {np.mean(cost) * 1e3:10.1f}ms "
+                f"{np.mean(cost) / per_orbit:7.0f}x  {label}"
+            )
 
 
 if __name__ == "__main__":
