@@ -3,8 +3,8 @@ the viewer), and the running accuracy tally of overlay against run."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
@@ -29,7 +29,7 @@ class OverlayChunk:
 class OverlayStream:
     """Integrates the slow flow across successive grids, continuing from the last amplitudes."""
 
-    def __init__(self, result: Asymptotic, y0: Any, t0: float = 0.0):
+    def __init__(self, result: Asymptotic, y0: Sequence[float] | np.ndarray, t0: float = 0.0):
         self.result = result
         rec = result.reconstruction
         eta0, rate0 = result.modal_state(y0, float(t0))

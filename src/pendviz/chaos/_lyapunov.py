@@ -9,8 +9,8 @@ renormalization interval, or by scipy's DOP853 at ``rtol`` when numba is missing
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -48,7 +48,7 @@ def lyapunov(
     model: Model,
     *,
     t_end: float,
-    y0: Any = None,
+    y0: Sequence[float] | np.ndarray | None = None,
     t_transient: float = 0.0,
     count: int = 1,
     renormalize: float | None = None,

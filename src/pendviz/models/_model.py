@@ -5,7 +5,7 @@ reduced rates)."""
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -176,23 +176,27 @@ class Model(JunctionMixin):
         if not self.massless_junction:
             raise TypeError(f"model {self.id!r} has no massless junction")
 
-    def mass_matrix(self, t: float, q: Any) -> np.ndarray:
+    def mass_matrix(self, t: float, q: Sequence[float] | np.ndarray) -> np.ndarray:
         """M(q, t) of Lagrange's equations M q'' = f."""
         return np.array(self._mass(t, tuple(q), self._p), dtype=float).reshape(self.n, self.n)
 
-    def forcing(self, t: float, q: Any, qd: Any) -> np.ndarray:
+    def forcing(self, t: float, q: Sequence[float] | np.ndarray, qd: Sequence[float] | np.ndarray) -> np.ndarray:
         """f(q, q', t) of Lagrange's equations M q'' = f."""
         return np.array(self._forcing(t, tuple(q), tuple(qd), self._p), dtype=float)
 
-    def stiffness_jacobian(self, t: float, q: Any, qd: Any) -> np.ndarray:
+    def stiffness_jacobian(
+        self, t: float, q: Sequence[float] | np.ndarray, qd: Sequence[float] | np.ndarray
+    ) -> np.ndarray:
         """∂f/∂q."""
         return np.array(self._jac_q(t, tuple(q), tuple(qd), self._p), dtype=float).reshape(self.n, self.n)
 
-    def damping_jacobian(self, t: float, q: Any, qd: Any) -> np.ndarray:
+    def damping_jacobian(
+        self, t: float, q: Sequence[float] | np.ndarray, qd: Sequence[float] | np.ndarray
+    ) -> np.ndarray:
         """∂f/∂q'."""
         return np.array(self._jac_qd(t, tuple(q), tuple(qd), self._p), dtype=float).reshape(self.n, self.n)
 
-    def acceleration(self, t: float, q: Any, qd: Any) -> np.ndarray:
+    def acceleration(self, t: float, q: Sequence[float] | np.ndarray, qd: Sequence[float] | np.ndarray) -> np.ndarray:
         """q'' = M⁻¹ f at (t, q, q')."""
         if self.massless_junction:
             raise TypeError(
@@ -201,7 +205,7 @@ class Model(JunctionMixin):
             )
         return np.array(self._accel(t, tuple(q), tuple(qd), self._p), dtype=float)
 
-    def rhs(self, t: float, y: Any) -> np.ndarray:
+    def rhs(self, t: float, y: Sequence[float] | np.ndarray) -> np.ndarray:
         """dy/dt for the state y (see :attr:`state_names`)."""
         n = self.n
         if not self.massless_junction:
@@ -210,7 +214,7 @@ class Model(JunctionMixin):
             return np.array(qd + self._accel(float(t), tuple(yl[:n]), qd, self._p), dtype=float)
         return self._junction_rhs(float(t), y)
 
-    def jacobian(self, t: float, y: Any) -> np.ndarray:
+    def jacobian(self, t: float, y: Sequence[float] | np.ndarray) -> np.ndarray:
         """∂(dy/dt)/∂y at state y: the generated analytic Jacobian evaluated in Python, else
         central differences of :meth:`rhs` (massless junction). ``pendviz.solve.jacobian`` is
         the compiled evaluation of the same kernel."""
@@ -236,14 +240,14 @@ class Model(JunctionMixin):
             self._py_kernels = ns
         return self._py_kernels
 
-    def velocities(self, t: float, y: Any) -> np.ndarray:
+    def velocities(self, t: float, y: Sequence[float] | np.ndarray) -> np.ndarray:
         """The coordinates' rates q' at state y."""
         y = np.asarray(y, dtype=float)
         if not self.massless_junction:
             return y[self.n :].copy()
         return np.array(self._junction_velocities(t, y)[1], dtype=float)
 
-    def energy(self, t: float, y: Any) -> float:
+    def energy(self, t: float, y: Sequence[float] | np.ndarray) -> float:
         """Total mechanical energy T + V (the Jacobi integral in a rotating plane), in the
         model's energy unit (dimensionless models: the scaled Lagrangian's unit)."""
         y = np.asarray(y, dtype=float)
@@ -251,7 +255,7 @@ class Model(JunctionMixin):
         qd = self.velocities(t, y)
         return float(self._energy(t, tuple(q), tuple(qd), self._p)[0])
 
-    def project_state(self, t: float, y: Any) -> np.ndarray:
+    def project_state(self, t: float, y: Sequence[float] | np.ndarray) -> np.ndarray:
         """The state with an algebraic junction solved exactly (Newton); other states unchanged."""
         y = np.array(y, dtype=float)
         if self.massless_junction and self.algebraic_junction:
@@ -317,7 +321,7 @@ class Model(JunctionMixin):
         return self.linearization().frequencies
 
     # --- geometry for display ---------------------------------------------------------------
-    def point_positions(self, t: float, q: Any) -> dict[str, tuple[float, float]]:
+    def point_positions(self, t: float, q: Sequence[float] | np.ndarray) -> dict[str, tuple[float, float]]:
         """Plane coordinates (x right, y down) of every named point."""
         flat = self._points(t, tuple(q), self._p)
         names = self._compiled.meta["points"]
@@ -357,7 +361,7 @@ class Model(JunctionMixin):
         flat = self._compiled.vectorized["excitations"](t, self._p)
         return np.array([np.broadcast_to(np.asarray(v, dtype=float), t.shape) for v in flat]).reshape(-1, t.size).T
 
-    def body_angles(self, t: float, q: Any) -> dict[str, float]:
+    def body_angles(self, t: float, q: Sequence[float] | np.ndarray) -> dict[str, float]:
         """Angles of the rigid bodies (from the downward vertical)."""
         return dict(zip(self._compiled.meta["angles"], self._angles(t, tuple(q), self._p)))
 
@@ -365,7 +369,7 @@ class Model(JunctionMixin):
         """Current value of every harmonic excitation."""
         return dict(zip((e.name for e in self.excitations), self._excitations(t, self._p)))
 
-    def load_directions(self, t: float, q: Any) -> list[tuple[float, float]]:
+    def load_directions(self, t: float, q: Sequence[float] | np.ndarray) -> list[tuple[float, float]]:
         """Per excitation, the in-plane unit direction of a force (0, 0 for a moment)."""
         flat = self._load_directions(t, tuple(q), self._p)
         return [(flat[2 * i], flat[2 * i + 1]) for i in range(len(flat) // 2)]
@@ -399,7 +403,7 @@ class Model(JunctionMixin):
         return f"<Model {self.id} ({', '.join(self.coordinates)})>"
 
 
-def check_finite_state(model: Model, y: Any, what: str = "initial state") -> np.ndarray:
+def check_finite_state(model: Model, y: Sequence[float] | np.ndarray, what: str = "initial state") -> np.ndarray:
     """``y`` as a float array of the model's state size, or :class:`InputError`."""
     try:
         arr = np.asarray(y, dtype=float).reshape(-1)

@@ -3,6 +3,7 @@ state at phase 0 and its period (one period integrated once, interpolated at t m
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,7 +28,7 @@ class OrbitOverlay:
     """The periodic orbit through ``state`` (at t = 0, the excitation's phase 0) of period
     ``period``, for the pump's ``overlay``: ``advance(t)`` gives its states at the times ``t``."""
 
-    def __init__(self, model: Model, state: Any, period: float) -> None:
+    def __init__(self, model: Model, state: Sequence[float] | np.ndarray, period: float) -> None:
         y0 = np.asarray(state, dtype=float)
         if y0.size != model.state_size or not np.all(np.isfinite(y0)) or not (np.isfinite(period) and period > 0):
             raise InputError(f"an orbit of {model.id} needs {model.state_size} finite state values and a period > 0")

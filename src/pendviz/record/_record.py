@@ -8,7 +8,7 @@ import itertools
 import math
 import signal
 import threading
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -130,7 +130,7 @@ def record(
     mcap: bool = True,
     dt: float | None = None,
     fps: float = 30.0,
-    y0: Any = None,
+    y0: Sequence[float] | np.ndarray | None = None,
     method: str = "DOP853",
     rtol: float = 1e-9,
     atol: float = 1e-12,

@@ -12,7 +12,7 @@ import math
 import os
 import sys
 import weakref
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -95,14 +95,14 @@ def parameters(model: Model) -> np.ndarray:
     return cached
 
 
-def rhs(model: Model, t: float, y: Any) -> np.ndarray:
+def rhs(model: Model, t: float, y: Sequence[float] | np.ndarray) -> np.ndarray:
     """The compiled right-hand side at one state (for tests and benchmarks)."""
     out = np.empty(model.state_size)
     kernels(model).rhs(float(t), np.asarray(y, dtype=float), parameters(model), out)
     return out
 
 
-def kernel_jacobian(model: Model, t: float, y: Any) -> np.ndarray | None:
+def kernel_jacobian(model: Model, t: float, y: Sequence[float] | np.ndarray) -> np.ndarray | None:
     """The compiled Jacobian ∂(dy/dt)/∂y at one state, or None where no kernel exists."""
     k = kernels(model)
     if k.jac is None:
@@ -112,7 +112,7 @@ def kernel_jacobian(model: Model, t: float, y: Any) -> np.ndarray | None:
     return out
 
 
-def jacobian(model: Model, t: float, y: Any) -> np.ndarray:
+def jacobian(model: Model, t: float, y: Sequence[float] | np.ndarray) -> np.ndarray:
     """∂(dy/dt)/∂y at state ``y`` and time ``t``: the generated analytic Jacobian, compiled where
     numba is there (else :meth:`Model.jacobian`: the same kernel in Python, or central
     differences for a massless junction)."""

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -20,7 +20,7 @@ def section(
     variable: str,
     value: float = 0.0,
     direction: int = 1,
-    y0: Any = None,
+    y0: Sequence[float] | np.ndarray | None = None,
     rtol: float = 1e-10,
     atol: float = 1e-12,
     max_crossings: int = 100_000,
@@ -80,7 +80,7 @@ def stroboscopic(
     *,
     period: float,
     periods: int,
-    y0: Any = None,
+    y0: Sequence[float] | np.ndarray | None = None,
     skip: int = 0,
     rtol: float = 1e-10,
     atol: float = 1e-12,

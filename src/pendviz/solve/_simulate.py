@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
@@ -76,7 +76,7 @@ def integrate(
     model: Model,
     *,
     t_end: float,
-    y0: Any = None,
+    y0: Sequence[float] | np.ndarray | None = None,
     t_eval: Any = None,
     dt: float | None = None,
     method: str = "DOP853",
@@ -295,7 +295,7 @@ def simulate(
     model: Model,
     *,
     t_end: float,
-    y0: Any = None,
+    y0: Sequence[float] | np.ndarray | None = None,
     t_eval: Any = None,
     dt: float | None = None,
     method: str = "DOP853",

@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -142,7 +142,7 @@ def fill(
     current: Callable[[], int],
     *,
     dt: float,
-    y0: Any,
+    y0: Sequence[float] | np.ndarray,
     method: str = "DOP853",
     ghost: bool = False,
     chunk_size: int = 32,
