@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import InputError
 from ..files import write_bytes_atomic
 from ..mechanics import cache_dir
 from ..models import Model
@@ -52,7 +53,7 @@ def _store_cached(key: str, scales: Scales) -> None:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         write_bytes_atomic(path, pickle.dumps(scales))
-    except OSError:
+    except (OSError, InputError):
         pass  # an unwritable cache only costs speed
 
 

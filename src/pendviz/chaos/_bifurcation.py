@@ -11,8 +11,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import InputError
-
 if TYPE_CHECKING:
     from ..models import Model
 
@@ -62,13 +60,11 @@ def bifurcation(
 ) -> Bifurcation:
     from ..steady import run_tasks
 
-    if vary not in model.parameters:
-        raise InputError(f"vary {vary!r} is not a parameter of {model.id}; allowed: {', '.join(model.parameters)}")
+    vals = model.check_sweep(vary, values).tolist()
     if frequency is None:
         from ..steady import measured_frequency
 
         frequency = measured_frequency(model, vary)
-    vals = [float(v) for v in values]
     tasks = [
         (model.id, dict(model.parameters), model.metadata.get("truncate"), vary, v, frequency, periods, skip)
         for v in vals

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import signal
 import threading
 from pathlib import Path
@@ -44,10 +45,12 @@ def serve_command(
       pendviz serve --replay recordings/trbp.mcap
       pendviz serve elastic-pendulum --asymptotic
     """
-    from ..viewer import Viewer, warn_public
+    from ..viewer import Viewer, check_port, warn_public
 
     with user_errors():
         run, source = None, None
+        if t_end is not None and not (math.isfinite(t_end) and t_end > 0):
+            fail(f"--t-end {t_end!r} is out of range; allowed: finite and > 0")
         if replay is not None and orbit is not None:
             fail("--orbit and --replay together; allowed: one of them")
         if replay is not None:
@@ -71,6 +74,7 @@ def serve_command(
         else:
             m = load_model(model, **parse_assignments(set_, "--set"))
             y0 = initial_state(m, parse_assignments(ic, "--ic"))
+        check_port(host, port)  # the port's and the host's errors before the warning
         warn_public(host)
         ghost = asymptotic or bool(run is not None and run.extra.get("overlay"))
         viewer = Viewer(m, host=host, port=port, t_end=t_end, y0=y0, replay=run, asymptotic=ghost, orbit=source)

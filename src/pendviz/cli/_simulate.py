@@ -103,7 +103,8 @@ def simulate_command(
                     progress.update(task, completed=float(chunk.t[-1]), t=float(chunk.t[-1]))
     settings = {"t_end": t_end, "dt": dt, "rtol": rtol, "atol": atol, "method": method}
     run = trajectory_from_chunks(m, chunks, method=method, settings=settings)
-    write_trajectory(run, out)
+    with user_errors():
+        write_trajectory(run, out)
     typer.echo(f"wrote {out} ({len(run)} samples, t = {run.t[0]:g} .. {run.t[-1]:g})")
     if run.status == FAILED:
         fail(f"{run.message}; wrote what was computed", EXIT_RUN_FAILED)

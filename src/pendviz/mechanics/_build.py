@@ -18,6 +18,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from ..errors import InputError
 from ..files import write_text_atomic
 from ._info import BodyInfo, CoordinateInfo, ExcitationInfo, ParameterInfo, SpringInfo
 
@@ -258,5 +259,5 @@ def _write_atomic(path: Path, text: str) -> None:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         write_text_atomic(path, text)
-    except OSError:
+    except (OSError, InputError):
         pass  # an unwritable cache only costs speed

@@ -120,6 +120,25 @@ class Model(JunctionMixin):
         zero = {n: 0.0 for n, p in self.parameter_info.items() if p.role in roles or n in extra}
         return Model(self._definition, self._compiled, {**self.parameters, **zero})
 
+    def check_sweep(self, name: str, values: Sequence[float] | np.ndarray) -> np.ndarray:
+        """``values`` of parameter ``name`` for a sweep or a curve, checked like a single value:
+        a parameter of the model, at least two different finite values, every one in the
+        parameter's allowed range; :class:`InputError` naming the first that is not."""
+        if name not in self.parameter_info:
+            raise InputError(
+                f"vary={name!r} is not a parameter of {self.id}; allowed: {', '.join(self.parameter_info)}"
+            )
+        try:
+            vals = np.asarray(values, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise InputError(f"values of {name} are not numbers") from None
+        if vals.size < 2 or not np.all(np.isfinite(vals)) or vals.min() == vals.max():
+            raise InputError(f"range of {name}: needs at least two different finite values; allowed: N >= 2")
+        info = self.parameter_info[name]
+        for v in (vals.min(), vals.max()):  # the allowed ranges are intervals
+            info.check(float(v))
+        return vals
+
     def unforced(self) -> Model:
         """The same system with every excitation amplitude and the pivot motion set to zero."""
         return self._zeroed(("forcing",), tuple(self._compiled.meta["pivot"]["parameters"]))

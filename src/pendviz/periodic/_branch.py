@@ -235,11 +235,5 @@ class Tracer:
 
 def check_range(model: Model, vary: str, values: np.ndarray) -> tuple[float, float]:
     """(lo, hi) of ``values`` after checking the name and both ends like ``--set``."""
-    if vary not in model.parameters:
-        raise InputError(f"vary={vary!r} is not a parameter of {model.id}; allowed: {', '.join(model.parameters)}")
-    if values.size < 2 or not np.all(np.isfinite(values)) or values.min() == values.max():
-        raise InputError(f"range of {vary}: needs N >= 2 different finite values")
-    info = model.parameter_info[vary]
-    for v in (values.min(), values.max()):
-        info.check(float(v))
-    return float(values.min()), float(values.max())
+    vals = model.check_sweep(vary, values)
+    return float(vals.min()), float(vals.max())

@@ -178,10 +178,11 @@ def grouped_rows(keys: np.ndarray, build: Callable[[np.ndarray], Sequence[Segmen
     """The bytes of each row of messages whose layout depends on a per-row key (the byte lengths
     of their varints, strings or point lists): ``build(index)`` lays out the rows ``index``, which
     share a key, as segments; one table per distinct key."""
-    keys = np.asarray(keys, dtype=np.int64).reshape(len(keys), -1)
+    keys = np.asarray(keys, dtype=np.int64)
     count = len(keys)
-    if not count:
+    if not count:  # no row (a piece with no display or trail frame)
         return []
+    keys = keys.reshape(count, -1)
     if (keys == keys[0]).all():
         return rows(build(np.arange(count)), count)
     code = np.zeros(count, dtype=np.int64)

@@ -57,6 +57,8 @@ def frequency_response(
     ``values``: trivial branch, the branch continued from the linear response, and the branches
     leaving each branch point; stability by eigenvalues and Routh–Hurwitz; folds, Hopf points and
     branch points located on the branches."""
+    if vary in result.model.parameters:
+        result.model.check_sweep(vary, values)
     vals = np.asarray(values, dtype=float)
     if vals.size < 2 or not np.all(np.isfinite(vals)) or vals.min() == vals.max():
         raise InputError(f"range of {vary}: needs two different finite values; allowed: START:STOP:N with N >= 2")

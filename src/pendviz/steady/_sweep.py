@@ -125,11 +125,7 @@ def numerical_sweeps(
     from ..errors import InputError
     from ._executors import run_tasks
 
-    if vary not in model.parameters:
-        raise InputError(f"vary {vary!r} is not a parameter of {model.id}; allowed: {', '.join(model.parameters)}")
-    vals = [float(v) for v in values]
-    if len(vals) < 2 or min(vals) == max(vals):
-        raise InputError(f"range of {vary}: needs at least two different values; allowed: START:STOP:N with N >= 2")
+    vals = model.check_sweep(vary, values).tolist()
     if frequency is None:
         frequency = measured_frequency(model, vary)
     up = sorted(vals)

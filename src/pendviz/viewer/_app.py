@@ -3,6 +3,7 @@ recording. Geometry comes from :mod:`pendviz.scene`; the simulation from :mod:`p
 
 from __future__ import annotations
 
+import errno
 import math
 import socket
 import sys
@@ -26,14 +27,24 @@ LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
 
 
 def check_port(host: str, port: int) -> None:
-    """Raise :class:`InputError` if ``port`` on ``host`` cannot be bound."""
+    """Raise :class:`InputError` if ``port`` is not a port number, ``host`` does not resolve, or
+    ``port`` on ``host`` cannot be bound (probed with SO_REUSEADDR, as the server binds: a port
+    in TIME-WAIT after a server stopped is free)."""
+    if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
+        raise InputError(f"port={port!r} is out of range; allowed: an integer in [0, 65535] (0 picks a free one)")
+    try:
+        family, _, _, _, address = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)[0]
+    except (socket.gaierror, UnicodeError):
+        raise InputError(f"host {host!r} does not resolve; allowed: an address or name of this machine") from None
     if port == 0:
         return
-    family = socket.AF_INET6 if ":" in host else socket.AF_INET
     with socket.socket(family, socket.SOCK_STREAM) as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
-            s.bind((host, port))
-        except OSError:
+            s.bind(address)
+        except OSError as e:
+            if e.errno == errno.EADDRNOTAVAIL:
+                raise InputError(f"host {host!r} is not an address of this machine") from None
             raise InputError(
                 f"port {port} on {host} is in use; choose another with --port (0 picks a free one)"
             ) from None
@@ -62,6 +73,8 @@ class Viewer(PanelMixin):
         import viser
 
         check_port(host, port)
+        if t_end is not None and not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
+            raise InputError(f"t_end={t_end!r} is out of range; allowed: finite and > 0")
         self.log = log or (lambda text: print(text, flush=True))
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.server.scene.set_up_direction("+z")
