@@ -80,3 +80,44 @@ def test_a_free_port_in_time_wait_is_not_in_use() -> None:
     client.close()
     server.close()
     check_port("127.0.0.1", port)
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["simulate", "duffing", "--dt", "1e-9", "--t-end", "1", "--out", "y.csv"], "over the budget of 20,000,000"),
+        (["record", "duffing", "--fps", "1e9", "--t-end", "10"], "over the budget of 20,000,000"),
+        (["frequency-response", "duffing", "--vary", "Omega", "--range", "0.9:1.1:1000000000"], "over the budget"),
+        (["bifurcation", "duffing", "--vary", "F", "--range", "1:2:1000000000"], "over the budget"),
+    ],
+)
+def test_sizes_over_their_budget_are_refused_before_allocating(args: list[str], message: str, tmp_path: Path) -> None:
+    """Sample counts and sweep sizes are checked against a stated budget before any memory is
+    taken: one line naming the budget and how to raise it, exit 2, within seconds."""
+    done = _run(args, tmp_path, timeout=30)
+    assert done.returncode == 2 and message in done.stderr and len(done.stderr.strip().splitlines()) == 1
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_curve_cut_at_its_point_budget_says_so() -> None:
+    """A branch that reaches its continuation budget is cut with a warning in the curve (and so in
+    the JSON and the CLI's output), not silently: here a budget of 50 steps on a 400-point range."""
+    from pendviz.asymptotics import asymptotic
+    from pendviz.steady import _continuation, frequency_response
+
+    res = asymptotic(pendviz.load_model("duffing", alpha=0.1, mu=0.01, F=0.02), resonances=["Omega ≈ ω[x]"])
+    original = _continuation.continue_branch
+
+    def short(*args, **kw):  # type: ignore[no-untyped-def]
+        kw["max_points"] = 50
+        return original(*args, **kw)
+
+    import pendviz.steady._response as response
+
+    response.continue_branch = short
+    try:
+        curve = frequency_response(res, "Omega", (0.95, 1.08), points=400)
+    finally:
+        response.continue_branch = original
+    assert curve.warnings and "cut there" in curve.warnings[0]
+    assert curve.to_dict()["warnings"] == curve.warnings

@@ -46,6 +46,9 @@ def record_command(
     ic: list[str] = IC_OPTION,
     method: str = METHOD_OPTION,
     rtol: float = RTOL_OPTION,
+    max_samples: int = typer.Option(
+        20_000_000, "--max-samples", help="Budget of samples (t_end/dt), checked before any work; raise it knowingly."
+    ),
     atol: float = ATOL_OPTION,
     out: Path = typer.Option(
         None, "--out", help="Output stem: writes STEM.rrd and STEM.mcap. Default recordings/MODEL."
@@ -105,7 +108,16 @@ def record_command(
         elif resonance:
             fail("--resonance needs --asymptotic")
         options: dict[str, Any] = dict(
-            out=out, rrd=rrd, mcap=mcap, dt=dt, fps=fps, y0=y0, method=method, rtol=rtol, atol=atol
+            out=out,
+            rrd=rrd,
+            mcap=mcap,
+            dt=dt,
+            fps=fps,
+            y0=y0,
+            method=method,
+            rtol=rtol,
+            atol=atol,
+            max_samples=max_samples,
         )
         if ghost is not None:
             options["ghost"] = ghost

@@ -66,6 +66,9 @@ def simulate_command(
     ic: list[str] = IC_OPTION,
     method: str = METHOD_OPTION,
     rtol: float = RTOL_OPTION,
+    max_samples: int = typer.Option(
+        20_000_000, "--max-samples", help="Budget of samples (t_end/dt), checked before any work; raise it knowingly."
+    ),
     atol: float = ATOL_OPTION,
 ) -> None:
     """Integrate MODEL from its default (or --ic) initial state and write the samples.
@@ -86,7 +89,9 @@ def simulate_command(
         if not math.isfinite(t_end) or t_end <= 0:
             fail(f"--t-end {t_end!r} is out of range; allowed: finite and > 0")
         chunks = []
-        stream = integrate(m, t_end=t_end, y0=y0, dt=dt, method=method, rtol=rtol, atol=atol, chunk_size=256)
+        stream = integrate(
+            m, t_end=t_end, y0=y0, dt=dt, method=method, rtol=rtol, atol=atol, chunk_size=256, max_samples=max_samples
+        )
         with Progress(
             TextColumn("[bold]simulate"),
             BarColumn(),

@@ -29,6 +29,9 @@ from ._common import (
     write_atomic,
 )
 
+MAX_RANGE_POINTS = 100_000
+"""Budget of N in START:STOP:N (values of a sweep, points of a curve), checked before allocating."""
+
 
 def parse_range(text: str, name: str = "--range") -> np.ndarray:
     parts = text.split(":")
@@ -40,6 +43,10 @@ def parse_range(text: str, name: str = "--range") -> np.ndarray:
         fail(f"{name} {text!r} is not START:STOP:N with finite numbers")
     if n < 2:
         fail(f"{name} {text!r}: N = {n} is out of range; allowed: N >= 2")
+    if n > MAX_RANGE_POINTS:
+        fail(
+            f"{name} {text!r}: N = {n} is over the budget of {MAX_RANGE_POINTS:,} values; allowed: 2 <= N <= {MAX_RANGE_POINTS:,}"
+        )
     if start == stop:
         fail(f"{name} {text!r}: START = STOP; allowed: two different values")
     return np.linspace(start, stop, n)
@@ -121,7 +128,10 @@ def _curve(
     res = asymptotic(m, resonances=declared_resonances(resonance), order=order, ordering=ordering)
     for w in res.warnings:
         typer.echo(f"warning: {w}", err=True)
-    return res, frequency_response(res, vary, values, points=len(values))
+    curve = frequency_response(res, vary, values, points=len(values))
+    for w in curve.warnings:
+        typer.echo(f"warning: {w}", err=True)
+    return res, curve
 
 
 def _sweeps(

@@ -19,7 +19,7 @@ from ..errors import InputError
 from ..models import Model, check_finite_state
 from ..scene import build_scene
 from ..sinks import McapSink, RerunSink, RunInfo, Sink
-from ..solve import FAILED, INTERRUPTED, SUCCESS, integrate
+from ..solve import FAILED, INTERRUPTED, MAX_SAMPLES, SUCCESS, integrate
 from ._pump import OverlaySource, Pump
 
 if TYPE_CHECKING:  # imported when used: the multiple-scales engine costs 0.4 s of start-up
@@ -138,6 +138,7 @@ def record(
     chunk_size: int = CHUNK_SAMPLES,
     asymptotic: Asymptotic | bool | None = None,
     ghost: tuple[OverlaySource, dict[str, Any]] | None = None,
+    max_samples: int = MAX_SAMPLES,
 ) -> RecordResult:
     """Simulate ``model`` and write ``STEM.rrd`` and ``STEM.mcap`` (default stem
     ``recordings/<model id>``).
@@ -155,6 +156,7 @@ def record(
 
     ``ghost``: (an overlay source, its description) drawn the same way instead, e.g. an exact
     periodic orbit (:class:`pendviz.periodic.OrbitOverlay`, description from its ``info``).
+    ``max_samples``: the budget of samples (t_end/dt), checked before any work.
     """
     if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
         raise InputError(f"fps={fps!r} is out of range; allowed: finite and > 0")
@@ -166,7 +168,15 @@ def record(
     display_every = max(1, int(round((1.0 / fps) / step))) if step > 0 else 1
     y_start = model.default_initial_state() if y0 is None else check_finite_state(model, y0)
     stream = integrate(
-        model, t_end=t_end, y0=y_start, dt=step, method=method, rtol=rtol, atol=atol, chunk_size=chunk_size
+        model,
+        t_end=t_end,
+        y0=y_start,
+        dt=step,
+        method=method,
+        rtol=rtol,
+        atol=atol,
+        chunk_size=chunk_size,
+        max_samples=max_samples,
     )
     first = next(stream)  # validates every argument before a file or folder is created
     paths = output_paths(

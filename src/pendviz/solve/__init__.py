@@ -7,6 +7,7 @@ from ._compiled import variational_stepper as variational_stepper
 from ._sections import section as section
 from ._sections import stroboscopic as stroboscopic
 from ._simulate import BACKENDS as BACKENDS
+from ._simulate import MAX_SAMPLES as MAX_SAMPLES
 from ._simulate import METHODS as METHODS
 from ._simulate import integrate as integrate
 from ._simulate import simulate as simulate

@@ -20,6 +20,11 @@ from ._trajectory import FAILED, INTERRUPTED, SUCCESS, Chunk, Trajectory
 METHODS = ("DOP853", "RK45", "Radau", "LSODA", "rk4")
 """Integration methods: scipy's adaptive ones and fixed-step classical RK4 (needs ``dt``)."""
 
+MAX_SAMPLES = 20_000_000
+"""Budget of samples of one run (``dt`` grid or rk4 steps), checked before anything is allocated:
+20 million rows of a 6-state model are 1 GB in memory. Raise it with ``max_samples=``
+(``--max-samples``)."""
+
 BLOWUP = 1e12
 """A state component beyond this magnitude counts as divergence."""
 
@@ -86,13 +91,15 @@ def integrate(
     max_step: float = math.inf,
     chunk_size: int = 2048,
     backend: str = "auto",
+    max_samples: int = MAX_SAMPLES,
 ) -> Iterator[Chunk]:
     """Integrate ``model`` and yield the samples in chunks of about ``chunk_size`` rows.
 
     The samples are at ``t_eval``, else every ``dt``, else at the solver's own steps
     (``rk4``: every step ``dt``). The first sample is the initial state at ``t0``. A run that
     diverges or fails ends with a chunk whose ``status`` is ``FAILED`` and whose message names
-    the time; Ctrl-C ends it with ``INTERRUPTED``. Bad arguments raise :class:`InputError`.
+    the time; Ctrl-C ends it with ``INTERRUPTED``. Bad arguments raise :class:`InputError`, so
+    does a ``dt`` grid (or rk4 steps) of more than ``max_samples`` samples.
     """
     if method not in METHODS:
         raise InputError(f"unknown method {method!r}; allowed: {', '.join(METHODS)}")
@@ -105,6 +112,13 @@ def integrate(
     if method == "rk4" and dt is None:
         raise InputError("method 'rk4' needs a step: give dt (e.g. dt=0.01)")
     rtol, atol = _positive("rtol", rtol), _positive("atol", atol)
+    if dt is not None and t_eval is None:
+        count = (t_end - t0) / dt + 1
+        if count > max_samples:
+            raise InputError(
+                f"t_end/dt asks for {count:.3g} samples, over the budget of {max_samples:,}; allowed: a larger dt, "
+                "a shorter run, or a larger max_samples (--max-samples)"
+            )
     y = model.default_initial_state() if y0 is None else check_finite_state(model, y0)
     y = model.project_state(t0, y)
     grid = _grid(t0, t_end, t_eval, dt, method)
@@ -304,6 +318,7 @@ def simulate(
     t0: float = 0.0,
     max_step: float = math.inf,
     backend: str = "auto",
+    max_samples: int = MAX_SAMPLES,
 ) -> Trajectory:
     """Integrate ``model`` from ``t0`` to ``t_end``.
 
@@ -319,6 +334,7 @@ def simulate(
         max_step: largest step of the adaptive methods.
         backend: ``"auto"`` (compiled where possible), ``"compiled"`` or ``"python"`` (scipy);
             see :data:`BACKENDS`.
+        max_samples: the budget of a ``dt`` grid, see :data:`MAX_SAMPLES`.
 
     Returns:
         A :class:`Trajectory`. A diverging or failing run returns what it computed up to then,
@@ -341,6 +357,7 @@ def simulate(
             max_step=max_step,
             backend=backend,
             chunk_size=SIMULATE_CHUNK,
+            max_samples=max_samples,
         )
     )
     settings = {

@@ -19,6 +19,8 @@ class Path:
     x: list[np.ndarray] = field(default_factory=list)
     lam: list[float] = field(default_factory=list)
     tangents: list[np.ndarray] = field(default_factory=list)
+    truncated: bool = False
+    """The branch reached ``max_points`` before leaving the range: it is cut there."""
 
 
 def newton(F: Fun, J: Jac, x: np.ndarray, lam: float, *, tol: float = 1e-12, iters: int = 40) -> np.ndarray | None:
@@ -113,6 +115,8 @@ def continue_branch(
         if X[n] < lo - 1e-9 * span or X[n] > hi + 1e-9 * span or np.abs(X[:n]).max() > x_bound:
             break
         h = min(8 * step, h * 1.3)
+    else:
+        path.truncated = True
     return path
 
 

@@ -43,6 +43,8 @@ class ResponseCurve:
     amplitude_names: list[str]
     branches: list[Branch] = field(default_factory=list)
     points: list[Point] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+    """What is incomplete about the curve (a branch cut at its point budget)."""
 
     @property
     def folds(self) -> list[Point]:
@@ -72,4 +74,5 @@ class ResponseCurve:
             "branch_points": [
                 {"value": p.value, "amplitudes": p.amplitudes} for p in self.points if p.kind == "branch point"
             ],
+            "warnings": list(self.warnings),
         }

@@ -62,6 +62,8 @@ def frequency_response(
     vals = np.asarray(values, dtype=float)
     if vals.size < 2 or not np.all(np.isfinite(vals)) or vals.min() == vals.max():
         raise InputError(f"range of {vary}: needs two different finite values; allowed: START:STOP:N with N >= 2")
+    if not isinstance(points, int) or not 2 <= points <= MAX_POINTS:
+        raise InputError(f"points={points!r} is out of range; allowed: an integer in [2, {MAX_POINTS:,}]")
     lo, hi = float(vals.min()), float(vals.max())
     sys = _system(result, vary, lo, hi)
     step = (hi - lo) / max(points, 10)
@@ -75,12 +77,27 @@ def frequency_response(
             starts = _switch(sys, paths, xm, lm, direction, step, (lo, hi), max_branches)
             curve.points.append(_branch_point(sys, starts, xm, lm))
     for full, kind in paths:
+        if full.truncated:
+            curve.warnings.append(
+                f"a {kind} branch reached its budget of {len(full.x)} points at {vary} = {full.lam[-1]:.6g} before "
+                "leaving the range: it is cut there (fewer points, N, give longer steps)"
+            )
         branch = _branch_from_path(sys, _thin(full, points), kind)
         curve.branches.append(branch)
         if kind != "trivial":
             curve.points += folds(sys, full, lo, hi)
         curve.points += hopf_points(branch, len(sys.variables))
     return curve
+
+
+MAX_POINTS = 100_000
+"""Budget of N, the points of a response curve across its range (raise it with ``points=`` only
+knowing that each branch may take up to 20 N continuation steps)."""
+
+
+def _branch_budget(step: float, lo: float, hi: float) -> int:
+    """Continuation steps allowed per branch: 20 times the steps across the range, at least 20000."""
+    return max(20_000, int(20 * (hi - lo) / step))
 
 
 def _first_path(
@@ -102,7 +119,10 @@ def _first_path(
     if x0 is None:
         raise InputError(f"no steady state found at {vary} = {lo:g} from the linear response")
     t0 = tangent(sys.J, sys.dlam, x0, lo, np.eye(n + 1)[-1])
-    return continue_branch(sys.F, sys.J, sys.dlam, x0, lo, t0, (lo, hi), step=step), "from linear"
+    path = continue_branch(
+        sys.F, sys.J, sys.dlam, x0, lo, t0, (lo, hi), step=step, max_points=_branch_budget(step, lo, hi)
+    )
+    return path, "from linear"
 
 
 def _switch(
@@ -128,7 +148,8 @@ def _switch(
             continue
         starts.append(found)
         t1 = tangent(sys.J, sys.dlam, found[:n], found[n], sign * direction)
-        path = continue_branch(sys.F, sys.J, sys.dlam, found[:n], found[n], t1, bounds, step=step)
+        budget = _branch_budget(step, *bounds)
+        path = continue_branch(sys.F, sys.J, sys.dlam, found[:n], found[n], t1, bounds, step=step, max_points=budget)
         paths.append((path, "from branch point"))
     return starts
 
