@@ -121,3 +121,20 @@ def test_a_curve_cut_at_its_point_budget_says_so() -> None:
         response.continue_branch = original
     assert curve.warnings and "cut there" in curve.warnings[0]
     assert curve.to_dict()["warnings"] == curve.warnings
+
+
+def test_a_failed_record_destroys_no_older_recording(tmp_path: Path) -> None:
+    """Recordings are written as STEM.partial.* and renamed when closed: bad input leaves the older
+    files of the same name byte for byte, and a new complete run replaces them."""
+    from pendviz.record import record
+
+    stem = tmp_path / "rec"
+    assert record(pendviz.load_model("duffing"), t_end=3.0, out=stem).status == 0
+    older = {s: (tmp_path / f"rec{s}").read_bytes() for s in (".rrd", ".mcap")}
+    done = _run(["record", "duffing", "--t-end", "3", "--set", "mu=-1", "--out", str(stem)], tmp_path)
+    assert done.returncode == 2
+    assert {s: (tmp_path / f"rec{s}").read_bytes() for s in (".rrd", ".mcap")} == older
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rec.mcap", "rec.rrd"]
+    done = _run(["record", "duffing", "--t-end", "4", "--out", str(stem)], tmp_path)
+    assert done.returncode == 0 and sorted(p.name for p in tmp_path.iterdir()) == ["rec.mcap", "rec.rrd"]
+    assert abs(pendviz.replay.load(tmp_path / "rec.mcap").t[-1] - 4.0) < 1e-9  # the new run replaced the old

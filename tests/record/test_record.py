@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import pendviz
+from pendviz.record import record
 from pendviz.record._record import CHUNK_SAMPLES
 from tests.components import rerun_cli
 from tests.conftest import SHORT
@@ -156,12 +157,14 @@ def test_interrupt_leaves_valid_files(tmp_path: Path, sig: signal.Signals, code:
     cli = rerun_cli()
     p = _record_cli(["triple-pendulum", "--t-end", "100000", "--out", "long"], tmp_path)
     mcap_path, rrd_path = tmp_path / "long.mcap", tmp_path / "long.rrd"
+    writing = tmp_path / "long.partial.mcap"  # the files carry their final names once closed
     deadline = time.time() + 120
-    while time.time() < deadline and (not mcap_path.exists() or mcap_path.stat().st_size < 300_000):
+    while time.time() < deadline and (not writing.exists() or writing.stat().st_size < 300_000):
         time.sleep(0.2)
     p.send_signal(sig)
     out, err = p.communicate(timeout=120)
     assert p.returncode == code, err
+    assert sorted(f.name for f in tmp_path.iterdir()) == ["long.mcap", "long.rrd"]
     assert len(err.strip().splitlines()) == 1 and "interrupted at t = " in err
     env = {**os.environ, "RERUN_ANALYTICS": "0"}
     assert subprocess.run([cli, "rrd", "verify", str(rrd_path)], capture_output=True, env=env).returncode == 0
@@ -179,9 +182,12 @@ def test_interrupt_leaves_valid_files(tmp_path: Path, sig: signal.Signals, code:
 
 
 def test_sigkill_leaves_recoverable_files(tmp_path: Path) -> None:
-    """A killed writer leaves files from which replay recovers the flushed frames, with a warning."""
+    """A killed writer leaves its partial files, from which replay recovers the flushed frames
+    (with a warning), and the older recording of the same name untouched."""
+    assert record(pendviz.load_model("duffing"), t_end=5.0, out=tmp_path / "killed").status == 0
+    older = {s: (tmp_path / f"killed{s}").read_bytes() for s in (".mcap", ".rrd")}
     p = _record_cli(["triple-pendulum", "--t-end", "100000", "--out", "killed"], tmp_path)
-    mcap_path, rrd_path = tmp_path / "killed.mcap", tmp_path / "killed.rrd"
+    mcap_path, rrd_path = tmp_path / "killed.partial.mcap", tmp_path / "killed.partial.rrd"
     deadline = time.time() + 120
     # both writers well past their first flushes (under load Rerun's writer thread can lag the MCAP)
     while time.time() < deadline and not all(f.exists() and f.stat().st_size >= 600_000 for f in (mcap_path, rrd_path)):
@@ -189,8 +195,9 @@ def test_sigkill_leaves_recoverable_files(tmp_path: Path) -> None:
     p.kill()
     p.communicate(timeout=60)
     for suffix in (".mcap", ".rrd"):
+        assert (tmp_path / f"killed{suffix}").read_bytes() == older[suffix]
         with pytest.warns(UserWarning, match="no footer"):
-            run = pendviz.replay.load(tmp_path / ("killed" + suffix))
+            run = pendviz.replay.load(tmp_path / ("killed.partial" + suffix))
         assert len(run) > 100 and run.extra["recovered"]
         ref = pendviz.simulate(pendviz.load_model("triple-pendulum"), t_end=float(run.t[-1]) + 10, dt=1 / 30)
         np.testing.assert_array_equal(run.y, ref.y[: len(run)])

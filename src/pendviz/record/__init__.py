@@ -6,4 +6,5 @@ from ._pump import RecordedOverlay as RecordedOverlay
 from ._record import RecordResult as RecordResult
 from ._record import default_t_end as default_t_end
 from ._record import output_paths as output_paths
+from ._record import partial_path as partial_path
 from ._record import record as record

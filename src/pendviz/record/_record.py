@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import itertools
 import math
+import os
 import signal
 import threading
 from collections.abc import Callable, Iterator, Sequence
@@ -190,7 +191,8 @@ def record(
         overlay, overlay_info = ghost
     solver = {"method": method, "rtol": rtol, "atol": atol, "dt": step, "t0": 0.0, "t_end": float(t_end), "fps": fps}
     info = _run_info(model, y_start, solver, display_every, overlay_info)
-    sinks: list[Sink] = [RerunSink(p) if p.suffix == ".rrd" else McapSink(p) for p in paths]
+    partial = [partial_path(p) for p in paths]
+    sinks: list[Sink] = [RerunSink(q) if q.suffix == ".rrd" else McapSink(q) for q in partial]
     pump = Pump(model, spec, display_every=display_every, overlay=overlay, tally=tally)
     status, message = SUCCESS, ""
     with _sigterm_as_interrupt() as received:
@@ -206,10 +208,20 @@ def record(
         finally:
             with _signals_blocked():
                 _close(sinks, status, message, pump.t_last, tally)
+    with _signals_blocked():  # complete and closed: now they replace any older files of these names
+        for q, p in zip(partial, paths):
+            os.replace(q, p)
     if status == INTERRUPTED and received:
         message = f"{message} (signal {signal.Signals(received[0]).name})"
     accuracy = tally.report() if tally is not None and tally.count else None
     return RecordResult(paths, pump.samples, pump.t_last, status, message, accuracy)
+
+
+def partial_path(path: Path) -> Path:
+    """Where a recording is written until it is closed: ``STEM.partial.rrd`` beside ``STEM.rrd``
+    (renamed over it on success, divergence or interruption; a killed writer leaves it, readable,
+    and the older ``STEM.rrd`` untouched)."""
+    return path.with_name(f"{path.stem}.partial{path.suffix}")
 
 
 def _run_info(
