@@ -17,7 +17,6 @@ import pytest
 
 import pendviz
 from pendviz.record import record
-from pendviz.record._record import CHUNK_SAMPLES
 from tests.components import rerun_cli
 from tests.conftest import SHORT
 
@@ -153,7 +152,8 @@ def test_cli_record_defaults_and_determinism(tmp_path: Path) -> None:
 @pytest.mark.parametrize(("sig", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_interrupt_leaves_valid_files(tmp_path: Path, sig: signal.Signals, code: int) -> None:
     """SIGINT/SIGTERM half-way through a long record: exit 130/143 with one line, both files
-    valid (rrd verify passes, the MCAP has its footer) and holding the frames up to the interrupt."""
+    valid (rrd verify passes, the MCAP has its footer), holding the frames up to the interrupt,
+    exactly the samples the command reports."""
     cli = rerun_cli()
     p = _record_cli(["triple-pendulum", "--t-end", "100000", "--out", "long"], tmp_path)
     mcap_path, rrd_path = tmp_path / "long.mcap", tmp_path / "long.rrd"
@@ -166,6 +166,7 @@ def test_interrupt_leaves_valid_files(tmp_path: Path, sig: signal.Signals, code:
     assert p.returncode == code, err
     assert sorted(f.name for f in tmp_path.iterdir()) == ["long.mcap", "long.rrd"]
     assert len(err.strip().splitlines()) == 1 and "interrupted at t = " in err
+    reported = int(out.split(": ")[1].split(" samples")[0])  # "wrote A, B: N samples, t = ..."
     env = {**os.environ, "RERUN_ANALYTICS": "0"}
     assert subprocess.run([cli, "rrd", "verify", str(rrd_path)], capture_output=True, env=env).returncode == 0
     assert (
@@ -178,7 +179,7 @@ def test_interrupt_leaves_valid_files(tmp_path: Path, sig: signal.Signals, code:
     # the reference runs past the interrupt: a run that ends there shortens its last step
     ref = pendviz.simulate(pendviz.load_model("triple-pendulum"), t_end=float(m.t[-1]) + 10, dt=1 / 30)
     np.testing.assert_array_equal(m.y, ref.y[: len(m)])
-    assert abs(len(r) - len(m)) <= CHUNK_SAMPLES
+    assert len(m) == len(r) == reported  # a signal is held back until a piece is in every file
 
 
 def test_sigkill_leaves_recoverable_files(tmp_path: Path) -> None:

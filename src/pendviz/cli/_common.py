@@ -27,6 +27,15 @@ TRUNCATE_OPTION = typer.Option(
     help="Integrate the equations Taylor-expanded to this order "
     "about the equilibrium (3: the papers' cubic 'numerical solution').",
 )
+MAX_SAMPLES_OPTION = typer.Option(
+    20_000_000, "--max-samples", help="Budget of samples (t_end/dt), checked before any work; raise it knowingly."
+)
+ORBIT_OPTION = typer.Option(
+    None,
+    "--orbit",
+    help="FILE.json:BRANCH:INDEX of `pendviz periodic --json`: run at that orbit's parameters with the orbit "
+    "(stable or not) as the ghost beside the simulated motion.",
+)
 IC_OPTION = typer.Option(None, "--ic", help="Initial state override name=value (repeatable).")
 METHOD_OPTION = typer.Option(
     "DOP853", "--method", help="DOP853, RK45 (compiled), Radau, LSODA (scipy) or rk4 (needs --dt)."

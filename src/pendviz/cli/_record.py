@@ -23,7 +23,9 @@ from ._common import (
     ATOL_OPTION,
     EXIT_RUN_FAILED,
     IC_OPTION,
+    MAX_SAMPLES_OPTION,
     METHOD_OPTION,
+    ORBIT_OPTION,
     RTOL_OPTION,
     SET_OPTION,
     TRUNCATE_OPTION,
@@ -46,9 +48,7 @@ def record_command(
     ic: list[str] = IC_OPTION,
     method: str = METHOD_OPTION,
     rtol: float = RTOL_OPTION,
-    max_samples: int = typer.Option(
-        20_000_000, "--max-samples", help="Budget of samples (t_end/dt), checked before any work; raise it knowingly."
-    ),
+    max_samples: int = MAX_SAMPLES_OPTION,
     atol: float = ATOL_OPTION,
     out: Path = typer.Option(
         None, "--out", help="Output stem: writes STEM.rrd and STEM.mcap. Default recordings/MODEL."
@@ -72,12 +72,7 @@ def record_command(
         "(see `pendviz asymptotic --help`); default: the near-resonances within 5 %.",
     ),
     order: int = typer.Option(3, "--order", help="With --asymptotic: the expansion order (2 to 5)."),
-    orbit: str = typer.Option(
-        None,
-        "--orbit",
-        help="FILE.json:BRANCH:INDEX of `pendviz periodic --json`: record at that orbit's parameters with the "
-        "orbit (stable or not) as the ghost beside the simulated motion.",
-    ),
+    orbit: str = ORBIT_OPTION,
 ) -> None:
     """Simulate MODEL and record it as a Rerun recording (.rrd) and an MCAP log (.mcap).
 
@@ -87,7 +82,6 @@ def record_command(
     Examples:
       pendviz record trbp
       pendviz record triple-pendulum --t-end 30 --set a=0.05 --set Omega=2
-      pendviz record series-springs --t-end 10 --dt 0.005 --out recordings/springs --no-mcap
       pendviz record elastic-pendulum --asymptotic --t-end 60
       pendviz record duffing --orbit periodic.json:0:120
     """

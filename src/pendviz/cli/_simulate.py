@@ -16,6 +16,7 @@ from ._common import (
     ATOL_OPTION,
     EXIT_RUN_FAILED,
     IC_OPTION,
+    MAX_SAMPLES_OPTION,
     METHOD_OPTION,
     RTOL_OPTION,
     SET_OPTION,
@@ -66,9 +67,7 @@ def simulate_command(
     ic: list[str] = IC_OPTION,
     method: str = METHOD_OPTION,
     rtol: float = RTOL_OPTION,
-    max_samples: int = typer.Option(
-        20_000_000, "--max-samples", help="Budget of samples (t_end/dt), checked before any work; raise it knowingly."
-    ),
+    max_samples: int = MAX_SAMPLES_OPTION,
     atol: float = ATOL_OPTION,
 ) -> None:
     """Integrate MODEL from its default (or --ic) initial state and write the samples.

@@ -5,7 +5,9 @@ timeline: one code path for every output."""
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable, Iterable, Sequence
+from contextlib import AbstractContextManager
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -157,16 +159,20 @@ class Pump:
         *,
         progress: Callable[[float], None] | None = None,
         stop: Callable[[], bool] | None = None,
+        guard: Callable[[], AbstractContextManager[None]] | None = None,
     ) -> tuple[int | None, str]:
         """Pump every chunk into every sink until a chunk carries a status; returns (status,
-        message), or (None, "") when ``stop()`` said to stop first (checked before each chunk)."""
+        message), or (None, "") when ``stop()`` said to stop first (checked before each chunk).
+        ``guard()`` is entered around each piece's making and writing (e.g. to hold signals back
+        until every sink has the piece)."""
         for chunk in chunks:
             if stop is not None and stop():
                 return None, ""
             if chunk.t.size:
-                piece = self.piece(chunk.t, chunk.y)
-                for s in sinks:
-                    s.write(piece)
+                with guard() if guard is not None else contextlib.nullcontext():
+                    piece = self.piece(chunk.t, chunk.y)
+                    for s in sinks:
+                        s.write(piece)
                 if progress:
                     progress(self.t_last)
             if chunk.status is not None:

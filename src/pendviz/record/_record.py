@@ -82,28 +82,46 @@ def output_paths(stem: str | Path, *, rrd: bool, mcap: bool, create_folder: bool
     return paths
 
 
+class _Interrupts:
+    """SIGINT and SIGTERM as KeyboardInterrupt, held back inside :meth:`critical` (a piece being
+    written to every sink) and raised at its end: the files always hold whole pieces, and the
+    samples reported are the samples written."""
+
+    def __init__(self) -> None:
+        self.received: list[int] = []
+        self._deferring = False
+        self._pending = False
+
+    def handler(self, signum: int, frame: Any) -> None:
+        self.received.append(signum)
+        if self._deferring:
+            self._pending = True
+            return
+        raise KeyboardInterrupt
+
+    @contextlib.contextmanager
+    def critical(self) -> Iterator[None]:
+        self._deferring = True
+        try:
+            yield
+        finally:
+            self._deferring = False
+        if self._pending:
+            self._pending = False
+            raise KeyboardInterrupt
+
+
 @contextlib.contextmanager
-def _sigterm_as_interrupt() -> Iterator[list[int]]:
-    """Inside, SIGTERM raises KeyboardInterrupt like Ctrl-C; yields a list that receives the signal."""
-    received: list[int] = []
+def _sigterm_as_interrupt() -> Iterator[_Interrupts]:
+    """Inside, SIGTERM raises KeyboardInterrupt like Ctrl-C (held back in ``critical()``)."""
+    interrupts = _Interrupts()
     if threading.current_thread() is not threading.main_thread():
-        yield received
+        yield interrupts
         return
-
-    def handler(signum: int, frame: Any) -> None:
-        received.append(signum)
-        raise KeyboardInterrupt
-
-    old_term = signal.signal(signal.SIGTERM, handler)
-    old_int = signal.getsignal(signal.SIGINT)
-
-    def on_int(signum: int, frame: Any) -> None:
-        received.append(signum)
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGINT, on_int)
+    old_term = signal.signal(signal.SIGTERM, interrupts.handler)
+    old_int = signal.signal(signal.SIGINT, interrupts.handler)
     try:
-        yield received
+        yield interrupts
     finally:
         signal.signal(signal.SIGTERM, old_term)
         signal.signal(signal.SIGINT, old_int)
@@ -147,17 +165,15 @@ def record(
     Samples are every ``dt`` (default 1/fps); springs, trails and arrows are drawn at ``fps``
     (one model time unit = 1 s). Ctrl-C and SIGTERM stop the run and leave valid files holding
     everything computed so far (status ``INTERRUPTED``); a diverging run is recorded up to the
-    divergence (status ``FAILED``). Bad input raises :class:`InputError` before anything is written.
+    divergence (status ``FAILED``). Bad input, and more than ``max_samples`` samples, raise
+    :class:`InputError` before anything is written. The files are written as ``STEM.partial.*``
+    and renamed over ``STEM.*`` once closed.
 
-    ``asymptotic``: an :class:`pendviz.asymptotics.Asymptotic` of ``model`` (or True for
-    ``asymptotic(model)``) adds its approximate solution from the same initial state: series
-    ``plots/<coordinate>/asymptotic``, modal amplitudes and phases, translucent ghost bodies, and an
-    accuracy report (RMS and max error against the run) in the events, the file's metadata and
-    ``RecordResult.accuracy``.
-
+    ``asymptotic``: an :class:`pendviz.asymptotics.Asymptotic` of ``model`` (or True) adds its
+    approximate solution from the same state as an overlay (series, modal amplitudes and phases,
+    ghost bodies) and an accuracy report (events, metadata, ``RecordResult.accuracy``).
     ``ghost``: (an overlay source, its description) drawn the same way instead, e.g. an exact
-    periodic orbit (:class:`pendviz.periodic.OrbitOverlay`, description from its ``info``).
-    ``max_samples``: the budget of samples (t_end/dt), checked before any work.
+    periodic orbit (:class:`pendviz.periodic.OrbitOverlay` and its ``info``).
     """
     if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
         raise InputError(f"fps={fps!r} is out of range; allowed: finite and > 0")
@@ -168,53 +184,59 @@ def record(
     step = float(dt) if dt is not None else 1.0 / fps
     display_every = max(1, int(round((1.0 / fps) / step))) if step > 0 else 1
     y_start = model.default_initial_state() if y0 is None else check_finite_state(model, y0)
-    stream = integrate(
-        model,
-        t_end=t_end,
-        y0=y_start,
-        dt=step,
-        method=method,
-        rtol=rtol,
-        atol=atol,
-        chunk_size=chunk_size,
-        max_samples=max_samples,
-    )
+    options: dict[str, Any] = {"method": method, "rtol": rtol, "atol": atol, "chunk_size": chunk_size}
+    stream = integrate(model, t_end=t_end, y0=y_start, dt=step, max_samples=max_samples, **options)
     first = next(stream)  # validates every argument before a file or folder is created
     paths = output_paths(
         Path("recordings") / model.id if out is None else out, rrd=rrd, mcap=mcap, create_folder=out is None
     )
     spec = build_scene(model, t_end=float(t_end))
-    if ghost is not None and asymptotic not in (None, False):
-        raise InputError("one overlay at a time: asymptotic or ghost, not both")
-    overlay, tally, overlay_info = _overlay(model, asymptotic, y_start)
-    if ghost is not None:
-        overlay, overlay_info = ghost
+    overlay, tally, overlay_info = _overlays(model, asymptotic, ghost, y_start)
     solver = {"method": method, "rtol": rtol, "atol": atol, "dt": step, "t0": 0.0, "t_end": float(t_end), "fps": fps}
     info = _run_info(model, y_start, solver, display_every, overlay_info)
-    partial = [partial_path(p) for p in paths]
+    partial = [partial_path(p) for p in paths]  # renamed over paths once closed
     sinks: list[Sink] = [RerunSink(q) if q.suffix == ".rrd" else McapSink(q) for q in partial]
     pump = Pump(model, spec, display_every=display_every, overlay=overlay, tally=tally)
     status, message = SUCCESS, ""
-    with _sigterm_as_interrupt() as received:
+    with _sigterm_as_interrupt() as interrupts:
         try:
             for s in sinks:
                 s.begin(spec, info)
                 s.event(0.0, "info", f"start: {model.id}, t_end = {t_end:g}, method {method}")
-            ended, text = pump.run(itertools.chain([first], stream), sinks, progress=progress)
-            if ended is not None:
-                status, message = ended, text
+            chunks = itertools.chain([first], stream)
+            ended, text = pump.run(chunks, sinks, progress=progress, guard=interrupts.critical)
+            status, message = (ended, text) if ended is not None else (status, message)
         except KeyboardInterrupt:
             status, message = INTERRUPTED, f"interrupted at t = {pump.t_last:.9g}"
         finally:
             with _signals_blocked():
                 _close(sinks, status, message, pump.t_last, tally)
-    with _signals_blocked():  # complete and closed: now they replace any older files of these names
-        for q, p in zip(partial, paths):
-            os.replace(q, p)
-    if status == INTERRUPTED and received:
-        message = f"{message} (signal {signal.Signals(received[0]).name})"
+    _publish(partial, paths)
+    if status == INTERRUPTED and interrupts.received:
+        message = f"{message} (signal {signal.Signals(interrupts.received[0]).name})"
     accuracy = tally.report() if tally is not None and tally.count else None
     return RecordResult(paths, pump.samples, pump.t_last, status, message, accuracy)
+
+
+def _overlays(
+    model: Model,
+    asymptotic: Asymptotic | bool | None,
+    ghost: tuple[OverlaySource, dict[str, Any]] | None,
+    y0: np.ndarray,
+) -> tuple[OverlaySource | None, ErrorTally | None, dict[str, Any]]:
+    """The run's overlay: the multiple-scales one, or the ghost given, or none."""
+    if ghost is None:
+        return _overlay(model, asymptotic, y0)
+    if asymptotic not in (None, False):
+        raise InputError("one overlay at a time: asymptotic or ghost, not both")
+    return ghost[0], None, ghost[1]
+
+
+def _publish(partial: list[Path], paths: tuple[Path, ...]) -> None:
+    """Complete and closed: the files replace any older ones of their names (signals held off)."""
+    with _signals_blocked():
+        for q, p in zip(partial, paths):
+            os.replace(q, p)
 
 
 def partial_path(path: Path) -> Path:
