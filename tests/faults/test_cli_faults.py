@@ -138,3 +138,15 @@ def test_a_failed_record_destroys_no_older_recording(tmp_path: Path) -> None:
     done = _run(["record", "duffing", "--t-end", "4", "--out", str(stem)], tmp_path)
     assert done.returncode == 0 and sorted(p.name for p in tmp_path.iterdir()) == ["rec.mcap", "rec.rrd"]
     assert abs(pendviz.replay.load(tmp_path / "rec.mcap").t[-1] - 4.0) < 1e-9  # the new run replaced the old
+
+
+@pytest.mark.parametrize("method", ["Radau", "LSODA"])
+def test_an_implicit_solver_that_cannot_start_is_a_failed_run(method: str, tmp_path: Path) -> None:
+    """An implicit solver on a state whose Jacobian overflows (Radau refuses to start, LSODA
+    diverges at once): a failed run (exit 1, one line), what was computed written, no traceback."""
+    args = ["simulate", "duffing", "--ic", "x=1e200", "--t-end", "1", "--method", method, "--out", "r.csv"]
+    done = _run(args, tmp_path, timeout=60)
+    assert done.returncode == 1 and "Traceback" not in done.stderr
+    line = done.stderr.strip()
+    assert len(line.splitlines()) == 1 and ("solver failed at t = 0" in line or "diverged" in line)
+    assert (tmp_path / "r.csv").exists()

@@ -210,11 +210,15 @@ def _adaptive(
     options: dict[str, Any] = {}
     if method in ("Radau", "LSODA"):
         options["jac"] = functools.partial(jacobian, model)  # analytic (generated) Jacobian for the implicit methods
-    solver = solver_class(fun, t0, y0, t_end, rtol=rtol, atol=atol, max_step=max_step, **options)
     next_index = 0
     if grid is None or grid[0] == t0:
         buffer.add(t0, y0.copy())
         next_index = 1
+    try:  # a state scipy cannot start from (non-finite derivatives or Jacobian) is a failed run
+        solver = solver_class(fun, t0, y0, t_end, rtol=rtol, atol=atol, max_step=max_step, **options)
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as e:
+        yield buffer.take(0, FAILED, f"solver failed at t = {t0:.9g}: {e}")
+        return
     status, message = SUCCESS, f"reached t_end = {t_end:g}"
     try:
         while solver.status == "running":
@@ -241,6 +245,8 @@ def _adaptive(
                 yield buffer.take(solver.nfev)
     except KeyboardInterrupt:
         status, message = INTERRUPTED, f"interrupted at t = {solver.t:.9g}"
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as e:  # e.g. a non-finite Jacobian
+        status, message = FAILED, f"solver failed at t = {solver.t:.9g}: {e}"
     yield buffer.take(solver.nfev, status, message)
 
 
