@@ -150,3 +150,16 @@ def test_an_implicit_solver_that_cannot_start_is_a_failed_run(method: str, tmp_p
     line = done.stderr.strip()
     assert len(line.splitlines()) == 1 and ("solver failed at t = 0" in line or "diverged" in line)
     assert (tmp_path / "r.csv").exists()
+
+
+@pytest.mark.parametrize("ic", ["x=1e200", "x=1e10"])
+def test_a_state_that_overflows_ends_at_once(ic: str, tmp_path: Path) -> None:
+    """An initial state beyond the divergence bound, or one whose derivatives overflow (a NaN step
+    size in the compiled DOP853 used to loop for ever): a diverged run, exit 1, one line, at once."""
+    import time
+
+    start = time.monotonic()
+    done = _run(["simulate", "duffing", "--ic", ic, "--t-end", "1", "--out", "h.csv"], tmp_path, timeout=60)
+    assert done.returncode == 1 and "diverged" in done.stderr and len(done.stderr.strip().splitlines()) == 1
+    assert time.monotonic() - start < 30  # compile included
+    assert (tmp_path / "h.csv").exists()

@@ -163,14 +163,14 @@ def dop853_run(st, y, f, F, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_
         min_step = 10 * abs(_np.nextafter(t, _np.inf) - t)
         if h_abs > max_step:
             h_abs = max_step
-        elif h_abs < min_step:
+        elif not h_abs >= min_step:  # NaN too: a non-finite step size ends the run below
             h_abs = min_step
         accepted = False
         rejected = False
         h = 0.0
         t_new = t
         while not accepted:
-            if h_abs < min_step:
+            if not h_abs >= min_step:  # step size collapsed, or NaN (non-finite derivatives)
                 st[0], st[1], st[2], st[6] = t, h_abs, gi, nfev
                 return -1, nout
             t_new = t + h_abs

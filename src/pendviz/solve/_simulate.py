@@ -122,6 +122,11 @@ def integrate(
     y = model.default_initial_state() if y0 is None else check_finite_state(model, y0)
     y = model.project_state(t0, y)
     grid = _grid(t0, t_end, t_eval, dt, method)
+    if _diverged(y):  # no step can start from it: the run has diverged already
+        yield Chunk(
+            np.array([t0]), y[None, :].copy(), 0, FAILED, f"diverged (non-finite or > {BLOWUP:g} state) at t = {t0:.9g}"
+        )
+        return
     if _use_compiled(model, method, backend):
         if method == "rk4":
             stream = _compiled.rk4_chunks(model, y, t0, t_end, float(dt), BLOWUP, chunk_size)  # type: ignore[arg-type]
