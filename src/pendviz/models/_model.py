@@ -39,14 +39,7 @@ class Model(JunctionMixin):
     any definition with :meth:`Model.bind`."""
 
     @classmethod
-    def bind(
-        cls,
-        definition: ModelDefinition,
-        compiled: Compiled,
-        values: Mapping[str, Any],
-        *,
-        base: Mapping[str, float] | None = None,
-    ) -> Model:
+    def bind(cls, definition: ModelDefinition, compiled: Compiled, values: Mapping[str, Any]) -> Model:
         """The model with ``values`` checked against each parameter's range (aliases resolved);
         raises :class:`InputError` naming the first bad name or value."""
         return cls(definition, compiled, checked_values(definition, compiled, values))

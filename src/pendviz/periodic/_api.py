@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import InputError
 from ..models import Model
 from ..solve import simulate
-from ._branch import OrbitPoint, Tracer, check_range
+from ._branch import OrbitPoint, Tracer
 from ._detect import Bifurcation, detect
 from ._parallel import trace_groups
 from ._shooting import Flow, initial_steps
@@ -125,7 +125,8 @@ def periodic(
     if segments is not None and segments not in (1, 2, 4, 8):
         raise InputError(f"segments={segments!r} is not allowed; allowed: 1, 2, 4, 8 or None (automatic)")
     vals = np.asarray(values, dtype=float)
-    lo, hi = check_range(model, vary, vals)
+    checked = model.check_sweep(vary, vals)
+    lo, hi = float(checked.min()), float(checked.max())
     if seeds not in ("auto", "simulation", "asymptotic"):
         raise InputError(f"seeds={seeds!r} is unknown; allowed: auto, simulation, asymptotic")
     if not isinstance(multiple, int) or not 1 <= multiple <= 8:
@@ -151,7 +152,7 @@ def periodic(
     tracer.segments = _segments(tracer, guesses, segments)
     curve.segments = tracer.segments
     if workers == 1 and scheduler is None:
-        _trace_seeds(tracer, guesses, curve, multiple, "simulation", progress)
+        _trace_seeds(tracer, guesses, curve, multiple, progress)
     else:
         for origin, seed, points in trace_groups(
             tracer, guesses, workers=workers, scheduler=scheduler, progress=progress
@@ -174,7 +175,6 @@ def _trace_seeds(
     guesses: list[tuple[np.ndarray, float, str, int]],
     curve: PeriodicCurve,
     multiple: int,
-    kind: str,
     progress: Callable[[str], None] | None,
 ) -> None:
     """Correct each guess; continue each orbit not on a branch yet. Guesses that differ only in

@@ -231,9 +231,3 @@ class Tracer:
         back = self.trace(seed, -1.0)
         ahead = self.trace(seed, 1.0)
         return back[::-1] + ahead[1:]
-
-
-def check_range(model: Model, vary: str, values: np.ndarray) -> tuple[float, float]:
-    """(lo, hi) of ``values`` after checking the name and both ends like ``--set``."""
-    vals = model.check_sweep(vary, values)
-    return float(vals.min()), float(vals.max())

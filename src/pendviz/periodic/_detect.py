@@ -28,14 +28,16 @@ class Bifurcation:
         return {"kind": self.kind, "value": self.value, "branch": self.branch, "state": self.state.tolist()}
 
 
+def _hermite(a: OrbitPoint, b: OrbitPoint, scale: np.ndarray) -> tuple[float, float, float, float]:
+    """(λ at a, λ at b, dλ/dσ at a, at b) of the cubic Hermite λ(σ), σ ∈ [0, 1], through both
+    points with the tangents' λ components (σ along the scaled chord)."""
+    s = float(np.linalg.norm((b.unknowns - a.unknowns) * scale))
+    return a.value, b.value, s * a.tangent[-1] / scale[-1], s * b.tangent[-1] / scale[-1]
+
+
 def _hermite_turn(a: OrbitPoint, b: OrbitPoint, scale: np.ndarray) -> float:
-    """Where λ turns between a and b: the stationary point of the cubic Hermite λ(σ), σ ∈ [0, 1],
-    through both points with the tangents' λ components (in scaled arclength)."""
-    Za = a.unknowns * scale
-    Zb = b.unknowns * scale
-    s = float(np.linalg.norm(Zb - Za))
-    p0, p1 = a.value, b.value
-    m0, m1 = s * a.tangent[-1] / scale[-1], s * b.tangent[-1] / scale[-1]
+    """Where λ turns between a and b: the stationary point of the cubic Hermite λ(σ)."""
+    p0, p1, m0, m1 = _hermite(a, b, scale)
     # λ'(σ) = 3c3 σ² + 2c2 σ + m0 with the Hermite coefficients
     c2 = 3 * (p1 - p0) - 2 * m0 - m1
     c3 = 2 * (p0 - p1) + m0 + m1
@@ -87,11 +89,7 @@ def detect(points: list[OrbitPoint], branch: int, scale: np.ndarray) -> list[Bif
 
 
 def _hermite_value(a: OrbitPoint, b: OrbitPoint, scale: np.ndarray, sigma: float) -> float:
-    Za = a.unknowns * scale
-    Zb = b.unknowns * scale
-    s = float(np.linalg.norm(Zb - Za))
-    p0, p1 = a.value, b.value
-    m0, m1 = s * a.tangent[-1] / scale[-1], s * b.tangent[-1] / scale[-1]
+    p0, p1, m0, m1 = _hermite(a, b, scale)
     h00 = 2 * sigma**3 - 3 * sigma**2 + 1
     h10 = sigma**3 - 2 * sigma**2 + sigma
     h01 = -2 * sigma**3 + 3 * sigma**2

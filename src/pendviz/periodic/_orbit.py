@@ -4,24 +4,17 @@ state at phase 0 and its period (one period integrated once, interpolated at t m
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ..errors import InputError
 from ..models import Model
+from ..record import Samples
 from ..solve import simulate
 
 SAMPLES = 4096
 """Samples of the one integrated period (linear interpolation between them: error ~ (T/4096)²)."""
-
-
-@dataclass
-class _Samples:
-    y: np.ndarray
-    amplitudes: np.ndarray
-    phases: np.ndarray
 
 
 class OrbitOverlay:
@@ -41,11 +34,11 @@ class OrbitOverlay:
         self.period = float(period)
         self._t, self._y = run.t, run.y
 
-    def advance(self, t: np.ndarray) -> _Samples:
+    def advance(self, t: np.ndarray) -> Samples:
         tau = np.mod(np.asarray(t, dtype=float), self.period)
         y = np.column_stack([np.interp(tau, self._t, self._y[:, k]) for k in range(self._y.shape[1])])
         none = np.zeros((len(tau), 0))
-        return _Samples(y, none, none)
+        return Samples(y, none, none)
 
     def info(self, label: str) -> dict[str, Any]:
         """The overlay's description stored with a recording (the sinks' ``asymptotic`` record)."""

@@ -37,21 +37,13 @@ class Flow:
 
     def map(self, y0: np.ndarray, *, monodromy: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
         """(y(T), ∂y(T)/∂y₀ or None) from y(0) = y₀; NaN state when the run stops being finite."""
-        n = y0.size
-        y = np.array(y0, dtype=float)
-        Q = np.eye(n) if monodromy else np.zeros((n, 0))
-        ok = self.stepper(0.0, y, Q, self.T / self.steps, self.steps)
-        if not ok:
-            return np.full(n, np.nan), None
-        return y, (Q if monodromy else None)
+        return self.segment(y0, 0, 1, monodromy=monodromy)
 
     def segment(
         self, y0: np.ndarray, index: int, segments: int, *, monodromy: bool = True
     ) -> tuple[np.ndarray, np.ndarray | None]:
         """(state, monodromy block) at the end of segment ``index`` of ``segments`` (equal arcs of
         the period; ``steps`` divisible by ``segments``) from ``y0`` at its start."""
-        if segments == 1:
-            return self.map(y0, monodromy=monodromy)
         n = y0.size
         y = np.array(y0, dtype=float)
         Q = np.eye(n) if monodromy else np.zeros((n, 0))

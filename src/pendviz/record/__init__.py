@@ -3,6 +3,7 @@
 from ._pump import OverlaySource as OverlaySource
 from ._pump import Pump as Pump
 from ._pump import RecordedOverlay as RecordedOverlay
+from ._pump import Samples as Samples
 from ._record import RecordResult as RecordResult
 from ._record import default_t_end as default_t_end
 from ._record import output_paths as output_paths

@@ -60,11 +60,13 @@ class RecordedOverlay:
         lo, self._next = self._next, self._next + t.size
         q = self.q[lo : self._next]
         none = np.zeros((t.size, 0))
-        return _Samples(np.hstack([q, np.zeros((t.size, self.state_size - q.shape[1]))]), none, none)
+        return Samples(np.hstack([q, np.zeros((t.size, self.state_size - q.shape[1]))]), none, none)
 
 
 @dataclass
-class _Samples:
+class Samples:
+    """Overlay samples as plain arrays (for sources other than the asymptotic stream)."""
+
     y: np.ndarray
     amplitudes: np.ndarray
     phases: np.ndarray

@@ -6,14 +6,26 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
 if TYPE_CHECKING:
-    from ..periodic import PeriodicCurve
     from ..steady import ResponseCurve
+
+
+class OrbitCurve(Protocol):
+    """What the periodic-orbit writer draws (a ``pendviz.periodic.PeriodicCurve``; periodic sits
+    downstream of the sinks, so only its shape is named here)."""
+
+    @property
+    def vary(self) -> str: ...
+    @property
+    def branches(self) -> Sequence[Any]: ...
+    @property
+    def bifurcations(self) -> Sequence[Any]: ...
 
 
 def _segments(x: np.ndarray, y: np.ndarray, mask: np.ndarray) -> list[np.ndarray]:
@@ -82,7 +94,7 @@ def write_response_rrd(
     rec.disconnect()
 
 
-def write_periodic_rrd(path: Path, curve: PeriodicCurve, coordinate: str, doc: dict[str, Any]) -> None:
+def write_periodic_rrd(path: Path, curve: OrbitCurve, coordinate: str, doc: dict[str, Any]) -> None:
     """Periodic orbits' amplitudes of ``coordinate`` against the varied parameter in one 2D view:
     ``periodic/branch<i>/stable|unstable`` line strips and ``periodic/bifurcations`` labelled
     points; the document as the ``pendviz`` property."""
