@@ -14,13 +14,20 @@ from ._common import ReplayError, trajectory
 
 
 def _has_footer(path: Path) -> bool:
+    """Whether the writer closed the file: Rerun's reader warns of a missing footer when it opens
+    a killed file (and then usually refuses ``store()``, but not always: a kill between two
+    messages leaves a file it can index)."""
+    import warnings
+
     from rerun.chunk import RrdReader
 
-    try:
-        RrdReader(str(path)).store()
-        return True
-    except Exception:
-        return False
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            RrdReader(str(path)).store()
+        except Exception:
+            return False
+    return not any("no footer" in str(w.message) for w in caught)
 
 
 def _columns(batch: Any, component: str) -> tuple[np.ndarray, np.ndarray]:
