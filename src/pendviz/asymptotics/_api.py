@@ -11,11 +11,11 @@ import numpy as np
 from ..errors import InputError
 from ..models import Model
 from ..solve import Trajectory
+from ._auto import TABLE_WITHIN, declared
 from ._cache import _cache_key, _junction_direction, _load_cached, _store_cached
 from ._expand import expand, frequency_basis
 from ._msm import _Lattice, multiple_scales
 from ._ordering import (
-    AUTO_WITHIN,
     _as_resonance,
     _small_parameters,
     _unit_modes,
@@ -41,15 +41,18 @@ def asymptotic(
     weights: Mapping[str, int] | None = None,
     within: float = 0.1,
     use_cache: bool = True,
+    over: tuple[str, Sequence[float]] | None = None,
 ) -> Asymptotic:
     """Multiple scales for ``model`` about its equilibrium.
 
     Args:
         model: any pendviz model with a stable equilibrium; a massless junction is eliminated
             order by order from its balance (algebraic, or first-order with junction dampers).
-        resonances: ``"auto"`` declares the near-resonances with relative detuning below
-            :data:`AUTO_WITHIN`, closest first, as long as they stay independent in their mode
-            parts (at most one modified phase per mode, so a Cartesian form exists); ``"none"`` or ``[]`` the
+        resonances: ``"auto"`` declares every near-resonance whose mode detuning is below half the
+            gap to the next frequency that could drive the same mode (see :mod:`._auto`; the
+            reason is kept in :attr:`Asymptotic.reasons`), closest first, as long as they stay
+            independent in their mode parts (at most one modified phase per mode, so a Cartesian
+            form exists); ``"none"`` or ``[]`` the
             non-resonant case; or relations such as ``"Omega ≈ ω[x]"``, ``"ω[xi] = 2·ω[phi]"``, or
             :class:`Resonance` objects of :func:`resonances`.
         order: expansion order, 2 to 5 (3: cubic nonlinearities and three time scales).
@@ -61,6 +64,8 @@ def asymptotic(
         weights: weights applied on top of ``ordering`` (e.g. ``ordering="paper"`` with one change).
         within: relative detuning up to which near-resonances are listed in the table.
         use_cache: reuse a solution cached on disk for the same model, values and options.
+        over: (parameter, values): with ``"auto"``, declare what qualifies at *any* of these
+            values (a response curve's range), so the relations hold across the whole range.
     """
     if order not in ORDERS:
         raise InputError(f"order={order!r} is not supported; allowed: {', '.join(map(str, ORDERS))}")
@@ -72,9 +77,13 @@ def asymptotic(
     q0, T, freqs, names, normalize = _expansion_modes(model, ordering or {}, small, values)
     exc = {**frequency_basis(model), **excitation_frequencies(model)}
     table = find_resonances(model, within=within, frequencies=freqs, modes=names)
-    candidates = _candidates(resonances, table, names, dict(zip(names, freqs)), exc, order)
-    basis_names = list(frequency_basis(model))
     auto = isinstance(resonances, str) and resonances == "auto"
+    reasons: dict[str, str] = {}
+    if auto:
+        candidates = _auto_candidates(model, freqs, names, order, over, reasons)
+    else:
+        candidates = _candidates(resonances, names, dict(zip(names, freqs)), exc)
+    basis_names = list(frequency_basis(model))
     used, vectors = _independent(candidates, names, basis_names, auto)
     chosen = _weights(used, vectors, small, ordering or {}, order, names, basis_names)
     chosen = {k: w for k, w in chosen.items() if values.get(k, 0.0) != 0.0}
@@ -101,7 +110,40 @@ def asymptotic(
         scales,
         list(scales.warnings),
         ordering_label=label,
+        reasons={r.relation: reasons[r.relation] for r in used if r.relation in reasons},
     )
+
+
+def _auto_candidates(
+    model: Model,
+    freqs: np.ndarray,
+    names: list[str],
+    order: int,
+    over: tuple[str, Sequence[float]] | None,
+    reasons: dict[str, str],
+) -> list[Resonance]:
+    """What ``"auto"`` declares at the model's values, or at any of ``over``'s (closest first),
+    with the reasons filled in."""
+    fmap = dict(zip(names, freqs))
+    models = [model]
+    if over is not None and over[0] in model.parameters:
+        grid = np.asarray(over[1], dtype=float)
+        pick = np.unique(np.linspace(0, len(grid) - 1, min(len(grid), 9)).round().astype(int))
+        models = [model.with_parameters(**{over[0]: float(grid[i])}) for i in pick]
+    best: dict[str, Resonance] = {}
+    name = over[0] if over is not None else ""
+    for m in models:
+        wide = find_resonances(m, within=TABLE_WITHIN, frequencies=freqs, modes=names)
+        for r, why in declared(wide, fmap, order):
+            if r.relation not in best or r.relative < best[r.relation].relative:
+                best[r.relation] = r
+                reasons[r.relation] = why + (f" (at {name} = {m.parameters[name]:g})" if m is not model else "")
+    exc = {**frequency_basis(model), **excitation_frequencies(model)}
+    out = [
+        _as_resonance(r.modes, r.excitations, fmap, exc) if r.excitations.keys() <= exc.keys() else r
+        for r in best.values()
+    ]
+    return sorted(out, key=lambda r: r.relative)
 
 
 def _expansion_modes(
@@ -134,22 +176,10 @@ def _expansion_modes(
 
 
 def _candidates(
-    resonances: str | Sequence[str | Resonance],
-    table: Sequence[Resonance],
-    names: list[str],
-    fmap: dict[str, float],
-    exc: dict[str, float],
-    order: int,
+    resonances: str | Sequence[str | Resonance], names: list[str], fmap: dict[str, float], exc: dict[str, float]
 ) -> list[Resonance]:
-    """The resonances asked for: the table's near ones (``"auto"``), none, or the given relations."""
+    """The resonances asked for: none, or the given relations."""
     if isinstance(resonances, str):
-        if resonances == "auto":
-            return [
-                r
-                for r in table
-                if r.relative <= AUTO_WITHIN
-                and sum(abs(c) for c in (*r.modes.values(), *r.excitations.values())) <= order + 1
-            ]
         if resonances in ("none", ""):
             return []
         return [_as_resonance(*parse_relation(x, names, list(exc)), fmap, exc) for x in resonances.split(";")]

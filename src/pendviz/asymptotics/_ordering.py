@@ -13,9 +13,6 @@ from ..models import Model
 from ._expand import expand, linear_part
 from ._resonance import Resonance, _kind, _text, names_by_share
 
-AUTO_WITHIN = 0.05
-"""``resonances="auto"`` declares every near-resonance whose relative detuning is below this."""
-
 
 def _unit_modes(model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     lin = model.linearization()

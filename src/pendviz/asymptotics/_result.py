@@ -51,6 +51,8 @@ class Asymptotic:
     warnings: list[str] = field(default_factory=list)
     ordering_label: str = "modal"
     """``"modal"`` or ``"paper: …"`` (where the ordering comes from)."""
+    reasons: dict[str, str] = field(default_factory=dict)
+    """Why ``resonances="auto"`` declared each relation it declared (relation → reason)."""
     _recon: Reconstruction | None = None
     _forms: dict[str, Any] = field(default_factory=dict)
 
@@ -201,11 +203,23 @@ class Asymptotic:
             "coordinates": list(self.model.coordinates),
             "equilibrium": [float(x) for x in self.q0],
             "resonances": [
-                {"kind": r.kind, "relation": r.relation, "detuning": r.detuning, "used": r.relation in used_rel}
+                {
+                    "kind": r.kind,
+                    "relation": r.relation,
+                    "detuning": r.detuning,
+                    "used": r.relation in used_rel,
+                    **({"why": self.reasons[r.relation]} if r.relation in self.reasons else {}),
+                }
                 for r in self.table
             ]
             + [
-                {"kind": r.kind, "relation": r.relation, "detuning": r.detuning, "used": True}
+                {
+                    "kind": r.kind,
+                    "relation": r.relation,
+                    "detuning": r.detuning,
+                    "used": True,
+                    **({"why": self.reasons[r.relation]} if r.relation in self.reasons else {}),
+                }
                 for r in self.used
                 if r.relation not in {x.relation for x in self.table}
             ],
@@ -271,6 +285,8 @@ class Asymptotic:
             "resonances used: "
             + ("; ".join(f"{r.relation} (σ = {r.detuning:+.4g}, {r.kind})" for r in self.used) or "none (non-resonant)")
         )
+        for rel, why in self.reasons.items():
+            out.append(f"  declared {rel}: {why}")
         out.append("")
         polar = self.polar()
         out.append(

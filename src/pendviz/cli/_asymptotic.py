@@ -2,11 +2,18 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 
+from ..errors import InputError
 from ..models import load_model
+
+if TYPE_CHECKING:
+    from ..asymptotics import Asymptotic
+    from ..steady import FixedPoint
 from ._common import SET_OPTION, check_output, declared_resonances, fail, parse_assignments, user_errors, write_atomic
 
 
@@ -67,10 +74,35 @@ def asymptotic_command(
             m, resonances=declared_resonances(resonance), order=order, ordering=ordering, weights=weights or None
         )
         text = result.text()
-        doc = result.to_json() if json_out is not None else None
+        points = _steady_states(result)
+        text += "\n" + _steady_text(points)
+        doc = json.dumps(
+            {**result.to_dict(), "steady_states": [p.to_dict() for p in points]}, indent=1, ensure_ascii=False
+        )
         tex = result.latex() if latex_out is not None else None
     typer.echo(text)
-    if doc is not None:
+    if json_out is not None:
         write_atomic(json_out, lambda tmp: tmp.write_text(doc))
     if tex is not None:
         write_atomic(latex_out, lambda tmp: tmp.write_text(tex))
+
+
+def _steady_states(result: Asymptotic) -> list[FixedPoint]:
+    """Every steady state of the slow flow at the analysed values (none without a Cartesian form)."""
+    from ..steady import fixed_points
+
+    if result.cartesian() is None:
+        return []
+    try:
+        return fixed_points(result)
+    except InputError as e:  # a system over the homotopy's budget: the analysis still stands
+        typer.echo(f"warning: {e}", err=True)
+        return []
+
+
+def _steady_text(points: list[FixedPoint]) -> str:
+    lines = [f"steady states (every real fixed point of the Cartesian slow flow, by homotopy): {len(points)}"]
+    for k, p in enumerate(points, 1):
+        amps = ", ".join(f"{n} = {v:.6g}" for n, v in p.amplitudes.items())
+        lines.append(f"  {k}. {amps}  {'stable' if p.stable else 'unstable'}")
+    return "\n".join(lines)

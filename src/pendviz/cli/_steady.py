@@ -125,7 +125,9 @@ def _curve(
     from ..asymptotics import asymptotic
     from ..steady import frequency_response
 
-    res = asymptotic(m, resonances=declared_resonances(resonance), order=order, ordering=ordering)
+    res = asymptotic(
+        m, resonances=declared_resonances(resonance), order=order, ordering=ordering, over=(vary, values.tolist())
+    )
     for w in res.warnings:
         typer.echo(f"warning: {w}", err=True)
     curve = frequency_response(res, vary, values, points=len(values))

@@ -21,6 +21,8 @@ class Path:
     tangents: list[np.ndarray] = field(default_factory=list)
     truncated: bool = False
     """The branch reached ``max_points`` before leaving the range: it is cut there."""
+    closed: bool = False
+    """The branch came back to its first point: a closed curve (an isola when detached)."""
 
 
 def newton(F: Fun, J: Jac, x: np.ndarray, lam: float, *, tol: float = 1e-12, iters: int = 40) -> np.ndarray | None:
@@ -81,6 +83,7 @@ def continue_branch(
     path.lam.append(float(X[-1]))
     path.tangents.append(t.copy())
     n = len(x0)
+    start, travelled = X.copy(), 0.0
     while len(path.x) < max_points:
         pred = X + h * t
         Y = pred.copy()
@@ -113,6 +116,13 @@ def continue_branch(
         path.lam.append(float(X[-1]))
         path.tangents.append(t.copy())
         if X[n] < lo - 1e-9 * span or X[n] > hi + 1e-9 * span or np.abs(X[:n]).max() > x_bound:
+            break
+        travelled += h
+        if travelled > 4 * step and np.linalg.norm(X - start) < 1.5 * h:
+            path.x.append(start[:-1].copy())
+            path.lam.append(float(start[-1]))
+            path.tangents.append(path.tangents[0].copy())
+            path.closed = True
             break
         h = min(8 * step, h * 1.3)
     else:

@@ -13,7 +13,9 @@ class Branch:
     """One branch: parameter values, modal amplitudes a_j and stability at each point."""
 
     kind: str
-    """``"trivial"``, ``"from linear"`` or ``"from branch point"``."""
+    """``"trivial"``, ``"from linear"``, ``"from branch point"``, ``"from all-solutions seed"`` (a
+    branch through a steady state found at a seed value and on no branch before) or ``"isola"``
+    (such a branch that closes on itself)."""
     values: np.ndarray
     amplitudes: dict[str, np.ndarray]
     states: np.ndarray

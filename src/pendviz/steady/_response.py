@@ -20,6 +20,7 @@ from ..errors import InputError
 from ._continuation import Path, continue_branch, newton, tangent
 from ._curve import Branch, Point, ResponseCurve
 from ._detection import branch_points, folds, hopf_points
+from ._seeds import both_ways, on_branch, seed_values, steady_states
 from ._stability import stability
 from ._systems import SlowFlowSystem, _system
 
@@ -51,12 +52,21 @@ def _branch_from_path(sys: SlowFlowSystem, path: Path, kind: str) -> Branch:
 
 
 def frequency_response(
-    result: Asymptotic, vary: str, values: Sequence[float] | np.ndarray, *, points: int = 400, max_branches: int = 8
+    result: Asymptotic,
+    vary: str,
+    values: Sequence[float] | np.ndarray,
+    *,
+    points: int = 400,
+    max_branches: int = 24,
+    all_solutions: bool = True,
 ) -> ResponseCurve:
     """Every branch of steady states of ``result``'s slow flow for ``vary`` in [min, max] of
-    ``values``: trivial branch, the branch continued from the linear response, and the branches
-    leaving each branch point; stability by eigenvalues and Routh–Hurwitz; folds, Hopf points and
-    branch points located on the branches."""
+    ``values``: the trivial branch or the branch continued from the linear response at the start,
+    the branches leaving each branch point, and (``all_solutions``) every branch through a steady
+    state at :data:`SEEDS` values spread over the range — all real roots of the fixed-point system
+    there, by a total-degree homotopy — so detached branches and isolas are found too; stability by
+    eigenvalues and Routh–Hurwitz; folds, Hopf points and branch points located on the branches.
+    Phase-shifted copies of one response (the k copies of a 1/k subharmonic) count as one branch."""
     if vary in result.model.parameters:
         result.model.check_sweep(vary, values)
     vals = np.asarray(values, dtype=float)
@@ -69,13 +79,15 @@ def frequency_response(
     step = (hi - lo) / max(points, 10)
     curve = ResponseCurve(vary, sys.variables, sys.amplitude_names)
     paths: list[tuple[Path, str]] = [_first_path(sys, vary, lo, hi, np.linspace(lo, hi, max(points, 10)), step)]
-    done = 0
-    while done < len(paths) and len(paths) < max_branches:
-        path, kind = paths[done]
-        done += 1
-        for _, xm, lm, direction in branch_points(sys, path, kind):
-            starts = _switch(sys, paths, xm, lm, direction, step, (lo, hi), max_branches)
-            curve.points.append(_branch_point(sys, starts, xm, lm))
+    done = _switch_all(sys, curve, paths, 0, step, (lo, hi), max_branches)
+    if all_solutions:
+        _seed(sys, curve, paths, step, (lo, hi), max_branches)
+        _switch_all(sys, curve, paths, done, step, (lo, hi), max_branches)
+    if len(paths) >= max_branches:
+        curve.warnings.append(
+            f"the curve reached its budget of {max_branches} branches: branches beyond them may be missing "
+            "(raise max_branches)"
+        )
     for full, kind in paths:
         if full.truncated:
             curve.warnings.append(
@@ -88,6 +100,52 @@ def frequency_response(
             curve.points += folds(sys, full, lo, hi)
         curve.points += hopf_points(branch, len(sys.variables))
     return curve
+
+
+def _switch_all(
+    sys: SlowFlowSystem,
+    curve: ResponseCurve,
+    paths: list[tuple[Path, str]],
+    done: int,
+    step: float,
+    bounds: tuple[float, float],
+    max_branches: int,
+) -> int:
+    """Branch switching at every branch point of the paths from index ``done`` on (new paths
+    included); returns how many paths are then done."""
+    while done < len(paths) and len(paths) < max_branches:
+        path, kind = paths[done]
+        done += 1
+        for _, xm, lm, direction in branch_points(sys, path, kind):
+            starts = _switch(sys, paths, xm, lm, direction, step, bounds, max_branches)
+            curve.points.append(_branch_point(sys, starts, xm, lm))
+    return done
+
+
+def _seed(
+    sys: SlowFlowSystem,
+    curve: ResponseCurve,
+    paths: list[tuple[Path, str]],
+    step: float,
+    bounds: tuple[float, float],
+    max_branches: int,
+) -> None:
+    """Every steady state at the seed values that no path found so far holds, continued both ways."""
+    budget = _branch_budget(step, *bounds)
+    lams = seed_values(*bounds)
+    found, failed = steady_states(sys, lams)
+    for lam, states in zip(lams, found):
+        for x in states:
+            if any(on_branch(sys, x, float(lam), p) for p, _ in paths):
+                continue
+            if len(paths) >= max_branches:
+                return
+            path = both_ways(sys, x, float(lam), bounds, step, budget)
+            paths.append((path, "isola" if path.closed else "from all-solutions seed"))
+    if failed:
+        curve.warnings.append(
+            f"{failed} homotopy paths failed before reaching a root at the seed values: a steady state may be missing"
+        )
 
 
 MAX_POINTS = 100_000

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..asymptotics import Asymptotic, CompiledSeries, phase_rates
 from ..errors import InputError
+from ._homotopy import PolynomialSystem
 
 
 class _CartesianFixedPoints:
@@ -39,7 +40,8 @@ class _CartesianFixedPoints:
 class SlowFlowSystem(_CartesianFixedPoints):
     """The Cartesian slow flow as numeric F(x, λ), its Jacobian and ∂F/∂λ for a varied parameter."""
 
-    def __init__(self, result: Asymptotic, vary: str):
+    def __init__(self, result: Asymptotic, vary: str | None):
+        """``vary=None``: the slow flow at the analysed values only (λ is not used)."""
         import sympy as sp
 
         cart = result.cartesian()
@@ -56,7 +58,9 @@ class SlowFlowSystem(_CartesianFixedPoints):
         model = result.model
         lam = sp.Symbol("__lambda")
         subs: dict[Any, Any] = {}
-        if vary in model.parameters and model.parameter_info[vary].role in ("frequency",):
+        if vary is None:
+            self.start = 0.0
+        elif vary in model.parameters and model.parameter_info[vary].role in ("frequency",):
             from ..asymptotics import frequency_slopes
 
             base = model.parameters[vary]
@@ -94,6 +98,8 @@ class SlowFlowSystem(_CartesianFixedPoints):
         exprs = [cart.equations[v].xreplace(subs) for v in self.variables]
         jac = sp.Matrix(exprs).jacobian(syms)
         dl = sp.Matrix(exprs).diff(lam)
+        self._exprs, self._syms, self._lam = exprs, syms, lam
+        self._poly: Any = None
         self._f = sp.lambdify([syms, lam], exprs, "numpy")
         self._j = sp.lambdify([syms, lam], jac, "numpy")
         self._dl = sp.lambdify([syms, lam], list(dl), "numpy")
@@ -101,6 +107,23 @@ class SlowFlowSystem(_CartesianFixedPoints):
 
     def F(self, x: np.ndarray, lam: float) -> np.ndarray:
         return np.array(self._f(list(x), lam), dtype=float).reshape(-1)
+
+    def polynomial(self, lam: float) -> PolynomialSystem:
+        """F(·, λ) as a polynomial system in the Cartesian variables."""
+        import sympy as sp
+
+        if self._poly is None:
+            polys = [sp.Poly(e, *self._syms) for e in self._exprs]
+            monomials = sorted({m for p in polys for m in p.monoms()})
+            where = {m: i for i, m in enumerate(monomials)}
+            table = [[sp.S(0)] * len(monomials) for _ in polys]
+            for row, p in zip(table, polys):
+                for m, c in p.terms():
+                    row[where[m]] = c
+            self._poly = (np.array(monomials, dtype=int), sp.lambdify([self._lam], table, "numpy"))
+        exps, coef = self._poly
+        values = np.array(coef(lam), dtype=complex).reshape(len(self._exprs), len(exps))
+        return PolynomialSystem(exps, values)
 
     def J(self, x: np.ndarray, lam: float) -> np.ndarray:
         return np.array(self._j(list(x), lam), dtype=float).reshape(len(x), len(x))
@@ -189,6 +212,40 @@ class RederivedFlow(_CartesianFixedPoints):
             out_q.append(-2 * dB.imag)
         return np.array(out_p + out_q)
 
+    def polynomial(self, lam: float) -> PolynomialSystem:
+        """F(·, λ) as a polynomial system in the Cartesian variables (the interpolated
+        coefficients at λ, expanded in p, q)."""
+        import sympy as sp
+
+        C, k = self._C, self._k
+        u = self._x(lam)
+        real = sp.symbols(f"x0:{2 * k}", real=True)
+        sig = np.atleast_1d(C.chebval(u, self._sig))
+        rates = self._L @ sig if self._L.size else np.zeros(self.r)
+        B: list[Any] = [0] * self.r
+        for i, j in enumerate(self.active):
+            B[j] = (real[i] - sp.I * real[k + i]) / 2
+        v = B + [sp.conjugate(b) for b in B] + [sp.Float(float(p)) for p in self._p]
+        eqs_p, eqs_q = [], []
+        for j in self.active:
+            coef = C.chebval(u, self._coef[j])
+            dB = -sp.I * float(rates[j]) * v[j]
+            for e, c in zip(self._exps[j], coef):
+                term = complex(c)
+                dB += (term.real + sp.I * term.imag) * sp.Mul(*[v[m] ** int(p) for m, p in enumerate(e) if p])
+            dB = sp.expand(dB)
+            re, im = dB.as_real_imag()
+            eqs_p.append(2 * re)
+            eqs_q.append(-2 * im)
+        polys = [sp.Poly(sp.expand(e), *real) for e in eqs_p + eqs_q]
+        monomials = sorted({m for p in polys for m in p.monoms()})
+        where = {m: i for i, m in enumerate(monomials)}
+        table = np.zeros((len(polys), len(monomials)), dtype=complex)
+        for row, p in zip(table, polys):
+            for m, c in p.terms():
+                row[where[m]] = complex(c)
+        return PolynomialSystem(np.array(monomials, dtype=int).reshape(len(monomials), 2 * k), table)
+
     def J(self, x: np.ndarray, lam: float) -> np.ndarray:
         n = len(x)
         out = np.empty((n, n))
@@ -208,4 +265,32 @@ def _system(result: Asymptotic, vary: str, lo: float, hi: float) -> SlowFlowSyst
     model = result.model
     if vary in model.parameters and model.parameter_info[vary].role not in ("frequency", "damping", "forcing", "pivot"):
         return RederivedFlow(result, vary, lo, hi)
+    if vary in model.parameters and model.parameter_info[vary].role == "frequency" and _tuned(result, vary):
+        return RederivedFlow(result, vary, lo, hi)
     return SlowFlowSystem(result, vary)
+
+
+def _tuned(result: Asymptotic, frequency: str) -> bool:
+    """Whether the slow flow's coefficients depend on the excitation ``frequency`` — through the
+    non-resonant response to a hard excitation at it (sub- and superharmonic resonances), any term
+    of its amplitude beyond the resonant forcing c·F — so that varying it must re-derive them."""
+    import sympy as sp
+
+    from ..asymptotics import symbol_names
+
+    cart = result.cartesian()
+    if cart is None:
+        return False
+    model = result.model
+    amplitudes = {e.amplitude for e in model.excitations if e.frequency == frequency}
+    pivot = model.metadata.get("pivot", {})
+    if frequency in pivot.get("frequencies", []):
+        amplitudes |= set(pivot.get("parameters", []))
+    names = symbol_names(result.scales.small, len(result.scales.relations), result.scales.r)
+    symbols = {sp.Symbol(names[a]) for a in amplitudes if a in names}
+    for eq in cart.equations.values():
+        for term in sp.Add.make_args(sp.expand(eq)):
+            hit = symbols & {sp.Symbol(s.name) for s in term.free_symbols}
+            if hit and not any((term / sp.Symbol(s.name)).is_number for s in hit):
+                return True
+    return False

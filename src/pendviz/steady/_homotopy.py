@@ -1,0 +1,330 @@
+"""Every isolated root of a small polynomial system, by a total-degree homotopy.
+
+Why our own: the slow flows' fixed-point systems are small (2 to 6 Cartesian variables, degree 3
+to 5), so the Bézout number of paths is at most a few thousand and all of them are tracked at once
+as numpy arrays. The one packaged alternative, bertini2, is GPL-3 and cannot be a dependency of an
+MIT package (see ``docs/steady_states.md``).
+
+The homotopy H(x, t) = (1 − t)·γ·G(x) + t·P(x), G_i = x_i^{d_i} − 1 (d_i the degree of P_i) and
+a random complex γ (the "gamma trick"), joins the Π d_i known roots of G at t = 0 to every isolated
+root of P at t = 1 with probability one; the paths run in projective space, and those ending
+beyond :data:`INFINITE` go to roots at infinity and are dropped. Each step: a Runge–Kutta predictor along dx/dt = −H_x⁻¹ H_t and Newton
+correctors, the step length per path halved on failure and grown on success.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+
+MAX_PATHS = 20_000
+"""Budget of the Bézout number Π d_i (paths tracked at once); larger systems are refused."""
+
+INFINITE = 1e4
+"""An end point whose largest |x_i| passes this counts as a root at infinity: the paths to the
+(multiple) roots at infinity of the slow-flow systems end in double precision near |x| ~ 1e5, and
+no steady state of a slow flow (modal amplitudes in the model's units) is that large."""
+
+
+@dataclass(frozen=True)
+class PolynomialSystem:
+    """P_i(x) = Σ_t coef[i, t] · Π_k x_k^exps[t, k], complex coefficients.
+
+    Attributes:
+        exps: (terms, n) non-negative integer exponents.
+        coef: (n, terms) coefficients of each equation.
+    """
+
+    exps: np.ndarray
+    coef: np.ndarray
+    """(n, terms), or (P, n, terms): one system per point evaluated (a batch of systems)."""
+
+    @property
+    def degrees(self) -> np.ndarray:
+        """Total degree of each equation (at least 1)."""
+        total = self.exps.sum(axis=1)
+        used = np.abs(self.coef) > 0
+        return np.array([max(1, int(total[row].max(initial=0))) for row in used])
+
+    def evaluate(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(P(X), ∂P/∂x(X)) at points X (P, n): shapes (P, n) and (P, n, n)."""
+        E = self.exps
+        powers = _powers(X, int(E.max(initial=0)))
+        n = X.shape[1]
+        mono = np.ones((X.shape[0], E.shape[0]), dtype=complex)
+        for k in range(n):
+            mono *= powers[:, k, :][:, E[:, k]]
+        value = self._apply(mono)
+        jac = np.empty((X.shape[0], n, n), dtype=complex)
+        for k in range(n):
+            lower = powers[:, k, :][:, np.maximum(E[:, k] - 1, 0)]
+            own = powers[:, k, :][:, E[:, k]]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                rest = np.where(own != 0, mono / own, 0.0)
+            zero = own == 0  # x_k = 0 exactly: the other factors, multiplied out
+            if zero.any():
+                rest = np.where(zero, _others(powers, E, k), rest)
+            jac[:, :, k] = self._apply(E[:, k] * lower * rest)
+        return value, jac
+
+    def _apply(self, mono: np.ndarray) -> np.ndarray:
+        if self.coef.ndim == 2:
+            return mono @ self.coef.T
+        return np.einsum("pt,pnt->pn", mono, self.coef)
+
+    def select(self, rows: np.ndarray) -> PolynomialSystem:
+        """The batch's systems at ``rows`` (a single system is shared by every point)."""
+        return self if self.coef.ndim == 2 else PolynomialSystem(self.exps, self.coef[rows])
+
+
+def _common_monomials(systems: list[PolynomialSystem]) -> list[PolynomialSystem]:
+    """The systems over the union of their monomials (zero coefficients where one lacks a term)."""
+    if all(s.exps.shape == systems[0].exps.shape and np.array_equal(s.exps, systems[0].exps) for s in systems):
+        return systems
+    union = sorted({tuple(int(v) for v in e) for s in systems for e in s.exps})
+    where = {e: i for i, e in enumerate(union)}
+    out = []
+    for s in systems:
+        coef = np.zeros((s.coef.shape[0], len(union)), dtype=complex)
+        for t, e in enumerate(s.exps):
+            coef[:, where[tuple(int(v) for v in e)]] += s.coef[:, t]
+        out.append(PolynomialSystem(np.array(union, dtype=int), coef))
+    return out
+
+
+def _others(powers: np.ndarray, E: np.ndarray, k: int) -> np.ndarray:
+    """Π_{i≠k} x_i^{E[t, i]} for every point and term."""
+    out = np.ones((powers.shape[0], E.shape[0]), dtype=complex)
+    for i in range(E.shape[1]):
+        if i != k:
+            out *= powers[:, i, :][:, E[:, i]]
+    return out
+
+
+def _powers(X: np.ndarray, top: int) -> np.ndarray:
+    """X[p, k] ** e for e = 0 … top, shape (P, n, top + 1)."""
+    out = np.ones((*X.shape, top + 1), dtype=complex)
+    for e in range(1, top + 1):
+        out[..., e] = out[..., e - 1] * X
+    return out
+
+
+@dataclass(frozen=True)
+class Roots:
+    """What the homotopy found: the finite roots (deduplicated) and what became of the paths."""
+
+    roots: np.ndarray
+    """(R, n) complex roots, each refined by Newton on P."""
+    paths: int
+    diverged: int
+    """Paths that went to infinity."""
+    failed: int
+    """Paths whose step length collapsed before t = 1 (a near-singular path; its root may be missed)."""
+
+
+def solve_all(system: PolynomialSystem, *, seed: int = 2026) -> Roots:
+    """Every isolated finite root of ``system`` (complex), by a total-degree homotopy."""
+    return solve_many([system], seed=seed)[0]
+
+
+def solve_many(systems: list[PolynomialSystem], *, seed: int = 2026) -> list[Roots]:
+    """:func:`solve_all` for several systems of the same shape (a parameter's values), their
+    paths tracked together.
+
+    The paths run in projective space — x = y/y₀ on a random affine patch a·(y₀, y) = 1 — so the
+    paths to roots at infinity (most of them for the deficient slow-flow systems) stay finite and
+    end with y₀ → 0 instead of stalling."""
+    systems = _common_monomials(systems)
+    n = systems[0].exps.shape[1]
+    d = np.max([s.degrees for s in systems], axis=0)
+    count = int(np.prod(d.astype(float)))
+    if count > MAX_PATHS:
+        raise InputError(
+            f"all steady states: Bézout number {count:,} of {n} equations of degrees {d.tolist()} is over "
+            f"the budget of {MAX_PATHS:,} homotopy paths; allowed: fewer modes in the declared relations or a lower order"
+        )
+    rng = np.random.default_rng(seed)
+    gamma = np.exp(2j * np.pi * rng.random())
+    patch = rng.normal(size=n + 1) + 1j * rng.normal(size=n + 1)
+    homogeneous = [_homogenize(s, d, patch) for s in systems]
+    batch = PolynomialSystem(homogeneous[0].exps, np.stack([s.coef for s in homogeneous]))
+    start = _start_system(d, patch, gamma)
+    grids = np.meshgrid(*[np.exp(2j * np.pi * np.arange(k) / k) for k in d], indexing="ij")
+    zeta = np.column_stack([np.ones(count), *[g.ravel() for g in grids]]).astype(complex)
+    Y = np.tile(zeta / (zeta @ patch)[:, None], (len(systems), 1))
+    owner = np.repeat(np.arange(len(systems)), count)
+    with np.errstate(all="ignore"):  # a path that overflows fails its corrector and is dropped
+        ended = _track(batch, owner, start, Y)
+        Y = _newton_end(batch.select(owner), Y)
+    out = []
+    for b, s in enumerate(systems):
+        mine = owner == b
+        y = Y[mine & ended]
+        at_infinity = np.abs(y[:, 0]) < np.abs(y).max(axis=1) / INFINITE
+        finite = y[~at_infinity]
+        with np.errstate(all="ignore"):
+            roots = _refine(s, finite[:, 1:] / finite[:, :1])
+        out.append(Roots(roots, count, int(at_infinity.sum()), int(mine.sum() - (mine & ended).sum())))
+    return out
+
+
+def _newton_end(system: PolynomialSystem, Y: np.ndarray) -> np.ndarray:
+    """Newton on the homogenized target at t = 1: quadratic into finite simple roots, linear (and
+    far enough) towards y₀ = 0 for the multiple roots at infinity that the paths only approach."""
+    for _ in range(40):
+        value, jac = system.evaluate(Y)
+        with np.errstate(all="ignore"):
+            try:
+                dy = np.linalg.solve(jac, -value[..., None])[..., 0]
+            except np.linalg.LinAlgError:
+                dy = np.einsum("pij,pj->pi", np.linalg.pinv(jac), -value)
+        Y = Y + np.where(np.isfinite(dy), dy, 0)
+    return Y
+
+
+MAX_STEPS = 4000
+"""Steps of the tracker (each over every live path) before the paths still running count as failed."""
+
+
+def _track(batch: PolynomialSystem, owner: np.ndarray, start: PolynomialSystem, Y: np.ndarray) -> np.ndarray:
+    """Every path from t = 0 to 1 (``Y`` updated in place); returns which paths ended."""
+    t = np.zeros(len(Y))
+    h = np.full(len(Y), 0.02)
+    alive = np.ones(len(Y), dtype=bool)
+    done = np.zeros(len(Y), dtype=bool)
+    for _ in range(MAX_STEPS):
+        idx = np.flatnonzero(alive & ~done)
+        if idx.size == 0:
+            break
+        step = np.minimum(h[idx], 1.0 - t[idx])
+        system = batch.select(owner[idx])
+        Yp = _predict(system, start, Y[idx], t[idx], step)
+        Yc, ok = _correct(system, start, Yp, t[idx] + step)
+        good = idx[ok]
+        Y[good], t[good] = Yc[ok], t[good] + step[ok]
+        h[good] = np.minimum(h[good] * 1.6, 0.1)
+        bad = idx[~ok]
+        h[bad] *= 0.5
+        stalled = bad[h[bad] < 1e-13]
+        done[stalled[t[stalled] > 1 - 1e-6]] = True  # a singular end point: Newton on P decides
+        alive[stalled[t[stalled] <= 1 - 1e-6]] = False
+        done |= alive & (t >= 1.0 - 1e-15)
+    return done & alive
+
+
+def _homogenize(system: PolynomialSystem, degrees: np.ndarray, patch: np.ndarray) -> PolynomialSystem:
+    """y₀^{d_i} P_i(y/y₀) for each equation, and the patch a·y − 1, over y = (y₀, y₁ … yₙ)."""
+    T, n = system.exps.shape
+    rows = [np.column_stack([degrees[i] - system.exps.sum(axis=1), system.exps]) for i in range(n)]
+    exps = np.vstack(rows + [np.eye(n + 1, dtype=int), np.zeros((1, n + 1), dtype=int)])
+    coef = np.zeros((*system.coef.shape[:-2], n + 1, len(exps)), dtype=complex)
+    for i in range(n):
+        coef[..., i, i * T : (i + 1) * T] = system.coef[..., i, :]
+    coef[..., n, n * T : n * T + n + 1] = patch
+    coef[..., n, -1] = -1.0
+    keep = np.all(exps >= 0, axis=1)
+    return PolynomialSystem(exps[keep], coef[..., keep])
+
+
+def _start_system(degrees: np.ndarray, patch: np.ndarray, gamma: complex) -> PolynomialSystem:
+    """γ·(y_i^{d_i} − y₀^{d_i}) and γ·(a·y − 1): its roots are y = ζ/(a·ζ), ζ = (1, roots of unity)."""
+    n = len(degrees)
+    exps = np.zeros((2 * n + n + 2, n + 1), dtype=int)
+    coef = np.zeros((n + 1, len(exps)), dtype=complex)
+    for i in range(n):
+        exps[2 * i, i + 1] = exps[2 * i + 1, 0] = degrees[i]
+        coef[i, 2 * i], coef[i, 2 * i + 1] = gamma, -gamma
+    for k in range(n + 1):
+        exps[2 * n + k, k] = 1
+        coef[n, 2 * n + k] = gamma * patch[k]
+    coef[n, -1] = -gamma
+    return PolynomialSystem(exps, coef)
+
+
+def _homotopy(
+    system: PolynomialSystem, start: PolynomialSystem, X: np.ndarray, t: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(H, H_x, H_t) at points X and times t."""
+    p, pj = system.evaluate(X)
+    g, gj = start.evaluate(X)
+    tt = t[:, None]
+    return (1 - tt) * g + tt * p, (1 - tt[..., None]) * gj + tt[..., None] * pj, p - g
+
+
+def _velocity(system: PolynomialSystem, start: PolynomialSystem, X: np.ndarray, t: np.ndarray) -> np.ndarray:
+    _, hx, ht = _homotopy(system, start, X, t)
+    try:
+        return -np.linalg.solve(hx, ht[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        return -np.einsum("pij,pj->pi", np.linalg.pinv(hx), ht)
+
+
+def _predict(
+    system: PolynomialSystem, start: PolynomialSystem, X: np.ndarray, t: np.ndarray, h: np.ndarray
+) -> np.ndarray:
+    hh = h[:, None]
+    k1 = _velocity(system, start, X, t)
+    k2 = _velocity(system, start, X + 0.5 * hh * k1, t + 0.5 * h)
+    k3 = _velocity(system, start, X + 0.5 * hh * k2, t + 0.5 * h)
+    k4 = _velocity(system, start, X + hh * k3, t + h)
+    return X + hh * (k1 + 2 * k2 + 2 * k3 + k4) / 6
+
+
+def _correct(
+    system: PolynomialSystem, start: PolynomialSystem, X: np.ndarray, t: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Three Newton steps on H(·, t); a point converged when its last step is small and shrinking."""
+    last = np.full(len(X), np.inf)
+    ok = np.ones(len(X), dtype=bool)
+    for it in range(3):
+        hv, hx, _ = _homotopy(system, start, X, t)
+        try:
+            dx = np.linalg.solve(hx, -hv[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            dx = np.einsum("pij,pj->pi", np.linalg.pinv(hx), -hv)
+        size = np.abs(dx).max(axis=1) / (1 + np.abs(X).max(axis=1))
+        ok &= np.isfinite(size) & ((it == 0) | (size < 0.5 * last) | (size < 1e-10))
+        X = X + np.where(np.isfinite(dx), dx, 0)
+        last = size
+    return X, ok & (last < 1e-6)
+
+
+def _refine(system: PolynomialSystem, X: np.ndarray) -> np.ndarray:
+    """Newton on P from each end point (kept where its steps converge: an end point near a root
+    at infinity creeps outwards instead), then one root per cluster."""
+    converged = np.zeros(len(X), dtype=bool)
+    for _ in range(30):
+        if len(X) == 0:
+            break
+        p, pj = system.evaluate(X)
+        try:
+            dx = np.linalg.solve(pj, -p[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            dx = np.einsum("pij,pj->pi", np.linalg.pinv(pj), -p)
+        X = X + np.where(np.isfinite(dx), dx, 0)
+        converged = np.all(np.abs(dx) < 1e-9 * (1 + np.abs(X)), axis=1)
+        if np.all(np.abs(dx) < 1e-14 * (1 + np.abs(X))):
+            break
+    X = X[converged]
+    out: list[np.ndarray] = []
+    if len(X):
+        value, _ = system.evaluate(X)
+        size = np.abs(PolynomialSystem(system.exps, np.abs(system.coef)).evaluate(np.abs(X))[0])
+        ok = np.all(np.isfinite(value), axis=1) & np.all(np.abs(value) <= 1e-9 * (size + 1e-300), axis=1)
+        X = X[ok]
+    for x in X:
+        if all(np.abs(x - y).max() > 1e-7 * (1 + np.abs(x).max()) for y in out):
+            out.append(x)
+    return np.array(out).reshape(len(out), system.exps.shape[1])
+
+
+def real_roots(roots: np.ndarray, tol: float = 1e-7) -> np.ndarray:
+    """The real ones among complex roots (imaginary parts below ``tol`` relative), as real arrays."""
+    if len(roots) == 0:
+        return np.zeros((0, roots.shape[1] if roots.ndim == 2 else 0))
+    scale = 1 + np.abs(roots).max(axis=1)
+    keep = np.abs(np.imag(roots)).max(axis=1) < tol * scale
+    return np.real(roots[keep])
