@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..steady import hermite_turn, hermite_value
 from ._branch import OrbitPoint
 
 
@@ -35,18 +36,6 @@ def _hermite(a: OrbitPoint, b: OrbitPoint, scale: np.ndarray) -> tuple[float, fl
     return a.value, b.value, s * a.tangent[-1] / scale[-1], s * b.tangent[-1] / scale[-1]
 
 
-def _hermite_turn(a: OrbitPoint, b: OrbitPoint, scale: np.ndarray) -> float:
-    """Where λ turns between a and b: the stationary point of the cubic Hermite λ(σ)."""
-    p0, p1, m0, m1 = _hermite(a, b, scale)
-    # λ'(σ) = 3c3 σ² + 2c2 σ + m0 with the Hermite coefficients
-    c2 = 3 * (p1 - p0) - 2 * m0 - m1
-    c3 = 2 * (p0 - p1) + m0 + m1
-    roots = np.roots([3 * c3, 2 * c2, m0]) if abs(c3) > 1e-300 else np.roots([2 * c2, m0])
-    real = [float(r.real) for r in np.atleast_1d(roots) if abs(r.imag) < 1e-12 and -1e-9 <= r.real <= 1 + 1e-9]
-    sigma = min(real, key=lambda r: abs(r - 0.5)) if real else 0.5
-    return sigma
-
-
 def _lerp(a: OrbitPoint, b: OrbitPoint, sigma: float) -> tuple[float, np.ndarray]:
     return a.value + sigma * (b.value - a.value), a.state + sigma * (b.state - a.state)
 
@@ -62,9 +51,9 @@ def detect(points: list[OrbitPoint], branch: int, scale: np.ndarray) -> list[Bif
         nearer = a.multipliers
         fold = a.tangent[-1] * b.tangent[-1] < 0
         if fold:  # λ of the turn from the cubic through both points, the state interpolated
-            sigma = _hermite_turn(a, b, scale)
+            sigma = hermite_turn(*_hermite(a, b, scale))
             _, state = _lerp(a, b, sigma)
-            out.append(Bifurcation("fold", _hermite_value(a, b, scale, sigma), branch, state, nearer))
+            out.append(Bifurcation("fold", hermite_value(*_hermite(a, b, scale), sigma), branch, state, nearer))
         pd_a, pd_b = float(np.real(np.prod(1 + a.multipliers))), float(np.real(np.prod(1 + b.multipliers)))
         if pd_a * pd_b < 0:  # only a real multiplier passing -1 changes the sign of det(M + I)
             sigma = _crossing(pd_a, pd_b)
@@ -86,15 +75,6 @@ def detect(points: list[OrbitPoint], branch: int, scale: np.ndarray) -> list[Bif
             value, state = _lerp(a, b, sigma)
             out.append(Bifurcation("branch-point", value, branch, state, nearer))
     return out
-
-
-def _hermite_value(a: OrbitPoint, b: OrbitPoint, scale: np.ndarray, sigma: float) -> float:
-    p0, p1, m0, m1 = _hermite(a, b, scale)
-    h00 = 2 * sigma**3 - 3 * sigma**2 + 1
-    h10 = sigma**3 - 2 * sigma**2 + sigma
-    h01 = -2 * sigma**3 + 3 * sigma**2
-    h11 = sigma**3 - sigma**2
-    return float(h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1)
 
 
 def _outer_complex(m: np.ndarray) -> int:

@@ -141,3 +141,24 @@ def second_direction(
     if np.linalg.norm(v) < 1e-8:
         v = basis[1] - np.dot(basis[1], current) * current
     return v / np.linalg.norm(v)
+
+
+def on_plane(
+    F: Fun, J: Jac, dlam: Callable[[np.ndarray, float], np.ndarray], pred: np.ndarray, direction: np.ndarray
+) -> np.ndarray | None:
+    """Newton on F = 0 with the point (x, λ) held on the hyperplane through ``pred`` normal to
+    ``direction`` (None if it fails)."""
+    n = len(pred) - 1
+    Y = pred.copy()
+    for _ in range(40):
+        g = np.concatenate([F(Y[:n], Y[n]), [np.dot(direction, Y - pred)]])
+        if not np.all(np.isfinite(g)):
+            return None
+        if np.abs(g).max() < 1e-11:
+            return Y
+        A = np.vstack([_augmented(J, Y[:n], Y[n], dlam), direction])
+        try:
+            Y = Y + np.linalg.solve(A, -g)
+        except np.linalg.LinAlgError:
+            return None
+    return None

@@ -1,7 +1,7 @@
 """Special points on continued branches of steady states: branch points (det J changes sign
 away from a fold), folds (the tangent's λ component changes sign) and Hopf points (stability
 changes through a complex pair while det J keeps its sign), each located by linear
-interpolation between the two points that bracket it."""
+interpolation between the two points that bracket it (folds by a cubic Hermite in arclength)."""
 
 from __future__ import annotations
 
@@ -10,8 +10,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._continuation import Path, second_direction
+from ._continuation import Path, on_plane, second_direction, tangent
 from ._curve import Branch, Point
+from ._hermite import hermite_turn, hermite_value
 
 if TYPE_CHECKING:
     from ._systems import SlowFlowSystem
@@ -39,14 +40,57 @@ def folds(sys: SlowFlowSystem, path: Path, lo: float, hi: float) -> list[Point]:
     out = []
     flam, ftan = np.array(path.lam), np.array(path.tangents)
     famp = sys.amplitudes(np.array(path.x))
+    X = np.column_stack([np.array(path.x), flam])
     for k in range(len(flam) - 1):
         if ftan[k][-1] * ftan[k + 1][-1] < 0:
-            w = abs(ftan[k][-1]) / (abs(ftan[k][-1]) + abs(ftan[k + 1][-1]))
-            val = float(flam[k] + w * (flam[k + 1] - flam[k]))
+            chord = float(np.linalg.norm(X[k + 1] - X[k]))
+            ends = (float(flam[k]), float(flam[k + 1]), chord * ftan[k][-1], chord * ftan[k + 1][-1])
+            w = hermite_turn(*ends)
+            val = hermite_value(*ends, w)
+            refined = _refine_fold(sys, X[k], ftan[k], X[k + 1], w * chord, chord)
+            if refined is not None:
+                w, val = refined
             amps = {a: float(famp[k, j] + w * (famp[k + 1, j] - famp[k, j])) for j, a in enumerate(sys.amplitude_names)}
             if lo <= val <= hi:
                 out.append(Point("fold", val, amps))
     return out
+
+
+def _refine_fold(
+    sys: SlowFlowSystem, X: np.ndarray, t: np.ndarray, X1: np.ndarray, guess: float, chord: float
+) -> tuple[float, float] | None:
+    """(fraction of the chord, λ) of the fold after (x, λ) = X along tangent t: the arclength s
+    where the tangent's λ component vanishes, by the Illinois method on points corrected onto the
+    curve; None if a correction fails."""
+
+    def g(s: float) -> tuple[float, float] | None:
+        Y = on_plane(sys.F, sys.J, sys.dlam, X + s * t, t) if s else X
+        if Y is None:
+            return None
+        return float(tangent(sys.J, sys.dlam, Y[:-1], Y[-1], t)[-1]), float(Y[-1])
+
+    a, b = 0.0, float(np.dot(t, X1 - X))  # the next point's own plane
+    ga, gb = g(a), g(b)
+    guess = min(max(guess, 0.05 * b), 0.95 * b)
+    if ga is None or gb is None or ga[0] * gb[0] > 0:
+        return None
+    s, side = guess, 0
+    for _ in range(40):
+        gs = g(s)
+        if gs is None:
+            return None
+        if abs(gs[0]) < 1e-12 or b - a < 1e-13 * max(chord, 1e-300):
+            return min(s / chord, 1.0), gs[1]
+        if gs[0] * ga[0] > 0:
+            a, ga = s, gs
+            gb = (gb[0] / 2, gb[1]) if side == -1 else gb
+            side = -1
+        else:
+            b, gb = s, gs
+            ga = (ga[0] / 2, ga[1]) if side == 1 else ga
+            side = 1
+        s = a - ga[0] * (b - a) / (gb[0] - ga[0])
+    return None
 
 
 def hopf_points(branch: Branch, n: int) -> list[Point]:

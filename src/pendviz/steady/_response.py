@@ -17,7 +17,7 @@ import numpy as np
 
 from ..asymptotics import Asymptotic
 from ..errors import InputError
-from ._continuation import Path, continue_branch, newton, tangent
+from ._continuation import Path, continue_branch, newton, on_plane, tangent
 from ._curve import Branch, Point, ResponseCurve
 from ._detection import branch_points, folds, hopf_points
 from ._seeds import both_ways, on_branch, seed_values, steady_states
@@ -201,7 +201,7 @@ def _switch(
         if len(paths) >= max_branches:
             break
         X0 = np.concatenate([xm, [lm]])
-        found = _corrected(sys, X0 + sign * 5 * step * direction, direction)
+        found = on_plane(sys.F, sys.J, sys.dlam, X0 + sign * 5 * step * direction, direction)
         if found is None or _on_any(found, paths, 2 * step):
             continue
         starts.append(found)
@@ -223,24 +223,6 @@ def _branch_point(sys: SlowFlowSystem, starts: list[np.ndarray], xm: np.ndarray,
     )
     amplitudes = dict(zip(sys.amplitude_names, sys.amplitudes(xm)[0].tolist()))
     return Point("pitchfork" if mirror else "branch point", lm, amplitudes)
-
-
-def _corrected(sys: SlowFlowSystem, pred: np.ndarray, direction: np.ndarray) -> np.ndarray | None:
-    """Newton on F = 0 with the point held on the hyperplane through ``pred`` normal to ``direction``."""
-    n = len(pred) - 1
-    Y = pred.copy()
-    for _ in range(40):
-        g = np.concatenate([sys.F(Y[:n], Y[n]), [np.dot(direction, Y - pred)]])
-        if not np.all(np.isfinite(g)):
-            return None
-        if np.abs(g).max() < 1e-11:
-            return Y
-        A = np.vstack([np.column_stack([sys.J(Y[:n], Y[n]), sys.dlam(Y[:n], Y[n])]), direction])
-        try:
-            Y = Y + np.linalg.solve(A, -g)
-        except np.linalg.LinAlgError:
-            return None
-    return None
 
 
 def _on_any(X: np.ndarray, paths: list[tuple[Path, str]], radius: float) -> bool:

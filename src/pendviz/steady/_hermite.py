@@ -1,0 +1,25 @@
+"""Where a continued curve turns between two of its points: the cubic Hermite interpolant λ(σ),
+σ ∈ [0, 1], through λ0, λ1 with end slopes m0, m1 (dλ/dσ, i.e. the tangents' λ components times
+the chord length), and its stationary point — a fold located to third order in the step."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def hermite_turn(p0: float, p1: float, m0: float, m1: float) -> float:
+    """σ in [0, 1] where the Hermite λ(σ) is stationary (the root nearest the middle)."""
+    c2 = 3 * (p1 - p0) - 2 * m0 - m1
+    c3 = 2 * (p0 - p1) + m0 + m1
+    roots = np.roots([3 * c3, 2 * c2, m0]) if abs(c3) > 1e-300 else np.roots([2 * c2, m0])
+    real = [float(r.real) for r in np.atleast_1d(roots) if abs(r.imag) < 1e-12 and -1e-9 <= r.real <= 1 + 1e-9]
+    return min(real, key=lambda r: abs(r - 0.5)) if real else 0.5
+
+
+def hermite_value(p0: float, p1: float, m0: float, m1: float, sigma: float) -> float:
+    """λ(σ) of the Hermite interpolant."""
+    h00 = 2 * sigma**3 - 3 * sigma**2 + 1
+    h10 = sigma**3 - 2 * sigma**2 + sigma
+    h01 = -2 * sigma**3 + 3 * sigma**2
+    h11 = sigma**3 - sigma**2
+    return float(h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1)
