@@ -8,6 +8,7 @@ from ._api import parse_relation as parse_relation
 from ._approximate import CompiledSeries as CompiledSeries
 from ._expand import frequency_slopes as frequency_slopes
 from ._expand import symbolic_equations as symbolic_equations
+from ._overlay import OVERLAY_TOLERANCE as OVERLAY_TOLERANCE
 from ._overlay import ErrorTally as ErrorTally
 from ._overlay import OverlayChunk as OverlayChunk
 from ._overlay import OverlayStream as OverlayStream
@@ -18,3 +19,4 @@ from ._resonance import resonances as resonances
 from ._slowflow import SlowFlow as SlowFlow
 from ._slowflow import phase_rates as phase_rates
 from ._slowflow import symbol_names as symbol_names
+from ._validity import VALIDITY_LIMIT as VALIDITY_LIMIT

@@ -36,6 +36,8 @@ class OverlayStream:
         self._A = rec.match(float(t0), eta0, rate0)
         self._t = float(t0)
         self.n = result.model.n
+        self.worst_validity = 0.0
+        """The largest validity figure ρ met so far (see :meth:`Asymptotic.validity`)."""
 
     def advance(self, t: np.ndarray) -> OverlayChunk:
         t = np.asarray(t, dtype=float)
@@ -47,7 +49,15 @@ class OverlayStream:
         if t.size:
             self._A, self._t = A[-1], float(t[-1])
         y, _, _ = self.result.states(t, A)
+        if len(A):
+            rho = self.result.validity(A)
+            self.worst_validity = max(self.worst_validity, float(np.nanmax(rho, initial=0.0)))
         return OverlayChunk(y, 2 * np.abs(A), np.angle(A))
+
+
+OVERLAY_TOLERANCE = 0.2
+"""The overlay accuracy report warns when the overlay misses the run by more than this fraction of
+a coordinate's half-range."""
 
 
 @dataclass

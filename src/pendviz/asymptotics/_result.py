@@ -98,6 +98,15 @@ class Asymptotic:
             self._recon = Reconstruction(self.scales, list(self.small_values.values()))
         return self._recon
 
+    def validity(self, A: np.ndarray) -> np.ndarray:
+        """The validity figure ρ (see :mod:`._validity`) at complex amplitudes ``A`` (N, r) or
+        (r,): believable where ρ < :data:`VALIDITY_LIMIT`."""
+        if "validity" not in self._forms:
+            from ._validity import Validity
+
+            self._forms["validity"] = Validity(self.scales, list(self.small_values.values()))
+        return self._forms["validity"](A)
+
     def modal_state(self, y: Sequence[float] | np.ndarray, t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """Modal coordinates η and rates η' of a model state (mass-weighted projection, which
         ignores a massless junction's displacement along its null direction)."""
@@ -173,6 +182,7 @@ class Asymptotic:
                 "A": A,
                 "modal": eta,
                 "mode_names": list(self.mode_names),
+                "validity": self.validity(A) if len(A) else np.zeros(0),
             },
         )
 

@@ -101,8 +101,11 @@ def _steady_states(result: Asymptotic) -> list[FixedPoint]:
 
 
 def _steady_text(points: list[FixedPoint]) -> str:
+    from ..asymptotics import VALIDITY_LIMIT
+
     lines = [f"steady states (every real fixed point of the Cartesian slow flow, by homotopy): {len(points)}"]
     for k, p in enumerate(points, 1):
         amps = ", ".join(f"{n} = {v:.6g}" for n, v in p.amplitudes.items())
-        lines.append(f"  {k}. {amps}  {'stable' if p.stable else 'unstable'}")
+        beyond = "  BEYOND VALIDITY" if p.validity >= VALIDITY_LIMIT else ""
+        lines.append(f"  {k}. {amps}  {'stable' if p.stable else 'unstable'}  (ρ = {p.validity:.3g}){beyond}")
     return "\n".join(lines)

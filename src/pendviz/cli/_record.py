@@ -173,17 +173,30 @@ def _report(result: RecordResult, order: int) -> None:
     files = ", ".join(str(p) for p in result.paths)
     typer.echo(f"wrote {files}: {result.samples} samples, t = 0 .. {result.t_last:g} ({result.message})")
     if result.accuracy:
+        from ..asymptotics import OVERLAY_TOLERANCE, VALIDITY_LIMIT
+
         typer.echo(f"asymptotic overlay (order {order}) against the run, t = 0 .. {result.t_last:g}:")
         for c, v in result.accuracy.items():
             typer.echo(
                 f"  {c}: rms error {v['rms']:.3g}, max error {v['max']:.3g} "
                 f"({v['relative_max']:.1%} of the half-range {v['amplitude']:.3g})"
             )
-        worst = max(v["relative_max"] for v in result.accuracy.values())
-        if worst > 0.2:
+        if result.validity is not None:
             typer.echo(
-                f"warning: the overlay misses the run by {worst:.0%} of its amplitude: the motion is too large "
-                "for the expansion, or a resonance is not declared (see `pendviz resonances`)",
+                f"  validity ρ up to {result.validity:.3g} (believable below {VALIDITY_LIMIT:g}: "
+                "last order kept and nonlinear slow-flow rate against the first-order motion)"
+            )
+        worst = max(v["relative_max"] for v in result.accuracy.values())
+        if worst > OVERLAY_TOLERANCE:
+            typer.echo(
+                f"warning: the overlay misses the run by {worst:.0%} of its amplitude (over {OVERLAY_TOLERANCE:.0%}): "
+                "the motion is too large for the expansion, or a resonance is not declared (see `pendviz resonances`)",
+                err=True,
+            )
+        if result.validity is not None and result.validity >= VALIDITY_LIMIT:
+            typer.echo(
+                f"warning: the overlay leaves the validity of its expansion (ρ up to {result.validity:.3g} ≥ "
+                f"{VALIDITY_LIMIT:g}): do not trust it there",
                 err=True,
             )
     if result.status == FAILED:

@@ -172,6 +172,8 @@ def _summary(model_id: str, vary: str, values: np.ndarray, res: Asymptotic, curv
         f"{model_id}: {len(curve.branches)} branch(es) of steady states for {vary} in "
         f"[{values.min():g}, {values.max():g}] ({', '.join(r.relation for r in res.used) or 'non-resonant'})"
     )
+    kinds = {k: sum(b.kind == k for b in curve.branches) for k in dict.fromkeys(b.kind for b in curve.branches)}
+    typer.echo("  branches: " + ", ".join(f"{n} {k}" for k, n in kinds.items()))
     for p in curve.points:
         amps = ", ".join(f"{k} = {v:.4g}" for k, v in p.amplitudes.items())
         typer.echo(f"  {p.kind} at {vary} = {p.value:.6g}: {amps}")
@@ -232,11 +234,11 @@ def _write_outputs(
 
 def _csv(curve: ResponseCurve) -> str:
     names = curve.amplitude_names
-    lines = ["branch,value,stable,stable_routh_hurwitz," + ",".join(names)]
+    lines = ["branch,kind,value,stable,stable_routh_hurwitz,validity," + ",".join(names)]
     for i, b in enumerate(curve.branches):
         for k in range(len(b.values)):
             lines.append(
-                f"{i},{b.values[k]!r},{int(b.stable[k])},{int(b.stable_rh[k])},"
+                f"{i},{b.kind},{b.values[k]!r},{int(b.stable[k])},{int(b.stable_rh[k])},{float(b.validity[k])!r},"
                 + ",".join(repr(float(b.amplitudes[n][k])) for n in names)
             )
     return "\n".join(lines) + "\n"

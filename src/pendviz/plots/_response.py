@@ -1,6 +1,6 @@
 """Response curves as a PNG (matplotlib, the ``plots`` extra): stable branches solid, unstable
-dashed, folds (×), Hopf (○), pitchforks (□) and other branch points (◇) marked, numerical sweep
-points on top."""
+dashed, points beyond the expansion's validity faded, folds (×), Hopf (○), pitchforks (□) and
+other branch points (◇) marked, numerical sweep points on top."""
 
 from __future__ import annotations
 
@@ -14,6 +14,34 @@ from ..errors import InputError
 
 if TYPE_CHECKING:
     from ..steady import ResponseCurve
+
+
+def _branches(ax: Any, curve: ResponseCurve, name: str) -> None:
+    """Stable solid, unstable dashed; points beyond the expansion's validity faded (legend note)."""
+    from ..asymptotics import VALIDITY_LIMIT
+
+    seen: set[str] = set()
+    for b in curve.branches:
+        a = b.amplitudes[name]
+        believed = b.validity < VALIDITY_LIMIT
+        for stable, style in ((True, "-"), (False, "--")):
+            for trusted in (True, False):
+                mask = (b.stable == stable) & (believed == trusted)
+                # one point of overlap with the neighbouring segment keeps the line unbroken
+                mask = mask | np.concatenate([[False], mask[:-1]]) if not trusted else mask
+                if not mask.any():
+                    continue
+                label = ("stable" if stable else "unstable") if trusted else f"beyond validity (ρ ≥ {VALIDITY_LIMIT:g})"
+                ax.plot(
+                    b.values,
+                    np.where(mask, a, np.nan),
+                    style,
+                    color="C0" if stable else "C3",
+                    lw=1.4,
+                    alpha=1.0 if trusted else 0.25,
+                    label=None if label in seen else label,
+                )
+                seen.add(label)
 
 
 def response_png(
@@ -30,18 +58,7 @@ def response_png(
     fig, axes = plt.subplots(r, 1, figsize=(7, 2.6 * r + 0.6), sharex=True, squeeze=False)
     for j, name in enumerate(curve.amplitude_names):
         ax = axes[j, 0]
-        for b in curve.branches:
-            a = b.amplitudes[name]
-            for stable, style in ((True, "-"), (False, "--")):
-                y = np.where(b.stable == stable, a, np.nan)
-                ax.plot(
-                    b.values,
-                    y,
-                    style,
-                    color="C0" if stable else "C3",
-                    lw=1.4,
-                    label=("stable" if stable else "unstable") if b is curve.branches[0] else None,
-                )
+        _branches(ax, curve, name)
         for kind, marker in (("fold", "x"), ("hopf", "o"), ("pitchfork", "s"), ("branch point", "D")):
             pts = [p for p in curve.points if p.kind == kind]
             if pts:

@@ -43,6 +43,9 @@ class RecordResult:
     message: str
     accuracy: dict[str, dict[str, float]] | None = None
     """With an asymptotic overlay: RMS and max error of its coordinates against the run's."""
+    validity: float | None = None
+    """With an asymptotic overlay: the largest validity figure ρ along it (believable below
+    :data:`pendviz.asymptotics.VALIDITY_LIMIT`)."""
 
 
 def default_t_end(model: Model) -> float:
@@ -215,7 +218,17 @@ def record(
     if status == INTERRUPTED and interrupts.received:
         message = f"{message} (signal {signal.Signals(interrupts.received[0]).name})"
     accuracy = tally.report() if tally is not None and tally.count else None
-    return RecordResult(paths, pump.samples, pump.t_last, status, message, accuracy)
+    validity = _worst_validity(overlay)
+    return RecordResult(paths, pump.samples, pump.t_last, status, message, accuracy, validity)
+
+
+def _worst_validity(overlay: OverlaySource | None) -> float | None:
+    """The multiple-scales overlay's largest validity figure (None for any other overlay)."""
+    if overlay is None:
+        return None
+    from ..asymptotics import OverlayStream
+
+    return overlay.worst_validity if isinstance(overlay, OverlayStream) else None
 
 
 def _overlays(

@@ -7,6 +7,8 @@ from typing import Any
 
 import numpy as np
 
+from ..asymptotics import VALIDITY_LIMIT
+
 
 @dataclass
 class Branch:
@@ -25,6 +27,9 @@ class Branch:
     stable_rh: np.ndarray
     """By Routh–Hurwitz."""
     eigenvalues: np.ndarray
+    validity: np.ndarray
+    """The validity figure ρ of each point (see :meth:`pendviz.asymptotics.Asymptotic.validity`):
+    believable where ρ < :data:`pendviz.asymptotics.VALIDITY_LIMIT`."""
 
 
 @dataclass
@@ -65,6 +70,7 @@ class ResponseCurve:
                     "amplitudes": {k: v.tolist() for k, v in b.amplitudes.items()},
                     "stable": b.stable.tolist(),
                     "stable_routh_hurwitz": b.stable_rh.tolist(),
+                    "validity": b.validity.tolist(),
                 }
                 for b in self.branches
             ],
@@ -76,5 +82,6 @@ class ResponseCurve:
             "branch_points": [
                 {"value": p.value, "amplitudes": p.amplitudes} for p in self.points if p.kind == "branch point"
             ],
+            "validity_limit": VALIDITY_LIMIT,
             "warnings": list(self.warnings),
         }

@@ -24,12 +24,14 @@ class FixedPoint:
         state: the Cartesian variables (p, q of the modes in declared relations).
         stable: every eigenvalue of the slow flow's Jacobian has a negative real part.
         eigenvalues: of that Jacobian (1/time unit).
+        validity: the validity figure ρ there (believable below ``VALIDITY_LIMIT``).
     """
 
     amplitudes: dict[str, float]
     state: np.ndarray
     stable: bool
     eigenvalues: np.ndarray
+    validity: float
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -37,6 +39,7 @@ class FixedPoint:
             "state": self.state.tolist(),
             "stable": self.stable,
             "eigenvalues": [[float(e.real), float(e.imag)] for e in self.eigenvalues],
+            "validity": self.validity,
         }
 
 
@@ -51,5 +54,6 @@ def fixed_points(result: Asymptotic) -> list[FixedPoint]:
         if any(np.abs(amps - np.array(list(p.amplitudes.values()))).max() < 1e-7 * (1 + amps.max()) for p in out):
             continue
         s = stability(sys.J(x, 0.0))
-        out.append(FixedPoint(dict(zip(sys.amplitude_names, amps.tolist())), x, s.stable_eigen, s.eigenvalues))
+        rho = float(result.validity(amps / 2)[0])
+        out.append(FixedPoint(dict(zip(sys.amplitude_names, amps.tolist())), x, s.stable_eigen, s.eigenvalues, rho))
     return sorted(out, key=lambda p: -max(p.amplitudes.values(), default=0.0))

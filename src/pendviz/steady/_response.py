@@ -15,7 +15,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..asymptotics import Asymptotic
+from ..asymptotics import VALIDITY_LIMIT, Asymptotic
 from ..errors import InputError
 from ._continuation import Path, continue_branch, newton, on_plane, tangent
 from ._curve import Branch, Point, ResponseCurve
@@ -35,7 +35,7 @@ def _thin(path: Path, points: int) -> Path:
     return Path([path.x[i] for i in keep], [path.lam[i] for i in keep], [path.tangents[i] for i in keep])
 
 
-def _branch_from_path(sys: SlowFlowSystem, path: Path, kind: str) -> Branch:
+def _branch_from_path(sys: SlowFlowSystem, path: Path, kind: str, result: Asymptotic) -> Branch:
     xs = np.array(path.x)
     lam = np.array(path.lam)
     stab = [stability(sys.J(x, l)) for x, l in zip(xs, lam)]
@@ -48,6 +48,7 @@ def _branch_from_path(sys: SlowFlowSystem, path: Path, kind: str) -> Branch:
         np.array([s.stable_eigen for s in stab]),
         np.array([s.stable_rh for s in stab]),
         np.array([s.eigenvalues for s in stab]),
+        result.validity(amps / 2),
     )
 
 
@@ -94,12 +95,25 @@ def frequency_response(
                 f"a {kind} branch reached its budget of {len(full.x)} points at {vary} = {full.lam[-1]:.6g} before "
                 "leaving the range: it is cut there (fewer points, N, give longer steps)"
             )
-        branch = _branch_from_path(sys, _thin(full, points), kind)
+        branch = _branch_from_path(sys, _thin(full, points), kind, result)
         curve.branches.append(branch)
         if kind != "trivial":
             curve.points += folds(sys, full, lo, hi)
         curve.points += hopf_points(branch, len(sys.variables))
+    _validity_note(curve)
     return curve
+
+
+def _validity_note(curve: ResponseCurve) -> None:
+    """Say where the curve leaves the validity of the expansion (it is drawn faded there)."""
+    count = sum(int((b.validity >= VALIDITY_LIMIT).sum()) for b in curve.branches)
+    if count:
+        total = sum(len(b.values) for b in curve.branches)
+        top = max(float(b.validity.max()) for b in curve.branches)
+        curve.warnings.append(
+            f"{count} of {total} points lie beyond the validity of the expansion (ρ ≥ {VALIDITY_LIMIT:g}, up to "
+            f"{top:.3g}): the weakly nonlinear theory cannot be believed there (drawn faded)"
+        )
 
 
 def _switch_all(
