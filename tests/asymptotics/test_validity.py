@@ -73,7 +73,18 @@ def test_fixed_points_and_the_cli_report_validity(tmp_path: Path):
     model = pendviz.load_model("duffing", mu=0.01, alpha=0.1, F=0.03, Omega=1.3)
     points = fixed_points(asymptotic(model))
     assert all(0 <= p.validity for p in points)
-    out = run("asymptotic", "duffing", "--set", "F=0.3", "--set", "Omega=1.3", "--json", str(tmp_path / "a.json"))
+    out = run(
+        "asymptotic",
+        "duffing",
+        "--set",
+        "F=0.3",
+        "--set",
+        "Omega=1.3",
+        "-r",
+        "Omega ≈ ω[x]",
+        "--json",
+        str(tmp_path / "a.json"),
+    )
     assert out.returncode == 0, out.stderr
     doc = json.loads((tmp_path / "a.json").read_text())
     rho = [p["validity"] for p in doc["steady_states"]]

@@ -11,9 +11,9 @@ import numpy as np
 from ..errors import InputError
 from ..models import Model
 from ..solve import Trajectory
-from ._auto import TABLE_WITHIN, declared
+from ._auto import TABLE_WITHIN, _weight, declared
 from ._cache import _cache_key, _junction_direction, _load_cached, _store_cached
-from ._expand import expand, frequency_basis
+from ._expand import expand, frequency_aliases, frequency_basis
 from ._msm import _Lattice, multiple_scales
 from ._ordering import (
     _as_resonance,
@@ -75,17 +75,12 @@ def asymptotic(
     small = _small_parameters(model)
     values = {**model.parameters, **model.derived}
     q0, T, freqs, names, normalize = _expansion_modes(model, ordering or {}, small, values)
-    exc = {**frequency_basis(model), **excitation_frequencies(model)}
     table = find_resonances(model, within=within, frequencies=freqs, modes=names)
-    auto = isinstance(resonances, str) and resonances == "auto"
     reasons: dict[str, str] = {}
-    if auto:
-        candidates = _auto_candidates(model, freqs, names, order, over, reasons)
-    else:
-        candidates = _candidates(resonances, names, dict(zip(names, freqs)), exc)
+    used, vectors = _declare(model, resonances, freqs, names, order, over, reasons)
     basis_names = list(frequency_basis(model))
-    used, vectors = _independent(candidates, names, basis_names, auto)
-    chosen = _weights(used, vectors, small, ordering or {}, order, names, basis_names)
+    aliases = frequency_aliases(model)
+    chosen = _weights(used, vectors, small, ordering or {}, order, names, basis_names, aliases)
     chosen = {k: w for k, w in chosen.items() if values.get(k, 0.0) != 0.0}
     key = _cache_key(model, order, chosen, vectors)
     scales = _load_cached(key) if use_cache else None
@@ -108,10 +103,35 @@ def asymptotic(
         table,
         used,
         scales,
-        list(scales.warnings),
+        list(scales.warnings)
+        + [
+            f"{a} = {b}: the excitations at {a} and {b} share one frequency in the expansion (a resonance with {b} keeps both; varying {b} moves both)"
+            for a, b in aliases.items()
+        ],
         ordering_label=label,
         reasons={r.relation: reasons[r.relation] for r in used if r.relation in reasons},
     )
+
+
+def _declare(
+    model: Model,
+    resonances: str | Sequence[str | Resonance],
+    freqs: np.ndarray,
+    names: list[str],
+    order: int,
+    over: tuple[str, Sequence[float]] | None,
+    reasons: dict[str, str],
+) -> tuple[list[Resonance], list[np.ndarray]]:
+    """The declared relations and their vectors over (modes, basis frequencies)."""
+    exc = {**frequency_basis(model), **excitation_frequencies(model)}
+    auto = isinstance(resonances, str) and resonances == "auto"
+    rivals: list[Resonance] = []
+    if auto:
+        candidates, rivals = _auto_candidates(model, freqs, names, order, over, reasons)
+    else:
+        candidates = _candidates(resonances, names, dict(zip(names, freqs)), exc)
+    basis_names = list(frequency_basis(model))
+    return _independent(candidates, names, basis_names, auto, frequency_aliases(model), rivals)
 
 
 def _auto_candidates(
@@ -121,9 +141,11 @@ def _auto_candidates(
     order: int,
     over: tuple[str, Sequence[float]] | None,
     reasons: dict[str, str],
-) -> list[Resonance]:
-    """What ``"auto"`` declares at the model's values, or at any of ``over``'s (closest first),
-    with the reasons filled in."""
+) -> tuple[list[Resonance], list[Resonance]]:
+    """What ``"auto"`` declares at the model's values, or at any of ``over``'s (the strongest —
+    lowest order |m|₁ + |k|₁ — first, then the closest),
+    with the reasons filled in; and the rivals: the relations of the table it does not declare,
+    which the declared ones must not imply."""
     fmap = dict(zip(names, freqs))
     models = [model]
     if over is not None and over[0] in model.parameters:
@@ -132,8 +154,9 @@ def _auto_candidates(
         models = [model.with_parameters(**{over[0]: float(grid[i])}) for i in pick]
     best: dict[str, Resonance] = {}
     name = over[0] if over is not None else ""
+    table = find_resonances(model, within=TABLE_WITHIN, frequencies=freqs, modes=names)
     for m in models:
-        wide = find_resonances(m, within=TABLE_WITHIN, frequencies=freqs, modes=names)
+        wide = table if m is model else find_resonances(m, within=TABLE_WITHIN, frequencies=freqs, modes=names)
         for r, why in declared(wide, fmap, order):
             if r.relation not in best or r.relative < best[r.relation].relative:
                 best[r.relation] = r
@@ -143,7 +166,8 @@ def _auto_candidates(
         _as_resonance(r.modes, r.excitations, fmap, exc) if r.excitations.keys() <= exc.keys() else r
         for r in best.values()
     ]
-    return sorted(out, key=lambda r: r.relative)
+    rivals = [r for r in table if r.relation not in best and _weight(r) <= order + 1]
+    return sorted(out, key=lambda r: (_weight(r), r.relative)), rivals
 
 
 def _expansion_modes(
@@ -190,26 +214,41 @@ def _candidates(
 
 
 def _independent(
-    candidates: Sequence[Resonance], names: list[str], basis_names: list[str], auto: bool
+    candidates: Sequence[Resonance],
+    names: list[str],
+    basis_names: list[str],
+    auto: bool,
+    aliases: Mapping[str, str],
+    rivals: Sequence[Resonance] = (),
 ) -> tuple[list[Resonance], list[np.ndarray]]:
     """The candidates kept (independent relations; with ``auto`` also independent in their mode
     parts) and their integer vectors over (modes, excitation frequencies)."""
     for r in candidates:
         for k in r.excitations:
-            if k not in basis_names:
+            if aliases.get(k, k) not in basis_names:
                 raise InputError(f"resonance {r.relation!r}: {k} does not drive the equations")
     used: list[Resonance] = []
     vectors: list[np.ndarray] = []
     for r in candidates:
-        v = _vector(r, names, basis_names)
+        v = _vector(r, names, basis_names, aliases)
+        if any(np.array_equal(v, w) for w in vectors):
+            continue  # the same relation through a shared frequency (an alias): already declared
         trial = np.array(vectors + [v])
         modal = trial[:, : len(names)]
         if np.linalg.matrix_rank(trial) == len(trial) and (not auto or np.linalg.matrix_rank(modal) == len(trial)):
+            if auto and _implies(trial, [_vector(o, names, basis_names, aliases) for o in rivals]):
+                continue  # with the others it would make a far-from-resonant relation secular
             used.append(r)
             vectors.append(v)
         elif not auto:
             raise InputError(f"resonance {r.relation!r} depends on the others declared; declare independent relations")
     return used, vectors
+
+
+def _implies(relations: np.ndarray, others: list[np.ndarray]) -> bool:
+    """Whether the integer lattice of ``relations`` holds any of ``others``."""
+    lattice = _Lattice(list(relations), relations.shape[1])
+    return any(lattice.coordinates(v) is not None for v in others if v.any())
 
 
 def _weights(
@@ -220,12 +259,14 @@ def _weights(
     order: int,
     names: list[str],
     basis_names: list[str],
+    aliases: Mapping[str, str],
 ) -> dict[str, int]:
     """The ordering weights: the default from the resonances (an excitation resonant with a mode
     not at first order), then the given weights."""
     weights = default_ordering(used, small, order)
     lattice = _Lattice(vectors, len(names) + len(basis_names))
     for name, owner in small.items():
+        owner = aliases.get(owner, owner)
         if weights.get(name) == 1 and owner in basis_names:
             ef = np.zeros(len(names) + len(basis_names), dtype=int)
             ef[len(names) + basis_names.index(owner)] = 1

@@ -65,19 +65,36 @@ def symbolic_equations(model: Model) -> tuple[Any, Any, dict[str, Any]]:
     return mass, forcing, symbols
 
 
-def frequency_basis(model: Model) -> dict[str, float]:
-    """Every frequency that multiplies t in the equations (loads, pivot, rotating frame), by name."""
+def _frequency_names(model: Model) -> dict[str, float]:
     values = {**model.parameters, **model.derived}
     names: list[str] = [e.frequency for e in model.excitations]
     meta = model.metadata
     names += list(meta["pivot"].get("frequencies", []))
     if meta.get("frame_rate"):
         names.append(meta["frame_rate"])
-    out: dict[str, float] = {}
-    for n in names:
-        if n in values and n not in out:
-            out[n] = float(values[n])
+    return {n: float(values[n]) for n in dict.fromkeys(names) if n in values}
+
+
+def frequency_aliases(model: Model) -> dict[str, str]:
+    """Frequencies equal in value to an earlier one (e.g. series-springs' moment at WM = Wt): each
+    maps to that one, so that excitations sharing a frequency are one frequency of the expansion and
+    a resonance with it keeps all of them (varying the frequency moves them together)."""
+    out: dict[str, str] = {}
+    seen: dict[str, float] = {}
+    for n, w in _frequency_names(model).items():
+        twin = next((m for m, v in seen.items() if w > 0 and abs(v - w) <= 1e-12 * max(abs(v), abs(w))), None)
+        if twin is None:
+            seen[n] = w
+        else:
+            out[n] = twin
     return out
+
+
+def frequency_basis(model: Model) -> dict[str, float]:
+    """Every distinct frequency that multiplies t in the equations (loads, pivot, rotating frame),
+    by name (of those sharing a value, the first: see :func:`frequency_aliases`)."""
+    aliases = frequency_aliases(model)
+    return {n: w for n, w in _frequency_names(model).items() if n not in aliases}
 
 
 def frequency_slopes(model: Model, vary: str) -> dict[str, float]:
@@ -106,6 +123,7 @@ class _Evaluator:
         self.mapping = mapping
         self.basis = list(basis)
         self.basis_values = list(basis_values)
+        self.aliases: dict[str, str] = {}
         self.weights = weights
         self.limit = limit
         self.nvar = nvar
@@ -169,11 +187,11 @@ class _Evaluator:
             rest = sp.expand(arg - rate * t)
             for term in sp.Add.make_args(sp.expand(rate)):
                 k, sym = term.as_coeff_Mul()
-                if not (sym.is_Symbol and sym.name in self.basis and float(k) == int(k)):
+                if not (sym.is_Symbol and self.aliases.get(sym.name, sym.name) in self.basis and float(k) == int(k)):
                     raise ValueError(
                         f"the frequency {term} in {e} is not an integer multiple of an excitation frequency"
                     )
-                nu[self.basis.index(sym.name)] += int(k)
+                nu[self.basis.index(self.aliases.get(sym.name, sym.name))] += int(k)
         else:
             rest = arg
         ez = S.expi(self(rest), self.weights, self.limit, self.nf, self.nvar)
@@ -220,6 +238,7 @@ def expand(
     values = {**model.parameters, **model.derived}
     mapping = _substitutions(model, symbols, small_names, variables, values, transform, q0, junction, nf)
     ev = _Evaluator(mapping, list(basis), list(basis.values()), weights, order, nvar)
+    ev.aliases = frequency_aliases(model)
     qdd = []
     for i in range(n):
         acc: S.Series = {}

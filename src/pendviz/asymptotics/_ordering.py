@@ -72,8 +72,13 @@ def _as_resonance(m: dict[str, int], k: dict[str, int], freqs: dict[str, float],
     return Resonance(_kind(m, k), _text(m, k), m, k, sigma, abs(sigma) / scale if scale else 0.0)
 
 
-def _vector(res: Resonance, modes: Sequence[str], exc: Sequence[str]) -> np.ndarray:
-    return np.array([res.modes.get(n, 0) for n in modes] + [res.excitations.get(n, 0) for n in exc], dtype=int)
+def _vector(
+    res: Resonance, modes: Sequence[str], exc: Sequence[str], aliases: Mapping[str, str] | None = None
+) -> np.ndarray:
+    """The relation over (modes, basis frequencies), a frequency's aliases counted as itself."""
+    alias = aliases or {}
+    k = [sum(c for name, c in res.excitations.items() if alias.get(name, name) == n) for n in exc]
+    return np.array([res.modes.get(n, 0) for n in modes] + k, dtype=int)
 
 
 def _small_parameters(model: Model) -> dict[str, str]:

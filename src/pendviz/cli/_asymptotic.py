@@ -74,10 +74,12 @@ def asymptotic_command(
             m, resonances=declared_resonances(resonance), order=order, ordering=ordering, weights=weights or None
         )
         text = result.text()
-        points = _steady_states(result)
-        text += "\n" + _steady_text(points)
+        points, note = _steady_states(result)
+        text += "\n" + _steady_text(points, note)
         doc = json.dumps(
-            {**result.to_dict(), "steady_states": [p.to_dict() for p in points]}, indent=1, ensure_ascii=False
+            {**result.to_dict(), "steady_states": [p.to_dict() for p in points], "steady_states_note": note},
+            indent=1,
+            ensure_ascii=False,
         )
         tex = result.latex() if latex_out is not None else None
     typer.echo(text)
@@ -87,22 +89,25 @@ def asymptotic_command(
         write_atomic(latex_out, lambda tmp: tmp.write_text(tex))
 
 
-def _steady_states(result: Asymptotic) -> list[FixedPoint]:
-    """Every steady state of the slow flow at the analysed values (none without a Cartesian form)."""
+def _steady_states(result: Asymptotic) -> tuple[list[FixedPoint], str]:
+    """Every steady state of the slow flow at the analysed values, or why they are not listed."""
     from ..steady import fixed_points
 
+    if not result.used:
+        return [], "not listed: no declared resonance (the free oscillations decay to a = 0 or, undamped, persist)"
     if result.cartesian() is None:
-        return []
+        return [], "not listed: the declared relations have dependent mode parts (no Cartesian slow flow)"
     try:
-        return fixed_points(result)
+        return fixed_points(result), ""
     except InputError as e:  # a system over the homotopy's budget: the analysis still stands
-        typer.echo(f"warning: {e}", err=True)
-        return []
+        return [], f"not listed: {e}"
 
 
-def _steady_text(points: list[FixedPoint]) -> str:
+def _steady_text(points: list[FixedPoint], note: str) -> str:
     from ..asymptotics import VALIDITY_LIMIT
 
+    if note:
+        return f"steady states: {note}"
     lines = [f"steady states (every real fixed point of the Cartesian slow flow, by homotopy): {len(points)}"]
     for k, p in enumerate(points, 1):
         amps = ", ".join(f"{n} = {v:.6g}" for n, v in p.amplitudes.items())

@@ -9,6 +9,7 @@ from ._fixed import FixedPoint as FixedPoint
 from ._fixed import fixed_points as fixed_points
 from ._hermite import hermite_turn as hermite_turn
 from ._hermite import hermite_value as hermite_value
+from ._homotopy import MAX_PATHS as MAX_PATHS
 from ._response import SlowFlowSystem as SlowFlowSystem
 from ._response import backbone as backbone
 from ._response import frequency_response as frequency_response

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from ..asymptotics import Asymptotic
+from ._homotopy import MAX_PATHS
 from ._seeds import steady_states
 from ._stability import stability
 from ._systems import SlowFlowSystem
@@ -43,11 +44,14 @@ class FixedPoint:
         }
 
 
-def fixed_points(result: Asymptotic) -> list[FixedPoint]:
+def fixed_points(result: Asymptotic, *, max_paths: int = MAX_PATHS) -> list[FixedPoint]:
     """Every real steady state of ``result``'s Cartesian slow flow, largest amplitude first
-    (phase-shifted copies of one response, as the k of a 1/k subharmonic, listed once)."""
+    (phase-shifted copies of one response, as the k of a 1/k subharmonic, listed once).
+
+    Raises :class:`InputError` when the homotopy needs more than ``max_paths`` paths (see
+    :data:`pendviz.steady.MAX_PATHS`)."""
     sys = SlowFlowSystem(result, None)
-    (states,), _ = steady_states(sys, np.zeros(1))
+    (states,), _ = steady_states(sys, np.zeros(1), max_paths)
     out: list[FixedPoint] = []
     for x in states:
         amps = sys.amplitudes(x)[0]

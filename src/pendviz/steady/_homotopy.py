@@ -20,8 +20,10 @@ import numpy as np
 
 from ..errors import InputError
 
-MAX_PATHS = 20_000
-"""Budget of the Bézout number Π d_i (paths tracked at once); larger systems are refused."""
+MAX_PATHS = 300
+"""Default budget of the Bézout number Π d_i (the paths tracked): up to two modes in declared
+relations at cubic order (81 paths, about 0.1 s per parameter value), or one mode at any order.
+Three modes (729 paths) take 10–20 s per value: raise it with ``max_paths=`` knowing that."""
 
 INFINITE = 1e4
 """An end point whose largest |x_i| passes this counts as a root at infinity: the paths to the
@@ -58,26 +60,31 @@ class PolynomialSystem:
         for k in range(n):
             mono *= powers[:, k, :][:, E[:, k]]
         value = self._apply(mono)
-        jac = np.empty((X.shape[0], n, n), dtype=complex)
-        for k in range(n):
-            lower = powers[:, k, :][:, np.maximum(E[:, k] - 1, 0)]
-            own = powers[:, k, :][:, E[:, k]]
-            with np.errstate(invalid="ignore", divide="ignore"):
-                rest = np.where(own != 0, mono / own, 0.0)
-            zero = own == 0  # x_k = 0 exactly: the other factors, multiplied out
-            if zero.any():
-                rest = np.where(zero, _others(powers, E, k), rest)
-            jac[:, :, k] = self._apply(E[:, k] * lower * rest)
-        return value, jac
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            D = E.T[None, :, :] * mono[:, None, :] / X[:, :, None]  # ∂(monomial)/∂x_k = e_k m / x_k
+        for p, k in zip(*np.nonzero(np.abs(X) < 1e-150)):  # x_k at or next to 0: multiplied out
+            lower = powers[p, k, :][np.maximum(E[:, k] - 1, 0)]
+            D[p, k] = E[:, k] * lower * _others(powers[p : p + 1], E, k)[0]
+        jac = self._apply(D.reshape(-1, E.shape[0])).reshape(X.shape[0], n, -1)
+        return value, np.swapaxes(jac, 1, 2)
+
+    owner: np.ndarray | None = None
+    """With a batch (coef (B, n, terms)): which system each evaluated point belongs to."""
 
     def _apply(self, mono: np.ndarray) -> np.ndarray:
         if self.coef.ndim == 2:
             return mono @ self.coef.T
-        return np.einsum("pt,pnt->pn", mono, self.coef)
+        assert self.owner is not None
+        owner = np.repeat(self.owner, mono.shape[0] // len(self.owner))  # Jacobian rows: n per point
+        out = np.empty((mono.shape[0], self.coef.shape[1]), dtype=complex)
+        for b in np.unique(owner):  # one matrix product per system of the batch
+            rows = owner == b
+            out[rows] = mono[rows] @ self.coef[b].T
+        return out
 
-    def select(self, rows: np.ndarray) -> PolynomialSystem:
-        """The batch's systems at ``rows`` (a single system is shared by every point)."""
-        return self if self.coef.ndim == 2 else PolynomialSystem(self.exps, self.coef[rows])
+    def select(self, owner: np.ndarray) -> PolynomialSystem:
+        """The batch evaluated at points owned by ``owner`` (a single system is shared by all)."""
+        return self if self.coef.ndim == 2 else PolynomialSystem(self.exps, self.coef, owner)
 
 
 def _common_monomials(systems: list[PolynomialSystem]) -> list[PolynomialSystem]:
@@ -125,12 +132,17 @@ class Roots:
     """Paths whose step length collapsed before t = 1 (a near-singular path; its root may be missed)."""
 
 
-def solve_all(system: PolynomialSystem, *, seed: int = 2026) -> Roots:
+def solve_all(system: PolynomialSystem, *, seed: int = 2026, max_paths: int = MAX_PATHS) -> Roots:
     """Every isolated finite root of ``system`` (complex), by a total-degree homotopy."""
-    return solve_many([system], seed=seed)[0]
+    return solve_many([system], seed=seed, max_paths=max_paths)[0]
 
 
-def solve_many(systems: list[PolynomialSystem], *, seed: int = 2026) -> list[Roots]:
+def bezout(systems: list[PolynomialSystem]) -> int:
+    """The number of homotopy paths per system: the product of the equations' degrees."""
+    return int(np.prod(np.max([s.degrees for s in systems], axis=0).astype(float)))
+
+
+def solve_many(systems: list[PolynomialSystem], *, seed: int = 2026, max_paths: int = MAX_PATHS) -> list[Roots]:
     """:func:`solve_all` for several systems of the same shape (a parameter's values), their
     paths tracked together.
 
@@ -141,10 +153,11 @@ def solve_many(systems: list[PolynomialSystem], *, seed: int = 2026) -> list[Roo
     n = systems[0].exps.shape[1]
     d = np.max([s.degrees for s in systems], axis=0)
     count = int(np.prod(d.astype(float)))
-    if count > MAX_PATHS:
+    if count > max_paths:
         raise InputError(
             f"all steady states: Bézout number {count:,} of {n} equations of degrees {d.tolist()} is over "
-            f"the budget of {MAX_PATHS:,} homotopy paths; allowed: fewer modes in the declared relations or a lower order"
+            f"the budget of {max_paths:,} homotopy paths; allowed: fewer modes in the declared relations, a lower "
+            "order, or a larger max_paths"
         )
     rng = np.random.default_rng(seed)
     gamma = np.exp(2j * np.pi * rng.random())
@@ -177,10 +190,7 @@ def _newton_end(system: PolynomialSystem, Y: np.ndarray) -> np.ndarray:
     for _ in range(40):
         value, jac = system.evaluate(Y)
         with np.errstate(all="ignore"):
-            try:
-                dy = np.linalg.solve(jac, -value[..., None])[..., 0]
-            except np.linalg.LinAlgError:
-                dy = np.einsum("pij,pj->pi", np.linalg.pinv(jac), -value)
+            dy = _solve(jac, -value)
         Y = Y + np.where(np.isfinite(dy), dy, 0)
     return Y
 
@@ -226,7 +236,12 @@ def _homogenize(system: PolynomialSystem, degrees: np.ndarray, patch: np.ndarray
     coef[..., n, n * T : n * T + n + 1] = patch
     coef[..., n, -1] = -1.0
     keep = np.all(exps >= 0, axis=1)
-    return PolynomialSystem(exps[keep], coef[..., keep])
+    exps, coef = exps[keep], coef[..., keep]
+    unique, where = np.unique(exps, axis=0, return_inverse=True)  # equal degrees: the blocks coincide
+    merged = np.zeros((*coef.shape[:-1], len(unique)), dtype=complex)
+    for t, u in enumerate(np.asarray(where).ravel()):
+        merged[..., u] += coef[..., t]
+    return PolynomialSystem(unique, merged)
 
 
 def _start_system(degrees: np.ndarray, patch: np.ndarray, gamma: complex) -> PolynomialSystem:
@@ -256,10 +271,7 @@ def _homotopy(
 
 def _velocity(system: PolynomialSystem, start: PolynomialSystem, X: np.ndarray, t: np.ndarray) -> np.ndarray:
     _, hx, ht = _homotopy(system, start, X, t)
-    try:
-        return -np.linalg.solve(hx, ht[..., None])[..., 0]
-    except np.linalg.LinAlgError:
-        return -np.einsum("pij,pj->pi", np.linalg.pinv(hx), ht)
+    return -_solve(hx, ht)
 
 
 def _predict(
@@ -281,15 +293,26 @@ def _correct(
     ok = np.ones(len(X), dtype=bool)
     for it in range(3):
         hv, hx, _ = _homotopy(system, start, X, t)
-        try:
-            dx = np.linalg.solve(hx, -hv[..., None])[..., 0]
-        except np.linalg.LinAlgError:
-            dx = np.einsum("pij,pj->pi", np.linalg.pinv(hx), -hv)
+        dx = _solve(hx, -hv)
         size = np.abs(dx).max(axis=1) / (1 + np.abs(X).max(axis=1))
         ok &= np.isfinite(size) & ((it == 0) | (size < 0.5 * last) | (size < 1e-10))
         X = X + np.where(np.isfinite(dx), dx, 0)
         last = size
     return X, ok & (last < 1e-6)
+
+
+def _solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x with A x = b for each point (P, n, n), (P, n); NaN rows where A is singular or not finite."""
+    try:
+        return np.linalg.solve(A, b[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        out = np.full(b.shape, np.nan, dtype=complex)
+        for i in range(len(A)):
+            try:
+                out[i] = np.linalg.solve(A[i], b[i])
+            except np.linalg.LinAlgError:
+                pass
+        return out
 
 
 def _refine(system: PolynomialSystem, X: np.ndarray) -> np.ndarray:
@@ -300,10 +323,7 @@ def _refine(system: PolynomialSystem, X: np.ndarray) -> np.ndarray:
         if len(X) == 0:
             break
         p, pj = system.evaluate(X)
-        try:
-            dx = np.linalg.solve(pj, -p[..., None])[..., 0]
-        except np.linalg.LinAlgError:
-            dx = np.einsum("pij,pj->pi", np.linalg.pinv(pj), -p)
+        dx = _solve(pj, -p)
         X = X + np.where(np.isfinite(dx), dx, 0)
         converged = np.all(np.abs(dx) < 1e-9 * (1 + np.abs(X)), axis=1)
         if np.all(np.abs(dx) < 1e-14 * (1 + np.abs(X))):
@@ -313,7 +333,8 @@ def _refine(system: PolynomialSystem, X: np.ndarray) -> np.ndarray:
     if len(X):
         value, _ = system.evaluate(X)
         size = np.abs(PolynomialSystem(system.exps, np.abs(system.coef)).evaluate(np.abs(X))[0])
-        ok = np.all(np.isfinite(value), axis=1) & np.all(np.abs(value) <= 1e-9 * (size + 1e-300), axis=1)
+        floor = 1e-13 * np.abs(system.coef).max(axis=-1)  # absolute, for roots at or next to 0
+        ok = np.all(np.isfinite(value), axis=1) & np.all(np.abs(value) <= 1e-9 * size + floor, axis=1)
         X = X[ok]
     for x in X:
         if all(np.abs(x - y).max() > 1e-7 * (1 + np.abs(x).max()) for y in out):

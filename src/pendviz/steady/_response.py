@@ -20,6 +20,7 @@ from ..errors import InputError
 from ._continuation import Path, continue_branch, newton, on_plane, tangent
 from ._curve import Branch, Point, ResponseCurve
 from ._detection import branch_points, folds, hopf_points
+from ._homotopy import MAX_PATHS
 from ._seeds import both_ways, on_branch, seed_values, steady_states
 from ._stability import stability
 from ._systems import SlowFlowSystem, _system
@@ -60,6 +61,7 @@ def frequency_response(
     points: int = 400,
     max_branches: int = 24,
     all_solutions: bool = True,
+    max_paths: int = MAX_PATHS,
 ) -> ResponseCurve:
     """Every branch of steady states of ``result``'s slow flow for ``vary`` in [min, max] of
     ``values``: the trivial branch or the branch continued from the linear response at the start,
@@ -67,7 +69,9 @@ def frequency_response(
     state at :data:`SEEDS` values spread over the range — all real roots of the fixed-point system
     there, by a total-degree homotopy — so detached branches and isolas are found too; stability by
     eigenvalues and Routh–Hurwitz; folds, Hopf points and branch points located on the branches.
-    Phase-shifted copies of one response (the k copies of a 1/k subharmonic) count as one branch."""
+    Phase-shifted copies of one response (the k copies of a 1/k subharmonic) count as one branch.
+    A fixed-point system needing more than ``max_paths`` homotopy paths is not seeded (a warning
+    says so: branches reached neither from the start nor from a branch point may then be missing)."""
     if vary in result.model.parameters:
         result.model.check_sweep(vary, values)
     vals = np.asarray(values, dtype=float)
@@ -82,7 +86,7 @@ def frequency_response(
     paths: list[tuple[Path, str]] = [_first_path(sys, vary, lo, hi, np.linspace(lo, hi, max(points, 10)), step)]
     done = _switch_all(sys, curve, paths, 0, step, (lo, hi), max_branches)
     if all_solutions:
-        _seed(sys, curve, paths, step, (lo, hi), max_branches)
+        _seed(sys, curve, paths, step, (lo, hi), max_branches, max_paths)
         _switch_all(sys, curve, paths, done, step, (lo, hi), max_branches)
     if len(paths) >= max_branches:
         curve.warnings.append(
@@ -143,11 +147,19 @@ def _seed(
     step: float,
     bounds: tuple[float, float],
     max_branches: int,
+    max_paths: int,
 ) -> None:
     """Every steady state at the seed values that no path found so far holds, continued both ways."""
     budget = _branch_budget(step, *bounds)
     lams = seed_values(*bounds)
-    found, failed = steady_states(sys, lams)
+    try:
+        found, failed = steady_states(sys, lams, max_paths)
+    except InputError as e:
+        curve.warnings.append(
+            f"not seeded from all steady states ({e}): branches reached neither from the start of the range nor "
+            "from a branch point may be missing"
+        )
+        return
     for lam, states in zip(lams, found):
         for x in states:
             if any(on_branch(sys, x, float(lam), p) for p, _ in paths):

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ._continuation import Path, continue_branch, newton, tangent
-from ._homotopy import real_roots, solve_many
+from ._homotopy import MAX_PATHS, real_roots, solve_many
 
 if TYPE_CHECKING:
     from ._systems import SlowFlowSystem
@@ -25,10 +25,10 @@ def seed_values(lo: float, hi: float, count: int = SEEDS) -> np.ndarray:
     return np.linspace(lo, hi, count)
 
 
-def steady_states(sys: SlowFlowSystem, lams: np.ndarray) -> tuple[list[np.ndarray], int]:
+def steady_states(sys: SlowFlowSystem, lams: np.ndarray, max_paths: int = MAX_PATHS) -> tuple[list[np.ndarray], int]:
     """Every real steady state at each λ (rows of Cartesian variables), and how many homotopy
     paths failed before reaching a root (each may be a missed state)."""
-    found = solve_many([sys.polynomial(float(lam)) for lam in lams])
+    found = solve_many([sys.polynomial(float(lam)) for lam in lams], max_paths=max_paths)
     states = []
     for lam, roots in zip(lams, found):
         out: list[np.ndarray] = []

@@ -282,7 +282,10 @@ def _tuned(result: Asymptotic, frequency: str) -> bool:
     if cart is None:
         return False
     model = result.model
-    amplitudes = {e.amplitude for e in model.excitations if e.frequency == frequency}
+    from ..asymptotics import frequency_aliases
+
+    aliases = frequency_aliases(model)
+    amplitudes = {e.amplitude for e in model.excitations if aliases.get(e.frequency, e.frequency) == frequency}
     pivot = model.metadata.get("pivot", {})
     if frequency in pivot.get("frequencies", []):
         amplitudes |= set(pivot.get("parameters", []))
