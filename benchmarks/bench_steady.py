@@ -1,7 +1,7 @@
 """Asymptotic analysis and steady-state sweeps.
 
 * expansion + multiple scales of each 3-DOF seed model, first time (no cache) and from the cache;
-* a 400-point asymptotic frequency-response curve (goal < 0.5 s);
+* 400-point asymptotic frequency-response curves with and without all-solutions seeding (goal < 1 s);
 * a 200-point numerical frequency-response sweep of trbp (up and down) on 1 and 2 local workers
   and on a dask.distributed LocalCluster of 2 processes; ratio = 1 worker / this.
 """
@@ -33,12 +33,35 @@ def main(quick: bool = False) -> None:
         cached, _ = _timed(lambda model=model: asymptotic(model))
         print(f"{mid:28s} {first:10.3f} {cached:11.3f} {first / cached:7.1f}")
 
-    print("\n## asymptotic frequency-response curve, Duffing, 400 points (goal < 0.5 s)")
-    model = pendviz.load_model("duffing", alpha=0.1, mu=0.01, F=0.02)
-    res = asymptotic(model, resonances=["Omega ≈ ω[x]"])
-    frequency_response(res, "Omega", (0.95, 1.08), points=50)  # warm
-    t, curve = _timed(lambda: frequency_response(res, "Omega", (0.95, 1.08), points=400))
-    print(f"time {t:.3f} s for {sum(len(b.values) for b in curve.branches)} points, {len(curve.folds)} folds")
+    print("\n## asymptotic frequency-response curves, 400 points: all-solutions seeding against none (goal < 1 s)")
+    print(f"{'curve':34s} {'seeded (s)':>11s} {'unseeded (s)':>13s} {'ratio':>7s} {'branches':>9s}")
+    cases = [
+        ("Duffing primary", "duffing", {"alpha": 0.1, "mu": 0.01, "F": 0.02}, ["Omega ≈ ω[x]"], "Omega", (0.95, 1.08)),
+        (
+            "Duffing 1/3 subharmonic",
+            "duffing",
+            {"mu": 0.01, "F": 2.0, "Omega": 3.2},
+            ["Omega ≈ 3·ω[x]"],
+            "Omega",
+            (2.9, 3.5),
+        ),
+        (
+            "triple-pendulum torque",
+            "triple-pendulum",
+            {"a": 0.0, "F0": 0.0, "M0": 0.5, "c1": 0.05, "c2": 0.05, "c3": 0.05},
+            ["Omega1 ≈ ω[phi1]"],
+            "Omega1",
+            (2.3932, 2.5932),
+        ),
+    ]
+    for label, mid, values, relations, vary, span in cases:
+        res = asymptotic(pendviz.load_model(mid, **values), resonances=relations)
+        frequency_response(res, vary, span, points=50)  # warm (and re-derive, where it must, once)
+        seeded, curve = _timed(lambda res=res, vary=vary, span=span: frequency_response(res, vary, span, points=400))
+        bare, _ = _timed(
+            lambda res=res, vary=vary, span=span: frequency_response(res, vary, span, points=400, all_solutions=False)
+        )
+        print(f"{label:34s} {seeded:11.3f} {bare:13.3f} {bare / seeded:7.2f} {len(curve.branches):9d}")
 
     n = 40 if quick else 200
     print(f"\n## numerical sweep of trbp, {n} values up and down (transient 50, measure 10 periods)")

@@ -22,7 +22,7 @@ from pendviz.asymptotics import accuracy, asymptotic
 from pendviz.chaos import lyapunov
 from pendviz.models.triple_pendulum import CHAOTIC
 from pendviz.record import record
-from pendviz.solve import stroboscopic
+from pendviz.solve import section
 from pendviz.steady import frequency_response
 
 
@@ -35,15 +35,18 @@ def main() -> None:
     t_end = 20.0 if args.smoke else 200.0
     run = pendviz.simulate(chaotic, t_end=t_end, dt=0.01)
     plots.time_histories(out / "triple_pendulum_chaotic.png", run, "triple-pendulum, chaotic set: time history")
-    period = 2 * math.pi / CHAOTIC["Omega"]
-    strobe = stroboscopic(chaotic, period=period, periods=(60 if args.smoke else 1500) + 20, skip=20)
+    # pivot (Omega) and torque (Omega1) share no period: strobing at either is no Poincaré section,
+    # so the section is the state-space one where phi2' crosses 0 downwards (phi1's plane plotted)
+    slow = 2 * math.pi / CHAOTIC["Omega"]
+    points = 60 if args.smoke else 1500
+    strobe = section(chaotic, t_end=(points + 20) * slow, variable="phi2_dot", direction=-1, t_transient=20 * slow)
     plots.poincare(
         out / "triple_pendulum_poincare.png",
         strobe.y,
         0,
         3,
         ("phi1", "phi1'"),
-        "triple-pendulum, chaotic set: Poincaré map at the pivot period",
+        "triple-pendulum (chaotic): section φ₂' = 0",
     )
     L = lyapunov(chaotic, t_end=20.0 if args.smoke else 200.0, t_transient=5.0 if args.smoke else 20.0)
     print(f"largest Lyapunov exponent {L.largest:+.4f} 1/s (convergence {L.convergence:.3g})")

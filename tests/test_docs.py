@@ -27,5 +27,5 @@ def test_pages_are_what_the_generator_writes(mid: str) -> None:
 
 
 def test_docs_the_readme_links_exist() -> None:
-    for name in ("conventions.md", "architecture.md", "asymptotics.md"):
+    for name in ("conventions.md", "architecture.md", "asymptotics.md", "steady_states.md"):
         assert (DOCS / name).exists(), name

@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
+
 from .test_cli import run
 
 UEDA = ["--set", "omega0=0.001", "--set", "alpha=1", "--set", "mu=0.025", "--set", "F=7.5"]
@@ -59,3 +61,20 @@ def test_bad_chaos_requests(tmp_path: Path) -> None:
         out = run(*args)
         assert out.returncode == 2 and "Traceback" not in out.stderr, out.stderr
         assert len(out.stderr.strip().splitlines()) == 1 and message in out.stderr, out.stderr
+
+
+def test_poincare_with_incommensurate_excitations_is_a_state_space_section(tmp_path: Path) -> None:
+    """triple-pendulum --chaotic: pivot at 3 rad/s and torque at 3.288 rad/s share no period, so
+    strobing at either is no Poincaré section. The default is the section φ₂' = 0 (downwards; φ₁
+    is the plotted coordinate),
+    said in the output; asking to strobe at the pivot's period is refused, naming the torque."""
+    c = tmp_path / "p.csv"
+    out = run("poincare", "triple-pendulum", "--chaotic", "--periods", "40", "--skip", "10", "--csv", str(c))
+    assert out.returncode == 0, out.stderr
+    assert "section phi2_dot = 0 downwards" in out.stdout and "no common period" in out.stdout
+    rows = np.loadtxt(c, delimiter=",", skiprows=1)
+    header = c.read_text().splitlines()[0].split(",")
+    assert len(rows) == 41 and np.abs(rows[:, header.index("phi2_dot")]).max() < 1e-6
+    refused = run("poincare", "triple-pendulum", "--chaotic", "--frequency", "Omega")
+    assert refused.returncode == 2 and len(refused.stderr.strip().splitlines()) == 1
+    assert "Omega1 = 3.288" in refused.stderr and "no Poincaré section" in refused.stderr

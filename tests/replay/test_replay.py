@@ -63,3 +63,33 @@ def test_contents_refuses_what_is_no_recording(tmp_path: Path) -> None:
             bad.write_text("x")
         with pytest.raises(pendviz.replay.ReplayError, match=str(bad.name) or str(bad)):
             pendviz.replay.contents(bad)
+
+
+def test_an_rrd_cut_inside_a_message_is_recovered_up_to_it(tmp_path: Path) -> None:
+    """A writer killed while writing a message leaves its last message cut short, which Rerun's
+    reader refuses whole: replay recovers every complete message before it, says so, and the
+    states are the simulation's, bit for bit."""
+    from rerun.chunk import RrdReader
+
+    from pendviz.record import record
+
+    model = pendviz.load_model("triple-pendulum")
+    record(model, t_end=60.0, out=tmp_path / "full", fps=30.0, mcap=False)
+    data = (tmp_path / "full.rrd").read_bytes()
+    cut = tmp_path / "cut.rrd"
+    for end in range(len(data) * 2 // 3, len(data), 997):  # a cut inside a message's payload
+        cut.write_bytes(data[:end])
+        try:
+            list(RrdReader(str(cut)).stream())
+        except Exception as e:
+            if "exceeds file size" in str(e):
+                break
+    else:
+        pytest.fail("no cut inside a message found")
+    with pytest.warns(UserWarning, match="recovered"):
+        run = pendviz.replay.load(cut)
+    ref = pendviz.simulate(model, t_end=60.0, dt=1 / 30)
+    assert run.extra["recovered"] and 100 < len(run) <= len(ref)
+    np.testing.assert_array_equal(run.y, ref.y[: len(run)])
+    out = subprocess.run([sys.executable, "-m", "pendviz", "replay", str(cut)], capture_output=True, text=True)
+    assert out.returncode == 0 and "recovered" in out.stdout, out.stderr

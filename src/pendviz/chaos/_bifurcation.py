@@ -46,6 +46,22 @@ def poincare_task(
     return run.y.tolist()
 
 
+def _not_a_section(model: Model, frequency: str) -> list[str]:
+    """A warning when strobing at ``frequency``'s period is no Poincaré section: another excitation
+    is not a whole multiple of it (quasi-periodic motion then fills a cloud like chaos)."""
+    from ..asymptotics import excitation_frequencies
+
+    exc = excitation_frequencies(model)
+    w = exc.get(frequency) or float(model.parameters.get(frequency, 0.0))
+    off = [f"{k} = {v:g}" for k, v in exc.items() if w > 0 and abs(v / w - round(v / w)) > 1e-9 * v / w]
+    if not off:
+        return []
+    return [
+        f"strobing at the period of {frequency} = {w:g} is no Poincaré section: {', '.join(off)} is not a whole "
+        "multiple of it, so a cloud of points cannot tell chaos from quasi-periodic motion"
+    ]
+
+
 def bifurcation(
     model: Model,
     vary: str,
@@ -70,7 +86,7 @@ def bifurcation(
         for v in vals
     ]
     out = run_tasks(poincare_task, tasks, workers=workers, scheduler=scheduler, progress=progress)
-    points, warnings = [], []
+    points, warnings = [], _not_a_section(model, frequency)
     for v, r in zip(vals, out):
         if isinstance(r, Exception):
             warnings.append(f"{vary} = {v:.6g}: {r}")

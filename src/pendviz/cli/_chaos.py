@@ -11,10 +11,13 @@ import numpy as np
 import typer
 from rich.progress import BarColumn, Progress, TextColumn
 
+from ..errors import InputError
 from ..models import load_model
 
 if TYPE_CHECKING:
     from ..chaos import Bifurcation
+    from ..models import Model
+    from ..solve import Trajectory
 
 from ._common import SET_OPTION, TRUNCATE_OPTION, check_output, fail, parse_assignments, user_errors, write_atomic
 from ._steady import parse_range
@@ -87,7 +90,10 @@ def poincare_command(
     set_: list[str] = SET_OPTION,
     chaotic: bool = typer.Option(False, "--chaotic", help="triple-pendulum: the shipped chaotic parameter set."),
     frequency: str = typer.Option(
-        None, "--frequency", help="Strobe at this excitation frequency's period (default: the first active excitation)."
+        None,
+        "--frequency",
+        help="Strobe at this excitation frequency's period; every other excitation must be a whole multiple of it "
+        "(default: the common period of all excitations).",
     ),
     periods: int = typer.Option(500, "--periods", help="Poincaré points kept."),
     skip: int = typer.Option(100, "--skip", help="Periods discarded first (the transient)."),
@@ -96,37 +102,29 @@ def poincare_command(
     png_out: Path = typer.Option(None, "--png", help="Plot coordinate vs its rate (needs pendviz[plots])."),
     truncate: int = TRUNCATE_OPTION,
 ) -> None:
-    """Stroboscopic Poincaré map of MODEL: the state once per forcing period after a transient. A
-    periodic response gives one point per period of the response; chaos gives a cloud.
+    """Poincaré map of MODEL after a transient. When the excitations share a period (commensurate
+    frequencies), the stroboscopic map: the state once per common period — a periodic response
+    gives one point per period of the response, chaos a cloud. When they do not, strobing at one of
+    them is no Poincaré section (quasi-periodic motion would fill a cloud too): the map is then the
+    state-space section where another coordinate's rate crosses 0 downwards (its maxima), and
+    says so.
 
     Example: pendviz poincare triple-pendulum --chaotic --png poincare.png
     """
-    from ..asymptotics import excitation_frequencies
-    from ..solve import stroboscopic
-
     with user_errors():
         m = _model(model, set_, chaotic, truncate)
         for path, suffix in ((csv_out, ".csv"), (png_out, ".png")):
             if path is not None:
                 check_output(path, (suffix,))
-        exc = excitation_frequencies(m)
-        if frequency is None:
-            if not exc:
-                fail(f"{m.id} has no active excitation: nothing to strobe at")
-            frequency = next(iter(exc))
-        elif frequency not in exc:
-            fail(
-                f"--frequency {frequency!r} is not an active excitation frequency; allowed: {', '.join(exc) or 'none'}"
-            )
         c = coordinate or m.coordinates[0]
         if c not in m.coordinates:
             fail(f"--coordinate {c!r} is unknown; allowed: {', '.join(m.coordinates)}")
-        run = stroboscopic(m, period=2 * math.pi / exc[frequency], periods=periods + skip, skip=skip)
-    y = run.y
+        run, label = _poincare_run(m, frequency, c, periods, skip)
+    y = run.y[-(periods + 1) :]  # as many as a stroboscopic map keeps (its first point included)
     i = m.coordinates.index(c)
     spread = float(np.ptp(y, axis=0).max()) if len(y) else float("nan")
     typer.echo(
-        f"{m.id}: {len(y)} Poincaré points at the period of {frequency}; spread of the states {spread:.3g}"
+        f"{m.id}: {len(y)} Poincaré points, {label}; spread of the states {spread:.3g}"
         + (f" ({run.message})" if not run.success else "")
     )
     if csv_out is not None:
@@ -148,12 +146,49 @@ def poincare_command(
             ax.plot(y[:, i], y[:, m.n + i], ".", ms=2)
             ax.set_xlabel(c)
             ax.set_ylabel(m.state_names[m.n + i])
-            ax.set_title(f"{m.id}: Poincaré map ({frequency})", fontsize=9)
+            ax.set_title(f"{m.id}: Poincaré map, {label}", fontsize=9)
             fig.tight_layout()
             fig.savefig(tmp, dpi=120)
             plt.close(fig)
 
         write_atomic(png_out, plot)
+
+
+def _poincare_run(m: Model, frequency: str | None, c: str, periods: int, skip: int) -> tuple[Trajectory, str]:
+    """The Poincaré points and what they are: stroboscopic at a period every excitation shares, or
+    a state-space section when the excitations are incommensurate (an error if --frequency asks for
+    a strobe that is no section)."""
+    from ..asymptotics import excitation_frequencies
+    from ..periodic import base_frequency
+    from ..solve import section, stroboscopic
+
+    exc = excitation_frequencies(m)
+    if not exc:
+        fail(f"{m.id} has no active excitation: nothing to strobe at")
+    if frequency is not None:
+        if frequency not in exc:
+            fail(f"--frequency {frequency!r} is not an active excitation frequency; allowed: {', '.join(exc)}")
+        w = exc[frequency]
+        off = [f"{k} = {v:g}" for k, v in exc.items() if abs(v / w - round(v / w)) > 1e-9 * v / w]
+        if off:
+            fail(
+                f"--frequency {frequency}: strobing at its period is no Poincaré section, as {', '.join(off)} "
+                f"is not a whole multiple of {frequency} = {w:g}; allowed: a frequency every other excitation is a multiple of"
+            )
+        period, label = 2 * math.pi / w, f"stroboscopic at the period of {frequency}"
+    else:
+        try:
+            period = 2 * math.pi / base_frequency(m)
+            label = "stroboscopic at the common period of " + ", ".join(exc)
+        except InputError:
+            other = next((x for x in m.coordinates if x != c), c)  # the plotted plane stays informative
+            rate = m.state_names[m.n + m.coordinates.index(other)]
+            slow = 2 * math.pi / min(min(exc.values()), float(m.natural_frequencies().min()))
+            listed = ", ".join(f"{k} = {v:g}" for k, v in exc.items())
+            label = f"section {rate} = 0 downwards (the excitations {listed} have no common period)"
+            run = section(m, t_end=(periods + skip) * slow, variable=rate, direction=-1, t_transient=skip * slow)
+            return run, label
+    return stroboscopic(m, period=period, periods=periods + skip, skip=skip), label
 
 
 def bifurcation_command(

@@ -67,6 +67,12 @@ def frequency_response_command(
     ),
     order: int = typer.Option(3, "--order", help="Expansion order of the slow flow (2 to 5)."),
     ordering: str = typer.Option("modal", "--ordering", help="modal or paper (see `pendviz asymptotic`)."),
+    all_solutions: bool = typer.Option(
+        True,
+        "--all-solutions/--no-all-solutions",
+        help="Seed the continuation from every steady state at 9 values over the range (finds detached branches and "
+        "isolas; see docs/steady_states.md), or only from the start of the range and branch points.",
+    ),
     numerical: bool = typer.Option(False, "--numerical", help="Also sweep the full equations up and down."),
     transient: float = typer.Option(100.0, "--transient", help="Numerical sweep: periods discarded at each value."),
     measure: float = typer.Option(20.0, "--measure", help="Numerical sweep: periods measured at each value."),
@@ -100,7 +106,7 @@ def frequency_response_command(
         _check_outputs(outputs)
         if ordering not in ("modal", "paper"):
             fail(f"--ordering {ordering!r} is unknown; allowed: modal, paper")
-        res, curve = _curve(m, vary, values, resonance, order, ordering)
+        res, curve = _curve(m, vary, values, resonance, order, ordering, all_solutions)
         sweeps = None
         if numerical:
             sweeps = _sweeps(m, vary, values, transient, measure, workers, scheduler)
@@ -120,7 +126,7 @@ def _check_outputs(outputs: dict[str, Path | None]) -> None:
 
 
 def _curve(
-    m: Model, vary: str, values: np.ndarray, resonance: list[str] | None, order: int, ordering: str
+    m: Model, vary: str, values: np.ndarray, resonance: list[str] | None, order: int, ordering: str, seeded: bool
 ) -> tuple[Asymptotic, ResponseCurve]:
     from ..asymptotics import asymptotic
     from ..steady import frequency_response
@@ -130,7 +136,7 @@ def _curve(
     )
     for w in res.warnings:
         typer.echo(f"warning: {w}", err=True)
-    curve = frequency_response(res, vary, values, points=len(values))
+    curve = frequency_response(res, vary, values, points=len(values), all_solutions=seeded)
     for w in curve.warnings:
         typer.echo(f"warning: {w}", err=True)
     return res, curve

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import warnings
 from pathlib import Path
 from typing import Any
@@ -44,13 +45,10 @@ def _columns(batch: Any, component: str) -> tuple[np.ndarray, np.ndarray]:
 
 def read_rrd(path: str | Path) -> tuple[dict[str, Any], dict[str, tuple[np.ndarray, np.ndarray]], bool, dict[str, int]]:
     """(properties, entity → (ns, values), recovered, entity → row count) of a pendviz .rrd."""
-    from rerun.chunk import RrdReader
 
     path = Path(path)
     try:
-        reader = RrdReader(str(path))
-        stream = reader.stream()
-        chunks = list(stream)
+        chunks, cut = _chunks(path)
     except Exception as e:
         raise ReplayError(
             f"{path}: not a readable Rerun recording ({str(e).splitlines()[0] if str(e) else type(e).__name__})"
@@ -83,7 +81,34 @@ def read_rrd(path: str | Path) -> tuple[dict[str, Any], dict[str, tuple[np.ndarr
         vals = np.concatenate([p[1] for p in parts])
         order = np.argsort(ns, kind="stable")
         joined[entity] = (ns[order], vals[order])
-    return props, joined, not _has_footer(path), rows
+    return props, joined, cut or not _has_footer(path), rows
+
+
+_CUT = re.compile(r"Message payload \(start (\d+), length \d+\) exceeds file size")
+HEADER = 16
+"""Bytes of an RRD message header (kind and length, two u64) before its payload."""
+
+
+def _chunks(path: Path) -> tuple[list[Any], bool]:
+    """Every chunk of the file; a writer killed in the middle of a message leaves it cut short,
+    which Rerun's reader refuses whole: then the complete messages before it are read from a
+    copy ending where the cut message begins (``True``: recovered so)."""
+    import tempfile
+
+    from rerun.chunk import RrdReader
+
+    try:
+        return list(RrdReader(str(path)).stream()), False
+    except Exception as e:
+        match = _CUT.search(str(e))
+        if match is None:
+            raise
+        end = int(match.group(1)) - HEADER
+    with tempfile.TemporaryDirectory() as tmp:
+        copy = Path(tmp) / path.name
+        with open(path, "rb") as src, open(copy, "wb") as dst:
+            dst.write(src.read(end))
+        return list(RrdReader(str(copy)).stream()), True
 
 
 def load_rrd(path: str | Path) -> Trajectory:

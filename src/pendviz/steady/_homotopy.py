@@ -76,6 +76,8 @@ class PolynomialSystem:
             return mono @ self.coef.T
         assert self.owner is not None
         owner = np.repeat(self.owner, mono.shape[0] // len(self.owner))  # Jacobian rows: n per point
+        if mono.size * self.coef.shape[1] < 2_000_000:  # small: one einsum beats a product per system
+            return np.einsum("pt,pnt->pn", mono, self.coef[owner])
         out = np.empty((mono.shape[0], self.coef.shape[1]), dtype=complex)
         for b in np.unique(owner):  # one matrix product per system of the batch
             rows = owner == b
@@ -127,7 +129,7 @@ class Roots:
     """(R, n) complex roots, each refined by Newton on P."""
     paths: int
     diverged: int
-    """Paths that went to infinity."""
+    """Paths that went to infinity (or ended at no root: creeping towards one at infinity)."""
     failed: int
     """Paths whose step length collapsed before t = 1 (a near-singular path; its root may be missed)."""
 
@@ -171,7 +173,6 @@ def solve_many(systems: list[PolynomialSystem], *, seed: int = 2026, max_paths: 
     owner = np.repeat(np.arange(len(systems)), count)
     with np.errstate(all="ignore"):  # a path that overflows fails its corrector and is dropped
         ended = _track(batch, owner, start, Y)
-        Y = _newton_end(batch.select(owner), Y)
     out = []
     for b, s in enumerate(systems):
         mine = owner == b
@@ -179,20 +180,9 @@ def solve_many(systems: list[PolynomialSystem], *, seed: int = 2026, max_paths: 
         at_infinity = np.abs(y[:, 0]) < np.abs(y).max(axis=1) / INFINITE
         finite = y[~at_infinity]
         with np.errstate(all="ignore"):
-            roots = _refine(s, finite[:, 1:] / finite[:, :1])
-        out.append(Roots(roots, count, int(at_infinity.sum()), int(mine.sum() - (mine & ended).sum())))
+            roots, accepted = _refine(s, finite[:, 1:] / finite[:, :1])
+        out.append(Roots(roots, count, len(y) - accepted, int(mine.sum() - (mine & ended).sum())))
     return out
-
-
-def _newton_end(system: PolynomialSystem, Y: np.ndarray) -> np.ndarray:
-    """Newton on the homogenized target at t = 1: quadratic into finite simple roots, linear (and
-    far enough) towards y₀ = 0 for the multiple roots at infinity that the paths only approach."""
-    for _ in range(40):
-        value, jac = system.evaluate(Y)
-        with np.errstate(all="ignore"):
-            dy = _solve(jac, -value)
-        Y = Y + np.where(np.isfinite(dy), dy, 0)
-    return Y
 
 
 MAX_STEPS = 4000
@@ -218,6 +208,8 @@ def _track(batch: PolynomialSystem, owner: np.ndarray, start: PolynomialSystem, 
         h[good] = np.minimum(h[good] * 1.6, 0.1)
         bad = idx[~ok]
         h[bad] *= 0.5
+        far = idx[(t[idx] > 0.9) & (np.abs(Y[idx, 0]) * INFINITE < np.abs(Y[idx]).max(axis=1))]
+        done[far] = True  # heading to a root at infinity: classified as such below
         stalled = bad[h[bad] < 1e-13]
         done[stalled[t[stalled] > 1 - 1e-6]] = True  # a singular end point: Newton on P decides
         alive[stalled[t[stalled] <= 1 - 1e-6]] = False
@@ -315,9 +307,10 @@ def _solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
         return out
 
 
-def _refine(system: PolynomialSystem, X: np.ndarray) -> np.ndarray:
+def _refine(system: PolynomialSystem, X: np.ndarray) -> tuple[np.ndarray, int]:
     """Newton on P from each end point (kept where its steps converge: an end point near a root
-    at infinity creeps outwards instead), then one root per cluster."""
+    at infinity creeps outwards instead), then one root per cluster; and how many end points
+    were roots."""
     converged = np.zeros(len(X), dtype=bool)
     for _ in range(30):
         if len(X) == 0:
@@ -339,7 +332,7 @@ def _refine(system: PolynomialSystem, X: np.ndarray) -> np.ndarray:
     for x in X:
         if all(np.abs(x - y).max() > 1e-7 * (1 + np.abs(x).max()) for y in out):
             out.append(x)
-    return np.array(out).reshape(len(out), system.exps.shape[1])
+    return np.array(out).reshape(len(out), system.exps.shape[1]), len(X)
 
 
 def real_roots(roots: np.ndarray, tol: float = 1e-7) -> np.ndarray:
