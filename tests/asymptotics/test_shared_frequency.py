@@ -35,7 +35,7 @@ def test_the_moment_at_the_shared_frequency_enters_the_slow_flow_and_the_overlay
     M0 = sp.Symbol("M0")
     assert any(eq.has(M0) for eq in res.cartesian().equations.values())
     assert not any(eq.has(M0) for eq in other.cartesian().equations.values())
-    assert any("share one frequency" in w for w in res.warnings)
+    assert any("WM = Wt: the excitation at WM is expressed through Wt" in w for w in res.warnings)
     assert tied < 0.75 * apart, (tied, apart)
     auto, res_auto = _error(_model(), "auto")
     assert "Wt ≈ ω[phi]" in [r.relation for r in res_auto.used] and abs(auto - tied) < 0.01
@@ -56,3 +56,14 @@ def test_a_response_curve_through_the_shared_frequency_keeps_both_loads():
         assert first.values[0] == 2.8
         peaks.append(float(first.amplitudes["a1"][0]))
     assert 1.15 < peaks[1] / peaks[0] < 1.35, peaks
+
+
+def test_a_whole_multiple_is_expressed_through_its_base_frequency_with_the_same_motion():
+    """A moment at WM = 2·Wt is one harmonic of Wt in the expansion (said in a warning); where no
+    declared relation couples the two, the approximate motion equals that of the analysis with
+    WM a hair off (two separate frequencies), to round-off."""
+    t = np.linspace(0.0, 60.0, 600)
+    tied = asymptotic(_model(WM=6.0), resonances=["Wt ≈ ω[phi]"])
+    apart = asymptotic(_model(WM=6.0 * (1 + 1e-9)), resonances=["Wt ≈ ω[phi]"])
+    assert any("WM = 2·Wt" in w for w in tied.warnings) and not any("WM" in w for w in apart.warnings)
+    np.testing.assert_allclose(tied.approximate(t).q, apart.approximate(t).q, atol=1e-8)

@@ -105,8 +105,9 @@ def asymptotic(
         scales,
         list(scales.warnings)
         + [
-            f"{a} = {b}: the excitations at {a} and {b} share one frequency in the expansion (a resonance with {b} keeps both; varying {b} moves both)"
-            for a, b in aliases.items()
+            f"{a} = {'' if k == 1 else f'{k}·'}{b}: the excitation at {a} is expressed through {b} in the expansion "
+            f"(a resonance with {b} keeps both; varying {b} moves both)"
+            for a, (b, k) in aliases.items()
         ],
         ordering_label=label,
         reasons={r.relation: reasons[r.relation] for r in used if r.relation in reasons},
@@ -218,14 +219,14 @@ def _independent(
     names: list[str],
     basis_names: list[str],
     auto: bool,
-    aliases: Mapping[str, str],
+    aliases: Mapping[str, tuple[str, int]],
     rivals: Sequence[Resonance] = (),
 ) -> tuple[list[Resonance], list[np.ndarray]]:
     """The candidates kept (independent relations; with ``auto`` also independent in their mode
     parts) and their integer vectors over (modes, excitation frequencies)."""
     for r in candidates:
         for k in r.excitations:
-            if aliases.get(k, k) not in basis_names:
+            if aliases.get(k, (k, 1))[0] not in basis_names:
                 raise InputError(f"resonance {r.relation!r}: {k} does not drive the equations")
     used: list[Resonance] = []
     vectors: list[np.ndarray] = []
@@ -259,17 +260,17 @@ def _weights(
     order: int,
     names: list[str],
     basis_names: list[str],
-    aliases: Mapping[str, str],
+    aliases: Mapping[str, tuple[str, int]],
 ) -> dict[str, int]:
     """The ordering weights: the default from the resonances (an excitation resonant with a mode
     not at first order), then the given weights."""
     weights = default_ordering(used, small, order)
     lattice = _Lattice(vectors, len(names) + len(basis_names))
     for name, owner in small.items():
-        owner = aliases.get(owner, owner)
+        owner, multiple = aliases.get(owner, (owner, 1))
         if weights.get(name) == 1 and owner in basis_names:
             ef = np.zeros(len(names) + len(basis_names), dtype=int)
-            ef[len(names) + basis_names.index(owner)] = 1
+            ef[len(names) + basis_names.index(owner)] = multiple
             for j in range(len(names)):
                 ej = np.zeros_like(ef)
                 ej[j] = 1

@@ -75,14 +75,21 @@ def _frequency_names(model: Model) -> dict[str, float]:
     return {n: float(values[n]) for n in dict.fromkeys(names) if n in values}
 
 
-def frequency_aliases(model: Model) -> dict[str, str]:
-    """Frequencies equal in value to an earlier one (e.g. series-springs' moment at WM = Wt): each
-    maps to that one, so that excitations sharing a frequency are one frequency of the expansion and
-    a resonance with it keeps all of them (varying the frequency moves them together)."""
-    out: dict[str, str] = {}
+ALIAS_MULTIPLES = (1, 2, 3, 4)
+"""Whole multiples k for which a frequency W_b = k·W_a of an earlier one is expressed through it."""
+
+
+def frequency_aliases(model: Model) -> dict[str, tuple[str, int]]:
+    """Frequencies equal to a whole multiple k of an earlier one (series-springs' moment at
+    WM = Wt: k = 1; a load at twice the pivot's frequency: k = 2), each → (that one, k): the
+    commensurate excitations are one frequency of the expansion, so a resonance with it keeps all
+    of them (and varying it moves them together)."""
+    out: dict[str, tuple[str, int]] = {}
     seen: dict[str, float] = {}
     for n, w in _frequency_names(model).items():
-        twin = next((m for m, v in seen.items() if w > 0 and abs(v - w) <= 1e-12 * max(abs(v), abs(w))), None)
+        twin = next(
+            ((m, k) for m, v in seen.items() for k in ALIAS_MULTIPLES if w > 0 and abs(k * v - w) <= 1e-12 * w), None
+        )
         if twin is None:
             seen[n] = w
         else:
@@ -123,7 +130,7 @@ class _Evaluator:
         self.mapping = mapping
         self.basis = list(basis)
         self.basis_values = list(basis_values)
-        self.aliases: dict[str, str] = {}
+        self.aliases: dict[str, tuple[str, int]] = {}
         self.weights = weights
         self.limit = limit
         self.nvar = nvar
@@ -187,11 +194,12 @@ class _Evaluator:
             rest = sp.expand(arg - rate * t)
             for term in sp.Add.make_args(sp.expand(rate)):
                 k, sym = term.as_coeff_Mul()
-                if not (sym.is_Symbol and self.aliases.get(sym.name, sym.name) in self.basis and float(k) == int(k)):
+                rep, mult = self.aliases.get(sym.name, (sym.name, 1)) if sym.is_Symbol else ("", 1)
+                if not (sym.is_Symbol and rep in self.basis and float(k) == int(k)):
                     raise ValueError(
                         f"the frequency {term} in {e} is not an integer multiple of an excitation frequency"
                     )
-                nu[self.basis.index(self.aliases.get(sym.name, sym.name))] += int(k)
+                nu[self.basis.index(rep)] += int(k) * mult
         else:
             rest = arg
         ez = S.expi(self(rest), self.weights, self.limit, self.nf, self.nvar)

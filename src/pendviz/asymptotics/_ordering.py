@@ -73,11 +73,18 @@ def _as_resonance(m: dict[str, int], k: dict[str, int], freqs: dict[str, float],
 
 
 def _vector(
-    res: Resonance, modes: Sequence[str], exc: Sequence[str], aliases: Mapping[str, str] | None = None
+    res: Resonance, modes: Sequence[str], exc: Sequence[str], aliases: Mapping[str, tuple[str, int]] | None = None
 ) -> np.ndarray:
-    """The relation over (modes, basis frequencies), a frequency's aliases counted as itself."""
+    """The relation over (modes, basis frequencies), an alias k·W counted as k times W."""
     alias = aliases or {}
-    k = [sum(c for name, c in res.excitations.items() if alias.get(name, name) == n) for n in exc]
+    k = [
+        sum(
+            c * alias.get(name, (name, 1))[1]
+            for name, c in res.excitations.items()
+            if alias.get(name, (name, 1))[0] == n
+        )
+        for n in exc
+    ]
     return np.array([res.modes.get(n, 0) for n in modes] + k, dtype=int)
 
 

@@ -285,7 +285,7 @@ def _tuned(result: Asymptotic, frequency: str) -> bool:
     from ..asymptotics import frequency_aliases
 
     aliases = frequency_aliases(model)
-    amplitudes = {e.amplitude for e in model.excitations if aliases.get(e.frequency, e.frequency) == frequency}
+    amplitudes = {e.amplitude for e in model.excitations if aliases.get(e.frequency, (e.frequency, 1))[0] == frequency}
     pivot = model.metadata.get("pivot", {})
     if frequency in pivot.get("frequencies", []):
         amplitudes |= set(pivot.get("parameters", []))
