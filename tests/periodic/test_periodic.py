@@ -248,3 +248,31 @@ def test_varying_one_of_several_excitation_frequencies_is_refused() -> None:
     leaves no common period along the range."""
     with pytest.raises(pendviz.InputError, match="no common\\s+period along the range"):
         periodic(pendviz.load_model("series-springs"), "Wt", np.linspace(10.0, 12.0, 20))
+
+
+def test_elastic_pendulum_2to1_coupled_orbits_approach_the_asymptotic_ones_as_forcing_shrinks() -> None:
+    """The elastic pendulum forced along its spring at Ω ≈ ω_u = 2ω_θ: besides the semi-trivial
+    orbits (θ ≡ 0), the exact coupled orbits of period 2T (the swing at half the forcing
+    frequency) are found from the multiple-scales coupled branch, and their θ amplitude
+    approaches the asymptotic one as ε shrinks (forcing ~ ε², damping and detuning ~ ε; the
+    ordering of the 2:1 analysis): measured 2.3 % → 1.2 % at the worst orbit."""
+    wu = 5.4249424
+    worst = []
+    for eps in (1.0, 0.5):
+        m = pendviz.load_model("elastic-pendulum", F=0.2 * eps**2, cu=0.02 * eps, ctheta=0.005 * eps, Omega=wu)
+        curve = periodic(
+            m,
+            "Omega",
+            np.linspace(wu - 0.2249 * eps, wu + 0.1751 * eps, 60),
+            multiple=2,
+            resonances=["2·ω[theta] ≈ ω[u]", "Omega ≈ ω[u]"],
+            seeds="asymptotic",
+        )
+        result, asymptotic_curve = curve.reference
+        report = compare(curve, asymptotic_curve, result, coordinate="theta")
+        coupled = [(b, e) for b, e in zip(curve.branches, report.errors) if float(np.max(b.amplitudes["theta"])) > 0.01]
+        assert coupled, [(b.kind, float(np.max(b.amplitudes["theta"]))) for b in curve.branches]
+        errors = np.concatenate([e for _, e in coupled])
+        assert np.isfinite(errors).sum() > 20
+        worst.append(float(np.nanmax(errors)))
+    assert worst[0] < 0.05 and worst[1] < 0.6 * worst[0], worst
