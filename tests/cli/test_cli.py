@@ -167,3 +167,27 @@ def test_diverging_run_writes_what_it_computed_and_exits_1(tmp_path: Path) -> No
 def test_help_teaches_with_examples() -> None:
     out = run("simulate", "--help")
     assert out.returncode == 0 and "pendviz simulate trbp" in out.stdout
+
+
+def test_out_as_a_folder_writes_inside_it(tmp_path: Path) -> None:
+    """`record --out DIR/` (a new folder) and `--out DIR` (an existing one) write DIR/MODEL.rrd and
+    DIR/MODEL.mcap, not DIR.rrd beside the folder; a plain stem still names the files."""
+    (tmp_path / "old").mkdir()
+    for out, where in (("new/", tmp_path / "new"), ("old", tmp_path / "old"), ("stem", tmp_path)):
+        done = run("record", "duffing", "--t-end", "1", "--out", out, cwd=tmp_path)
+        assert done.returncode == 0, done.stderr
+        names = ("duffing.rrd", "duffing.mcap") if where != tmp_path else ("stem.rrd", "stem.mcap")
+        assert all((where / n).is_file() for n in names), sorted(p.name for p in where.iterdir())
+    assert not (tmp_path / "new.rrd").exists() and not (tmp_path / "old.rrd").exists()
+
+
+def test_every_written_file_is_named(tmp_path: Path) -> None:
+    """Each output of a command is named on stdout ("wrote FILE"), PNG included."""
+    files = {s: tmp_path / f"curve{s}" for s in (".json", ".csv", ".png")}
+    done = run(
+        "frequency-response", "duffing", "--vary", "Omega", "--range", "0.95:1.1:40",
+        *[a for s, p in files.items() for a in (f"--{s[1:]}", str(p))],
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    for p in files.values():
+        assert p.is_file() and f"wrote {p}" in done.stdout

@@ -99,7 +99,7 @@ def poincare_command(
     skip: int = typer.Option(100, "--skip", help="Periods discarded first (the transient)."),
     coordinate: str = typer.Option(None, "--coordinate", help="Coordinate of the plotted plane (default: the first)."),
     csv_out: Path = typer.Option(None, "--csv", help="Write the points (one state per row) as CSV."),
-    png_out: Path = typer.Option(None, "--png", help="Plot coordinate vs its rate (needs pendviz[plots])."),
+    png_out: Path = typer.Option(None, "--png", help="Plot coordinate vs its rate."),
     truncate: int = TRUNCATE_OPTION,
 ) -> None:
     """Poincaré map of MODEL after a transient. When the excitations share a period (commensurate
@@ -203,7 +203,7 @@ def bifurcation_command(
     workers: int = typer.Option(None, "--workers", help="Local worker processes (default: all cores)."),
     scheduler: str = typer.Option(None, "--scheduler", help="Run on this Dask scheduler (tcp://HOST:PORT)."),
     json_out: Path = typer.Option(None, "--json", help="Write the Poincaré points per value as JSON."),
-    png_out: Path = typer.Option(None, "--png", help="Plot the diagram (needs pendviz[plots])."),
+    png_out: Path = typer.Option(None, "--png", help="Plot the diagram."),
     truncate: int = TRUNCATE_OPTION,
 ) -> None:
     """Bifurcation diagram of MODEL: stroboscopic Poincaré points of a coordinate against a varied

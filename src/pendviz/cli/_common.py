@@ -5,14 +5,14 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
 import typer
 
 from ..errors import InputError, unknown
-from ..files import write_atomic as write_atomic
+from ..files import write_atomic as _write_atomic
 
 if TYPE_CHECKING:
     import numpy as np
@@ -113,3 +113,10 @@ def declared_resonances(items: list[str] | None) -> str | list[str]:
     if not items:
         return "auto"
     return "none" if [r.strip().lower() for r in items] == ["none"] else list(items)
+
+
+def write_atomic(path: Path, write: Callable[[Path], object]) -> None:
+    """Write an output file whole or not at all (:func:`pendviz.files.write_atomic`) and say so:
+    every file a command writes is named on stdout."""
+    _write_atomic(path, write)
+    typer.echo(f"wrote {path}")

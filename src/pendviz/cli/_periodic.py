@@ -56,7 +56,7 @@ def periodic_command(
     ),
     truncate: int = TRUNCATE_OPTION,
     json_out: Path = typer.Option(None, "--json", help="Write the branches and bifurcations as JSON."),
-    png_out: Path = typer.Option(None, "--png", help="Plot exact against asymptotic (needs pendviz[plots])."),
+    png_out: Path = typer.Option(None, "--png", help="Plot exact against asymptotic."),
     csv_out: Path = typer.Option(
         None, "--csv", help="Write every orbit as CSV (branch, value, period, stable, amplitudes)."
     ),
@@ -169,15 +169,12 @@ def _write(outputs: dict[str, Path | None], m: Model, curve: PeriodicCurve, comp
     coordinate = comparison.coordinate if comparison is not None else _main_coordinate(curve)
     if (path := outputs[".json"]) is not None:
         write_atomic(path, lambda tmp: tmp.write_text(json.dumps(doc, indent=1)))
-        typer.echo(f"wrote {path}")
     if (path := outputs[".csv"]) is not None:
         write_atomic(path, lambda tmp: tmp.write_text(_csv(curve)))
-        typer.echo(f"wrote {path}")
     if (path := outputs[".rrd"]) is not None:
         from ..sinks import write_periodic_rrd
 
         write_atomic(path, lambda tmp: write_periodic_rrd(tmp, curve, coordinate, doc))
-        typer.echo(f"wrote {path}")
     if (path := outputs[".png"]) is not None:
         from ..plots import periodic_png
 
@@ -188,7 +185,6 @@ def _write(outputs: dict[str, Path | None], m: Model, curve: PeriodicCurve, comp
         write_atomic(
             path, lambda tmp: periodic_png(tmp, curve, coordinate, comparison=comparison, title=title, units=units)
         )
-        typer.echo(f"wrote {path}")
 
 
 def _main_coordinate(curve: PeriodicCurve) -> str:

@@ -36,6 +36,13 @@ from ._common import (
     user_errors,
 )
 
+OUT_OPTION = typer.Option(
+    None,
+    "--out",
+    help="Output stem: writes STEM.rrd and STEM.mcap; a folder (DIR/ or an existing one) gets DIR/MODEL.rrd and "
+    "DIR/MODEL.mcap. Default recordings/MODEL.",
+)
+
 
 def record_command(
     model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
@@ -50,9 +57,7 @@ def record_command(
     rtol: float = RTOL_OPTION,
     max_samples: int = MAX_SAMPLES_OPTION,
     atol: float = ATOL_OPTION,
-    out: Path = typer.Option(
-        None, "--out", help="Output stem: writes STEM.rrd and STEM.mcap. Default recordings/MODEL."
-    ),
+    out: str = OUT_OPTION,
     rrd: bool = typer.Option(True, "--rrd/--no-rrd", help="Write the Rerun recording."),
     mcap: bool = typer.Option(True, "--mcap/--no-mcap", help="Write the MCAP log."),
     fps: float = typer.Option(

@@ -10,6 +10,7 @@ import numpy as np
 import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
+from ..files import write_atomic as _write_atomic
 from ..models import load_model
 from ..solve import FAILED, INTERRUPTED, Trajectory, integrate, trajectory_from_chunks
 from ._common import (
@@ -26,7 +27,6 @@ from ._common import (
     initial_state,
     parse_assignments,
     user_errors,
-    write_atomic,
 )
 
 OUTPUT_FORMATS = (".csv", ".npz")
@@ -54,7 +54,7 @@ def write_trajectory(run: Trajectory, path: Path) -> None:
                     message=run.message,
                 )
 
-    write_atomic(path, write)
+    _write_atomic(path, write)  # the command says what it wrote, with the sample count
 
 
 def simulate_command(

@@ -80,7 +80,7 @@ def frequency_response_command(
     scheduler: str = typer.Option(None, "--scheduler", help="Run the sweep on this Dask scheduler (tcp://HOST:PORT)."),
     truncate: int = TRUNCATE_OPTION,
     json_out: Path = typer.Option(None, "--json", help="Write the curves as JSON."),
-    png_out: Path = typer.Option(None, "--png", help="Write a plot (needs matplotlib: pendviz[plots])."),
+    png_out: Path = typer.Option(None, "--png", help="Write a plot."),
     csv_out: Path = typer.Option(
         None, "--csv", help="Write the branch points as CSV (branch, value, stable, amplitudes)."
     ),
