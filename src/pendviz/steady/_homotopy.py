@@ -165,14 +165,15 @@ def solve_many(systems: list[PolynomialSystem], *, seed: int = 2026, max_paths: 
     gamma = np.exp(2j * np.pi * rng.random())
     patch = rng.normal(size=n + 1) + 1j * rng.normal(size=n + 1)
     homogeneous = [_homogenize(s, d, patch) for s in systems]
-    batch = PolynomialSystem(homogeneous[0].exps, np.stack([s.coef for s in homogeneous]))
-    start = _start_system(d, patch, gamma)
+    batch = _joint(
+        PolynomialSystem(homogeneous[0].exps, np.stack([s.coef for s in homogeneous])), _start_system(d, patch, gamma)
+    )
     grids = np.meshgrid(*[np.exp(2j * np.pi * np.arange(k) / k) for k in d], indexing="ij")
     zeta = np.column_stack([np.ones(count), *[g.ravel() for g in grids]]).astype(complex)
     Y = np.tile(zeta / (zeta @ patch)[:, None], (len(systems), 1))
     owner = np.repeat(np.arange(len(systems)), count)
     with np.errstate(all="ignore"):  # a path that overflows fails its corrector and is dropped
-        ended = _track(batch, owner, start, Y)
+        ended = _track(batch, owner, n + 1, Y)
     out = []
     for b, s in enumerate(systems):
         mine = owner == b
@@ -185,11 +186,16 @@ def solve_many(systems: list[PolynomialSystem], *, seed: int = 2026, max_paths: 
     return out
 
 
+FAR = 100.0
+"""Past t = 0.95, a path with |x| beyond this is heading to a root at infinity and is stopped
+there (the last stretch to t = 1 is where such paths crawl): steady states of slow flows are
+modal amplitudes in the model's units, never that large."""
+
 MAX_STEPS = 4000
 """Steps of the tracker (each over every live path) before the paths still running count as failed."""
 
 
-def _track(batch: PolynomialSystem, owner: np.ndarray, start: PolynomialSystem, Y: np.ndarray) -> np.ndarray:
+def _track(batch: PolynomialSystem, owner: np.ndarray, start: int, Y: np.ndarray) -> np.ndarray:
     """Every path from t = 0 to 1 (``Y`` updated in place); returns which paths ended."""
     t = np.zeros(len(Y))
     h = np.full(len(Y), 0.02)
@@ -208,7 +214,7 @@ def _track(batch: PolynomialSystem, owner: np.ndarray, start: PolynomialSystem, 
         h[good] = np.minimum(h[good] * 1.6, 0.1)
         bad = idx[~ok]
         h[bad] *= 0.5
-        far = idx[(t[idx] > 0.9) & (np.abs(Y[idx, 0]) * INFINITE < np.abs(Y[idx]).max(axis=1))]
+        far = idx[(t[idx] > 0.95) & (np.abs(Y[idx, 0]) * FAR < np.abs(Y[idx]).max(axis=1))]
         done[far] = True  # heading to a root at infinity: classified as such below
         stalled = bad[h[bad] < 1e-13]
         done[stalled[t[stalled] > 1 - 1e-6]] = True  # a singular end point: Newton on P decides
@@ -251,24 +257,37 @@ def _start_system(degrees: np.ndarray, patch: np.ndarray, gamma: complex) -> Pol
     return PolynomialSystem(exps, coef)
 
 
+def _joint(target: PolynomialSystem, start: PolynomialSystem) -> PolynomialSystem:
+    """Target (batch) and start system as one batch whose rows are both, over their monomials'
+    union, so that each evaluation of the homotopy computes the monomials once."""
+    union = np.unique(np.vstack([target.exps, start.exps]), axis=0)
+    where = {tuple(int(v) for v in e): i for i, e in enumerate(union)}
+    B, m, _ = target.coef.shape
+    coef = np.zeros((B, 2 * m, len(union)), dtype=complex)
+    for t, e in enumerate(target.exps):
+        coef[:, :m, where[tuple(int(v) for v in e)]] += target.coef[:, :, t]
+    for t, e in enumerate(start.exps):
+        coef[:, m:, where[tuple(int(v) for v in e)]] += start.coef[:, t]
+    return PolynomialSystem(union, coef)
+
+
 def _homotopy(
-    system: PolynomialSystem, start: PolynomialSystem, X: np.ndarray, t: np.ndarray
+    system: PolynomialSystem, start: int, X: np.ndarray, t: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(H, H_x, H_t) at points X and times t."""
-    p, pj = system.evaluate(X)
-    g, gj = start.evaluate(X)
+    """(H, H_x, H_t) at points X and times t; ``system`` holds the target's rows, then from row
+    ``start`` on the start system's."""
+    v, j = system.evaluate(X)
+    p, pj, g, gj = v[:, :start], j[:, :start], v[:, start:], j[:, start:]
     tt = t[:, None]
     return (1 - tt) * g + tt * p, (1 - tt[..., None]) * gj + tt[..., None] * pj, p - g
 
 
-def _velocity(system: PolynomialSystem, start: PolynomialSystem, X: np.ndarray, t: np.ndarray) -> np.ndarray:
+def _velocity(system: PolynomialSystem, start: int, X: np.ndarray, t: np.ndarray) -> np.ndarray:
     _, hx, ht = _homotopy(system, start, X, t)
     return -_solve(hx, ht)
 
 
-def _predict(
-    system: PolynomialSystem, start: PolynomialSystem, X: np.ndarray, t: np.ndarray, h: np.ndarray
-) -> np.ndarray:
+def _predict(system: PolynomialSystem, start: int, X: np.ndarray, t: np.ndarray, h: np.ndarray) -> np.ndarray:
     hh = h[:, None]
     k1 = _velocity(system, start, X, t)
     k2 = _velocity(system, start, X + 0.5 * hh * k1, t + 0.5 * h)
@@ -277,9 +296,7 @@ def _predict(
     return X + hh * (k1 + 2 * k2 + 2 * k3 + k4) / 6
 
 
-def _correct(
-    system: PolynomialSystem, start: PolynomialSystem, X: np.ndarray, t: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
+def _correct(system: PolynomialSystem, start: int, X: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Three Newton steps on H(·, t); a point converged when its last step is small and shrinking."""
     last = np.full(len(X), np.inf)
     ok = np.ones(len(X), dtype=bool)
