@@ -93,3 +93,16 @@ def test_softening_torque_resonance_has_its_upper_branch():
             for order in [np.argsort(b.values)]
         ]
         assert min(abs(p.amplitudes["a1"] - a) for a in on_curve) < 1e-3 * max(1.0, p.amplitudes["a1"])
+
+
+def test_pitchfork_mirror_images_are_counted_once():
+    """The elastic pendulum forced along its spring at 2:1: each pitchfork off the semi-trivial
+    branch sends out two mirror images (the swing's phase shifted by π, same amplitudes): the
+    point is still a pitchfork, but the curve holds one branch per pair, no two branches alike."""
+    m = pendviz.load_model("elastic-pendulum", F=0.2, Omega=5.4249)
+    res = asymptotic(m, resonances=["2·ω[theta] ≈ ω[u]", "Omega ≈ ω[u]"])
+    curve = frequency_response(res, "Omega", np.linspace(4.9, 5.95, 150))
+    assert [p.kind for p in curve.points].count("pitchfork") == 2
+    shapes = [(len(b.values), round(float(b.amplitudes["a1"].max()), 6)) for b in curve.branches]
+    assert len(shapes) == len(set(shapes)), shapes
+    assert any(b.amplitudes["a1"].max() > 0.3 and b.stable.any() for b in curve.branches)  # the coupled response

@@ -231,6 +231,8 @@ def _switch(
         if found is None or _on_any(found, paths, 2 * step):
             continue
         starts.append(found)
+        if any(on_branch(sys, found[:n], float(found[n]), p) for p, _ in paths):
+            continue  # the mirror image of a branch just found (a pitchfork's phase copy): counted, not redrawn
         t1 = tangent(sys.J, sys.dlam, found[:n], found[n], sign * direction)
         budget = _branch_budget(step, *bounds)
         path = continue_branch(sys.F, sys.J, sys.dlam, found[:n], found[n], t1, bounds, step=step, max_points=budget)
