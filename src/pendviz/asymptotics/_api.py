@@ -77,9 +77,9 @@ def asymptotic(
     q0, T, freqs, names, normalize = _expansion_modes(model, ordering or {}, small, values)
     table = find_resonances(model, within=within, frequencies=freqs, modes=names)
     reasons: dict[str, str] = {}
-    used, vectors = _declare(model, resonances, freqs, names, order, over, reasons)
     basis_names = list(frequency_basis(model))
     aliases = frequency_aliases(model)
+    used, vectors = _declare(model, resonances, freqs, names, order, over, reasons, basis_names, aliases)
     chosen = _weights(used, vectors, small, ordering or {}, order, names, basis_names, aliases)
     chosen = {k: w for k, w in chosen.items() if values.get(k, 0.0) != 0.0}
     key = _cache_key(model, order, chosen, vectors)
@@ -122,17 +122,18 @@ def _declare(
     order: int,
     over: tuple[str, Sequence[float]] | None,
     reasons: dict[str, str],
+    basis_names: list[str],
+    aliases: Mapping[str, tuple[str, int]],
 ) -> tuple[list[Resonance], list[np.ndarray]]:
     """The declared relations and their vectors over (modes, basis frequencies)."""
     exc = {**frequency_basis(model), **excitation_frequencies(model)}
     auto = isinstance(resonances, str) and resonances == "auto"
     rivals: list[Resonance] = []
     if auto:
-        candidates, rivals = _auto_candidates(model, freqs, names, order, over, reasons)
+        candidates, rivals = _auto_candidates(model, freqs, names, order, over, reasons, exc)
     else:
         candidates = _candidates(resonances, names, dict(zip(names, freqs)), exc)
-    basis_names = list(frequency_basis(model))
-    return _independent(candidates, names, basis_names, auto, frequency_aliases(model), rivals)
+    return _independent(candidates, names, basis_names, auto, aliases, rivals)
 
 
 def _auto_candidates(
@@ -142,11 +143,11 @@ def _auto_candidates(
     order: int,
     over: tuple[str, Sequence[float]] | None,
     reasons: dict[str, str],
+    exc: dict[str, float],
 ) -> tuple[list[Resonance], list[Resonance]]:
     """What ``"auto"`` declares at the model's values, or at any of ``over``'s (the strongest —
-    lowest order |m|₁ + |k|₁ — first, then the closest),
-    with the reasons filled in; and the rivals: the relations of the table it does not declare,
-    which the declared ones must not imply."""
+    lowest order |m|₁ + |k|₁ — first, then the closest), with the reasons filled in; and the
+    rivals: the relations of the table it does not declare, which the declared ones must not imply."""
     fmap = dict(zip(names, freqs))
     models = [model]
     if over is not None and over[0] in model.parameters:
@@ -162,7 +163,6 @@ def _auto_candidates(
             if r.relation not in best or r.relative < best[r.relation].relative:
                 best[r.relation] = r
                 reasons[r.relation] = why + (f" (at {name} = {m.parameters[name]:g})" if m is not model else "")
-    exc = {**frequency_basis(model), **excitation_frequencies(model)}
     out = [
         _as_resonance(r.modes, r.excitations, fmap, exc) if r.excitations.keys() <= exc.keys() else r
         for r in best.values()

@@ -3,5 +3,6 @@ diagrams are in :mod:`pendviz.solve` (sections, stroboscopic maps) and :mod:`._b
 
 from ._bifurcation import Bifurcation as Bifurcation
 from ._bifurcation import bifurcation as bifurcation
+from ._bifurcation import off_strobe as off_strobe
 from ._lyapunov import Lyapunov as Lyapunov
 from ._lyapunov import lyapunov as lyapunov

@@ -46,14 +46,21 @@ def poincare_task(
     return run.y.tolist()
 
 
-def _not_a_section(model: Model, frequency: str) -> list[str]:
-    """A warning when strobing at ``frequency``'s period is no Poincaré section: another excitation
-    is not a whole multiple of it (quasi-periodic motion then fills a cloud like chaos)."""
+def off_strobe(model: Model, frequency: str) -> list[str]:
+    """The active excitations (``"name = value"``) that are no whole multiple of ``frequency``:
+    strobing at its period is then no Poincaré section."""
     from ..asymptotics import excitation_frequencies
 
     exc = excitation_frequencies(model)
     w = exc.get(frequency) or float(model.parameters.get(frequency, 0.0))
-    off = [f"{k} = {v:g}" for k, v in exc.items() if w > 0 and abs(v / w - round(v / w)) > 1e-9 * v / w]
+    return [f"{k} = {v:g}" for k, v in exc.items() if w > 0 and abs(v / w - round(v / w)) > 1e-9 * v / w]
+
+
+def _not_a_section(model: Model, frequency: str) -> list[str]:
+    """A warning when strobing at ``frequency``'s period is no Poincaré section: another excitation
+    is not a whole multiple of it (quasi-periodic motion then fills a cloud like chaos)."""
+    off = off_strobe(model, frequency)
+    w = float({**model.parameters, **model.derived}.get(frequency, 0.0))  # the strobe's frequency, named below
     if not off:
         return []
     return [

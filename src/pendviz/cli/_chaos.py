@@ -159,6 +159,7 @@ def _poincare_run(m: Model, frequency: str | None, c: str, periods: int, skip: i
     a state-space section when the excitations are incommensurate (an error if --frequency asks for
     a strobe that is no section)."""
     from ..asymptotics import excitation_frequencies
+    from ..chaos import off_strobe
     from ..periodic import base_frequency
     from ..solve import section, stroboscopic
 
@@ -169,8 +170,7 @@ def _poincare_run(m: Model, frequency: str | None, c: str, periods: int, skip: i
         if frequency not in exc:
             fail(f"--frequency {frequency!r} is not an active excitation frequency; allowed: {', '.join(exc)}")
         w = exc[frequency]
-        off = [f"{k} = {v:g}" for k, v in exc.items() if abs(v / w - round(v / w)) > 1e-9 * v / w]
-        if off:
+        if off := off_strobe(m, frequency):
             fail(
                 f"--frequency {frequency}: strobing at its period is no Poincaré section, as {', '.join(off)} "
                 f"is not a whole multiple of {frequency} = {w:g}; allowed: a frequency every other excitation is a multiple of"

@@ -190,8 +190,9 @@ def record(
     options: dict[str, Any] = {"method": method, "rtol": rtol, "atol": atol, "chunk_size": chunk_size}
     stream = integrate(model, t_end=t_end, y0=y_start, dt=step, max_samples=max_samples, **options)
     first = next(stream)  # validates every argument before a file or folder is created
-    folder = out is None or str(out).endswith(("/", os.sep)) or Path(out).is_dir()
-    stem = Path("recordings" if out is None else out) / model.id if folder or out is None else Path(out)
+    given = Path(out) if out is not None else None
+    folder = given is None or str(out).endswith(("/", os.sep)) or given.is_dir()
+    stem = (given or Path("recordings")) / model.id if folder or given is None else given
     paths = output_paths(stem, rrd=rrd, mcap=mcap, create_folder=folder)
     spec = build_scene(model, t_end=float(t_end))
     overlay, tally, overlay_info = _overlays(model, asymptotic, ghost, y_start)

@@ -42,7 +42,9 @@ class PolynomialSystem:
 
     exps: np.ndarray
     coef: np.ndarray
-    """(n, terms), or (P, n, terms): one system per point evaluated (a batch of systems)."""
+    """(n, terms), or (B, n, terms): a batch of systems over the same monomials."""
+    owner: np.ndarray | None = None
+    """With a batch: which system each evaluated point belongs to."""
 
     @property
     def degrees(self) -> np.ndarray:
@@ -68,9 +70,6 @@ class PolynomialSystem:
         jac = self._apply(D.reshape(-1, E.shape[0])).reshape(X.shape[0], n, -1)
         return value, np.swapaxes(jac, 1, 2)
 
-    owner: np.ndarray | None = None
-    """With a batch (coef (B, n, terms)): which system each evaluated point belongs to."""
-
     def _apply(self, mono: np.ndarray) -> np.ndarray:
         if self.coef.ndim == 2:
             return mono @ self.coef.T
@@ -93,14 +92,17 @@ def _common_monomials(systems: list[PolynomialSystem]) -> list[PolynomialSystem]
     """The systems over the union of their monomials (zero coefficients where one lacks a term)."""
     if all(s.exps.shape == systems[0].exps.shape and np.array_equal(s.exps, systems[0].exps) for s in systems):
         return systems
-    union = sorted({tuple(int(v) for v in e) for s in systems for e in s.exps})
-    where = {e: i for i, e in enumerate(union)}
-    out = []
-    for s in systems:
-        coef = np.zeros((s.coef.shape[0], len(union)), dtype=complex)
-        for t, e in enumerate(s.exps):
-            coef[:, where[tuple(int(v) for v in e)]] += s.coef[:, t]
-        out.append(PolynomialSystem(np.array(union, dtype=int), coef))
+    union = np.unique(np.vstack([s.exps for s in systems]), axis=0)
+    return [PolynomialSystem(union, _over(union, s.exps, s.coef)) for s in systems]
+
+
+def _over(union: np.ndarray, exps: np.ndarray, coef: np.ndarray) -> np.ndarray:
+    """Coefficients (…, len(union)) over the monomials ``union`` of the terms ``exps`` with
+    coefficients ``coef`` (…, terms); repeated monomials add up."""
+    where = {tuple(int(v) for v in e): i for i, e in enumerate(union)}
+    out = np.zeros((*coef.shape[:-1], len(union)), dtype=complex)
+    for t, e in enumerate(exps):
+        out[..., where[tuple(int(v) for v in e)]] += coef[..., t]
     return out
 
 
@@ -137,11 +139,6 @@ class Roots:
 def solve_all(system: PolynomialSystem, *, seed: int = 2026, max_paths: int = MAX_PATHS) -> Roots:
     """Every isolated finite root of ``system`` (complex), by a total-degree homotopy."""
     return solve_many([system], seed=seed, max_paths=max_paths)[0]
-
-
-def bezout(systems: list[PolynomialSystem]) -> int:
-    """The number of homotopy paths per system: the product of the equations' degrees."""
-    return int(np.prod(np.max([s.degrees for s in systems], axis=0).astype(float)))
 
 
 def solve_many(systems: list[PolynomialSystem], *, seed: int = 2026, max_paths: int = MAX_PATHS) -> list[Roots]:
@@ -235,11 +232,8 @@ def _homogenize(system: PolynomialSystem, degrees: np.ndarray, patch: np.ndarray
     coef[..., n, -1] = -1.0
     keep = np.all(exps >= 0, axis=1)
     exps, coef = exps[keep], coef[..., keep]
-    unique, where = np.unique(exps, axis=0, return_inverse=True)  # equal degrees: the blocks coincide
-    merged = np.zeros((*coef.shape[:-1], len(unique)), dtype=complex)
-    for t, u in enumerate(np.asarray(where).ravel()):
-        merged[..., u] += coef[..., t]
-    return PolynomialSystem(unique, merged)
+    unique = np.unique(exps, axis=0)  # equal degrees: the equations' blocks coincide
+    return PolynomialSystem(unique, _over(unique, exps, coef))
 
 
 def _start_system(degrees: np.ndarray, patch: np.ndarray, gamma: complex) -> PolynomialSystem:
@@ -261,14 +255,9 @@ def _joint(target: PolynomialSystem, start: PolynomialSystem) -> PolynomialSyste
     """Target (batch) and start system as one batch whose rows are both, over their monomials'
     union, so that each evaluation of the homotopy computes the monomials once."""
     union = np.unique(np.vstack([target.exps, start.exps]), axis=0)
-    where = {tuple(int(v) for v in e): i for i, e in enumerate(union)}
-    B, m, _ = target.coef.shape
-    coef = np.zeros((B, 2 * m, len(union)), dtype=complex)
-    for t, e in enumerate(target.exps):
-        coef[:, :m, where[tuple(int(v) for v in e)]] += target.coef[:, :, t]
-    for t, e in enumerate(start.exps):
-        coef[:, m:, where[tuple(int(v) for v in e)]] += start.coef[:, t]
-    return PolynomialSystem(union, coef)
+    rows = _over(union, target.exps, target.coef)
+    extra = np.broadcast_to(_over(union, start.exps, start.coef), (rows.shape[0], *start.coef.shape[:-1], len(union)))
+    return PolynomialSystem(union, np.concatenate([rows, extra], axis=1))
 
 
 def _homotopy(

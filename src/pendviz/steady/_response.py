@@ -162,12 +162,11 @@ def _seed(
         return
     for lam, states in zip(lams, found):
         for x in states:
-            if any(on_branch(sys, x, float(lam), p) for p, _ in paths):
-                continue
             if len(paths) >= max_branches:
-                return
-            path = both_ways(sys, x, float(lam), bounds, step, budget)
-            paths.append((path, "isola" if path.closed else "from all-solutions seed"))
+                break  # the caller warns of the branch budget
+            if not any(on_branch(sys, x, float(lam), p) for p, _ in paths):
+                path = both_ways(sys, x, float(lam), bounds, step, budget)
+                paths.append((path, "isola" if path.closed else "from all-solutions seed"))
     if failed:
         curve.warnings.append(
             f"{failed} homotopy paths failed before reaching a root at the seed values: a steady state may be missing"

@@ -113,14 +113,8 @@ class SlowFlowSystem(_CartesianFixedPoints):
         import sympy as sp
 
         if self._poly is None:
-            polys = [sp.Poly(e, *self._syms) for e in self._exprs]
-            monomials = sorted({m for p in polys for m in p.monoms()})
-            where = {m: i for i, m in enumerate(monomials)}
-            table = [[sp.S(0)] * len(monomials) for _ in polys]
-            for row, p in zip(table, polys):
-                for m, c in p.terms():
-                    row[where[m]] = c
-            self._poly = (np.array(monomials, dtype=int), sp.lambdify([self._lam], table, "numpy"))
+            exps, table = _polynomial_table(self._exprs, self._syms)
+            self._poly = (exps, sp.lambdify([self._lam], table, "numpy"))
         exps, coef = self._poly
         values = np.array(coef(lam), dtype=complex).reshape(len(self._exprs), len(exps))
         return PolynomialSystem(exps, values)
@@ -237,14 +231,8 @@ class RederivedFlow(_CartesianFixedPoints):
             re, im = dB.as_real_imag()
             eqs_p.append(2 * re)
             eqs_q.append(-2 * im)
-        polys = [sp.Poly(sp.expand(e), *real) for e in eqs_p + eqs_q]
-        monomials = sorted({m for p in polys for m in p.monoms()})
-        where = {m: i for i, m in enumerate(monomials)}
-        table = np.zeros((len(polys), len(monomials)), dtype=complex)
-        for row, p in zip(table, polys):
-            for m, c in p.terms():
-                row[where[m]] = complex(c)
-        return PolynomialSystem(np.array(monomials, dtype=int).reshape(len(monomials), 2 * k), table)
+        exps, table = _polynomial_table([sp.expand(e) for e in eqs_p + eqs_q], real)
+        return PolynomialSystem(exps, np.array(table, dtype=complex).reshape(len(table), len(exps)))
 
     def J(self, x: np.ndarray, lam: float) -> np.ndarray:
         n = len(x)
@@ -259,6 +247,21 @@ class RederivedFlow(_CartesianFixedPoints):
     def dlam(self, x: np.ndarray, lam: float) -> np.ndarray:
         h = 1e-7 * max(1.0, abs(lam), self.hi - self.lo)
         return (self.F(x, lam + h) - self.F(x, lam - h)) / (2 * h)
+
+
+def _polynomial_table(exprs: list[Any], symbols: Any) -> tuple[np.ndarray, list[list[Any]]]:
+    """(exponents (terms, n), coefficient rows) of polynomial expressions in ``symbols`` over the
+    union of their monomials (sympy coefficients, zero where an equation lacks a term)."""
+    import sympy as sp
+
+    polys = [sp.Poly(e, *symbols) for e in exprs]
+    monomials = sorted({m for p in polys for m in p.monoms()})
+    where = {m: i for i, m in enumerate(monomials)}
+    table = [[sp.S(0)] * len(monomials) for _ in polys]
+    for row, p in zip(table, polys):
+        for m, c in p.terms():
+            row[where[m]] = c
+    return np.array(monomials, dtype=int).reshape(len(monomials), len(symbols)), table
 
 
 def _system(result: Asymptotic, vary: str, lo: float, hi: float) -> SlowFlowSystem:
