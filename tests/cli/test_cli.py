@@ -24,6 +24,29 @@ def test_models_lists_every_id() -> None:
         assert model_id in out.stdout
 
 
+def test_models_derives_nothing_and_show_compiles_nothing(tmp_path: Path) -> None:
+    """On an empty cache, `models` lists from the declarations (no derivation written, 13.6 s
+    before) and `show` derives one model but imports no numba and no scipy."""
+    import os
+
+    env = {**os.environ, "PENDVIZ_CACHE_DIR": str(tmp_path / "cache")}
+    code = (
+        "import sys; from pendviz.cli import app; sys.argv = ['pendviz', '{verb}'{args}]\n"
+        "try:\n    app()\nexcept SystemExit:\n    pass\n"
+        "print('MODULES', 'numba' in sys.modules, 'scipy' in sys.modules, 'pendviz.mechanics._derive' in sys.modules)"
+    )
+    listing = subprocess.run([sys.executable, "-c", code.format(verb="models", args="")], env=env,
+                             capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert listing.returncode == 0, listing.stderr
+    assert "rotating-spring-pendulum" in listing.stdout
+    assert listing.stdout.split("MODULES")[1].split() == ["False", "False", "False"]
+    assert not any((tmp_path / "cache").glob("*.json")), "listing derived a model"
+    show = subprocess.run([sys.executable, "-c", code.format(verb="show", args=", 'duffing'")], env=env,
+                          capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert show.returncode == 0, show.stderr
+    assert show.stdout.split("MODULES")[1].split()[:2] == ["False", "False"]
+
+
 def test_show_prints_parameters_frequencies_equations_and_errata() -> None:
     out = run("show", "trbp")
     assert out.returncode == 0, out.stderr

@@ -6,7 +6,8 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from ..models import load_model, models
+from ..mechanics import summary
+from ..models import definition, load_model, models
 from ._common import parse_assignments, user_errors
 
 
@@ -21,9 +22,9 @@ def list_models() -> None:
     table.add_column("id", no_wrap=True, min_width=max(len(i) for i in models()))  # ids are typed: never cut
     for col in ("coordinates", "time", "title"):
         table.add_column(col)
-    for model_id in models():
-        m = load_model(model_id)
-        table.add_row(m.id, ", ".join(m.coordinates), m.time_unit, m.title)
+    for model_id in models():  # from the declarations: listing derives nothing
+        s = summary(definition(model_id))
+        table.add_row(s.id, ", ".join(s.coordinates), s.time_unit, s.title)
     console.print(table)
 
 

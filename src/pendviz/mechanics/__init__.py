@@ -11,8 +11,10 @@ from typing import Any
 from ._build import Compiled as Compiled
 from ._build import ModelDefinition as ModelDefinition
 from ._build import PaperOrdering as PaperOrdering
+from ._build import Summary as Summary
 from ._build import build as build
 from ._build import cache_dir as cache_dir
+from ._build import summary as summary
 from ._info import BodyInfo as BodyInfo
 from ._info import CoordinateInfo as CoordinateInfo
 from ._info import ExcitationInfo as ExcitationInfo

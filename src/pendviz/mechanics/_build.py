@@ -251,6 +251,34 @@ def build(definition: ModelDefinition, *, use_cache: bool = True) -> Compiled:
     return Compiled(meta, _compile(source, definition.id), source, kernel_path)
 
 
+@dataclass(frozen=True)
+class Summary:
+    """What a listing of models shows, known without deriving: id, title, coordinate names and
+    time unit (``"s"`` or ``"dimensionless"``)."""
+
+    id: str
+    title: str
+    coordinates: tuple[str, ...]
+    time_unit: str
+
+
+def summary(definition: ModelDefinition) -> Summary:
+    """``definition``'s :class:`Summary`: from the cached metadata if it was derived before, else
+    from running its declaration alone (sympy, ≈ 0.1 s; deriving the equations takes seconds)."""
+    meta_path = cache_dir() / f"{definition.id}-{_key(definition)}.json"
+    try:
+        meta = json.loads(meta_path.read_text())
+        coordinates = tuple(c["name"] for c in meta["coordinates"])
+        return Summary(meta["id"], meta["title"], coordinates, meta["time_unit"])
+    except (OSError, ValueError, KeyError, TypeError):
+        pass
+    from ._system import PlanarSystem
+
+    system = PlanarSystem(definition.id, title=definition.id)
+    definition.declare(system)
+    return Summary(system.id, system.title, tuple(c.name for c in system.coordinates), system.time_unit)
+
+
 def _junction_path(kernel_path: Path) -> Path:
     return kernel_path.with_name(kernel_path.stem + "_junction.py")
 

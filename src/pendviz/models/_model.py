@@ -18,6 +18,16 @@ from ._binding import checked_values
 from ._junction import JunctionMixin
 
 
+def _generalized_eigh(K: np.ndarray, M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """K v = λ M v for symmetric K and positive definite M, by numpy (what scipy.linalg.eigh does,
+    Cholesky then a symmetric eigenproblem, without importing scipy.linalg: 0.2 s at start-up):
+    λ ascending, v mass-normalized (vᵀ M v = 1)."""
+    L_inv = np.linalg.inv(np.linalg.cholesky(M))
+    A = L_inv @ K @ L_inv.T
+    w, u = np.linalg.eigh((A + A.T) / 2)
+    return w, L_inv.T @ u
+
+
 @dataclass(frozen=True)
 class Linearization:
     """The linearized undamped, unforced system about the equilibrium ``q0``:
@@ -310,8 +320,6 @@ class Model(JunctionMixin):
         """Linearize the undamped, unforced equations about :meth:`equilibrium`:
         M0 = M(q0), K0 = −∂f/∂q(q0, 0); natural frequencies from the generalized eigenproblem
         K0 v = ω² M0 v (reduced by the junction constraint where the junction is massless)."""
-        from scipy.linalg import eigh
-
         base = self.undamped().unforced()
         q0 = self.equilibrium()
         zero = np.zeros(self.n)
@@ -324,7 +332,7 @@ class Model(JunctionMixin):
             P = np.eye(self.n)
         Mr, Kr = P.T @ M @ P, P.T @ K @ P
         Ms, Ks = (Mr + Mr.T) / 2, (Kr + Kr.T) / 2
-        w2, vecs = eigh(Ks, Ms)
+        w2, vecs = _generalized_eigh(Ks, Ms)
         freqs = np.sqrt(np.clip(w2, 0.0, None)) * np.sign(w2)
         return Linearization(q0, Mr, Kr, P, freqs, P @ vecs)
 

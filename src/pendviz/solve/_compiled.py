@@ -22,6 +22,7 @@ import numpy as np
 from ..files import write_text_atomic
 from ..models import Model
 from ._limits import MAX_STEPS, STEPS_PER_CALL, out_of_steps
+from ._tableaus import inline
 from ._trajectory import FAILED, INTERRUPTED, SUCCESS, Chunk
 
 _TEMPLATES = ("_kernel_template.py", "_kernel_template_rk45.py")
@@ -31,15 +32,14 @@ _MODULES: dict[str, ModuleType] = {}
 _PARAMETERS: weakref.WeakKeyDictionary[Model, np.ndarray] = weakref.WeakKeyDictionary()
 
 
+@functools.cache
 def available() -> bool:
-    """Whether numba can be used (``PENDVIZ_NO_NUMBA=1`` forces the Python path)."""
+    """Whether numba can be used (``PENDVIZ_NO_NUMBA=1`` forces the Python path). Looked up, not
+    imported: importing numba takes 0.2 s, which a run that starts on scipy (:mod:`._warmup`)
+    does not need."""
     if os.environ.get("PENDVIZ_NO_NUMBA"):
         return False
-    try:
-        import numba  # noqa: F401
-    except ImportError:
-        return False
-    return True
+    return "numba" in sys.modules or importlib.util.find_spec("numba") is not None
 
 
 def supports(model: Model) -> bool:
@@ -47,9 +47,10 @@ def supports(model: Model) -> bool:
     return True
 
 
-def kernels(model: Model, algebraic: bool | None = None) -> ModuleType:
-    """The compiled kernel module of ``model`` (compiled on first use, cached on disk). A
-    massless-junction model gets the damped-only right-hand side unless its junction is algebraic
+def kernel_file(model: Model, algebraic: bool | None = None) -> tuple[Path, Path, str]:
+    """The assembled kernel file of ``model`` in the derivation cache (named by the model's key and
+    the templates' digest), the generated code it starts with, and its variant: a massless-junction
+    model gets the damped-only right-hand side (``"_damped"``) unless its junction is algebraic
     (``algebraic`` overrides the model's own: a batch over parameters that undamp it)."""
     base = model.kernel_path
     variant = ""
@@ -57,11 +58,28 @@ def kernels(model: Model, algebraic: bool | None = None) -> ModuleType:
         base = base.with_name(base.stem + "_junction.py")
         if not (model.algebraic_junction if algebraic is None else algebraic):
             variant = "_damped"
-    path = base.with_name(f"{base.stem}{variant}_{_template_digest()}.py")
+    return base.with_name(f"{base.stem}{variant}_{_template_digest()}.py"), base, variant
+
+
+def ready_marker(model: Model, method: str) -> Path:
+    """The file that says ``method``'s integrator (DOP853 or RK45) of ``model`` is in numba's disk
+    cache: written after its first compiled call returns, in whichever process made it."""
+    return marker_path(kernel_file(model)[0], method)
+
+
+def marker_path(kernel: Path, method: str) -> Path:
+    """:func:`ready_marker` of the kernel file ``kernel``."""
+    return kernel.with_suffix(".dop853.ready" if method == "DOP853" else ".rk45.ready")
+
+
+def kernels(model: Model, algebraic: bool | None = None) -> ModuleType:
+    """The compiled kernel module of ``model`` (compiled on first use, cached on disk); see
+    :func:`kernel_file`."""
+    path, base, variant = kernel_file(model, algebraic)
     key = str(path)
     if key not in _MODULES:
         if not path.exists():
-            template = "\n\n".join((_HERE / name).read_text() for name in _TEMPLATES)
+            template = inline("\n\n".join((_HERE / name).read_text() for name in _TEMPLATES))
             binding = "\n\nrhs_into = damped_rhs_into\n" if variant else ""
             write_text_atomic(path, base.read_text() + binding + "\n\n" + template)
         spec = importlib.util.spec_from_file_location(path.stem, path)
@@ -76,13 +94,14 @@ def kernels(model: Model, algebraic: bool | None = None) -> ModuleType:
 def _template_digest() -> str:
     """The hash of the integrator templates and of the compiled vector math they use, part of the
     kernel file's name (read once per process), and whether that vector math is SIMD here: numba's
-    disk cache does not see which implementation an overload chose."""
+    disk cache does not see which implementation an overload chose; and scipy's version, whose
+    coefficients the kernel file holds as literals."""
+    from importlib.metadata import version
+
     from ._vector_math import mode
 
-    text = (
-        "".join((_HERE / name).read_text() for name in (*_TEMPLATES, "_junction_template.py", "_vector_math.py"))
-        + mode()
-    )
+    sources = (*_TEMPLATES, "_junction_template.py", "_vector_math.py", "_tableaus.py")
+    text = "".join((_HERE / name).read_text() for name in sources) + mode() + version("scipy")
     return hashlib.sha256(text.encode()).hexdigest()[:10]
 
 
@@ -182,6 +201,7 @@ def dop853_chunks(
     status, message = SUCCESS, f"reached t_end = {t_end:g}"
     pending: tuple[list[float], list[np.ndarray]] = (first_t, first_y)
     last_t = t0
+    marker = None if model.massless_junction else ready_marker(model, method)
     while True:
         try:
             budget = min(STEPS_PER_CALL, max(1, max_steps - int(st[7])))
@@ -191,6 +211,9 @@ def dop853_chunks(
         except KeyboardInterrupt:
             status, message = INTERRUPTED, f"interrupted at t = {last_t:.9g}"
             break
+        if marker is not None:
+            _touch(marker)
+            marker = None
         pending = ([], [])
         if ts.size:
             last_t = float(ts[-1])
@@ -247,3 +270,10 @@ def rk4_chunks(
             t_bad = t0 + st[1] * dt if st[1] <= n_steps else t_end
             yield Chunk(ts, ys, int(st[2]), FAILED, f"diverged (non-finite or > {blowup:g} state) at t = {t_bad:.9g}")
         return
+
+
+def _touch(path: Path) -> None:
+    try:
+        path.touch()
+    except OSError:  # a read-only cache: the next cold run compiles in its own process again
+        pass

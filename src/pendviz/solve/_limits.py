@@ -15,3 +15,7 @@ def out_of_steps(max_steps: int, t: float) -> str:
 STEPS_PER_CALL = 20_000
 """Steps a compiled loop takes before it returns to Python (≈ 20 ms on the seed models), so that
 Ctrl-C and the step budget act within a fraction of a second however small the steps."""
+
+
+BLOWUP = 1e12
+"""A state component beyond this magnitude counts as divergence."""

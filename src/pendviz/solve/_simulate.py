@@ -4,19 +4,18 @@ classical Runge-Kutta method."""
 
 from __future__ import annotations
 
-import functools
 import math
-from collections.abc import Callable, Generator, Iterator, Sequence
+from collections.abc import Generator, Iterator, Sequence
 from typing import Any
 
 import numpy as np
 
 from ..errors import InputError
 from ..models import Model, check_finite_state
-from . import _compiled
-from ._compiled import jacobian
-from ._limits import MAX_STEPS, out_of_steps
-from ._trajectory import FAILED, INTERRUPTED, SUCCESS, Chunk, Trajectory
+from . import _compiled, _warmup
+from ._limits import BLOWUP, MAX_STEPS
+from ._python import adaptive, diverged, rk4
+from ._trajectory import FAILED, SUCCESS, Chunk, Trajectory
 
 METHODS = ("DOP853", "RK45", "Radau", "LSODA", "rk4")
 """Integration methods: scipy's adaptive ones and fixed-step classical RK4 (needs ``dt``)."""
@@ -25,9 +24,6 @@ MAX_SAMPLES = 20_000_000
 """Budget of samples of one run (``dt`` grid or rk4 steps), checked before anything is allocated:
 20 million rows of a 6-state model are 1 GB in memory. Raise it with ``max_samples=``
 (``--max-samples``)."""
-
-BLOWUP = 1e12
-"""A state component beyond this magnitude counts as divergence."""
 
 
 def _positive(name: str, value: Any) -> float:
@@ -147,12 +143,18 @@ def _integrate(
     y = model.default_initial_state() if y0 is None else check_finite_state(model, y0)
     y = model.project_state(t0, y)
     grid = _grid(t0, t_end, t_eval, dt, method)
-    if _diverged(y):  # no step can start from it: the run has diverged already
+    if diverged(y):  # no step can start from it: the run has diverged already
         yield Chunk(
             np.array([t0]), y[None, :].copy(), 0, FAILED, f"diverged (non-finite or > {BLOWUP:g} state) at t = {t0:.9g}"
         )
         return
     if _use_compiled(model, method, backend):
+        handover = _warmup.start(model, method) if backend == "auto" else None
+        if handover is not None:  # a cold cache: scipy first, compiled once the cache holds it
+            yield from _warmup.warm_start(
+                model, y, t0, t_end, grid, method, rtol, atol, max_step, chunk_size, max_steps, handover
+            )
+            return
         if method == "rk4":
             stream = _compiled.rk4_chunks(model, y, t0, t_end, float(dt), BLOWUP, chunk_size)  # type: ignore[arg-type]
         else:
@@ -167,9 +169,9 @@ def _integrate(
             yield from stream
         return
     if method == "rk4":
-        yield from _rk4(model, y, t0, t_end, float(dt), chunk_size)  # type: ignore[arg-type]
+        yield from rk4(model, y, t0, t_end, float(dt), chunk_size)  # type: ignore[arg-type]
     else:
-        yield from _adaptive(model, y, t0, t_end, grid, method, rtol, atol, max_step, chunk_size, max_steps)
+        yield from adaptive(model, y, t0, t_end, grid, method, rtol, atol, max_step, chunk_size, max_steps)
 
 
 def _finite(x: Any) -> bool:
@@ -181,109 +183,6 @@ def _finite(x: Any) -> bool:
 
 def _bad_time(name: str, value: Any) -> float:
     raise InputError(f"{name}={value!r} is not a finite number")
-
-
-def _safe(model: Model) -> Callable[[float, np.ndarray], np.ndarray]:
-    nan = np.full(model.state_size, np.nan)
-
-    def fun(t: float, y: np.ndarray) -> np.ndarray:
-        try:
-            return model.rhs(t, y)
-        except (OverflowError, ValueError, ZeroDivisionError, np.linalg.LinAlgError):
-            return nan
-
-    return fun
-
-
-class _Buffer:
-    def __init__(self, model: Model, chunk_size: int) -> None:
-        self.model, self.size = model, chunk_size
-        self.t: list[float] = []
-        self.y: list[np.ndarray] = []
-
-    def add(self, t: float, y: np.ndarray) -> None:
-        self.t.append(t)
-        self.y.append(self.model.project_state(t, y) if self.model.massless_junction else y)
-
-    def full(self) -> bool:
-        return len(self.t) >= self.size
-
-    def take(self, nfev: int, status: int | None = None, message: str = "") -> Chunk:
-        n = self.model.state_size
-        y = np.array(self.y, dtype=float).reshape(-1, n)
-        chunk = Chunk(np.array(self.t, dtype=float), y, nfev, status, message)
-        self.t, self.y = [], []
-        return chunk
-
-
-def _diverged(y: np.ndarray) -> bool:
-    return not bool(np.all(np.isfinite(y))) or float(np.abs(y).max()) > BLOWUP
-
-
-def _adaptive(
-    model: Model,
-    y0: np.ndarray,
-    t0: float,
-    t_end: float,
-    grid: np.ndarray | None,
-    method: str,
-    rtol: float,
-    atol: float,
-    max_step: float,
-    chunk_size: int,
-    max_steps: int = MAX_STEPS,
-) -> Iterator[Chunk]:
-    from scipy import integrate as si
-
-    solver_class = {"DOP853": si.DOP853, "RK45": si.RK45, "Radau": si.Radau, "LSODA": si.LSODA}[method]
-    fun = _safe(model)
-    buffer = _Buffer(model, chunk_size)
-    options: dict[str, Any] = {}
-    if method in ("Radau", "LSODA"):
-        options["jac"] = functools.partial(jacobian, model)  # analytic (generated) Jacobian for the implicit methods
-    next_index = 0
-    if grid is None or grid[0] == t0:
-        buffer.add(t0, y0.copy())
-        next_index = 1
-    try:  # a state scipy cannot start from (non-finite derivatives or Jacobian) is a failed run
-        solver = solver_class(fun, t0, y0, t_end, rtol=rtol, atol=atol, max_step=max_step, **options)
-    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as e:
-        yield buffer.take(0, FAILED, f"solver failed at t = {t0:.9g}: {e}")
-        return
-    status, message = SUCCESS, f"reached t_end = {t_end:g}"
-    steps = 0
-    try:
-        while solver.status == "running":
-            if steps >= max_steps:
-                status, message = FAILED, out_of_steps(max_steps, solver.t)
-                break
-            steps += 1
-            t_old = solver.t
-            err = solver.step()
-            if solver.status == "failed":
-                status, message = FAILED, f"solver failed at t = {t_old:.9g}: {err}"
-                break
-            if _diverged(solver.y):
-                status, message = FAILED, f"diverged (non-finite or > {BLOWUP:g} state) at t = {solver.t:.9g}"
-                break
-            if grid is None:
-                buffer.add(solver.t, solver.y.copy())
-            else:
-                stop = int(np.searchsorted(grid, solver.t, side="right"))
-                if stop > next_index:
-                    dense = solver.dense_output()
-                    ts = grid[next_index:stop]
-                    ys = dense(ts).T
-                    for ti, yi in zip(ts, ys):
-                        buffer.add(float(ti), yi)
-                    next_index = stop
-            if buffer.full():
-                yield buffer.take(solver.nfev)
-    except KeyboardInterrupt:
-        status, message = INTERRUPTED, f"interrupted at t = {solver.t:.9g}"
-    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as e:  # e.g. a non-finite Jacobian
-        status, message = FAILED, f"solver failed at t = {solver.t:.9g}: {e}"
-    yield buffer.take(solver.nfev, status, message)
 
 
 def _capped(stream: Generator[Chunk, None, None], max_samples: int) -> Iterator[Chunk]:
@@ -303,36 +202,6 @@ def _capped(stream: Generator[Chunk, None, None], max_samples: int) -> Iterator[
             return
         held += len(chunk.t)
         yield chunk
-
-
-def _rk4(model: Model, y: np.ndarray, t0: float, t_end: float, dt: float, chunk_size: int) -> Iterator[Chunk]:
-    f = _safe(model)
-    buffer = _Buffer(model, chunk_size)
-    buffer.add(t0, y.copy())
-    n_steps = int(math.floor((t_end - t0) / dt + 1e-9))
-    last = t_end - (t0 + n_steps * dt)
-    steps = [dt] * n_steps + ([last] if last > 1e-9 * dt else [])
-    t, nfev = t0, 0
-    status, message = SUCCESS, f"reached t_end = {t_end:g}"
-    try:
-        for k, h in enumerate(steps):
-            k1 = f(t, y)
-            k2 = f(t + h / 2, y + h / 2 * k1)
-            k3 = f(t + h / 2, y + h / 2 * k2)
-            k4 = f(t + h, y + h * k3)
-            nfev += 4
-            y_new = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-            t_new = t0 + (k + 1) * dt if k < n_steps else t_end
-            if _diverged(y_new):
-                status, message = FAILED, f"diverged (non-finite or > {BLOWUP:g} state) at t = {t_new:.9g}"
-                break
-            t, y = t_new, y_new
-            buffer.add(t, y.copy())
-            if buffer.full():
-                yield buffer.take(nfev)
-    except KeyboardInterrupt:
-        status, message = INTERRUPTED, f"interrupted at t = {t:.9g}"
-    yield buffer.take(nfev, status, message)
 
 
 def trajectory_from_chunks(model: Model, chunks: list[Chunk], *, method: str, settings: dict[str, Any]) -> Trajectory:
