@@ -56,3 +56,58 @@ def test_the_viewer_embeds_in_a_notebook_cell() -> None:
         assert frame.startswith("<iframe") and f"?token={v.token}" in frame and str(v.port) in frame
     finally:
         v.stop()
+
+
+def test_each_page_starts_framing_the_whole_run_and_a_moved_camera_stays() -> None:
+    """Two pages connect (real websocket clients): once the run is complete, a page's camera is the
+    framing of the run's whole extent; a page whose user moved the camera keeps it."""
+    import asyncio
+    import threading
+    import time
+
+    import msgspec
+    import numpy as np
+    import viser
+    import websockets
+
+    from pendviz.scene import framing
+    from pendviz.viewer import Viewer
+    from tests.components import CAMERA
+
+    v = Viewer(pendviz.load_model("trbp"), port=0, t_end=60.0, log=lambda text: None)
+    moved = [0.5, -9.0, 1.5]
+    url = v.url.replace("http", "ws")
+
+    async def page(move: bool) -> None:
+        async with websockets.connect(url, subprotocols=[f"viser-v{viser.__version__}"], max_size=None) as ws:
+            await ws.send(msgspec.msgpack.encode(CAMERA))
+            if move:
+                await asyncio.sleep(0.3)
+                await ws.send(msgspec.msgpack.encode({**CAMERA, "position": moved}))
+            end = time.time() + 4.0
+            while time.time() < end:
+                try:
+                    await asyncio.wait_for(ws.recv(), timeout=0.2)
+                except TimeoutError:
+                    pass
+
+    async def both() -> None:
+        await asyncio.gather(page(False), page(True))
+
+    worker = threading.Thread(target=lambda: asyncio.run(both()))
+    try:
+        worker.start()
+        deadline = time.time() + 60
+        while (len(v.server.get_clients()) < 2 or v.timeline is None or not v.timeline.done) and time.time() < deadline:
+            time.sleep(0.05)
+        time.sleep(1.5)
+        tl = v.timeline
+        assert tl is not None and tl.done and tl.run_extent is not None
+        want = framing(tl.extent, "front")
+        positions = sorted((tuple(c.camera.position) for c in v.server.get_clients().values()), key=lambda p: p[0])
+        assert len(positions) == 2
+        np.testing.assert_allclose(positions[0], want.position, rtol=1e-5, atol=1e-6)
+        np.testing.assert_allclose(positions[1], moved, rtol=1e-6)
+    finally:
+        worker.join(timeout=30)
+        v.stop()

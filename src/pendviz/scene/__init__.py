@@ -1,5 +1,12 @@
 """Scene geometry: one description of what every output draws (see docs/conventions.md)."""
 
+from ._framing import FIELD_OF_VIEW as FIELD_OF_VIEW
+from ._framing import VIEWS as VIEWS
+from ._framing import Camera as Camera
+from ._framing import Extent as Extent
+from ._framing import frames_extent as frames_extent
+from ._framing import framing as framing
+from ._framing import initial_extent as initial_extent
 from ._geometry import GHOST_ALPHA as GHOST_ALPHA
 from ._geometry import PLANE as PLANE
 from ._geometry import Body as Body

@@ -18,7 +18,20 @@ from typing import Any
 
 import numpy as np
 
-from ..scene import STYLE, SceneSpec, damper_segments, ghost_color, ghost_path, plane_rectangle, spring_strips_many
+from ..scene import (
+    STYLE,
+    Camera,
+    Extent,
+    SceneSpec,
+    damper_segments,
+    frames_extent,
+    framing,
+    ghost_color,
+    ghost_path,
+    initial_extent,
+    plane_rectangle,
+    spring_strips_many,
+)
 from ._protocol import TRAIL_SECONDS, OverlayPiece, Piece, RunInfo, time_ns, trail_segments
 
 APP_ID = "pendviz"
@@ -30,8 +43,12 @@ def recording_id(info: RunInfo) -> uuid.UUID:
     return uuid.uuid5(uuid.NAMESPACE_URL, "pendviz:" + key)
 
 
-def blueprint(spec: SceneSpec, info: RunInfo):  # type: ignore[no-untyped-def]
+def blueprint(spec: SceneSpec, info: RunInfo, camera: Camera | None = None):  # type: ignore[no-untyped-def]
+    """The recording's layout: the 3D view (its eye at ``camera``, else framing the machine's
+    reach at rest), the time series, the phase planes."""
     import rerun.blueprint as rrb
+
+    camera = camera or framing(initial_extent(spec))
 
     series = [rrb.TimeSeriesView(origin=f"/plots/{c}", name=c) for c in info.coordinates]
     extra = [rrb.TimeSeriesView(origin="/plots/energy", name="energy")]
@@ -54,6 +71,7 @@ def blueprint(spec: SceneSpec, info: RunInfo):  # type: ignore[no-untyped-def]
             rrb.Spatial3DView(
                 origin="/world",
                 name="3D",
+                eye_controls=rrb.EyeControls3D(position=camera.position, look_target=camera.look_at, eye_up=camera.up),
                 overrides={
                     f"/world/plane/trails/{spec.trail_body}": rrb.VisibleTimeRanges(
                         rrb.VisibleTimeRange(
@@ -86,6 +104,7 @@ class RerunSink:
     def __init__(self, path: Path) -> None:
         self.path = Path(path)
         self._rec: Any = None
+        self._extent: Extent | None = None
 
     def begin(self, spec: SceneSpec, info: RunInfo) -> None:
         import rerun as rr
@@ -237,6 +256,7 @@ class RerunSink:
         steps = np.arange(piece.step0, piece.step0 + n)
         idx = [rr.TimeColumn("time", duration=ns), rr.TimeColumn("step", sequence=steps)]
         f = piece.frames
+        self._extent = frames_extent(spec, f).union(self._extent)
         if spec.rotating:
             rec.send_columns("world/plane", indexes=idx, columns=rr.Transform3D.columns(quaternion=f.plane_quat))
         rec.send_columns(
@@ -347,5 +367,8 @@ class RerunSink:
     def close(self) -> None:
         if self._rec is not None:
             rec, self._rec = self._rec, None
+            if self._extent is not None:  # the layout again, its eye on the whole run's extent
+                bp = blueprint(self.spec, self.info, framing(self._extent))
+                rec.send_blueprint(bp, make_active=True, make_default=True)
             rec.flush()
             rec.disconnect()

@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import InputError
 from ..models import Model
 from ..record import OverlaySource, default_t_end, record
-from ..scene import build_scene, damper_segments, helix
+from ..scene import Extent, build_scene, damper_segments, framing, helix
 from ._gate import Gate, gated, new_token
 from ._nodes import Nodes, build_nodes, pose_bodies, pose_ghosts
 from ._panel import PanelMixin
@@ -124,6 +124,9 @@ class Viewer(PanelMixin):
         self._nodes: Nodes | None = None
         self._stop = threading.Event()
         self._follow: set[int] = set()
+        self._framed: dict[int, tuple[str, tuple[float, float, float], Timeline | None, bool]] = {}
+        """Client id → the view, camera position and timeline of its last framing, and whether that
+        timeline was complete then."""
         self._last_plot = 0.0
         self._render_lock = threading.Lock()
         self._run_lock = threading.Lock()
@@ -269,19 +272,40 @@ class Viewer(PanelMixin):
         return t_sample
 
     def _camera(self, client: Any, view: str) -> None:
+        """Point ``client``'s camera at the whole machine (its extent over the run so far) from the
+        ``view`` side, or follow the last body."""
         if client is None:
             return
-        L = self.timeline.spec.length if self.timeline else 1.0
         self._follow.discard(client.client_id)
         if view == "follow":
             self._follow.add(client.client_id)
+            self._framed.pop(client.client_id, None)
             return
-        position = {"front": (0.0, -2.5 * L, -0.5 * L), "side": (2.5 * L, 0.0, -0.5 * L), "top": (0.0, 0.0, 2.5 * L)}[
-            view
-        ]
+        tl = self.timeline
+        camera = framing(tl.extent if tl is not None else Extent(-np.ones(3), np.ones(3)), view)
         with client.atomic():
-            client.camera.position = position
-            client.camera.look_at = (0.0, 0.0, -0.5 * L)
+            client.camera.position = camera.position
+            client.camera.look_at = camera.look_at
+            client.camera.up_direction = camera.up
+        self._framed[client.client_id] = (view, camera.position, tl, tl is not None and tl.done)
+
+    def _reframe(self) -> None:
+        """Once the run is complete, frame its whole extent for every client whose camera is still
+        where :meth:`_camera` put it on a partial extent or an earlier run (a moved camera stays)."""
+        tl = self.timeline
+        if tl is None or not tl.done:
+            return
+        clients = self.server.get_clients()
+        for client_id, (view, position, framed_on, complete) in list(self._framed.items()):
+            if framed_on is tl and complete:
+                continue
+            client = clients.get(client_id)
+            if client is None:
+                del self._framed[client_id]
+            elif np.linalg.norm(np.subtract(client.camera.position, position)) > 1e-3 * (1 + np.linalg.norm(position)):
+                self._framed[client_id] = (view, position, tl, True)  # the user moved it: it stays
+            else:
+                self._camera(client, view)
 
     def _record(self, client: Any) -> None:
         """Record the current run to its own files in ``recordings/`` (created if missing); refused
@@ -341,6 +365,8 @@ class Viewer(PanelMixin):
                     self._last_plot = now
                     self.time_slider.value = round(shown, 6)
                     self._update_plot(shown)
+            if tl is not None and tl.done and self._framed:
+                self._reframe()
             self._stop.wait(max(0.0, 1.0 / FPS - (time.perf_counter() - now)))
 
     def stop(self) -> None:

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..models import Model
 from ..record import OverlaySource, Pump, RecordedOverlay
-from ..scene import Frames, SceneSpec
+from ..scene import Extent, Frames, SceneSpec, frames_extent, initial_extent
 from ..sinks import OverlayPiece, Piece, RunInfo
 from ..solve import integrate
 
@@ -39,6 +39,8 @@ class Timeline:
     ghost_reported: bool = False
     y0: np.ndarray | None = None
     """The run's initial state (what Record starts from)."""
+    run_extent: Extent | None = None
+    """The box the machine filled in the samples so far (world coordinates)."""
     lock: threading.Lock = field(default_factory=threading.Lock)
 
     # --- the Sink protocol ----------------------------------------------------------------
@@ -47,11 +49,14 @@ class Timeline:
 
     def write(self, piece: Piece) -> None:
         """Keep a piece of the run."""
+        extent = frames_extent(self.spec, piece.frames) if piece.t.size else None
         with self.lock:
             self.t.append(piece.t)
             self.y.append(piece.y)
             self.frames.append(piece.frames)
             self.ghost.append(piece.overlay)
+            if extent is not None:
+                self.run_extent = extent.union(self.run_extent)
 
     def event(self, t: float, level: str, text: str) -> None:
         """The run's end or divergence: shown as the timeline's message."""
@@ -62,6 +67,12 @@ class Timeline:
 
     def close(self) -> None:
         self.done = True
+
+    @property
+    def extent(self) -> Extent:
+        """What the camera frames: the run's extent so far, or before any sample the machine's
+        reach at rest."""
+        return self.run_extent if self.run_extent is not None else initial_extent(self.spec)
 
     @property
     def ghost_q(self) -> list[np.ndarray | None]:

@@ -1,0 +1,106 @@
+"""Where a 3D view starts: the box the machine fills over a run (world coordinates, Z up) and
+a camera that holds all of it, so the first look shows the whole machine rather than the inside of
+its links."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._geometry import Frames, SceneSpec, plane_rectangle
+
+FIELD_OF_VIEW = 45.0
+"""Degrees, the narrowest vertical field of view the framing assumes (Rerun's 3D view and viser
+both open wider), so the machine fits in either."""
+
+MARGIN = 1.15
+"""Distance beyond the one at which the bounding sphere just touches the view's edge."""
+
+VIEWS = {"front": (0.0, -1.0, 0.0), "side": (1.0, 0.0, 0.0), "top": (0.0, -1e-3, 1.0)}
+"""Direction from the target to the camera of each preset view ("front": facing the plane of
+motion, the way the papers draw it)."""
+
+
+@dataclass(frozen=True)
+class Extent:
+    """An axis-aligned box in world coordinates (model length unit)."""
+
+    lo: np.ndarray
+    """(3,) the smallest x, y, z."""
+    hi: np.ndarray
+    """(3,) the largest x, y, z."""
+
+    def union(self, other: Extent | None) -> Extent:
+        if other is None:
+            return self
+        return Extent(np.minimum(self.lo, other.lo), np.maximum(self.hi, other.hi))
+
+    @property
+    def centre(self) -> np.ndarray:
+        return (self.lo + self.hi) / 2
+
+    @property
+    def radius(self) -> float:
+        """Half the box's diagonal: the radius of a sphere about :attr:`centre` holding it."""
+        return float(np.linalg.norm(self.hi - self.lo) / 2)
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A camera pose: where it is, the point it looks at and its up direction (world coordinates)."""
+
+    position: tuple[float, float, float]
+    look_at: tuple[float, float, float]
+    up: tuple[float, float, float] = (0.0, 0.0, 1.0)
+
+
+def _box(points: np.ndarray) -> Extent:
+    finite = points[np.all(np.isfinite(points), axis=-1)]
+    if finite.size == 0:
+        return Extent(np.zeros(3), np.zeros(3))
+    return Extent(finite.min(axis=0), finite.max(axis=0))
+
+
+def initial_extent(spec: SceneSpec) -> Extent:
+    """What is known before a run: the pivot's path, the machine's reach about the pivot at rest
+    (:attr:`SceneSpec.length` every way in the plane) and, for a rotating plane, the plane's
+    rectangle swept about the vertical axis."""
+    L = spec.length
+    reach = np.array([[-L, 0.0, -L], [L, 0.0, L]])
+    points = np.vstack([spec.pivot_path.reshape(-1, 3), reach])
+    if spec.rotating:
+        points = np.vstack([points, plane_rectangle(spec)])
+    return _swept(points) if spec.rotating else _box(points)
+
+
+def _swept(points: np.ndarray) -> Extent:
+    """The box holding ``points`` (plane frame) turned by any angle about the vertical axis."""
+    box = _box(points)
+    r = float(np.max(np.hypot(points[:, 0], points[:, 1]))) if points.size else 0.0
+    return Extent(np.array([-r, -r, box.lo[2]]), np.array([r, r, box.hi[2]]))
+
+
+def frames_extent(spec: SceneSpec, frames: Frames) -> Extent:
+    """The box the machine fills at the samples of ``frames``: every named point, every body's
+    centre and the tips of the load arrows; a rotating plane's points swept about the vertical."""
+    parts = [p.reshape(-1, 3) for p in frames.points.values()]
+    parts.append(frames.body_pos.reshape(-1, 3))
+    if frames.load_origin.size:
+        parts.append((frames.load_origin + frames.load_vector).reshape(-1, 3))
+    points = np.vstack(parts) if parts else np.zeros((0, 3))
+    pad = spec.length * 0.05  # the bodies' own size about their points
+    box = _swept(points) if spec.rotating else _box(points)
+    return Extent(box.lo - pad, box.hi + pad)
+
+
+def framing(extent: Extent, view: str = "front") -> Camera:
+    """A camera looking at ``extent``'s centre from the ``view`` side (see :data:`VIEWS`), far
+    enough that the sphere holding the box fits a :data:`FIELD_OF_VIEW` cone."""
+    direction = np.asarray(VIEWS[view], dtype=float)
+    direction /= np.linalg.norm(direction)
+    radius = max(extent.radius, 1e-6)
+    distance = MARGIN * radius / np.sin(np.radians(FIELD_OF_VIEW) / 2)
+    target = extent.centre
+    position = target + distance * direction
+    return Camera(tuple(float(v) for v in position), tuple(float(v) for v in target))  # type: ignore[arg-type]

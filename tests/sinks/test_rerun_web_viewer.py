@@ -1,0 +1,142 @@
+"""A recording as a user sees it in Rerun's own web viewer (``rerun --serve-web``, a real headless
+Chromium with SwiftShader through Playwright): the 3D view shows the whole machine (not cut by
+the view's edges, not a speck), the series and phase planes are drawn, and the file holds the
+entity tree and layout the viewer shows."""
+
+from __future__ import annotations
+
+import io
+import shutil
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests.components import require, rerun_cli
+
+VIEWPORT = {"width": 1400, "height": 900}
+# Where the blueprint's columns fall in that viewport (rerun 0.41: side panels, then 3 : 2 : 2)
+VIEW_3D = (slice(75, 845), slice(210, 572))
+SERIES = (slice(75, 845), slice(585, 820))
+PHASES = (slice(75, 845), slice(835, 1070))
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _image(png: bytes) -> np.ndarray:
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
+
+
+def _wait_listening(port: int, deadline: float) -> None:
+    while time.monotonic() < deadline:
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                return
+        time.sleep(0.2)
+    raise AssertionError(f"rerun --serve-web did not listen on {port}")
+
+
+def _drawn(region: np.ndarray) -> np.ndarray:
+    """Pixels that differ from the region's background (its most common colour)."""
+    colours, counts = np.unique(region.reshape(-1, 3), axis=0, return_counts=True)
+    background = colours[np.argmax(counts)]
+    return np.abs(region - background).sum(axis=2) > 90
+
+
+def _coloured(region: np.ndarray) -> int:
+    """Pixels of a saturated colour (the series' lines), not greys."""
+    return int(((region.max(axis=2) - region.min(axis=2)) > 60).sum())
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("web") / "trbp"
+    done = subprocess.run(
+        [sys.executable, "-m", "pendviz", "record", "trbp", "--t-end", "30", "--out", str(out)],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    return out.with_suffix(".rrd")
+
+
+def test_the_file_holds_the_entity_tree_and_layout_the_viewer_shows(recording: Path) -> None:
+    """trbp's links, pivot and loads under /world, one series per coordinate under
+    /plots, a phase plane each; the last layout's 3D eye frames the whole run."""
+    from rerun.chunk import RrdReader
+
+    reader = RrdReader(recording)
+    entities = {chunk.entity_path for chunk in reader.stream(store=reader.recordings()[0])}
+    for name in ("/world/plane/link1", "/world/plane/link2", "/world/plane/link3", "/world/plane/pivot/marker"):
+        assert any(e.startswith(name) for e in entities), (name, sorted(entities))
+    for c in ("psi1", "psi2", "psi3"):
+        assert f"/plots/{c}/numeric" in entities and any(e.startswith(f"/phase/{c}") for e in entities)
+    eyes = []
+    for bp in reader.blueprints():
+        for chunk in reader.stream(store=bp):
+            batch = chunk.to_record_batch()
+            if "EyeControls3D:position" in batch.schema.names:
+                eyes.append(batch.column("EyeControls3D:position").to_pylist()[0][0])
+    assert len({tuple(e) for e in eyes}) == 2, "a first eye on the reach at rest, a last on the run"
+
+
+def test_rerun_web_viewer_shows_the_machine_whole_and_the_series(recording: Path) -> None:
+    chromium = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists() else None)
+    require("Debian's chromium", chromium)
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        require("playwright", None)
+    web, grpc = _free_port(), _free_port()
+    server = subprocess.Popen(
+        [rerun_cli(), "--serve-web", "--web-viewer-port", str(web), "--port", str(grpc), str(recording)],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    try:
+        with sync_playwright() as p:
+            browser = p.chromium.launch(
+                executable_path=chromium,
+                args=[
+                    "--no-sandbox",
+                    "--use-angle=swiftshader",
+                    "--enable-unsafe-swiftshader",
+                    "--ignore-gpu-blocklist",
+                ],
+            )
+            page = browser.new_page(viewport=VIEWPORT)
+            _wait_listening(web, time.monotonic() + 60)
+            page.goto(f"http://127.0.0.1:{web}/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{grpc}%2Fproxy", timeout=60000)
+            deadline = time.monotonic() + 150  # software WebGL: the wasm bundle takes ~10-40 s
+            shot = None
+            while time.monotonic() < deadline:
+                shot = _image(page.screenshot())
+                if _drawn(shot[VIEW_3D]).sum() > 500 and _coloured(shot[SERIES]) > 300:
+                    time.sleep(3.0)  # let the last layout settle
+                    shot = _image(page.screenshot())
+                    break
+                time.sleep(2.0)
+            browser.close()
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+    assert shot is not None
+    machine = _drawn(shot[VIEW_3D])
+    assert machine.sum() > 500, "the 3D view is blank"
+    ys, xs = np.nonzero(machine)
+    height, width = machine.shape
+    assert ys.min() > 8 and xs.min() > 8 and ys.max() < height - 8 and xs.max() < width - 8, (
+        "the machine is cut by the 3D view's edges",
+        (ys.min(), ys.max(), xs.min(), xs.max()),
+    )
+    assert ys.max() - ys.min() > 0.15 * height, "the machine is a speck in the 3D view"
+    assert _coloured(shot[SERIES]) > 300, "no series drawn"
+    assert _coloured(shot[PHASES]) > 300, "no phase plane drawn"
