@@ -130,13 +130,14 @@ def test_a_failed_record_destroys_no_older_recording(tmp_path: Path) -> None:
 
     stem = tmp_path / "rec"
     assert record(pendviz.load_model("duffing"), t_end=3.0, out=stem).status == 0
-    older = {s: (tmp_path / f"rec{s}").read_bytes() for s in (".rrd", ".mcap")}
+    older = {s: (tmp_path / f"rec{s}").read_bytes() for s in (".rrd", ".mcap", ".layout.json")}
     done = _run(["record", "duffing", "--t-end", "3", "--set", "mu=-1", "--out", str(stem)], tmp_path)
     assert done.returncode == 2
-    assert {s: (tmp_path / f"rec{s}").read_bytes() for s in (".rrd", ".mcap")} == older
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["rec.mcap", "rec.rrd"]
+    assert {s: (tmp_path / f"rec{s}").read_bytes() for s in (".rrd", ".mcap", ".layout.json")} == older
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rec.layout.json", "rec.mcap", "rec.rrd"]
     done = _run(["record", "duffing", "--t-end", "4", "--out", str(stem)], tmp_path)
-    assert done.returncode == 0 and sorted(p.name for p in tmp_path.iterdir()) == ["rec.mcap", "rec.rrd"]
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert done.returncode == 0 and names == ["rec.layout.json", "rec.mcap", "rec.rrd"]
     assert abs(pendviz.replay.load(tmp_path / "rec.mcap").t[-1] - 4.0) < 1e-9  # the new run replaced the old
 
 

@@ -31,7 +31,7 @@ def test_ctrl_c_stops_a_compiled_run_between_two_far_samples(tmp_path: Path) -> 
     """Samples 1e5 apart, each thousands of compiled steps away (one call held the whole run and
     ignored Ctrl-C for 13 s): SIGINT ends it within a second, exit 130, the samples so far written."""
     args = [sys.executable, "-m", "pendviz", "simulate", "duffing", "--t-end", "1e7", "--dt", "1e5", "--out", "r.csv"]
-    pendviz.simulate(pendviz.load_model("duffing"), t_end=1.0)  # the kernels compiled before the clock starts
+    pendviz.simulate(pendviz.load_model("duffing"), t_end=1.0, backend="compiled")  # compiled before the clock starts
     done, took = _interrupt_after(args, 6.0, tmp_path)
     assert done.returncode == 130 and "interrupted at t = " in done.stderr and "Traceback" not in done.stderr
     assert took < 1.5, took

@@ -164,8 +164,10 @@ def test_twenty_clients_pressing_record_at_once_make_one_recording(viewer, tmp_p
         time.sleep(0.2)
     for ws in clients:
         ws.close()
-    files = sorted(p.name for p in (tmp_path / "recordings").iterdir())
-    assert len(files) == 2 and files[0].endswith(".mcap") and files[1].endswith(".rrd"), files
+    names = sorted(p.name for p in (tmp_path / "recordings").iterdir())
+    assert len(names) == 3 and names[0].endswith(".layout.json"), names  # one recording: its Foxglove layout too
+    files = names[1:]
+    assert files[0].endswith(".mcap") and files[1].endswith(".rrd"), files
     assert sum("a recording is being written" in line for line in viewer.logs) == 19
     for name in files:
         run = pendviz.replay.load(tmp_path / "recordings" / name)
@@ -233,6 +235,6 @@ def test_server_memory_stays_bounded_under_an_enormous_run_and_three_records(tmp
         proc.wait(timeout=30)
     assert peak < 600, peak
     assert sum("a recording is being written" in line for line in lines) == 2, lines
-    recordings = sorted((tmp_path / "recordings").iterdir())
+    recordings = sorted(p for p in (tmp_path / "recordings").iterdir() if p.suffix in (".mcap", ".rrd"))
     assert len(recordings) == 2
     assert abs(pendviz.replay.load(recordings[0]).t[-1] - 100_000 / 30) < 1e-6

@@ -164,7 +164,7 @@ def test_interrupt_leaves_valid_files(tmp_path: Path, sig: signal.Signals, code:
     p.send_signal(sig)
     out, err = p.communicate(timeout=120)
     assert p.returncode == code, err
-    assert sorted(f.name for f in tmp_path.iterdir()) == ["long.mcap", "long.rrd"]
+    assert sorted(f.name for f in tmp_path.iterdir()) == ["long.layout.json", "long.mcap", "long.rrd"]
     assert len(err.strip().splitlines()) == 1 and "interrupted at t = " in err
     reported = int(out.split(": ")[1].split(" samples")[0])  # "wrote A, B: N samples, t = ..."
     env = {**os.environ, "RERUN_ANALYTICS": "0"}

@@ -180,6 +180,8 @@ def _report(result: RecordResult, order: int) -> None:
     """What was written, the overlay's accuracy, and the exit code of a failed or interrupted run."""
     files = ", ".join(str(p) for p in result.paths) or "no file (stopped before the files were opened)"
     typer.echo(f"wrote {files}: {result.samples} samples, t = 0 .. {result.t_last:g} ({result.message})")
+    if result.layout is not None:
+        typer.echo(f"wrote {result.layout} (Foxglove: Layouts > Import from file, then open the .mcap)")
     if result.accuracy:
         from ..asymptotics import OVERLAY_TOLERANCE, VALIDITY_LIMIT
 

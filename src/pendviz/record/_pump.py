@@ -14,7 +14,7 @@ from typing import Protocol
 import numpy as np
 
 from ..models import Model
-from ..scene import SceneSpec, compute_frames
+from ..scene import SceneSpec, compute_frames, frames_extent
 from ..sinks import OverlayPiece, Piece, Sink
 from ..solve import Chunk
 
@@ -143,7 +143,8 @@ class Pump:
         self.samples += t.size
         if t.size:
             self.t_last = float(t[-1])
-        return Piece(step0, t, y, qd, energy, exc, frames, display, trails, ghost)
+        extent = frames_extent(spec, frames) if t.size else None
+        return Piece(step0, t, y, qd, energy, exc, frames, display, trails, ghost, extent)
 
     def _ghost(self, t: np.ndarray, y: np.ndarray) -> OverlayPiece:
         assert self.overlay is not None

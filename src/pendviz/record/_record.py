@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import InputError
+from ..files import write_text_atomic
 from ..models import Model, check_finite_state, source_of
 from ..scene import build_scene
 from ..sinks import McapSink, RerunSink, RunInfo, Sink, WriteFailed
@@ -47,6 +48,8 @@ class RecordResult:
     validity: float | None = None
     """With an asymptotic overlay: the largest validity figure ρ along it (believable below
     :data:`pendviz.asymptotics.VALIDITY_LIMIT`)."""
+    layout: Path | None = None
+    """The Foxglove layout written beside the ``.mcap`` (``STEM.layout.json``)."""
 
 
 def default_t_end(model: Model) -> float:
@@ -217,11 +220,25 @@ def record(
         )
         return RecordResult(tuple(partial), pump.samples, pump.t_last, FAILED, message)
     paths = _publish(partial, paths)
+    layout = _foxglove_layout(sinks, paths)
     if status == INTERRUPTED and received:
         message = f"{message} (signal {signal.Signals(received[0]).name})"
     accuracy = tally.report() if tally is not None and tally.count else None
     validity = _worst_validity(overlay)
-    return RecordResult(paths, pump.samples, pump.t_last, status, message, accuracy, validity)
+    return RecordResult(paths, pump.samples, pump.t_last, status, message, accuracy, validity, layout)
+
+
+def _foxglove_layout(sinks: list[Sink], paths: tuple[Path, ...]) -> Path | None:
+    """Write the MCAP sink's Foxglove layout as ``STEM.layout.json`` beside the published
+    ``STEM.mcap`` (atomically: an older layout stays until the new one is complete)."""
+    mcap = next((p for p in paths if p.suffix == ".mcap"), None)
+    sink = next((s for s in sinks if isinstance(s, McapSink)), None)
+    text = sink.layout() if sink is not None else None
+    if mcap is None or text is None:
+        return None
+    target = mcap.with_name(mcap.stem + ".layout.json")
+    write_text_atomic(target, text)
+    return target
 
 
 def _run(

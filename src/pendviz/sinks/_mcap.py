@@ -18,8 +18,19 @@ from typing import Any
 
 import numpy as np
 
-from ..scene import STYLE, SceneSpec, damper_segments, ghost_color, ghost_path, plane_rectangle, spring_coils_many
+from ..scene import (
+    STYLE,
+    Extent,
+    SceneSpec,
+    damper_segments,
+    framing,
+    ghost_color,
+    ghost_path,
+    plane_rectangle,
+    spring_coils_many,
+)
 from ._file import CheckedFile, quiet_foxglove_write_errors
+from ._foxglove_layout import foxglove_layout
 from ._mcap_encoding import (
     _coil_column,
     _frame_transforms,
@@ -84,6 +95,7 @@ class McapSink:
         self.path = Path(path)
         self._writer: Any = None
         self._file: CheckedFile | None = None
+        self._extent: Extent | None = None
 
     # --- setup ----------------------------------------------------------------------------
     def begin(self, spec: SceneSpec, info: RunInfo) -> None:
@@ -233,6 +245,15 @@ class McapSink:
         self._check()
         self._write(piece)
         self._check()
+        if piece.extent is not None:
+            self._extent = piece.extent.union(self._extent)
+
+    def layout(self) -> str | None:
+        """The Foxglove layout of the run written (:func:`foxglove_layout`), its 3D camera on the
+        machine over the whole run; None before any sample."""
+        if self._extent is None:
+            return None
+        return foxglove_layout(self.info, framing(self._extent))
 
     def _check(self) -> None:
         if self._file is not None:

@@ -7,7 +7,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ..scene import Frames, SceneSpec
+from ..scene import Extent, Frames, SceneSpec
 
 
 @dataclass(frozen=True)
@@ -51,6 +51,9 @@ class Piece:
     position at the run's first)."""
     overlay: OverlayPiece | None = None
     """The asymptotic overlay, when the run has one (``RunInfo.extra["asymptotic"]`` describes it)."""
+    extent: Extent | None = None
+    """The box the machine fills at this piece's samples (world coordinates; None when empty):
+    the sinks frame their 3D views on the union over the run."""
 
 
 @dataclass(frozen=True)

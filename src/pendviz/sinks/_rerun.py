@@ -24,7 +24,6 @@ from ..scene import (
     Extent,
     SceneSpec,
     damper_segments,
-    frames_extent,
     framing,
     ghost_color,
     ghost_path,
@@ -256,7 +255,8 @@ class RerunSink:
         steps = np.arange(piece.step0, piece.step0 + n)
         idx = [rr.TimeColumn("time", duration=ns), rr.TimeColumn("step", sequence=steps)]
         f = piece.frames
-        self._extent = frames_extent(spec, f).union(self._extent)
+        if piece.extent is not None:
+            self._extent = piece.extent.union(self._extent)
         if spec.rotating:
             rec.send_columns("world/plane", indexes=idx, columns=rr.Transform3D.columns(quaternion=f.plane_quat))
         rec.send_columns(

@@ -28,7 +28,7 @@ from ..models import Model, models, source_of
 from ._compiled import dop853_chunks, kernel_file, marker_path, ready_marker
 from ._limits import BLOWUP
 from ._python import adaptive
-from ._trajectory import Chunk
+from ._trajectory import INTERRUPTED, Chunk
 
 STALE = 600.0
 """Seconds after which a warm-up lock is taken to be left by a process that died."""
@@ -128,10 +128,14 @@ def warm_start(
         model, handover.y, handover.t, t_end, rest, rtol, atol, max_step, BLOWUP, chunk_size, method,
         max(1, max_steps - handover.steps),
     )  # fmt: skip
-    for c in stream:
-        t, ys = (c.t[1:], c.y[1:]) if first else (c.t, c.y)
-        first = False
-        yield Chunk(t, ys, c.nfev + handover.nfev, c.status, c.message)
+    n = model.state_size
+    try:
+        for c in stream:
+            t, ys = (c.t[1:], c.y[1:]) if first else (c.t, c.y)
+            first = False
+            yield Chunk(t, ys, c.nfev + handover.nfev, c.status, c.message)
+    except KeyboardInterrupt:  # while the compiled kernels load (importing numba, reading the cache)
+        yield Chunk(np.zeros(0), np.zeros((0, n)), handover.nfev, INTERRUPTED, f"interrupted at t = {handover.t:.9g}")
 
 
 def _main(spec: str, method: str, truncate: str, expected: str) -> int:

@@ -318,7 +318,7 @@ class Viewer(PanelMixin):
         try:
             Path("recordings").mkdir(exist_ok=True)
             result = record(self.model, t_end=self.timeline.t_end, y0=self.timeline.y0, out=self._record_stem())
-            text = ", ".join(str(p.resolve()) for p in result.paths)
+            text = ", ".join(str(p.resolve()) for p in (*result.paths, *([result.layout] if result.layout else [])))
             self.log(f"recorded {text}")
             if client is not None:
                 client.add_notification("Recorded", text, auto_close_seconds=10.0)

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..models import Model
 from ..record import OverlaySource, Pump, RecordedOverlay
-from ..scene import Extent, Frames, SceneSpec, frames_extent, initial_extent
+from ..scene import Extent, Frames, SceneSpec, initial_extent
 from ..sinks import OverlayPiece, Piece, RunInfo
 from ..solve import integrate
 
@@ -49,7 +49,7 @@ class Timeline:
 
     def write(self, piece: Piece) -> None:
         """Keep a piece of the run."""
-        extent = frames_extent(self.spec, piece.frames) if piece.t.size else None
+        extent = piece.extent
         with self.lock:
             self.t.append(piece.t)
             self.y.append(piece.y)
