@@ -20,7 +20,7 @@ from pathlib import Path
 
 
 def _env(cache: Path | None = None) -> dict[str, str]:
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONDONTWRITEBYTECODE", "PENDVIZ_NO_HANDOVER")}
     env["RERUN_ANALYTICS"] = "0"
     if cache is not None:
         env["PENDVIZ_CACHE_DIR"] = str(cache)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -9,6 +10,10 @@ import pytest
 
 import pendviz
 from pendviz.record import record
+
+# A cold run compiles first instead of starting on scipy (pendviz.solve._warmup), so that two runs
+# of one test agree to rounding whichever ran first; tests/solve/test_warmup.py tests the handover.
+os.environ["PENDVIZ_NO_HANDOVER"] = "1"
 
 
 @pytest.fixture(scope="session")

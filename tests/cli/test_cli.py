@@ -214,3 +214,43 @@ def test_every_written_file_is_named(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr
     for p in files.values():
         assert p.is_file() and f"wrote {p}" in done.stdout
+
+
+def _at_80_columns(*args: str) -> str:
+    import os
+
+    out = subprocess.run([*CLI, *args], capture_output=True, text=True, timeout=300,
+                         env={**os.environ, "COLUMNS": "80"})  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
+def test_help_lists_every_verb_with_one_whole_sentence() -> None:
+    """`pendviz --help` at 80 columns: each verb with a one-sentence summary (it showed the first
+    paragraph of the docstring, broken at the docstring's own line ends); no line over 80."""
+    from pendviz.cli import COMMANDS
+
+    text = _at_80_columns("--help")
+    flat = " ".join(line.strip(" │") for line in text.splitlines())
+    for name, _, summary in COMMANDS:
+        assert summary[0].isupper() and summary.endswith(".") and summary.count(". ") == 0, summary
+        assert " ".join(summary.split()) in " ".join(flat.split()), name
+    assert max(len(line) for line in text.splitlines()) <= 80
+
+
+@pytest.mark.parametrize("args", [("models",), ("show", "trbp"), ("show", "series-springs"),
+                                  ("resonances", "spring-pendulum")])  # fmt: skip
+def test_tables_at_80_columns_cut_nothing(args: tuple[str, ...]) -> None:
+    """Every cell whole in an 80-column terminal (ids, units and provenance were cut with …)."""
+    text = _at_80_columns(*args)
+    assert "…" not in text
+    if args[0] == "show":
+        assert "printed" in text and "per unit" in text or "rad/s" in text
+
+
+def test_every_verbs_help_is_whole_at_80_columns() -> None:
+    from pendviz.cli import COMMANDS
+
+    for name, _, _ in COMMANDS:
+        text = _at_80_columns(name, "--help")
+        assert "…" not in text and f"pendviz {name} [OPTIONS]" in text, name

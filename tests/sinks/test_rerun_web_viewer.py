@@ -6,7 +6,9 @@ entity tree and layout the viewer shows."""
 from __future__ import annotations
 
 import io
+import os
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -44,6 +46,19 @@ def _wait_listening(port: int, deadline: float) -> None:
                 return
         time.sleep(0.2)
     raise AssertionError(f"rerun --serve-web did not listen on {port}")
+
+
+def _stop_group(process: subprocess.Popen[bytes]) -> None:
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        try:
+            os.killpg(process.pid, sig)
+        except ProcessLookupError:
+            return
+        try:
+            process.wait(timeout=10)
+            time.sleep(0.5)  # the group's other members get the signal too
+        except subprocess.TimeoutExpired:
+            continue
 
 
 def _drawn(region: np.ndarray) -> np.ndarray:
@@ -100,6 +115,7 @@ def test_rerun_web_viewer_shows_the_machine_whole_and_the_series(recording: Path
     server = subprocess.Popen(
         [rerun_cli(), "--serve-web", "--web-viewer-port", str(web), "--port", str(grpc), str(recording)],
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        start_new_session=True,  # bin/rerun starts the viewer binary as a child: stop the whole group
     )  # fmt: skip
     try:
         with sync_playwright() as p:
@@ -126,8 +142,7 @@ def test_rerun_web_viewer_shows_the_machine_whole_and_the_series(recording: Path
                 time.sleep(2.0)
             browser.close()
     finally:
-        server.terminate()
-        server.wait(timeout=30)
+        _stop_group(server)
     assert shot is not None
     machine = _drawn(shot[VIEW_3D])
     assert machine.sum() > 500, "the 3D view is blank"

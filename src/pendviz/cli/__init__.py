@@ -44,20 +44,27 @@ def _ctrl_c(command: Callable[..., Any]) -> Callable[..., Any]:
     return run
 
 
-app.command("models")(_ctrl_c(list_models))
-app.command("show")(_ctrl_c(show))
-app.command("simulate")(_ctrl_c(simulate_command))
-app.command("record")(_ctrl_c(record_command))
-app.command("replay")(_ctrl_c(replay_command))
-app.command("resonances")(_ctrl_c(resonances_command))
-app.command("asymptotic")(_ctrl_c(asymptotic_command))
-app.command("frequency-response")(_ctrl_c(frequency_response_command))
-app.command("periodic")(_ctrl_c(periodic_command))
-app.command("lyapunov")(_ctrl_c(lyapunov_command))
-app.command("poincare")(_ctrl_c(poincare_command))
-app.command("bifurcation")(_ctrl_c(bifurcation_command))
-app.command("serve")(_ctrl_c(serve_command))
-app.command("view")(_ctrl_c(view_command))
+COMMANDS: tuple[tuple[str, Callable[..., Any], str], ...] = (
+    ("models", list_models, "List the built-in models and those installed packages add."),
+    ("show", show, "Describe a model: parameters, coordinates, frequencies, equations and errata."),
+    ("simulate", simulate_command, "Integrate a model and write its samples to a file."),
+    ("record", record_command, "Simulate a model and record it for Rerun (.rrd) and Foxglove (.mcap)."),
+    ("replay", replay_command, "Summarize what a recording holds."),
+    ("resonances", resonances_command, "List a model's near-resonances with their detunings."),
+    ("asymptotic", asymptotic_command, "Solve a model by multiple scales: modes, ordering, slow flow."),
+    ("frequency-response", frequency_response_command, "Draw response curves of the slow flow, with stability."),
+    ("periodic", periodic_command, "Continue exact periodic orbits of the full equations, with Floquet stability."),
+    ("lyapunov", lyapunov_command, "Estimate the Lyapunov exponents of a model's motion."),
+    ("poincare", poincare_command, "Compute a Poincaré map of a model's motion after a transient."),
+    ("bifurcation", bifurcation_command, "Draw Poincaré points of a model against a varied parameter."),
+    ("serve", serve_command, "Animate a model in the browser, where you can re-run and record it."),
+    ("view", view_command, "Play a recording back in the browser."),
+)
+"""Each verb, its function (whose docstring is its full --help) and its one-sentence summary in
+``pendviz --help``."""
+
+for _name, _command, _summary in COMMANDS:
+    app.command(_name, short_help=_summary)(_ctrl_c(_command))
 
 
 def main() -> None:

@@ -14,11 +14,20 @@ from ..models import load_model
 if TYPE_CHECKING:
     from ..asymptotics import Asymptotic
     from ..steady import FixedPoint
-from ._common import SET_OPTION, check_output, declared_resonances, fail, parse_assignments, user_errors, write_atomic
+from ._common import (
+    MODEL_HELP,
+    SET_OPTION,
+    check_output,
+    declared_resonances,
+    fail,
+    parse_assignments,
+    user_errors,
+    write_atomic,
+)
 
 
 def asymptotic_command(
-    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    model: str = typer.Argument(..., help=MODEL_HELP),
     set_: list[str] = SET_OPTION,
     resonance: list[str] = typer.Option(
         None,

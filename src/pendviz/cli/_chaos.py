@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -20,6 +21,7 @@ if TYPE_CHECKING:
     from ..solve import Trajectory
 
 from ._common import (
+    MODEL_HELP,
     SET_OPTION,
     TRUNCATE_OPTION,
     check_output,
@@ -44,7 +46,7 @@ def _model(model: str, set_: list[str] | None, chaotic: bool, truncate: int | No
 
 
 def lyapunov_command(
-    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    model: str = typer.Argument(..., help=MODEL_HELP),
     set_: list[str] = SET_OPTION,
     chaotic: bool = typer.Option(False, "--chaotic", help="triple-pendulum: the shipped chaotic parameter set."),
     t_end: float = typer.Option(200.0, "--t-end", help="Averaging time (model time units)."),
@@ -105,7 +107,7 @@ def lyapunov_command(
 
 
 def poincare_command(
-    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    model: str = typer.Argument(..., help=MODEL_HELP),
     set_: list[str] = SET_OPTION,
     chaotic: bool = typer.Option(False, "--chaotic", help="triple-pendulum: the shipped chaotic parameter set."),
     frequency: str = typer.Option(
@@ -138,7 +140,15 @@ def poincare_command(
         c = coordinate or m.coordinates[0]
         if c not in m.coordinates:
             fail(f"--coordinate {c!r} is unknown; allowed: {', '.join(m.coordinates)}")
-        run, label = _poincare_run(m, frequency, c, periods, skip)
+        with Progress(
+            TextColumn("[bold]poincare[/] t = {task.fields[t]:.5g}"), BarColumn(), TimeRemainingColumn(), transient=True
+        ) as bar:
+            task = bar.add_task("run", total=None, t=0.0)
+
+            def advance(t: float, total: float) -> None:
+                bar.update(task, completed=t, total=total, t=t)
+
+            run, label = _poincare_run(m, frequency, c, periods, skip, advance)
     y = run.y[-(periods + 1) :]  # as many as a stroboscopic map keeps (its first point included)
     i = m.coordinates.index(c)
     spread = float(np.ptp(y, axis=0).max()) if len(y) else float("nan")
@@ -173,7 +183,9 @@ def poincare_command(
         write_atomic(png_out, plot)
 
 
-def _poincare_run(m: Model, frequency: str | None, c: str, periods: int, skip: int) -> tuple[Trajectory, str]:
+def _poincare_run(
+    m: Model, frequency: str | None, c: str, periods: int, skip: int, progress: Callable[[float, float], None]
+) -> tuple[Trajectory, str]:
     """The Poincaré points and what they are: stroboscopic at a period every excitation shares, or
     a state-space section when the excitations are incommensurate (an error if --frequency asks for
     a strobe that is no section)."""
@@ -205,13 +217,18 @@ def _poincare_run(m: Model, frequency: str | None, c: str, periods: int, skip: i
             slow = 2 * math.pi / min(min(exc.values()), float(m.natural_frequencies().min()))
             listed = ", ".join(f"{k} = {v:g}" for k, v in exc.items())
             label = f"section {rate} = 0 downwards (the excitations {listed} have no common period)"
-            run = section(m, t_end=(periods + skip) * slow, variable=rate, direction=-1, t_transient=skip * slow)
+            t_end = (periods + skip) * slow
+            run = section(m, t_end=t_end, variable=rate, direction=-1, t_transient=skip * slow,
+                          progress=lambda t: progress(t, t_end))  # fmt: skip
             return run, label
-    return stroboscopic(m, period=period, periods=periods + skip, skip=skip), label
+    t_end = (periods + skip) * period
+    return stroboscopic(
+        m, period=period, periods=periods + skip, skip=skip, progress=lambda t: progress(t, t_end)
+    ), label
 
 
 def bifurcation_command(
-    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    model: str = typer.Argument(..., help=MODEL_HELP),
     vary: str = typer.Option(..., "--vary", help="Varied parameter."),
     range_: str = typer.Option(..., "--range", help="START:STOP:N values."),
     set_: list[str] = SET_OPTION,

@@ -20,6 +20,7 @@ if TYPE_CHECKING:
     from ..models import Model
 
 EXIT_BAD_INPUT = 2
+MODEL_HELP = "A model id (see `pendviz models`), or your own model file: PATH.py or PATH.py:NAME."
 SET_OPTION = typer.Option(None, "--set", help="Parameter override name=value (repeatable).")
 TRUNCATE_OPTION = typer.Option(
     None,

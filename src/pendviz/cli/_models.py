@@ -8,7 +8,7 @@ from rich.table import Table
 
 from ..mechanics import summary
 from ..models import definition, load_model, models
-from ._common import parse_assignments, user_errors
+from ._common import MODEL_HELP, parse_assignments, user_errors
 
 
 def list_models() -> None:
@@ -21,7 +21,7 @@ def list_models() -> None:
     table = Table(title="pendviz models")
     table.add_column("id", no_wrap=True, min_width=max(len(i) for i in models()))  # ids are typed: never cut
     for col in ("coordinates", "time", "title"):
-        table.add_column(col)
+        table.add_column(col, overflow="fold")  # wrapped, never cut with …
     for model_id in models():  # from the declarations: listing derives nothing
         s = summary(definition(model_id))
         table.add_row(s.id, ", ".join(s.coordinates), s.time_unit, s.title)
@@ -29,7 +29,7 @@ def list_models() -> None:
 
 
 def show(
-    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    model: str = typer.Argument(..., help=MODEL_HELP),
     set_: list[str] = typer.Option(None, "--set", help="Parameter override name=value (repeatable)."),
     equations: bool = typer.Option(True, "--equations/--no-equations", help="Print M and f as derived."),
 ) -> None:
@@ -46,27 +46,29 @@ def show(
     console.print(m.description)
     console.print(f"reference: {m.reference or '(none given)'}")
     console.print(f"time unit: {m.time_unit}; state: {', '.join(m.state_names)}")
-    table = Table(title="parameters")
-    for col in ("name", "symbol", "value", "default", "unit", "allowed", "provenance", "description"):
-        table.add_column(col)
+    # the descriptions go below the tables: in a column they fold into slivers at 80 columns
+    table = Table(title="parameters", caption="unit – : dimensionless")
+    for col in ("name", "symbol", "value", "default", "unit", "allowed", "provenance"):
+        table.add_column(col, overflow="fold")  # wrapped, never cut with …
     for name, info in m.parameter_info.items():
         table.add_row(
             name,
             info.symbol,
             f"{m.parameters[name]:.6g}",
             f"{info.default:.6g}",
-            info.unit,
+            _unit(info.unit),
             info.allowed(),
             info.provenance,
-            info.description,
         )
     console.print(table)
+    _descriptions(console, [(f"{n} ({i.symbol})", i.description) for n, i in m.parameter_info.items()])
     ctable = Table(title="coordinates")
-    for col in ("name", "symbol", "unit", "description", "equilibrium"):
-        ctable.add_column(col)
+    for col in ("name", "symbol", "unit", "equilibrium"):
+        ctable.add_column(col, overflow="fold")
     for c, q0 in zip(m.coordinate_info, lin.q0):
-        ctable.add_row(c.name, c.symbol, c.unit, c.description, f"{q0:.6g}")
+        ctable.add_row(c.name, c.symbol, _unit(c.unit), f"{q0:.6g}")
     console.print(ctable)
+    _descriptions(console, [(f"{c.name} ({c.symbol})", c.description) for c in m.coordinate_info])
     unit = "rad/s" if m.time_unit == "s" else "per unit τ"
     console.print("linear natural frequencies (" + unit + "): " + ", ".join(f"{w:.6g}" for w in lin.frequencies))
     for note in m.notes():
@@ -83,3 +85,14 @@ def show(
         console.print("[bold]errata of the paper[/bold]")
         for e in m.errata:
             console.print(f"- {e}", soft_wrap=True, markup=False)
+
+
+def _unit(unit: str) -> str:
+    return "–" if unit in ("dimensionless", "", "1") else unit
+
+
+def _descriptions(console: Console, items: list[tuple[str, str]]) -> None:
+    """``name (symbol): description`` lines for the items that have one."""
+    for label, text in items:
+        if text:
+            console.print(f"  {label}: {text}", markup=False)

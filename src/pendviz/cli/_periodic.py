@@ -12,6 +12,7 @@ import typer
 
 from ..models import load_model
 from ._common import (
+    MODEL_HELP,
     SET_OPTION,
     TRUNCATE_OPTION,
     check_output,
@@ -29,7 +30,7 @@ if TYPE_CHECKING:
 
 
 def periodic_command(
-    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    model: str = typer.Argument(..., help=MODEL_HELP),
     vary: str = typer.Option(
         ..., "--vary", help="Varied parameter: an excitation frequency, an amplitude or any other."
     ),

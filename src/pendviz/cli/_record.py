@@ -26,6 +26,7 @@ from ._common import (
     MAX_SAMPLES_OPTION,
     MAX_STEPS_OPTION,
     METHOD_OPTION,
+    MODEL_HELP,
     ORBIT_OPTION,
     RTOL_OPTION,
     SET_OPTION,
@@ -46,7 +47,7 @@ OUT_OPTION = typer.Option(
 
 
 def record_command(
-    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    model: str = typer.Argument(..., help=MODEL_HELP),
     t_end: float = typer.Option(
         None, "--t-end", help="Final time (s, or τ). Default: ten periods of the slowest mode."
     ),

@@ -11,11 +11,11 @@ from rich.markup import escape
 from rich.table import Table
 
 from ..models import load_model
-from ._common import SET_OPTION, check_output, fail, parse_assignments, user_errors, write_atomic
+from ._common import MODEL_HELP, SET_OPTION, check_output, fail, parse_assignments, user_errors, write_atomic
 
 
 def resonances_command(
-    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    model: str = typer.Argument(..., help=MODEL_HELP),
     set_: list[str] = SET_OPTION,
     within: float = typer.Option(0.1, "--within", help="Largest relative detuning listed (of the largest frequency)."),
     json_out: Path = typer.Option(None, "--json", help="Also write the table as JSON to this file."),
@@ -49,7 +49,7 @@ def resonances_command(
     )
     table = Table(title=f"near-resonances (relative detuning ≤ {within:g})")
     for col in ("kind", "relation", "detuning σ", "relative"):
-        table.add_column(col)
+        table.add_column(col, overflow="fold")  # wrapped, never cut with …
     for r in found:
         table.add_row(r.kind, escape(r.relation), f"{r.detuning:+.4g}", f"{r.relative:.3g}")
     console.print(table)

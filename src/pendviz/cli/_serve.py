@@ -11,11 +11,11 @@ from typing import Any
 import typer
 
 from ..models import load_model, models
-from ._common import IC_OPTION, SET_OPTION, fail, initial_state, parse_assignments, user_errors
+from ._common import IC_OPTION, MODEL_HELP, SET_OPTION, fail, initial_state, parse_assignments, user_errors
 
 
 def serve_command(
-    model: str = typer.Argument("trbp", help="Model id (see `pendviz models`)."),
+    model: str = typer.Argument("trbp", help=MODEL_HELP),
     port: int = typer.Option(8080, "--port", help="TCP port (0 picks a free one). A port in use is an error."),
     host: str = typer.Option(
         "127.0.0.1", "--host", help="Interface to bind; anything but localhost is reachable from the network."

@@ -20,6 +20,7 @@ from ._common import (
     MAX_SAMPLES_OPTION,
     MAX_STEPS_OPTION,
     METHOD_OPTION,
+    MODEL_HELP,
     RTOL_OPTION,
     SET_OPTION,
     TRUNCATE_OPTION,
@@ -60,7 +61,7 @@ def write_trajectory(run: Trajectory, path: Path) -> None:
 
 
 def simulate_command(
-    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    model: str = typer.Argument(..., help=MODEL_HELP),
     t_end: float = typer.Option(..., "--t-end", help="Final time (s, or τ for dimensionless models)."),
     out: Path = typer.Option(..., "--out", help="Output file: .csv (header t, state names) or .npz."),
     dt: float = typer.Option(None, "--dt", help="Output interval; the fixed step for --method rk4."),

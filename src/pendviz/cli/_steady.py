@@ -19,6 +19,7 @@ if TYPE_CHECKING:  # imported when used: the asymptotics engine and steady state
     from ..steady import ResponseCurve, Sweep
 
 from ._common import (
+    MODEL_HELP,
     SET_OPTION,
     TRUNCATE_OPTION,
     check_output,
@@ -54,7 +55,7 @@ def parse_range(text: str, name: str = "--range") -> np.ndarray:
 
 
 def frequency_response_command(
-    model: str = typer.Argument(..., help="Model id (see `pendviz models`)."),
+    model: str = typer.Argument(..., help=MODEL_HELP),
     vary: str = typer.Option(
         ...,
         "--vary",
@@ -70,9 +71,10 @@ def frequency_response_command(
     ordering: str = typer.Option("modal", "--ordering", help="modal or paper (see `pendviz asymptotic`)."),
     all_solutions: bool = typer.Option(
         True,
-        "--all-solutions/--no-all-solutions",
-        help="Seed the continuation from every steady state at 9 values over the range (finds detached branches and "
-        "isolas; see docs/steady_states.md), or only from the start of the range and branch points.",
+        "--all-solutions/--from-start",
+        help="Seed the continuation from every steady state at 9 values over the range, which finds detached "
+        "branches and isolas (see docs/steady_states.md); --from-start seeds it only from the start of the range "
+        "and from branch points.",
     ),
     numerical: bool = typer.Option(False, "--numerical", help="Also sweep the full equations up and down."),
     transient: float = typer.Option(100.0, "--transient", help="Numerical sweep: periods discarded at each value."),

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -10,7 +10,7 @@ from ..errors import InputError, unknown
 from ..models import Model, check_finite_state
 from . import _compiled
 from ._limits import MAX_STEPS, STEPS_PER_CALL
-from ._simulate import BLOWUP, _positive, simulate
+from ._simulate import BLOWUP, _positive, integrate, simulate, trajectory_from_chunks
 from ._trajectory import FAILED, INTERRUPTED, SUCCESS, Trajectory
 
 
@@ -27,11 +27,13 @@ def section(
     max_crossings: int = 100_000,
     t_transient: float = 0.0,
     max_steps: int = MAX_STEPS,
+    progress: Callable[[float], None] | None = None,
 ) -> Trajectory:
     """The states where ``variable`` (a state name) crosses ``value`` (``direction`` +1 upwards,
     −1 downwards, 0 both), found on the dense output of the compiled DOP853 (needs numba).
     Crossings before ``t_transient`` are dropped. A run past ``max_steps`` steps ends as failed;
-    Ctrl-C ends it as interrupted, with the crossings found so far."""
+    Ctrl-C ends it as interrupted, with the crossings found so far. ``progress(t)`` is called as
+    the run advances (every :data:`STEPS_PER_CALL` steps)."""
 
     if variable not in model.state_names:
         raise unknown(f"state variable of {model.id}", variable, model.state_names)
@@ -61,6 +63,8 @@ def section(
             interrupted = True
             break
         count += found
+        if progress is not None:
+            progress(float(st[0]))
     keep = out_t[:count] >= t_transient
     t, ys = out_t[:count][keep], out_y[:count][keep]
     status = INTERRUPTED if interrupted else SUCCESS if code in (0, 1) else FAILED
@@ -100,11 +104,21 @@ def stroboscopic(
     skip: int = 0,
     rtol: float = 1e-10,
     atol: float = 1e-12,
+    progress: Callable[[float], None] | None = None,
 ) -> Trajectory:
     """States sampled once per ``period`` (e.g. the forcing period) for ``periods`` periods,
-    dropping the first ``skip`` (the transient)."""
+    dropping the first ``skip`` (the transient); ``progress(t)`` is called every 32 periods
+    (after the transient, which is one stretch)."""
     period = _positive("period", period)
     if periods < 1 or skip < 0 or skip >= periods:
         raise InputError(f"periods={periods}, skip={skip}; allowed: periods >= 1 and 0 <= skip < periods")
     grid = period * np.arange(skip, periods + 1)
-    return simulate(model, t_end=float(grid[-1]), t_eval=grid, y0=y0, rtol=rtol, atol=atol)
+    if progress is None:
+        return simulate(model, t_end=float(grid[-1]), t_eval=grid, y0=y0, rtol=rtol, atol=atol)
+    chunks = []
+    for chunk in integrate(model, t_end=float(grid[-1]), t_eval=grid, y0=y0, rtol=rtol, atol=atol, chunk_size=32):
+        chunks.append(chunk)
+        if chunk.t.size:
+            progress(float(chunk.t[-1]))
+    settings = {"t0": 0.0, "t_end": float(grid[-1]), "rtol": rtol, "atol": atol, "method": "DOP853", "backend": "auto"}
+    return trajectory_from_chunks(model, chunks, method="DOP853", settings=settings)

@@ -10,6 +10,8 @@ differs after the switch).
 
 Only models a new process can load again by name take this path (built-in, package and
 ``PATH.py`` models; not massless-junction ones): the others compile in their own process as before.
+``PENDVIZ_NO_HANDOVER=1`` makes every cold run compile first (the test suite sets it, so that two
+runs agree to rounding whichever was first).
 """
 
 from __future__ import annotations
@@ -69,7 +71,7 @@ def start(model: Model, method: str) -> Handover | None:
     """A :class:`Handover` for a cold run of ``model`` with ``method`` (its background compilation
     started here unless another process already runs one), or None: the integrator is compiled
     already, or this model cannot take the scipy path first."""
-    if model.massless_junction or method not in ("DOP853", "RK45"):
+    if model.massless_junction or method not in ("DOP853", "RK45") or os.environ.get("PENDVIZ_NO_HANDOVER"):
         return None
     marker = ready_marker(model, method)
     spec = _spec(model)
