@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import random
 import re
@@ -61,8 +62,12 @@ def test_record_signalled_at_a_random_moment(tmp_path: Path, sig: signal.Signals
         assert p.returncode in (-sig, 128 + sig, 130) and "Traceback" not in err, err
         return
     assert p.returncode in (0, 128 + sig) or (sig == signal.SIGINT and p.returncode == 130), (p.returncode, err)
-    # both files, or (stopped while the sinks opened) the one that was opened; never a partial one
-    assert set(names) <= {"r.mcap", "r.rrd"}, names
+    # both files, or (stopped while the sinks opened) the one that was opened; never a partial one;
+    # the MCAP's Foxglove layout beside it once it has a sample
+    assert set(names) <= {"r.mcap", "r.rrd", "r.layout.json"}, names
+    if "r.layout.json" in names:
+        assert "r.mcap" in names and json.loads((tmp_path / "r.layout.json").read_text())["version"] == 1
+    names = [n for n in names if n != "r.layout.json"]
     if p.returncode:
         assert len(err.strip().splitlines()) == 1 and "interrupted" in err and "Traceback" not in err, err
     found = re.search(r"(\d+) samples, t = ", out)
