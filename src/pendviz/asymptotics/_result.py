@@ -176,6 +176,8 @@ class Asymptotic:
             message=message,
             method=f"multiple scales (order {self.order})",
             settings={"order": self.order},
+            time_unit=self.model.time_unit,
+            units=tuple(c.unit for c in self.model.coordinate_info),
             extra={
                 "amplitudes": 2 * np.abs(A),
                 "phases": np.angle(A),

@@ -33,6 +33,21 @@ def _save(fig: Any, path: str | Path) -> Path:
     return path
 
 
+def time_label(run: Trajectory) -> str:
+    """The time axis: τ for the dimensionless models, t (s) for the others."""
+    return {"dimensionless": "τ (dimensionless)", "s": "t (s)"}.get(run.time_unit, "t")
+
+
+def coordinate_label(run: Trajectory, c: str, *, rate: bool = False) -> str:
+    """``c (unit)`` (or its rate's), the unit from the run; ``dimensionless`` for ξ-like ones."""
+    i = run.coordinates.index(c)
+    unit = run.units[i] if i < len(run.units) else ""
+    if rate and unit:
+        per = "τ" if run.time_unit == "dimensionless" else "s"
+        unit = f"1/{per}" if unit == "dimensionless" else f"{unit}/{per}"
+    return f"{c}'" + (f" ({unit})" if unit else "") if rate else c + (f" ({unit})" if unit else "")
+
+
 def time_histories(path: str | Path, run: Trajectory, title: str, *, coordinates: list[str] | None = None) -> Path:
     """One panel per coordinate of a :class:`Trajectory`."""
     plt = _plt()
@@ -40,9 +55,9 @@ def time_histories(path: str | Path, run: Trajectory, title: str, *, coordinates
     fig, axes = plt.subplots(len(names), 1, figsize=(8, 1.9 * len(names) + 0.6), sharex=True, squeeze=False)
     for ax, c in zip(axes[:, 0], names):
         ax.plot(run.t, run.q[:, run.coordinates.index(c)], lw=0.8)
-        ax.set_ylabel(c)
+        ax.set_ylabel(coordinate_label(run, c))
         ax.grid(alpha=0.3)
-    axes[-1, 0].set_xlabel("t")
+    axes[-1, 0].set_xlabel(time_label(run))
     fig.suptitle(title, fontsize=10)
     return _save(fig, path)
 
@@ -57,10 +72,10 @@ def compare(path: str | Path, numeric: Trajectory, approx: Trajectory, title: st
         ax.plot(numeric.t[:k], numeric.q[:k, i], lw=1.2, label="numerical")
         ax.plot(approx.t[:k], approx.q[:k, i], "--", lw=1.0, label="multiple scales")
         ax.plot(approx.t[:k], approx.q[:k, i] - numeric.q[:k, i], lw=0.7, color="C3", label="difference")
-        ax.set_ylabel(c)
+        ax.set_ylabel(coordinate_label(numeric, c))
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=7, loc="upper right")
-    axes[-1, 0].set_xlabel("t")
+    axes[-1, 0].set_xlabel(time_label(numeric))
     fig.suptitle(title, fontsize=10)
     return _save(fig, path)
 
@@ -73,9 +88,9 @@ def modulation(path: str | Path, approx: Trajectory, title: str) -> Path:
     for j, m in enumerate(names):
         axes[0].plot(approx.t, approx.extra["amplitudes"][:, j], label=f"a[{m}]")
         axes[1].plot(approx.t, np.unwrap(approx.extra["phases"][:, j]), label=f"β[{m}]")
-    axes[0].set_ylabel("amplitude")
+    axes[0].set_ylabel("modal amplitude (mass-normalized)")
     axes[1].set_ylabel("phase (rad)")
-    axes[1].set_xlabel("t")
+    axes[1].set_xlabel(time_label(approx))
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
@@ -89,8 +104,8 @@ def phase_planes(path: str | Path, run: Trajectory, title: str) -> Path:
     fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.2), squeeze=False)
     for i, (ax, c) in enumerate(zip(axes[0], run.coordinates)):
         ax.plot(run.q[:, i], run.qd[:, i], lw=0.6)
-        ax.set_xlabel(c)
-        ax.set_ylabel(f"{c}'")
+        ax.set_xlabel(coordinate_label(run, c))
+        ax.set_ylabel(coordinate_label(run, c, rate=True))
         ax.grid(alpha=0.3)
     fig.suptitle(title, fontsize=10)
     return _save(fig, path)
@@ -104,9 +119,9 @@ def curves_3d(path: str | Path, run: Trajectory, title: str) -> Path:
     for i, c in enumerate(run.coordinates):
         ax = fig.add_subplot(1, n, i + 1, projection="3d")
         ax.plot(run.t, run.q[:, i], run.qd[:, i], lw=0.6)
-        ax.set_xlabel("t")
-        ax.set_ylabel(c)
-        ax.set_zlabel(f"{c}'")
+        ax.set_xlabel(time_label(run))
+        ax.set_ylabel(coordinate_label(run, c))
+        ax.set_zlabel(coordinate_label(run, c, rate=True))
     fig.suptitle(title, fontsize=10)
     return _save(fig, path)
 

@@ -16,6 +16,10 @@ if TYPE_CHECKING:
     from ..steady import ResponseCurve
 
 
+def _nonzero(curve: ResponseCurve, name: str) -> bool:
+    return any(bool(np.any(np.abs(np.nan_to_num(b.amplitudes[name])) > 0)) for b in curve.branches)
+
+
 def _branches(ax: Any, curve: ResponseCurve, name: str) -> None:
     """Stable solid, unstable dashed; points beyond the expansion's validity faded (legend note)."""
     from ..asymptotics import VALIDITY_LIMIT
@@ -45,8 +49,15 @@ def _branches(ax: Any, curve: ResponseCurve, name: str) -> None:
 
 
 def response_png(
-    path: Path, curve: ResponseCurve, mode_names: list[str], numerical: Sequence[Any] | None, title: str
+    path: Path,
+    curve: ResponseCurve,
+    mode_names: list[str],
+    numerical: Sequence[Any] | None,
+    title: str,
+    x_label: str | None = None,
 ) -> None:
+    """One panel per modal amplitude that is not zero on every branch (those are named in the
+    title instead); ``x_label`` names the varied parameter with its unit (default: its name)."""
     try:
         import matplotlib
 
@@ -54,10 +65,13 @@ def response_png(
         import matplotlib.pyplot as plt
     except ImportError:
         raise InputError("PNG figures need matplotlib; allowed: install pendviz[plots]") from None
-    r = len(curve.amplitude_names)
+    drawn = [j for j, name in enumerate(curve.amplitude_names) if _nonzero(curve, name)] or [0]
+    zero = [curve.amplitude_names[j] for j in range(len(curve.amplitude_names)) if j not in drawn]
+    r = len(drawn)
     fig, axes = plt.subplots(r, 1, figsize=(7, 2.6 * r + 0.6), sharex=True, squeeze=False)
-    for j, name in enumerate(curve.amplitude_names):
-        ax = axes[j, 0]
+    for row, j in enumerate(drawn):
+        name = curve.amplitude_names[j]
+        ax = axes[row, 0]
         _branches(ax, curve, name)
         for kind, marker in (("fold", "x"), ("hopf", "o"), ("pitchfork", "s"), ("branch point", "D")):
             pts = [p for p in curve.points if p.kind == kind]
@@ -82,11 +96,11 @@ def response_png(
                     color="C2" if marker == "^" else "C1",
                     label=f"numerical {sweep.direction} ({coord})",
                 )
-        ax.set_ylabel(f"{name} ({mode_names[j]})")
+        ax.set_ylabel(f"{name}, mode {mode_names[j]} (mass-normalized)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="best")
-    axes[-1, 0].set_xlabel(curve.vary)
-    fig.suptitle(title, fontsize=10)
+    axes[-1, 0].set_xlabel(x_label or curve.vary)
+    fig.suptitle(title + (f"\n({', '.join(zero)}: zero on every branch, not drawn)" if zero else ""), fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -47,6 +47,7 @@ def trajectory(
         nfev=0,
         method=json.loads(info.get("solver", "{}")).get("method", ""),
         settings=json.loads(info.get("solver", "{}")),
+        time_unit=info.get("time_unit", ""),
         extra={
             "file": path,
             "recovered": recovered,

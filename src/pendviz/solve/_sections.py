@@ -68,15 +68,9 @@ def section(
     keep = out_t[:count] >= t_transient
     t, ys = out_t[:count][keep], out_y[:count][keep]
     status = INTERRUPTED if interrupted else SUCCESS if code in (0, 1) else FAILED
-    message = f"{count} crossings of {variable} = {value:g} up to t = {st[0]:.9g}"
-    if interrupted:
-        message += " (interrupted)"
-    elif code == -2:
-        message += " (diverged)"
-    elif code == -1:
-        message += " (step size too small)"
-    elif code == 2:
-        message += f" (the step budget of {max_steps:,} ran out; allowed: raise max_steps)"
+    message = f"{count} crossings of {variable} = {value:g} up to t = {st[0]:.9g}" + _ending(
+        code, interrupted, max_steps
+    )
     qd = ys[:, model.n :] if not model.massless_junction else np.array([model.velocities(a, b) for a, b in zip(t, ys)])
     return Trajectory(
         t=t,
@@ -92,7 +86,20 @@ def section(
         nfev=int(st[6]),
         method="DOP853",
         settings={"variable": variable, "value": value, "direction": direction, "rtol": rtol},
+        time_unit=model.time_unit,
+        units=tuple(c.unit for c in model.coordinate_info),
     )
+
+
+def _ending(code: int, interrupted: bool, max_steps: int) -> str:
+    """How a section's run ended, for its message (nothing when it reached t_end)."""
+    if interrupted:
+        return " (interrupted)"
+    return {
+        -2: " (diverged)",
+        -1: " (step size too small)",
+        2: f" (the step budget of {max_steps:,} ran out; allowed: raise max_steps)",
+    }.get(code, "")
 
 
 def stroboscopic(

@@ -228,6 +228,8 @@ def trajectory_from_chunks(model: Model, chunks: list[Chunk], *, method: str, se
         nfev=last.nfev,
         method=method,
         settings=settings,
+        time_unit=model.time_unit,
+        units=tuple(c.unit for c in model.coordinate_info),
     )
 
 

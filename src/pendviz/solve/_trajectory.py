@@ -51,6 +51,10 @@ class Trajectory:
     settings: dict[str, Any] = field(default_factory=dict)
     extra: dict[str, Any] = field(default_factory=dict)
     """Anything else a producer knows (a replay: the file, pivot path, whether it was recovered)."""
+    time_unit: str = ""
+    """``"s"`` or ``"dimensionless"`` (τ); empty where unknown."""
+    units: tuple[str, ...] = ()
+    """Each coordinate's unit (``"rad"``, ``"m"``, ``"dimensionless"``...); empty where unknown."""
 
     @property
     def success(self) -> bool:
