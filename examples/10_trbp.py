@@ -53,7 +53,11 @@ def main() -> None:
     curve_model = pendviz.load_model("trbp", f1=0.0, f2=0.0, f3=0.001, mu2=0.004)
     res = asymptotic(curve_model, ordering="paper", resonances=["P3 ≈ ω[psi3]"])
     curve = frequency_response(res, "sigma3", (-0.03, 0.01), points=100 if args.smoke else 400)
-    plots.response_png(out / "trbp_response.png", curve, res.mode_names, None, "trbp: a(σ3), paper ordering")
+    plots.response_png(
+        out / "trbp_response.png", curve, res.mode_names, None,
+        "trbp: a(σ3), paper ordering (f1 = f2 = 0, f3 = 0.001, mu2 = 0.004)",
+        x_label="sigma3, detuning of P3 from the third mode (1/τ)",
+    )  # fmt: skip
     for p in curve.points:
         print(f"{p.kind} at σ3 = {p.value:.5f}: " + ", ".join(f"{k} = {v:.4f}" for k, v in p.amplitudes.items()))
     result = record(model, t_end=t[-1] / 5, out=out / "trbp-asymptotic", mcap=False, asymptotic=asymptotic(model))

@@ -45,7 +45,7 @@ def main() -> None:
         strobe.y,
         0,
         3,
-        ("phi1", "phi1'"),
+        ("phi1 (rad)", "phi1' (rad/s)"),
         "triple-pendulum (chaotic): section φ₂' = 0",
     )
     L = lyapunov(chaotic, t_end=20.0 if args.smoke else 200.0, t_transient=5.0 if args.smoke else 20.0)
@@ -68,7 +68,8 @@ def main() -> None:
         curve,
         fres.mode_names,
         None,
-        "triple-pendulum: torque resonance of the first mode",
+        "triple-pendulum: torque resonance of the first mode (a = F0 = 0, M0 = 0.5 N·m, c = 0.05)",
+        x_label="Omega1, torque frequency (rad/s)",
     )
     for p in curve.points:
         print(f"{p.kind} at Ω₁ = {p.value:.5f}")

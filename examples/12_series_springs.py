@@ -58,7 +58,8 @@ def main() -> None:
         curve,
         fres.mode_names,
         sweeps,
-        "series-springs: spring-mode resonance (radial force)",
+        "series-springs: spring-mode resonance (radial force Fr = 0.5 N only)",
+        x_label="Wr, radial force frequency (rad/s)",
     )
     record(model, t_end=t[-1] / 2, out=out / "series-springs-asymptotic", mcap=False, asymptotic=res)  # a tenth
     print("wrote", ", ".join(str(p) for p in sorted(out.glob("series*"))))

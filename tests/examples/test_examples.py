@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import pendviz
+from tests.examples.figure_audit import AUDIT, check_figures, parse
 
 EXAMPLES = sorted((Path(__file__).parents[2] / "examples").glob("[0-9][0-9]_*.py"))
 WRITES = {
@@ -69,8 +70,8 @@ def _check_png(path: Path) -> None:
 def test_example_runs_in_smoke_mode(example: Path, tmp_path: Path) -> None:
     doc = example.read_text().split('"""')[1].strip().splitlines()[0]
     assert doc and not doc.endswith(":"), "the module docstring's first line is the title"
-    out = subprocess.run(
-        [sys.executable, str(example), "--smoke"],
+    out = subprocess.run(  # under the figure audit: each saved figure's axes are checked below
+        [sys.executable, "-c", AUDIT, str(example), "--smoke"],
         cwd=tmp_path,
         capture_output=True,
         text=True,
@@ -87,3 +88,5 @@ def test_example_runs_in_smoke_mode(example: Path, tmp_path: Path) -> None:
             assert len(pendviz.replay.load(path)) > 10
     made = {p.name for p in (tmp_path / "recordings").iterdir()}
     assert set(WRITES.get(example.name, [])) <= made
+    if any(name.endswith(".png") for name in WRITES.get(example.name, [])):
+        check_figures(parse(out.stdout))

@@ -5,7 +5,6 @@ panel (checked on the matplotlib figure objects, not the pixels)."""
 
 from __future__ import annotations
 
-import json
 import os
 import subprocess
 import sys
@@ -16,35 +15,10 @@ import pytest
 ROOT = Path(__file__).parents[2]
 sys.path.insert(0, str(ROOT / "examples"))
 from _paper_page import VERDICTS, parse_rows  # noqa: E402
+from tests.examples.figure_audit import AUDIT, check_figures, parse  # noqa: E402
 
 PAGES = {"003": "13_spring_pendulum.py"}
 """Seed → the example that writes its page."""
-
-# Run in the example's process: every Figure.savefig records its axes' labels and whether each
-# panel has any non-zero data, then saves as usual.
-AUDIT = """
-import json, runpy, sys
-import numpy as np
-import matplotlib
-matplotlib.use("Agg")
-from matplotlib.figure import Figure
-found = []
-original = Figure.savefig
-def savefig(self, fname, *a, **k):
-    panels = []
-    for ax in self.axes:
-        data = [np.asarray(line.get_ydata(), dtype=float) for line in ax.get_lines()]
-        nonzero = any(np.nanmax(np.abs(d)) > 0 for d in data if d.size) if data else bool(ax.collections or ax.images)
-        panels.append({"x": ax.get_xlabel(), "y": ax.get_ylabel(), "nonzero": bool(nonzero), "shared_x": bool(ax.get_shared_x_axes().get_siblings(ax)[1:])})
-    found.append({"file": str(fname), "panels": panels})
-    return original(self, fname, *a, **k)
-Figure.savefig = savefig
-sys.argv = sys.argv[1:]
-try:
-    runpy.run_path(sys.argv[0], run_name="__main__")
-finally:
-    print("AUDIT " + json.dumps(found))
-"""
 
 
 @pytest.fixture(scope="module", params=sorted(PAGES))
@@ -57,7 +31,7 @@ def smoke(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFacto
         capture_output=True, text=True, cwd=folder, env=env, timeout=900,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr[-3000:]
-    audit = json.loads(next(line for line in done.stdout.splitlines() if line.startswith("AUDIT "))[6:])
+    audit = parse(done.stdout)
     return seed, folder / "pages" / f"seed-{seed}.md", audit
 
 
@@ -82,15 +56,6 @@ def test_the_page_has_eight_sourced_rows_with_verdicts(smoke) -> None:  # type: 
             assert "differs: " in line, f"a 'differs' without its reason: {line}"
 
 
-UNIT = ("(rad", "(m", "(s", "(dimensionless", "(1/", "(mass-normalized", "(N", "(rad/")
-
-
 def test_every_figure_has_axes_with_units_and_no_empty_panel(smoke) -> None:  # type: ignore[no-untyped-def]
     _, _, audit = smoke
-    assert audit, "the example saved no figure"
-    for figure in audit:
-        for panel in figure["panels"]:
-            assert panel["nonzero"], f"an all-zero panel in {figure['file']}"
-            labels = [panel["y"]] + ([panel["x"]] if panel["x"] or not panel["shared_x"] else [])
-            for label in labels:
-                assert any(u in label for u in UNIT), f"{figure['file']}: axis label {label!r} has no unit"
+    check_figures(audit)
