@@ -4,9 +4,10 @@ The paper expands about the uncoupled frequencies 1, ω, ϖ treating the inertia
 small; with its printed N₁ = 0.649 the true linear frequencies are 0.414, 0.500, 0.947 (MODELS.md
 erratum). This script shows the consequence: at small amplitude the paper-ordered solution misses
 the numerical one by tens of percent, the modal one by a fraction of a percent. Writes PNGs and
-recordings/trbp-asymptotic.rrd (the run with the multiple-scales overlay and ghost).
+recordings/trbp-asymptotic.rrd (the run with the multiple-scales overlay and ghost), and the page
+docs/papers/seed-000.md: the paper's claims at its printed parameters against pendviz.
 
-    python examples/10_trbp.py [--smoke]
+    python examples/10_trbp.py [--smoke] [--pages DIR]
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 import pendviz
+from _paper_page import Page  # examples/_paper_page.py (this script's folder is on sys.path)
 from pendviz import plots
 from pendviz.asymptotics import accuracy, asymptotic
 from pendviz.record import record
@@ -26,7 +28,9 @@ from pendviz.steady import frequency_response
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--smoke", action="store_true", help="a short run (seconds)")
+    parser.add_argument("--pages", type=Path, default=Path("docs/papers"), help="where the paper's page goes")
     args = parser.parse_args()
+    paper_page(args.pages, args.smoke)
     out = Path("recordings")
     base = pendviz.load_model("trbp")
     modal = asymptotic(base)
@@ -63,6 +67,100 @@ def main() -> None:
     result = record(model, t_end=t[-1] / 5, out=out / "trbp-asymptotic", mcap=False, asymptotic=asymptotic(model))
     print("overlay accuracy:", {c: f"max {v['max']:.2e}" for c, v in result.accuracy.items()})
     print("wrote", ", ".join(str(p) for p in sorted(out.glob("trbp*"))))
+
+
+TABLE_1 = {"psi1": 0.00103442, "psi2": 0.0496125, "psi3": 0.492666}
+"""Table 1 (Fig. 9, ω = 0.4062, σ₁ = −0.1, σ₂ = 0.2): each mode's amplitude at the critical fixed
+point σ₃ = −0.07, as printed."""
+PEAK_A3 = (-0.0689, 1.036)
+"""Table 1 (Fig. 9c): the peak of a₃(σ₃), as printed."""
+
+
+def paper_page(pages: Path, smoke: bool) -> None:
+    """docs/papers/seed-000.md: the printed set first (it whirls), then the example's weak set."""
+    from pendviz.asymptotics import VALIDITY_LIMIT
+
+    printed = pendviz.load_model("trbp")
+    page = Page(
+        "000",
+        "A triple rigid-body pendulum under three harmonic moments (multiple scales, RK4, Routh-Hurwitz)",
+        printed.reference,
+        "`trbp` at the paper's printed set (pendviz's defaults): B, N, M groups, ω = 0.4062, ϖ = 0.5, "
+        "f₁ = 0.02, f₂ = 0.05, f₃ = 1, σ₁ = −0.1, σ₂ = 0.2, σ₃ = 0.3, the printed damping, initial state "
+        "ψ = (0.0001, 0.0002, 0.3) at rest. The 'weak' set is the example's own: f₁ = f₂ = 0, f₃ = 0.001, "
+        "μ₂ = 0.004 (labelled where used).",
+        "python examples/10_trbp.py",
+    )
+    page.errata(printed.metadata["errata"], skip=("linear frequencies",))  # that one is the next row
+    w = printed.natural_frequencies()
+    page.row("the expansion is about the uncoupled frequencies 1, ω, ϖ", "eqs (8)-(10)",
+             f"eigen-analysis at the printed set: {w[0]:.4f}, {w[1]:.4f}, {w[2]:.4f} against ω = 0.4062, ϖ = 0.5, 1",
+             "differs", "the printed N₁ = 0.649 is not small: the true frequencies are off by up to 5 % "
+             "(MODELS.md); pendviz's modal ordering expands about the true ones")  # fmt: skip
+    t_end = 30.0 if smoke else 100.0
+    t = np.linspace(0.0, t_end, int(20 * t_end) + 1)
+    run = pendviz.simulate(printed, t_end=t_end, t_eval=t, rtol=1e-11, atol=1e-13)
+    psi3 = run.q[:, 2]
+    over = t[np.argmax(np.abs(psi3) > np.pi)] if np.any(np.abs(psi3) > np.pi) else None
+    page.row("the approximate and numerical solutions agree (Figs 5-7) at the printed set", "Figs 5-7",
+             (f"ψ₃ goes over the top at τ = {over:.2f} and reaches {psi3[-1]:.3g} rad by τ = {t_end:g}" if over
+              else f"ψ₃ stays within ±π up to τ = {t_end:g}"),
+             "differs" if over else "agrees",
+             "the printed f₃ = 1 whirls the third link: no small-amplitude expansion can follow it" if over else "")  # fmt: skip
+    page.row("periodic waves are produced (Fig. 4)", "Fig. 4; section 4",
+             "the printed set whirls (above)" if over else "bounded oscillation",
+             "differs" if over else "agrees", "the motion at the printed set is a whirl, not a periodic wave" if over else "")  # fmt: skip
+    weak = pendviz.load_model("trbp", f1=0.0, f2=0.0, f3=0.001, mu2=0.004)
+    res = asymptotic(weak)
+    wt = np.linspace(0.0, 100.0 if smoke else 600.0, 2001)
+    num = pendviz.simulate(weak, t_end=wt[-1], t_eval=wt, rtol=1e-11, atol=1e-14)
+    acc = accuracy(res.approximate(wt), num)
+    worst = max(v["relative_rms"] for v in acc.values())
+    page.row("the approximate and numerical solutions agree, weak set (f₃ = 0.001, μ₂ = 0.004)", "Figs 5-7",
+             "relative RMS error (modal ordering): " + ", ".join(f"{c} {v['relative_rms']:.1%}" for c, v in acc.items()),
+             "agrees" if worst < 0.1 else "differs",
+             "" if worst < 0.1 else "even at f₃ = 0.001 the modal solution misses by more than 10 %")  # fmt: skip
+    curve_res = asymptotic(printed, ordering="paper", resonances=["P1 ≈ ω[psi1]", "P2 ≈ ω[psi2]", "P3 ≈ ω[psi3]"])
+    curve = frequency_response(curve_res, "sigma3", (-0.2, 0.2), points=60 if smoke else 200)
+    names = dict(zip(curve_res.mode_names, curve.amplitude_names))
+    b = curve.branches[0]
+    k = int(np.argmin(np.abs(b.values + 0.07)))
+    rho = float(np.max(b.validity))
+    for coordinate, printed_value in TABLE_1.items():
+        a = float(b.amplitudes[names[coordinate]][k])
+        page.row(f"the amplitude of {coordinate}'s mode at the critical point σ₃ = −0.07 is {printed_value:g}",
+                 "Table 1 (Fig. 9)", f"{a:.4g} at σ₃ = {b.values[k]:.4f} (paper ordering, three primary resonances; "
+                 f"ρ up to {rho:.2f}, believable below {VALIDITY_LIMIT:g})",
+                 "agrees" if abs(a - printed_value) < 0.05 * printed_value else "differs",
+                 "" if abs(a - printed_value) < 0.05 * printed_value else "at the printed forcing every point of the "
+                 "curve lies beyond the expansion's validity; the printed values are not reproduced")  # fmt: skip
+    a3 = b.amplitudes[names["psi3"]]
+    i = int(np.argmax(a3))
+    inside = -0.2 < b.values[i] < 0.2
+    page.row(f"a₃(σ₃) peaks at σ₃ = {PEAK_A3[0]:g} with a₃ = {PEAK_A3[1]:g}", "Table 1 (Fig. 9c)",
+             f"largest a₃ on the computed range σ₃ ∈ [−0.2, 0.2]: {a3[i]:.4g} at σ₃ = {b.values[i]:.4f}"
+             + ("" if inside else " (the range's end: no interior peak)"),
+             "agrees" if abs(b.values[i] - PEAK_A3[0]) < 0.005 and abs(a3[i] - PEAK_A3[1]) < 0.05 else "differs",
+             "" if abs(b.values[i] - PEAK_A3[0]) < 0.005 and abs(a3[i] - PEAK_A3[1]) < 0.05
+             else "no peak there at the printed parameters (beyond validity, above)")  # fmt: skip
+    changes = [p for p in curve.points if p.kind in ("fold", "hopf") and abs(p.value + 0.07) < 0.01]
+    page.row("the stability changes at σ₃ = −0.07", "Tables 1-5; Figs 9-23",
+             (", ".join(f"{p.kind} at σ₃ = {p.value:.4f}" for p in changes) if changes
+              else f"no fold or Hopf point within 0.01 of it ({len(curve.points)} special points on the range)"),
+             "agrees" if changes else "differs",
+             "" if changes else "the curve at the printed parameters changes no stability there")  # fmt: skip
+    page.row("the paper's own ordering (about 1, ω, ϖ) gives modulation equations", "eqs (11)-(22)",
+             f"asymptotic(trbp, ordering='paper'): {len(curve_res.used)} resonances, order {curve_res.order}",
+             "agrees")  # fmt: skip
+    png = pages / "seed-000-printed.png"
+    head = int(np.searchsorted(run.t, min(t_end, 30.0))) + 1
+    import dataclasses
+
+    plots.time_histories(png, dataclasses.replace(run, t=run.t[:head], y=run.y[:head], q=run.q[:head], qd=run.qd[:head]),
+                         "trbp at the printed set: ψ₃ whirls (f₃ = 1, σ₃ = 0.3)")  # fmt: skip
+    page.figure(png, "The printed set, τ = 0..30 (dimensionless time): ψ₁, ψ₂, ψ₃ in rad; the third link goes "
+                "over the top, so Figs 5-7's agreement cannot hold at these parameters.")  # fmt: skip
+    print("wrote", page.write(pages))
 
 
 if __name__ == "__main__":

@@ -128,11 +128,7 @@ def paper_page(pages: Path, smoke: bool) -> None:
         "set unless they say otherwise; the 'weakly forced' set divides f₁, f₂, f₃ by 100.",
         "python examples/13_spring_pendulum.py",
     )
-    for erratum in printed.metadata["errata"]:
-        where, _, text = erratum.partition(": ")
-        page.row(f"{where} as printed" if where.startswith("eq") else erratum.split(" is ")[0] + " as printed",
-                 where if where.startswith("eq") else "dimensionless parameters", text or erratum,
-                 "differs", "an erratum (MODELS.md); pendviz derives the equations from the energies")  # fmt: skip
+    page.errata(printed.metadata["errata"])
     xi_r, w2, alpha = printed.derived["xi_r"], printed.parameters["w2"], printed.parameters["alpha"]
     residual = alpha * xi_r**3 + xi_r - w2**2
     page.row("the static elongation solves α ξ_r³ + ξ_r = w₂²", "eq (4)",

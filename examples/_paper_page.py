@@ -8,6 +8,7 @@ examples with ``--smoke`` and checks that each page is current (same claims, sam
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -40,6 +41,19 @@ class Page:
         if verdict != "agrees" and not reason:
             raise ValueError(f"a verdict {verdict!r} needs its reason: {claim}")
         self.rows.append(Row(claim, paper, pendviz, verdict, reason))
+
+    def errata(self, errata: list[str], skip: tuple[str, ...] = ()) -> None:
+        """One row per erratum of MODELS.md (the model's ``errata``) not containing any of ``skip``."""
+        for e in errata:
+            if any(s in e for s in skip):
+                continue
+            found = re.match(r"eqs? \([^)]*\)", e)
+            head = found.group(0) if found else ""
+            claim, where = (f"{head} is right as printed", head) if head else (
+                "the printed dimensionless groups are consistent", "text")  # fmt: skip
+            self.row(
+                claim, where, e, "differs", "an erratum (MODELS.md); pendviz derives the equations from the energies"
+            )
 
     def figure(self, png: Path, caption: str) -> None:
         self.figures.append((png.name, caption))
