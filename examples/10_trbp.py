@@ -78,6 +78,7 @@ PEAK_A3 = (-0.0689, 1.036)
 
 def paper_page(pages: Path, smoke: bool) -> None:
     """docs/papers/seed-000.md: the printed set first (it whirls), then the example's weak set."""
+    pages.mkdir(parents=True, exist_ok=True)
     from pendviz.asymptotics import VALIDITY_LIMIT
 
     printed = pendviz.load_model("trbp")

@@ -82,6 +82,7 @@ def _two_resonances(over: dict, points: int) -> tuple:  # type: ignore[type-arg]
 def paper_page(pages: Path, smoke: bool) -> None:
     """docs/papers/seed-002.md. The seed's text keeps words but no formula: its parameter values,
     equations and stability ranges are lost, so pendviz's rows use MODELS.md's set."""
+    pages.mkdir(parents=True, exist_ok=True)
     printed = pendviz.load_model("series-springs")
     page = Page(
         "002",

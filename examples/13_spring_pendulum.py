@@ -114,6 +114,7 @@ def _fig2(model: pendviz.Model, t_end: float) -> tuple[dict, float, pendviz.Traj
 
 def paper_page(pages: Path, smoke: bool) -> None:
     """docs/papers/seed-003.md: printed parameters first, then the weakly forced set."""
+    pages.mkdir(parents=True, exist_ok=True)
     from pendviz.asymptotics import VALIDITY_LIMIT
 
     printed = pendviz.load_model("spring-pendulum")

@@ -47,10 +47,11 @@ class Page:
         for e in errata:
             if any(s in e for s in skip):
                 continue
-            found = re.match(r"eqs? \([^)]*\)", e)
+            found = re.match(r"eqs? \([^)]*\)(?:-\([^)]*\))?", e)
             head = found.group(0) if found else ""
-            claim, where = (f"{head} is right as printed", head) if head else (
-                "the printed dimensionless groups are consistent", "text")  # fmt: skip
+            verb = "are" if head.startswith("eqs") else "is"
+            claim, where = (f"{head} {verb} right as printed", head) if head else (
+                "the printed parameter values are consistent", "text")  # fmt: skip
             self.row(
                 claim, where, e, "differs", "an erratum (MODELS.md); pendviz derives the equations from the energies"
             )

@@ -17,7 +17,12 @@ sys.path.insert(0, str(ROOT / "examples"))
 from _paper_page import VERDICTS, parse_rows  # noqa: E402
 from tests.examples.figure_audit import AUDIT, check_figures, parse  # noqa: E402
 
-PAGES = {"000": "10_trbp.py", "002": "12_series_springs.py", "003": "13_spring_pendulum.py"}
+PAGES = {
+    "000": "10_trbp.py",
+    "002": "12_series_springs.py",
+    "003": "13_spring_pendulum.py",
+    "004": "14_rotating_spring_pendulum.py",
+}
 """Seed → the example that writes its page."""
 
 
