@@ -3,9 +3,10 @@
 pendviz's chaotic parameter set (``pendviz.models.triple_pendulum.CHAOTIC``: pivot circle 0.2 m at
 3 rad/s, 2 N·m torque, light damping) — the kind of motion the paper's Figs 23–24 show — and, at
 the paper's small pivot amplitude, the multiple-scales solution against the numerical one. Writes
-PNGs and recordings/triple-pendulum-chaotic.rrd.
+PNGs and recordings/triple-pendulum-chaotic.rrd, and the page docs/papers/seed-001.md: the paper's
+claims at its legible parameters against pendviz.
 
-    python examples/11_triple_pendulum.py [--smoke]
+    python examples/11_triple_pendulum.py [--smoke] [--pages DIR]
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 import pendviz
+from _paper_page import Page  # examples/_paper_page.py (this script's folder is on sys.path)
 from pendviz import plots
 from pendviz.asymptotics import accuracy, asymptotic
 from pendviz.chaos import lyapunov
@@ -29,7 +31,9 @@ from pendviz.steady import frequency_response
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--smoke", action="store_true", help="a short run (seconds)")
+    parser.add_argument("--pages", type=Path, default=Path("docs/papers"), help="where the paper's page goes")
     args = parser.parse_args()
+    paper_page(args.pages, args.smoke)
     out = Path("recordings")
     chaotic = pendviz.load_model("triple-pendulum", **CHAOTIC)
     t_end = 20.0 if args.smoke else 200.0
@@ -77,6 +81,76 @@ def main() -> None:
     print("overlay max error (rad):", {c: f"{v:.2e}" for c, v in err.items()})
     record(chaotic, t_end=min(t_end, 30.0), out=out / "triple-pendulum-chaotic", mcap=False)
     print("wrote", ", ".join(str(p) for p in sorted(out.glob("triple*"))))
+
+
+CHAOS_ABOVE = 0.03
+"""λ₁ (1/s) above which a run counts as chaotic here: well beyond the estimate's convergence."""
+VARIED = {"m1": (4.0, 10.0, 15.0), "l1": (0.6, 1.0, 1.5)}
+"""Two of the paper's varied parameters (Figs 2-7, 11-13: masses and lengths)."""
+
+
+def _peak(over: dict, points: int) -> float:  # type: ignore[type-arg]
+    """Ω₁ of the largest first-mode amplitude of the torque resonance (the example's forced set)."""
+    forced = pendviz.load_model("triple-pendulum", a=0.0, F0=0.0, M0=0.5, c1=0.05, c2=0.05, c3=0.05, **over)
+    w1 = float(forced.natural_frequencies()[0])
+    res = asymptotic(forced, resonances=["Omega1 ≈ ω[phi1]"])
+    curve = frequency_response(res, "Omega1", (w1 - 0.1, w1 + 0.1), points=points)
+    name = curve.amplitude_names[res.mode_names.index("phi1")]
+    best = max(((float(b.amplitudes[name][i]), float(b.values[i])) for b in curve.branches
+                for i in range(len(b.values))), default=(0.0, float("nan")))  # fmt: skip
+    return best[1]
+
+
+def paper_page(pages: Path, smoke: bool) -> None:
+    """docs/papers/seed-001.md: the legible printed set first, then pendviz's chaotic set."""
+    pages.mkdir(parents=True, exist_ok=True)
+    from pendviz.asymptotics import resonances
+
+    legible = pendviz.load_model("triple-pendulum")
+    page = Page(
+        "001",
+        "A triple pendulum whose pivot moves on a circle, under a tip force and a moment",
+        legible.reference,
+        "`triple-pendulum` at the paper's legible set (pendviz's defaults): m = (10, 5, 8) kg, l = (1, 0.5, "
+        "0.8) m, M₀ = 0.02 N·m, F₀ = 0.001 N; Ω = 0.2 rad/s and a = 0.005 m read from garbled text; Ω₁ = 3.288, "
+        "Ω₂ = 4.289 rad/s assumed (MODELS.md). The chaos rows also use pendviz's own chaotic set (`CHAOTIC`: "
+        "a = 0.2 m, Ω = 3 rad/s, M₀ = 2 N·m, damping 0.01), labelled as such.",
+        "python examples/11_triple_pendulum.py",
+    )
+    page.errata(legible.metadata["errata"])
+    w = legible.natural_frequencies()
+    page.row("the excitations resonate at the rods' frequencies Ω₁ = 3.288, Ω₂ = 4.289 rad/s", "section 5",
+             f"eigen-analysis: {w[0]:.3f}, {w[1]:.3f}, {w[2]:.3f} rad/s", "differs",
+             "3.288 and 4.289 rad/s are the uncoupled rods' frequencies, no linear frequency of the coupled "
+             "pendulum")  # fmt: skip
+    found = resonances(legible, within=0.06)
+    primary = [r for r in found if r.kind == "primary"]
+    internal = [r for r in found if r.kind.startswith("internal")]
+    page.row("a primary external and an internal resonance occur together", "section 5; conclusion",
+             ("primary: " + ", ".join(r.relation for r in primary) if primary else "no primary resonance within 6 %")
+             + "; " + (", ".join(f"{r.kind} {r.relation} ({r.relative:.1%})" for r in internal) or "no internal one"),
+             "agrees" if primary and internal else "differs",
+             "" if primary and internal else "at the legible frequencies no excitation is near a linear frequency")  # fmt: skip
+    page.row("the approximate solution is carried to the third approximation", "conclusion",
+             f"multiple scales, order {asymptotic(legible).order}", "agrees")  # fmt: skip
+    for label, model in (("the legible set", legible), ("pendviz's chaotic set", pendviz.load_model(
+            "triple-pendulum", **CHAOTIC))):  # fmt: skip
+        L = lyapunov(model, t_end=200.0, t_transient=20.0)
+        chaotic = L.largest > CHAOS_ABOVE
+        page.row(f"the motion is chaotic (Figs 23-24), {label}", "Figs 23-24",
+                 f"largest Lyapunov exponent {L.largest:+.4f} 1/s over t = 20..220 s (convergence {L.convergence:.2g})",
+                 "agrees" if chaotic else "differs",
+                 "" if chaotic else "λ₁ is within its convergence of 0: no chaos at these parameters; Fig. 23's own "
+                 "set is garbled in the text (MODELS.md)")  # fmt: skip
+    points = 40 if smoke else 120
+    for name, values in VARIED.items():
+        peaks = [_peak({name: v}, points) for v in values]
+        moves = len({round(p, 3) for p in peaks}) == len(values)
+        page.row(f"the resonance curves move with {name} (Figs 11-13)", "Figs 11-13",
+                 "first-mode torque resonance peaks at Ω₁ = " + ", ".join(f"{p:.3f}" for p in peaks)
+                 + f" rad/s for {name} = " + ", ".join(f"{v:g}" for v in values),
+                 "agrees" if moves else "differs", "" if moves else "the peak does not move")  # fmt: skip
+    print("wrote", page.write(pages))
 
 
 if __name__ == "__main__":

@@ -51,10 +51,11 @@ class Page:
             head = found.group(0) if found else ""
             verb = "are" if head.startswith("eqs") else "is"
             claim, where = (f"{head} {verb} right as printed", head) if head else (
-                "the printed parameter values are consistent", "text")  # fmt: skip
-            self.row(
-                claim, where, e, "differs", "an erratum (MODELS.md); pendviz derives the equations from the energies"
-            )
+                "as printed: " + e.split(";")[0].split(": ")[0], "text")  # fmt: skip
+            lost = any(w in e for w in ("garbled", "not printed", "never printed", "no equation survives"))
+            reason = ("a text-extraction loss (MODELS.md): pendviz's value is read or assumed as stated" if lost
+                      else "an erratum (MODELS.md); pendviz derives the equations from the energies")  # fmt: skip
+            self.row(claim, where, e, "differs", reason)
 
     def figure(self, png: Path, caption: str) -> None:
         self.figures.append((png.name, caption))

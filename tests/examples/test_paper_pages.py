@@ -19,6 +19,7 @@ from tests.examples.figure_audit import AUDIT, check_figures, parse  # noqa: E40
 
 PAGES = {
     "000": "10_trbp.py",
+    "001": "11_triple_pendulum.py",
     "002": "12_series_springs.py",
     "003": "13_spring_pendulum.py",
     "004": "14_rotating_spring_pendulum.py",
