@@ -143,7 +143,7 @@ class Pump:
         self.samples += t.size
         if t.size:
             self.t_last = float(t[-1])
-        extent = frames_extent(spec, frames) if t.size else None
+        extent = frames_extent(spec, frames, display) if display.size else None
         return Piece(step0, t, y, qd, energy, exc, frames, display, trails, ghost, extent)
 
     def _ghost(self, t: np.ndarray, y: np.ndarray) -> OverlayPiece:

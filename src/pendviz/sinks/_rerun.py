@@ -112,8 +112,9 @@ class RerunSink:
         rec = rr.RecordingStream(APP_ID, recording_id=recording_id(info), send_properties=False)
         rec.set_log_time_enabled(False)
         bp = blueprint(spec, info)
+        # the default layout now (a killed writer's file keeps it); the active one, its eye on the whole
+        # run, at close
         rec.save(str(self.path), default_blueprint=bp)
-        rec.send_blueprint(bp, make_active=True, make_default=True)
         rec.send_recording_name(f"{info.model_id}")
         rec.send_property(
             "pendviz",
