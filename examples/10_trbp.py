@@ -47,7 +47,9 @@ def main() -> None:
         approx = res.approximate(t, y0)
         err = max(v["max"] for v in accuracy(approx, run).values()) / np.abs(run.q).max()
         rows.append((name, res.frequencies, err))
-        plots.compare(out / f"trbp_compare_{name}.png", run, approx, f"trbp, {name} ordering: max error {err:.1%}")
+        plots.compare(out / f"trbp_compare_{name}.png", run, approx, window=60.0,
+                      title=f"trbp, {name} ordering (every small parameter and the initial state scaled by 0.1): "
+                      f"max error {err:.1%}")  # fmt: skip
         if name == "modal":
             plots.modulation(out / "trbp_modulation.png", approx, "trbp: modal amplitudes and phases (modal ordering)")
     print(f"{'ordering':8s} {'frequencies':28s} {'max error / amplitude':>22s}")

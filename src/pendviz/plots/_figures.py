@@ -62,22 +62,53 @@ def time_histories(path: str | Path, run: Trajectory, title: str, *, coordinates
     return _save(fig, path)
 
 
-def compare(path: str | Path, numeric: Trajectory, approx: Trajectory, title: str) -> Path:
-    """Numerical and asymptotic coordinates on the same axes, with their difference."""
+def compare(
+    path: str | Path, numeric: Trajectory, approx: Trajectory, title: str, *, window: float | None = None
+) -> Path:
+    """Numerical and asymptotic coordinates on the same axes, with their difference. With
+    ``window`` (time units) and a longer run: the first ``window`` of the lines on the left, and
+    on the right the envelope (the range in each of 200 bins) of both over the whole run, so a long
+    run does not fill the panel with a solid band."""
     plt = _plt()
     n = len(numeric.coordinates)
-    fig, axes = plt.subplots(n, 1, figsize=(8, 2.0 * n + 0.6), sharex=True, squeeze=False)
     k = min(len(numeric), len(approx))
-    for i, (ax, c) in enumerate(zip(axes[:, 0], numeric.coordinates)):
-        ax.plot(numeric.t[:k], numeric.q[:k, i], lw=1.2, label="numerical")
-        ax.plot(approx.t[:k], approx.q[:k, i], "--", lw=1.0, label="multiple scales")
-        ax.plot(approx.t[:k], approx.q[:k, i] - numeric.q[:k, i], lw=0.7, color="C3", label="difference")
+    long = window is not None and k > 1 and numeric.t[k - 1] - numeric.t[0] > window
+    cols = 2 if long else 1
+    fig, axes = plt.subplots(n, cols, figsize=(8 if cols == 1 else 11, 2.0 * n + 0.6), sharex="col", squeeze=False)
+    shown = int(np.searchsorted(numeric.t[:k], numeric.t[0] + window, side="right")) if long else k  # type: ignore[operator]
+    for i, c in enumerate(numeric.coordinates):
+        ax = axes[i, 0]
+        ax.plot(numeric.t[:shown], numeric.q[:shown, i], lw=1.2, label="numerical")
+        ax.plot(approx.t[:shown], approx.q[:shown, i], "--", lw=1.0, label="multiple scales")
+        ax.plot(approx.t[:shown], approx.q[:shown, i] - numeric.q[:shown, i], lw=0.7, color="C3", label="difference")
         ax.set_ylabel(coordinate_label(numeric, c))
         ax.grid(alpha=0.3)
+        if long:
+            env = axes[i, 1]
+            for run, colour, label in ((numeric, "C0", "numerical"), (approx, "C1", "multiple scales")):
+                t, lo, hi = _envelope(run.t[:k], run.q[:k, i])
+                env.fill_between(t, lo, hi, color=colour, alpha=0.35, lw=0, label=f"{label}, range per bin")
+            env.set_ylabel(coordinate_label(numeric, c))
+            env.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=7, loc="upper right")
     axes[-1, 0].set_xlabel(time_label(numeric))
+    if long:
+        axes[0, 0].set_title(f"first {window:g} time units", fontsize=9)
+        axes[0, 1].set_title("envelope over the whole run", fontsize=9)
+        axes[0, 1].legend(fontsize=7, loc="upper right")
+        axes[-1, 1].set_xlabel(time_label(numeric))
     fig.suptitle(title, fontsize=10)
     return _save(fig, path)
+
+
+def _envelope(t: np.ndarray, x: np.ndarray, bins: int = 200) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bin centres and the smallest and largest value in each of ``bins`` equal time bins."""
+    edges = np.linspace(t[0], t[-1], bins + 1)
+    index = np.clip(np.searchsorted(edges, t, side="right") - 1, 0, bins - 1)
+    lo, hi = np.full(bins, np.nan), np.full(bins, np.nan)
+    np.fmin.at(lo, index, x)
+    np.fmax.at(hi, index, x)
+    return (edges[:-1] + edges[1:]) / 2, lo, hi
 
 
 def modulation(path: str | Path, approx: Trajectory, title: str) -> Path:
