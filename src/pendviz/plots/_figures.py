@@ -45,7 +45,8 @@ def coordinate_label(run: Trajectory, c: str, *, rate: bool = False) -> str:
     if rate and unit:
         per = "τ" if run.time_unit == "dimensionless" else "s"
         unit = f"1/{per}" if unit == "dimensionless" else f"{unit}/{per}"
-    return f"{c}'" + (f" ({unit})" if unit else "") if rate else c + (f" ({unit})" if unit else "")
+    name = f"{c}'" if rate else c
+    return f"{name} ({unit})" if unit else name
 
 
 def time_histories(path: str | Path, run: Trajectory, title: str, *, coordinates: list[str] | None = None) -> Path:

@@ -14,7 +14,7 @@ from typing import Protocol
 import numpy as np
 
 from ..models import Model
-from ..scene import SceneSpec, compute_frames, frames_extent
+from ..scene import Extent, SceneSpec, compute_frames, frames_extent
 from ..sinks import OverlayPiece, Piece, Sink
 from ..solve import Chunk
 
@@ -122,6 +122,7 @@ class Pump:
         self.t_last = 0.0
         """Time of the last sample pumped."""
         self._trail = _Trail()
+        self._extent: Extent | None = None
 
     def piece(self, t: np.ndarray, y: np.ndarray) -> Piece:
         """The next piece: samples ``t`` (N,) and states ``y`` (N, state size) of the run."""
@@ -143,8 +144,9 @@ class Pump:
         self.samples += t.size
         if t.size:
             self.t_last = float(t[-1])
-        extent = frames_extent(spec, frames, display) if display.size else None
-        return Piece(step0, t, y, qd, energy, exc, frames, display, trails, ghost, extent)
+        if display.size:
+            self._extent = frames_extent(spec, frames, display).union(self._extent)
+        return Piece(step0, t, y, qd, energy, exc, frames, display, trails, ghost, self._extent)
 
     def _ghost(self, t: np.ndarray, y: np.ndarray) -> OverlayPiece:
         assert self.overlay is not None

@@ -55,30 +55,15 @@ class Camera:
     up: tuple[float, float, float] = (0.0, 0.0, 1.0)
 
 
-def _box(points: np.ndarray) -> Extent:
-    finite = points[np.all(np.isfinite(points), axis=-1)]
-    if finite.size == 0:
-        return Extent(np.zeros(3), np.zeros(3))
-    return Extent(finite.min(axis=0), finite.max(axis=0))
-
-
 def initial_extent(spec: SceneSpec) -> Extent:
     """What is known before a run: the pivot's path, the machine's reach about the pivot at rest
     (:attr:`SceneSpec.length` every way in the plane) and, for a rotating plane, the plane's
     rectangle swept about the vertical axis."""
     L = spec.length
-    reach = np.array([[-L, 0.0, -L], [L, 0.0, L]])
-    points = np.vstack([spec.pivot_path.reshape(-1, 3), reach])
+    parts = [spec.pivot_path.reshape(-1, 3), np.array([[-L, 0.0, -L], [L, 0.0, L]])]
     if spec.rotating:
-        points = np.vstack([points, plane_rectangle(spec)])
-    return _swept(points) if spec.rotating else _box(points)
-
-
-def _swept(points: np.ndarray) -> Extent:
-    """The box holding ``points`` (plane frame) turned by any angle about the vertical axis."""
-    box = _box(points)
-    r = float(np.max(np.hypot(points[:, 0], points[:, 1]))) if points.size else 0.0
-    return Extent(np.array([-r, -r, box.lo[2]]), np.array([r, r, box.hi[2]]))
+        parts.append(plane_rectangle(spec))
+    return _extent(parts, spec.rotating)
 
 
 def frames_extent(spec: SceneSpec, frames: Frames, samples: np.ndarray | None = None) -> Extent:
@@ -88,8 +73,17 @@ def frames_extent(spec: SceneSpec, frames: Frames, samples: np.ndarray | None = 
     pick = slice(None) if samples is None else samples
     parts = [p[pick] for p in frames.points.values()] + [b[pick] for b in frames.body_pos]
     parts += [o[pick] + v[pick] for o, v in zip(frames.load_origin, frames.load_vector)]
+    box = _extent(parts, spec.rotating)
+    pad = spec.length * 0.05  # the bodies' own size about their points
+    return Extent(box.lo - pad, box.hi + pad)
+
+
+def _extent(parts: list[np.ndarray], rotating: bool) -> Extent:
+    """The box holding the finite rows of the (N, 3) ``parts`` (plane frame); ``rotating``: turned
+    by any angle about the vertical axis. Min and max per array: no stacked copy of every point
+    (a record's hot path)."""
     lo, hi, r = np.full(3, np.inf), np.full(3, -np.inf), 0.0
-    for part in parts:  # min and max per array: no stacked copy of every point (a record's hot path)
+    for part in parts:
         if not part.size:
             continue
         a, b = _minmax(part)
@@ -99,14 +93,13 @@ def frames_extent(spec: SceneSpec, frames: Frames, samples: np.ndarray | None = 
                 continue
             a, b = _minmax(part)
         lo, hi = np.minimum(lo, a), np.maximum(hi, b)
-        if spec.rotating:
+        if rotating:
             r = max(r, float(np.sqrt((part[:, 0] ** 2 + part[:, 1] ** 2).max())))
     if not np.all(np.isfinite(lo)):
         lo, hi = np.zeros(3), np.zeros(3)
-    if spec.rotating:
+    if rotating:
         lo[:2], hi[:2] = -r, r
-    pad = spec.length * 0.05  # the bodies' own size about their points
-    return Extent(lo - pad, hi + pad)
+    return Extent(lo, hi)
 
 
 def _minmax(part: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

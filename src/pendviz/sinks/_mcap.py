@@ -246,7 +246,7 @@ class McapSink:
         self._write(piece)
         self._check()
         if piece.extent is not None:
-            self._extent = piece.extent.union(self._extent)
+            self._extent = piece.extent
 
     def layout(self) -> str | None:
         """The Foxglove layout of the run written (:func:`foxglove_layout`), its 3D camera on the

@@ -52,8 +52,8 @@ class Piece:
     overlay: OverlayPiece | None = None
     """The asymptotic overlay, when the run has one (``RunInfo.extra["asymptotic"]`` describes it)."""
     extent: Extent | None = None
-    """The box the machine fills at this piece's samples (world coordinates; None when empty):
-    the sinks frame their 3D views on the union over the run."""
+    """The box the machine has filled from the run's start to this piece's last sample (world
+    coordinates; None before any): the sinks frame their 3D views on the last piece's."""
 
 
 @dataclass(frozen=True)

@@ -257,7 +257,7 @@ class RerunSink:
         idx = [rr.TimeColumn("time", duration=ns), rr.TimeColumn("step", sequence=steps)]
         f = piece.frames
         if piece.extent is not None:
-            self._extent = piece.extent.union(self._extent)
+            self._extent = piece.extent
         if spec.rotating:
             rec.send_columns("world/plane", indexes=idx, columns=rr.Transform3D.columns(quaternion=f.plane_quat))
         rec.send_columns(

@@ -10,7 +10,7 @@ from ..errors import InputError, unknown
 from ..models import Model, check_finite_state
 from . import _compiled
 from ._limits import MAX_STEPS, STEPS_PER_CALL
-from ._simulate import BLOWUP, _positive, integrate, simulate, trajectory_from_chunks
+from ._simulate import BLOWUP, SIMULATE_CHUNK, _positive, integrate, run_settings, trajectory_from_chunks
 from ._trajectory import FAILED, INTERRUPTED, SUCCESS, Trajectory
 
 
@@ -120,12 +120,11 @@ def stroboscopic(
     if periods < 1 or skip < 0 or skip >= periods:
         raise InputError(f"periods={periods}, skip={skip}; allowed: periods >= 1 and 0 <= skip < periods")
     grid = period * np.arange(skip, periods + 1)
-    if progress is None:
-        return simulate(model, t_end=float(grid[-1]), t_eval=grid, y0=y0, rtol=rtol, atol=atol)
     chunks = []
-    for chunk in integrate(model, t_end=float(grid[-1]), t_eval=grid, y0=y0, rtol=rtol, atol=atol, chunk_size=32):
+    size = SIMULATE_CHUNK if progress is None else 32  # without a bar: one compiled call, as simulate makes
+    for chunk in integrate(model, t_end=float(grid[-1]), t_eval=grid, y0=y0, rtol=rtol, atol=atol, chunk_size=size):
         chunks.append(chunk)
-        if chunk.t.size:
+        if progress is not None and chunk.t.size:
             progress(float(chunk.t[-1]))
-    settings = {"t0": 0.0, "t_end": float(grid[-1]), "rtol": rtol, "atol": atol, "method": "DOP853", "backend": "auto"}
+    settings = run_settings(0.0, float(grid[-1]), None, rtol, atol, "DOP853", "auto")
     return trajectory_from_chunks(model, chunks, method="DOP853", settings=settings)

@@ -295,13 +295,12 @@ def simulate(
             max_steps=max_steps,
         )
     )
-    settings = {
-        "t0": t0,
-        "t_end": float(t_end),
-        "dt": dt,
-        "rtol": rtol,
-        "atol": atol,
-        "method": method,
-        "backend": backend,
-    }
+    settings = run_settings(t0, t_end, dt, rtol, atol, method, backend)
     return trajectory_from_chunks(model, chunks, method=method, settings=settings)
+
+
+def run_settings(
+    t0: float, t_end: float, dt: float | None, rtol: float, atol: float, method: str, backend: str
+) -> dict[str, Any]:
+    """The ``settings`` a run's :class:`Trajectory` records."""
+    return {"t0": t0, "t_end": float(t_end), "dt": dt, "rtol": rtol, "atol": atol, "method": method, "backend": backend}

@@ -59,6 +59,11 @@ class Handover:
         return not self.lock.exists()
 
 
+def _lock(marker: Path) -> Path:
+    """The file a background compilation holds while it runs (beside its ready marker)."""
+    return marker.with_suffix(".warming")
+
+
 def _spec(model: Model) -> str | None:
     """How a new process loads ``model`` again, or None if it cannot."""
     source = source_of(model.id)
@@ -77,7 +82,7 @@ def start(model: Model, method: str) -> Handover | None:
     spec = _spec(model)
     if marker.exists() or spec is None:
         return None
-    lock = marker.with_suffix(".warming")
+    lock = _lock(marker)
     try:
         fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
     except FileExistsError:
@@ -142,7 +147,7 @@ def warm_start(
 
 def _main(spec: str, method: str, truncate: str, expected: str) -> int:
     """Compile ``spec``'s integrator into the cache (the background process of :func:`start`)."""
-    lock = marker_path(Path(expected), method).with_suffix(".warming")
+    lock = _lock(marker_path(Path(expected), method))
     try:
         from ..models import load_model
 

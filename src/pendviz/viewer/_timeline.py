@@ -49,14 +49,13 @@ class Timeline:
 
     def write(self, piece: Piece) -> None:
         """Keep a piece of the run."""
-        extent = piece.extent
         with self.lock:
             self.t.append(piece.t)
             self.y.append(piece.y)
             self.frames.append(piece.frames)
             self.ghost.append(piece.overlay)
-            if extent is not None:
-                self.run_extent = extent.union(self.run_extent)
+            if piece.extent is not None:
+                self.run_extent = piece.extent
 
     def event(self, t: float, level: str, text: str) -> None:
         """The run's end or divergence: shown as the timeline's message."""
