@@ -9,6 +9,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -24,7 +25,11 @@ BIFURCATION = [
 ]  # fmt: skip
 
 
-def _interrupted(args: list[str], cwd: Path, whole_group: bool) -> tuple[subprocess.CompletedProcess, float]:
+def _interrupted(
+    args: list[str], cwd: Path, whole_group: bool, started: str
+) -> tuple[subprocess.CompletedProcess, float]:
+    """Run the command, wait until its progress bar `started` is drawn (compiled and seeded, however
+    slow the host) and then a few seconds more (the workers sweeping), and interrupt it."""
     proc = subprocess.Popen(
         [sys.executable, "-m", "pendviz", *args],
         cwd=cwd,
@@ -32,22 +37,37 @@ def _interrupted(args: list[str], cwd: Path, whole_group: bool) -> tuple[subproc
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,  # its own process group, as a shell job
+        env={**os.environ, "TTY_INTERACTIVE": "1", "TTY_COMPATIBLE": "1"},  # rich draws its bars to the pipe
     )
-    time.sleep(10.0)  # compiled, seeded, sweeping
+    assert proc.stdout is not None
+    out: list[str] = []
+    drawn = threading.Event()
+
+    def read(stream) -> None:
+        for line in iter(lambda: stream.read(256), ""):
+            out.append(line)
+            if started in "".join(out[-2:]):
+                drawn.set()
+
+    reader = threading.Thread(target=read, args=(proc.stdout,), daemon=True)
+    reader.start()
+    assert drawn.wait(timeout=120), f"no {started!r} progress within 120 s"
+    time.sleep(6.0)  # workers started and sweeping
     sent = time.monotonic()
     if whole_group:
         os.killpg(proc.pid, signal.SIGINT)
     else:
         proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=60)
-    return subprocess.CompletedProcess(args, proc.returncode, out, err), time.monotonic() - sent
+    _, err = proc.communicate(timeout=60)
+    reader.join(timeout=10)
+    return subprocess.CompletedProcess(args, proc.returncode, "".join(out), err), time.monotonic() - sent
 
 
 @pytest.mark.parametrize("whole_group", [True, False], ids=["terminal", "kill-pid"])
 def test_an_interrupted_numerical_sweep_writes_what_it_swept(tmp_path: Path, whole_group: bool) -> None:
     """Up- and down-sweeps on two worker processes: each hands back the values it swept, the JSON
     holds them, the warnings say how many, exit 130 within a second."""
-    done, took = _interrupted([*FREQUENCY_RESPONSE, "--json", "f.json"], tmp_path, whole_group)
+    done, took = _interrupted([*FREQUENCY_RESPONSE, "--json", "f.json"], tmp_path, whole_group, "sweeps")
     assert done.returncode == 130 and "Traceback" not in done.stderr, done.stderr
     assert took < 1.5, took
     assert done.stderr.strip().endswith("pendviz: error: interrupted (Ctrl-C); wrote what was computed")
@@ -62,7 +82,7 @@ def test_an_interrupted_bifurcation_writes_the_values_computed(tmp_path: Path, w
     """Values on worker processes or one by one in the command: the JSON holds the values computed
     (the others empty) and one warning says how many."""
     args = [*BIFURCATION, "--workers", workers, "--json", "b.json"]
-    done, took = _interrupted(args, tmp_path, whole_group)
+    done, took = _interrupted(args, tmp_path, whole_group, "bifurcation")
     assert done.returncode == 130 and "Traceback" not in done.stderr, done.stderr
     assert took < 1.5, took
     doc = json.loads((tmp_path / "b.json").read_text())
