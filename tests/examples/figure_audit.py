@@ -35,7 +35,7 @@ finally:
     print("AUDIT " + json.dumps(found))
 """
 
-UNITS = ("(rad", "(m", "(s", "(dimensionless", "(1/", "(mass-normalized", "(N", "rad/", "(J", "per unit τ", "(%")
+UNITS = ("(rad", "(m", "(s", "(dimensionless", "(1/", "(N", "rad/", "(J", "per unit τ", "(%")
 """What an axis label's unit starts with (in parentheses), or a rate's unit."""
 
 

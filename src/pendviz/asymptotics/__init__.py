@@ -9,6 +9,7 @@ from ._approximate import CompiledSeries as CompiledSeries
 from ._expand import frequency_aliases as frequency_aliases
 from ._expand import frequency_slopes as frequency_slopes
 from ._expand import symbolic_equations as symbolic_equations
+from ._labels import ModeLabel as ModeLabel
 from ._overlay import OVERLAY_TOLERANCE as OVERLAY_TOLERANCE
 from ._overlay import ErrorTally as ErrorTally
 from ._overlay import OverlayChunk as OverlayChunk

@@ -14,6 +14,7 @@ from ..errors import InputError
 from ..models import Model
 from ..solve import Trajectory
 from ._approximate import Reconstruction
+from ._labels import ModeLabel, mode_labels
 from ._msm import Scales
 from ._resonance import Resonance
 
@@ -97,6 +98,11 @@ class Asymptotic:
         if self._recon is None:
             self._recon = Reconstruction(self.scales, list(self.small_values.values()))
         return self._recon
+
+    def mode_labels(self) -> list[ModeLabel]:
+        """How figures name each mode's amplitude: the papers' a₃ for ψ₃'s mode, its unit and the
+        dominant coordinate's share of the mode's kinetic energy (amplitudes a1, a2, … in order)."""
+        return mode_labels(self.model, self.modes, self.mode_names, self.q0)
 
     def validity(self, A: np.ndarray) -> np.ndarray:
         """The validity figure ρ (see :mod:`._validity`) at complex amplitudes ``A`` (N, r) or
@@ -184,6 +190,7 @@ class Asymptotic:
                 "A": A,
                 "modal": eta,
                 "mode_names": list(self.mode_names),
+                "mode_labels": self.mode_labels(),
                 "validity": self.validity(A) if len(A) else np.zeros(0),
             },
         )

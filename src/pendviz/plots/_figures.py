@@ -113,14 +113,19 @@ def _envelope(t: np.ndarray, x: np.ndarray, bins: int = 200) -> tuple[np.ndarray
 
 
 def modulation(path: str | Path, approx: Trajectory, title: str) -> Path:
-    """Modal amplitudes a_j(t) and phases β_j(t) of an approximate run."""
+    """Modal amplitudes a_j(t) and phases β_j(t) of an approximate run, each amplitude named as
+    the papers name it (a₃ for ψ₃'s mode) in its dominant coordinate's unit."""
     plt = _plt()
     names = approx.extra["mode_names"]
+    labels = approx.extra.get("mode_labels") or []
     fig, axes = plt.subplots(2, 1, figsize=(8, 4.6), sharex=True)
     for j, m in enumerate(names):
-        axes[0].plot(approx.t, approx.extra["amplitudes"][:, j], label=f"a[{m}]")
+        label = labels[j] if j < len(labels) else None
+        a = f"{label.paper}: {label.symbol}'s mode ({label.unit})" if label else f"a[{m}]"
+        axes[0].plot(approx.t, approx.extra["amplitudes"][:, j], label=a)
         axes[1].plot(approx.t, np.unwrap(approx.extra["phases"][:, j]), label=f"β[{m}]")
-    axes[0].set_ylabel("modal amplitude (mass-normalized)")
+    units = sorted({label.unit for label in labels}) or ["dominant coordinate's unit"]
+    axes[0].set_ylabel(f"modal amplitude ({', '.join(units)})")
     axes[1].set_ylabel("phase (rad)")
     axes[1].set_xlabel(time_label(approx))
     for ax in axes:

@@ -57,7 +57,8 @@ def response_png(
     x_label: str | None = None,
 ) -> None:
     """One panel per modal amplitude that is not zero on every branch (those are named in the
-    title instead); ``x_label`` names the varied parameter with its unit (default: its name)."""
+    title instead), named as the papers name it (a₃ for ψ₃'s mode, in ψ₃'s unit) with the mode's
+    share; ``x_label`` names the varied parameter with its unit (default: its name)."""
     try:
         import matplotlib
 
@@ -68,6 +69,7 @@ def response_png(
     drawn = [j for j, name in enumerate(curve.amplitude_names) if _nonzero(curve, name)] or [0]
     zero = [curve.amplitude_names[j] for j in range(len(curve.amplitude_names)) if j not in drawn]
     r = len(drawn)
+    labels = {label.amplitude: label for label in curve.modes}
     fig, axes = plt.subplots(r, 1, figsize=(7, 2.6 * r + 0.6), sharex=True, squeeze=False)
     for row, j in enumerate(drawn):
         name = curve.amplitude_names[j]
@@ -96,10 +98,16 @@ def response_png(
                     color="C2" if marker == "^" else "C1",
                     label=f"numerical {sweep.direction} ({coord})",
                 )
-        ax.set_ylabel(f"{name}, mode {mode_names[j]} (mass-normalized)")
+        label = labels.get(name)
+        if label is not None:
+            ax.set_ylabel(label.axis())
+            ax.set_title(label.caption(), fontsize=8)
+        else:
+            ax.set_ylabel(f"{name}, mode {mode_names[j]} (its dominant coordinate's unit)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="best")
     axes[-1, 0].set_xlabel(x_label or curve.vary)
+    zero = [labels[z].paper if z in labels else z for z in zero]
     fig.suptitle(title + (f"\n({', '.join(zero)}: zero on every branch, not drawn)" if zero else ""), fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

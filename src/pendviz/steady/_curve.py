@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from ..asymptotics import VALIDITY_LIMIT
+from ..asymptotics import VALIDITY_LIMIT, ModeLabel
 
 
 @dataclass
@@ -52,6 +52,9 @@ class ResponseCurve:
     points: list[Point] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
     """What is incomplete about the curve (a branch cut at its point budget)."""
+    modes: list[ModeLabel] = field(default_factory=list)
+    """How figures name each amplitude (the papers' a₃ for ψ₃'s mode), in the order of
+    ``amplitude_names``."""
 
     @property
     def folds(self) -> list[Point]:
@@ -83,5 +86,9 @@ class ResponseCurve:
                 {"value": p.value, "amplitudes": p.amplitudes} for p in self.points if p.kind == "branch point"
             ],
             "validity_limit": VALIDITY_LIMIT,
+            "modes": {
+                m.amplitude: {"coordinate": m.coordinate, "unit": m.unit, "kinetic_share": m.share, "paper": m.paper}
+                for m in self.modes
+            },
             "warnings": list(self.warnings),
         }

@@ -1,0 +1,33 @@
+"""A response-curve PNG names each panel's amplitude as the papers do (a₃ for ψ₃'s mode, with its
+unit and modal share), read from the matplotlib figure, not the pixels."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import pendviz
+from pendviz import plots
+from pendviz.asymptotics import asymptotic
+from pendviz.steady import frequency_response
+
+
+def test_trbp_third_link_panel_is_a3_in_rad(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from matplotlib.figure import Figure
+
+    seen: list[tuple[str, str]] = []
+    save = Figure.savefig
+
+    def record(fig: Figure, *args, **kwargs):
+        seen.extend((ax.get_ylabel(), ax.get_title()) for ax in fig.axes)
+        return save(fig, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", record)
+    model = pendviz.load_model("trbp", f1=0.0, f2=0.0, f3=0.001, mu2=0.004)
+    res = asymptotic(model, ordering="paper", resonances=["P3 ≈ ω[psi3]"])
+    curve = frequency_response(res, "sigma3", (-0.03, 0.01), points=40)
+    assert [m.paper for m in curve.modes] == ["a₂", "a₃", "a₁"]
+    assert curve.to_dict()["modes"]["a2"]["paper"] == "a₃"
+    plots.response_png(tmp_path / "r.png", curve, res.mode_names, None, "trbp")
+    assert seen == [("a₃ (rad)", "a₃ = a2: ψ₃'s mode (100% of its kinetic energy in ψ₃)")]
