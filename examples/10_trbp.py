@@ -155,6 +155,7 @@ def paper_page(pages: Path, smoke: bool) -> None:
     page.row("the paper's own ordering (about 1, ω, ϖ) gives modulation equations", "eqs (11)-(22)",
              f"asymptotic(trbp, ordering='paper'): {len(curve_res.used)} resonances, order {curve_res.order}",
              "agrees")  # fmt: skip
+    tables_2_to_5(page, pages, smoke)
     png = pages / "seed-000-printed.png"
     head = int(np.searchsorted(run.t, min(t_end, 30.0))) + 1
     import dataclasses
@@ -164,6 +165,125 @@ def paper_page(pages: Path, smoke: bool) -> None:
     page.figure(png, "The printed set, τ = 0..30 (dimensionless time): ψ₁, ψ₂, ψ₃ in rad; the third link goes "
                 "over the top, so Figs 5-7's agreement cannot hold at these parameters.")  # fmt: skip
     print("wrote", page.write(pages))
+
+
+RESONANT = ["P1 ≈ ω[psi1]", "P2 ≈ ω[psi2]", "P3 ≈ ω[psi3]"]
+"""The paper's case: the three moments each at primary resonance with its own link."""
+DAMPING = {"C1": (0.005, 0.01, 0.1), "C2": (0.002, 0.004, 0.006), "C3": (0.004, 0.006, 0.008)}
+"""Tables 2-4 (Figs 12-20): the damping groups varied, one at a time, as printed."""
+TABLES_3_4 = {
+    0.3829: ("Table 3 (Figs 15-17)", {"psi1": 0.000691537, "psi2": 0.0292873, "psi3": 0.454438}, (-0.02203, 1.026)),
+    0.4690: ("Table 4 (Figs 18-20)", {"psi1": 0.00648686, "psi2": 0.0328121, "psi3": 0.454438}, (-0.02138, 1.026)),
+}
+"""ω → the table, its critical fixed points a_j at σ₃ = −0.07 and its a₃ peak (σ₃, a₃), as printed."""
+
+
+def _at(curve, res, sigma: float = -0.07) -> dict[str, float]:
+    """Each link's mode's amplitude at the curve point nearest ``sigma`` (first branch)."""
+    b = curve.branches[0]
+    k = int(np.argmin(np.abs(b.values - sigma)))
+    names = dict(zip(res.mode_names, curve.amplitude_names))
+    return {c: float(b.amplitudes[names[c]][k]) for c in ("psi1", "psi2", "psi3")}
+
+
+def _curve(smoke: bool, **overrides: float):
+    res = asymptotic(pendviz.load_model("trbp", **overrides), ordering="paper", resonances=RESONANT)
+    return res, frequency_response(res, "sigma3", (-0.2, 0.2), points=60 if smoke else 200)
+
+
+def tables_2_to_5(page: Page, pages: Path, smoke: bool) -> None:
+    """Tables 2-5 and Figs 12-23 at the printed set: a_j(σ₃) as the damping groups and ω vary."""
+    spreads = []
+    curves = {}
+    for name, values in DAMPING.items():
+        at = []
+        for v in values:
+            res, curve = _curve(smoke, **{name: v})
+            curves[f"{name} = {v:g}"] = (res, curve)
+            at.append(_at(curve, res))
+        for c in ("psi1", "psi2", "psi3"):
+            a = np.array([x[c] for x in at])
+            spreads.append((name, c, float((a.max() - a.min()) / a.max())))
+    moved = [s for s in spreads if s[2] > 1e-3]
+    page.row("the critical fixed points at σ₃ = −0.07 are the same for every damping group in the printed ranges "
+             "(C₁ = 0.005-0.1, C₂ = 0.002-0.006, C₃ = 0.004-0.008; printed equal to 5-6 digits)",
+             "Tables 2-4 (Figs 12-20)",
+             "relative change over each range: " + "; ".join(f"{n}: a{c[-1]} {s:.2%}" for n, c, s in moved)
+             + f"; the {len(spreads) - len(moved)} others below 0.1 %",
+             "agrees" if not moved else "differs",
+             "" if not moved else "damping a link's relative rate lowers its own mode's forced amplitude, as it must; "
+             "the printed forcing puts every point beyond validity (above)")  # fmt: skip
+    curves["ω = 0.4062 (printed)"] = _curve(smoke)
+    for w, (table, values, peak) in TABLES_3_4.items():
+        res, curve = _curve(smoke, w=w)
+        curves[f"ω = {w:g}"] = (res, curve)
+        got = _at(curve, res)
+        near = all(abs(got[c] - v) < 0.05 * v for c, v in values.items())
+        page.row(f"at ω = {w:g} the critical fixed points at σ₃ = −0.07 are a₁, a₂, a₃ = "
+                 + ", ".join(f"{v:g}" for v in values.values()), table,
+                 ", ".join(f"a{c[-1]} = {got[c]:.4g}" for c in values) + " (ρ up to "
+                 f"{float(np.max(curve.branches[0].validity)):.2f})",
+                 "agrees" if near else "differs",
+                 "" if near else "the printed forcing puts every point beyond validity; the printed values are not "
+                 "reproduced")  # fmt: skip
+        b = curve.branches[0]
+        a3 = b.amplitudes[dict(zip(res.mode_names, curve.amplitude_names))["psi3"]]
+        i = int(np.argmax(a3))
+        interior = 0 < i < len(a3) - 1
+        page.row(f"at ω = {w:g}, a₃(σ₃) peaks at σ₃ = {peak[0]:g} with a₃ = {peak[1]:g}", table,
+                 f"largest a₃ on σ₃ ∈ [−0.2, 0.2]: {a3[i]:.4g} at σ₃ = {b.values[i]:.4f}"
+                 + ("" if interior else " (the range's end: no interior peak)"),
+                 "agrees" if interior and abs(b.values[i] - peak[0]) < 0.005 else "differs",
+                 "" if interior and abs(b.values[i] - peak[0]) < 0.005 else "no peak there at the printed parameters")  # fmt: skip
+    page.row("the tables are self-consistent", "Tables 1, 4 and 5",
+             "Table 4 prints a₂ = 0.328121 (Fig. 18b) and 0.0328121 (Figs 19b, 20b) for the same critical point; "
+             "Table 1 prints a₁ = −0.00547301 (Figs 9a, 10a) and Table 5 a peak at a = −0.06461 (Fig. 22b): "
+             "amplitudes are not negative",
+             "differs", "printing or text-extraction errors in the tables; pendviz's amplitudes are ≥ 0 by construction")  # fmt: skip
+    png = pages / "seed-000-curves.png"
+    _curves_png(png, curves)
+    page.figure(png, "a₁, a₂, a₃ (rad) against σ₃ at the printed set (f₁ = 0.02, f₂ = 0.05, f₃ = 1, σ₁ = −0.1, "
+                "σ₂ = 0.2), the paper's ordering, the three primary resonances: each damping group over its printed "
+                "range (Figs 12-14, 18-20) and ω = 0.3829, 0.4062, 0.4690 (Figs 9, 15, 18); faded where ρ ≥ 0.1 "
+                "(beyond the expansion's validity: here everywhere); ◆ the printed critical points at σ₃ = −0.07 "
+                "and a₃ peaks.")  # fmt: skip
+
+
+def _curves_png(png: Path, curves: dict) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from pendviz.asymptotics import VALIDITY_LIMIT
+
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8.4), sharex=True)
+    for n, (label, (res, curve)) in enumerate(curves.items()):
+        names = dict(zip(res.mode_names, curve.amplitude_names))
+        for b in curve.branches:
+            faded = b.validity >= VALIDITY_LIMIT
+            for ax, c in zip(axes, ("psi1", "psi2", "psi3")):
+                a = b.amplitudes[names[c]]
+                ax.plot(b.values, np.where(faded, np.nan, a), color=f"C{n % 10}", lw=1.2)
+                ax.plot(b.values, np.where(faded, a, np.nan), color=f"C{n % 10}", lw=1.2, alpha=0.35,
+                        label=label if b is curve.branches[0] else None)  # fmt: skip
+    printed = [TABLE_1, *(v[1] for v in TABLES_3_4.values())]
+    for ax, c in zip(axes, ("psi1", "psi2", "psi3")):
+        ax.plot([-0.07] * len(printed), [p[c] for p in printed], "D", color="k", ms=5, mfc="none",
+                label="printed (Tables 1-4)")  # fmt: skip
+        ax.set_ylabel(f"a{'₁₂₃'[int(c[-1]) - 1]} (rad), ψ{'₁₂₃'[int(c[-1]) - 1]}'s mode")
+        ax.set_yscale("log")
+        ax.grid(alpha=0.3)
+    axes[2].plot([PEAK_A3[0], *(v[2][0] for v in TABLES_3_4.values())],
+                 [PEAK_A3[1], *(v[2][1] for v in TABLES_3_4.values())], "D", color="k", ms=5)  # fmt: skip
+    axes[0].legend(fontsize=6, ncol=3, loc="center right")
+    axes[2].set_xlabel("σ₃, detuning P₃ = ϖ + σ₃ (dimensionless)")
+    fig.suptitle(
+        "trbp at the printed set: a(σ₃) as C₁, C₂, C₃ and ω vary (paper ordering; faded: ρ ≥ 0.1)", fontsize=10
+    )
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
 
 
 if __name__ == "__main__":
