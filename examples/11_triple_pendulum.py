@@ -142,6 +142,12 @@ def paper_page(pages: Path, smoke: bool) -> None:
                  "agrees" if chaotic else "differs",
                  "" if chaotic else "λ₁ is within its convergence of 0: no chaos at these parameters; Fig. 23's own "
                  "set is garbled in the text (MODELS.md)")  # fmt: skip
+        if model is legible:
+            page.row("the solutions of Figs 2-7's set are periodic over the whole time: stable and free of chaos",
+                     "Figs 8-10", f"the same λ₁ = {L.largest:+.4f} 1/s (convergence {L.convergence:.2g})",
+                     "agrees" if not chaotic else "differs", "" if not chaotic else "λ₁ is positive beyond its "
+                     "convergence")  # fmt: skip
+    modulation_rows(page, pages)
     points = 40 if smoke else 120
     for name, values in VARIED.items():
         peaks = [_peak({name: v}, points) for v in values]
@@ -151,6 +157,107 @@ def paper_page(pages: Path, smoke: bool) -> None:
                  + f" rad/s for {name} = " + ", ".join(f"{v:g}" for v in values),
                  "agrees" if moves else "differs", "" if moves else "the peak does not move")  # fmt: skip
     print("wrote", page.write(pages))
+
+
+FIGS_2_7 = {"m1": (4.0, 10.0, 15.0), "m2": (5.0, 9.0, 12.0), "m3": (3.0, 8.0, 12.0),
+            "l1": (0.6, 1.0, 1.5), "l2": (0.5, 0.9, 1.5), "l3": (0.4, 0.8, 1.2)}  # fmt: skip
+"""Figs 2-7: each mass and length varied over its printed values (kg, m), the others legible; the
+lengths are those of the printed ωⱼ = √(g/lⱼ): (4.04, 3.13, 2.55), (4.42, 3.29, 2.55), (4.94, 3.5,
+2.85) 1/s."""
+WAVE = 1e-3
+"""Relative height (max − min)/mean of a modulated amplitude over the run below which it has no waves."""
+
+
+def _modulations() -> dict[str, dict[float, tuple[np.ndarray, dict[str, np.ndarray]]]]:
+    """a₁, a₂, a₃ (t) of the slow flow from the legible initial state, t = 0..200 s, for each varied
+    value."""
+    t = np.linspace(0.0, 200.0, 4001)
+    out: dict[str, dict[float, tuple[np.ndarray, dict[str, np.ndarray]]]] = {}
+    for name, values in FIGS_2_7.items():
+        out[name] = {}
+        for v in values:
+            res = asymptotic(pendviz.load_model("triple-pendulum", **{name: v}))
+            A = res.modulation(t)
+            out[name][v] = (t, {label.paper: 2 * np.abs(A[:, j]) for j, label in enumerate(res.mode_labels())})
+    return out
+
+
+def _height(x: np.ndarray) -> float:
+    """A modulated amplitude's relative height (max − min)/mean over the run."""
+    return float((x.max() - x.min()) / x.mean())
+
+
+def _waves(runs: dict, names: tuple[str, ...]) -> tuple[float, str]:  # type: ignore[type-arg]
+    """The largest relative height of any aⱼ(t) over the runs varying ``names``, and where."""
+    heights = {f"{a} at {n} = {v:g}": _height(x) for n in names
+               for v, (_, amps) in runs[n].items() for a, x in amps.items()}  # fmt: skip
+    where = max(heights, key=heights.__getitem__)
+    return heights[where], where
+
+
+def modulation_rows(page: Page, pages: Path) -> None:
+    """Figs 2-7: the slow flow's amplitudes in time as the masses and lengths vary."""
+    runs = _modulations()
+    for claim, source, names, amplitudes in (
+        ("h₁ is a periodic wave whose height falls as m₁, m₂, m₃ grow, its number of oscillations unchanged",
+         "Fig. 2a-c", ("m1", "m2", "m3"), ("a₁",)),
+        ("h₂ and h₃ oscillate more and lower as the masses and lengths grow", "Figs 3-4",
+         ("m1", "m2", "m3", "l1", "l2", "l3"), ("a₂", "a₃")),
+    ):  # fmt: skip
+        height, where = _waves(runs, names)
+        waved = [f"{n} = {v:g}" for n in names for v, (_, amps) in runs[n].items()
+                 if any(_height(amps[a]) > WAVE for a in amplitudes)]  # fmt: skip
+        falls = all(list(h) == sorted(h, reverse=True) for n in names
+                    for h in [[max(_height(amps[a]) for a in amplitudes) for _, amps in runs[n].values()]])  # fmt: skip
+        trend = len(waved) == sum(len(runs[n]) for n in names) and falls
+        page.row(claim, source,
+                 f"slow flow over t = 0..200 s at every printed value of {', '.join(names)}: the largest relative "
+                 f"height (max − min)/mean of any aⱼ(t) is {height:.1e} ({where}); "
+                 + ", ".join(amplitudes) + f" waves higher than {WAVE:g} of the mean at: " + (", ".join(waved) or "none"),
+                 "agrees" if trend else "differs",
+                 "" if trend else "at the legible loads (M₀ = 0.02 N·m, F₀ = 0.001 N, a = 0.005 m) no excitation is "
+                 "near a linear frequency (above): the slow flow keeps the amplitudes all but constant, with waves "
+                 "only where a varied value brings a combination resonance close, not as a trend")  # fmt: skip
+    means = {v: float(amps["a₁"].mean()) for v, (_, amps) in runs["m1"].items()}
+    grows = list(means.values()) == sorted(means.values())
+    page.row("the amplitude of h₁ falls as m₁ grows (Fig. 2a)", "Fig. 2a",
+             "mean a₁ over the run: " + ", ".join(f"{a:.4f} rad (m₁ = {v:g} kg)" for v, a in means.items()),
+             "differs" if grows else "agrees",
+             "with the legible initial state, a heavier first rod carries more of it in its own mode" if grows else "")  # fmt: skip
+    png = pages / "seed-001-modulation.png"
+    _modulation_png(png, runs)
+    shown = {n: _waves(runs, (n,)) for n in FIGURE_COLUMNS}
+    page.figure(png, "The slow flow's amplitudes a₁, a₂, a₃ (rad; aⱼ is φⱼ's mode) against t (s) at the legible set, "
+                "as in Figs 2-4, for " + "; ".join(f"{n} = {', '.join(f'{v:g}' for v in FIGS_2_7[n])} {u}"
+                                                   for n, u in FIGURE_COLUMNS.items())
+                + " (the others as legible); largest relative height (max − min)/mean: "
+                + "; ".join(f"{h:.1e} ({w})" for h, w in shown.values()) + ".")  # fmt: skip
+
+
+FIGURE_COLUMNS = {"m1": "kg", "l1": "m", "l2": "m"}
+"""The varied parameters drawn (one column each) and their units."""
+
+
+def _modulation_png(png: Path, runs: dict) -> None:  # type: ignore[type-arg]
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(3, len(FIGURE_COLUMNS), figsize=(13, 7), sharex=True, squeeze=False)
+    for col, (name, unit) in enumerate(FIGURE_COLUMNS.items()):
+        for k, (v, (t, amps)) in enumerate(runs[name].items()):
+            for row, a in enumerate(("a₁", "a₂", "a₃")):
+                axes[row, col].plot(t, amps[a], color=f"C{k}", lw=1.2, label=f"{name} = {v:g} {unit}")
+        for row, a in enumerate(("a₁", "a₂", "a₃")):
+            axes[row, col].set_ylabel(f"{a} (rad), φ{a[-1]}'s mode")
+            axes[row, col].grid(alpha=0.3)
+        axes[0, col].legend(fontsize=7)
+        axes[-1, col].set_xlabel("t (s)")
+    fig.suptitle("triple-pendulum at the legible set: slow-flow amplitudes as m₁, l₁, l₂ vary (Figs 2-4)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
 
 
 if __name__ == "__main__":

@@ -126,10 +126,13 @@ class Asymptotic:
         rate = np.linalg.solve(G, T.T @ M0 @ qd)
         return eta, rate
 
-    def states(self, t: np.ndarray, A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(y in the model's state layout, q, q') of the reconstruction at ``t`` for amplitudes ``A``."""
+    def states(
+        self, t: np.ndarray, A: np.ndarray, modal: tuple[np.ndarray, np.ndarray] | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(y in the model's state layout, q, q') of the reconstruction at ``t`` for amplitudes ``A``
+        (``modal``: its η and η' at ``t`` where already evaluated)."""
         rec = self.reconstruction
-        eta, rate = rec.modal(t, A)
+        eta, rate = rec.modal(t, A) if modal is None else modal
         q = self.q0 + eta @ self.modes.T
         qd = rate @ self.modes.T
         model = self.model
@@ -143,6 +146,19 @@ class Asymptotic:
             return np.hstack([q, u]), q, qd
         return np.hstack([q, qd]), q, qd
 
+    def modulation(self, t: Sequence[float] | np.ndarray, y0: Sequence[float] | np.ndarray | None = None) -> np.ndarray:
+        """The slow flow alone: complex amplitudes A_j(t) (len(t), r) matched to the state ``y0``
+        at ``t[0]`` (default: the model's default initial state); a_j = 2|A_j| in the unit of mode
+        j's dominant coordinate, β_j = arg A_j. Much cheaper than :meth:`approximate`, which also
+        evaluates the series of the motion."""
+        t = np.asarray(t, dtype=float)
+        if t.ndim != 1 or len(t) < 1 or not np.all(np.isfinite(t)):
+            raise InputError("t must be a finite 1-D grid of times")
+        start = self.model.default_initial_state() if y0 is None else np.asarray(y0, dtype=float)
+        eta0, rate0 = self.modal_state(start, float(t[0]))
+        rec = self.reconstruction
+        return rec.integrate(t, rec.match(float(t[0]), eta0, rate0))
+
     def approximate(
         self, t: Sequence[float] | np.ndarray, y0: Sequence[float] | np.ndarray | None = None
     ) -> Trajectory:
@@ -153,15 +169,10 @@ class Asymptotic:
         ``modal`` η_j(t).
         """
         t = np.asarray(t, dtype=float)
-        if t.ndim != 1 or len(t) < 1 or not np.all(np.isfinite(t)):
-            raise InputError("t must be a finite 1-D grid of times")
-        start = self.model.default_initial_state() if y0 is None else np.asarray(y0, dtype=float)
-        eta0, rate0 = self.modal_state(start, float(t[0]))
-        rec = self.reconstruction
-        A0 = rec.match(float(t[0]), eta0, rate0)
-        A = rec.integrate(t, A0)
-        eta, _ = rec.modal(t, A)
-        y, q, qd = self.states(t, A)
+        A = self.modulation(t, y0)
+        modal = self.reconstruction.modal(t, A)
+        eta = modal[0]
+        y, q, qd = self.states(t, A, modal)
         ok = np.all(np.isfinite(y), axis=1)
         status, message = 0, f"multiple scales, order {self.order}"
         if not ok.all():
