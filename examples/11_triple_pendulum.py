@@ -60,7 +60,8 @@ def main() -> None:
     num = pendviz.simulate(small, t_end=t[-1], t_eval=t, rtol=1e-11, atol=1e-13)
     approx = res.approximate(t)
     err = {c: v["max"] for c, v in accuracy(approx, num).items()}
-    plots.compare(out / "triple_pendulum_compare.png", num, approx, "triple-pendulum: multiple scales vs numerical")
+    plots.compare(out / "triple_pendulum_compare.png", num, approx, window=10.0,
+                  title="triple-pendulum at the legible set (a = 0.005 m): multiple scales vs numerical")  # fmt: skip
     plots.modulation(out / "triple_pendulum_modulation.png", approx, "triple-pendulum: modal amplitudes and phases")
     # a resonance curve: the torque at Ω₁ near the first mode, damped joints
     forced = pendviz.load_model("triple-pendulum", a=0.0, F0=0.0, M0=0.5, c1=0.05, c2=0.05, c3=0.05)

@@ -49,6 +49,7 @@ def main() -> None:
                 num,
                 approx,
                 f"series-springs ({label}): multiple scales vs numerical",
+                window=10.0,
             )
             print(res.text())
     forced = pendviz.load_model("series-springs", Ft=0.0, M0=0.0, a=0.0, b=0.0, Fr=0.5, Wr=11.0)

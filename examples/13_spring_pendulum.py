@@ -54,7 +54,8 @@ def main() -> None:
     t = np.linspace(0, 60.0 if args.smoke else 600.0, 1500)
     num = pendviz.simulate(model, t_end=t[-1], t_eval=t, rtol=1e-11, atol=1e-13)
     approx = res.approximate(t)
-    plots.compare(out / "spring_pendulum_compare.png", num, approx, "spring-pendulum: multiple scales vs numerical")
+    plots.compare(out / "spring_pendulum_compare.png", num, approx, window=60.0,
+                  title="spring-pendulum at its defaults (the printed set): multiple scales vs numerical")  # fmt: skip
     plots.modulation(out / "spring_pendulum_modulation.png", approx, "spring-pendulum: modal amplitudes and phases")
     print("overlay max error:", {c: f"{v['max']:.2e}" for c, v in accuracy(approx, num).items()})
     forced = pendviz.load_model("spring-pendulum", f2=0.0, f3=0.0)
@@ -170,23 +171,16 @@ def paper_page(pages: Path, smoke: bool) -> None:
                  "truncates; pendviz's validity figure ρ stays under its limit here and does not flag it")  # fmt: skip
         if label == "printed":
             png = pages / "seed-003-fig2.png"
-            window = min(t_end, 100.0)
-            k = int(np.searchsorted(num.t, window)) + 1
-            plots.compare(png, _head(num, k), _head(approx, k),
-                          "spring-pendulum, printed set (Fig. 2): multiple scales vs numerical, τ = 0..100")  # fmt: skip
+            plots.compare(png, num, approx, window=min(t_end, 100.0) - 1e-9,
+                          title="spring-pendulum, printed set (Fig. 2): multiple scales vs numerical")  # fmt: skip
             page.figure(png, "Fig. 2 at the printed parameters and initial state: numerical (solid), multiple "
-                        "scales order 3 (dashed) and their difference, τ = 0..100 (dimensionless time); ξ "
-                        "dimensionless, φ and γ in rad.")  # fmt: skip
+                        "scales order 3 (dashed) and their difference over τ = 0..100 (dimensionless time), and "
+                        f"beside them the envelope (range per bin) of both over the whole run, τ = 0..{t_end:g}; "
+                        "ξ dimensionless, φ and γ in rad.")  # fmt: skip
     page.row("the asymptotic solution is carried to the third order", "conclusions",
              f"pendviz's multiple scales, order {asymptotic(printed).order} by default (2 to 5 available)",
              "agrees")  # fmt: skip
     print("wrote", page.write(pages))
-
-
-def _head(run: pendviz.Trajectory, k: int) -> pendviz.Trajectory:
-    import dataclasses
-
-    return dataclasses.replace(run, t=run.t[:k], y=run.y[:k], q=run.q[:k], qd=run.qd[:k])
 
 
 if __name__ == "__main__":

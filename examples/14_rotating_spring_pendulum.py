@@ -59,7 +59,8 @@ def main() -> None:
         out / "rotating_spring_pendulum_compare.png",
         num,
         approx,
-        "rotating-spring-pendulum: multiple scales vs numerical",
+        "rotating-spring-pendulum at its defaults: multiple scales vs numerical",
+        window=10.0,
     )
     print("overlay max error:", {c: f"{v['max']:.2e}" for c, v in accuracy(approx, num).items()})
     record(model, t_end=t_end, out=out / "rotating-spring-pendulum-asymptotic", mcap=False, asymptotic=res)
