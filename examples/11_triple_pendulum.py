@@ -64,7 +64,7 @@ def main() -> None:
                   title="triple-pendulum at the legible set (a = 0.005 m): multiple scales vs numerical")  # fmt: skip
     plots.modulation(out / "triple_pendulum_modulation.png", approx, "triple-pendulum: modal amplitudes and phases")
     # a resonance curve: the torque at Ω₁ near the first mode, damped joints
-    forced = pendviz.load_model("triple-pendulum", a=0.0, F0=0.0, M0=0.5, c1=0.05, c2=0.05, c3=0.05)
+    forced = pendviz.load_model("triple-pendulum", a=0.0, F0=0.0, M0=TORQUE, c1=0.05, c2=0.05, c3=0.05)
     w1 = forced.natural_frequencies()[0]
     fres = asymptotic(forced, resonances=["Omega1 ≈ ω[phi1]"])
     curve = frequency_response(fres, "Omega1", (w1 - 0.1, w1 + 0.1), points=100 if args.smoke else 400)
@@ -73,7 +73,7 @@ def main() -> None:
         curve,
         fres.mode_names,
         None,
-        "triple-pendulum: torque resonance of the first mode (a = F0 = 0, M0 = 0.5 N·m, c = 0.05)",
+        f"triple-pendulum: torque resonance of the first mode (a = F0 = 0, M0 = {TORQUE:g} N·m, c = 0.05)",
         x_label="Omega1, torque frequency (rad/s)",
     )
     for p in curve.points:
@@ -84,19 +84,25 @@ def main() -> None:
     print("wrote", ", ".join(str(p) for p in sorted(out.glob("triple*"))))
 
 
+TORQUE = 0.05
+"""M₀ (N·m) of the torque-resonance curves: the upper fold (the peak) inside Ω₁ = ω₁ ± 0.1 rad/s and
+within the expansion's validity (at 0.5 N·m the peak leaves the range at ρ = 0.14)."""
 CHAOS_ABOVE = 0.03
 """λ₁ (1/s) above which a run counts as chaotic here: well beyond the estimate's convergence."""
 VARIED = {"m1": (4.0, 10.0, 15.0), "l1": (0.6, 1.0, 1.5)}
 """Two of the paper's varied parameters (Figs 2-7, 11-13: masses and lengths)."""
 
 
-def _peak(over: dict, points: int) -> float:  # type: ignore[type-arg]
-    """Ω₁ of the largest first-mode amplitude of the torque resonance (the example's forced set)."""
-    forced = pendviz.load_model("triple-pendulum", a=0.0, F0=0.0, M0=0.5, c1=0.05, c2=0.05, c3=0.05, **over)
+def _peak(over: dict, points: int, curves: dict | None = None) -> float:  # type: ignore[type-arg]
+    """Ω₁ of the largest first-mode amplitude of the torque resonance (the example's forced set);
+    the curve goes into ``curves`` under its label."""
+    forced = pendviz.load_model("triple-pendulum", a=0.0, F0=0.0, M0=TORQUE, c1=0.05, c2=0.05, c3=0.05, **over)
     w1 = float(forced.natural_frequencies()[0])
     res = asymptotic(forced, resonances=["Omega1 ≈ ω[phi1]"])
     curve = frequency_response(res, "Omega1", (w1 - 0.1, w1 + 0.1), points=points)
     name = curve.amplitude_names[res.mode_names.index("phi1")]
+    if curves is not None:
+        curves[", ".join(f"{k} = {v:g}" for k, v in over.items())] = (curve, name)
     best = max(((float(b.amplitudes[name][i]), float(b.values[i])) for b in curve.branches
                 for i in range(len(b.values))), default=(0.0, float("nan")))  # fmt: skip
     return best[1]
@@ -150,13 +156,20 @@ def paper_page(pages: Path, smoke: bool) -> None:
                      "convergence")  # fmt: skip
     modulation_rows(page, pages)
     points = 40 if smoke else 120
+    curves: dict = {}  # type: ignore[type-arg]
     for name, values in VARIED.items():
-        peaks = [_peak({name: v}, points) for v in values]
+        peaks = [_peak({name: v}, points, curves) for v in values]
         moves = len({round(p, 3) for p in peaks}) == len(values)
         page.row(f"the resonance curves move with {name} (Figs 11-13)", "Figs 11-13",
                  "first-mode torque resonance peaks at Ω₁ = " + ", ".join(f"{p:.3f}" for p in peaks)
                  + f" rad/s for {name} = " + ", ".join(f"{v:g}" for v in values),
                  "agrees" if moves else "differs", "" if moves else "the peak does not move")  # fmt: skip
+    png = pages / "seed-001-resonance.png"
+    _resonance_png(png, curves)
+    page.figure(png, "As Figs 11-13: the first mode's amplitude a₁ (rad) against the torque frequency Ω₁ (rad/s), "
+                "torque alone (a = F₀ = 0, M₀ = 0.05 N·m, joint damping c = 0.05 N·m·s), for m₁ = 4, 10, 15 kg "
+                "and l₁ = 0.6, 1, 1.5 m, the others legible; each curve over its own first frequency ± 0.1 rad/s; "
+                "stable solid, unstable dashed, faded where ρ ≥ 0.1 (beyond the expansion's validity).")  # fmt: skip
     print("wrote", page.write(pages))
 
 
@@ -233,6 +246,35 @@ def modulation_rows(page: Page, pages: Path) -> None:
                                                    for n, u in FIGURE_COLUMNS.items())
                 + " (the others as legible); largest relative height (max − min)/mean: "
                 + "; ".join(f"{h:.1e} ({w})" for h, w in shown.values()) + ".")  # fmt: skip
+
+
+def _resonance_png(png: Path, curves: dict) -> None:  # type: ignore[type-arg]
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from pendviz.asymptotics import VALIDITY_LIMIT
+
+    fig, axes = plt.subplots(1, len(VARIED), figsize=(11, 3.8), squeeze=False)
+    for col, varied in enumerate(VARIED):
+        ax = axes[0, col]
+        for k, (label, (curve, name)) in enumerate(c for c in curves.items() if c[0].startswith(varied + " ")):
+            for b in curve.branches:
+                for stable, style in ((True, "-"), (False, "--")):
+                    for trusted in (True, False):
+                        show = (b.stable == stable) & ((b.validity < VALIDITY_LIMIT) == trusted)
+                        ax.plot(b.values, np.where(show, b.amplitudes[name], np.nan), style, color=f"C{k}", lw=1.3,
+                                alpha=1.0 if trusted else 0.3,
+                                label=label if stable and trusted and b is curve.branches[0] else None)  # fmt: skip
+        ax.set_xlabel("Ω₁, torque frequency (rad/s)")
+        ax.set_ylabel("a₁ (rad), φ₁'s mode")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle("triple-pendulum: the first mode's torque resonance as m₁ and l₁ vary (as Figs 11-13)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
 
 
 FIGURE_COLUMNS = {"m1": "kg", "l1": "m", "l2": "m"}
