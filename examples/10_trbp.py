@@ -176,6 +176,13 @@ TABLES_3_4 = {
     0.4690: ("Table 4 (Figs 18-20)", {"psi1": 0.00648686, "psi2": 0.0328121, "psi3": 0.454438}, (-0.02138, 1.026)),
 }
 """ω → the table, its critical fixed points a_j at σ₃ = −0.07 and its a₃ peak (σ₃, a₃), as printed."""
+DETUNING_PEAKS = (
+    ("Fig. 10b", 0.4062, "sigma2", "psi2", ((0.1287, 0.0253),)),
+    ("Fig. 11a", 0.4062, "sigma1", "psi1", ((0.1004, 0.3401),)),
+    ("Fig. 22b", 0.4690, "sigma2", "psi2", ((0.2329, -0.06461), (0.3093, 0.01063))),
+    ("Fig. 23a", 0.4690, "sigma1", "psi1", ((-0.06815, 0.3073),)),
+)
+"""Tables 1 and 5: the peaks (σ, a) printed for the curves against σ₂ and σ₁ (Figs 10-11, 22-23)."""
 
 
 def _at(curve, res, sigma: float = -0.07) -> dict[str, float]:
@@ -192,7 +199,10 @@ def _curve(smoke: bool, **overrides: float):
 
 
 def tables_2_to_5(page: Page, pages: Path, smoke: bool) -> None:
-    """Tables 2-5 and Figs 12-23 at the printed set: a_j(σ₃) as the damping groups and ω vary."""
+    """Tables 2-5 and Figs 10-23 at the printed set: a_j(σ₃) as the damping groups and ω vary, and
+    the peaks of the curves against σ₁ and σ₂."""
+    from pendviz.asymptotics import VALIDITY_LIMIT
+
     spreads = []
     curves = {}
     for name, values in DAMPING.items():
@@ -240,6 +250,26 @@ def tables_2_to_5(page: Page, pages: Path, smoke: bool) -> None:
              "Table 1 prints a₁ = −0.00547301 (Figs 9a, 10a) and Table 5 a peak at a = −0.06461 (Fig. 22b): "
              "amplitudes are not negative",
              "differs", "printing or text-extraction errors in the tables; pendviz's amplitudes are ≥ 0 by construction")  # fmt: skip
+    for figure, w, vary, coordinate, peaks in DETUNING_PEAKS:
+        res = asymptotic(pendviz.load_model("trbp", w=w), ordering="paper", resonances=RESONANT)
+        curve = frequency_response(res, vary, (-0.4, 0.4), points=60 if smoke else 200)
+        name = dict(zip(res.mode_names, curve.amplitude_names))[coordinate]
+        b = curve.branches[0]
+        i = int(np.argmax(b.amplitudes[name]))
+        interior = 0 < i < len(b.values) - 1
+        sym = {"sigma1": "σ₁", "sigma2": "σ₂"}[vary]
+        a = f"a{'₁₂₃'[int(coordinate[-1]) - 1]}"
+        near = interior and any(abs(b.values[i] - s) < 0.005 and abs(b.amplitudes[name][i] - p) < 0.05 * abs(p)
+                                for s, p in peaks)  # fmt: skip
+        page.row(f"at ω = {w:g}, {a}({sym}) peaks at " + ", ".join(f"({s:g}, {p:g})" for s, p in peaks),
+                 f"Table {1 if w == 0.4062 else 5} ({figure})",
+                 f"largest {a} on {sym} ∈ [−0.4, 0.4]: {b.amplitudes[name][i]:.4g} at {sym} = {b.values[i]:.4f}"
+                 + ("" if interior else " (the range's end: no interior peak)")
+                 + (f"; {len(curve.folds)} fold(s), at " + ", ".join(f"{p.value:.4f}" for p in curve.folds)
+                    if curve.folds else "; no fold")
+                 + f"; {int(np.sum(b.validity >= VALIDITY_LIMIT))} of {len(b.values)} points beyond validity",
+                 "agrees" if near else "differs",
+                 "" if near else "no such peak at the printed parameters")  # fmt: skip
     png = pages / "seed-000-curves.png"
     _curves_png(png, curves)
     page.figure(png, "a₁, a₂, a₃ (rad) against σ₃ at the printed set (f₁ = 0.02, f₂ = 0.05, f₃ = 1, σ₁ = −0.1, "
