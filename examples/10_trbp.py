@@ -19,6 +19,7 @@ import numpy as np
 
 import pendviz
 from _paper_page import Page  # examples/_paper_page.py (this script's folder is on sys.path)
+from _trbp_tables import RESONANT, critical_point_rows
 from pendviz import plots
 from pendviz.asymptotics import accuracy, asymptotic
 from pendviz.record import record
@@ -167,8 +168,6 @@ def paper_page(pages: Path, smoke: bool) -> None:
     print("wrote", page.write(pages))
 
 
-RESONANT = ["P1 ≈ ω[psi1]", "P2 ≈ ω[psi2]", "P3 ≈ ω[psi3]"]
-"""The paper's case: the three moments each at primary resonance with its own link."""
 DAMPING = {"C1": (0.005, 0.01, 0.1), "C2": (0.002, 0.004, 0.006), "C3": (0.004, 0.006, 0.008)}
 """Tables 2-4 (Figs 12-20): the damping groups varied, one at a time, as printed."""
 TABLES_3_4 = {
@@ -194,7 +193,7 @@ def _at(curve, res, sigma: float = -0.07) -> dict[str, float]:
 
 
 def _curve(smoke: bool, **overrides: float):
-    res = asymptotic(pendviz.load_model("trbp", **overrides), ordering="paper", resonances=RESONANT)
+    res = asymptotic(pendviz.load_model("trbp", **overrides), ordering="paper", resonances=list(RESONANT))
     return res, frequency_response(res, "sigma3", (-0.2, 0.2), points=60 if smoke else 200)
 
 
@@ -251,7 +250,7 @@ def tables_2_to_5(page: Page, pages: Path, smoke: bool) -> None:
              "amplitudes are not negative",
              "differs", "printing or text-extraction errors in the tables; pendviz's amplitudes are ≥ 0 by construction")  # fmt: skip
     for figure, w, vary, coordinate, peaks in DETUNING_PEAKS:
-        res = asymptotic(pendviz.load_model("trbp", w=w), ordering="paper", resonances=RESONANT)
+        res = asymptotic(pendviz.load_model("trbp", w=w), ordering="paper", resonances=list(RESONANT))
         curve = frequency_response(res, vary, (-0.4, 0.4), points=60 if smoke else 200)
         name = dict(zip(res.mode_names, curve.amplitude_names))[coordinate]
         b = curve.branches[0]
@@ -270,6 +269,7 @@ def tables_2_to_5(page: Page, pages: Path, smoke: bool) -> None:
                  + f"; {int(np.sum(b.validity >= VALIDITY_LIMIT))} of {len(b.values)} points beyond validity",
                  "agrees" if near else "differs",
                  "" if near else "no such peak at the printed parameters")  # fmt: skip
+    critical_point_rows(page)
     png = pages / "seed-000-curves.png"
     _curves_png(png, curves)
     page.figure(png, "a₁, a₂, a₃ (rad) against σ₃ at the printed set (f₁ = 0.02, f₂ = 0.05, f₃ = 1, σ₁ = −0.1, "
