@@ -140,9 +140,11 @@ def paper_page(pages: Path, smoke: bool) -> None:
              "" if primary and internal else "at the legible frequencies no excitation is near a linear frequency")  # fmt: skip
     page.row("the approximate solution is carried to the third approximation", "conclusion",
              f"multiple scales, order {asymptotic(legible).order}", "agrees")  # fmt: skip
+    estimates = {}
     for label, model in (("the legible set", legible), ("pendviz's chaotic set", pendviz.load_model(
             "triple-pendulum", **CHAOTIC))):  # fmt: skip
         L = lyapunov(model, t_end=200.0, t_transient=20.0)
+        estimates[label] = L
         chaotic = L.largest > CHAOS_ABOVE
         page.row(f"the motion is chaotic (Figs 23-24), {label}", "Figs 23-24",
                  f"largest Lyapunov exponent {L.largest:+.4f} 1/s over t = 20..220 s (convergence {L.convergence:.2g})",
@@ -154,6 +156,12 @@ def paper_page(pages: Path, smoke: bool) -> None:
                      "Figs 8-10", f"the same λ₁ = {L.largest:+.4f} 1/s (convergence {L.convergence:.2g})",
                      "agrees" if not chaotic else "differs", "" if not chaotic else "λ₁ is positive beyond its "
                      "convergence")  # fmt: skip
+    png = pages / "seed-001-lyapunov.png"
+    _lyapunov_png(png, estimates)
+    page.figure(png, "The running estimate of the largest Lyapunov exponent λ₁ (1/s) against the time "
+                "t (s), after a 20 s transient, at the legible set and at pendviz's chaotic set (a = 0.2 m, "
+                "Ω = 3 rad/s, M₀ = 2 N·m, damping 0.01): the legible set's estimate falls toward 0, so Figs 23-24's "
+                "chaos is not there; the chaotic set's settles near +0.09 1/s.")  # fmt: skip
     modulation_rows(page, pages)
     points = 40 if smoke else 120
     curves: dict = {}  # type: ignore[type-arg]
@@ -246,6 +254,27 @@ def modulation_rows(page: Page, pages: Path) -> None:
                                                    for n, u in FIGURE_COLUMNS.items())
                 + " (the others as legible); largest relative height (max − min)/mean: "
                 + "; ".join(f"{h:.1e} ({w})" for h, w in shown.values()) + ".")  # fmt: skip
+
+
+def _lyapunov_png(png: Path, estimates: dict) -> None:  # type: ignore[type-arg]
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 3.6))
+    for k, (label, L) in enumerate(estimates.items()):
+        t, running = L.history
+        ax.plot(t, running[:, 0], color=f"C{k}", lw=1.3, label=f"{label}: λ₁ = {L.largest:+.4f} 1/s")
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_xlabel("t (s), averaged from t = 20 s")
+    ax.set_ylabel("running λ₁ (1/s)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.suptitle("triple-pendulum: largest Lyapunov exponent, legible set against pendviz's chaotic set", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
 
 
 def _resonance_png(png: Path, curves: dict) -> None:  # type: ignore[type-arg]
