@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import pendviz
-from pendviz.solve import _compiled, _warmup
+from pendviz.solve import _aot, _compiled, _warmup
 from tests.components import require
 
 
@@ -86,6 +86,25 @@ def test_a_cold_cache_is_filled_in_the_background_and_used_by_the_next_run(tmp_p
     )
     out = subprocess.run([sys.executable, "-c", again], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["True", "True"]
+    _the_next_run_loads_the_ahead_of_time_module(env)
+
+
+def _the_next_run_loads_the_ahead_of_time_module(env: dict[str, str]) -> None:
+    """The background process also built the DOP853 run's extension module: a new process runs on
+    it without importing numba, and its samples equal numba's JIT kernels' bit for bit."""
+    require("numba.pycc and a C compiler", _aot.buildable())
+    run = (
+        "import sys, numpy as np, pendviz; m = pendviz.load_model('duffing'); "
+        "r = pendviz.simulate(m, t_end=300.0, dt=0.25, rtol=1e-10, atol=1e-12); "
+        "np.save(sys.argv[1], r.y); print('numba' in sys.modules, r.success)"
+    )
+    aot, jit = Path(env["PENDVIZ_CACHE_DIR"]) / "aot.npy", Path(env["PENDVIZ_CACHE_DIR"]) / "jit.npy"
+    out = subprocess.run([sys.executable, "-c", run, str(aot)], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "True"], out.stdout + out.stderr
+    env_jit = env | {"PENDVIZ_NO_AOT": "1"}
+    out = subprocess.run([sys.executable, "-c", run, str(jit)], env=env_jit, capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["True", "True"], out.stdout + out.stderr
+    np.testing.assert_array_equal(np.load(aot), np.load(jit))
 
 
 def test_a_model_no_new_process_can_load_compiles_in_its_own(monkeypatch: pytest.MonkeyPatch) -> None:

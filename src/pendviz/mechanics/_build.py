@@ -116,8 +116,13 @@ class Compiled:
     @property
     def vectorized(self) -> dict[str, Any]:
         if self._vectorized is None:
-            src = self.source.replace("from math import *", "from numpy import *")
-            self._vectorized = _compile(src, self.meta["id"] + " (numpy)")
+            import numpy
+
+            # `from numpy import *` without the submodules numpy loads lazily (f2py, linalg, …:
+            # 0.25 s on a first geometry call), which generated code never names
+            names = {n: numpy.__dict__[n] for n in numpy.__all__ if n in numpy.__dict__}
+            src = self.source.replace("from math import *", "# numpy's names: given by pendviz.mechanics._build")
+            self._vectorized = _compile(src, self.meta["id"] + " (numpy)", names)
         return self._vectorized
 
     @property
@@ -143,8 +148,8 @@ class Compiled:
         return [SpringInfo(**s) for s in self.meta["springs"]]
 
 
-def _compile(source: str, name: str) -> dict[str, Any]:
-    namespace: dict[str, Any] = {}
+def _compile(source: str, name: str, names: dict[str, Any] | None = None) -> dict[str, Any]:
+    namespace: dict[str, Any] = dict(names or {})
     exec(compile(source, f"<pendviz generated: {name}>", "exec"), namespace)
     return namespace
 

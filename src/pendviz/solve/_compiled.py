@@ -21,6 +21,7 @@ import numpy as np
 
 from ..files import write_text_atomic
 from ..models import Model
+from . import _aot
 from ._limits import MAX_STEPS, STEPS_PER_CALL, out_of_steps
 from ._tableaus import inline
 from ._trajectory import FAILED, INTERRUPTED, SUCCESS, Chunk
@@ -28,7 +29,7 @@ from ._trajectory import FAILED, INTERRUPTED, SUCCESS, Chunk
 _TEMPLATES = ("_kernel_template.py", "_kernel_template_rk45.py")
 """The integrators' source, appended in this order to each model's generated kernels."""
 _HERE = Path(__file__).parent
-_MODULES: dict[str, ModuleType] = {}
+_MODULES: dict[str, Any] = {}
 _PARAMETERS: weakref.WeakKeyDictionary[Model, np.ndarray] = weakref.WeakKeyDictionary()
 
 
@@ -72,11 +73,28 @@ def marker_path(kernel: Path, method: str) -> Path:
     return kernel.with_suffix(".dop853.ready" if method == "DOP853" else ".rk45.ready")
 
 
-def kernels(model: Model, algebraic: bool | None = None) -> ModuleType:
+def kernels(model: Model, algebraic: bool | None = None) -> Any:
     """The compiled kernel module of ``model`` (compiled on first use, cached on disk); see
-    :func:`kernel_file`."""
+    :func:`kernel_file`. Where the DOP853 run's ahead-of-time module is built (:mod:`._aot`), its
+    kernels come from it and numba is imported only for the others."""
     path, base, variant = kernel_file(model, algebraic)
     key = str(path)
+    if key not in _MODULES:
+        fast = None if variant or model.massless_junction else _aot.load(path)
+        if fast is not None:
+            _MODULES[key] = _aot.Kernels(fast, _aot.pure(base).parameter_terms, lambda: _jit(path, base, variant))
+        else:
+            _MODULES[key] = _jit(path, base, variant)
+    return _MODULES[key]
+
+
+def jit_kernels(model: Model, algebraic: bool | None = None) -> ModuleType:
+    """The kernel module of ``model`` compiled by numba (on first use; cached on disk)."""
+    return _jit(*kernel_file(model, algebraic))
+
+
+def _jit(path: Path, base: Path, variant: str) -> ModuleType:
+    key = f"jit:{path}"
     if key not in _MODULES:
         if not path.exists():
             template = inline("\n\n".join((_HERE / name).read_text() for name in _TEMPLATES))
@@ -190,7 +208,7 @@ def dop853_chunks(
     k.rhs(t0, y, p, f)
     max_step = float(max_step) if math.isfinite(max_step) else np.inf
     st = np.array([t0, k.first_step(t0, y, f, t_end, max_step, rtol, atol, p, order), 0.0, 0.0, 0.0, 0.0, 2.0, 0.0])
-    g = np.zeros(0) if grid is None else np.asarray(grid, dtype=float)
+    g = np.zeros(0) if grid is None else np.ascontiguousarray(grid, dtype=float)
     F, y_old = np.zeros((7, n)), np.zeros(n)
     first_t, first_y = [], []
     if grid is None or (g.size and g[0] == t0):

@@ -6,7 +6,7 @@ machine, against ≈ 7–9 ns for one libm call; libmvec's error bound is 4 ulp)
 
 from __future__ import annotations
 
-import ctypes.util
+import ctypes
 import functools
 import os
 import platform
@@ -16,6 +16,8 @@ from ..mechanics import TRIG_WIDTH as WIDTH
 from ..mechanics import vcos4, vsin4
 
 _SYMBOLS = {vsin4: "_ZGVdN4v_sin", vcos4: "_ZGVdN4v_cos"}
+_LIBMVEC = "libmvec.so.1"
+"""glibc's vector math library (its soname since glibc 2.22)."""
 
 
 @functools.lru_cache(maxsize=1)
@@ -23,19 +25,20 @@ def mode() -> str:
     """``"libmvec"`` where the SIMD library is used, else ``"scalar"``."""
     if os.environ.get("PENDVIZ_NO_LIBMVEC") or platform.system() != "Linux" or platform.machine() != "x86_64":
         return "scalar"
-    import llvmlite.binding as llvm
-
-    features = llvm.get_host_cpu_features()
-    if not features.get("avx2", False):
+    # the CPU's flags and libmvec's symbols looked up without llvmlite (80 ms of every start-up
+    # that names a kernel file); numba's LLVM is given the library only in :func:`register`
+    try:
+        with open("/proc/cpuinfo") as f:
+            flags = next((line.split() for line in f if line.startswith("flags")), [])
+    except OSError:
         return "scalar"
-    library = ctypes.util.find_library("mvec")
-    if library is None:
+    if "avx2" not in flags:
         return "scalar"
     try:
-        llvm.load_library_permanently(library)
-    except RuntimeError:
+        library = ctypes.CDLL(_LIBMVEC)
+    except OSError:
         return "scalar"
-    if not all(llvm.address_of_symbol(name) for name in _SYMBOLS.values()):
+    if not all(hasattr(library, name) for name in _SYMBOLS.values()):
         return "scalar"
     return "libmvec"
 
@@ -46,6 +49,10 @@ def register() -> str:
     from numba.extending import overload
 
     used = mode()
+    if used == "libmvec":
+        import llvmlite.binding as llvm
+
+        llvm.load_library_permanently(_LIBMVEC)
     for python_function, symbol in _SYMBOLS.items():
         if used == "libmvec":
             overload(python_function, inline="always")(_simd_overload(symbol))

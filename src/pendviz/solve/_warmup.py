@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from ..models import Model, models, source_of
-from ._compiled import dop853_chunks, kernel_file, marker_path, ready_marker
+from . import _aot
+from ._compiled import dop853_chunks, jit_kernels, kernel_file, marker_path, ready_marker
 from ._limits import BLOWUP
 from ._python import adaptive
 from ._trajectory import INTERRUPTED, Chunk
@@ -75,39 +76,60 @@ def _spec(model: Model) -> str | None:
 def start(model: Model, method: str) -> Handover | None:
     """A :class:`Handover` for a cold run of ``model`` with ``method`` (its background compilation
     started here unless another process already runs one), or None: the integrator is compiled
-    already, or this model cannot take the scipy path first."""
+    already (then the DOP853 run's ahead-of-time module is built in the background if missing), or
+    this model cannot take the scipy path first."""
     if model.massless_junction or method not in ("DOP853", "RK45") or os.environ.get("PENDVIZ_NO_HANDOVER"):
         return None
     marker = ready_marker(model, method)
     spec = _spec(model)
-    if marker.exists() or spec is None:
+    if spec is None:
+        return None
+    if marker.exists():  # compiled: the ahead-of-time module is built in the background if missing
+        kernel = kernel_file(model)[0]
+        if method == "DOP853" and not _aot.path(kernel).exists() and _aot.buildable() and _take(_lock(marker)):
+            _spawn(model, spec, method, _lock(marker))
         return None
     lock = _lock(marker)
+    taken = _take(lock)
+    if taken is None:  # no writable cache
+        return None
+    if not taken:
+        return Handover(marker, lock, None)
+    process = _spawn(model, spec, method, lock)
+    return None if process is None else Handover(marker, lock, process)
+
+
+def _take(lock: Path) -> bool | None:
+    """Create ``lock`` (True), or find it held by a live compilation (False; a stale one is taken
+    over), or None where the cache is not writable."""
     try:
-        fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        os.close(os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
+        return True
     except FileExistsError:
         try:
             fresh = time.time() - lock.stat().st_mtime < STALE
         except OSError:
             fresh = False
         if fresh:
-            return Handover(marker, lock, None)
+            return False
         lock.unlink(missing_ok=True)
-        return start(model, method)
-    except OSError:  # no writable cache
+        return _take(lock)
+    except OSError:
         return None
-    os.close(fd)
+
+
+def _spawn(model: Model, spec: str, method: str, lock: Path) -> subprocess.Popen[bytes] | None:
+    """The background process of :func:`_main` (it releases ``lock``), or None if it cannot start."""
     truncate = model.metadata.get("truncate") or 0
     command = [sys.executable, "-m", "pendviz.solve._warmup", spec, method, str(truncate), str(kernel_file(model)[0])]
     try:
-        process = subprocess.Popen(
+        return subprocess.Popen(
             command, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
             start_new_session=True,  # a Ctrl-C of the run does not stop the cache being filled
         )  # fmt: skip
     except OSError:
         lock.unlink(missing_ok=True)
         return None
-    return Handover(marker, lock, process)
 
 
 def warm_start(
@@ -157,6 +179,8 @@ def _main(spec: str, method: str, truncate: str, expected: str) -> int:
         y0 = model.default_initial_state()
         for _ in dop853_chunks(model, y0, 0.0, 1e-6, None, 1e-9, 1e-12, np.inf, BLOWUP, 16, method):
             pass
+        if method == "DOP853" and _aot.load(Path(expected)) is None:
+            _aot.build(Path(expected), jit_kernels(model))
         return 0
     finally:
         lock.unlink(missing_ok=True)

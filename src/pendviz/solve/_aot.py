@@ -1,0 +1,164 @@
+"""Ahead-of-time machine code for a model's default run: its right-hand side, DOP853's first step
+and DOP853's loop, built from the same numba kernels by numba's ``pycc`` into a CPython extension
+module beside the kernel file in the derivation cache.
+
+Why: a warm ``pendviz record trbp`` spent ≈ 0.6–0.8 s of its ≈ 2 s importing numba and letting it
+load its registries before it could read the cached machine code; the extension module imports in
+milliseconds and needs no numba (its code is numba's, so runs agree bit for bit). Built by the
+background process of :mod:`._warmup` after the JIT compilation, for this host's CPU (the file's
+name carries a digest of the CPU's flags, so a cache moved to another machine is not used). Where
+``numba.pycc`` or a C compiler is missing, or ``PENDVIZ_NO_AOT=1``, nothing is built and runs use
+numba's JIT cache as before.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import importlib.machinery
+import importlib.util
+import os
+import platform
+import shutil
+import sys
+import tempfile
+import warnings
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+
+EXPORTS = ("rhs", "first_step", "dop853_run")
+"""The kernels a DOP853 run calls (:func:`pendviz.solve._compiled.dop853_chunks`)."""
+_SHIFT = 1 << 32
+"""``dop853_run`` returns (code, written); the exported form packs them as code·2³² + written."""
+
+
+@functools.lru_cache(maxsize=1)
+def _host() -> str:
+    """A digest of this machine's architecture and CPU flags (the code is built for this CPU)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            flags = next((line for line in f if line.startswith(("flags", "Features"))), "")
+    except OSError:
+        flags = platform.processor()
+    return hashlib.sha256(f"{platform.machine()} {flags}".encode()).hexdigest()[:8]
+
+
+def module_name(kernel: Path) -> str:
+    return f"{kernel.stem}_aot"
+
+
+def path(kernel: Path) -> Path:
+    """The extension module of the kernel file ``kernel`` on this host."""
+    suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
+    return kernel.with_name(f"{module_name(kernel)}_{_host()}{suffix}")
+
+
+def enabled() -> bool:
+    return not os.environ.get("PENDVIZ_NO_AOT")
+
+
+def buildable() -> bool:
+    """Whether this machine can build the module: numba's ``pycc`` and a C compiler (looked up,
+    not imported)."""
+    if not enabled() or importlib.util.find_spec("numba") is None:
+        return False
+    if importlib.util.find_spec("numba.pycc") is None:
+        return False
+    return any(shutil.which(c) for c in (os.environ.get("CC", "cc"), "cc", "gcc", "clang"))
+
+
+def load(kernel: Path) -> ModuleType | None:
+    """The built module of ``kernel``, or None (not built, disabled, or it does not load)."""
+    if not enabled():
+        return None
+    file = path(kernel)
+    if not file.exists():
+        return None
+    name = module_name(kernel)
+    try:
+        loader = importlib.machinery.ExtensionFileLoader(name, str(file))
+        spec = importlib.util.spec_from_loader(name, loader)
+        module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
+        loader.exec_module(module)
+    except (ImportError, OSError):
+        return None
+    return module if all(hasattr(module, e) for e in EXPORTS) else None
+
+
+def build(kernel: Path, jit: ModuleType) -> Path | None:
+    """Build the module of ``kernel`` from its loaded JIT kernel module ``jit`` (atomically, into the
+    cache); its path, or None where it cannot be built."""
+    if not buildable():
+        return None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        from numba.pycc.cc import CC
+    rhs, first_step, run = jit.rhs, jit.first_step, jit.dop853_run
+    cc = CC(module_name(kernel))
+    cc.target_cpu = "host"
+    cc.verbose = False
+    vec, mat = "f8[::1]", "f8[:, ::1]"
+
+    @cc.export("rhs", f"void(f8, {vec}, {vec}, {vec})")
+    def _rhs(t, y, p, dy):  # type: ignore[no-untyped-def]
+        rhs(t, y, p, dy)
+
+    @cc.export("first_step", f"f8(f8, {vec}, {vec}, f8, f8, f8, f8, {vec}, i8)")
+    def _first_step(t0, y0, f0, t_bound, max_step, rtol, atol, p, order):  # type: ignore[no-untyped-def]
+        return first_step(t0, y0, f0, t_bound, max_step, rtol, atol, p, order)
+
+    signature = f"i8({vec}, {vec}, {vec}, {mat}, {vec}, f8, {vec}, {vec}, {mat}, f8, f8, f8, f8, {vec}, i8)"
+
+    @cc.export("dop853_run", signature)
+    def _run(st, y, f, F, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_step, blowup, p, budget):  # type: ignore[no-untyped-def]
+        code, written = run(st, y, f, F, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_step, blowup, p, budget)
+        return code * 4294967296 + written
+
+    target = path(kernel)
+    with tempfile.TemporaryDirectory(dir=kernel.parent, prefix=".aot-") as tmp:
+        cc.output_dir = tmp
+        cc.output_file = target.name
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                cc.compile()
+        except Exception:  # a compiler or linker failure: the JIT cache serves
+            return None
+        os.chmod(Path(tmp) / target.name, 0o755)
+        os.replace(Path(tmp) / target.name, target)
+    return target
+
+
+class Kernels:
+    """A kernel module whose DOP853 run comes from the built module and everything else from the
+    JIT kernel module, loaded (numba imported) only when something else is asked for."""
+
+    def __init__(self, fast: ModuleType, parameter_terms: Any, jit: Any):
+        self._fast, self._jit_loader, self._jit = fast, jit, None
+        self.rhs = fast.rhs
+        self.first_step = fast.first_step
+        self.parameter_terms = parameter_terms
+
+    def dop853_run(self, st: np.ndarray, y: np.ndarray, *args: Any) -> tuple[int, int]:
+        packed = int(self._fast.dop853_run(st, y, *args))
+        return packed // _SHIFT, packed % _SHIFT
+
+    def __getattr__(self, name: str) -> Any:
+        if self._jit is None:
+            self._jit = self._jit_loader()
+        return getattr(self._jit, name)
+
+
+def pure(base: Path) -> ModuleType:
+    """The model's generated code alone (plain Python: its ``parameter_terms``), without numba."""
+    name = f"{base.stem}_pure"
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.spec_from_file_location(name, base)
+    module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
+    spec.loader.exec_module(module)  # type: ignore[union-attr]
+    sys.modules[name] = module
+    return module
