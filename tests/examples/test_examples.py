@@ -1,4 +1,6 @@
-"""Every example runs with --smoke and writes what it promises."""
+"""Every example runs with --smoke and writes what it promises: its recordings and PNGs, every saved
+figure with labelled axes with units and no empty panel, and for the five papers' examples the
+page of docs/papers it writes, with the committed page's claims, sources and verdicts."""
 
 from __future__ import annotations
 
@@ -12,6 +14,7 @@ import pytest
 
 import pendviz
 from tests.examples.figure_audit import AUDIT, check_figures, parse
+from tests.examples.test_paper_pages import PAGES, ROOT, parse_rows
 
 EXAMPLES = sorted((Path(__file__).parents[2] / "examples").glob("[0-9][0-9]_*.py"))
 WRITES = {
@@ -90,3 +93,11 @@ def test_example_runs_in_smoke_mode(example: Path, tmp_path: Path) -> None:
     assert set(WRITES.get(example.name, [])) <= made
     if any(name.endswith(".png") for name in WRITES.get(example.name, [])):
         check_figures(parse(out.stdout))
+    seed = next((s for s, name in PAGES.items() if name == example.name), None)
+    if seed is not None:  # the paper's page: its smoke rows are the committed page's
+        committed = ROOT / "docs" / "papers" / f"seed-{seed}.md"
+        written = tmp_path / "docs" / "papers" / f"seed-{seed}.md"
+        assert committed.exists(), f"run `python examples/{example.name}` to write {committed}"
+        assert parse_rows(written.read_text()) == parse_rows(committed.read_text()), (
+            f"docs/papers/seed-{seed}.md is stale: run `python examples/{example.name}`"
+        )
