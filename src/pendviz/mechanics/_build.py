@@ -112,6 +112,8 @@ class Compiled:
     """File of the array kernels (``rhs_into``) for compiled integrators, in the cache."""
     _vectorized: dict[str, Any] | None = None
     _parameters: tuple[ParameterInfo, ...] | None = None
+    _coordinates: tuple[CoordinateInfo, ...] | None = None
+    _excitations: tuple[ExcitationInfo, ...] | None = None
 
     @property
     def vectorized(self) -> dict[str, Any]:
@@ -133,11 +135,15 @@ class Compiled:
 
     @property
     def coordinates(self) -> list[CoordinateInfo]:
-        return [CoordinateInfo(**c) for c in self.meta["coordinates"]]
+        if self._coordinates is None:  # parsed once: every bound model reads them
+            self._coordinates = tuple(CoordinateInfo(**c) for c in self.meta["coordinates"])
+        return list(self._coordinates)
 
     @property
     def excitations(self) -> list[ExcitationInfo]:
-        return [ExcitationInfo(**e) for e in self.meta["excitations"]]
+        if self._excitations is None:
+            self._excitations = tuple(ExcitationInfo(**e) for e in self.meta["excitations"])
+        return list(self._excitations)
 
     @property
     def bodies(self) -> list[BodyInfo]:

@@ -31,6 +31,9 @@ _TEMPLATES = ("_kernel_template.py", "_kernel_template_rk45.py")
 _HERE = Path(__file__).parent
 _MODULES: dict[str, Any] = {}
 _PARAMETERS: weakref.WeakKeyDictionary[Model, np.ndarray] = weakref.WeakKeyDictionary()
+_BY_MODEL: weakref.WeakKeyDictionary[Model, Any] = weakref.WeakKeyDictionary()
+"""Each model's kernel module (looking it up by file name costs 10 µs: a continuation asks for
+it at every point)."""
 
 
 @functools.cache
@@ -77,6 +80,8 @@ def kernels(model: Model, algebraic: bool | None = None) -> Any:
     """The compiled kernel module of ``model`` (compiled on first use, cached on disk); see
     :func:`kernel_file`. Where the DOP853 run's ahead-of-time module is built (:mod:`._aot`), its
     kernels come from it and numba is imported only for the others."""
+    if algebraic is None and (known := _BY_MODEL.get(model)) is not None:
+        return known
     path, base, variant = kernel_file(model, algebraic)
     key = str(path)
     if key not in _MODULES:
@@ -85,6 +90,8 @@ def kernels(model: Model, algebraic: bool | None = None) -> Any:
             _MODULES[key] = _aot.Kernels(fast, _aot.pure(base).parameter_terms, lambda: _jit(path, base, variant))
         else:
             _MODULES[key] = _jit(path, base, variant)
+    if algebraic is None:
+        _BY_MODEL[model] = _MODULES[key]
     return _MODULES[key]
 
 
