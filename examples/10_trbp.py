@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 import pendviz
-from _paper_page import Page  # examples/_paper_page.py (this script's folder is on sys.path)
+from _paper_page import Page, save, subplots  # examples/_paper_page.py (this script's folder is on sys.path)
 from _trbp_tables import RESONANT, critical_point_rows
 from pendviz import plots
 from pendviz.asymptotics import accuracy, asymptotic
@@ -280,14 +280,9 @@ def tables_2_to_5(page: Page, pages: Path, smoke: bool) -> None:
 
 
 def _curves_png(png: Path, curves: dict) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     from pendviz.asymptotics import VALIDITY_LIMIT
 
-    fig, axes = plt.subplots(3, 1, figsize=(8, 8.4), sharex=True)
+    fig, axes = subplots(3, 1, figsize=(8, 8.4), sharex=True)
     for n, (label, (res, curve)) in enumerate(curves.items()):
         names = dict(zip(res.mode_names, curve.amplitude_names))
         for b in curve.branches:
@@ -308,12 +303,7 @@ def _curves_png(png: Path, curves: dict) -> None:
                  [PEAK_A3[1], *(v[2][1] for v in TABLES_3_4.values())], "D", color="k", ms=5)  # fmt: skip
     axes[0].legend(fontsize=6, ncol=3, loc="center right")
     axes[2].set_xlabel("σ₃, detuning P₃ = ϖ + σ₃ (dimensionless)")
-    fig.suptitle(
-        "trbp at the printed set: a(σ₃) as C₁, C₂, C₃ and ω vary (paper ordering; faded: ρ ≥ 0.1)", fontsize=10
-    )
-    fig.tight_layout()
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
+    save(fig, png, "trbp at the printed set: a(σ₃) as C₁, C₂, C₃ and ω vary (paper ordering; faded: ρ ≥ 0.1)")
 
 
 if __name__ == "__main__":

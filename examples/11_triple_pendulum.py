@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 import pendviz
-from _paper_page import Page  # examples/_paper_page.py (this script's folder is on sys.path)
+from _paper_page import Page, save, subplots  # examples/_paper_page.py (this script's folder is on sys.path)
 from pendviz import plots
 from pendviz.asymptotics import accuracy, asymptotic
 from pendviz.chaos import lyapunov
@@ -257,12 +257,7 @@ def modulation_rows(page: Page, pages: Path) -> None:
 
 
 def _lyapunov_png(png: Path, estimates: dict) -> None:  # type: ignore[type-arg]
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(8, 3.6))
+    fig, ax = subplots(figsize=(8, 3.6))
     for k, (label, L) in enumerate(estimates.items()):
         t, running = L.history
         ax.plot(t, running[:, 0], color=f"C{k}", lw=1.3, label=f"{label}: λ₁ = {L.largest:+.4f} 1/s")
@@ -271,21 +266,13 @@ def _lyapunov_png(png: Path, estimates: dict) -> None:  # type: ignore[type-arg]
     ax.set_ylabel("running λ₁ (1/s)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.suptitle("triple-pendulum: largest Lyapunov exponent, legible set against pendviz's chaotic set", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
+    save(fig, png, "triple-pendulum: largest Lyapunov exponent, legible set against pendviz's chaotic set")
 
 
 def _resonance_png(png: Path, curves: dict) -> None:  # type: ignore[type-arg]
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     from pendviz.asymptotics import VALIDITY_LIMIT
 
-    fig, axes = plt.subplots(1, len(VARIED), figsize=(11, 3.8), squeeze=False)
+    fig, axes = subplots(1, len(VARIED), figsize=(11, 3.8), squeeze=False)
     for col, varied in enumerate(VARIED):
         ax = axes[0, col]
         for k, (label, (curve, name)) in enumerate(c for c in curves.items() if c[0].startswith(varied + " ")):
@@ -300,10 +287,7 @@ def _resonance_png(png: Path, curves: dict) -> None:  # type: ignore[type-arg]
         ax.set_ylabel("a₁ (rad), φ₁'s mode")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle("triple-pendulum: the first mode's torque resonance as m₁ and l₁ vary (as Figs 11-13)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
+    save(fig, png, "triple-pendulum: the first mode's torque resonance as m₁ and l₁ vary (as Figs 11-13)")
 
 
 FIGURE_COLUMNS = {"m1": "kg", "l1": "m", "l2": "m"}
@@ -311,12 +295,7 @@ FIGURE_COLUMNS = {"m1": "kg", "l1": "m", "l2": "m"}
 
 
 def _modulation_png(png: Path, runs: dict) -> None:  # type: ignore[type-arg]
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(3, len(FIGURE_COLUMNS), figsize=(13, 7), sharex=True, squeeze=False)
+    fig, axes = subplots(3, len(FIGURE_COLUMNS), figsize=(13, 7), sharex=True, squeeze=False)
     for col, (name, unit) in enumerate(FIGURE_COLUMNS.items()):
         for k, (v, (t, amps)) in enumerate(runs[name].items()):
             for row, a in enumerate(("a₁", "a₂", "a₃")):
@@ -326,10 +305,7 @@ def _modulation_png(png: Path, runs: dict) -> None:  # type: ignore[type-arg]
             axes[row, col].grid(alpha=0.3)
         axes[0, col].legend(fontsize=7)
         axes[-1, col].set_xlabel("t (s)")
-    fig.suptitle("triple-pendulum at the legible set: slow-flow amplitudes as m₁, l₁, l₂ vary (Figs 2-4)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
+    save(fig, png, "triple-pendulum at the legible set: slow-flow amplitudes as m₁, l₁, l₂ vary (Figs 2-4)")
 
 
 if __name__ == "__main__":

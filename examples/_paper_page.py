@@ -11,6 +11,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 VERDICTS = ("agrees", "differs", "not reproducible")
 
@@ -104,3 +105,23 @@ def parse_rows(text: str) -> list[tuple[str, str, str]]:
         verdict = next(v for v in sorted(VERDICTS, key=len, reverse=True) if cells[-1].startswith(v))
         rows.append((cells[0], cells[1], verdict))
     return rows
+
+
+def subplots(*args: Any, **kwargs: Any) -> tuple[Any, Any]:
+    """A page's figure and axes (matplotlib, off-screen): ``plt.subplots``'s arguments."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt.subplots(*args, **kwargs)
+
+
+def save(fig: Any, png: Path, title: str) -> None:
+    """Title, lay out, write ``png`` (110 dpi) and close a page's figure."""
+    import matplotlib.pyplot as plt
+
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
