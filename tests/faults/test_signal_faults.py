@@ -58,7 +58,7 @@ def test_record_signalled_at_a_random_moment(tmp_path: Path, sig: signal.Signals
                 except pendviz.replay.ReplayError as e:  # killed before its first flush: says so, one line
                     assert str(tmp_path / name) in str(e)
         return
-    if not names:  # the signal came before the files were opened (the interpreter starting)
+    if not names:  # the signal came before the first sample (the interpreter starting, the files opening)
         assert p.returncode in (-sig, 128 + sig, 130) and "Traceback" not in err, err
         return
     assert p.returncode in (0, 128 + sig) or (sig == signal.SIGINT and p.returncode == 130), (p.returncode, err)
@@ -135,10 +135,11 @@ def test_an_enormous_rerun_in_the_viewer_is_shortened_not_allocated(tmp_path: Pa
         v.stop()
 
 
-def test_an_interrupt_while_the_files_open_publishes_what_was_opened(tmp_path: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
-    """Ctrl-C after the .rrd opened and before the .mcap did (a traceback and exit 1 before: the
-    missing partial file could not be renamed): the run is interrupted, the .rrd is published and
-    named, an older .mcap of the name is kept."""
+def test_an_interrupt_while_the_files_open_keeps_the_older_files(tmp_path: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """Ctrl-C after the .rrd opened and before the .mcap did (a traceback and exit 1 once: the
+    missing partial file could not be renamed): the run is interrupted with no sample computed, so
+    nothing is published (an empty .rrd, which no reader can load, once replaced an older one),
+    no partial file is left and an older .mcap of the name is kept."""
     from pendviz.record import record
     from pendviz.sinks import McapSink
 
@@ -149,6 +150,6 @@ def test_an_interrupt_while_the_files_open_publishes_what_was_opened(tmp_path: P
 
     monkeypatch.setattr(McapSink, "begin", interrupted)
     result = record(pendviz.load_model("duffing"), t_end=5.0, out=tmp_path / "r")
-    assert result.status == pendviz.solve.INTERRUPTED and result.paths == (tmp_path / "r.rrd",)
+    assert result.status == pendviz.solve.INTERRUPTED and result.paths == () and result.samples == 0
     assert (tmp_path / "r.mcap").read_bytes() == b"older"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.mcap", "r.rrd"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.mcap"]

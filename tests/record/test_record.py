@@ -182,6 +182,28 @@ def test_interrupt_leaves_valid_files(tmp_path: Path, sig: signal.Signals, code:
     assert len(m) == len(r) == reported  # a signal is held back until a piece is in every file
 
 
+def test_an_interrupt_before_the_first_sample_keeps_the_older_files(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Ctrl-C once the files are open but before a sample is in them: nothing was computed, so
+    no file is published (an empty one would replace the older recording of that name) and the
+    partial files are gone; the result says so."""
+    from pendviz.record import _pump
+
+    older = record(pendviz.load_model("duffing"), t_end=2.0, out=tmp_path / "r")
+    before = {p: p.read_bytes() for p in older.paths}
+
+    def interrupted(*args, **kwargs):  # type: ignore[no-untyped-def]
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(_pump.Pump, "run", interrupted)
+    result = record(pendviz.load_model("duffing"), t_end=20000.0, out=tmp_path / "r")
+    assert result.status == pendviz.solve.INTERRUPTED and result.samples == 0 and result.paths == ()
+    assert "before the first sample" in result.message
+    assert {p: p.read_bytes() for p in older.paths} == before
+    assert not list(tmp_path.glob("*.partial.*"))
+
+
 def test_sigkill_leaves_recoverable_files(tmp_path: Path) -> None:
     """A killed writer leaves its partial files, from which replay recovers the flushed frames
     (with a warning), and the older recording of the same name untouched."""

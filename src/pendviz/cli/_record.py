@@ -179,7 +179,7 @@ def _record_with_progress(m: Model, t_end: float | None, analysis: Asymptotic | 
 
 def _report(result: RecordResult, order: int) -> None:
     """What was written, the overlay's accuracy, and the exit code of a failed or interrupted run."""
-    files = ", ".join(str(p) for p in result.paths) or "no file (stopped before the files were opened)"
+    files = ", ".join(str(p) for p in result.paths) or "no file (stopped before the first sample; older files kept)"
     typer.echo(f"wrote {files}: {result.samples} samples, t = 0 .. {result.t_last:g} ({result.message})")
     if result.layout is not None:
         typer.echo(f"wrote {result.layout} (Foxglove: Layouts > Import from file, then open the .mcap)")
@@ -214,7 +214,8 @@ def _report(result: RecordResult, order: int) -> None:
         fail(f"{result.message}; recorded up to there", EXIT_RUN_FAILED)
     if result.status == INTERRUPTED:
         code = 143 if "SIGTERM" in result.message else 130
-        fail(f"{result.message}; the files hold everything computed so far", code)
+        kept = "the files hold everything computed so far" if result.paths else "no file written, older ones kept"
+        fail(f"{result.message}; {kept}", code)
 
 
 def replay_command(

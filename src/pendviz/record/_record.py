@@ -176,7 +176,8 @@ def record(
     divergence (status ``FAILED``), so is a run past ``max_steps`` solver steps. Bad input, and more than
     ``max_samples`` samples, raise
     :class:`InputError` before anything is written. The files are written as ``STEM.partial.*``
-    and renamed over ``STEM.*`` once closed.
+    and renamed over ``STEM.*`` once closed; a run interrupted before its first sample publishes
+    nothing (``paths`` is empty, older recordings of the name stay).
 
     ``asymptotic``: an :class:`pendviz.asymptotics.Asymptotic` of ``model`` (or True) adds its
     approximate solution from the same state as an overlay (series, modal amplitudes and phases,
@@ -219,10 +220,14 @@ def record(
             "older recordings of this name untouched"
         )
         return RecordResult(tuple(partial), pump.samples, pump.t_last, FAILED, message)
-    paths = _publish(partial, paths)
-    layout = _foxglove_layout(sinks, paths)
     if status == INTERRUPTED and received:
         message = f"{message} (signal {signal.Signals(received[0]).name})"
+    if status == INTERRUPTED and pump.samples == 0:  # nothing computed: an empty file would replace an older one
+        for q in partial:
+            q.unlink(missing_ok=True)
+        return RecordResult((), 0, pump.t_last, status, f"{message} before the first sample")
+    paths = _publish(partial, paths)
+    layout = _foxglove_layout(sinks, paths)
     accuracy = tally.report() if tally is not None and tally.count else None
     validity = _worst_validity(overlay)
     return RecordResult(paths, pump.samples, pump.t_last, status, message, accuracy, validity, layout)
