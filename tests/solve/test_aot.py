@@ -10,6 +10,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from pendviz.solve import _aot
+from tests.components import require
 
 
 def test_a_damaged_module_is_not_loaded(tmp_path: Path) -> None:
@@ -42,3 +43,24 @@ def test_anything_else_comes_from_the_jit_module_loaded_on_first_use() -> None:
     k = _aot.Kernels(fast, "terms", lambda: loaded.append(1) or SimpleNamespace(rk4_run="jit rk4", jac=None))  # type: ignore[arg-type]
     assert (k.rhs, k.first_step, k.parameter_terms) == ("aot rhs", "aot first step", "terms") and not loaded
     assert k.rk4_run == "jit rk4" and k.jac is None and loaded == [1]
+
+
+def test_a_failed_build_is_marked_and_not_tried_again(tmp_path: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """A compiler or linker failure leaves no module, only the marker that keeps later warm runs from
+    starting the same failing build in the background."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # pycc is pending deprecation: without it nothing is built
+        from numba.pycc.cc import CC
+
+    def broken(self) -> None:  # type: ignore[no-untyped-def]
+        raise RuntimeError("linker failed")
+
+    require("numba.pycc and a C compiler", _aot.buildable())
+    monkeypatch.setattr(CC, "compile", broken)
+    kernel = tmp_path / "pendviz_kernels_x_0123.py"
+    kernel.write_text("")
+    jit = SimpleNamespace(rhs=lambda *a: None, first_step=lambda *a: 0.0, dop853_run=lambda *a: (0, 0))
+    assert _aot.build(kernel, jit) is None  # type: ignore[arg-type]
+    assert _aot.failed(kernel).exists() and not _aot.path(kernel).exists()

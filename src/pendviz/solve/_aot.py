@@ -65,9 +65,14 @@ def buildable() -> bool:
     not imported)."""
     if not enabled() or importlib.util.find_spec("numba") is None:
         return False
-    if importlib.util.find_spec("numba.pycc") is None:
+    if not any(shutil.which(c) for c in (os.environ.get("CC", "cc"), "cc", "gcc", "clang")):
         return False
-    return any(shutil.which(c) for c in (os.environ.get("CC", "cc"), "cc", "gcc", "clang"))
+    return importlib.util.find_spec("numba.pycc") is not None  # imports numba itself: last
+
+
+def failed(kernel: Path) -> Path:
+    """The marker of a build of ``kernel`` that failed here (so that it is not tried again)."""
+    return path(kernel).with_suffix(".failed")
 
 
 def load(kernel: Path) -> ModuleType | None:
@@ -125,7 +130,8 @@ def build(kernel: Path, jit: ModuleType) -> Path | None:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 cc.compile()
-        except Exception:  # a compiler or linker failure: the JIT cache serves
+        except Exception:  # a compiler or linker failure: the JIT cache serves, and no run tries again
+            failed(kernel).touch()
             return None
         os.chmod(Path(tmp) / target.name, 0o755)
         os.replace(Path(tmp) / target.name, target)

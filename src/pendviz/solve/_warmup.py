@@ -86,7 +86,8 @@ def start(model: Model, method: str) -> Handover | None:
         return None
     if marker.exists():  # compiled: the ahead-of-time module is built in the background if missing
         kernel = kernel_file(model)[0]
-        if method == "DOP853" and not _aot.path(kernel).exists() and _aot.buildable() and _take(_lock(marker)):
+        missing = not _aot.path(kernel).exists() and not _aot.failed(kernel).exists()
+        if method == "DOP853" and missing and _aot.buildable() and _take(_lock(marker)):
             _spawn(model, spec, method, _lock(marker))
         return None
     lock = _lock(marker)
