@@ -173,11 +173,10 @@ def record(
     Samples are every ``dt`` (default 1/fps); springs, trails and arrows are drawn at ``fps``
     (one model time unit = 1 s). Ctrl-C and SIGTERM stop the run and leave valid files holding
     everything computed so far (status ``INTERRUPTED``); a diverging run is recorded up to the
-    divergence (status ``FAILED``), so is a run past ``max_steps`` solver steps. Bad input, and more than
-    ``max_samples`` samples, raise
-    :class:`InputError` before anything is written. The files are written as ``STEM.partial.*``
-    and renamed over ``STEM.*`` once closed; a run interrupted before its first sample publishes
-    nothing (``paths`` is empty, older recordings of the name stay).
+    divergence (status ``FAILED``), so is a run past ``max_steps`` solver steps. Bad input, and more
+    than ``max_samples`` samples, raise :class:`InputError` before anything is written. The files
+    are written as ``STEM.partial.*`` and renamed over ``STEM.*`` once closed (none if interrupted
+    before the first sample: ``paths`` is empty and older recordings of the name stay).
 
     ``asymptotic``: an :class:`pendviz.asymptotics.Asymptotic` of ``model`` (or True) adds its
     approximate solution from the same state as an overlay (series, modal amplitudes and phases,
@@ -212,7 +211,7 @@ def record(
     pump = Pump(model, spec, display_every=display_every, overlay=overlay, tally=tally)
     chunks = guarded(itertools.chain([first], stream), partial)
     start = f"start: {model.id}, t_end = {t_end:g}, method {method}"
-    status, message, failed, received = _run(pump, chunks, sinks, spec, info, start, progress, tally)
+    status, message, failed = _run(pump, chunks, sinks, spec, info, start, progress, tally)
     if failed is not None:  # damaged files keep their partial names: an older complete recording stays
         kept = " and ".join(str(q) for q in partial)
         message = (
@@ -220,17 +219,21 @@ def record(
             "older recordings of this name untouched"
         )
         return RecordResult(tuple(partial), pump.samples, pump.t_last, FAILED, message)
-    if status == INTERRUPTED and received:
-        message = f"{message} (signal {signal.Signals(received[0]).name})"
-    if status == INTERRUPTED and pump.samples == 0:  # nothing computed: an empty file would replace an older one
-        for q in partial:
-            q.unlink(missing_ok=True)
-        return RecordResult((), 0, pump.t_last, status, f"{message} before the first sample")
+    if status == INTERRUPTED and pump.samples == 0:
+        return _nothing_computed(partial, pump.t_last, message)
     paths = _publish(partial, paths)
     layout = _foxglove_layout(sinks, paths)
     accuracy = tally.report() if tally is not None and tally.count else None
     validity = _worst_validity(overlay)
     return RecordResult(paths, pump.samples, pump.t_last, status, message, accuracy, validity, layout)
+
+
+def _nothing_computed(partial: list[Path], t_last: float, message: str) -> RecordResult:
+    """An interrupt before the first sample: the partial files go (an empty one would replace an
+    older recording of the name, and no reader can load it) and nothing is published."""
+    for q in partial:
+        q.unlink(missing_ok=True)
+    return RecordResult((), 0, t_last, INTERRUPTED, f"{message} before the first sample")
 
 
 def _foxglove_layout(sinks: list[Sink], paths: tuple[Path, ...]) -> Path | None:
@@ -255,9 +258,9 @@ def _run(
     start: str,
     progress: Callable[[float], None] | None,
     tally: ErrorTally | None,
-) -> tuple[int, str, WriteFailed | None, list[int]]:
+) -> tuple[int, str, WriteFailed | None]:
     """Open the sinks, pump the run into them and close them, whatever stops it: (status,
-    message, the first write failure, the signals received)."""
+    message naming the signal that interrupted it, the first write failure)."""
     status, message = SUCCESS, ""
     with _sigterm_as_interrupt() as interrupts:
         try:
@@ -275,7 +278,9 @@ def _run(
         finally:
             with _signals_blocked():
                 failed = _close(sinks, status, message, pump.t_last, tally)
-    return status, message, failed, interrupts.received
+    if status == INTERRUPTED and interrupts.received:
+        message = f"{message} (signal {signal.Signals(interrupts.received[0]).name})"
+    return status, message, failed
 
 
 def _worst_validity(overlay: OverlaySource | None) -> float | None:
