@@ -269,7 +269,7 @@ def tables_2_to_5(page: Page, pages: Path, smoke: bool) -> None:
                  + f"; {int(np.sum(b.validity >= VALIDITY_LIMIT))} of {len(b.values)} points beyond validity",
                  "agrees" if near else "differs",
                  "" if near else "no such peak at the printed parameters")  # fmt: skip
-    critical_point_rows(page)
+    critical_point_rows(page, smoke)
     png = pages / "seed-000-curves.png"
     _curves_png(png, curves)
     page.figure(png, "a₁, a₂, a₃ (rad) against σ₃ at the printed set (f₁ = 0.02, f₂ = 0.05, f₃ = 1, σ₁ = −0.1, "

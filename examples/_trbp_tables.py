@@ -63,19 +63,19 @@ def decoupled(w: float) -> float:
 
 
 @cache
-def _mode_curve(w: float, coordinate: str):  # type: ignore[no-untyped-def]
+def _mode_curve(w: float, coordinate: str, points: int):  # type: ignore[no-untyped-def]
     """Link j's mode alone at resonance (the modes decouple: see :func:`decoupled`): every branch of
     aⱼ against its own detuning σⱼ over [−0.25, 0.25], seeded from all steady states."""
     j = coordinate[-1]
     res = asymptotic(pendviz.load_model("trbp", w=w), ordering="paper", resonances=[f"P{j} ≈ ω[{coordinate}]"])
-    curve = frequency_response(res, f"sigma{j}", (-0.25, 0.25), points=POINTS)
+    curve = frequency_response(res, f"sigma{j}", (-0.25, 0.25), points=points)
     assert not any("not seeded" in x for x in curve.warnings), curve.warnings
     return curve, dict(zip(res.mode_names, curve.amplitude_names))[coordinate]
 
 
-def states_at(w: float, coordinate: str, sigma: float) -> list[float]:
+def states_at(w: float, coordinate: str, sigma: float, points: int = POINTS) -> list[float]:
     """aⱼ of every steady state of link j's mode where its detuning σⱼ = ``sigma``, at ω = ``w``."""
-    curve, name = _mode_curve(w, coordinate)
+    curve, name = _mode_curve(w, coordinate, points)
     out: list[float] = []
     for b in curve.branches:
         s = b.values - sigma
@@ -90,7 +90,7 @@ def _held_values(figure: str, held: str) -> tuple[float, ...]:
     return SMALL[held] if figure.startswith(("Fig. 11", "Fig. 23")) and held in SMALL else DETUNINGS[held]
 
 
-def critical_point_rows(page: Page) -> None:
+def critical_point_rows(page: Page, smoke: bool = False) -> None:
     """The decoupling of the modes (eq. (50)), then one row per panel of Tables 1 and 5: the printed
     aⱼ at σₖ = −0.07 against pendviz's."""
     coupling = max(decoupled(w) for w in (0.4062, 0.4690))
@@ -107,8 +107,9 @@ def critical_point_rows(page: Page) -> None:
         else:
             settings = [(held, v) for v in _held_values(figure, held)]
         default = pendviz.load_model("trbp").parameters
-        got = [states_at(w, coordinate, CRITICAL if name == swept else (default[name] if v is None else v))
-               if name == own else states_at(w, coordinate, default[own]) for name, v in settings]  # fmt: skip
+        points = POINTS // 4 if smoke else POINTS  # the smoke run's values good to ~1e-3, the same verdicts
+        got = [states_at(w, coordinate, CRITICAL if name == swept else (default[name] if v is None else v), points)
+               if name == own else states_at(w, coordinate, default[own], points) for name, v in settings]  # fmt: skip
         near = all(any(abs(a - p) < 0.05 * abs(p) for a in found) for found, p in zip(got, printed))
         a, k = SYMBOL[coordinate], SYMBOL[swept]
         where = (
