@@ -193,7 +193,7 @@ def test_python_jacobian_equals_compiled(rng: np.random.Generator) -> None:
     m = _model("triple-pendulum")
     y = m.default_initial_state() + rng.uniform(-0.3, 0.3, 6)
     J = np.empty((6, 6))
-    kernels = m._python_kernels()
+    kernels = m.python_kernels()
     kernels["jac_into"](0.3, y, np.array(m._p + kernels["parameter_terms"](m._p)), J)
     np.testing.assert_allclose(J, _compiled.kernel_jacobian(m, 0.3, y), rtol=1e-12, atol=1e-12)
 

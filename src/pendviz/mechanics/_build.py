@@ -113,6 +113,7 @@ class Compiled:
     _vectorized: dict[str, Any] | None = None
     _parameters: tuple[ParameterInfo, ...] | None = None
     _coordinates: tuple[CoordinateInfo, ...] | None = None
+    _python_kernels: dict[str, Any] | None = None
     _excitations: tuple[ExcitationInfo, ...] | None = None
 
     @property
@@ -126,6 +127,18 @@ class Compiled:
             src = self.source.replace("from math import *", "# numpy's names: given by pendviz.mechanics._build")
             self._vectorized = _compile(src, self.meta["id"] + " (numpy)", names)
         return self._vectorized
+
+    @property
+    def python_kernels(self) -> dict[str, Any]:
+        """The kernel source (``rhs_into``, ``jac_into``, ``parameter_terms``) run as plain Python,
+        once for every model bound to these values' derivation."""
+        if self._python_kernels is None:
+            if self.kernel_path is None:
+                raise RuntimeError(f"model {self.meta['id']}: no kernel source was generated")
+            namespace: dict[str, Any] = {}
+            exec(compile(self.kernel_path.read_text(), str(self.kernel_path), "exec"), namespace)
+            self._python_kernels = namespace
+        return self._python_kernels
 
     @property
     def parameters(self) -> list[ParameterInfo]:

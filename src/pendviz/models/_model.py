@@ -241,7 +241,7 @@ class Model(JunctionMixin):
         central differences of :meth:`rhs` (massless junction). ``pendviz.solve.jacobian`` is
         the compiled evaluation of the same kernel."""
         if not self.massless_junction:
-            namespace = self._python_kernels()
+            namespace = self.python_kernels()
             J = np.empty((self.state_size, self.state_size))
             p = np.array(self._p + namespace["parameter_terms"](self._p))
             namespace["jac_into"](float(t), np.asarray(y, dtype=float), p, J)
@@ -255,12 +255,10 @@ class Model(JunctionMixin):
             J[:, j] = (self.rhs(t, y + e) - self.rhs(t, y - e)) / (2 * h)
         return J
 
-    def _python_kernels(self) -> dict[str, Any]:
-        if not hasattr(self, "_py_kernels"):
-            ns: dict[str, Any] = {}
-            exec(compile(self.kernel_path.read_text(), str(self.kernel_path), "exec"), ns)
-            self._py_kernels = ns
-        return self._py_kernels
+    def python_kernels(self) -> dict[str, Any]:
+        """The generated kernels (``rhs_into``, ``jac_into``, ``parameter_terms``; see
+        :attr:`kernel_path`) as plain Python functions, shared by every binding of the model."""
+        return self._compiled.python_kernels
 
     def velocities(self, t: float, y: Sequence[float] | np.ndarray) -> np.ndarray:
         """The coordinates' rates q' at state y."""

@@ -20,7 +20,6 @@ import importlib.util
 import os
 import platform
 import shutil
-import sys
 import tempfile
 import warnings
 from pathlib import Path
@@ -28,6 +27,8 @@ from types import ModuleType
 from typing import Any
 
 import numpy as np
+
+from ._vector_math import cpu_flags
 
 EXPORTS = ("rhs", "first_step", "dop853_run")
 """The kernels a DOP853 run calls (:func:`pendviz.solve._compiled.dop853_chunks`)."""
@@ -38,11 +39,7 @@ _SHIFT = 1 << 32
 @functools.lru_cache(maxsize=1)
 def _host() -> str:
     """A digest of this machine's architecture and CPU flags (the code is built for this CPU)."""
-    try:
-        with open("/proc/cpuinfo") as f:
-            flags = next((line for line in f if line.startswith(("flags", "Features"))), "")
-    except OSError:
-        flags = platform.processor()
+    flags = " ".join(cpu_flags()) or platform.processor()
     return hashlib.sha256(f"{platform.machine()} {flags}".encode()).hexdigest()[:8]
 
 
@@ -120,7 +117,7 @@ def build(kernel: Path, jit: ModuleType) -> Path | None:
     @cc.export("dop853_run", signature)
     def _run(st, y, f, F, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_step, blowup, p, budget):  # type: ignore[no-untyped-def]
         code, written = run(st, y, f, F, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_step, blowup, p, budget)
-        return code * 4294967296 + written
+        return code * _SHIFT + written
 
     target = path(kernel)
     with tempfile.TemporaryDirectory(dir=kernel.parent, prefix=".aot-") as tmp:
@@ -156,15 +153,3 @@ class Kernels:
         if self._jit is None:
             self._jit = self._jit_loader()
         return getattr(self._jit, name)
-
-
-def pure(base: Path) -> ModuleType:
-    """The model's generated code alone (plain Python: its ``parameter_terms``), without numba."""
-    name = f"{base.stem}_pure"
-    if name in sys.modules:
-        return sys.modules[name]
-    spec = importlib.util.spec_from_file_location(name, base)
-    module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
-    spec.loader.exec_module(module)  # type: ignore[union-attr]
-    sys.modules[name] = module
-    return module

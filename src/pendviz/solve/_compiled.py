@@ -87,7 +87,8 @@ def kernels(model: Model, algebraic: bool | None = None) -> Any:
     if key not in _MODULES:
         fast = None if variant or model.massless_junction else _aot.load(path)
         if fast is not None:
-            _MODULES[key] = _aot.Kernels(fast, _aot.pure(base).parameter_terms, lambda: _jit(path, base, variant))
+            terms = model.python_kernels()["parameter_terms"]
+            _MODULES[key] = _aot.Kernels(fast, terms, lambda: _jit(path, base, variant))
         else:
             _MODULES[key] = _jit(path, base, variant)
     if algebraic is None:

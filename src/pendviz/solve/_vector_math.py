@@ -21,18 +21,25 @@ _LIBMVEC = "libmvec.so.1"
 
 
 @functools.lru_cache(maxsize=1)
+def cpu_flags() -> tuple[str, ...]:
+    """The CPU's feature flags as Linux lists them (``flags``, or ``Features`` on ARM); empty
+    where there is no ``/proc/cpuinfo``."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            line = next((line for line in f if line.startswith(("flags", "Features"))), "")
+    except OSError:
+        return ()
+    return tuple(line.split(":", 1)[-1].split())
+
+
+@functools.lru_cache(maxsize=1)
 def mode() -> str:
     """``"libmvec"`` where the SIMD library is used, else ``"scalar"``."""
     if os.environ.get("PENDVIZ_NO_LIBMVEC") or platform.system() != "Linux" or platform.machine() != "x86_64":
         return "scalar"
     # the CPU's flags and libmvec's symbols looked up without llvmlite (80 ms of every start-up
     # that names a kernel file); numba's LLVM is given the library only in :func:`register`
-    try:
-        with open("/proc/cpuinfo") as f:
-            flags = next((line.split() for line in f if line.startswith("flags")), [])
-    except OSError:
-        return "scalar"
-    if "avx2" not in flags:
+    if "avx2" not in cpu_flags():
         return "scalar"
     try:
         library = ctypes.CDLL(_LIBMVEC)
