@@ -115,7 +115,12 @@ def _open(browser, url: str):  # type: ignore[no-untyped-def]
     page = browser.new_page(viewport={"width": 1200, "height": 900})
     page.goto(url)
     page.wait_for_selector("canvas", timeout=60000)
-    time.sleep(5)  # software WebGL draws its first frames slowly
+    # software WebGL draws its first frames slowly, more so on a loaded host: wait (up to 60 s)
+    # until the scene shows anything, then as long again as that took for the frames to settle
+    start = time.monotonic()
+    while time.monotonic() - start < 60 and _shot(page).std() == 0:
+        time.sleep(0.5)
+    time.sleep(max(5.0, time.monotonic() - start))
     return page
 
 
