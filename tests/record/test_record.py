@@ -205,8 +205,9 @@ def test_an_interrupt_before_the_first_sample_keeps_the_older_files(
 
 
 def test_sigkill_leaves_recoverable_files(tmp_path: Path) -> None:
-    """A killed writer leaves its partial files, from which replay recovers the flushed frames
-    (with a warning), and the older recording of the same name untouched."""
+    """A killed `record` leaves its partial files and the older recording of the same name
+    untouched: replay recovers the MCAP's flushed frames (with a warning); the .rrd's writer, a
+    process of its own, closes its file once its input ends, so it reads whole (no warning)."""
     assert record(pendviz.load_model("duffing"), t_end=5.0, out=tmp_path / "killed").status == 0
     older = {s: (tmp_path / f"killed{s}").read_bytes() for s in (".mcap", ".rrd")}
     p = _record_cli(["triple-pendulum", "--t-end", "100000", "--out", "killed"], tmp_path)
@@ -219,13 +220,31 @@ def test_sigkill_leaves_recoverable_files(tmp_path: Path) -> None:
     p.communicate(timeout=60)
     for suffix in (".mcap", ".rrd"):
         assert (tmp_path / f"killed{suffix}").read_bytes() == older[suffix]
-        with pytest.warns(UserWarning, match="no footer"):
-            run = pendviz.replay.load(tmp_path / ("killed.partial" + suffix))
-        assert len(run) > 100 and run.extra["recovered"]
+        if suffix == ".mcap":
+            with pytest.warns(UserWarning, match="no footer"):
+                run = pendviz.replay.load(tmp_path / ("killed.partial" + suffix))
+            assert len(run) > 100 and run.extra["recovered"]
+        else:
+            run = _closed_by_its_writer(tmp_path / ("killed.partial" + suffix))
+            assert len(run) > 100 and not run.extra.get("recovered")
         ref = pendviz.simulate(pendviz.load_model("triple-pendulum"), t_end=float(run.t[-1]) + 10, dt=1 / 30)
         np.testing.assert_array_equal(run.y, ref.y[: len(run)])
     out = subprocess.run([sys.executable, "-m", "pendviz", "replay", str(mcap_path)], capture_output=True, text=True)
     assert out.returncode == 0 and "recovered" in out.stdout
+
+
+def _closed_by_its_writer(path: Path, timeout: float = 60.0) -> pendviz.Trajectory:
+    """The recording at ``path`` once it reads without a warning (its writer closed it)."""
+    deadline = time.time() + timeout
+    while True:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            try:
+                return pendviz.replay.load(path)
+            except (Warning, pendviz.replay.ReplayError):
+                if time.time() > deadline:
+                    raise
+        time.sleep(0.2)
 
 
 def test_diverging_record_is_kept_up_to_the_divergence(tmp_path: Path) -> None:

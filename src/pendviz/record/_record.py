@@ -20,7 +20,7 @@ from ..errors import InputError
 from ..files import write_text_atomic
 from ..models import Model, check_finite_state, source_of
 from ..scene import build_scene
-from ..sinks import McapSink, RerunSink, RunInfo, Sink, WriteFailed
+from ..sinks import McapSink, ProcessSink, RunInfo, Sink, WriteFailed, rerun_sink
 from ..solve import FAILED, INTERRUPTED, MAX_SAMPLES, MAX_STEPS, SUCCESS, integrate
 from ._pump import OverlaySource, Pump
 from ._room import DiskFull, guarded
@@ -207,7 +207,8 @@ def record(
     solver = {"method": method, "rtol": rtol, "atol": atol, "dt": step, "t0": 0.0, "t_end": float(t_end), "fps": fps}
     info = _run_info(model, y_start, solver, display_every, overlay_info)
     partial = [partial_path(p) for p in paths]  # renamed over paths once closed
-    sinks: list[Sink] = [RerunSink(q) if q.suffix == ".rrd" else McapSink(q) for q in partial]
+    sinks: list[Sink] = [rerun_sink(q) if q.suffix == ".rrd" else McapSink(q) for q in partial]
+    sinks.sort(key=lambda s: isinstance(s, ProcessSink))  # closed last: this process's files close meanwhile
     pump = Pump(model, spec, display_every=display_every, overlay=overlay, tally=tally)
     chunks = guarded(itertools.chain([first], stream), partial)
     start = f"start: {model.id}, t_end = {t_end:g}, method {method}"

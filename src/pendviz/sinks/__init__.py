@@ -1,15 +1,73 @@
 """Sinks: where recorded runs go. A sink never computes physics or geometry; it writes what the
-scene module gives it."""
+scene module gives it. Each name is imported on first use (PEP 562): the command line starts the
+Rerun writer's process (:func:`prestart_rerun`) before the sinks' libraries load."""
 
-from ._curves import write_periodic_rrd as write_periodic_rrd
-from ._curves import write_response_rrd as write_response_rrd
-from ._file import WriteFailed as WriteFailed
-from ._mcap import EPOCH_NS as EPOCH_NS
-from ._mcap import McapSink as McapSink
-from ._mcap import state_message_class as state_message_class
-from ._protocol import OverlayPiece as OverlayPiece
-from ._protocol import Piece as Piece
-from ._protocol import RunInfo as RunInfo
-from ._protocol import Sink as Sink
-from ._protocol import time_ns as time_ns
-from ._rerun import RerunSink as RerunSink
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __getattr__
+    from ._curves import write_periodic_rrd as write_periodic_rrd
+    from ._curves import write_response_rrd as write_response_rrd
+    from ._file import WriteFailed as WriteFailed
+    from ._mcap import EPOCH_NS as EPOCH_NS
+    from ._mcap import McapSink as McapSink
+    from ._mcap import state_message_class as state_message_class
+    from ._process import ProcessSink as ProcessSink
+    from ._process import prestart_rerun as prestart_rerun
+    from ._process import rerun_sink as rerun_sink
+    from ._protocol import OverlayPiece as OverlayPiece
+    from ._protocol import Piece as Piece
+    from ._protocol import RunInfo as RunInfo
+    from ._protocol import Sink as Sink
+    from ._protocol import time_ns as time_ns
+    from ._rerun import RerunSink as RerunSink
+
+_LAZY = {
+    "write_periodic_rrd": "_curves",
+    "write_response_rrd": "_curves",
+    "WriteFailed": "_file",
+    "EPOCH_NS": "_mcap",
+    "McapSink": "_mcap",
+    "state_message_class": "_mcap",
+    "ProcessSink": "_process",
+    "prestart_rerun": "_process",
+    "rerun_sink": "_process",
+    "OverlayPiece": "_protocol",
+    "Piece": "_protocol",
+    "RunInfo": "_protocol",
+    "Sink": "_protocol",
+    "time_ns": "_protocol",
+    "RerunSink": "_rerun",
+}
+
+
+def __getattr__(name: str):  # type: ignore[no-untyped-def]
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})
+
+
+__all__ = [
+    "EPOCH_NS",
+    "McapSink",
+    "OverlayPiece",
+    "Piece",
+    "ProcessSink",
+    "RerunSink",
+    "RunInfo",
+    "Sink",
+    "WriteFailed",
+    "prestart_rerun",
+    "rerun_sink",
+    "state_message_class",
+    "time_ns",
+    "write_periodic_rrd",
+    "write_response_rrd",
+]

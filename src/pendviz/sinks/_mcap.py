@@ -96,6 +96,7 @@ class McapSink:
         self._writer: Any = None
         self._file: CheckedFile | None = None
         self._extent: Extent | None = None
+        self._layout: str | None = None
 
     # --- setup ----------------------------------------------------------------------------
     def begin(self, spec: SceneSpec, info: RunInfo) -> None:
@@ -250,10 +251,13 @@ class McapSink:
 
     def layout(self) -> str | None:
         """The Foxglove layout of the run written (:func:`foxglove_layout`), its 3D camera on the
-        machine over the whole run; None before any sample."""
+        machine over the whole run; None before any sample. Made once, at ``close`` (while a
+        writer in another process may still be writing)."""
         if self._extent is None:
             return None
-        return foxglove_layout(self.info, framing(self._extent))
+        if self._layout is None:
+            self._layout = foxglove_layout(self.info, framing(self._extent))
+        return self._layout
 
     def _check(self) -> None:
         if self._file is not None:
@@ -351,3 +355,4 @@ class McapSink:
             file.close()
         if file is not None:
             file.check()
+            self.layout()

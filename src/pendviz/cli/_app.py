@@ -1,0 +1,67 @@
+"""The ``pendviz`` command line's typer application: every verb with its one-sentence summary."""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from typing import Any
+
+import typer
+
+from ._asymptotic import asymptotic_command
+from ._chaos import bifurcation_command, lyapunov_command, poincare_command
+from ._common import fail
+from ._models import list_models, show
+from ._periodic import periodic_command
+from ._record import record_command, replay_command
+from ._resonances import resonances_command
+from ._serve import serve_command, view_command
+from ._simulate import simulate_command
+from ._steady import frequency_response_command
+
+app = typer.Typer(
+    name="pendviz",
+    help="Equations of motion, simulations and recordings of pendulum-like machines.\n\n"
+    "Start with `pendviz models`, `pendviz show trbp`, then `pendviz record trbp` (writes recordings/trbp.rrd "
+    "and .mcap) and `rerun recordings/trbp.rrd`.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+def _ctrl_c(command: Callable[..., Any]) -> Callable[..., Any]:
+    """``command`` with Ctrl-C as one line and exit 130 (commands that run something write what
+    they computed first, and say so; click would print 'Aborted!' and exit 1)."""
+
+    @functools.wraps(command)
+    def run(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return command(*args, **kwargs)
+        except KeyboardInterrupt:
+            fail("interrupted (Ctrl-C)", 130)
+
+    return run
+
+
+COMMANDS: tuple[tuple[str, Callable[..., Any], str], ...] = (
+    ("models", list_models, "List the built-in models and those installed packages add."),
+    ("show", show, "Describe a model: parameters, coordinates, frequencies, equations and errata."),
+    ("simulate", simulate_command, "Integrate a model and write its samples to a file."),
+    ("record", record_command, "Simulate a model and record it for Rerun (.rrd) and Foxglove (.mcap)."),
+    ("replay", replay_command, "Summarize what a recording holds."),
+    ("resonances", resonances_command, "List a model's near-resonances with their detunings."),
+    ("asymptotic", asymptotic_command, "Solve a model by multiple scales: modes, ordering, slow flow."),
+    ("frequency-response", frequency_response_command, "Draw response curves of the slow flow, with stability."),
+    ("periodic", periodic_command, "Continue exact periodic orbits of the full equations, with Floquet stability."),
+    ("lyapunov", lyapunov_command, "Estimate the Lyapunov exponents of a model's motion."),
+    ("poincare", poincare_command, "Compute a Poincaré map of a model's motion after a transient."),
+    ("bifurcation", bifurcation_command, "Draw Poincaré points of a model against a varied parameter."),
+    ("serve", serve_command, "Animate a model in the browser, where you can re-run and record it."),
+    ("view", view_command, "Play a recording back in the browser."),
+)
+"""Each verb, its function (whose docstring is its full --help) and its one-sentence summary in
+``pendviz --help``."""
+
+for _name, _command, _summary in COMMANDS:
+    app.command(_name, short_help=_summary)(_ctrl_c(_command))

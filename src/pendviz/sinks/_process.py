@@ -1,0 +1,170 @@
+"""The Rerun sink in a process of its own: ``import rerun`` alone takes 0.5–1 s, so the command
+line starts this writer (:func:`prestart_rerun`) before it imports anything else, and the writer
+imports rerun while the run is being computed. Each sink call reaches it pickled through a pipe
+(a writer thread here, at most :data:`QUEUED` calls waiting: memory does not grow with the run);
+it answers once, when closed, with the first error it met.
+
+The writer is in a session of its own, so the terminal's Ctrl-C reaches this process only: the
+interrupted run is closed here as in one process. Killed, this process leaves the writer its end
+of the pipe closed, and the writer closes the file it has: the partial .rrd is whole up to there.
+"""
+
+from __future__ import annotations
+
+import atexit
+import os
+import pickle
+import queue
+import subprocess
+import sys
+import threading
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from ._file import WriteFailed
+
+if TYPE_CHECKING:  # the writer starts before numpy and the scene are imported
+    from ._protocol import Piece, RunInfo, Sink
+
+QUEUED = 8
+"""Sink calls (each at most one chunk of samples) waiting for the writer before ``write`` blocks."""
+CLOSE_TIMEOUT = 600.0
+"""Seconds the writer may take to write what is queued and close its file when told to."""
+
+_ready: WriterProcess | None = None
+
+
+class WriterProcess:
+    """``python -m pendviz.sinks._child``: a Rerun sink fed through its standard input."""
+
+    def __init__(self) -> None:
+        self._proc = subprocess.Popen(
+            [sys.executable, "-m", "pendviz.sinks._child"],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+        )
+        self._calls: queue.Queue[bytes | None] = queue.Queue(maxsize=QUEUED)
+        self._broken: str | None = None
+        self._reply: tuple[str, str | None] | None = None
+        self._feeder = threading.Thread(target=self._feed, name="pendviz-rrd-feed", daemon=True)
+        self._feeder.start()
+        self._finished = False
+        atexit.register(self.discard)
+
+    def _feed(self) -> None:
+        pipe = self._proc.stdin
+        assert pipe is not None
+        while (data := self._calls.get()) is not None:
+            if self._broken is None:
+                try:
+                    pipe.write(data)
+                    pipe.flush()
+                except OSError as e:
+                    self._broken = f"the Rerun writer process stopped ({e.strerror or e})"
+        try:
+            pipe.close()
+        except OSError:
+            pass
+
+    def send(self, *call: Any) -> None:
+        """Queue one sink call (``name, *args``) for the writer."""
+        if self._finished:
+            raise RuntimeError("the Rerun writer process was already closed")
+        self._calls.put(pickle.dumps(call, protocol=pickle.HIGHEST_PROTOCOL))
+
+    @property
+    def broken(self) -> str | None:
+        """Why the writer cannot be fed any more (it died), or None."""
+        return self._broken
+
+    def finish(self) -> str | None:
+        """Let the writer write what is queued and close; returns the first error it met (or that
+        it died) or None."""
+        if self._finished:
+            return self._reply[1] if self._reply else self._broken
+        self._finished = True
+        self._calls.put(pickle.dumps(("close",)))
+        self._calls.put(None)
+        self._feeder.join()
+        out = self._proc.stdout
+        assert out is not None
+        try:
+            self._reply = pickle.load(out)
+        except (EOFError, pickle.UnpicklingError, OSError):
+            self._reply = None
+        try:
+            self._proc.wait(CLOSE_TIMEOUT)
+        except subprocess.TimeoutExpired:
+            self._proc.kill()
+            self._proc.wait()
+            return f"the Rerun writer process did not close its file within {CLOSE_TIMEOUT:g} s"
+        out.close()
+        if self._reply is None:
+            return self._broken or f"the Rerun writer process ended with exit code {self._proc.returncode}"
+        return self._reply[1]
+
+    def discard(self) -> None:
+        """Never used: end the writer without waiting (it exits at the end of its input)."""
+        if not self._finished:
+            self._finished = True
+            self._calls.put(None)
+
+
+def prestart_rerun() -> None:
+    """Start the Rerun writer process now, so that its imports overlap this process's work; the
+    next :func:`rerun_sink` takes it (``PENDVIZ_NO_PRESTART=1``: never; the sink then runs here)."""
+    global _ready
+    if _ready is None and os.environ.get("PENDVIZ_NO_PRESTART") != "1":
+        try:
+            _ready = WriterProcess()
+        except OSError:  # no process to be had: the sink runs in this one
+            _ready = None
+
+
+def rerun_sink(path: Path) -> Sink:
+    """The Rerun sink writing ``path``: the prestarted writer process if there is one, else a
+    :class:`~pendviz.sinks.RerunSink` in this process."""
+    global _ready
+    writer, _ready = _ready, None
+    if writer is None:
+        from ._rerun import RerunSink
+
+        return RerunSink(path)
+    return ProcessSink(path, writer)
+
+
+class ProcessSink:
+    """A :class:`~pendviz.sinks.RerunSink` in the writer process: calls are queued there, a write
+    failure there is raised here (as :class:`WriteFailed`) at the next call or at ``close``."""
+
+    def __init__(self, path: Path, writer: WriterProcess) -> None:
+        self.path = Path(path)
+        self._writer = writer
+        writer.send("open", str(self.path))
+
+    def _check(self) -> None:
+        if self._writer.broken is not None:
+            raise WriteFailed(self.path, OSError(self._writer.broken))
+
+    def begin(self, spec: Any, info: RunInfo) -> None:
+        self._check()
+        self._writer.send("begin", spec, info)
+
+    def write(self, piece: Piece) -> None:
+        self._check()
+        self._writer.send("write", piece)
+
+    def event(self, t: float, level: str, text: str) -> None:
+        self._check()
+        self._writer.send("event", t, level, text)
+
+    def annotate(self, name: str, data: dict[str, Any]) -> None:
+        self._check()
+        self._writer.send("annotate", name, data)
+
+    def close(self) -> None:
+        error = self._writer.finish()
+        if error is not None:
+            raise WriteFailed(self.path, OSError(error))

@@ -1,0 +1,93 @@
+"""The Rerun sink in a process of its own (what `pendviz record` uses): it starts before numpy
+is imported, writes what the sink in this process writes, and a writer that dies fails the run
+with one line, keeping the older recording."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pendviz
+from pendviz.cli import _writes_rrd
+from pendviz.record import record
+from pendviz.sinks import ProcessSink, RerunSink, prestart_rerun, rerun_sink
+from pendviz.solve import FAILED
+from tests.components import rerun_cli
+
+
+def test_the_writer_starts_before_numpy_is_imported() -> None:
+    """Its imports overlap the command's: starting it loads neither numpy nor rerun here."""
+    code = (
+        "import sys\nfrom pendviz.sinks import prestart_rerun, rerun_sink\nprestart_rerun()\n"
+        "print('numpy' in sys.modules, 'rerun' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["False", "False"]
+
+
+@pytest.mark.parametrize(
+    ("argv", "prestarts"),
+    [
+        (["record", "trbp"], True),
+        (["record", "duffing", "--t-end", "5", "--no-mcap"], True),
+        (["record", "trbp", "--no-rrd"], False),
+        (["record", "--help"], False),
+        (["simulate", "trbp"], False),
+        ([], False),
+    ],
+)
+def test_only_a_record_that_writes_an_rrd_starts_the_writer(argv: list[str], prestarts: bool) -> None:
+    assert _writes_rrd(argv) is prestarts
+
+
+def test_the_writer_process_writes_what_this_process_writes(tmp_path: Path) -> None:
+    """The same run through both sinks: the same samples, energy and properties, each file
+    verified by `rerun rrd verify`, read without a warning (closed with its footer)."""
+    model = pendviz.load_model("trbp")
+    here = record(model, t_end=20.0, out=tmp_path / "here", mcap=False)
+    prestart_rerun()
+    there = record(model, t_end=20.0, out=tmp_path / "there", mcap=False)
+    assert here.status == there.status == 0 and here.samples == there.samples
+    runs = []
+    for result in (here, there):
+        (path,) = result.paths
+        assert subprocess.run([rerun_cli(), "rrd", "verify", str(path)], capture_output=True).returncode == 0
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            runs.append(pendviz.replay.load(path))
+    np.testing.assert_array_equal(runs[0].t, runs[1].t)
+    np.testing.assert_array_equal(runs[0].y, runs[1].y)
+    assert runs[0].parameters == runs[1].parameters
+
+
+def test_rerun_sink_takes_the_started_writer_once(tmp_path: Path) -> None:
+    prestart_rerun()
+    first = rerun_sink(tmp_path / "a.rrd")
+    second = rerun_sink(tmp_path / "b.rrd")
+    assert isinstance(first, ProcessSink) and isinstance(second, RerunSink)
+    first.close()  # never begun: no file
+    assert not (tmp_path / "a.rrd").exists()
+
+
+def test_a_writer_that_dies_fails_the_run_and_keeps_the_older_recording(tmp_path: Path) -> None:
+    from pendviz.sinks import _process
+
+    model = pendviz.load_model("duffing")
+    older = record(model, t_end=2.0, out=tmp_path / "r", mcap=False)
+    before = older.paths[0].read_bytes()
+    prestart_rerun()
+    writer = _process._ready
+    assert writer is not None
+    os.kill(writer._proc.pid, 9)
+    writer._proc.wait(timeout=60)
+    result = record(model, t_end=50.0, out=tmp_path / "r", mcap=False)
+    assert result.status == FAILED
+    assert "Rerun writer process" in result.message and "\n" not in result.message
+    assert older.paths[0].read_bytes() == before
