@@ -58,8 +58,10 @@ def _interrupted(
         os.killpg(proc.pid, signal.SIGINT)
     else:
         proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    proc.wait(timeout=60)  # not communicate(): it would read stdout too, and close it under the reader
     reader.join(timeout=10)
+    assert proc.stderr is not None
+    err = proc.stderr.read()
     return subprocess.CompletedProcess(args, proc.returncode, "".join(out), err), time.monotonic() - sent
 
 

@@ -25,6 +25,8 @@ def base_frequency(model: Model) -> float:
         )
     names = list(freqs)
     f0 = freqs[names[0]]
+    if len(names) == 1:
+        return f0
     ratios = {}
     for n in names:
         r = Fraction(freqs[n] / f0).limit_denominator(MAX_DENOMINATOR)

@@ -31,7 +31,9 @@ _TEMPLATES = ("_kernel_template.py", "_kernel_template_rk45.py")
 _HERE = Path(__file__).parent
 _MODULES: dict[str, Any] = {}
 _PARAMETERS: weakref.WeakKeyDictionary[Model, np.ndarray] = weakref.WeakKeyDictionary()
-_BY_MODEL: weakref.WeakKeyDictionary[Model, Any] = weakref.WeakKeyDictionary()
+_BY_KERNEL: dict[tuple[Path, bool, bool], Any] = {}
+"""Each kernel module by what selects it (kernel source, massless junction, algebraic junction): a
+new binding of a model (a continuation's every parameter value) finds it without a path built."""
 """Each model's kernel module (looking it up by file name costs 10 µs: a continuation asks for
 it at every point)."""
 
@@ -80,7 +82,8 @@ def kernels(model: Model, algebraic: bool | None = None) -> Any:
     """The compiled kernel module of ``model`` (compiled on first use, cached on disk); see
     :func:`kernel_file`. Where the DOP853 run's ahead-of-time module is built (:mod:`._aot`), its
     kernels come from it and numba is imported only for the others."""
-    if algebraic is None and (known := _BY_MODEL.get(model)) is not None:
+    selector = (model.kernel_path, model.massless_junction, model.massless_junction and model.algebraic_junction)
+    if algebraic is None and (known := _BY_KERNEL.get(selector)) is not None:
         return known
     path, base, variant = kernel_file(model, algebraic)
     key = str(path)
@@ -92,7 +95,7 @@ def kernels(model: Model, algebraic: bool | None = None) -> Any:
         else:
             _MODULES[key] = _jit(path, base, variant)
     if algebraic is None:
-        _BY_MODEL[model] = _MODULES[key]
+        _BY_KERNEL[selector] = _MODULES[key]
     return _MODULES[key]
 
 

@@ -73,6 +73,11 @@ def _spec(model: Model) -> str | None:
     return model.id if model.id in models() else None
 
 
+_SETTLED: set[Path] = set()
+"""Ready markers of integrators found compiled, with nothing left to build in the background: a
+later run of the same kernels in this process starts without looking at the cache."""
+
+
 def start(model: Model, method: str) -> Handover | None:
     """A :class:`Handover` for a cold run of ``model`` with ``method`` (its background compilation
     started here unless another process already runs one), or None: the integrator is compiled
@@ -81,6 +86,8 @@ def start(model: Model, method: str) -> Handover | None:
     if model.massless_junction or method not in ("DOP853", "RK45") or os.environ.get("PENDVIZ_NO_HANDOVER"):
         return None
     marker = ready_marker(model, method)
+    if marker in _SETTLED:
+        return None
     spec = _spec(model)
     if spec is None:
         return None
@@ -89,6 +96,8 @@ def start(model: Model, method: str) -> Handover | None:
         missing = not _aot.path(kernel).exists() and not _aot.failed(kernel).exists()
         if method == "DOP853" and missing and _aot.buildable() and _take(_lock(marker)):
             _spawn(model, spec, method, _lock(marker))
+        elif not missing or method != "DOP853" or not _aot.buildable():
+            _SETTLED.add(marker)
         return None
     lock = _lock(marker)
     taken = _take(lock)
