@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any
 from ._file import WriteFailed
 
 if TYPE_CHECKING:  # the writer starts before numpy and the scene are imported
+    from ..scene import SceneSpec
     from ._protocol import Piece, RunInfo, Sink
 
 QUEUED = 8
@@ -87,21 +88,24 @@ class WriterProcess:
         self._finished = True
         self._calls.put(pickle.dumps(("close",)))
         self._calls.put(None)
-        self._feeder.join()
-        out = self._proc.stdout
-        assert out is not None
+        timed_out = threading.Event()
+        hung = threading.Timer(CLOSE_TIMEOUT, lambda: (timed_out.set(), self._proc.kill()))  # never hangs us
+        hung.start()
         try:
-            self._reply = pickle.load(out)
-        except (EOFError, pickle.UnpicklingError, OSError):
-            self._reply = None
-        try:
-            self._proc.wait(CLOSE_TIMEOUT)
-        except subprocess.TimeoutExpired:
-            self._proc.kill()
+            self._feeder.join()
+            out = self._proc.stdout
+            assert out is not None
+            try:
+                self._reply = pickle.load(out)
+            except (EOFError, pickle.UnpicklingError, OSError):
+                self._reply = None
             self._proc.wait()
-            return f"the Rerun writer process did not close its file within {CLOSE_TIMEOUT:g} s"
-        out.close()
+            out.close()
+        finally:
+            hung.cancel()
         if self._reply is None:
+            if timed_out.is_set():
+                return f"the Rerun writer process did not close its file within {CLOSE_TIMEOUT:g} s"
             return self._broken or f"the Rerun writer process ended with exit code {self._proc.returncode}"
         return self._reply[1]
 
@@ -148,7 +152,7 @@ class ProcessSink:
         if self._writer.broken is not None:
             raise WriteFailed(self.path, OSError(self._writer.broken))
 
-    def begin(self, spec: Any, info: RunInfo) -> None:
+    def begin(self, spec: SceneSpec, info: RunInfo) -> None:
         self._check()
         self._writer.send("begin", spec, info)
 

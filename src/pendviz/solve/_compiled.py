@@ -34,8 +34,6 @@ _PARAMETERS: weakref.WeakKeyDictionary[Model, np.ndarray] = weakref.WeakKeyDicti
 _BY_KERNEL: dict[tuple[Path, bool, bool], Any] = {}
 """Each kernel module by what selects it (kernel source, massless junction, algebraic junction): a
 new binding of a model (a continuation's every parameter value) finds it without a path built."""
-"""Each model's kernel module (looking it up by file name costs 10 µs: a continuation asks for
-it at every point)."""
 
 
 @functools.cache
