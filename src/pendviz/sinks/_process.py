@@ -146,7 +146,7 @@ class ProcessSink:
     def __init__(self, path: Path, writer: WriterProcess) -> None:
         self.path = Path(path)
         self._writer = writer
-        writer.send("open", str(self.path))
+        writer.send("open", str(self.path.absolute()))
 
     def _check(self) -> None:
         if self._writer.broken is not None:
