@@ -32,6 +32,17 @@ def _scipy_orbit(model: pendviz.Model, y0: np.ndarray, T: float) -> float:
     return time.perf_counter() - t0
 
 
+def _seeding(model: pendviz.Model, vary: str, values: np.ndarray, relations: list[str]) -> float:
+    """The part of the curve's time spent on its asymptotic seeds (the multiple-scales response
+    curve over the same range, as ``periodic`` computes it)."""
+    from pendviz.asymptotics import asymptotic
+    from pendviz.steady import frequency_response
+
+    t0 = time.perf_counter()
+    frequency_response(asymptotic(model, resonances=relations, order=3), vary, values, points=len(values))
+    return time.perf_counter() - t0
+
+
 def main(quick: bool = False) -> None:
     print("\n## periodic orbits: 200-point curves, pendviz against scipy solve_ivp + fsolve shooting")
     print(f"{'model':10s} {'orbits':>7s} {'pendviz (s)':>12s} {'per orbit':>10s} {'scipy/orbit':>12s} {'ratio':>8s}")
@@ -56,6 +67,8 @@ def main(quick: bool = False) -> None:
             for p in sample
         ]
         per_orbit = ours / len(points)
+        seeding = _seeding(model, vary, np.linspace(lo, hi, 200), relations)
+        print(f"{model_id:10s} of the {ours:.2f} s, the multiple-scales curve that seeds it: {seeding:.2f} s")
         for label, cost in (("(a) previous", previous), ("(b) 1e-3", perturbed)):
             print(
                 f"{model_id:10s} {len(points):7d} {ours:12.2f} {per_orbit * 1e3:8.2f}ms {np.mean(cost) * 1e3:10.1f}ms "
