@@ -16,7 +16,8 @@ import pytest
 import pendviz
 from pendviz.cli import _writes_rrd
 from pendviz.record import record
-from pendviz.sinks import ProcessSink, RerunSink, prestart_rerun, rerun_sink
+from pendviz.scene import build_scene
+from pendviz.sinks import ProcessSink, RerunSink, RunInfo, WriteFailed, prestart_rerun, rerun_sink
 from pendviz.solve import FAILED
 from tests.components import rerun_cli
 
@@ -91,3 +92,34 @@ def test_a_writer_that_dies_fails_the_run_and_keeps_the_older_recording(tmp_path
     assert result.status == FAILED
     assert "Rerun writer process" in result.message and "\n" not in result.message
     assert older.paths[0].read_bytes() == before
+
+
+def _run_info(model: pendviz.Model) -> RunInfo:
+    return RunInfo(
+        model.id, model.title, dict(model.parameters), model.state_names, model.coordinates, (),
+        tuple(float(v) for v in model.default_initial_state()), {}, model.time_unit, "test",
+    )  # fmt: skip
+
+
+def test_a_writer_that_cannot_create_its_file_says_why(tmp_path: Path) -> None:
+    """The operating system's reason, from the writer process, in one line at close."""
+    model = pendviz.load_model("duffing")
+    prestart_rerun()
+    sink = rerun_sink(tmp_path / "gone" / "x.rrd")
+    sink.begin(build_scene(model, t_end=1.0), _run_info(model))
+    with pytest.raises(WriteFailed, match="No such file or directory") as failed:
+        sink.close()
+    assert "\n" not in str(failed.value)
+
+
+def test_a_writer_that_crashes_reports_its_last_error_line(tmp_path: Path) -> None:
+    """A writer that dies of an exception: its exit code and the exception's line, not silence."""
+    from pendviz.sinks import _process
+
+    prestart_rerun()
+    writer = _process._ready
+    assert writer is not None
+    sink = rerun_sink(tmp_path / "x.rrd")
+    writer.send("no_such_call")
+    with pytest.raises(WriteFailed, match="exit code 1: AttributeError: .*no_such_call"):
+        sink.close()

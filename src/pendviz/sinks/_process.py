@@ -17,6 +17,7 @@ import pickle
 import queue
 import subprocess
 import sys
+import tempfile
 import threading
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -39,11 +40,12 @@ class WriterProcess:
     """``python -m pendviz.sinks._child``: a Rerun sink fed through its standard input."""
 
     def __init__(self) -> None:
+        self._errors = tempfile.TemporaryFile()  # a file, not a pipe: nobody reads it while the writer runs
         self._proc = subprocess.Popen(
             [sys.executable, "-m", "pendviz.sinks._child"],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
-            stderr=subprocess.DEVNULL,
+            stderr=self._errors,
             start_new_session=True,
         )
         self._calls: queue.Queue[bytes | None] = queue.Queue(maxsize=QUEUED)
@@ -106,8 +108,17 @@ class WriterProcess:
         if self._reply is None:
             if timed_out.is_set():
                 return f"the Rerun writer process did not close its file within {CLOSE_TIMEOUT:g} s"
-            return self._broken or f"the Rerun writer process ended with exit code {self._proc.returncode}"
+            why = self._last_error()
+            reason = self._broken or f"the Rerun writer process ended with exit code {self._proc.returncode}"
+            return f"{reason}: {why}" if why else reason
         return self._reply[1]
+
+    def _last_error(self) -> str:
+        """The last line the writer wrote to its standard error (a traceback's message), or ""."""
+        self._errors.seek(0)
+        lines = self._errors.read()[-4096:].decode(errors="replace").strip().splitlines()
+        self._errors.close()
+        return lines[-1] if lines else ""
 
     def discard(self) -> None:
         """Never used: end the writer without waiting (it exits at the end of its input)."""
