@@ -78,6 +78,19 @@ def test_record_signalled_at_a_random_moment(tmp_path: Path, sig: signal.Signals
     assert all(len(r) == reported for r in runs), (reported, [len(r) for r in runs], out)
 
 
+@pytest.mark.parametrize("delay", [0.1, 0.3, 0.6])
+def test_ctrl_c_while_the_command_line_starts_is_one_line(tmp_path: Path, delay: float) -> None:
+    """Ctrl-C during the imports or while typer builds the command (before `record` runs): exit
+    130 (or the signal itself, before Python's handler exists) and one line, no traceback, no file."""
+    p = _start(["record", "duffing", "--t-end", "20000", "--out", "r"], tmp_path)
+    time.sleep(delay)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode in (130, -signal.SIGINT), (p.returncode, err)
+    assert "Traceback" not in err and len(err.strip().splitlines()) <= 1, err
+    assert not [f for f in tmp_path.iterdir() if f.name.startswith("r.")]
+
+
 def test_simulate_terminated_writes_what_it_computed(tmp_path: Path) -> None:
     """SIGTERM (a job scheduler's stop) ends `simulate` like Ctrl-C: exit 143, one line, the
     samples so far in the output file (it used to die writing nothing)."""

@@ -19,14 +19,20 @@ def _writes_rrd(argv: list[str]) -> bool:
 
 def main() -> None:
     """Console-script entry point. For ``pendviz record``, the Rerun writer's process starts first,
-    so that its imports (0.5–1 s) overlap those of this one and the run."""
-    if _writes_rrd(sys.argv[1:]):
-        from ..sinks import prestart_rerun
+    so that its imports (0.5–1 s) overlap those of this one and the run. Ctrl-C before a command
+    runs (the imports, typer building the command line) is one line and exit 130, like Ctrl-C in
+    one (each command says what it wrote)."""
+    try:
+        if _writes_rrd(sys.argv[1:]):
+            from ..sinks import prestart_rerun
 
-        prestart_rerun()
-    from ._app import app
+            prestart_rerun()
+        from ._app import app
 
-    app()
+        app()
+    except KeyboardInterrupt:
+        sys.stderr.write("pendviz: error: interrupted (Ctrl-C) before the command started; nothing written\n")
+        raise SystemExit(130) from None
 
 
 def __getattr__(name: str):  # type: ignore[no-untyped-def]
