@@ -90,21 +90,32 @@ def test_a_cold_cache_is_filled_in_the_background_and_used_by_the_next_run(tmp_p
 
 
 def _the_next_run_loads_the_ahead_of_time_module(env: dict[str, str]) -> None:
-    """The background process also built the DOP853 run's extension module: a new process runs on
-    it without importing numba, and its samples equal numba's JIT kernels' bit for bit."""
+    """The background process also built the extension module: a new process runs the DOP853 run,
+    both variational integrators (periodic orbits, Lyapunov exponents) and the Jacobian (from a
+    strided state) on it without importing numba, and they equal numba's JIT kernels' bit for bit."""
     require("numba.pycc and a C compiler", _aot.buildable())
     run = (
-        "import sys, numpy as np, pendviz; m = pendviz.load_model('duffing'); "
-        "r = pendviz.simulate(m, t_end=300.0, dt=0.25, rtol=1e-10, atol=1e-12); "
-        "np.save(sys.argv[1], r.y); print('numba' in sys.modules, r.success)"
+        "import sys, numpy as np, pendviz; from pendviz.solve import variational_stepper, jacobian\n"
+        "m = pendviz.load_model('duffing', F=0.3)\n"
+        "r = pendviz.simulate(m, t_end=300.0, dt=0.25, rtol=1e-10, atol=1e-12)\n"
+        "out = [r.y]\n"
+        "for method in ('dop853', 'rk4'):\n"
+        "    y, Q = np.array([0.3, -0.1]), np.eye(2)\n"
+        "    ok = variational_stepper(m, method)(0.0, y, Q, 0.05, 200)\n"
+        "    out += [y, Q, np.array([ok])]\n"
+        "out.append(jacobian(m, 0.7, np.array([[0.3, 0.2], [-0.1, 0.4]])[:, 0]))\n"
+        "np.savez(sys.argv[1], *out); print('numba' in sys.modules, r.success)"
     )
-    aot, jit = Path(env["PENDVIZ_CACHE_DIR"]) / "aot.npy", Path(env["PENDVIZ_CACHE_DIR"]) / "jit.npy"
+    aot, jit = Path(env["PENDVIZ_CACHE_DIR"]) / "aot.npz", Path(env["PENDVIZ_CACHE_DIR"]) / "jit.npz"
     out = subprocess.run([sys.executable, "-c", run, str(aot)], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "True"], out.stdout + out.stderr
     env_jit = env | {"PENDVIZ_NO_AOT": "1"}
     out = subprocess.run([sys.executable, "-c", run, str(jit)], env=env_jit, capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["True", "True"], out.stdout + out.stderr
-    np.testing.assert_array_equal(np.load(aot), np.load(jit))
+    fast, slow = np.load(aot), np.load(jit)
+    assert len(fast.files) == len(slow.files) == 8
+    for name in fast.files:  # the run, both variational integrators (state, monodromy, verdict), the Jacobian
+        np.testing.assert_array_equal(fast[name], slow[name])
 
 
 def test_a_model_no_new_process_can_load_compiles_in_its_own(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -32,6 +32,10 @@ from ._vector_math import cpu_flags
 
 EXPORTS = ("rhs", "first_step", "dop853_run")
 """The kernels a DOP853 run calls (:func:`pendviz.solve._compiled.dop853_chunks`)."""
+VARIATIONAL = ("jac", "variational_dop853", "variational_rk4")
+"""Also built where the model has a kernel Jacobian: the Jacobian and the fixed-step integrators of
+the variational equations (periodic orbits' shooting, Lyapunov exponents), so that those runs do
+not import numba either (≈ 1 s to load them from numba's cache)."""
 _SHIFT = 1 << 32
 """``dop853_run`` returns (code, written); the exported form packs them as code·2³² + written."""
 
@@ -40,7 +44,8 @@ _SHIFT = 1 << 32
 def _host() -> str:
     """A digest of this machine's architecture and CPU flags (the code is built for this CPU)."""
     flags = " ".join(cpu_flags()) or platform.processor()
-    return hashlib.sha256(f"{platform.machine()} {flags}".encode()).hexdigest()[:8]
+    exports = ",".join(EXPORTS + VARIATIONAL)  # a module built with fewer kernels is another file
+    return hashlib.sha256(f"{platform.machine()} {flags} {exports}".encode()).hexdigest()[:8]
 
 
 def module_name(kernel: Path) -> str:
@@ -119,6 +124,8 @@ def build(kernel: Path, jit: ModuleType) -> Path | None:
         code, written = run(st, y, f, F, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_step, blowup, p, budget)
         return code * _SHIFT + written
 
+    if getattr(jit, "jac", None) is not None:
+        _export_variational(cc, jit)
     target = path(kernel)
     with tempfile.TemporaryDirectory(dir=kernel.parent, prefix=".aot-") as tmp:
         cc.output_dir = tmp
@@ -135,15 +142,38 @@ def build(kernel: Path, jit: ModuleType) -> Path | None:
     return target
 
 
+def _export_variational(cc: Any, jit: ModuleType) -> None:
+    """Add :data:`VARIATIONAL` to the module ``cc`` builds (arrays C-contiguous, as their callers
+    pass them)."""
+    jac, dop853, rk4 = jit.jac, jit.variational_dop853, jit.variational_rk4
+    vec, mat = "f8[::1]", "f8[:, ::1]"
+
+    @cc.export("jac", f"void(f8, {vec}, {vec}, {mat})")
+    def _jac(t, y, p, J):  # type: ignore[no-untyped-def]
+        jac(t, y, p, J)
+
+    @cc.export("variational_dop853", f"b1(f8, {vec}, {mat}, f8, i8, {vec})")
+    def _dop853(t, y, Q, dt, steps, p):  # type: ignore[no-untyped-def]
+        return dop853(t, y, Q, dt, steps, p)
+
+    @cc.export("variational_rk4", f"b1(f8, {vec}, {mat}, f8, i8, {vec})")
+    def _rk4(t, y, Q, dt, steps, p):  # type: ignore[no-untyped-def]
+        return rk4(t, y, Q, dt, steps, p)
+
+
 class Kernels:
-    """A kernel module whose DOP853 run comes from the built module and everything else from the
-    JIT kernel module, loaded (numba imported) only when something else is asked for."""
+    """A kernel module whose DOP853 run (and, where built, the variational integrators) comes from
+    the built module and everything else from the JIT kernel module, loaded (numba imported) only
+    when something else is asked for."""
 
     def __init__(self, fast: ModuleType, parameter_terms: Any, jit: Any):
         self._fast, self._jit_loader, self._jit = fast, jit, None
         self.rhs = fast.rhs
         self.first_step = fast.first_step
         self.parameter_terms = parameter_terms
+        for name in VARIATIONAL:
+            if hasattr(fast, name):
+                setattr(self, name, getattr(fast, name))
 
     def dop853_run(self, st: np.ndarray, y: np.ndarray, *args: Any) -> tuple[int, int]:
         packed = int(self._fast.dop853_run(st, y, *args))

@@ -155,7 +155,7 @@ def kernel_jacobian(model: Model, t: float, y: Sequence[float] | np.ndarray) -> 
     if k.jac is None:
         return None
     out = np.empty((model.state_size, model.state_size))
-    k.jac(float(t), np.asarray(y, dtype=float), parameters(model), out)
+    k.jac(float(t), np.ascontiguousarray(y, dtype=float), parameters(model), out)
     return out
 
 
