@@ -6,7 +6,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from . import _series as S
 from ._msm import Scales
@@ -77,6 +76,8 @@ class Reconstruction:
         def rhs(tt: float, z: np.ndarray) -> np.ndarray:
             d = self.dA(tt, z[:r] + 1j * z[r:])
             return np.concatenate([np.real(d), np.imag(d)])
+
+        from scipy.integrate import solve_ivp  # here: importing it costs 0.3 s that curves never need
 
         z0 = np.concatenate([np.real(A0), np.imag(A0)])
         sol = solve_ivp(
