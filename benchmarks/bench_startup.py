@@ -74,6 +74,7 @@ def main(quick: bool = False) -> None:
         ("python -c pass (baseline)", base),
         ("import pendviz", _time([py, "-c", "import pendviz"], repeat)),
         ("pendviz --help", _time([py, "-m", "pendviz", "--help"], repeat)),
+        ("import rerun (the .rrd writer's floor)", _time([py, "-c", "import rerun"], repeat)),
     ]
     for model in ("trbp", "triple-pendulum", "series-springs"):
         rows.append(
