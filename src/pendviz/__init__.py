@@ -10,9 +10,10 @@ the command line can start its helpers before numpy, the models and the integrat
 
 import sys as _sys
 import types as _types
-from typing import TYPE_CHECKING
 
 from .version import __version__ as __version__
+
+TYPE_CHECKING = False  # not typing's: importing typing (re, enum) would lengthen the start before Ctrl-C is caught
 
 if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __getattr__
     from . import replay as replay

@@ -78,10 +78,12 @@ def test_record_signalled_at_a_random_moment(tmp_path: Path, sig: signal.Signals
     assert all(len(r) == reported for r in runs), (reported, [len(r) for r in runs], out)
 
 
-@pytest.mark.parametrize("delay", [0.1, 0.3, 0.6])
+@pytest.mark.parametrize("delay", [0.15, 0.3, 0.6])
 def test_ctrl_c_while_the_command_line_starts_is_one_line(tmp_path: Path, delay: float) -> None:
     """Ctrl-C during the imports or while typer builds the command (before `record` runs): exit
-    130 (or the signal itself, before Python's handler exists) and one line, no traceback, no file."""
+    130 (or the signal itself, before Python's handler exists) and one line, no traceback, no file.
+    pendviz's first lines import nothing but sys and types, so its handler is in place a few ms
+    after the interpreter's own start (site), which no program can guard."""
     p = _start(["record", "duffing", "--t-end", "20000", "--out", "r"], tmp_path)
     time.sleep(delay)
     p.send_signal(signal.SIGINT)

@@ -4,8 +4,8 @@ its verbs (``app``, ``COMMANDS``) are imported on first use."""
 from __future__ import annotations
 
 import sys
-from typing import TYPE_CHECKING
 
+TYPE_CHECKING = False  # not typing's: the less this imports, the earlier main() catches Ctrl-C
 if TYPE_CHECKING:
     from ._app import COMMANDS as COMMANDS
     from ._app import app as app
