@@ -41,12 +41,14 @@ class WriterProcess:
 
     def __init__(self) -> None:
         self._errors = tempfile.TemporaryFile()  # a file, not a pipe: nobody reads it while the writer runs
+        paths = os.pathsep.join(p for p in sys.path if p)  # the modules this process imports, wherever from
         self._proc = subprocess.Popen(
             [sys.executable, "-m", "pendviz.sinks._child"],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             stderr=self._errors,
             start_new_session=True,
+            env={**os.environ, "PYTHONPATH": paths},
         )
         self._calls: queue.Queue[bytes | None] = queue.Queue(maxsize=QUEUED)
         self._broken: str | None = None
