@@ -91,6 +91,7 @@ def test_a_writer_that_dies_fails_the_run_and_keeps_the_older_recording(tmp_path
     result = record(model, t_end=50.0, out=tmp_path / "r", mcap=False)
     assert result.status == FAILED
     assert "Rerun writer process" in result.message and "\n" not in result.message
+    assert result.paths == () and "no file holds the run" in result.message  # the dead writer made none
     assert older.paths[0].read_bytes() == before
 
 

@@ -213,13 +213,8 @@ def record(
     chunks = guarded(itertools.chain([first], stream), partial)
     start = f"start: {model.id}, t_end = {t_end:g}, method {method}"
     status, message, failed = _run(pump, chunks, sinks, spec, info, start, progress, tally)
-    if failed is not None:  # damaged files keep their partial names: an older complete recording stays
-        kept = " and ".join(str(q) for q in partial)
-        message = (
-            f"{failed}; stopped at t = {pump.t_last:.9g}; {kept} hold the run up to there (recovered when read), "
-            "older recordings of this name untouched"
-        )
-        return RecordResult(tuple(partial), pump.samples, pump.t_last, FAILED, message)
+    if failed is not None:
+        return _write_failed(partial, failed, pump.samples, pump.t_last)
     if status == INTERRUPTED and pump.samples == 0:
         return _nothing_computed(partial, pump.t_last, message)
     paths = _publish(partial, paths)
@@ -227,6 +222,18 @@ def record(
     accuracy = tally.report() if tally is not None and tally.count else None
     validity = _worst_validity(overlay)
     return RecordResult(paths, pump.samples, pump.t_last, status, message, accuracy, validity, layout)
+
+
+def _write_failed(partial: list[Path], failed: WriteFailed, samples: int, t_last: float) -> RecordResult:
+    """A sink could not write: the files keep their partial names (an older complete recording of
+    the name stays), and the result names those that exist (a writer that died at once made none)."""
+    left = tuple(q for q in partial if q.exists())
+    kept = " and ".join(str(q) for q in left) or "no file"
+    message = (
+        f"{failed}; stopped at t = {t_last:.9g}; {kept} {'holds' if len(left) <= 1 else 'hold'} the run up to "
+        "there (recovered when read), older recordings of this name untouched"
+    )
+    return RecordResult(left, samples, t_last, FAILED, message)
 
 
 def _nothing_computed(partial: list[Path], t_last: float, message: str) -> RecordResult:
