@@ -52,7 +52,7 @@ class WriterProcess:
         )
         self._calls: queue.Queue[bytes | None] = queue.Queue(maxsize=QUEUED)
         self._broken: str | None = None
-        self._reply: tuple[str, str | None] | None = None
+        self._outcome: str | None = None
         self._feeder = threading.Thread(target=self._feed, name="pendviz-rrd-feed", daemon=True)
         self._feeder.start()
         self._finished = False
@@ -88,7 +88,7 @@ class WriterProcess:
         """Let the writer write what is queued and close; returns the first error it met (or that
         it died) or None."""
         if self._finished:
-            return self._reply[1] if self._reply else self._broken
+            return self._outcome
         self._finished = True
         self._calls.put(pickle.dumps(("close",)))
         self._calls.put(None)
@@ -100,26 +100,28 @@ class WriterProcess:
             out = self._proc.stdout
             assert out is not None
             try:
-                self._reply = pickle.load(out)
+                reply: tuple[str, str | None] | None = pickle.load(out)
             except (EOFError, pickle.UnpicklingError, OSError):
-                self._reply = None
+                reply = None
             self._proc.wait()
             out.close()
         finally:
             hung.cancel()
-        if self._reply is None:
-            if timed_out.is_set():
-                return f"the Rerun writer process did not close its file within {CLOSE_TIMEOUT:g} s"
+        if reply is not None:
+            self._outcome = reply[1]
+        elif timed_out.is_set():
+            self._outcome = f"the Rerun writer process did not close its file within {CLOSE_TIMEOUT:g} s"
+        else:
             why = self._last_error()
             reason = self._broken or f"the Rerun writer process ended with exit code {self._proc.returncode}"
-            return f"{reason}: {why}" if why else reason
-        return self._reply[1]
+            self._outcome = f"{reason}: {why}" if why else reason
+        self._errors.close()
+        return self._outcome
 
     def _last_error(self) -> str:
         """The last line the writer wrote to its standard error (a traceback's message), or ""."""
         self._errors.seek(0)
         lines = self._errors.read()[-4096:].decode(errors="replace").strip().splitlines()
-        self._errors.close()
         return lines[-1] if lines else ""
 
     def discard(self) -> None:

@@ -36,6 +36,8 @@ VARIATIONAL = ("jac", "variational_dop853", "variational_rk4")
 """Also built where the model has a kernel Jacobian: the Jacobian and the fixed-step integrators of
 the variational equations (periodic orbits' shooting, Lyapunov exponents), so that those runs do
 not import numba either (≈ 1 s to load them from numba's cache)."""
+_VEC, _MAT = "f8[::1]", "f8[:, ::1]"
+"""The exported signatures' arrays: C-contiguous vectors and matrices of float64."""
 _SHIFT = 1 << 32
 """``dop853_run`` returns (code, written); the exported form packs them as code·2³² + written."""
 
@@ -107,17 +109,16 @@ def build(kernel: Path, jit: ModuleType) -> Path | None:
     cc = CC(module_name(kernel))
     cc.target_cpu = "host"
     cc.verbose = False
-    vec, mat = "f8[::1]", "f8[:, ::1]"
 
-    @cc.export("rhs", f"void(f8, {vec}, {vec}, {vec})")
+    @cc.export("rhs", f"void(f8, {_VEC}, {_VEC}, {_VEC})")
     def _rhs(t, y, p, dy):  # type: ignore[no-untyped-def]
         rhs(t, y, p, dy)
 
-    @cc.export("first_step", f"f8(f8, {vec}, {vec}, f8, f8, f8, f8, {vec}, i8)")
+    @cc.export("first_step", f"f8(f8, {_VEC}, {_VEC}, f8, f8, f8, f8, {_VEC}, i8)")
     def _first_step(t0, y0, f0, t_bound, max_step, rtol, atol, p, order):  # type: ignore[no-untyped-def]
         return first_step(t0, y0, f0, t_bound, max_step, rtol, atol, p, order)
 
-    signature = f"i8({vec}, {vec}, {vec}, {mat}, {vec}, f8, {vec}, {vec}, {mat}, f8, f8, f8, f8, {vec}, i8)"
+    signature = f"i8({_VEC}, {_VEC}, {_VEC}, {_MAT}, {_VEC}, f8, {_VEC}, {_VEC}, {_MAT}, f8, f8, f8, f8, {_VEC}, i8)"
 
     @cc.export("dop853_run", signature)
     def _run(st, y, f, F, y_old, t_bound, grid, out_t, out_y, rtol, atol, max_step, blowup, p, budget):  # type: ignore[no-untyped-def]
@@ -146,17 +147,16 @@ def _export_variational(cc: Any, jit: ModuleType) -> None:
     """Add :data:`VARIATIONAL` to the module ``cc`` builds (arrays C-contiguous, as their callers
     pass them)."""
     jac, dop853, rk4 = jit.jac, jit.variational_dop853, jit.variational_rk4
-    vec, mat = "f8[::1]", "f8[:, ::1]"
 
-    @cc.export("jac", f"void(f8, {vec}, {vec}, {mat})")
+    @cc.export("jac", f"void(f8, {_VEC}, {_VEC}, {_MAT})")
     def _jac(t, y, p, J):  # type: ignore[no-untyped-def]
         jac(t, y, p, J)
 
-    @cc.export("variational_dop853", f"b1(f8, {vec}, {mat}, f8, i8, {vec})")
+    @cc.export("variational_dop853", f"b1(f8, {_VEC}, {_MAT}, f8, i8, {_VEC})")
     def _dop853(t, y, Q, dt, steps, p):  # type: ignore[no-untyped-def]
         return dop853(t, y, Q, dt, steps, p)
 
-    @cc.export("variational_rk4", f"b1(f8, {vec}, {mat}, f8, i8, {vec})")
+    @cc.export("variational_rk4", f"b1(f8, {_VEC}, {_MAT}, f8, i8, {_VEC})")
     def _rk4(t, y, Q, dt, steps, p):  # type: ignore[no-untyped-def]
         return rk4(t, y, Q, dt, steps, p)
 
