@@ -45,7 +45,7 @@ def _complete(stem: Path) -> float:
 
 
 def test_a_file_size_limit_stops_record_with_complete_files(tmp_path: Path) -> None:
-    """Under `ulimit -f` of 12 MB (a 600 τ trbp run needs about 25 MB): the run stops while the
+    """Under `ulimit -f` of 12 MB (a 600 τ trbp run writes a 10 MB .rrd): the run stops while the
     files can still be completed, says so in one line naming the folder and the room, exit 1."""
     done = _record(tmp_path / "r", tmp_path, limit=12_000_000)
     assert done.returncode == 1 and len(done.stderr.strip().splitlines()) == 1, done.stderr
@@ -73,7 +73,7 @@ def test_a_full_tmpfs_stops_record_with_complete_files(tmp_path: Path) -> None:
 
 WRITE_FAILS = """
 import pendviz, pendviz.record._record as r
-r.guarded = lambda chunks, paths: chunks  # as if the room ran out between two checks
+r.guarded = lambda chunks, paths, settle: chunks  # as if the room ran out between two checks
 res = r.record(pendviz.load_model("trbp"), t_end=600.0, out="{out}", rrd=False)
 print(res.status, res.samples)
 print(res.message)

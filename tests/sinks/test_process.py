@@ -124,3 +124,50 @@ def test_a_writer_that_crashes_reports_its_last_error_line(tmp_path: Path) -> No
     writer.send("no_such_call")
     with pytest.raises(WriteFailed, match="exit code 1: AttributeError: .*no_such_call"):
         sink.close()
+
+
+def test_sync_returns_once_the_file_holds_every_sample_sent(tmp_path: Path) -> None:
+    """What the room check before each piece relies on: the writer process lags (it is still
+    importing rerun when the first pieces arrive), and after `sync` the .rrd on disk holds every
+    sample sent so far — read back, before the file is closed, as a recovered file."""
+    from pendviz.record._pump import Pump
+
+    model = pendviz.load_model("duffing")
+    spec = build_scene(model, t_end=10.0)
+    prestart_rerun()
+    sink = rerun_sink(tmp_path / "x.rrd")
+    assert isinstance(sink, ProcessSink)
+    sink.begin(spec, _run_info(model))
+    t = np.linspace(0.0, 10.0, 301)
+    y = np.column_stack([np.cos(t), -np.sin(t)])
+    Pump(model, spec).arrays(t, y, [sink], size=100)
+    sink.sync()
+    with pytest.warns(UserWarning, match="recovered"):
+        run = pendviz.replay.load(tmp_path / "x.rrd")
+    np.testing.assert_allclose(run.t, t, rtol=0, atol=1e-9)  # stored as whole nanoseconds
+    sink.close()
+    assert len(pendviz.replay.load(tmp_path / "x.rrd")) == len(t)
+
+
+@pytest.mark.parametrize("model_id", ["series-springs", "duffing"])
+def test_a_rerun_files_growth_stays_under_its_sinks_lag_bound(model_id: str, tmp_path: Path) -> None:
+    """The room check skips syncing while the room left exceeds the reserve and the sinks' bound
+    on what they have not written yet: that bound must hold. Coils (series-springs: two springs)
+    and scalars with their two time columns each (duffing, the largest ratio measured) are the
+    extremes; the file's growth over the pieces stays under the bound."""
+    from pendviz.record._pump import Pump
+
+    model = pendviz.load_model(model_id)
+    spec = build_scene(model, t_end=30.0)
+    sink = RerunSink(tmp_path / "x.rrd")
+    sink.begin(spec, _run_info(model))
+    sink.sync()
+    start = (tmp_path / "x.rrd").stat().st_size
+    t = np.linspace(0.0, 30.0, 901)
+    y = np.tile(model.default_initial_state(), (t.size, 1)) + 0.1 * np.sin(t)[:, None]
+    Pump(model, spec).arrays(t, y, [sink], size=300)
+    bound = sink.unsynced()
+    sink.sync()
+    grown = (tmp_path / "x.rrd").stat().st_size - start
+    assert 0 < grown < bound and sink.unsynced() == 0
+    sink.close()

@@ -210,7 +210,7 @@ def record(
     sinks: list[Sink] = [rerun_sink(q) if q.suffix == ".rrd" else McapSink(q) for q in partial]
     sinks.sort(key=lambda s: isinstance(s, ProcessSink))  # closed last: this process's files close meanwhile
     pump = Pump(model, spec, display_every=display_every, overlay=overlay, tally=tally)
-    chunks = guarded(itertools.chain([first], stream), partial)
+    chunks = guarded(itertools.chain([first], stream), partial, sinks)
     start = f"start: {model.id}, t_end = {t_end:g}, method {method}"
     status, message, failed = _run(pump, chunks, sinks, spec, info, start, progress, tally)
     if failed is not None:

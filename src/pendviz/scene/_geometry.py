@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
 
 import numpy as np
 
@@ -275,128 +274,6 @@ def compute_frames(model: Model, spec: SceneSpec, t: np.ndarray, y: np.ndarray) 
     )
 
 
-@dataclass(frozen=True)
-class Coils:
-    """Springs drawn in their own frames: the coil's points are ``origin + R(rotation) · points``.
-    The frame's z axis runs along the spring from its start to its end, y is the plane's normal
-    (+Y) and x = y × z lies in the plane; its origin is the start. In this frame only the points'
-    z (= fraction of the way · length) changes as the spring stretches."""
-
-    origin: np.ndarray
-    """(N, 3) the springs' start points, in the plane frame."""
-    rotation: np.ndarray
-    """(N, 4) quaternions (x, y, z, w) of the springs' frames in the plane frame."""
-    xy: np.ndarray
-    """(M, 2) x, y of the coil's points in the spring's frame: the same in every frame."""
-    z: np.ndarray
-    """(N, M) z of the coil's points in the spring's frame: fraction of the way · length."""
-
-    @property
-    def points(self) -> np.ndarray:
-        """(N, M, 3) the coils in the springs' frames."""
-        out = np.empty(self.z.shape + (3,))
-        out[:, :, :2] = self.xy
-        out[:, :, 2] = self.z
-        return out
-
-
-@lru_cache(maxsize=64)
-def _coil_profile(turns: int, radius: float, per_turn: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Fraction of the way s (M,), and x, y of each coil point in the spring's frame."""
-    m = turns * per_turn
-    s = np.linspace(0.0, 1.0, m + 1)
-    envelope = np.clip(np.minimum(s, 1 - s) * 12, 0, 1)  # straight lead-in and lead-out
-    phase = 2 * np.pi * turns * s
-    for a in (s, envelope, phase):
-        a.flags.writeable = False
-    return s, -radius * envelope * np.cos(phase), radius * envelope * np.sin(phase)
-
-
-def _spring_axes(
-    start: np.ndarray, end: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(N, 3) axis = end − start, (N,) its length and the unit axes x, y, z of the springs' frames.
-    A spring of zero length points along −Z; one along Y (never, for planar models) takes x = +X."""
-    axis = end - start
-    length = np.linalg.norm(axis, axis=1)
-    z = np.where(length[:, None] > 0, axis / np.where(length > 0, length, 1.0)[:, None], np.array([0.0, 0.0, -1.0]))
-    x = np.cross(np.array([0.0, 1.0, 0.0]), z)
-    norm = np.linalg.norm(x, axis=1, keepdims=True)
-    x = np.where(norm > 1e-12, x / np.where(norm > 1e-12, norm, 1.0), np.array([1.0, 0.0, 0.0]))
-    return axis, length, x, np.cross(z, x), z
-
-
-def coils(start: np.ndarray, end: np.ndarray, *, turns: int, radius: float, per_turn: int = 12) -> Coils:
-    """The coils of springs from ``start`` to ``end`` ((N, 3) each, plane frame) in their own
-    frames (:class:`Coils`): the outputs that can pose a line (MCAP) send the frame and points
-    whose x, y never change, which compress far better than the same coil in the plane frame."""
-    from scipy.spatial.transform import Rotation
-
-    start, end = np.atleast_2d(np.asarray(start, dtype=float)), np.atleast_2d(np.asarray(end, dtype=float))
-    _, length, x, y, z = _spring_axes(start, end)
-    s, px, py = _coil_profile(turns, float(radius), per_turn)
-    rotation = Rotation.from_matrix(np.stack([x, y, z], axis=-1)).as_quat()
-    return Coils(start, rotation, np.column_stack([px, py]), s[None, :] * length[:, None])
-
-
-def helix(start: np.ndarray, end: np.ndarray, *, turns: int, radius: float, per_turn: int = 12) -> np.ndarray:
-    """Points of a coil from ``start`` to ``end`` (3D, in the plane frame): (M, 3) for one pair of
-    points, (N, M, 3) for N pairs. The coils stretch and shrink with the spring; the helix winds
-    about its axis in the plane's normal (Y) and the in-plane perpendicular directions. The same
-    points as :func:`coils` posed by their frames."""
-    start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
-    single = start.ndim == 1
-    start, end = np.atleast_2d(start), np.atleast_2d(end)
-    axis, _, x, y, _ = _spring_axes(start, end)
-    s, px, py = _coil_profile(turns, float(radius), per_turn)
-    # out = start + s·axis + px·x + py·y, in place (the arrays are large: a recording draws ~10⁵
-    # coils of ~10² points per chunk)
-    out = np.multiply(s[None, :, None], axis[:, None, :])
-    out += start[:, None, :]
-    out += px[None, :, None] * x[:, None, :]
-    out += py[None, :, None] * y[:, None, :]
-    return out[0] if single else out
-
-
-def spring_strips(spec: SceneSpec, frames: Frames, k: int) -> list[np.ndarray]:
-    """The coils of every spring at sample ``k``."""
-    return [
-        helix(frames.points[s.start][k], frames.points[s.end][k], turns=s.turns, radius=s.radius) for s in spec.springs
-    ]
-
-
-def spring_strips_many(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> list[np.ndarray]:
-    """Per spring, its coils (len(indices), M, 3) at the given samples."""
-    return [
-        helix(frames.points[s.start][indices], frames.points[s.end][indices], turns=s.turns, radius=s.radius)
-        for s in spec.springs
-    ]
-
-
-def spring_coils_many(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> list[Coils]:
-    """Per spring, its coils at the given samples in the spring's own frame (:func:`coils`)."""
-    return [
-        coils(frames.points[s.start][indices], frames.points[s.end][indices], turns=s.turns, radius=s.radius)
-        for s in spec.springs
-    ]
-
-
-def damper_segments(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> list[np.ndarray]:
-    """Per damper, (len(indices), 4, 3): the cylinder (first 60 % of the way) and the piston rod
-    (last 60 %) as two segments, offset from the joining line out of the plane (−Y)."""
-    out = []
-    for d in spec.dampers:
-        a, b = frames.points[d.start][indices], frames.points[d.end][indices]
-        shift = np.array([0.0, -d.offset, 0.0])
-        seg = np.empty((len(indices), 4, 3))
-        seg[:, 0] = a + shift
-        seg[:, 1] = a + 0.6 * (b - a) + shift
-        seg[:, 2] = a + 0.4 * (b - a) + shift
-        seg[:, 3] = b + shift
-        out.append(seg)
-    return out
-
-
 GHOST_ALPHA = 90
 """Opacity (of 255) of the asymptotic overlay's ghost bodies."""
 
@@ -428,10 +305,6 @@ __all__ = [
     "Spring",
     "build_scene",
     "compute_frames",
-    "helix",
-    "spring_strips",
-    "spring_strips_many",
-    "damper_segments",
     "Damper",
     "plane_rectangle",
     "plane_to_3d",

@@ -1,8 +1,9 @@
 """The Rerun writer process (``python -m pendviz.sinks._child``, started by
 :class:`pendviz.sinks.ProcessSink`'s parent): imports rerun at once, then applies the pickled sink
-calls from its standard input to a :class:`~pendviz.sinks.RerunSink`. At ``close`` it answers
-("closed", first error or None) on the descriptor that was its standard output (rerun's own
-output goes to /dev/null). At the end of its input without ``close`` (its parent was killed) it
+calls from its standard input to a :class:`~pendviz.sinks.RerunSink`. At ``sync`` it answers
+("synced", first error or None) once its file holds every call so far, at ``close`` ("closed",
+first error or None), on the descriptor that was its standard output (rerun's own output goes to
+/dev/null). At the end of its input without ``close`` (its parent was killed) it
 closes the file it has, so the partial recording is whole up to the last call received. After the
 answer it exits at once (``os._exit``): the file is closed, rerun's teardown would take 0.3 s."""
 
@@ -45,7 +46,12 @@ def serve(calls: BinaryIO, reply: BinaryIO) -> None:
             pickle.dump(("closed", failed), reply)
             reply.flush()
             os._exit(0)  # the file is flushed and closed: rerun's teardown would only cost 0.3 s
-        if name == "open":
+        if name == "sync":
+            if failed is None and begun and sink is not None:
+                failed = _call(sink.sync, None)
+            pickle.dump(("synced", failed), reply)
+            reply.flush()
+        elif name == "open":
             sink = RerunSink(Path(args[0]))
         elif failed is None and sink is not None:
             failed = _call(getattr(sink, name), None, *args)

@@ -12,6 +12,7 @@ report is the metadata record ``pendviz.accuracy``.
 from __future__ import annotations
 
 import contextlib
+import io
 import json
 from pathlib import Path
 from typing import Any
@@ -342,6 +343,18 @@ class McapSink:
     def annotate(self, name: str, data: dict[str, Any]) -> None:
         if self._writer is not None and not (self._file is not None and self._file.failed):
             self._writer.write_metadata(f"pendviz.{name}", {"json": json.dumps(data)})
+
+    def unsynced(self) -> int:
+        """At most the open chunk (:data:`CHUNK_SIZE`) and the file's buffer are not in the file."""
+        return CHUNK_SIZE + io.DEFAULT_BUFFER_SIZE if self._writer is not None else 0
+
+    def sync(self) -> None:
+        """Put the buffered bytes in the file (the MCAP writer keeps at most its open chunk,
+        256 KiB, to itself)."""
+        if self._writer is not None and self._file is not None and not self._file.failed:
+            with contextlib.suppress(OSError):
+                self._file.flush()
+            self._check()
 
     def close(self) -> None:
         """Finish the file (its summary and footer); after a write failure only close it (it holds

@@ -25,13 +25,15 @@ from typing import TYPE_CHECKING, Any
 from ._file import WriteFailed
 
 if TYPE_CHECKING:  # the writer starts before numpy and the scene are imported
+    from collections.abc import Callable
+
     from ..scene import SceneSpec
     from ._protocol import Piece, RunInfo, Sink
 
 QUEUED = 8
 """Sink calls (each at most one chunk of samples) waiting for the writer before ``write`` blocks."""
 CLOSE_TIMEOUT = 600.0
-"""Seconds the writer may take to write what is queued and close its file when told to."""
+"""Seconds the writer may take to write what is queued and sync or close its file when told to."""
 
 _ready: WriterProcess | None = None
 
@@ -84,39 +86,61 @@ class WriterProcess:
         """Why the writer cannot be fed any more (it died), or None."""
         return self._broken
 
+    def sync(self) -> str | None:
+        """Wait until the writer's file holds every call sent so far; returns the first error it
+        met (or that it died or hung: it is then killed) or None."""
+        if self._finished:
+            return self._outcome
+        reply, why = self._answer("sync", lambda: self.send("sync"))
+        if reply is None:  # the writer is gone: finish() reports why
+            self._broken = self._broken or why
+            return why
+        return reply[1]
+
     def finish(self) -> str | None:
         """Let the writer write what is queued and close; returns the first error it met (or that
         it died) or None."""
         if self._finished:
             return self._outcome
         self._finished = True
-        self._calls.put(pickle.dumps(("close",)))
-        self._calls.put(None)
+
+        def close() -> None:
+            self._calls.put(pickle.dumps(("close",)))
+            self._calls.put(None)
+            self._feeder.join()
+
+        reply, why = self._answer("close", close)
+        self._proc.wait()
+        assert self._proc.stdout is not None
+        self._proc.stdout.close()
+        self._outcome = reply[1] if reply is not None else why
+        self._errors.close()
+        return self._outcome
+
+    def _answer(self, what: str, ask: Callable[[], None]) -> tuple[tuple[str, str | None] | None, str]:
+        """``ask`` the writer, then its reply (None if it died, or hung for :data:`CLOSE_TIMEOUT`
+        seconds: it is killed) and, without one, why."""
         timed_out = threading.Event()
         hung = threading.Timer(CLOSE_TIMEOUT, lambda: (timed_out.set(), self._proc.kill()))  # never hangs us
         hung.start()
         try:
-            self._feeder.join()
+            ask()
             out = self._proc.stdout
             assert out is not None
             try:
                 reply: tuple[str, str | None] | None = pickle.load(out)
             except (EOFError, pickle.UnpicklingError, OSError):
                 reply = None
-            self._proc.wait()
-            out.close()
         finally:
             hung.cancel()
         if reply is not None:
-            self._outcome = reply[1]
-        elif timed_out.is_set():
-            self._outcome = f"the Rerun writer process did not close its file within {CLOSE_TIMEOUT:g} s"
-        else:
-            why = self._last_error()
-            reason = self._broken or f"the Rerun writer process ended with exit code {self._proc.returncode}"
-            self._outcome = f"{reason}: {why}" if why else reason
-        self._errors.close()
-        return self._outcome
+            return reply, ""
+        if timed_out.is_set():
+            return None, f"the Rerun writer process did not {what} its file within {CLOSE_TIMEOUT:g} s"
+        self._proc.wait()
+        why = self._last_error()
+        reason = self._broken or f"the Rerun writer process ended with exit code {self._proc.returncode}"
+        return None, f"{reason}: {why}" if why else reason
 
     def _last_error(self) -> str:
         """The last line the writer wrote to its standard error (a traceback's message), or ""."""
@@ -161,6 +185,8 @@ class ProcessSink:
     def __init__(self, path: Path, writer: WriterProcess) -> None:
         self.path = Path(path)
         self._writer = writer
+        self._unsynced = 0
+        self._drawn = 0
         writer.send("open", str(self.path.absolute()))
 
     def _check(self) -> None:
@@ -168,11 +194,17 @@ class ProcessSink:
             raise WriteFailed(self.path, OSError(self._writer.broken))
 
     def begin(self, spec: SceneSpec, info: RunInfo) -> None:
+        from ..scene import drawn_points
+
         self._check()
+        self._drawn = drawn_points(spec)
         self._writer.send("begin", spec, info)
 
     def write(self, piece: Piece) -> None:
+        from ._protocol import LAG_FACTOR, drawn_bytes
+
         self._check()
+        self._unsynced += LAG_FACTOR * drawn_bytes(piece, self._drawn)
         self._writer.send("write", piece)
 
     def event(self, t: float, level: str, text: str) -> None:
@@ -182,6 +214,18 @@ class ProcessSink:
     def annotate(self, name: str, data: dict[str, Any]) -> None:
         self._check()
         self._writer.send("annotate", name, data)
+
+    def unsynced(self) -> int:
+        """What the writer may not have written yet: every piece sent since the last sync (it
+        may still be importing rerun), each bounded as the sink in this process bounds it."""
+        return self._unsynced
+
+    def sync(self) -> None:
+        self._check()
+        error = self._writer.sync()
+        if error is not None:
+            raise WriteFailed(self.path, OSError(error))
+        self._unsynced = 0
 
     def close(self) -> None:
         error = self._writer.finish()

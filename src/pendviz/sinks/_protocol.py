@@ -87,7 +87,33 @@ class Sink(Protocol):
     def annotate(self, name: str, data: dict[str, Any]) -> None:
         """Store a named plain-data record about the run (e.g. the overlay's accuracy)."""
 
+    def unsynced(self) -> int:
+        """An upper bound of the bytes this sink was given since its last ``sync`` that may not be
+        in its file yet (0 for a sink without a file)."""
+        ...
+
+    def sync(self) -> None:
+        """Return once what was written so far is in the file (a file sink), so that the file's
+        size on disk counts all of it: the room left is judged on it."""
+
     def close(self) -> None: ...
+
+
+LAG_FACTOR = 4
+"""A Rerun file grows by at most this many times a piece's :func:`drawn_bytes` (measured: 0.5–1.14
+over the seven seed models at 1/30 and 1/300 s, with and without an overlay)."""
+
+
+def drawn_bytes(piece: Piece, coil_points: int) -> int:
+    """The bytes of ``piece``'s arrays and of the coils and segments drawn at its display samples
+    (``coil_points`` points each, over all springs and dampers), as float64: what a file sink
+    encodes from it before compression."""
+    f, ov = piece.frames, piece.overlay
+    arrays = [piece.t, piece.y, piece.qd, piece.energy, piece.excitations, f.plane_quat, f.body_pos, f.body_quat]
+    arrays += [f.load_origin, f.load_vector, *f.points.values(), *piece.trail.values()]
+    if ov is not None:
+        arrays += [ov.y, ov.amplitudes, ov.phases, ov.body_pos, ov.body_quat, ov.error]
+    return sum(a.nbytes for a in arrays) + piece.display.size * coil_points * 3 * 8
 
 
 def time_ns(t: np.ndarray) -> np.ndarray:

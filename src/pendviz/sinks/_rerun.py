@@ -24,6 +24,7 @@ from ..scene import (
     Extent,
     SceneSpec,
     damper_segments,
+    drawn_points,
     framing,
     ghost_color,
     ghost_path,
@@ -31,7 +32,7 @@ from ..scene import (
     plane_rectangle,
     spring_strips_many,
 )
-from ._protocol import TRAIL_SECONDS, OverlayPiece, Piece, RunInfo, time_ns, trail_segments
+from ._protocol import LAG_FACTOR, TRAIL_SECONDS, OverlayPiece, Piece, RunInfo, drawn_bytes, time_ns, trail_segments
 
 APP_ID = "pendviz"
 
@@ -104,11 +105,14 @@ class RerunSink:
         self.path = Path(path)
         self._rec: Any = None
         self._extent: Extent | None = None
+        self._unsynced = 0
+        self._drawn = 0
 
     def begin(self, spec: SceneSpec, info: RunInfo) -> None:
         import rerun as rr
 
         self.spec, self.info = spec, info
+        self._drawn = drawn_points(spec)
         rec = rr.RecordingStream(APP_ID, recording_id=recording_id(info), send_properties=False)
         rec.set_log_time_enabled(False)
         bp = blueprint(spec, info)
@@ -252,6 +256,7 @@ class RerunSink:
         n = piece.t.size
         if n == 0:
             return
+        self._unsynced += LAG_FACTOR * drawn_bytes(piece, self._drawn)
         ns = time_ns(piece.t).astype("timedelta64[ns]")
         steps = np.arange(piece.step0, piece.step0 + n)
         idx = [rr.TimeColumn("time", duration=ns), rr.TimeColumn("step", sequence=steps)]
@@ -364,6 +369,15 @@ class RerunSink:
 
         if self._rec is not None:
             self._rec.send_property(name, rr.AnyValues(json=json.dumps(data)))
+
+    def unsynced(self) -> int:
+        return self._unsynced
+
+    def sync(self) -> None:
+        """Wait until rerun's writer thread has put every call so far in the file."""
+        if self._rec is not None:
+            self._rec.flush()
+        self._unsynced = 0
 
     def close(self) -> None:
         if self._rec is not None:

@@ -64,6 +64,12 @@ class Timeline:
     def annotate(self, name: str, data: dict[str, Any]) -> None:
         """Plain-data records are not shown in the viewer."""
 
+    def unsynced(self) -> int:
+        return 0
+
+    def sync(self) -> None:
+        """Nothing to put on disk."""
+
     def close(self) -> None:
         self.done = True
 
