@@ -53,13 +53,17 @@ def test_a_file_size_limit_stops_record_with_complete_files(tmp_path: Path) -> N
     assert 10 < _complete(tmp_path / "r") < 600
 
 
-def test_a_full_tmpfs_stops_record_with_complete_files(tmp_path: Path) -> None:
-    """The same on a real file system that fills up: a 16 MB tmpfs."""
+@pytest.mark.parametrize("megabytes", [12, 16])
+def test_a_full_tmpfs_stops_record_with_complete_files(megabytes: int, tmp_path: Path) -> None:
+    """The same on a real file system that fills up: a tmpfs under the 15 MB the run needs. The
+    Rerun writer process is still importing rerun while the first pieces are computed, so the
+    .rrd's size on disk lags: the check must count that lag (before, 16 MB ran to the end by
+    luck, and on 12 MB the .rrd's last write failed)."""
     mount = tmp_path / "small"
     mount.mkdir()
     mounted = (
         os.geteuid() == 0
-        and subprocess.run(["mount", "-t", "tmpfs", "-o", "size=16m", "tmpfs", str(mount)]).returncode == 0
+        and subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={megabytes}m", "tmpfs", str(mount)]).returncode == 0
     )
     require("root to mount a 16 MB tmpfs", mounted)
     try:
