@@ -100,3 +100,39 @@ def test_a_write_that_fails_anyway_is_one_error_and_the_file_recovers(tmp_path: 
     with pytest.warns(UserWarning, match="recovered"):
         run = pendviz.replay.load(tmp_path / "r.partial.mcap")
     assert run.extra["recovered"] and 0 < len(run) <= int(samples)
+
+
+RRD_WRITE_FAILS = """
+import pendviz, pendviz.record._record as r
+from pendviz.sinks import prestart_rerun
+if {process}:
+    prestart_rerun()
+r.guarded = lambda chunks, paths, sinks: chunks  # as if the room ran out between two checks
+res = r.record(pendviz.load_model("trbp"), t_end=600.0, out="{out}", mcap=False)
+print(res.status, res.samples)
+print(res.message)
+"""
+
+
+@pytest.mark.parametrize("process", [True, False], ids=["writer-process", "in-process"])
+def test_an_rrd_write_that_fails_anyway_is_one_error_not_a_hang(process: bool, tmp_path: Path) -> None:
+    """Rerun's file thread dies when a write fails, and a flush queued as it dies can wait for
+    ever (seen: a writer process stuck in flush for minutes after its disk filled). Under a 3 MB
+    file-size limit with the room check off, the run fails with one line naming the .rrd, in the
+    writer process (the `pendviz record` path) and in this one, and keeps the older recording."""
+    (tmp_path / "r.rrd").write_bytes(b"older")
+    script = RRD_WRITE_FAILS.format(out=tmp_path / "r", process=process)
+    done = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=120, preexec_fn=_limited(3_000_000)
+    )
+    assert done.returncode == 0, done.stderr
+    status, _ = done.stdout.split("\n")[0].split()
+    message = done.stdout.split("\n")[1]
+    assert int(status) == pendviz.solve.FAILED and f"cannot write {tmp_path / 'r.partial.rrd'}" in message
+    assert "Traceback" not in done.stderr
+    if process:  # rerun's own log lines stay in the writer's stderr (this process's has rerun's)
+        assert done.stderr.strip() == ""
+    assert (tmp_path / "r.rrd").read_bytes() == b"older"
+    with pytest.warns(UserWarning, match="recovered"):
+        run = pendviz.replay.load(tmp_path / "r.partial.rrd")
+    assert 0 < len(run) < 18001

@@ -171,3 +171,25 @@ def test_a_rerun_files_growth_stays_under_its_sinks_lag_bound(model_id: str, tmp
     grown = (tmp_path / "x.rrd").stat().st_size - start
     assert 0 < grown < bound and sink.unsynced() == 0
     sink.close()
+
+
+def test_a_flush_that_never_ends_fails_once_the_file_stops_growing(tmp_path: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """rerun's flush can wait for ever after its file thread died (a full disk): the sink gives
+    up when a timed flush ends with the file no larger than after the one before, and says so.
+    (The hang itself is a race in rerun that cannot be staged; its timeout is, as rerun raises it.)"""
+    from pendviz.sinks import _rerun
+
+    model = pendviz.load_model("duffing")
+    sink = RerunSink(tmp_path / "x.rrd")
+    sink.begin(build_scene(model, t_end=1.0), _run_info(model))
+    monkeypatch.setattr(_rerun, "FLUSH_STALL", 0.05)
+    calls = []
+
+    def never(timeout_sec: float) -> None:
+        calls.append(timeout_sec)
+        raise RuntimeError("Flush timed out - not all log messages were sent")
+
+    monkeypatch.setattr(sink._rec, "flush", never)
+    with pytest.raises(WriteFailed, match="wrote nothing for 0.05 s"):
+        sink.sync()
+    assert calls == [0.05, 0.05]

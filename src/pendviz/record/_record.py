@@ -228,10 +228,12 @@ def _write_failed(partial: list[Path], failed: WriteFailed, samples: int, t_last
     """A sink could not write: the files keep their partial names (an older complete recording of
     the name stays), and the result names those that exist (a writer that died at once made none)."""
     left = tuple(q for q in partial if q.exists())
-    kept = " and ".join(str(q) for q in left) or "no file"
+    names = " and ".join(str(q) for q in left)
+    # a writer in another process may fail while the run goes on: its file ends at the failure
+    kept = f"{names} {'holds' if len(left) == 1 else 'hold'} it up to the failed write (recovered when read)"
     message = (
-        f"{failed}; stopped at t = {t_last:.9g}; {kept} {'holds' if len(left) <= 1 else 'hold'} the run up to "
-        "there (recovered when read), older recordings of this name untouched"
+        f"{failed}; the run stopped at t = {t_last:.9g}; {kept if left else 'no file holds the run'}, "
+        "older recordings of this name untouched"
     )
     return RecordResult(left, samples, t_last, FAILED, message)
 

@@ -62,10 +62,13 @@ def serve(calls: BinaryIO, reply: BinaryIO) -> None:
 
 def _call(method: Any, failed: str | None, *args: Any) -> str | None:
     """Run one sink call; the first error met (``failed`` if there was one already)."""
+    from ._file import WriteFailed
+
     try:
         method(*args)
     except Exception as e:  # noqa: BLE001 (any failure of the writer is reported to the parent as one line)
-        return failed or (str(e).splitlines()[0] if str(e) else type(e).__name__)
+        why = e.error if isinstance(e, WriteFailed) else e  # the parent names the file
+        return failed or (str(why).splitlines()[0] if str(why) else type(e).__name__)
     return failed
 
 

@@ -32,6 +32,7 @@ from ..scene import (
     plane_rectangle,
     spring_strips_many,
 )
+from ._file import WriteFailed
 from ._protocol import LAG_FACTOR, TRAIL_SECONDS, OverlayPiece, Piece, RunInfo, drawn_bytes, time_ns, trail_segments
 
 APP_ID = "pendviz"
@@ -98,6 +99,11 @@ def _strips(strips: list[np.ndarray]) -> np.ndarray | list[np.ndarray]:
     return strips
 
 
+FLUSH_STALL = 10.0
+"""Seconds a flush may go without the file growing before the writer is taken to be dead: rerun's
+file thread can die on a full disk, and a flush queued as it dies then waits for ever."""
+
+
 class RerunSink:
     """Write a run to ``path`` (.rrd)."""
 
@@ -138,7 +144,7 @@ class RerunSink:
         )
         self._rec = rec
         self._log_static(rr)
-        rec.flush()  # properties and static geometry on disk before any data: a killed writer keeps them
+        self._flush()  # properties and static geometry on disk before any data: a killed writer keeps them
 
     def _log_static(self, rr) -> None:  # type: ignore[no-untyped-def]
         rec, spec = self._rec, self.spec
@@ -370,13 +376,32 @@ class RerunSink:
         if self._rec is not None:
             self._rec.send_property(name, rr.AnyValues(json=json.dumps(data)))
 
+    def _flush(self, rec: Any = None) -> None:
+        """``rec.flush()``; :class:`WriteFailed` if rerun's writer failed, or if the file stops
+        growing for :data:`FLUSH_STALL` seconds before the flush is done."""
+        rec = rec or self._rec
+        size = -1
+        while True:
+            try:
+                rec.flush(timeout_sec=FLUSH_STALL)
+                return
+            except RuntimeError as e:
+                if "timed out" not in str(e):
+                    raise WriteFailed(
+                        self.path, OSError(str(e).splitlines()[0] if str(e) else "flush failed")
+                    ) from None
+            grown = self.path.stat().st_size if self.path.exists() else 0
+            if grown == size:
+                raise WriteFailed(self.path, OSError(f"the Rerun file writer wrote nothing for {FLUSH_STALL:g} s"))
+            size = grown
+
     def unsynced(self) -> int:
         return self._unsynced
 
     def sync(self) -> None:
         """Wait until rerun's writer thread has put every call so far in the file."""
         if self._rec is not None:
-            self._rec.flush()
+            self._flush()
         self._unsynced = 0
 
     def close(self) -> None:
@@ -385,5 +410,7 @@ class RerunSink:
             if self._extent is not None:  # the layout again, its eye on the whole run's extent
                 bp = blueprint(self.spec, self.info, framing(self._extent))
                 rec.send_blueprint(bp, make_active=True, make_default=True)
-            rec.flush()
-            rec.disconnect()
+            try:
+                self._flush(rec)
+            finally:
+                rec.disconnect()
