@@ -7,6 +7,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import time
 import warnings
 from pathlib import Path
 
@@ -193,3 +194,21 @@ def test_a_flush_that_never_ends_fails_once_the_file_stops_growing(tmp_path: Pat
     with pytest.raises(WriteFailed, match="wrote nothing for 0.05 s"):
         sink.sync()
     assert calls == [0.05, 0.05]
+
+
+def test_ctrl_c_during_a_sync_leaves_close_its_own_answer(tmp_path: Path) -> None:
+    """Ctrl-C while the room check waits for the writer (still importing rerun): the sync's late
+    answer is passed over, and close gets the answer to close — the file verifies."""
+    import signal
+    import threading
+
+    model = pendviz.load_model("duffing")
+    prestart_rerun()
+    sink = rerun_sink(tmp_path / "x.rrd")
+    sink.begin(build_scene(model, t_end=1.0), _run_info(model))
+    threading.Timer(0.05, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+    with pytest.raises(KeyboardInterrupt):
+        sink.sync()
+        time.sleep(5)  # the sync answered first on a fast machine: the signal lands here
+    sink.close()
+    assert subprocess.run([rerun_cli(), "rrd", "verify", str(tmp_path / "x.rrd")], capture_output=True).returncode == 0

@@ -35,6 +35,9 @@ QUEUED = 8
 CLOSE_TIMEOUT = 600.0
 """Seconds the writer may take to write what is queued and sync or close its file when told to."""
 
+_REPLIES = {"sync": "synced", "close": "closed"}
+"""The writer's answer to each call that has one."""
+
 _ready: WriterProcess | None = None
 
 
@@ -119,7 +122,8 @@ class WriterProcess:
 
     def _answer(self, what: str, ask: Callable[[], None]) -> tuple[tuple[str, str | None] | None, str]:
         """``ask`` the writer, then its reply (None if it died, or hung for :data:`CLOSE_TIMEOUT`
-        seconds: it is killed) and, without one, why."""
+        seconds: it is killed) and, without one, why. An earlier reply not waited for (a sync
+        that Ctrl-C interrupted) is passed over."""
         timed_out = threading.Event()
         hung = threading.Timer(CLOSE_TIMEOUT, lambda: (timed_out.set(), self._proc.kill()))  # never hangs us
         hung.start()
@@ -127,8 +131,10 @@ class WriterProcess:
             ask()
             out = self._proc.stdout
             assert out is not None
+            reply: tuple[str, str | None] | None = None
             try:
-                reply: tuple[str, str | None] | None = pickle.load(out)
+                while reply is None or reply[0] != _REPLIES[what]:
+                    reply = pickle.load(out)
             except (EOFError, pickle.UnpicklingError, OSError):
                 reply = None
         finally:
