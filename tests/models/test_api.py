@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -12,6 +13,7 @@ import numpy as np
 import pytest
 
 import pendviz
+from pendviz.errors import InputError
 
 EXPECTED = {
     "trbp": (
@@ -138,3 +140,27 @@ def test_recordings_carry_the_citation(tmp_path: Path) -> None:
     record(m, t_end=1.0, out=tmp_path / "r")
     for suffix in (".rrd", ".mcap"):
         assert pendviz.replay.load(tmp_path / f"r{suffix}").extra["reference"] == m.reference
+
+
+@pytest.mark.parametrize("model_id", pendviz.models())
+def test_with_parameter_binds_exactly_what_with_parameters_binds(model_id: str) -> None:
+    """The continuation's fast rebinding of one parameter: the same values, derived values and
+    kernel parameters as the general path (the same right-hand side to the last bit), the same
+    error for a value out of range; truncated variants (derived equilibria) included."""
+    variants = [pendviz.load_model(model_id)]
+    if model_id == "duffing":
+        variants.append(pendviz.load_model("trbp", truncate=3))
+    for model in variants:
+        for name, value in model.parameters.items():
+            for v in (value * 1.01 + 1e-3, -1e9):
+                try:
+                    general = model.with_parameters(**{name: v})
+                except InputError as e:
+                    with pytest.raises(InputError, match=re.escape(str(e))):
+                        model.with_parameter(name, v)
+                    continue
+                fast = model.with_parameter(name, v)
+                assert fast.parameters == general.parameters and fast.derived == general.derived
+                assert fast.parameter_values == general.parameter_values
+                y = general.default_initial_state() + 0.05  # a junction's mass may switch its state form
+                assert np.array_equal(fast.rhs(0.3, y), general.rhs(0.3, y), equal_nan=True)

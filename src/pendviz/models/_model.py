@@ -71,13 +71,7 @@ class Model(JunctionMixin):
         self.coordinate_info: tuple[CoordinateInfo, ...] = tuple(compiled.coordinates)
         self.excitations: tuple[ExcitationInfo, ...] = tuple(compiled.excitations)
         self.parameters: dict[str, float] = {k: float(values[k]) for k in self.parameter_info}
-        self.derived: dict[str, float] = dict(definition.derived(self.parameters)) if definition.derived else {}
-        missing = [n for n in meta["derived"] if n not in self.derived]
-        if missing:
-            raise RuntimeError(f"model {self.id}: derived values missing: {missing}")
-        self._p = tuple(self.parameters[n] for n in self.parameter_info) + tuple(
-            self.derived[n] for n in meta["derived"]
-        )
+        self.derived, self._p = _derived_values(definition, compiled, self.parameters)
         f = compiled.functions
         self._mass, self._forcing, self._accel = f["mass"], f["forcing"], f["accel"]
         self._energy, self._jac_q, self._jac_qd = f["energy"], f["jac_q"], f["jac_qd"]
@@ -118,6 +112,23 @@ class Model(JunctionMixin):
     def with_parameters(self, **overrides: Any) -> Model:
         """A copy with some parameters changed (validated like :func:`load_model`)."""
         return Model.bind(self._definition, self._compiled, {**self.parameters, **overrides})
+
+    def with_parameter(self, name: str, value: float) -> Model:
+        """``with_parameters(**{name: value})`` for one parameter, in a few µs instead of ≈ 25 (a
+        continuation binds two values per Newton step): what does not depend on the values is
+        shared with this model. Definitions that resolve aliases or have a junction take the
+        general path."""
+        if (
+            name not in self.parameter_info
+            or self._definition.resolve is not None
+            or self._compiled.meta.get("junction")
+        ):
+            return self.with_parameters(**{name: value})
+        new = object.__new__(Model)
+        new.__dict__.update(self.__dict__)
+        new.parameters = {**self.parameters, name: float(self.parameter_info[name].check(value))}
+        new.derived, new._p = _derived_values(self._definition, self._compiled, new.parameters)
+        return new
 
     def _zeroed(self, roles: tuple[str, ...], extra: tuple[str, ...] = ()) -> Model:
         zero = {n: 0.0 for n, p in self.parameter_info.items() if p.role in roles or n in extra}
@@ -444,3 +455,18 @@ def check_finite_state(model: Model, y: Sequence[float] | np.ndarray, what: str 
 
 
 __all__ = ["Model", "Linearization", "check_finite_state"]
+
+
+def _derived_values(
+    definition: ModelDefinition, compiled: Compiled, parameters: dict[str, float]
+) -> tuple[dict[str, float], tuple[float, ...]]:
+    """The derived values of ``parameters`` and every value in the kernels' order (the
+    parameters, then the derived values in the order of ``metadata["derived"]``)."""
+    names = compiled.meta["derived"]
+    if not names and not definition.derived:
+        return {}, tuple(parameters.values())  # in the parameters' order: the dict was made in it
+    derived = dict(definition.derived(parameters)) if definition.derived else {}
+    missing = [n for n in names if n not in derived]
+    if missing:
+        raise RuntimeError(f"model {compiled.meta['id']}: derived values missing: {missing}")
+    return derived, tuple(parameters[p.name] for p in compiled.parameters) + tuple(derived[n] for n in names)

@@ -79,7 +79,7 @@ class Tracer:
         if value not in self._flows:
             if len(self._flows) > 64:
                 self._flows.clear()
-            model = self.model.with_parameters(**{self.vary: value})
+            model = self.model.with_parameter(self.vary, value)
             self._flows[value] = Flow.at(model, self.multiple, self.steps)
         return self._flows[value]
 
@@ -103,6 +103,13 @@ class Tracer:
             return None
         if ends is None or shifted is None:
             return None
+        if m == 1:  # single shooting: G = y(T) − y₀, ∂G/∂X = [M − I, ∂G/∂λ]
+            M = blocks[0]
+            J = np.empty((n, n + 1))
+            J[:, :n] = M
+            J[:, :n].flat[:: n + 1] -= 1.0
+            J[:, n] = (shifted[0] - ends[0]) / h
+            return ends[0] - nodes[0], J, M
         G = (ends - np.roll(nodes, -1, axis=0)).ravel()
         J = np.zeros((m * n, m * n + 1))
         M = np.eye(n)
