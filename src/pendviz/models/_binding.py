@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, Self
 
 from ..errors import unknown
-from ..mechanics import Compiled, ModelDefinition
+from ..mechanics import Compiled, ModelDefinition, ParameterInfo
 
 
 def checked_values(defn: ModelDefinition, compiled: Compiled, values: Mapping[str, Any]) -> dict[str, float]:
@@ -28,3 +28,54 @@ def checked_values(defn: ModelDefinition, compiled: Compiled, values: Mapping[st
         for name, value in plain.items():
             info[name].check(value)
     return plain
+
+
+def derived_values(
+    definition: ModelDefinition, compiled: Compiled, parameters: dict[str, float]
+) -> tuple[dict[str, float], tuple[float, ...]]:
+    """The derived values of ``parameters`` and every value in the kernels' order (the
+    parameters, then the derived values in the order of ``metadata["derived"]``)."""
+    names = compiled.meta["derived"]
+    if not names and not definition.derived:
+        return {}, tuple(parameters.values())  # in the parameters' order: the dict was made in it
+    derived = dict(definition.derived(parameters)) if definition.derived else {}
+    missing = [n for n in names if n not in derived]
+    if missing:
+        raise RuntimeError(f"model {compiled.meta['id']}: derived values missing: {missing}")
+    return derived, tuple(parameters[p.name] for p in compiled.parameters) + tuple(derived[n] for n in names)
+
+
+class RebindingMixin:
+    """One parameter changed fast, for :class:`pendviz.Model` (a continuation binds two values per
+    Newton step)."""
+
+    parameter_info: dict[str, ParameterInfo]
+    parameters: dict[str, float]
+    derived: dict[str, float]
+    _p: tuple[float, ...]
+    _definition: ModelDefinition
+    _compiled: Compiled
+
+    def with_parameters(self, **overrides: Any) -> Self:
+        """Defined by the model class (the general path)."""
+        raise NotImplementedError
+
+    def with_parameter(self, name: str, value: float) -> Self:
+        """``with_parameters(**{name: value})`` for one parameter, in a few µs instead of ≈ 25:
+        checked the same, sharing with this model everything that does not depend on the values.
+        Definitions with a junction (whose form depends on a value) take the general path."""
+        if name not in self.parameter_info or self._compiled.meta.get("junction"):
+            return self.with_parameters(**{name: value})
+        info = self.parameter_info
+        values = {**self.parameters, name: info[name].check(value)}
+        if self._definition.resolve is not None:  # no alias given: only what it derives may change
+            resolved = self._definition.resolve({}, values)
+            for k, v in resolved.items():
+                if v != values.get(k):
+                    info[k].check(v)
+            values = resolved
+        new = object.__new__(type(self))
+        new.__dict__.update(self.__dict__)
+        new.parameters = {k: float(values[k]) for k in info}
+        new.derived, new._p = derived_values(self._definition, self._compiled, new.parameters)
+        return new

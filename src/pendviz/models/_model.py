@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..mechanics import Compiled, CoordinateInfo, ExcitationInfo, ModelDefinition, PaperOrdering, ParameterInfo
-from ._binding import checked_values
+from ._binding import RebindingMixin, checked_values, derived_values
 from ._junction import JunctionMixin
 
 
@@ -44,7 +44,7 @@ class Linearization:
     """Mode shapes in q, one column per frequency, mass-normalized."""
 
 
-class Model(JunctionMixin):
+class Model(RebindingMixin, JunctionMixin):
     """A system with numeric parameter values. Build with :func:`pendviz.load_model`, or from
     any definition with :meth:`Model.bind`."""
 
@@ -71,7 +71,7 @@ class Model(JunctionMixin):
         self.coordinate_info: tuple[CoordinateInfo, ...] = tuple(compiled.coordinates)
         self.excitations: tuple[ExcitationInfo, ...] = tuple(compiled.excitations)
         self.parameters: dict[str, float] = {k: float(values[k]) for k in self.parameter_info}
-        self.derived, self._p = _derived_values(definition, compiled, self.parameters)
+        self.derived, self._p = derived_values(definition, compiled, self.parameters)
         f = compiled.functions
         self._mass, self._forcing, self._accel = f["mass"], f["forcing"], f["accel"]
         self._energy, self._jac_q, self._jac_qd = f["energy"], f["jac_q"], f["jac_qd"]
@@ -112,23 +112,6 @@ class Model(JunctionMixin):
     def with_parameters(self, **overrides: Any) -> Model:
         """A copy with some parameters changed (validated like :func:`load_model`)."""
         return Model.bind(self._definition, self._compiled, {**self.parameters, **overrides})
-
-    def with_parameter(self, name: str, value: float) -> Model:
-        """``with_parameters(**{name: value})`` for one parameter, in a few µs instead of ≈ 25 (a
-        continuation binds two values per Newton step): what does not depend on the values is
-        shared with this model. Definitions that resolve aliases or have a junction take the
-        general path."""
-        if (
-            name not in self.parameter_info
-            or self._definition.resolve is not None
-            or self._compiled.meta.get("junction")
-        ):
-            return self.with_parameters(**{name: value})
-        new = object.__new__(Model)
-        new.__dict__.update(self.__dict__)
-        new.parameters = {**self.parameters, name: float(self.parameter_info[name].check(value))}
-        new.derived, new._p = _derived_values(self._definition, self._compiled, new.parameters)
-        return new
 
     def _zeroed(self, roles: tuple[str, ...], extra: tuple[str, ...] = ()) -> Model:
         zero = {n: 0.0 for n, p in self.parameter_info.items() if p.role in roles or n in extra}
@@ -455,18 +438,3 @@ def check_finite_state(model: Model, y: Sequence[float] | np.ndarray, what: str 
 
 
 __all__ = ["Model", "Linearization", "check_finite_state"]
-
-
-def _derived_values(
-    definition: ModelDefinition, compiled: Compiled, parameters: dict[str, float]
-) -> tuple[dict[str, float], tuple[float, ...]]:
-    """The derived values of ``parameters`` and every value in the kernels' order (the
-    parameters, then the derived values in the order of ``metadata["derived"]``)."""
-    names = compiled.meta["derived"]
-    if not names and not definition.derived:
-        return {}, tuple(parameters.values())  # in the parameters' order: the dict was made in it
-    derived = dict(definition.derived(parameters)) if definition.derived else {}
-    missing = [n for n in names if n not in derived]
-    if missing:
-        raise RuntimeError(f"model {compiled.meta['id']}: derived values missing: {missing}")
-    return derived, tuple(parameters[p.name] for p in compiled.parameters) + tuple(derived[n] for n in names)
