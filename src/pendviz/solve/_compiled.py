@@ -65,10 +65,17 @@ def kernel_file(model: Model, algebraic: bool | None = None) -> tuple[Path, Path
     return base.with_name(f"{base.stem}{variant}_{_template_digest()}.py"), base, variant
 
 
+_MARKERS: dict[tuple[Path, bool, bool, str], Path] = {}
+"""Each ready marker by what names it (every short run of a sweep or a continuation asks)."""
+
+
 def ready_marker(model: Model, method: str) -> Path:
     """The file that says ``method``'s integrator (DOP853 or RK45) of ``model`` is in numba's disk
     cache: written after its first compiled call returns, in whichever process made it."""
-    return marker_path(kernel_file(model)[0], method)
+    key = (model.kernel_path, model.massless_junction, model.algebraic_junction, method)
+    if key not in _MARKERS:
+        _MARKERS[key] = marker_path(kernel_file(model)[0], method)
+    return _MARKERS[key]
 
 
 def marker_path(kernel: Path, method: str) -> Path:
@@ -228,7 +235,7 @@ def dop853_chunks(
     status, message = SUCCESS, f"reached t_end = {t_end:g}"
     pending: tuple[list[float], list[np.ndarray]] = (first_t, first_y)
     last_t = t0
-    marker = None if model.massless_junction else ready_marker(model, method)
+    marker = None if model.massless_junction else _unmarked(model, method)
     while True:
         try:
             budget = min(STEPS_PER_CALL, max(1, max_steps - int(st[7])))
@@ -239,7 +246,7 @@ def dop853_chunks(
             status, message = INTERRUPTED, f"interrupted at t = {last_t:.9g}"
             break
         if marker is not None:
-            _touch(marker)
+            _mark(model, method, marker)
             marker = None
         pending = ([], [])
         if ts.size:
@@ -297,6 +304,22 @@ def rk4_chunks(
             t_bad = t0 + st[1] * dt if st[1] <= n_steps else t_end
             yield Chunk(ts, ys, int(st[2]), FAILED, f"diverged (non-finite or > {blowup:g} state) at t = {t_bad:.9g}")
         return
+
+
+_MARKED: set[tuple[Path, str]] = set()
+"""(kernel path, method) whose ready marker this process has written: a continuation's or a
+sweep's every short run would otherwise build its path and touch it again (≈ 40 µs)."""
+
+
+def _unmarked(model: Model, method: str) -> Path | None:
+    """The ready marker of ``model``'s ``method`` integrator, unless this process wrote it already
+    (the caller writes it once its first compiled call returned: :func:`_mark`)."""
+    return None if (model.kernel_path, method) in _MARKED else ready_marker(model, method)
+
+
+def _mark(model: Model, method: str, marker: Path) -> None:
+    _touch(marker)
+    _MARKED.add((model.kernel_path, method))
 
 
 def _touch(path: Path) -> None:
