@@ -2,7 +2,8 @@
 line starts this writer (:func:`prestart_rerun`) before it imports anything else, and the writer
 imports rerun while the run is being computed. Each sink call reaches it pickled through a pipe
 (a writer thread here, at most :data:`QUEUED` calls waiting: memory does not grow with the run);
-it answers once, when closed, with the first error it met.
+it answers, with the first error it met, only when synced (its file then holds every call so
+far: the room check asks where the disk is nearly full) and when closed.
 
 The writer is in a session of its own, so the terminal's Ctrl-C reaches this process only: the
 interrupted run is closed here as in one process. Killed, this process leaves the writer its end
