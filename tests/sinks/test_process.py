@@ -206,8 +206,8 @@ def test_ctrl_c_during_a_sync_leaves_close_its_own_answer(tmp_path: Path) -> Non
     prestart_rerun()
     sink = rerun_sink(tmp_path / "x.rrd")
     sink.begin(build_scene(model, t_end=1.0), _run_info(model))
-    threading.Timer(0.05, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
     with pytest.raises(KeyboardInterrupt):
+        threading.Timer(0.05, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
         sink.sync()
         time.sleep(5)  # the sync answered first on a fast machine: the signal lands here
     sink.close()
