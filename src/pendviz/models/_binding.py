@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any, Self
 
 from ..errors import unknown
@@ -56,9 +56,8 @@ class RebindingMixin:
     _definition: ModelDefinition
     _compiled: Compiled
 
-    def with_parameters(self, **overrides: Any) -> Self:
-        """Defined by the model class (the general path)."""
-        raise NotImplementedError
+    with_parameters: Callable[..., Self]
+    """The general path, defined by the model class."""
 
     def with_parameter(self, name: str, value: float) -> Self:
         """``with_parameters(**{name: value})`` for one parameter, in a few µs instead of ≈ 25:

@@ -235,7 +235,8 @@ def dop853_chunks(
     status, message = SUCCESS, f"reached t_end = {t_end:g}"
     pending: tuple[list[float], list[np.ndarray]] = (first_t, first_y)
     last_t = t0
-    marker = None if model.massless_junction else _unmarked(model, method)
+    marker = None if model.massless_junction else ready_marker(model, method)
+    marker = None if marker in _MARKED else marker
     while True:
         try:
             budget = min(STEPS_PER_CALL, max(1, max_steps - int(st[7])))
@@ -246,7 +247,7 @@ def dop853_chunks(
             status, message = INTERRUPTED, f"interrupted at t = {last_t:.9g}"
             break
         if marker is not None:
-            _mark(model, method, marker)
+            _mark(marker)
             marker = None
         pending = ([], [])
         if ts.size:
@@ -306,24 +307,15 @@ def rk4_chunks(
         return
 
 
-_MARKED: set[tuple[Path, str]] = set()
-"""(kernel path, method) whose ready marker this process has written: a continuation's or a
-sweep's every short run would otherwise build its path and touch it again (≈ 40 µs)."""
+_MARKED: set[Path] = set()
+"""Ready markers this process has written: a continuation's or a sweep's every short run would
+otherwise touch its marker again."""
 
 
-def _unmarked(model: Model, method: str) -> Path | None:
-    """The ready marker of ``model``'s ``method`` integrator, unless this process wrote it already
-    (the caller writes it once its first compiled call returned: :func:`_mark`)."""
-    return None if (model.kernel_path, method) in _MARKED else ready_marker(model, method)
-
-
-def _mark(model: Model, method: str, marker: Path) -> None:
-    _touch(marker)
-    _MARKED.add((model.kernel_path, method))
-
-
-def _touch(path: Path) -> None:
+def _mark(marker: Path) -> None:
+    """Write a ready marker (once its integrator's first compiled call returned)."""
     try:
-        path.touch()
+        marker.touch()
     except OSError:  # a read-only cache: the next cold run compiles in its own process again
         pass
+    _MARKED.add(marker)
