@@ -254,3 +254,18 @@ def test_every_verbs_help_is_whole_at_80_columns() -> None:
     for name, _, _ in COMMANDS:
         text = _at_80_columns(name, "--help")
         assert "…" not in text and f"pendviz {name} [OPTIONS]" in text, name
+
+
+def test_the_verbs_that_prestart_a_derivation_are_those_taking_a_model() -> None:
+    """On an empty cache the command line starts deriving the model named after these verbs
+    before its own imports: exactly the verbs whose first argument is a model, never for --help."""
+    import inspect
+
+    from pendviz.cli import COMMANDS, MODEL_VERBS, _model_argument
+
+    taking = {name for name, command, _ in COMMANDS if list(inspect.signature(command).parameters)[:1] == ["model"]}
+    assert MODEL_VERBS == taking
+    assert _model_argument(["record", "trbp", "--t-end", "5"]) == "trbp"
+    assert _model_argument(["show", "my.py:MINE"]) == "my.py:MINE"
+    for argv in (["models"], ["record"], ["record", "--t-end", "5", "trbp"], ["show", "trbp", "--help"], ["view", "x"]):
+        assert _model_argument(argv) is None, argv

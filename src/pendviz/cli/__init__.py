@@ -21,18 +21,74 @@ def main() -> None:
     """Console-script entry point. For ``pendviz record``, the Rerun writer's process starts first,
     so that its imports (0.5–1 s) overlap those of this one and the run. Ctrl-C before a command
     runs (the imports, typer building the command line) is one line and exit 130, like Ctrl-C in
-    one (each command says what it wrote)."""
+    one (each command says what it wrote). The process then ends without the interpreter's
+    teardown (:func:`_leave`)."""
+    code: object = 0
     try:
         if _writes_rrd(sys.argv[1:]):
             from ..sinks import prestart_rerun
 
             prestart_rerun()
+        if (model := _model_argument(sys.argv[1:])) is not None:
+            from ..models import prestart_derivation
+
+            if prestart_derivation(model) and sys.argv[1] in ("record", "simulate"):
+                import scipy.integrate  # noqa: F401  (a cold run starts on scipy while its kernel compiles: imported meanwhile)
         from ._app import app
 
         app()
     except KeyboardInterrupt:
         sys.stderr.write("pendviz: error: interrupted (Ctrl-C) before the command started; nothing written\n")
-        raise SystemExit(130) from None
+        code = 130
+    except SystemExit as e:
+        code = e.code
+    finally:
+        if "pendviz.models" in sys.modules:
+            from ..models import cancel_derivations
+
+            cancel_derivations()
+    _leave(code)
+
+
+MODEL_VERBS = frozenset(
+    {"show", "simulate", "record", "resonances", "asymptotic", "frequency-response", "periodic", "lyapunov",
+     "poincare", "bifurcation", "serve"}
+)  # fmt: skip
+"""The verbs whose first argument is a model."""
+
+
+def _model_argument(argv: list[str]) -> str | None:
+    """The model ``argv`` (without the program) names for a verb that loads one (the word after
+    the verb), or None (no such verb, an option there, or --help)."""
+    if len(argv) < 2 or argv[0] not in MODEL_VERBS or argv[1].startswith("-") or {"--help", "-h"} & set(argv):
+        return None
+    return argv[1]
+
+
+def _leave(code: object) -> None:
+    """End the process with exit status ``code`` (a ``SystemExit`` code) once the atexit
+    handlers have run and stdout and stderr are flushed, skipping the interpreter's teardown that
+    only frees memory (0.13 s after a ``record``: every module and object deallocated one by
+    one). With a non-daemon thread still running, the normal exit (which joins it) instead."""
+    import threading
+
+    if isinstance(code, str):
+        sys.stderr.write(code + "\n")
+        code = 1
+    status = code if isinstance(code, int) else 0 if code is None else 1
+    others = [t for t in threading.enumerate() if t is not threading.main_thread() and not t.daemon]
+    if others:
+        raise SystemExit(status)
+    import atexit
+    import os
+
+    atexit._run_exitfuncs()  # tempfile's and logging's clean-ups, as at a normal exit
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe (`pendviz models | head`) or stream
+            pass
+    os._exit(status)
 
 
 def __getattr__(name: str):  # type: ignore[no-untyped-def]

@@ -228,13 +228,23 @@ def _metadata(system: Any, derivation: Any, definition: ModelDefinition) -> dict
     }
 
 
-def build(definition: ModelDefinition, *, use_cache: bool = True) -> Compiled:
-    """Load ``definition``'s derived model from the cache, or derive, generate and cache it."""
+def _cache_paths(definition: ModelDefinition) -> tuple[Path, Path, Path]:
+    """(generated code, metadata, kernels) of ``definition``'s cache entry."""
     key = _key(definition)
     folder = cache_dir()
-    code_path = folder / f"{definition.id}-{key}.py"
-    meta_path = folder / f"{definition.id}-{key}.json"
-    kernel_path = folder / f"pendviz_kernels_{definition.id.replace('-', '_')}_{key}.py"
+    kernels = folder / f"pendviz_kernels_{definition.id.replace('-', '_')}_{key}.py"
+    return folder / f"{definition.id}-{key}.py", folder / f"{definition.id}-{key}.json", kernels
+
+
+def is_cached(definition: ModelDefinition) -> bool:
+    """Whether ``definition``'s derivation is in the cache (its files exist: :func:`build` then
+    loads it instead of deriving, unless the entry turns out damaged)."""
+    return all(p.exists() for p in _cache_paths(definition))
+
+
+def build(definition: ModelDefinition, *, use_cache: bool = True) -> Compiled:
+    """Load ``definition``'s derived model from the cache, or derive, generate and cache it."""
+    code_path, meta_path, kernel_path = _cache_paths(definition)
     if use_cache and code_path.exists() and meta_path.exists() and kernel_path.exists():
         try:
             source = code_path.read_text()

@@ -6,8 +6,9 @@ import importlib
 from typing import Any
 
 from ..errors import InputError, unknown
-from ..mechanics import Compiled, ModelDefinition, build
+from ..mechanics import Compiled, ModelDefinition, build, is_cached
 from ._model import Model
+from ._prederive import await_derivation, spawn
 from ._sources import from_file, from_plugin, is_file_spec, loaded_from, plugins
 
 _MODULES = {
@@ -44,10 +45,25 @@ def definition(model_id: str) -> ModelDefinition:
     return found
 
 
+def prestart_derivation(model_id: str) -> bool:
+    """Start deriving ``model_id`` in another process when it is a built-in or package id whose
+    cache entry is missing (the command line does this before its imports; :func:`compiled`
+    then waits for that entry); whether it started."""
+    if is_file_spec(model_id):  # a file model runs the user's code: once, in the command
+        return False
+    try:
+        defn = definition(model_id)
+    except InputError:  # the command says what is wrong with it
+        return False
+    return not is_cached(defn) and spawn(model_id)
+
+
 def compiled(defn: ModelDefinition) -> Compiled:
     """The derived code of a definition (memoized in the process, cached on disk)."""
     key = (defn.id, id(defn.declare))
     if key not in _COMPILED:
+        if defn.truncate is None:
+            await_derivation(defn.id)  # a process started by the command line derives it: its cache entry
         _COMPILED[key] = build(defn)
     return _COMPILED[key]
 
