@@ -1,12 +1,58 @@
-"""The built-in models (one module each) and the registry."""
+"""The built-in models (one module each) and the registry. Each name is imported on first use
+(PEP 562): a model's derivation in a process of its own (``_prederive``) reads its definition
+without importing numpy and the :class:`Model` class."""
 
-from ._model import Linearization as Linearization
-from ._model import Model as Model
-from ._model import check_finite_state as check_finite_state
-from ._prederive import cancel_derivations as cancel_derivations
-from ._registry import build_model as build_model
-from ._registry import definition as definition
-from ._registry import load_model as load_model
-from ._registry import models as models
-from ._registry import prestart_derivation as prestart_derivation
-from ._sources import source_of as source_of
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __getattr__
+    from ._model import Linearization as Linearization
+    from ._model import Model as Model
+    from ._model import check_finite_state as check_finite_state
+    from ._prederive import cancel_derivations as cancel_derivations
+    from ._registry import build_model as build_model
+    from ._registry import definition as definition
+    from ._registry import load_model as load_model
+    from ._registry import models as models
+    from ._registry import prestart_derivation as prestart_derivation
+    from ._sources import source_of as source_of
+
+_LAZY = {
+    "Linearization": "_model",
+    "Model": "_model",
+    "check_finite_state": "_model",
+    "cancel_derivations": "_prederive",
+    "build_model": "_registry",
+    "definition": "_registry",
+    "load_model": "_registry",
+    "models": "_registry",
+    "prestart_derivation": "_registry",
+    "source_of": "_sources",
+}
+
+
+def __getattr__(name: str):  # type: ignore[no-untyped-def]
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})
+
+
+__all__ = [
+    "Linearization",
+    "Model",
+    "build_model",
+    "cancel_derivations",
+    "check_finite_state",
+    "definition",
+    "load_model",
+    "models",
+    "prestart_derivation",
+    "source_of",
+]

@@ -14,7 +14,7 @@ import sys
 
 _PENDING: dict[str, subprocess.Popen[bytes]] = {}
 
-DERIVER = "import sys\nfrom pendviz.models import definition\nfrom pendviz.mechanics import build\nbuild(definition(sys.argv[1]))\n"
+DERIVER = "import sys\nfrom pendviz.models._registry import definition\nfrom pendviz.mechanics import build\nbuild(definition(sys.argv[1]))\n"
 """What the other process runs (``python -c DERIVER ID``): the derivation, into the cache."""
 
 

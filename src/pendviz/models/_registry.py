@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import importlib
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError, unknown
 from ..mechanics import Compiled, ModelDefinition, build, is_cached
-from ._model import Model
 from ._prederive import await_derivation, spawn
 from ._sources import from_file, from_plugin, is_file_spec, loaded_from, plugins
+
+if TYPE_CHECKING:
+    from ._model import Model
 
 _MODULES = {
     "trbp": "trbp",
@@ -125,6 +127,8 @@ def truncated(defn: ModelDefinition, order: int) -> ModelDefinition:
 
 def build_model(defn: ModelDefinition, **overrides: Any) -> Model:
     """A :class:`Model` from any definition (built-in or your own), with parameter overrides."""
+    from ._model import Model  # not at import: a derivation elsewhere reads definitions without numpy
+
     c = compiled(defn)
     defaults = {p.name: p.default for p in c.parameters}
     return Model.bind(defn, c, {**defaults, **overrides})
