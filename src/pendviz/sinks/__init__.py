@@ -2,9 +2,9 @@
 scene module gives it. Each name is imported on first use (PEP 562): the command line starts the
 Rerun writer's process (:func:`prestart_rerun`) before the sinks' libraries load."""
 
-from typing import TYPE_CHECKING
-
 from ..lazy import lazy_names
+
+TYPE_CHECKING = False  # not typing's: the command line starts the writer before typing loads
 
 if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __getattr__
     from ._curves import write_periodic_rrd as write_periodic_rrd

@@ -20,15 +20,15 @@ import subprocess
 import sys
 import tempfile
 import threading
-from pathlib import Path
-from typing import TYPE_CHECKING, Any
 
-from ._file import WriteFailed
-
+TYPE_CHECKING = False  # not typing's, nor pathlib, logging (._file) here: the writer starts first
 if TYPE_CHECKING:  # the writer starts before numpy and the scene are imported
     from collections.abc import Callable
+    from pathlib import Path
+    from typing import Any
 
     from ..scene import SceneSpec
+    from ._file import WriteFailed
     from ._protocol import Piece, RunInfo, Sink
 
 QUEUED = 8
@@ -190,15 +190,22 @@ class ProcessSink:
     failure there is raised here (as :class:`WriteFailed`) at the next call or at ``close``."""
 
     def __init__(self, path: Path, writer: WriterProcess) -> None:
+        from pathlib import Path
+
         self.path = Path(path)
         self._writer = writer
         self._unsynced = 0
         self._drawn = 0
         writer.send("open", str(self.path.absolute()))
 
+    def _failed(self, error: str) -> WriteFailed:
+        from ._file import WriteFailed
+
+        return WriteFailed(self.path, OSError(error))
+
     def _check(self) -> None:
         if self._writer.broken is not None:
-            raise WriteFailed(self.path, OSError(self._writer.broken))
+            raise self._failed(self._writer.broken)
 
     def begin(self, spec: SceneSpec, info: RunInfo) -> None:
         from ..scene import drawn_points
@@ -231,10 +238,10 @@ class ProcessSink:
         self._check()
         error = self._writer.sync()
         if error is not None:
-            raise WriteFailed(self.path, OSError(error))
+            raise self._failed(error)
         self._unsynced = 0
 
     def close(self) -> None:
         error = self._writer.finish()
         if error is not None:
-            raise WriteFailed(self.path, OSError(error))
+            raise self._failed(error)
