@@ -66,6 +66,15 @@ def test_a_prestarted_derivation_is_what_load_model_gets(tmp_path: Path) -> None
 
 
 def test_no_prestart_for_a_cached_file_or_unknown_model_or_when_disabled(tmp_path: Path) -> None:
+    """None where the command would derive nothing or derive it anyway: a cached model, a file
+    model (its code runs once, in the command), an unknown id, PENDVIZ_NO_PRESTART=1, and a
+    cache folder that cannot be made (the other process's entry would never be found)."""
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    out = _python("from pendviz.models import prestart_derivation; print(prestart_derivation('duffing'))",
+                  blocker / "cache")  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["False"]
     model_file = tmp_path / "mine.py"
     model_file.write_text("raise RuntimeError('the file model must not be imported by the prestart')\n")
     out = _python(

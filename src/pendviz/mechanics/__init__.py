@@ -14,6 +14,7 @@ from ._build import PaperOrdering as PaperOrdering
 from ._build import Summary as Summary
 from ._build import build as build
 from ._build import cache_dir as cache_dir
+from ._build import cache_writable as cache_writable
 from ._build import is_cached as is_cached
 from ._build import summary as summary
 from ._info import BodyInfo as BodyInfo

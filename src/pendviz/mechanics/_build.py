@@ -236,6 +236,14 @@ def _cache_paths(definition: ModelDefinition) -> tuple[Path, Path, Path]:
     return folder / f"{definition.id}-{key}.py", folder / f"{definition.id}-{key}.json", kernels
 
 
+def cache_writable() -> bool:
+    """Whether the cache directory can be written (it, or the folder it would be made in)."""
+    folder = cache_dir()
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    return folder.is_dir() and os.access(folder, os.W_OK)
+
+
 def is_cached(definition: ModelDefinition) -> bool:
     """Whether ``definition``'s derivation is in the cache (its files exist: :func:`build` then
     loads it instead of deriving, unless the entry turns out damaged)."""

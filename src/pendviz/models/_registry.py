@@ -6,7 +6,7 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError, unknown
-from ..mechanics import Compiled, ModelDefinition, build, is_cached
+from ..mechanics import Compiled, ModelDefinition, build, cache_writable, is_cached
 from ._prederive import await_derivation, spawn
 from ._sources import from_file, from_plugin, is_file_spec, loaded_from, plugins
 
@@ -49,15 +49,15 @@ def definition(model_id: str) -> ModelDefinition:
 
 def prestart_derivation(model_id: str) -> bool:
     """Start deriving ``model_id`` in another process when it is a built-in or package id whose
-    cache entry is missing (the command line does this before its imports; :func:`compiled`
-    then waits for that entry); whether it started."""
+    cache entry is missing from a writable cache (the command line does this before its imports;
+    :func:`compiled` then waits for that entry); whether it started."""
     if is_file_spec(model_id):  # a file model runs the user's code: once, in the command
         return False
     try:
         defn = definition(model_id)
     except InputError:  # the command says what is wrong with it
         return False
-    return not is_cached(defn) and spawn(model_id)
+    return not is_cached(defn) and cache_writable() and spawn(model_id)  # unwritable: it would derive twice
 
 
 def compiled(defn: ModelDefinition) -> Compiled:
