@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..models import Model
+if TYPE_CHECKING:  # not at run time: the Rerun writer's process draws without the models
+    from ..models import Model
 
 PLANE = "world/plane"
 """Entity path / frame of the plane of motion."""
