@@ -95,13 +95,32 @@ def test_ctrl_c_while_the_command_line_starts_is_one_line(tmp_path: Path, delay:
 
 def test_simulate_terminated_writes_what_it_computed(tmp_path: Path) -> None:
     """SIGTERM (a job scheduler's stop) ends `simulate` like Ctrl-C: exit 143, one line, the
-    samples so far in the output file (it used to die writing nothing)."""
+    samples so far in the output file, up to where it says it stopped (it used to die writing
+    nothing). The model is derived first, so that the signal comes during the run (on an empty
+    cache it could come while it derives; while numba compiles, the run may still be at t = 0)."""
+    pendviz.load_model("duffing")
     p = _start(["simulate", "duffing", "--t-end", "1e7", "--dt", "1e5", "--out", "r.csv"], tmp_path)
     time.sleep(6.0)
     p.send_signal(signal.SIGTERM)
     out, err = p.communicate(timeout=60)
     assert p.returncode == 143 and len(err.strip().splitlines()) == 1 and "interrupted at t = " in err, err
-    assert len(np.loadtxt(tmp_path / "r.csv", delimiter=",", skiprows=1, ndmin=2)) > 1
+    stopped = float(re.search(r"interrupted at t = (\S+?);", err).group(1))  # type: ignore[union-attr]
+    rows = np.loadtxt(tmp_path / "r.csv", delimiter=",", skiprows=1, ndmin=2)
+    assert len(rows) >= 1 and rows[0, 0] == 0.0 and rows[-1, 0] <= stopped * (1 + 1e-12)
+
+
+def test_simulate_terminated_while_its_model_loads_is_one_line(tmp_path: Path) -> None:
+    """SIGTERM while the model is still loading (here a model file whose import takes 20 s; on an
+    empty cache, the derivation): exit 143 and one line saying nothing was written; it was
+    "interrupted (Ctrl-C)" and exit 130, or the default SIGTERM death while the model loaded."""
+    (tmp_path / "slow.py").write_text("import time\ntime.sleep(20)\nfrom pendviz.models.duffing import DEFINITION\n")
+    p = _start(["simulate", "slow.py", "--t-end", "10", "--out", "r.csv"], tmp_path)
+    time.sleep(4.0)
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 143 and len(err.strip().splitlines()) == 1, (p.returncode, err)
+    assert "interrupted before the first sample; nothing written" in err and "Traceback" not in err
+    assert not (tmp_path / "r.csv").exists()
 
 
 def test_a_parameter_that_overflows_the_first_step_ends_at_once(tmp_path: Path) -> None:

@@ -83,42 +83,54 @@ def simulate_command(
       pendviz simulate triple-pendulum --t-end 20 --set a=0.01 --ic phi1=0.2 --out run.npz
       pendviz simulate duffing --t-end 50 --dt 0.01 --method rk4 --out duffing.csv
     """
-    with user_errors():
-        if method == "rk4" and dt is None:
-            fail("--method rk4 needs a step: give --dt (e.g. --dt 0.01)")
-        m = load_model(model, truncate=truncate, **parse_assignments(set_, "--set"))
-        y0 = initial_state(m, parse_assignments(ic, "--ic"))
-        check_output(out, OUTPUT_FORMATS)
-        if not math.isfinite(t_end) or t_end <= 0:
-            fail(f"--t-end {t_end!r} is out of range; allowed: finite and > 0")
-        chunks = []
-        stream = integrate(
-            m,
-            t_end=t_end,
-            y0=y0,
-            dt=dt,
-            method=method,
-            rtol=rtol,
-            atol=atol,
-            chunk_size=256,
-            max_samples=max_samples,
-            max_steps=max_steps,
-        )
-        columns = (TextColumn("[bold]simulate"), BarColumn(), TextColumn("t = {task.fields[t]:.4g}"))
-        with Progress(*columns, TimeRemainingColumn(), transient=True) as progress, terminate_as_interrupt() as signals:
-            task = progress.add_task("run", total=t_end, t=0.0)
-            first = next(stream)  # raises InputError before any work
-            chunks.append(first)
-            try:
-                for chunk in stream:
-                    chunks.append(chunk)
-                    if chunk.t.size:
-                        progress.update(task, completed=float(chunk.t[-1]), t=float(chunk.t[-1]))
-            except KeyboardInterrupt:  # between two chunks (inside one, integrate ends the run itself)
-                t_last = next((float(c.t[-1]) for c in reversed(chunks) if c.t.size), 0.0)
-                chunks.append(
-                    Chunk(np.zeros(0), np.zeros((0, m.state_size)), 0, INTERRUPTED, f"interrupted at t = {t_last:.9g}")
+    with terminate_as_interrupt() as signals:
+        try:
+            with user_errors():
+                if method == "rk4" and dt is None:
+                    fail("--method rk4 needs a step: give --dt (e.g. --dt 0.01)")
+                m = load_model(model, truncate=truncate, **parse_assignments(set_, "--set"))
+                y0 = initial_state(m, parse_assignments(ic, "--ic"))
+                check_output(out, OUTPUT_FORMATS)
+                if not math.isfinite(t_end) or t_end <= 0:
+                    fail(f"--t-end {t_end!r} is out of range; allowed: finite and > 0")
+                chunks = []
+                stream = integrate(
+                    m,
+                    t_end=t_end,
+                    y0=y0,
+                    dt=dt,
+                    method=method,
+                    rtol=rtol,
+                    atol=atol,
+                    chunk_size=256,
+                    max_samples=max_samples,
+                    max_steps=max_steps,
                 )
+                columns = (TextColumn("[bold]simulate"), BarColumn(), TextColumn("t = {task.fields[t]:.4g}"))
+                with Progress(*columns, TimeRemainingColumn(), transient=True) as progress:
+                    task = progress.add_task("run", total=t_end, t=0.0)
+                    first = next(stream)  # raises InputError before any work
+                    chunks.append(first)
+                    try:
+                        for chunk in stream:
+                            chunks.append(chunk)
+                            if chunk.t.size:
+                                progress.update(task, completed=float(chunk.t[-1]), t=float(chunk.t[-1]))
+                            if signals and chunk.status is None:  # its KeyboardInterrupt was lost (raised in a __del__)
+                                raise KeyboardInterrupt
+                    except KeyboardInterrupt:  # between two chunks (inside one, integrate ends the run itself)
+                        t_last = next((float(c.t[-1]) for c in reversed(chunks) if c.t.size), 0.0)
+                        chunks.append(
+                            Chunk(
+                                np.zeros(0),
+                                np.zeros((0, m.state_size)),
+                                0,
+                                INTERRUPTED,
+                                f"interrupted at t = {t_last:.9g}",
+                            )
+                        )
+        except KeyboardInterrupt:  # before the first sample: the model loading, the solver starting
+            fail("interrupted before the first sample; nothing written", 143 if signals else 130)
     settings = {"t_end": t_end, "dt": dt, "rtol": rtol, "atol": atol, "method": method}
     run = trajectory_from_chunks(m, chunks, method=method, settings=settings)
     with user_errors():
