@@ -8,6 +8,7 @@ and the sympy version. Later loads read those files without importing sympy.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import inspect
 import json
@@ -87,17 +88,25 @@ def _key(definition: ModelDefinition) -> str:
         except (OSError, TypeError):
             h.update(repr(declare).encode())
         declare = getattr(declare, "__wrapped__", None)
+    h.update(_code_version())
+    return h.hexdigest()[:20]
+
+
+@functools.cache
+def _code_version() -> bytes:
+    """What every cache key hashes after the declaration, read once per process (a command
+    checks the cache before it loads the model): the source of this package, the junction
+    template its kernels copy, and sympy's version."""
     here = Path(__file__).parent
-    for f in sorted(here.glob("*.py")):
-        h.update(f.read_bytes())
-    h.update((here.parent / "solve" / "_junction_template.py").read_bytes())  # copied into the junction kernels
+    parts = [f.read_bytes() for f in sorted(here.glob("*.py"))]
+    parts.append((here.parent / "solve" / "_junction_template.py").read_bytes())
     try:
         from importlib.metadata import version
 
-        h.update(version("sympy").encode())
+        parts.append(version("sympy").encode())
     except Exception:  # pragma: no cover - sympy is a dependency
         pass
-    return h.hexdigest()[:20]
+    return b"".join(parts)
 
 
 @dataclass
