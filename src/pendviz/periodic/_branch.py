@@ -13,6 +13,10 @@ from ..errors import InputError
 from ..models import Model
 from ._shooting import Flow
 
+STEP_TOL = 1e-8
+"""A Newton step of the corrector below this (scaled unknowns, relative) ends it: the next residual
+is of order STEP_TOL² times the curvature of the shooting map, under the 1e-10 residual test."""
+
 
 @dataclass
 class OrbitPoint:
@@ -145,16 +149,23 @@ class Tracer:
         self, Z0: np.ndarray, direction: np.ndarray, iterations: int = 12
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int] | None:
         """Newton from the scaled prediction Z0 held on the hyperplane through Z0 normal to
-        ``direction``: (scaled point, ∂G/∂X, monodromy, iterations) or None."""
+        ``direction``: (scaled point, ∂G/∂X, monodromy, iterations) or None.
+
+        Converged when the residual is below 1e-10 (relative), or, as AUTO's EPSU/EPSL criteria,
+        when a Newton step that shrank quadratically is below :data:`STEP_TOL`: the point is then
+        that step's end (its residual, of the order of the step squared, is not integrated again),
+        with ∂G/∂X and the monodromy matrix of the point before, :data:`STEP_TOL` away."""
         w = self.weights
         Z = Z0.copy()
+        previous = np.inf
         for k in range(1, iterations + 1):
             out = self.residual(Z / w)
             if out is None:
                 return None
             g, J, M = out
             y = Z[:-1] / w[:-1]  # every segment's start
-            if np.max(np.abs(g)) <= 1e-10 * (1.0 + np.max(np.abs(y))) and k > 1:
+            residual = float(np.max(np.abs(g)))
+            if residual <= 1e-10 * (1.0 + float(np.max(np.abs(y)))) and k > 1:
                 return Z, J, M, k
             A = np.vstack([J / w, direction])
             try:
@@ -162,8 +173,12 @@ class Tracer:
             except np.linalg.LinAlgError:
                 return None
             Z = Z + dZ
-            if not np.all(np.isfinite(Z)):
+            if not np.isfinite(Z).all():
                 return None
+            size = float(np.max(np.abs(dZ)))
+            if k > 1 and size <= STEP_TOL * (1.0 + float(np.max(np.abs(Z)))) and size <= 1e-2 * previous:
+                return Z, J, M, k
+            previous = size
         return None
 
     def point(self, Z: np.ndarray, J: np.ndarray, M: np.ndarray, previous: np.ndarray) -> OrbitPoint:
