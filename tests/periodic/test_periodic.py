@@ -276,3 +276,47 @@ def test_elastic_pendulum_2to1_coupled_orbits_approach_the_asymptotic_ones_as_fo
         assert np.isfinite(errors).sum() > 20
         worst.append(float(np.nanmax(errors)))
     assert worst[0] < 0.05 and worst[1] < 0.6 * worst[0], worst
+
+
+def test_a_branch_beside_another_in_the_states_overall_scale_is_still_found() -> None:
+    """At 30 values the 2:1 pendulum's swinging orbits (θ up to 0.23 rad) lie within two steps of
+    the θ ≡ 0 orbits in the state's one scale (set by the spring rate, up to 10 at resonance): they
+    are a branch of their own (they were taken for the θ ≡ 0 branch, and missing), and close."""
+    wu = 5.4249424
+    m = pendviz.load_model("elastic-pendulum", F=0.2, cu=0.02, ctheta=0.005, Omega=wu)
+    curve = periodic(
+        m,
+        "Omega",
+        np.linspace(wu - 0.2249, wu + 0.1751, 30),
+        multiple=2,
+        resonances=["2·ω[theta] ≈ ω[u]", "Omega ≈ ω[u]"],
+        seeds="asymptotic",
+    )
+    swinging = [b for b in curve.branches if float(np.max(b.amplitudes["theta"])) > 0.1]
+    assert len(swinging) == 1, [(b.kind, float(np.max(b.amplitudes["theta"]))) for b in curve.branches]
+    for p in swinging[0].points[:: max(1, len(swinging[0].points) // 3)]:
+        mp = m.with_parameters(Omega=p.value)
+        assert np.max(np.abs(_scipy_map(mp, p.state, p.period) - p.state)) < 1e-8
+
+
+def test_asymptotic_seeds_start_from_the_reconstructed_motion() -> None:
+    """Each asymptotic seed's first guess is the multiple-scales motion's state at the
+    excitation's phase 0 (the modes' phases from the steady state, not a common guessed one): at
+    both ends of Duffing's curve, away from the resonance, its phase in the (x, −ẋ/Ω) plane is
+    the exact orbit's within 0.02 rad (a guess at phase 0 was 0.18 rad off at Ω = 0.95) and its
+    size within 10 % (the multiple-scales amplitude error there)."""
+    from pendviz.periodic._api import _asymptotic_guesses
+    from pendviz.periodic._shooting import Flow, newton
+
+    model = pendviz.load_model("duffing", **DUFFING)
+    guesses = _asymptotic_guesses(model, "Omega", np.linspace(0.95, 1.12, 40), ["Omega ≈ ω[x]"], 3, [])[0]
+    first = {}
+    for y0, value, _, group in guesses:
+        first.setdefault(group, (y0, value))
+    ends = sorted(first.values(), key=lambda g: g[1])
+    for y0, value in (ends[0], ends[-1]):
+        exact = newton(Flow.at(model.with_parameters(Omega=value), 1, 256), y0)
+        assert exact is not None
+        guess, orbit = complex(y0[0], -y0[1] / value), complex(exact[0][0], -exact[0][1] / value)
+        assert abs(np.angle(guess / orbit)) < 0.02, (value, y0, exact[0])
+        assert abs(abs(guess) / abs(orbit) - 1) < 0.1, (value, y0, exact[0])

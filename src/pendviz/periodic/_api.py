@@ -233,15 +233,30 @@ def _keep(curve: PeriodicCurve, tracer: Tracer, points: list[OrbitPoint], kind: 
 
 
 def _on_curve(p: OrbitPoint, curve: PeriodicCurve, tracer: Tracer) -> bool:
-    """Whether orbit ``p`` lies on a branch already found (within two steps, scaled)."""
+    """Whether orbit ``p`` lies on a branch already found: where the branch passes within two
+    steps of it (scaled), its orbit at p's value, corrected from between the two points that
+    bracket that value, is p's orbit. The scale is one for the whole state, so a small coordinate
+    can tell two orbits apart that the distance alone cannot (the 2:1 pendulum's swinging orbits
+    beside the θ ≡ 0 ones, whose spring rate is 50 times larger)."""
     w = tracer.weights
     Z = p.unknowns * w
+    close = 1e-6 * (1.0 + float(np.max(np.abs(p.state))))
     for b in curve.branches:
         if b.multiple != tracer.multiple:
             continue
         pts = np.array([q.unknowns for q in b.points]) * w
-        if np.min(np.linalg.norm(pts - Z, axis=1)) < 2 * tracer.max_step:
-            return True
+        near = np.linalg.norm(pts - Z, axis=1) < 2 * tracer.max_step
+        if len(b.points) == 1 and near[0]:
+            if np.max(np.abs(b.points[0].state - p.state)) <= close:
+                return True
+        values = b.values
+        for k in np.flatnonzero((values[:-1] - p.value) * (values[1:] - p.value) <= 0):
+            if not (near[k] or near[k + 1]):
+                continue
+            s = 0.0 if values[k + 1] == values[k] else (p.value - values[k]) / (values[k + 1] - values[k])
+            q = tracer.start((1 - s) * b.points[k].state + s * b.points[k + 1].state, p.value)
+            if q is not None and np.max(np.abs(q.state - p.state)) <= close:
+                return True
     return False
 
 
@@ -265,7 +280,9 @@ def _asymptotic_guesses(
     model: Model, vary: str, values: np.ndarray, resonances: str | Sequence[str], order: int, warnings: list[str]
 ) -> tuple[list[tuple[np.ndarray, float, str, int]], tuple[Any, Any] | None]:
     """Orbits guessed from the multiple-scales response curve: at a few points of each branch,
-    the modal amplitudes at :data:`PHASES` phases (the Newton corrections find the exact orbits)."""
+    the reconstructed motion's state at t = 0 (the excitation's phase 0), then as fallbacks the
+    modal amplitudes at :data:`PHASES` common phases (the Newton corrections find the exact
+    orbits; a group stops at its first guess that converges)."""
     from ..asymptotics import asymptotic
     from ..steady import frequency_response
 
@@ -280,6 +297,7 @@ def _asymptotic_guesses(
         return [], (res, curve)
     out = []
     group = 0
+    modes = _modes_of(curve.variables)
     for branch in curve.branches:
         for k in np.linspace(0, len(branch.values) - 1, min(5, len(branch.values))).astype(int):
             a = np.array([branch.amplitudes[name][k] for name in curve.amplitude_names])
@@ -287,6 +305,9 @@ def _asymptotic_guesses(
                 continue
             m = model.with_parameters(**{vary: float(branch.values[k])})
             w = np.asarray(res.frequencies, dtype=float)
+            y = _reconstructed(res, modes, branch.states[k], len(curve.amplitude_names))
+            if y is not None:
+                out.append((y[: m.state_size], float(branch.values[k]), "asymptotic", group))
             for theta in np.linspace(0, 2 * np.pi, PHASES, endpoint=False):
                 eta = a[: len(w)] * np.cos(theta)
                 rate = -a[: len(w)] * w * np.sin(theta)
@@ -295,6 +316,24 @@ def _asymptotic_guesses(
                 out.append((y, float(branch.values[k]), "asymptotic", group))
             group += 1
     return out, (res, curve)
+
+
+def _modes_of(variables: Sequence[str]) -> list[int]:
+    """The mode index of each Cartesian variable ``p<j>`` / ``q<j>`` of a response curve (the p's
+    first, then the q's, of the same modes)."""
+    return [int(v[1:]) - 1 for v in variables[: len(variables) // 2]]
+
+
+def _reconstructed(res: Any, modes: list[int], x: np.ndarray, r: int) -> np.ndarray | None:
+    """The state at t = 0 of the multiple-scales motion at the steady state ``x`` = (p, q) of
+    ``modes`` (the others at rest): A_j(0) = (p_j − i q_j)/2 in the reconstruction; None where it is
+    not finite."""
+    k = len(modes)
+    A = np.zeros((1, r), dtype=complex)
+    A[0, modes] = (x[:k] - 1j * x[k:]) / 2
+    with np.errstate(all="ignore"):
+        y = res.states(np.zeros(1), A)[0][0]
+    return y if np.isfinite(y).all() else None
 
 
 SAMPLES = 512
