@@ -141,6 +141,10 @@ def test_period_doubling_of_the_ueda_oscillator() -> None:
     assert np.max(np.abs(a - c)) < 1e-6 and np.max(np.abs(a - b)) > 1e-3  # period 2, not 1
     near = [p for br in doubled for p in br.points if abs(p.value - B) < 0.02]
     assert near and min(min(np.max(np.abs(p.state - a)), np.max(np.abs(p.state - b))) for p in near) < 0.05
+    # no fold anywhere: the period-1 branches do not turn in [4, 5] (one seeded at B = 5 reported a
+    # fold beside its seed, at 4.98, from a tangent reversed there), and the doubled branches' turn
+    # at the doubling is the doubling (the doubled orbit and its copy a period later meet there)
+    assert not [b for b in curve.bifurcations if b.kind == "fold"], curve.bifurcations
 
 
 @pytest.mark.parametrize(
@@ -320,3 +324,19 @@ def test_asymptotic_seeds_start_from_the_reconstructed_motion() -> None:
         guess, orbit = complex(y0[0], -y0[1] / value), complex(exact[0][0], -exact[0][1] / value)
         assert abs(np.angle(guess / orbit)) < 0.02, (value, y0, exact[0])
         assert abs(abs(guess) / abs(orbit) - 1) < 0.1, (value, y0, exact[0])
+
+
+def test_the_folds_do_not_depend_on_where_a_branch_is_seeded(monkeypatch) -> None:
+    """Seeded inside its range (here only from asymptotic orbits with 1 < Ω < 1.1), Duffing's
+    branch has the same two folds as seeded at its end, and none where the seed was (the half
+    traced backwards from the seed had its tangents reversed: a fold was reported at 1.0431)."""
+    from pendviz.periodic import _api
+
+    guesses = _api._asymptotic_guesses
+    monkeypatch.setattr(
+        _api, "_asymptotic_guesses", lambda *a: (lambda g, r: ([x for x in g if 1.0 < x[1] < 1.1], r))(*guesses(*a))
+    )
+    model = pendviz.load_model("duffing", **DUFFING)
+    curve = periodic(model, "Omega", np.linspace(0.95, 1.12, 160), resonances=["Omega ≈ ω[x]"], seeds="asymptotic")
+    assert len(curve.branches) == 1 and curve.branches[0].values.min() == 0.95
+    assert sorted(round(f.value, 4) for f in curve.folds()) == [1.0356, 1.0717]

@@ -352,6 +352,13 @@ def _amplitudes(tracer: Tracer, points: list[OrbitPoint]) -> dict[str, np.ndarra
     return {c: out[:, j] for j, c in enumerate(model.coordinates)}
 
 
+def _at_doubling(found: Bifurcation, doubling: Bifurcation, width: float) -> bool:
+    """Whether a bifurcation of a doubled branch is the period doubling it leaves, seen from it:
+    any branch point, and the turn in λ at the doubling itself (the doubled orbit and its copy one
+    forcing period later are the two halves of a pitchfork there, both on one side)."""
+    return found.kind == "branch-point" or (found.kind == "fold" and abs(found.value - doubling.value) < 1e-3 * width)
+
+
 def _double(
     curve: PeriodicCurve,
     model: Model,
@@ -407,7 +414,9 @@ def _double(
             points = tracer.both_ways(seed)
             index = len(curve.branches)
             curve.branches.append(PeriodicBranch("period-doubled", 2, points, _amplitudes(tracer, points)))
-            curve.bifurcations += [b for b in detect(points, index, tracer.weights) if b.kind != "branch-point"]
+            curve.bifurcations += [
+                b for b in detect(points, index, tracer.weights) if not _at_doubling(b, bif, hi - lo)
+            ]
             curve.warnings += tracer.warnings
             if progress:
                 progress(

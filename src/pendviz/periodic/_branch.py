@@ -239,17 +239,22 @@ class Tracer:
         return points
 
     def _boundary(self, inside: OrbitPoint, outside: OrbitPoint) -> OrbitPoint | None:
-        """The orbit at the range's end crossed between two points (λ held at the bound)."""
+        """The orbit at the range's end crossed between two points (λ held at the bound), its
+        tangent along the direction of travel (``outside``'s)."""
         bound = self.hi if outside.value > self.hi else self.lo
         s = (bound - inside.value) / (outside.value - inside.value)
         guess = inside.state + s * (outside.state - inside.state)
         p = self.start(guess, bound)
         if p is not None:
-            p.tangent = p.tangent if np.dot(p.tangent, inside.tangent) >= 0 else -p.tangent
+            p.tangent = p.tangent if np.dot(p.tangent, outside.tangent) >= 0 else -p.tangent
         return p
 
     def both_ways(self, seed: OrbitPoint) -> list[OrbitPoint]:
-        """The branch through ``seed`` continued in both directions, ordered along the branch."""
+        """The branch through ``seed`` continued in both directions, ordered along the branch,
+        every tangent pointing along that order (the fold test and the fold's interpolation read
+        the sign of its λ component)."""
         back = self.trace(seed, -1.0)
         ahead = self.trace(seed, 1.0)
+        for p in back[1:]:  # traced against the branch's order
+            p.tangent = -p.tangent
         return back[::-1] + ahead[1:]
