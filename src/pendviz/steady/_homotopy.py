@@ -188,6 +188,12 @@ FAR = 100.0
 there (the last stretch to t = 1 is where such paths crawl): steady states of slow flows are
 modal amplitudes in the model's units, never that large."""
 
+END = 1e-6
+"""A path is done at t = 1 − END: Newton on P takes it the rest of the way (1e-6 from a
+nonsingular root, (1e-6)^(1/m) from a root of multiplicity m), and one heading to a root at infinity
+ends there instead of crawling towards t = 1 with ever shorter steps (two thirds of the tracker's
+steps; Newton on P from there does not converge, and it is dropped)."""
+
 MAX_STEPS = 4000
 """Steps of the tracker (each over every live path) before the paths still running count as failed."""
 
@@ -216,7 +222,7 @@ def _track(batch: PolynomialSystem, owner: np.ndarray, start: int, Y: np.ndarray
         stalled = bad[h[bad] < 1e-13]
         done[stalled[t[stalled] > 1 - 1e-6]] = True  # a singular end point: Newton on P decides
         alive[stalled[t[stalled] <= 1 - 1e-6]] = False
-        done |= alive & (t >= 1.0 - 1e-15)
+        done |= alive & (t >= 1.0 - END)
     return done & alive
 
 
