@@ -36,6 +36,10 @@ QUEUED = 8
 CLOSE_TIMEOUT = 600.0
 """Seconds the writer may take to write what is queued and sync or close its file when told to."""
 
+_ONE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+"""The writer does no linear algebra: numpy's BLAS starts no worker threads there (they took CPU
+from its import of rerun and from the run)."""
+
 _REPLIES = {"sync": "synced", "close": "closed"}
 """The writer's answer to each call that has one."""
 
@@ -54,7 +58,7 @@ class WriterProcess:
             stdout=subprocess.PIPE,
             stderr=self._errors,
             start_new_session=True,
-            env={**os.environ, "PYTHONPATH": paths},
+            env={**os.environ, "PYTHONPATH": paths, **_ONE_THREAD},
         )
         self._calls: queue.Queue[bytes | None] = queue.Queue(maxsize=QUEUED)
         self._broken: str | None = None
