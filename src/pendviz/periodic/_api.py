@@ -237,7 +237,7 @@ def _on_curve(p: OrbitPoint, curve: PeriodicCurve, tracer: Tracer) -> bool:
     steps of it (scaled), its orbit at p's value, corrected from between the two points that
     bracket that value, is p's orbit. The scale is one for the whole state, so a small coordinate
     can tell two orbits apart that the distance alone cannot (the 2:1 pendulum's swinging orbits
-    beside the θ ≡ 0 ones, whose spring rate is 50 times larger)."""
+    beside the θ ≡ 0 ones, whose spring rate is up to 40 times larger)."""
     w = tracer.weights
     Z = p.unknowns * w
     close = 1e-6 * (1.0 + float(np.max(np.abs(p.state))))

@@ -190,9 +190,9 @@ modal amplitudes in the model's units, never that large."""
 
 END = 1e-6
 """A path is done at t = 1 − END: Newton on P takes it the rest of the way (1e-6 from a
-nonsingular root, (1e-6)^(1/m) from a root of multiplicity m), and one heading to a root at infinity
-ends there instead of crawling towards t = 1 with ever shorter steps (two thirds of the tracker's
-steps; Newton on P from there does not converge, and it is dropped)."""
+nonsingular root, (1e-6)^(1/m) from a root of multiplicity m; a point it does not converge from,
+as on a path heading to a root at infinity, is dropped), instead of crawling towards t = 1 with
+ever shorter steps (23 of the 83 tracker steps at trbp's seed values)."""
 
 MAX_STEPS = 4000
 """Steps of the tracker (each over every live path) before the paths still running count as failed."""
