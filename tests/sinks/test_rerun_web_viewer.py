@@ -86,8 +86,12 @@ def recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_the_file_holds_the_entity_tree_and_layout_the_viewer_shows(recording: Path) -> None:
     """trbp's links, pivot and loads under /world, one series per coordinate under
-    /plots, a phase plane each; the last layout's 3D eye frames the whole run."""
+    /plots, a phase plane each; one layout, written as the file closes, its 3D eye the framing of
+    the whole run (recomputed here from the replayed trajectory), not of the machine at rest."""
     from rerun.chunk import RrdReader
+
+    import pendviz
+    from pendviz.scene import build_scene, compute_frames, frames_extent, framing, initial_extent
 
     reader = RrdReader(recording)
     entities = {chunk.entity_path for chunk in reader.stream(store=reader.recordings()[0])}
@@ -101,7 +105,13 @@ def test_the_file_holds_the_entity_tree_and_layout_the_viewer_shows(recording: P
             batch = chunk.to_record_batch()
             if "EyeControls3D:position" in batch.schema.names:
                 eyes.append(batch.column("EyeControls3D:position").to_pylist()[0][0])
-    assert len({tuple(e) for e in eyes}) == 2, "a first eye on the reach at rest, a last on the run"
+    run = pendviz.replay.load(recording)
+    model = pendviz.load_model("trbp")
+    spec = build_scene(model, t_end=float(run.t[-1]))
+    whole = framing(frames_extent(spec, compute_frames(model, spec, run.t, run.y))).position
+    assert len(eyes) == 1, eyes
+    assert np.allclose(eyes[0], whole, rtol=0, atol=1e-6 * spec.length), (eyes, whole)
+    assert not np.allclose(eyes[0], framing(initial_extent(spec)).position, atol=1e-3 * spec.length)
 
 
 def test_rerun_web_viewer_shows_the_machine_whole_and_the_series(recording: Path) -> None:

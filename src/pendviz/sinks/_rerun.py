@@ -121,10 +121,7 @@ class RerunSink:
         self._drawn = drawn_points(spec)
         rec = rr.RecordingStream(APP_ID, recording_id=recording_id(info), send_properties=False)
         rec.set_log_time_enabled(False)
-        bp = blueprint(spec, info)
-        # the default layout now (a killed writer's file keeps it); the active one, its eye on the whole
-        # run, at close
-        rec.save(str(self.path), default_blueprint=bp)
+        rec.save(str(self.path))  # the layout at close, its eye on the whole run (see close)
         rec.send_recording_name(f"{info.model_id}")
         rec.send_property(
             "pendviz",
@@ -405,11 +402,15 @@ class RerunSink:
         self._unsynced = 0
 
     def close(self) -> None:
+        """The layout (its eye on the whole run's extent, else on the machine at rest), then the
+        file closed. The layout is written here only, not also at ``begin``: building it takes
+        0.02–0.03 s of the writer's path that a first picture waits for, and every end of a
+        writer closes here (the end of its input too, when the command was killed); only a writer
+        killed itself leaves a file without it (the viewer's own layout then)."""
         if self._rec is not None:
             rec, self._rec = self._rec, None
-            if self._extent is not None:  # the layout again, its eye on the whole run's extent
-                bp = blueprint(self.spec, self.info, framing(self._extent))
-                rec.send_blueprint(bp, make_active=True, make_default=True)
+            camera = framing(self._extent) if self._extent is not None else None
+            rec.send_blueprint(blueprint(self.spec, self.info, camera), make_active=True, make_default=True)
             try:
                 self._flush(rec)
             finally:
