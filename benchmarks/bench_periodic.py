@@ -3,12 +3,15 @@ by ``pendviz.periodic`` against scipy's ``solve_ivp`` (DOP853, rtol 1e-10) + ``f
 of the same orbits, measured in the same run on a sample of the curve's orbits (the per-orbit
 cost): (a) each orbit found from the previous orbit of the branch, as a point-by-point scipy
 continuation over the same values would; (b) each from itself perturbed by 1e-3 (scipy's best
-case)."""
+case). A second call's time is split between the asymptotic seeds, the tracing (and of it the
+compiled variational integrations) and the amplitudes, beside the time 50x would allow the curve."""
 
 from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Callable
+from functools import partial
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -43,6 +46,60 @@ def _seeding(model: pendviz.Model, vary: str, values: np.ndarray, relations: lis
     return time.perf_counter() - t0
 
 
+def _breakdown(run: Callable[[], object]) -> dict[str, float]:
+    """Where one call's time goes: the asymptotic seeds (the multiple-scales curve and its
+    guesses), the branches' tracing, of it the compiled variational integrations, and the
+    amplitudes' integrations (the call's internals wrapped for its duration only)."""
+    from pendviz.periodic import _api, _branch, _shooting
+
+    spent: dict[str, float] = {}
+
+    def timed(owner: object, name: str, key: str) -> tuple[object, str, object]:
+        inner = getattr(owner, name)
+
+        def wrapper(*args: object, **kwargs: object) -> object:
+            t0 = time.perf_counter()
+            try:
+                return inner(*args, **kwargs)
+            finally:
+                spent[key] = spent.get(key, 0.0) + time.perf_counter() - t0
+
+        setattr(owner, name, wrapper)
+        return owner, name, inner
+
+    stepper = _shooting.variational_stepper
+
+    def counted(*args: object) -> object:
+        step = stepper(*args)  # type: ignore[arg-type]
+        if step is None:
+            return None
+
+        def kernel(*a: object) -> bool:
+            t0 = time.perf_counter()
+            try:
+                return step(*a)  # type: ignore[arg-type]
+            finally:
+                spent["integrations"] = spent.get("integrations", 0.0) + time.perf_counter() - t0
+
+        return kernel
+
+    saved = [
+        timed(_api, "_asymptotic_guesses", "seeds"),
+        timed(_api, "_amplitudes", "amplitudes"),
+        timed(_branch.Tracer, "both_ways", "tracing"),
+    ]
+    _shooting.variational_stepper = counted  # type: ignore[assignment]
+    t0 = time.perf_counter()
+    try:
+        run()
+    finally:
+        spent["total"] = time.perf_counter() - t0
+        _shooting.variational_stepper = stepper
+        for owner, name, inner in saved:
+            setattr(owner, name, inner)
+    return spent
+
+
 def main(quick: bool = False) -> None:
     print("\n## periodic orbits: 200-point curves, pendviz against scipy solve_ivp + fsolve shooting")
     print(f"{'model':10s} {'orbits':>7s} {'pendviz (s)':>12s} {'per orbit':>10s} {'scipy/orbit':>12s} {'ratio':>8s}")
@@ -69,6 +126,13 @@ def main(quick: bool = False) -> None:
         per_orbit = ours / len(points)
         seeding = _seeding(model, vary, np.linspace(lo, hi, 200), relations)
         print(f"{model_id:10s} of the {ours:.2f} s, the multiple-scales curve that seeds it: {seeding:.2f} s")
+        parts = _breakdown(partial(periodic, model, vary, np.linspace(lo, hi, 200), resonances=relations))
+        budget = sorted(len(points) * np.mean(cost) / 50 for cost in (previous, perturbed))
+        print(
+            f"{model_id:10s} another call, {parts['total']:.2f} s: asymptotic seeds {parts.get('seeds', 0):.2f} s, "
+            f"tracing {parts.get('tracing', 0):.2f} s (compiled integrations {parts.get('integrations', 0):.2f} s), "
+            f"amplitudes {parts.get('amplitudes', 0):.2f} s; 50x needs the whole curve in {budget[0]:.2f}-{budget[1]:.2f} s"
+        )
         for label, cost in (("(a) previous", previous), ("(b) 1e-3", perturbed)):
             print(
                 f"{model_id:10s} {len(points):7d} {ours:12.2f} {per_orbit * 1e3:8.2f}ms {np.mean(cost) * 1e3:10.1f}ms "
