@@ -78,14 +78,28 @@ def test_record_signalled_at_a_random_moment(tmp_path: Path, sig: signal.Signals
     assert all(len(r) == reported for r in runs), (reported, [len(r) for r in runs], out)
 
 
+def _interpreter_start() -> float:
+    """Seconds the interpreter takes to start before any program code (site and the .pth files),
+    the longest of three starts just now: a loaded machine stretches it past 0.15 s."""
+    starts = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "pass"], check=True)
+        starts.append(time.perf_counter() - t0)
+    return max(starts)
+
+
 @pytest.mark.parametrize("delay", [0.15, 0.3, 0.6])
 def test_ctrl_c_while_the_command_line_starts_is_one_line(tmp_path: Path, delay: float) -> None:
     """Ctrl-C during the imports or while typer builds the command (before `record` runs): exit
     130 (or the signal itself, before Python's handler exists) and one line, no traceback, no file.
     pendviz's first lines import nothing but sys and types, so its handler is in place a few ms
-    after the interpreter's own start (site), which no program can guard."""
+    after the interpreter's own start (site), which no program can guard: the signal comes
+    ``delay`` after that start as measured just before (at 0.15 s flat, a clean-clone CI run on a
+    loaded machine interrupted site itself: "Fatal Python error: init_import_site")."""
+    start = _interpreter_start()
     p = _start(["record", "duffing", "--t-end", "20000", "--out", "r"], tmp_path)
-    time.sleep(delay)
+    time.sleep(start + delay)
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=120)
     assert p.returncode in (130, -signal.SIGINT), (p.returncode, err)
