@@ -340,3 +340,20 @@ def test_the_folds_do_not_depend_on_where_a_branch_is_seeded(monkeypatch) -> Non
     curve = periodic(model, "Omega", np.linspace(0.95, 1.12, 160), resonances=["Omega ≈ ω[x]"], seeds="asymptotic")
     assert len(curve.branches) == 1 and curve.branches[0].values.min() == 0.95
     assert sorted(round(f.value, 4) for f in curve.folds()) == [1.0356, 1.0717]
+
+
+def test_a_branch_seeded_off_resonance_keeps_about_the_asked_number_of_orbits() -> None:
+    """N values ask for steps of about 1/N of the range: seeded only by simulation at the range's
+    ends, where Duffing's orbits are 5 times smaller than at its resonance, the branch has 2.6 N
+    orbits (1.6 N seeded on the resonance; steps scaled by the small seeds took 7.6 N), with the
+    same folds, its orbits closing under scipy."""
+    model = pendviz.load_model("duffing", **DUFFING)
+    values = np.linspace(0.95, 1.12, 100)
+    curve = periodic(model, "Omega", values, seeds="simulation")
+    orbits = sum(len(b.points) for b in curve.branches)
+    assert orbits <= 3 * len(values), orbits
+    assert sorted(round(f.value, 4) for f in curve.folds()) == [1.0356, 1.0717]
+    branch = curve.branches[0]
+    for p in branch.points[:: len(branch.points) // 6]:
+        end = _scipy_map(model.with_parameters(Omega=p.value), p.state, p.period)
+        assert np.max(np.abs(end - p.state)) < 1e-8

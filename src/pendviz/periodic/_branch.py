@@ -17,6 +17,10 @@ STEP_TOL = 1e-8
 """A Newton step of the corrector below this (scaled unknowns, relative) ends it: the next residual
 is of order STEP_TOL² times the curvature of the shooting map, under the 1e-10 residual test."""
 
+GROWTH = 1.5
+"""A branch whose orbit outgrows the state's scale by this factor takes that orbit's size as its
+scale while it is traced (the steps, scaled, then keep about the asked number of orbits)."""
+
 
 @dataclass
 class OrbitPoint:
@@ -62,6 +66,8 @@ class Tracer:
     arcs whose ends must join (multiple shooting: better conditioned for long or unstable orbits)."""
     warnings: list[str] = field(default_factory=list)
     _flows: dict[float, Flow] = field(default_factory=dict)
+    _traced: list[OrbitPoint] = field(default_factory=list)
+    """The points of the branch's half already traced (their tangents follow its scale's growth)."""
 
     @property
     def weights(self) -> np.ndarray:
@@ -206,13 +212,12 @@ class Tracer:
     def trace(self, first: OrbitPoint, sign: float) -> list[OrbitPoint]:
         """The branch from ``first`` along ``sign`` × its tangent until λ leaves [lo, hi], the
         corrector fails at the smallest step (a warning), or ``max_points`` (a warning)."""
-        w = self.weights
         points = [first]
         t = sign * first.tangent
         h = self.step
         while len(points) < self.max_points:
             last = points[-1]
-            Z_last = last.unknowns * w
+            Z_last = last.unknowns * self.weights
             out = self.correct(Z_last + h * t, t)
             if out is None:
                 if h <= self.step * 1e-3:
@@ -231,6 +236,7 @@ class Tracer:
                     points.append(end)
                 return points
             points.append(p)
+            t = self._grown(points, t)
             h = min(self.max_step, h * 1.5) if iterations <= 3 else (h / 2 if iterations > 6 else h)
         self.warnings.append(
             f"a branch reached max_points = {self.max_points} before leaving the range at {self.vary} = "
@@ -253,8 +259,40 @@ class Tracer:
         """The branch through ``seed`` continued in both directions, ordered along the branch,
         every tangent pointing along that order (the fold test and the fold's interpolation read
         the sign of its λ component)."""
-        back = self.trace(seed, -1.0)
-        ahead = self.trace(seed, 1.0)
+        base, self._traced = self.y_scale, []
+        back: list[OrbitPoint] = []
+        ahead: list[OrbitPoint] = []
+        try:
+            back = self.trace(seed, -1.0)
+            self._traced = back
+            ahead = self.trace(seed, 1.0)
+        finally:
+            w = self.weights
+            self.y_scale, self._traced = base, []
+            if not np.array_equal(w, self.weights):
+                for p in {id(q): q for q in [seed, *back, *ahead]}.values():
+                    p.tangent = _rescaled(p.tangent, w, self.weights)
         for p in back[1:]:  # traced against the branch's order
             p.tangent = -p.tangent
         return back[::-1] + ahead[1:]
+
+    def _grown(self, points: list[OrbitPoint], t: np.ndarray) -> np.ndarray:
+        """The direction ``t`` (and every tangent of ``points``) in the scale of the branch's largest
+        orbit, where the last one has outgrown the scale by :data:`GROWTH`; ``t`` unchanged otherwise.
+        The scale is the state's, as the orbits first found set it, when a branch starts (see
+        :meth:`both_ways`): a simulated seed off resonance is far smaller than the resonant orbits, and
+        steps scaled by it would take many times the asked number of orbits up the resonance."""
+        size = float(np.max(np.abs(points[-1].unknowns[:-1])))
+        if size <= GROWTH * self.y_scale:
+            return t
+        w = self.weights
+        self.y_scale = size
+        for p in {id(q): q for q in [*self._traced, *points]}.values():
+            p.tangent = _rescaled(p.tangent, w, self.weights)
+        return _rescaled(t, w, self.weights)
+
+
+def _rescaled(t: np.ndarray, old: np.ndarray, new: np.ndarray) -> np.ndarray:
+    """The unit direction ``t`` of scaled coordinates X·old in scaled coordinates X·new."""
+    v = t / old * new
+    return v / np.linalg.norm(v)
