@@ -216,11 +216,11 @@ def test_every_written_file_is_named(tmp_path: Path) -> None:
         assert p.is_file() and f"wrote {p}" in done.stdout
 
 
-def _at_80_columns(*args: str) -> str:
+def _at_80_columns(*args: str, columns: int = 80) -> str:
     import os
 
     out = subprocess.run([*CLI, *args], capture_output=True, text=True, timeout=300,
-                         env={**os.environ, "COLUMNS": "80"})  # fmt: skip
+                         env={**os.environ, "COLUMNS": str(columns)})  # fmt: skip
     assert out.returncode == 0, out.stderr
     return out.stdout
 
@@ -254,6 +254,31 @@ def test_every_verbs_help_is_whole_at_80_columns() -> None:
     for name, _, _ in COMMANDS:
         text = _at_80_columns(name, "--help")
         assert "…" not in text and f"pendviz {name} [OPTIONS]" in text, name
+
+
+def test_every_verbs_help_shows_its_text_as_written() -> None:
+    """In a wide terminal each prose paragraph of a verb's docstring is one line of its --help (a
+    later paragraph broke at the docstring's line ends, mid-sentence), each example and option help
+    as written: Rich markup ate ``[x]`` from ``-r 'Omega ≈ ω[x]'`` and from the -r help's
+    ``'ω[u] = 2·ω[theta]'``."""
+    import inspect
+
+    from pendviz.cli import COMMANDS
+
+    for name, command, _ in COMMANDS:
+        text = _at_80_columns(name, "--help", columns=4000)
+        lines = [line.strip(" │") for line in text.splitlines()]
+        flat = " ".join(" ".join(lines).split())
+        for paragraph in inspect.cleandoc(command.__doc__ or "").split("\n\n"):
+            rows = paragraph.splitlines()
+            if any(row.startswith(" ") for row in rows):
+                assert all(row.strip() in lines for row in rows if row.strip()), (name, rows)
+            else:
+                assert " ".join(" ".join(rows).split()) in lines, (name, paragraph)
+        for parameter in inspect.signature(command).parameters.values():
+            helped = getattr(parameter.default, "help", None)
+            if helped:
+                assert " ".join(helped.split()) in flat, (name, helped)
 
 
 def test_the_verbs_that_prestart_a_derivation_are_those_taking_a_model() -> None:

@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import copy
 import functools
+import inspect
 from collections.abc import Callable
 from typing import Any
 
 import typer
+from rich.markup import escape
+from typer.models import ParameterInfo
 
 from ._asymptotic import asymptotic_command
 from ._chaos import bifurcation_command, lyapunov_command, poincare_command
@@ -63,5 +67,36 @@ COMMANDS: tuple[tuple[str, Callable[..., Any], str], ...] = (
 """Each verb, its function (whose docstring is its full --help) and its one-sentence summary in
 ``pendviz --help``."""
 
+
+def _help(text: str) -> str:
+    """A docstring as --help shows it whole: each prose paragraph on one line (the terminal wraps
+    it; typer keeps a later paragraph's line ends), indented lines (examples) as written, and no
+    text read as Rich markup (``ω[x]`` showed as ``ω``)."""
+    paragraphs = []
+    for paragraph in inspect.cleandoc(text).split("\n\n"):
+        lines = paragraph.splitlines()
+        prose = not any(line.startswith(" ") for line in lines)
+        paragraphs.append(escape(" ".join(lines) if prose else paragraph))
+    return "\n\n".join(paragraphs)
+
+
+def _escaped(command: Callable[..., Any]) -> Callable[..., Any]:
+    """``command`` (with Ctrl-C as one line) whose options' and arguments' help typer shows as
+    written: copies escaped from Rich markup in the signature typer reads, the function's own
+    untouched."""
+    run = _ctrl_c(command)
+    signature = inspect.signature(command, eval_str=True)
+    parameters = []
+    for parameter in signature.parameters.values():
+        info = parameter.default
+        if isinstance(info, ParameterInfo) and info.help and (helped := escape(info.help)) != info.help:
+            info = copy.copy(info)
+            info.help = helped
+            parameter = parameter.replace(default=info)
+        parameters.append(parameter)
+    run.__signature__ = signature.replace(parameters=parameters)  # type: ignore[attr-defined]
+    return run
+
+
 for _name, _command, _summary in COMMANDS:
-    app.command(_name, short_help=_summary)(_ctrl_c(_command))
+    app.command(_name, short_help=escape(_summary), help=_help(_command.__doc__ or ""))(_escaped(_command))
