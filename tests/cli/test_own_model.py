@@ -21,7 +21,7 @@ from pendviz.mechanics import ModelDefinition
 
 def declare(s):
     s.title = "Rod driven by a harmonic torque"
-    s.description = "A uniform rod on a fixed pivot; torque M0 cos(W t) at the pivot, viscous damping."
+    s.description = "A uniform rod, length l [m], on a fixed pivot; torque M0 cos(W t) there, viscous damping."
     s.reference = "written for pendviz's tests"
     m = s.parameter("m", 1.0, unit="kg", positive=True, role="inertia")
     l = s.parameter("l", 1.0, unit="m", positive=True, role="geometry")
@@ -29,7 +29,7 @@ def declare(s):
     c = s.parameter("c", 0.05, unit="N*m*s", nonnegative=True, role="damping")
     M0 = s.parameter("M0", 0.05, unit="N*m", role="forcing")
     W = s.parameter("W", 3.8, unit="rad/s", nonnegative=True, role="frequency")
-    th = s.coordinate("theta", description="angle of the rod from the downward vertical")
+    th = s.coordinate("theta", description="angle [rad] of the rod from the downward vertical")
     s.rigid_body("rod", m, l / 2 * s.e(th), th, m * l**2 / 12, shape={"type": "rod", "width": 0.04, "from": "origin", "to": "tip"})
     s.point("tip", l * s.e(th))
     s.gravity(g)
@@ -72,6 +72,15 @@ VERBS = [
         "4 values of W",
     ),
 ]
+
+
+def test_show_prints_the_models_texts_as_written(model_file: Path, tmp_path: Path) -> None:
+    """A model's texts are not Rich markup: `show` printed "length l [m]" as "length l " (and
+    "angle [rad]" as "angle "), read as styles."""
+    done = _run(["show", f"{model_file}:ROD", "--no-equations"], tmp_path, {**os.environ, "COLUMNS": "200"})
+    assert done.returncode == 0, done.stderr
+    assert "A uniform rod, length l [m], on a fixed pivot" in done.stdout
+    assert "angle [rad] of the rod" in done.stdout
 
 
 @pytest.mark.parametrize(("args", "expected"), VERBS, ids=[v[0][0] for v in VERBS])

@@ -5,6 +5,7 @@ from __future__ import annotations
 import typer
 from rich.console import Console
 from rich.table import Table
+from rich.text import Text
 
 from ..mechanics import summary
 from ..models import definition, load_model, models
@@ -17,7 +18,7 @@ def list_models() -> None:
 
     Example: pendviz models
     """
-    console = Console()
+    console = Console(markup=False)  # a model's texts as written: "[m]" is a unit, not a style
     table = Table(title="pendviz models")
     table.add_column("id", no_wrap=True, min_width=max(len(i) for i in models()))  # ids are typed: never cut
     for col in ("coordinates", "time", "title"):
@@ -41,8 +42,8 @@ def show(
     with user_errors():
         m = load_model(model, **parse_assignments(set_, "--set"))
         lin = m.linearization()
-    console = Console()
-    console.print(f"[bold]{m.id}[/bold] — {m.title}")
+    console = Console(markup=False)  # a model's texts as written: "length [m]" is a unit, not a style
+    console.print(Text(m.id, style="bold"), "—", m.title)
     console.print(m.description)
     console.print(f"reference: {m.reference or '(none given)'}")
     console.print(f"time unit: {m.time_unit}; state: {', '.join(m.state_names)}")
@@ -75,14 +76,14 @@ def show(
         console.print(f"note: {note}", markup=False)
     if equations:
         eq = m.equations_text
-        console.print("[bold]equations M q'' = f (as derived)[/bold]")
+        console.print(Text("equations M q'' = f (as derived)", style="bold"))
         for i, row in enumerate(eq["mass"]):
             for j, e in enumerate(row):
                 console.print(f"M[{m.coordinates[i]},{m.coordinates[j]}] = {e}", soft_wrap=True, markup=False)
         for i, e in enumerate(eq["forcing"]):
             console.print(f"f[{m.coordinates[i]}] = {e}", soft_wrap=True, markup=False)
     if m.errata:
-        console.print("[bold]errata of the paper[/bold]")
+        console.print(Text("errata of the paper", style="bold"))
         for e in m.errata:
             console.print(f"- {e}", soft_wrap=True, markup=False)
 
