@@ -5,6 +5,7 @@ curve underneath and a second panel with the asymptotic amplitude's relative err
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -14,6 +15,10 @@ from ..errors import InputError
 
 if TYPE_CHECKING:
     from ..periodic import PeriodicCurve
+
+
+TITLE_WIDTH = 100
+"""Characters per line of the title (a model's parameters run longer than the figure is wide)."""
 
 
 def periodic_png(
@@ -40,13 +45,18 @@ def periodic_png(
         for i, b in enumerate(comparison.asymptotic.branches):
             a = np.abs(comparison.share) * b.amplitudes[comparison.mode]
             ax.plot(b.values, a, "-", color="0.6", lw=3, alpha=0.5, label="multiple scales" if i == 0 else None)
-    for i, b in enumerate(curve.branches):
+    labelled: set[str] = set()  # one legend entry per kind of line, however many branches draw it
+    for b in curve.branches:
         a = b.amplitudes[coordinate]
         color = "C2" if b.multiple > 1 else None
         for stable, style in ((True, "-"), (False, "--")):
             y = np.where(b.stable == stable, a, np.nan)
-            label = f"exact, period {b.multiple}T, {'stable' if stable else 'unstable'}" if i < 3 else None
-            ax.plot(b.values, y, style, lw=1.3, color=color or ("C0" if stable else "C3"), label=label)
+            label = f"exact, period {b.multiple}T, {'stable' if stable else 'unstable'}"
+            shown = label not in labelled and bool(np.isfinite(y).any())
+            labelled |= {label} if shown else set()
+            ax.plot(
+                b.values, y, style, lw=1.3, color=color or ("C0" if stable else "C3"), label=label if shown else None
+            )
     for kind, marker in (("fold", "x"), ("period-doubling", "D"), ("neimark-sacker", "o"), ("branch-point", "s")):
         pts = [p for p in curve.bifurcations if p.kind == kind]
         if pts:
@@ -55,7 +65,7 @@ def periodic_png(
     vary_unit, coordinate_unit = units
     ax.set_ylabel(f"{coordinate} amplitude" + (f" [{coordinate_unit}]" if coordinate_unit else ""))
     ax.legend(fontsize=7, loc="best")
-    ax.set_title(title, fontsize=9)
+    ax.set_title(textwrap.fill(title, TITLE_WIDTH), fontsize=9)
     if comparison is not None:
         ax2 = axes[1, 0]
         for b, err in zip(curve.branches, comparison.errors):
