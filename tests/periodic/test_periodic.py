@@ -357,3 +357,21 @@ def test_a_branch_seeded_off_resonance_keeps_about_the_asked_number_of_orbits() 
     for p in branch.points[:: len(branch.points) // 6]:
         end = _scipy_map(model.with_parameters(Omega=p.value), p.state, p.period)
         assert np.max(np.abs(end - p.state)) < 1e-8
+
+
+def test_the_comparison_does_not_depend_on_the_asymptotic_curves_resolution() -> None:
+    """The asymptotic amplitude at each exact orbit is the slow flow's steady state at that value,
+    not a chord of the drawn curve: with 15 values the report equals that against a 3000-point
+    asymptotic curve (errors to 1e-8, the same intervals beyond the tolerance). It read chords,
+    and at 15 values put Duffing's asymptotic curve beyond 5 % from Ω = 1.0736 instead of 1.1181;
+    the series-springs curve at 30 values had two such intervals that do not exist."""
+    from pendviz.steady import frequency_response
+
+    model = pendviz.load_model("duffing", **DUFFING)
+    values = np.linspace(0.95, 1.12, 15)
+    curve = periodic(model, "Omega", values, resonances=["Omega ≈ ω[x]"])
+    result, coarse = curve.reference
+    fine = frequency_response(result, "Omega", values, points=3000)
+    a, b = compare(curve, coarse, result), compare(curve, fine, result)
+    assert np.allclose(np.concatenate(a.errors), np.concatenate(b.errors), rtol=0, atol=1e-8, equal_nan=True)
+    assert np.allclose(a.outside, b.outside, rtol=0, atol=1e-12)

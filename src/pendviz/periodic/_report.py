@@ -144,24 +144,42 @@ def compare(
     name = asymptotic.amplitude_names[j]
     share = abs(float(result.modes[i, j]))
     comp = Comparison(coordinate, exact.vary, exact, asymptotic, name, share, tolerance)
-    pieces = [p for ab in asymptotic.branches for p in _monotone_pieces(ab.values, share * ab.amplitudes[name])]
+    j = asymptotic.amplitude_names.index(name)
+    pieces = [p for ab in asymptotic.branches for p in _monotone_pieces(ab.values, ab.states, ab.amplitudes[name])]
     for b in exact.branches:
         err = np.full(len(b.points), np.nan)
         for k, (value, a) in enumerate(zip(b.values, b.amplitudes[coordinate])):
-            candidates = [float(np.interp(value, x, y)) for x, y in pieces if x[0] <= value <= x[-1]]
+            candidates = [share * _asymptotic_amplitude(asymptotic, piece, value, j) for piece in pieces
+                          if piece[0][0] <= value <= piece[0][-1]]  # fmt: skip
             if candidates and a > 0:
                 err[k] = min(abs(c - a) for c in candidates) / a
         comp.errors.append(err)
     return comp
 
 
-def _monotone_pieces(x: np.ndarray, y: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-    """The pieces of a branch between its turns, each with x ascending."""
+Piece = tuple[np.ndarray, np.ndarray, np.ndarray]
+"""A monotone piece of an asymptotic branch: values (ascending), steady states (by row), one
+mode's amplitude."""
+
+
+def _asymptotic_amplitude(curve: ResponseCurve, piece: Piece, value: float, j: int) -> float:
+    """Mode j's amplitude on ``piece`` at ``value``: a steady state there by Newton from the
+    interpolated one (a coarse curve's chords missed the curve by more than the tolerance), the
+    interpolated amplitude only where Newton fails. Newton may reach another branch's steady state
+    at that value: an asymptotic answer there all the same (the error is the least over them)."""
+    x, X, a = piece
+    exact = curve.amplitudes_at(np.array([np.interp(value, x, column) for column in X.T]), value)
+    return float(np.interp(value, x, a)) if exact is None else float(exact[j])
+
+
+def _monotone_pieces(x: np.ndarray, X: np.ndarray, a: np.ndarray) -> list[Piece]:
+    """The pieces of a branch (values ``x``, steady states ``X``, amplitudes ``a``) between its
+    turns, each with x ascending."""
     cuts = [0] + [k + 1 for k in range(1, len(x) - 1) if (x[k] - x[k - 1]) * (x[k + 1] - x[k]) < 0] + [len(x)]
     out = []
-    for a, b in zip(cuts, cuts[1:]):
-        xs, ys = x[max(0, a - 1) : b], y[max(0, a - 1) : b]
+    for lo, hi in zip(cuts, cuts[1:]):
+        xs, Xs, As = x[max(0, lo - 1) : hi], X[max(0, lo - 1) : hi], a[max(0, lo - 1) : hi]
         if len(xs) > 1:
             order = np.argsort(xs)
-            out.append((xs[order], ys[order]))
+            out.append((xs[order], Xs[order], As[order]))
     return out

@@ -27,12 +27,17 @@ from ._systems import SlowFlowSystem, _system
 
 
 def _thin(path: Path, points: int) -> Path:
-    """About ``points`` points evenly spaced in arclength (first and last kept)."""
+    """About ``points`` points evenly spaced in arclength, the first and last kept and, at each
+    turn in λ, the path's point on either side of it (thinned past, a fold's tip was cut off:
+    drawn short, and the comparison with exact orbits had no asymptotic orbit there)."""
     X = np.column_stack([np.array(path.x), np.array(path.lam)])
     if len(X) <= points:
         return path
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(X, axis=0), axis=1))])
-    keep = np.unique(np.searchsorted(s, np.linspace(0, s[-1], points)).clip(0, len(X) - 1))
+    t = np.array([tangent[-1] for tangent in path.tangents])
+    turns = np.flatnonzero(t[:-1] * t[1:] < 0)
+    even = np.searchsorted(s, np.linspace(0, s[-1], points)).clip(0, len(X) - 1)
+    keep = np.unique(np.concatenate([even, turns, turns + 1]))
     return Path([path.x[i] for i in keep], [path.lam[i] for i in keep], [path.tangents[i] for i in keep])
 
 
@@ -82,7 +87,7 @@ def frequency_response(
     lo, hi = float(vals.min()), float(vals.max())
     sys = _system(result, vary, lo, hi)
     step = (hi - lo) / max(points, 10)
-    curve = ResponseCurve(vary, sys.variables, sys.amplitude_names, modes=result.mode_labels())
+    curve = ResponseCurve(vary, sys.variables, sys.amplitude_names, modes=result.mode_labels(), system=sys)
     paths: list[tuple[Path, str]] = [_first_path(sys, vary, lo, hi, np.linspace(lo, hi, max(points, 10)), step)]
     done = _switch_all(sys, curve, paths, 0, step, (lo, hi), max_branches)
     if all_solutions:
