@@ -294,3 +294,14 @@ def test_the_verbs_that_prestart_a_derivation_are_those_taking_a_model() -> None
     assert _model_argument(["show", "my.py:MINE"]) == "my.py:MINE"
     for argv in (["models"], ["record"], ["record", "--t-end", "5", "trbp"], ["show", "trbp", "--help"], ["view", "x"]):
         assert _model_argument(argv) is None, argv
+
+
+def test_a_range_far_from_the_models_value_is_analysed_inside_it() -> None:
+    """frequency-response of Duffing's 1/3 subharmonic over Ω in [2.95, 3.3] without --set Omega:
+    the slow flow is derived at the range's middle and says so (at the model's Ω = 1 the primary
+    resonance was exact: the command refused with an error about an undeclared resonance)."""
+    done = run("frequency-response", "duffing", "--set", "mu=0.005", "--set", "alpha=0.2", "--set", "F=1.5",
+               "-r", "Omega ≈ 3·ω[x]", "--vary", "Omega", "--range", "2.95:3.3:40")  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "multiple scales at Omega = 3.125, the range's middle" in done.stderr
+    assert "fold at Omega = 3.043" in done.stdout

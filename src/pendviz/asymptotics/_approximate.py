@@ -29,6 +29,20 @@ class CompiledSeries:
         phase = np.exp(1j * np.multiply.outer(np.asarray(t, dtype=float), self.freq))
         return (mono * phase) @ self.coef
 
+    def harmonics(self, variables: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The series at A_j(t) = c_j e^{iλ_j t} as Σ_k C_k e^{iν_k t}, the terms of one frequency
+        summed: (ν (K,), C (N, K)) for ``variables`` (N, nvar) = (c, c̄, parameters) at t = 0 and
+        ``rates`` (nvar,) = (λ, −λ, 0 …)."""
+        v = np.asarray(variables)
+        if not len(self.coef):
+            return np.zeros(0), np.zeros((len(v), 0), dtype=complex)
+        mono = np.prod(np.where(self.exps > 0, v[:, None, :] ** self.exps, 1.0), axis=-1)
+        nu = self.freq + self.exps @ rates
+        _, first, index = np.unique(np.round(nu, 10), return_index=True, return_inverse=True)
+        C = np.zeros((len(v), len(first)), dtype=complex)
+        np.add.at(C.T, index, (self.coef * mono).T)
+        return nu[first], C
+
 
 class Reconstruction:
     """Evaluates the slow flow and the motion of a :class:`Scales` for given small parameters."""
@@ -59,6 +73,23 @@ class Reconstruction:
     def dA(self, t: float, A: np.ndarray) -> np.ndarray:
         v = self.variables(A)
         return np.array([f(v, t) for f in self.flow])
+
+    def steady(self, c: np.ndarray, rates: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """η (N, len(t), r) and the junction's z (N, len(t)) of the motions A_j(t) = c_j e^{iλ_j t}
+        for each row of ``c`` (N, r) (``rates`` λ): each series summed once per motion as a
+        trigonometric sum, then evaluated at ``t`` (many times cheaper than :meth:`modal` on A at
+        every t)."""
+        v = self.variables(np.asarray(c, dtype=complex))
+        shift = np.concatenate([rates, -np.asarray(rates), np.zeros(len(self.p))])
+        phase = np.asarray(t, dtype=float)
+
+        def evaluate(series: CompiledSeries) -> np.ndarray:
+            nu, C = series.harmonics(v, shift)
+            return np.real(C @ np.exp(1j * np.multiply.outer(nu, phase)))
+
+        eta = np.stack([evaluate(f) for f in self.eta], axis=-1)
+        z = evaluate(self.z) if self.z is not None else np.zeros((len(v), len(phase)))
+        return eta, z
 
     def modal(self, t: np.ndarray, A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """η and η' at times ``t`` (N,) for amplitudes ``A`` (N, r)."""

@@ -126,6 +126,28 @@ class Asymptotic:
         rate = np.linalg.solve(G, T.T @ M0 @ qd)
         return eta, rate
 
+    def steady_coordinates(self, t: np.ndarray, modes: Sequence[int], x: np.ndarray) -> np.ndarray:
+        """q(t) (N, len(t), coordinates) of the reconstructed motion at each fixed point x (N, 2k)
+        = (p, q) of the Cartesian slow flow in the k ``modes`` (the p's first; the others at rest):
+        A_j(t) = ½ (p_j − i q_j) e^{iλ_j t}, λ = Λσ the frame rates at the analysed parameters, so
+        the motion holds the forced, non-resonant response too (a subharmonic's Λ cos Ωt)."""
+        from ._slowflow import phase_rates
+
+        sc = self.scales
+        L = phase_rates(sc)
+        if L is None:
+            raise InputError("the declared resonances have dependent mode parts: no Cartesian steady state")
+        sigma = np.array([float(np.dot(rel, sc.frequencies)) for rel in sc.relations])
+        X = np.atleast_2d(np.asarray(x, dtype=float))
+        k = len(modes)
+        c = np.zeros((len(X), sc.r), dtype=complex)
+        c[:, list(modes)] = 0.5 * (X[:, :k] - 1j * X[:, k : 2 * k])
+        eta, z = self.reconstruction.steady(c, L @ sigma if len(sigma) else np.zeros(sc.r), t)
+        q = self.q0 + eta @ self.modes.T
+        if self.model.massless_junction:
+            q = q + z[..., None] * self.model.junction_direction
+        return q
+
     def states(
         self, t: np.ndarray, A: np.ndarray, modal: tuple[np.ndarray, np.ndarray] | None = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

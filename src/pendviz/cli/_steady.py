@@ -133,12 +133,23 @@ def _curve(
     m: Model, vary: str, values: np.ndarray, resonance: list[str] | None, order: int, ordering: str, seeded: bool
 ) -> tuple[Asymptotic, ResponseCurve]:
     from ..asymptotics import asymptotic
-    from ..steady import frequency_response
+    from ..steady import analysed_in_range, frequency_response
 
     with Progress(SpinnerColumn(), TextColumn("[bold]frequency-response[/] {task.description}"), transient=True) as bar:
         task = bar.add_task("multiple scales", total=None)
+        analysed = analysed_in_range(m, vary, values)
+        if analysed is not m:
+            typer.echo(
+                f"note: multiple scales at {vary} = {analysed.parameters[vary]:g}, the range's middle "
+                f"({m.id}'s {vary} = {m.parameters[vary]:g} lies outside it)",
+                err=True,
+            )
         res = asymptotic(
-            m, resonances=declared_resonances(resonance), order=order, ordering=ordering, over=(vary, values.tolist())
+            analysed,
+            resonances=declared_resonances(resonance),
+            order=order,
+            ordering=ordering,
+            over=(vary, values.tolist()),
         )
         bar.update(task, description=f"steady states and branches over {len(values)} values of {vary}")
         curve = frequency_response(res, vary, values, points=len(values), all_solutions=seeded)

@@ -284,10 +284,10 @@ def _asymptotic_guesses(
     modal amplitudes at :data:`PHASES` common phases (the Newton corrections find the exact
     orbits; a group stops at its first guess that converges)."""
     from ..asymptotics import asymptotic
-    from ..steady import frequency_response
+    from ..steady import analysed_in_range, frequency_response
 
     try:
-        res = asymptotic(model, resonances=resonances, order=order)
+        res = asymptotic(analysed_in_range(model, vary, values), resonances=resonances, order=order)
         curve = frequency_response(res, vary, values, points=min(len(values), 200))
     except (InputError, ValueError, np.linalg.LinAlgError) as e:
         warnings.append(f"no asymptotic seeds: {str(e).splitlines()[0]}")

@@ -12,6 +12,7 @@ import numpy as np
 from ..asymptotics import Asymptotic
 from ..steady import ResponseCurve
 from ._api import PeriodicCurve
+from ._period import forcing_period
 
 TOLERANCE = 0.05
 """Relative amplitude error up to which the asymptotic curve counts as agreeing."""
@@ -19,9 +20,9 @@ TOLERANCE = 0.05
 
 @dataclass
 class Comparison:
-    """The two curves of one coordinate (the exact orbits' half peak-to-peak excursion, the
-    asymptotic amplitude of that coordinate's mode), their folds, and the relative error of the
-    asymptotic amplitude at each exact orbit (against the nearest asymptotic branch)."""
+    """The two curves of one coordinate (the half peak-to-peak excursion of the exact orbits and of
+    the reconstructed multiple-scales motion), their folds, and the relative error of the
+    asymptotic excursion at each exact orbit (against the nearest asymptotic branch)."""
 
     coordinate: str
     vary: str
@@ -33,6 +34,9 @@ class Comparison:
     tolerance: float
     errors: list[np.ndarray] = field(default_factory=list)
     """Per exact branch, the relative error at each orbit (NaN where no asymptotic branch covers it)."""
+    excursions: list[np.ndarray] = field(default_factory=list)
+    """Per asymptotic branch, the coordinate's half peak-to-peak excursion in the reconstructed
+    motion at each point (what the exact orbits' amplitudes are compared with)."""
 
     @property
     def exact_folds(self) -> list[float]:
@@ -126,9 +130,11 @@ def compare(
     coordinate: str | None = None,
 ) -> Comparison:
     """The comparison on ``coordinate`` (default: that of the mode with the largest asymptotic
-    amplitude): its
-    mode's asymptotic amplitude, scaled by the mode shape's component in that coordinate, against
-    the exact orbits' half peak-to-peak excursion."""
+    amplitude): the half peak-to-peak excursion of the reconstructed multiple-scales motion (its
+    forced, non-resonant response included: a subharmonic's Λ cos Ωt, the whole motion on a
+    trivial branch) at each steady state against that of the exact orbits. The steady state at
+    each exact orbit's value is the slow flow's own there (Newton from the curve's interpolated
+    state), not a chord of the drawn curve."""
     if coordinate is None:  # the coordinate of the mode the asymptotic curve excites most
         j = int(
             np.argmax(
@@ -144,42 +150,111 @@ def compare(
     name = asymptotic.amplitude_names[j]
     share = abs(float(result.modes[i, j]))
     comp = Comparison(coordinate, exact.vary, exact, asymptotic, name, share, tolerance)
-    j = asymptotic.amplitude_names.index(name)
-    pieces = [p for ab in asymptotic.branches for p in _monotone_pieces(ab.values, ab.states, ab.amplitudes[name])]
+    motion = _Motion(result, asymptotic, i, min((b.multiple for b in exact.branches), default=1))
+    comp.excursions = [motion.excursions(b.states) for b in asymptotic.branches]
+    folds = [p.value for p in asymptotic.folds]
+    pieces = [
+        _to_folds(piece, folds)
+        for ab, e in zip(asymptotic.branches, comp.excursions)
+        for piece in _monotone_pieces(ab.values, ab.states, e)
+    ]
+    span = max((float(np.ptp(b.values)) for b in exact.branches), default=0.0)
+    slack = 1e-9 * max(span, 1e-300)  # an orbit at the range's end, a rounding beyond it (3.3000000000000003)
     for b in exact.branches:
         err = np.full(len(b.points), np.nan)
-        for k, (value, a) in enumerate(zip(b.values, b.amplitudes[coordinate])):
-            candidates = [share * _asymptotic_amplitude(asymptotic, piece, value, j) for piece in pieces
-                          if piece[0][0] <= value <= piece[0][-1]]  # fmt: skip
-            if candidates and a > 0:
-                err[k] = min(abs(c - a) for c in candidates) / a
+        orbits, candidates = [], []
+        for k, value in enumerate(b.values):
+            for piece in pieces:
+                if piece[0][0] - slack <= value <= piece[0][-1] + slack:
+                    orbits.append(k)
+                    candidates.append(motion.at(piece, value))
+        a = b.amplitudes[coordinate]
+        for k, c in zip(orbits, motion.resolved(candidates)):
+            if a[k] > 0:
+                err[k] = np.fmin(err[k], abs(c - a[k]) / a[k])
         comp.errors.append(err)
     return comp
 
 
+SAMPLES = 256
+"""Samples per period of the reconstructed motion for its excursion (the extremes refined by a
+parabola through the three samples about each)."""
+
+
+class _Motion:
+    """Excursions of one coordinate of the reconstructed multiple-scales motion at steady states."""
+
+    def __init__(self, result: Asymptotic, curve: ResponseCurve, coordinate: int, multiple: int):
+        from ._api import _modes_of
+
+        self.result, self.curve, self.coordinate = result, curve, coordinate
+        self.modes = _modes_of(curve.variables)
+        period = forcing_period(result.model, multiple)
+        self.t = np.linspace(0.0, period, SAMPLES, endpoint=False)
+
+    def excursions(self, states: np.ndarray) -> np.ndarray:
+        """Half the peak-to-peak excursion over one period at each steady state (rows)."""
+        if not len(states):
+            return np.zeros(0)
+        q = self.result.steady_coordinates(self.t, self.modes, states)[..., self.coordinate]
+        return 0.5 * (_extreme(q, 1.0) - _extreme(q, -1.0))
+
+    def at(self, piece: Piece, value: float) -> np.ndarray | float:
+        """On ``piece`` at ``value``: the steady state there by Newton from the interpolated one,
+        or where Newton fails the interpolated excursion (Newton may reach another branch's steady
+        state at that value: an asymptotic answer there all the same, and the error is the least
+        over them)."""
+        x, X, e = piece
+        state = self.curve.steady_state_at(np.array([np.interp(value, x, column) for column in X.T]), value)
+        return float(np.interp(value, x, e)) if state is None else state
+
+    def resolved(self, found: list[np.ndarray | float]) -> list[float]:
+        """The excursions of what :meth:`at` found: of its steady states, in one evaluation."""
+        states = [s for s in found if isinstance(s, np.ndarray)]
+        excursions = iter(self.excursions(np.array(states)) if states else [])
+        return [float(next(excursions)) if isinstance(s, np.ndarray) else s for s in found]
+
+
+def _extreme(q: np.ndarray, sign: float) -> np.ndarray:
+    """The largest (sign 1) or smallest (−1) value of each periodic row of samples, refined by the
+    parabola through the extreme sample and its neighbours."""
+    k = np.argmax(sign * q, axis=1)
+    rows = np.arange(len(q))
+    a, b, c = q[rows, k - 1], q[rows, k], q[rows, (k + 1) % q.shape[1]]
+    curvature = a - 2 * b + c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        shift = np.where(curvature != 0, 0.5 * (a - c) / curvature, 0.0)
+    return b - 0.25 * (a - c) * shift
+
+
 Piece = tuple[np.ndarray, np.ndarray, np.ndarray]
-"""A monotone piece of an asymptotic branch: values (ascending), steady states (by row), one
-mode's amplitude."""
+"""A monotone piece of an asymptotic branch: values (ascending), steady states (by row), the
+coordinate's excursion."""
 
 
-def _asymptotic_amplitude(curve: ResponseCurve, piece: Piece, value: float, j: int) -> float:
-    """Mode j's amplitude on ``piece`` at ``value``: a steady state there by Newton from the
-    interpolated one (a coarse curve's chords missed the curve by more than the tolerance), the
-    interpolated amplitude only where Newton fails. Newton may reach another branch's steady state
-    at that value: an asymptotic answer there all the same (the error is the least over them)."""
-    x, X, a = piece
-    exact = curve.amplitudes_at(np.array([np.interp(value, x, column) for column in X.T]), value)
-    return float(np.interp(value, x, a)) if exact is None else float(exact[j])
+def _to_folds(piece: Piece, folds: list[float]) -> Piece:
+    """``piece`` reaching on to each located fold just beyond an end (closer than the end's own
+    step): a branch's points stop short of its turn, where asymptotic orbits still exist (an exact
+    orbit there was compared with another branch: 66 % off beside a subharmonic's fold)."""
+    x, X, e = piece
+    if len(x) < 2:
+        return piece
+    for f in folds:
+        if x[0] - (x[1] - x[0]) <= f < x[0]:
+            x, X, e = np.concatenate([[f], x]), np.vstack([X[:1], X]), np.concatenate([e[:1], e])
+        elif x[-1] < f <= x[-1] + (x[-1] - x[-2]):
+            x, X, e = np.concatenate([x, [f]]), np.vstack([X, X[-1:]]), np.concatenate([e, e[-1:]])
+    return x, X, e
 
 
-def _monotone_pieces(x: np.ndarray, X: np.ndarray, a: np.ndarray) -> list[Piece]:
-    """The pieces of a branch (values ``x``, steady states ``X``, amplitudes ``a``) between its
+def _monotone_pieces(x: np.ndarray, X: np.ndarray, e: np.ndarray) -> list[Piece]:
+    """The pieces of a branch (values ``x``, steady states ``X``, excursions ``e``) between its
     turns, each with x ascending."""
     cuts = [0] + [k + 1 for k in range(1, len(x) - 1) if (x[k] - x[k - 1]) * (x[k + 1] - x[k]) < 0] + [len(x)]
     out = []
     for lo, hi in zip(cuts, cuts[1:]):
-        xs, Xs, As = x[max(0, lo - 1) : hi], X[max(0, lo - 1) : hi], a[max(0, lo - 1) : hi]
+        xs, Xs, Es = x[max(0, lo - 1) : hi], X[max(0, lo - 1) : hi], e[max(0, lo - 1) : hi]
         if len(xs) > 1:
             order = np.argsort(xs)
-            out.append((xs[order], Xs[order], As[order]))
+            out.append((xs[order], Xs[order], Es[order]))
     return out

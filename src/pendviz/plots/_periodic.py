@@ -42,8 +42,7 @@ def periodic_png(
     fig, axes = plt.subplots(rows, 1, figsize=(7.5, 3.4 * rows + 0.4), sharex=True, squeeze=False)
     ax = axes[0, 0]
     if comparison is not None:
-        for i, b in enumerate(comparison.asymptotic.branches):
-            a = np.abs(comparison.share) * b.amplitudes[comparison.mode]
+        for i, (b, a) in enumerate(zip(comparison.asymptotic.branches, comparison.excursions)):
             ax.plot(b.values, a, "-", color="0.6", lw=3, alpha=0.5, label="multiple scales" if i == 0 else None)
     labelled: set[str] = set()  # one legend entry per kind of line, however many branches draw it
     for b in curve.branches:

@@ -13,6 +13,7 @@ from ._hermite import hermite_turn as hermite_turn
 from ._hermite import hermite_value as hermite_value
 from ._homotopy import MAX_PATHS as MAX_PATHS
 from ._response import SlowFlowSystem as SlowFlowSystem
+from ._response import analysed_in_range as analysed_in_range
 from ._response import backbone as backbone
 from ._response import frequency_response as frequency_response
 from ._stability import Stability as Stability

@@ -56,21 +56,21 @@ class ResponseCurve:
     """How figures name each amplitude (the papers' a₃ for ψ₃'s mode), in the order of
     ``amplitude_names``."""
     system: Any = field(default=None, repr=False, compare=False)
-    """The slow flow's fixed-point system the curve solves (for :meth:`amplitudes_at`; not pickled)."""
+    """The slow flow's fixed-point system the curve solves (for :meth:`steady_state_at`; not pickled)."""
 
     def __getstate__(self) -> dict[str, Any]:
         return {**self.__dict__, "system": None}
 
-    def amplitudes_at(self, state: np.ndarray, value: float) -> np.ndarray | None:
-        """Every mode's amplitude a_j at the steady state at ``value`` that Newton on the slow flow
-        reaches from ``state`` (interpolated between two points of a branch, say): the curve's own
-        value there, not the interpolation's; None without the system or where Newton fails."""
+    def steady_state_at(self, state: np.ndarray, value: float) -> np.ndarray | None:
+        """The steady state (p, q, like a branch's ``states``) at ``value`` that Newton on the slow
+        flow reaches from ``state`` (interpolated between two points of a branch, say): the curve's
+        own there, not the interpolation's; None without the system or where Newton fails."""
         if self.system is None:
             return None
         from ._continuation import newton
 
         x = newton(self.system.F, self.system.J, np.asarray(state, dtype=float), float(value))
-        return None if x is None or not np.all(np.isfinite(x)) else self.system.amplitudes(x)[0]
+        return None if x is None or not np.all(np.isfinite(x)) else x
 
     @property
     def folds(self) -> list[Point]:

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..asymptotics import VALIDITY_LIMIT, Asymptotic
 from ..errors import InputError
+from ..models import Model
 from ._continuation import Path, continue_branch, newton, on_plane, tangent
 from ._curve import Branch, Point, ResponseCurve
 from ._detection import branch_points, folds, hopf_points
@@ -24,6 +25,19 @@ from ._homotopy import MAX_PATHS
 from ._seeds import both_ways, on_branch, seed_values, steady_states
 from ._stability import stability
 from ._systems import SlowFlowSystem, _system
+
+
+def analysed_in_range(model: Model, vary: str, values: Sequence[float] | np.ndarray) -> Model:
+    """``model`` to derive a response curve's slow flow from: as given where its value of ``vary``
+    lies in [min, max] of ``values``, else with ``vary`` at the range's middle. Coefficients of
+    the slow flow may depend on ``vary`` beyond the detunings (a 1/3 subharmonic's Λ = F/(ω² − Ω²)):
+    derived at Duffing's default Ω = 1 for a range about 3, the primary resonance was exact there
+    and the analysis refused, and anywhere else outside the range it is the wrong value."""
+    vals = np.asarray(values, dtype=float)
+    if vary not in model.parameters or not vals.size or not np.all(np.isfinite(vals)):
+        return model
+    lo, hi = float(vals.min()), float(vals.max())
+    return model if lo <= model.parameters[vary] <= hi else model.with_parameters(**{vary: 0.5 * (lo + hi)})
 
 
 def _thin(path: Path, points: int) -> Path:
@@ -86,6 +100,11 @@ def frequency_response(
         raise InputError(f"points={points!r} is out of range; allowed: an integer in [2, {MAX_POINTS:,}]")
     lo, hi = float(vals.min()), float(vals.max())
     sys = _system(result, vary, lo, hi)
+    outside = (  # a re-derived flow's coefficients are those along the range
+        isinstance(sys, SlowFlowSystem)
+        and vary in result.model.parameters
+        and not lo <= result.model.parameters[vary] <= hi
+    )
     step = (hi - lo) / max(points, 10)
     curve = ResponseCurve(vary, sys.variables, sys.amplitude_names, modes=result.mode_labels(), system=sys)
     paths: list[tuple[Path, str]] = [_first_path(sys, vary, lo, hi, np.linspace(lo, hi, max(points, 10)), step)]
@@ -109,6 +128,12 @@ def frequency_response(
         if kind != "trivial":
             curve.points += folds(sys, full, lo, hi)
         curve.points += hopf_points(branch, len(sys.variables))
+    if outside:
+        curve.warnings.append(
+            f"the slow flow was derived at {vary} = {result.model.parameters[vary]:g}, outside the range "
+            f"[{lo:g}, {hi:g}]: its coefficients that depend on {vary} are those there (derive it inside the range: "
+            f"model.with_parameters({vary}=...), or analysed_in_range)"
+        )
     _validity_note(curve)
     return curve
 
