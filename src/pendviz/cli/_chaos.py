@@ -16,7 +16,6 @@ from ..errors import InputError
 from ..models import load_model
 
 if TYPE_CHECKING:
-    from ..chaos import Bifurcation
     from ..models import Model
     from ..solve import Trajectory
 
@@ -164,23 +163,12 @@ def poincare_command(
             ),
         )
     if png_out is not None:
+        from ..plots import poincare as poincare_png
 
-        def plot(tmp: Path) -> None:
-            import matplotlib
-
-            matplotlib.use("Agg")
-            import matplotlib.pyplot as plt
-
-            fig, ax = plt.subplots(figsize=(5, 5))
-            ax.plot(y[:, i], y[:, m.n + i], ".", ms=2)
-            ax.set_xlabel(c)
-            ax.set_ylabel(m.state_names[m.n + i])
-            ax.set_title(f"{m.id}: Poincaré map, {label}", fontsize=9)
-            fig.tight_layout()
-            fig.savefig(tmp, dpi=120)
-            plt.close(fig)
-
-        write_atomic(png_out, plot)
+        write_atomic(
+            png_out,
+            lambda tmp: poincare_png(tmp, y, i, m.n + i, (c, m.state_names[m.n + i]), f"{m.id}: Poincaré map, {label}"),
+        )
 
 
 def _poincare_run(
@@ -292,23 +280,13 @@ def bifurcation_command(
         }
         write_atomic(json_out, lambda tmp: tmp.write_text(json.dumps(doc)))
     if png_out is not None:
-        write_atomic(png_out, lambda tmp: _bifurcation_png(tmp, diagram, i, vary, c, m.id))
+        from ..plots import bifurcation as bifurcation_png
+
+        unit = m.parameter_info[vary].unit if vary in m.parameter_info else ""
+        labels = (f"{vary} ({unit})" if unit and unit != "dimensionless" else vary, c)
+        write_atomic(
+            png_out,
+            lambda tmp: bifurcation_png(tmp, diagram.values, diagram.points, i, labels,
+                                        f"{m.id}: bifurcation diagram of {c}", diagram.warnings),
+        )  # fmt: skip
     exit_if_interrupted(diagram.warnings)
-
-
-def _bifurcation_png(tmp: Path, diagram: Bifurcation, i: int, vary: str, c: str, model_id: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for v, p in zip(diagram.values, diagram.points):
-        if len(p):
-            ax.plot(np.full(len(p), v), p[:, i], ",k")
-    ax.set_xlabel(vary)
-    ax.set_ylabel(c)
-    ax.set_title(f"{model_id}: bifurcation diagram", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(tmp, dpi=120)
-    plt.close(fig)

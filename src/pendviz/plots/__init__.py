@@ -2,6 +2,7 @@
 numerical, modulation amplitudes and phases, phase planes, 3D (t, q, q') curves, Poincaré maps and
 response curves. A figure only draws arrays it is given."""
 
+from ._figures import bifurcation as bifurcation
 from ._figures import compare as compare
 from ._figures import curves_3d as curves_3d
 from ._figures import modulation as modulation

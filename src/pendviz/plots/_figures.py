@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import textwrap
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -170,5 +172,36 @@ def poincare(path: str | Path, points: np.ndarray, x: int, y: int, labels: tuple
     ax.set_xlabel(labels[0])
     ax.set_ylabel(labels[1])
     ax.grid(alpha=0.3)
-    fig.suptitle(title, fontsize=10)
+    fig.suptitle(textwrap.fill(title, 60), fontsize=9)
     return _save(fig, path)
+
+
+def bifurcation(
+    path: str | Path,
+    values: np.ndarray,
+    points: Sequence[np.ndarray],
+    index: int,
+    labels: tuple[str, str],
+    title: str,
+    notes: Sequence[str] = (),
+) -> Path:
+    """Poincaré points of state component ``index`` against the varied parameter (one column of
+    points per value); ``notes`` (what the points are not: no Poincaré section, a value that
+    diverged) are printed under the diagram, in red."""
+    plt = _plt()
+    lines = [textwrap.fill(f"note: {n}", 110) for n in notes]
+    height = 0.16 * sum(line.count("\n") + 1 for line in lines)
+    fig, ax = plt.subplots(figsize=(7, 4 + height))
+    for v, p in zip(values, points):
+        if len(p):
+            ax.plot(np.full(len(p), v), p[:, index], ",k")
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1])
+    ax.set_title(textwrap.fill(title, 100), fontsize=9)
+    if lines:
+        fig.text(0.01, 0.01, "\n".join(lines), fontsize=7, color="C3", va="bottom")
+    fig.tight_layout(rect=(0, height / (4 + height), 1, 1))
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
