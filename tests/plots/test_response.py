@@ -31,3 +31,23 @@ def test_trbp_third_link_panel_is_a3_in_rad(tmp_path: Path, monkeypatch: pytest.
     assert curve.to_dict()["modes"]["a2"]["paper"] == "a₃"
     plots.response_png(tmp_path / "r.png", curve, res.mode_names, None, "trbp")
     assert seen == [("a₃ (rad)", "a₃ = a2: ψ₃'s mode (100% of its kinetic energy in ψ₃)")]
+
+
+def test_the_curves_warnings_are_printed_on_the_figure(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """What the curve does not hold (here its branch budget) is said on the PNG, not only in the
+    text and the JSON."""
+    from matplotlib.figure import Figure
+
+    seen: list[str] = []
+    save = Figure.savefig
+
+    def record(fig: Figure, *args, **kwargs):
+        seen.extend(t.get_text() for t in fig.texts)
+        return save(fig, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", record)
+    model = pendviz.load_model("duffing", mu=0.01, alpha=0.1, F=0.03)
+    curve = frequency_response(asymptotic(model, resonances=["Omega ≈ ω[x]"]), "Omega", (0.95, 1.12), points=40)
+    curve.warnings.append("the curve reached its budget of 24 branches: branches beyond them may be missing")
+    plots.response_png(tmp_path / "r.png", curve, ["x"], None, "duffing")
+    assert any("note: the curve reached its budget of 24 branches" in t for t in seen), seen

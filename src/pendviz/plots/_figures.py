@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import InputError
+from ._notes import draw_notes, notes_height
 
 if TYPE_CHECKING:
     from ..solve import Trajectory
@@ -189,18 +190,14 @@ def bifurcation(
     points per value); ``notes`` (what the points are not: no Poincaré section, a value that
     diverged) are printed under the diagram, in red."""
     plt = _plt()
-    lines = [textwrap.fill(f"note: {n}", 110) for n in notes]
-    height = 0.16 * sum(line.count("\n") + 1 for line in lines)
-    fig, ax = plt.subplots(figsize=(7, 4 + height))
+    fig, ax = plt.subplots(figsize=(7, 4 + notes_height(notes)))
     for v, p in zip(values, points):
         if len(p):
             ax.plot(np.full(len(p), v), p[:, index], ",k")
     ax.set_xlabel(labels[0])
     ax.set_ylabel(labels[1])
     ax.set_title(textwrap.fill(title, 100), fontsize=9)
-    if lines:
-        fig.text(0.01, 0.01, "\n".join(lines), fontsize=7, color="C3", va="bottom")
-    fig.tight_layout(rect=(0, height / (4 + height), 1, 1))
+    fig.tight_layout(rect=draw_notes(fig, notes))
     path = Path(path)
     fig.savefig(path, dpi=120)
     plt.close(fig)

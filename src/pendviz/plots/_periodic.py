@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import InputError
+from ._notes import draw_notes, notes_height
 
 if TYPE_CHECKING:
     from ..periodic import PeriodicCurve
@@ -30,7 +31,8 @@ def periodic_png(
     title: str = "",
     units: tuple[str, str] = ("", ""),
 ) -> Any:
-    """Write the figure; returns the matplotlib figure (closed) for inspection."""
+    """Write the figure (the curve's warnings printed under it); returns the matplotlib figure
+    (closed) for inspection."""
     try:
         import matplotlib
 
@@ -39,7 +41,8 @@ def periodic_png(
     except ImportError:
         raise InputError("PNG figures need matplotlib; allowed: install pendviz[plots]") from None
     rows = 2 if comparison is not None else 1
-    fig, axes = plt.subplots(rows, 1, figsize=(7.5, 3.4 * rows + 0.4), sharex=True, squeeze=False)
+    notes = list(curve.warnings)
+    fig, axes = plt.subplots(rows, 1, figsize=(7.5, 3.4 * rows + 0.4 + notes_height(notes)), sharex=True, squeeze=False)
     ax = axes[0, 0]
     if comparison is not None:
         for i, (b, a) in enumerate(zip(comparison.asymptotic.branches, comparison.excursions)):
@@ -76,7 +79,7 @@ def periodic_png(
         ax2.set_yscale("log")
         ax2.legend(fontsize=7)
     axes[-1, 0].set_xlabel(curve.vary + (f" [{vary_unit}]" if vary_unit else ""))
-    fig.tight_layout()
+    fig.tight_layout(rect=draw_notes(fig, notes))
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return fig

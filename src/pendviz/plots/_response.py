@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import InputError
+from ._notes import draw_notes, notes_height
 
 if TYPE_CHECKING:
     from ..steady import ResponseCurve
@@ -58,7 +59,8 @@ def response_png(
 ) -> None:
     """One panel per modal amplitude that is not zero on every branch (those are named in the
     title instead), named as the papers name it (a₃ for ψ₃'s mode, in ψ₃'s unit) with the mode's
-    share; ``x_label`` names the varied parameter with its unit (default: its name)."""
+    share; ``x_label`` names the varied parameter with its unit (default: its name). The curve's
+    warnings (and the sweeps') are printed under the panels."""
     try:
         import matplotlib
 
@@ -70,7 +72,8 @@ def response_png(
     zero = [curve.amplitude_names[j] for j in range(len(curve.amplitude_names)) if j not in drawn]
     r = len(drawn)
     labels = {label.amplitude: label for label in curve.modes}
-    fig, axes = plt.subplots(r, 1, figsize=(7, 2.6 * r + 0.6), sharex=True, squeeze=False)
+    notes = [*curve.warnings, *(w for sweep in numerical or () for w in getattr(sweep, "warnings", []))]
+    fig, axes = plt.subplots(r, 1, figsize=(7, 2.6 * r + 0.6 + notes_height(notes)), sharex=True, squeeze=False)
     for row, j in enumerate(drawn):
         name = curve.amplitude_names[j]
         ax = axes[row, 0]
@@ -109,6 +112,6 @@ def response_png(
     axes[-1, 0].set_xlabel(x_label or curve.vary)
     zero = [labels[z].paper if z in labels else z for z in zero]
     fig.suptitle(title + (f"\n({', '.join(zero)}: zero on every branch, not drawn)" if zero else ""), fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=draw_notes(fig, notes))
     fig.savefig(path, dpi=120)
     plt.close(fig)
