@@ -22,7 +22,7 @@ from _paper_page import Page  # examples/_paper_page.py (this script's folder is
 from pendviz import plots
 from pendviz.asymptotics import accuracy, asymptotic
 from pendviz.record import record
-from pendviz.steady import frequency_response, numerical_sweeps
+from pendviz.steady import analysed_in_range, frequency_response, numerical_sweeps
 
 
 def main() -> None:
@@ -75,7 +75,7 @@ LOST = "the text extraction lost the numbers (every inline formula of the seed i
 
 def _two_resonances(over: dict, points: int) -> tuple:  # type: ignore[type-arg]
     """The paper's case: both primary external resonances at once, Wr ≈ ω[x1] and WM ≈ ω[phi]."""
-    m = pendviz.load_model("series-springs", Ft=0.0, WM=3.2, **over)
+    m = analysed_in_range(pendviz.load_model("series-springs", Ft=0.0, WM=3.2, **over), "Wr", (10.5, 12.0))
     res = asymptotic(m, resonances=["Wr ≈ ω[x1]", "WM ≈ ω[phi]"])
     return m, res, frequency_response(res, "Wr", (10.5, 12.0), points=points)
 

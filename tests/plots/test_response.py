@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import pendviz
@@ -51,3 +52,30 @@ def test_the_curves_warnings_are_printed_on_the_figure(tmp_path: Path, monkeypat
     curve.warnings.append("the curve reached its budget of 24 branches: branches beyond them may be missing")
     plots.response_png(tmp_path / "r.png", curve, ["x"], None, "duffing")
     assert any("note: the curve reached its budget of 24 branches" in t for t in seen), seen
+
+
+def test_the_branch_is_drawn_unbroken_where_its_stability_changes(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Between any two consecutive points of a branch some line is drawn: a stable and an unstable
+    stretch join (each stopped at its last point, and a fold's few points were left out: the
+    series-springs page showed its folds in mid-air)."""
+    from matplotlib.figure import Figure
+
+    drawn: list[np.ndarray] = []
+    save = Figure.savefig
+
+    def record(fig: Figure, *args, **kwargs):
+        drawn.extend(np.asarray(line.get_ydata(), dtype=float) for line in fig.axes[0].get_lines())
+        return save(fig, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", record)
+    model = pendviz.load_model("duffing", mu=0.01, alpha=0.1, F=0.03)
+    curve = frequency_response(asymptotic(model, resonances=["Omega ≈ ω[x]"]), "Omega", (0.95, 1.12), points=12)
+    branch = curve.branches[0]
+    assert not branch.stable.all() and branch.stable.any()
+    plots.response_png(tmp_path / "r.png", curve, ["x"], None, "duffing")
+    n = len(branch.values)
+    lines = [y for y in drawn if len(y) == n]
+    for k in range(n - 1):
+        assert any(np.isfinite(y[k]) and np.isfinite(y[k + 1]) for y in lines), k

@@ -52,7 +52,8 @@ def periodic_png(
         a = b.amplitudes[coordinate]
         color = "C2" if b.multiple > 1 else None
         for stable, style in ((True, "-"), (False, "--")):
-            y = np.where(b.stable == stable, a, np.nan)
+            on = b.stable == stable
+            y = np.where(on | np.concatenate([[False], on[:-1]]), a, np.nan)  # joined to the next orbit
             label = f"exact, period {b.multiple}T, {'stable' if stable else 'unstable'}"
             shown = label not in labelled and bool(np.isfinite(y).any())
             labelled |= {label} if shown else set()

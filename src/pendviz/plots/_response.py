@@ -32,8 +32,9 @@ def _branches(ax: Any, curve: ResponseCurve, name: str) -> None:
         for stable, style in ((True, "-"), (False, "--")):
             for trusted in (True, False):
                 mask = (b.stable == stable) & (believed == trusted)
-                # one point of overlap with the neighbouring segment keeps the line unbroken
-                mask = mask | np.concatenate([[False], mask[:-1]]) if not trusted else mask
+                # one point of overlap with the next segment keeps the line unbroken where the
+                # stability or the validity changes (a fold's few points were left undrawn)
+                mask = mask | np.concatenate([[False], mask[:-1]])
                 if not mask.any():
                     continue
                 label = ("stable" if stable else "unstable") if trusted else f"beyond validity (ρ ≥ {VALIDITY_LIMIT:g})"

@@ -6,7 +6,10 @@ slow flow, structural ones by re-deriving it along the range (:class:`RederivedF
 The fixed points are those of the Cartesian modulation equations (p_j, q_j), regular at a_j = 0,
 so trivial and single-mode branches need no special phase handling; a_j = √(p_j² + q_j²). Varying
 an excitation frequency Ω moves each detuning σ_k = r_k·(ω, Ω) linearly; the coefficients of the
-slow flow stay those of the analysed parameter set (the usual multiple-scales practice).
+slow flow stay those of the analysed parameter set (the usual multiple-scales practice): derive it
+at a value inside the range (:func:`analysed_in_range` chooses the range's middle where the model's
+own value lies outside; ``pendviz frequency-response`` and ``pendviz.periodic`` do so), as a
+coefficient may depend on Ω beyond the detunings (a subharmonic's Λ = F/(ω² − Ω²)).
 """
 
 from __future__ import annotations
@@ -100,11 +103,6 @@ def frequency_response(
         raise InputError(f"points={points!r} is out of range; allowed: an integer in [2, {MAX_POINTS:,}]")
     lo, hi = float(vals.min()), float(vals.max())
     sys = _system(result, vary, lo, hi)
-    outside = (  # a re-derived flow's coefficients are those along the range
-        isinstance(sys, SlowFlowSystem)
-        and vary in result.model.parameters
-        and not lo <= result.model.parameters[vary] <= hi
-    )
     step = (hi - lo) / max(points, 10)
     curve = ResponseCurve(vary, sys.variables, sys.amplitude_names, modes=result.mode_labels(), system=sys)
     paths: list[tuple[Path, str]] = [_first_path(sys, vary, lo, hi, np.linspace(lo, hi, max(points, 10)), step)]
@@ -128,12 +126,6 @@ def frequency_response(
         if kind != "trivial":
             curve.points += folds(sys, full, lo, hi)
         curve.points += hopf_points(branch, len(sys.variables))
-    if outside:
-        curve.warnings.append(
-            f"the slow flow was derived at {vary} = {result.model.parameters[vary]:g}, outside the range "
-            f"[{lo:g}, {hi:g}]: its coefficients that depend on {vary} are those there (derive it inside the range: "
-            f"model.with_parameters({vary}=...), or analysed_in_range)"
-        )
     _validity_note(curve)
     return curve
 
