@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import pendviz
 from pendviz.errors import InputError
 from pendviz.steady._homotopy import MAX_PATHS, PolynomialSystem, real_roots, solve_all, solve_many
 
@@ -64,3 +65,17 @@ def test_a_system_over_the_path_budget_is_refused_in_one_line():
     coef = np.hstack([np.eye(n), -np.ones((n, 1))]).astype(complex)
     with pytest.raises(InputError, match=f"over the budget of {MAX_PATHS:,}"):
         solve_all(PolynomialSystem(exps, coef))
+
+
+def test_a_path_that_fails_is_tracked_again_on_another_gamma() -> None:
+    """series-springs with both primary resonances (Wr ≈ ω[x1], WM ≈ ω[phi]; 81 paths at each of
+    9 values): 28 paths stalled near a singular point and the curve warned that a steady state
+    may be missing; each is tracked again from its start root with a fresh γ, and every path ends."""
+    from pendviz.asymptotics import asymptotic
+    from pendviz.steady import analysed_in_range, frequency_response
+
+    model = analysed_in_range(pendviz.load_model("series-springs", Ft=0.0, WM=3.2), "Wr", (10.5, 12.0))
+    res = asymptotic(model, resonances=["Wr ≈ ω[x1]", "WM ≈ ω[phi]"])
+    curve = frequency_response(res, "Wr", (10.5, 12.0), points=60)
+    assert not [w for w in curve.warnings if "homotopy paths failed" in w], curve.warnings
+    assert sorted(round(p.value, 3) for p in curve.folds) == [11.393, 11.395]

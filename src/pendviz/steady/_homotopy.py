@@ -162,15 +162,26 @@ def solve_many(systems: list[PolynomialSystem], *, seed: int = 2026, max_paths: 
     gamma = np.exp(2j * np.pi * rng.random())
     patch = rng.normal(size=n + 1) + 1j * rng.normal(size=n + 1)
     homogeneous = [_homogenize(s, d, patch) for s in systems]
-    batch = _joint(
-        PolynomialSystem(homogeneous[0].exps, np.stack([s.coef for s in homogeneous])), _start_system(d, patch, gamma)
-    )
+    target = PolynomialSystem(homogeneous[0].exps, np.stack([s.coef for s in homogeneous]))
     grids = np.meshgrid(*[np.exp(2j * np.pi * np.arange(k) / k) for k in d], indexing="ij")
     zeta = np.column_stack([np.ones(count), *[g.ravel() for g in grids]]).astype(complex)
-    Y = np.tile(zeta / (zeta @ patch)[:, None], (len(systems), 1))
+    start = np.tile(zeta / (zeta @ patch)[:, None], (len(systems), 1))
+    Y = start.copy()
     owner = np.repeat(np.arange(len(systems)), count)
-    with np.errstate(all="ignore"):  # a path that overflows fails its corrector and is dropped
-        ended = _track(batch, owner, n + 1, Y)
+    ended = np.zeros(len(Y), dtype=bool)
+    todo = np.arange(len(Y))
+    for attempt in range(1 + RETRIES):  # a failed path again from its start, on another γ's paths
+        if attempt:
+            gamma = np.exp(2j * np.pi * rng.random())
+            Y[todo] = start[todo]
+        batch = _joint(target, _start_system(d, patch, gamma))
+        Z = Y[todo]
+        with np.errstate(all="ignore"):  # a path that overflows fails its corrector and is dropped
+            ended[todo] = _track(batch, owner[todo], n + 1, Z)
+        Y[todo] = Z
+        todo = todo[~ended[todo]]
+        if not todo.size:
+            break
     out = []
     for b, s in enumerate(systems):
         mine = owner == b
@@ -193,6 +204,11 @@ END = 1e-6
 nonsingular root, (1e-6)^(1/m) from a root of multiplicity m; a point it does not converge from,
 as on a path heading to a root at infinity, is dropped), instead of crawling towards t = 1 with
 ever shorter steps (23 of the 83 tracker steps at trbp's seed values)."""
+
+RETRIES = 2
+"""Times a path that failed (its step shrank to nothing short of t = 1: it passed too near a
+singular point) is tracked again from its start root with a fresh random γ, whose paths avoid
+that point (with probability one): the roots at its end would otherwise be missing."""
 
 MAX_STEPS = 4000
 """Steps of the tracker (each over every live path) before the paths still running count as failed."""
