@@ -42,3 +42,23 @@ def test_the_steady_motion_is_the_reconstruction_on_rotating_amplitudes(
         assert np.max(np.abs(qx - expected)) <= 1e-12 * (1 + np.max(np.abs(expected)))
         assert np.max(np.abs(qx[0] - qx[-1])) <= 1e-9 * (1 + np.max(np.abs(qx)))  # one period of the motion
     assert np.ptp(q[-1][:, 0]) > 0.0
+
+
+def test_each_modes_response_frequency_is_read_from_the_relations() -> None:
+    """ω_j + λ_j over the basis frequencies: Ω at a primary resonance, Ω/3 for the 1/3
+    subharmonic, Ω/2 for the swing of the elastic pendulum forced at its spring (2:1), Ω for the
+    spring; trbp's third mode at P3, its others in no relation."""
+    from fractions import Fraction
+
+    def ratios(model_id: str, values: dict, relations: list[str], frequency: str, order: int = 3) -> dict:
+        res = asymptotic(pendviz.load_model(model_id, **values), resonances=relations, order=order)
+        return {res.mode_names[j]: k for j, k in res.response_ratios(frequency).items()}
+
+    assert ratios("duffing", {}, ["Omega ≈ ω[x]"], "Omega") == {"x": Fraction(1)}
+    assert ratios("duffing", {"Omega": 3.1}, ["Omega ≈ 3·ω[x]"], "Omega") == {"x": Fraction(1, 3)}
+    pendulum = {"F": 0.1, "cu": 0.1, "ctheta": 0.02, "Omega": 5.4249}
+    assert ratios("elastic-pendulum", pendulum, ["2·ω[theta] ≈ ω[u]", "Omega ≈ ω[u]"], "Omega", 2) == {
+        "theta": Fraction(1, 2),
+        "u": Fraction(1),
+    }
+    assert ratios("trbp", {"f1": 0, "f2": 0}, ["P3 ≈ ω[psi3]"], "P3") == {"psi3": Fraction(1)}

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -305,3 +306,19 @@ def test_a_range_far_from_the_models_value_is_analysed_inside_it() -> None:
     assert done.returncode == 0, done.stderr
     assert "multiple scales at Omega = 3.125, the range's middle" in done.stderr
     assert "fold at Omega = 3.043" in done.stdout
+
+
+def test_the_sweeps_say_where_they_measure_each_coordinate(tmp_path: Path) -> None:
+    """frequency-response --numerical of the 2:1 elastic pendulum measures the swing at Ω/2 (its
+    mode's response), says so on stderr and in the JSON, and the swing's sweep amplitudes are
+    those of a swinging pendulum (they read ≈ 0 at Ω)."""
+    out = tmp_path / "ep.json"
+    done = run("frequency-response", "elastic-pendulum", "--set", "F=0.1", "--set", "cu=0.1", "--set", "ctheta=0.02",
+               "--set", "Omega=5.4249", "-r", "2·ω[theta] ≈ ω[u]", "-r", "Omega ≈ ω[u]", "--order", "2",
+               "--vary", "Omega", "--range", "5.35:5.5:6", "--numerical", "--json", str(out))  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "the sweeps measure theta at Omega·1/2" in done.stderr
+    doc = json.loads(out.read_text())
+    up = doc["numerical"]["up"]
+    assert up["measured_at"] == {"theta": "1/2", "u": "1"}
+    assert min(up["amplitudes"]["theta"]) > 0.1

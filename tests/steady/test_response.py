@@ -192,3 +192,30 @@ def test_structural_parameter_curves_satisfy_the_closed_form(vary):
     closed = mu**2 + (s - 3 * al * a**2 / (8 * w0)) * (s - 9 * al * a**2 / (8 * w0)) > 0
     assert np.array_equal(closed, b.stable)
     assert len(curve.folds) == 2
+
+
+def _ascending(x: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    order = np.argsort(x)
+    return x[order], a[order]
+
+
+def test_the_sweeps_measure_the_swing_of_a_2to1_pendulum_at_half_the_forcing():
+    """The elastic pendulum forced at its spring frequency saturates: the spring's amplitude drops
+    and the swing θ takes the energy at Ω/2. Measured at Ω, the swing read ≈ 0 on every value; at
+    the frequency of its mode (Ω/2, from the relations) it follows the stable coupled branch within
+    10 %, as the spring does."""
+    from fractions import Fraction
+
+    model = pendviz.load_model("elastic-pendulum", F=0.1, cu=0.1, ctheta=0.02, Omega=5.4249)
+    res = asymptotic(model, resonances=["2·ω[theta] ≈ ω[u]", "Omega ≈ ω[u]"], order=2)
+    ratios = {res.mode_names[j]: k for j, k in res.response_ratios("Omega").items()}
+    assert ratios == {"theta": Fraction(1, 2), "u": Fraction(1)}
+    values = np.linspace(5.35, 5.5, 6)
+    up, _ = numerical_sweeps(model, "Omega", values, transient=100, measure=20, workers=1, ratios=ratios)
+    assert up.ratios == {"theta": Fraction(1, 2)}
+    curve = frequency_response(res, "Omega", (5.2, 5.65), points=300)
+    swinging = [(b.values[on], b.amplitudes["a1"][on]) for b in curve.branches
+                if (on := b.stable & (b.amplitudes["a1"] > 1e-3)).sum() > 1]  # fmt: skip
+    for v, swing in zip(values, up.harmonic["theta"]):
+        expected = [float(np.interp(v, *_ascending(x, a))) for x, a in swinging if x.min() <= v <= x.max()]
+        assert expected and swing > 0.1 and min(abs(swing - e) for e in expected) < 0.1 * swing, (v, swing, expected)

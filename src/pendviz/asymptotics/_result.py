@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
@@ -125,6 +126,31 @@ class Asymptotic:
         eta = np.linalg.solve(G, T.T @ M0 @ (y_arr[:n] - self.q0))
         rate = np.linalg.solve(G, T.T @ M0 @ qd)
         return eta, rate
+
+    def response_ratios(self, excitation: str) -> dict[int, Fraction]:
+        """Each mode in a declared relation whose steady motion oscillates at a rational multiple
+        k of the excitation frequency named ``excitation``: mode index → k (1 at a primary
+        resonance, 1/3 for a 1/3 subharmonic, 1/2 for the swing of a 2:1 pendulum forced at its
+        spring). The motion's frequency is ω_j + λ_j (λ = Λσ, the Cartesian frame rates) written
+        over the basis frequencies; a mode whose frequency keeps other terms is left out."""
+        from ._expand import frequency_basis
+        from ._slowflow import phase_rates
+
+        sc = self.scales
+        L = phase_rates(sc)
+        basis = list(frequency_basis(self.model))
+        if L is None or excitation not in basis or not sc.relations:
+            return {}
+        R = np.array(sc.relations, dtype=float).reshape(len(sc.relations), -1)
+        column = sc.r + basis.index(excitation)
+        out: dict[int, Fraction] = {}
+        for j in range(sc.r):
+            if not np.any(R[:, j]):
+                continue
+            c = np.eye(R.shape[1])[j] + L[j] @ R
+            if np.all(np.abs(np.delete(c, column)) < 1e-9) and c[column] > 0:
+                out[j] = Fraction(float(c[column])).limit_denominator(12)
+        return out
 
     def steady_coordinates(self, t: np.ndarray, modes: Sequence[int], x: np.ndarray) -> np.ndarray:
         """q(t) (N, len(t), coordinates) of the reconstructed motion at each fixed point x (N, 2k)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -94,7 +95,9 @@ def frequency_response_command(
     folds, Hopf and branch points; with --numerical also up- and down-sweeps of the full equations
     (each value started from the previous steady state with the forcing phase continuous; the first
     --transient periods discarded, then the first-harmonic amplitude over --measure periods), so
-    hysteresis and jumps show next to the predicted folds.
+    hysteresis and jumps show next to the predicted folds. Each coordinate's harmonic is measured at
+    the response frequency of the mode it stands for (Ω/3 for a 1/3 subharmonic, Ω/2 for the swing
+    of a 2:1 pendulum forced at its spring), as the declared relations set it.
 
     Examples:
 
@@ -112,7 +115,7 @@ def frequency_response_command(
         res, curve = _curve(m, vary, values, resonance, order, ordering, all_solutions)
         sweeps = None
         if numerical:
-            sweeps = _sweeps(m, vary, values, transient, measure, workers, scheduler)
+            sweeps = _sweeps(m, vary, values, transient, measure, workers, scheduler, _ratios(m, vary, res))
     _summary(m.id, vary, values, res, curve)
     _write_outputs(outputs, _document(m, vary, res, curve, sweeps), m.id, vary, res, curve, sweeps)
     exit_if_interrupted([w for s in sweeps or () for w in s.warnings])
@@ -160,6 +163,27 @@ def _curve(
     return res, curve
 
 
+def _ratios(m: Model, vary: str, res: Asymptotic) -> dict[str, Fraction]:
+    """The response frequency (× the measured excitation's) of each mode's dominant coordinate,
+    where it is not the excitation's own (said on stderr): the sweeps measure it there."""
+    from ..steady import measured_frequency
+
+    frequency = measured_frequency(m, vary)
+    ratios: dict[str, Fraction] = {}
+    for j, k in res.response_ratios(frequency).items():
+        ratios.setdefault(res.mode_names[j], k)
+    shown = {c: k for c, k in ratios.items() if k != 1}
+    if shown:
+        typer.echo(
+            "note: the sweeps measure "
+            + ", ".join(f"{c} at {frequency}·{k}" for c, k in shown.items())
+            + " (the response frequency of its mode), the other coordinates at "
+            + frequency,
+            err=True,
+        )
+    return ratios
+
+
 def _sweeps(
     m: Model,
     vary: str,
@@ -168,6 +192,7 @@ def _sweeps(
     measure: float,
     workers: int | None,
     scheduler: str | None,
+    ratios: dict[str, Fraction],
 ) -> tuple[Sweep, Sweep]:
     from ..steady import numerical_sweeps
 
@@ -184,6 +209,7 @@ def _sweeps(
             workers=workers,
             scheduler=scheduler,
             progress=lambda done, total: progress.update(task, completed=done),
+            ratios=ratios,
         )
     for s in sweeps:
         for w in s.warnings:
@@ -224,6 +250,7 @@ def _document(m: Model, vary: str, res: Asymptotic, curve: ResponseCurve, sweeps
                 "values": s.values.tolist(),
                 "amplitudes": {k: v.tolist() for k, v in s.harmonic.items()},
                 "peak": {k: v.tolist() for k, v in s.peak.items()},
+                "measured_at": {c: str(s.ratios.get(c, 1)) for c in s.harmonic},
                 "warnings": s.warnings,
             }
             for s in sweeps

@@ -4,7 +4,9 @@ Rule for transients (documented in ``pendviz frequency-response --help``): at ea
 starts from the previous value's final state (the first from the model's default initial state),
 integrates ``transient`` periods of the measured frequency, which are discarded, then ``measure``
 periods sampled 64 times a period. Steady amplitude per coordinate: the first-harmonic amplitude
-2|⟨(q − ⟨q⟩) e^{−iΩt}⟩| (Fourier projection over the whole periods measured) and the peak amplitude
+2|⟨(q − ⟨q⟩) e^{−ikΩt}⟩| at the coordinate's response frequency kΩ (k = 1 unless ``ratios`` says:
+1/3 for a 1/3 subharmonic, 1/2 for a 2:1 pendulum's swing; the periods measured rounded up to a
+multiple of every k's denominator, so the projection is over whole periods) and the peak amplitude
 (max − min)/2. Each value's run starts at the time t0 = φ/Ω where φ is the forcing phase the previous
 run ended at, so the measured excitation's phase is continuous across the step.
 """
@@ -12,8 +14,9 @@ run ended at, so the measured excitation's phase is continuous across the step.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from fractions import Fraction
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -31,9 +34,11 @@ class Sweep:
     direction: str
     values: np.ndarray
     harmonic: dict[str, np.ndarray]
-    """First-harmonic amplitude per coordinate."""
+    """First-harmonic amplitude per coordinate, at its response frequency (see :attr:`ratios`)."""
     peak: dict[str, np.ndarray]
     warnings: list[str] = field(default_factory=list)
+    ratios: dict[str, Fraction] = field(default_factory=dict)
+    """The coordinates measured at k × the excitation frequency, k ≠ 1 (the others at k = 1)."""
 
 
 def sweep_task(
@@ -46,8 +51,10 @@ def sweep_task(
     transient: float,
     measure: float,
     rtol: float = 1e-9,
+    ratios: dict[str, tuple[int, int]] | None = None,
 ) -> dict[str, Any]:
-    """One sweep direction, as plain data (a task for an executor)."""
+    """One sweep direction, as plain data (a task for an executor); ``ratios``: coordinate →
+    (p, q), measured at p/q × the excitation frequency."""
     from ..models import load_model
     from ._executors import Interrupted
 
@@ -59,7 +66,7 @@ def sweep_task(
         "warnings": [],
     }
     try:
-        _sweep_values(base, out, vary, values, frequency, transient, measure, rtol)
+        _sweep_values(base, out, vary, values, frequency, transient, measure, rtol, ratios or {})
     except KeyboardInterrupt:  # Ctrl-C: hand back the values done
         done = min(len(v) for part in ("harmonic", "peak") for v in out[part].values())
         for part in ("harmonic", "peak"):
@@ -79,12 +86,16 @@ def _sweep_values(
     transient: float,
     measure: float,
     rtol: float,
+    ratios: dict[str, tuple[int, int]],
 ) -> None:
     """Sweep ``values`` in order into ``out``; KeyboardInterrupt when Ctrl-C stops a run."""
     from ..solve import INTERRUPTED, simulate
 
     y = base.default_initial_state()
     phase = 0.0
+    whole = math.lcm(*(q for _, q in ratios.values())) if ratios else 1
+    measure = math.ceil(measure / whole) * whole  # whole periods of every response measured
+    k = [ratios[c][0] / ratios[c][1] if c in ratios else 1.0 for c in base.coordinates]
     for v in values:
         model = base.with_parameters(**{vary: v})
         values_all = {**model.parameters, **model.derived}
@@ -110,10 +121,9 @@ def _sweep_values(
             y, phase = base.default_initial_state(), 0.0
             continue
         q = run.q[1:-1]
-        phase = np.exp(-1j * omega * grid)
         for i, c in enumerate(base.coordinates):
             x = q[:, i] - q[:, i].mean()
-            out["harmonic"][c].append(float(2 * abs(np.mean(x * phase))))
+            out["harmonic"][c].append(float(2 * abs(np.mean(x * np.exp(-1j * k[i] * omega * grid)))))
             out["peak"][c].append(float((q[:, i].max() - q[:, i].min()) / 2))
         y = run.y[-1]
         phase = (omega * float(run.t[-1])) % (2 * math.pi)
@@ -146,8 +156,11 @@ def numerical_sweeps(
     workers: int | None = None,
     scheduler: str | None = None,
     progress: Any = None,
+    ratios: Mapping[str, Fraction] | None = None,
 ) -> tuple[Sweep, Sweep]:
-    """Up- and down-sweeps of ``vary`` over ``values`` (two independent tasks)."""
+    """Up- and down-sweeps of ``vary`` over ``values`` (two independent tasks). ``ratios``:
+    coordinate → k, its first harmonic measured at k × the excitation frequency (the response
+    frequency of the mode it stands for: :meth:`pendviz.asymptotics.Asymptotic.response_ratios`)."""
     from ..errors import InputError
     from ._executors import Interrupted, run_tasks
 
@@ -155,19 +168,13 @@ def numerical_sweeps(
     if frequency is None:
         frequency = measured_frequency(model, vary)
     up = sorted(vals)
-    tasks = [
-        (model.id, dict(model.parameters), model.metadata.get("truncate"), vary, up, frequency, transient, measure),
-        (
-            model.id,
-            dict(model.parameters),
-            model.metadata.get("truncate"),
-            vary,
-            up[::-1],
-            frequency,
-            transient,
-            measure,
-        ),
-    ]
+    measured = {c: Fraction(k) for c, k in (ratios or {}).items() if Fraction(k) != 1}
+    unknown = [c for c in measured if c not in model.coordinates]
+    if unknown or any(k <= 0 for k in measured.values()):
+        raise InputError(f"ratios {measured}: allowed: coordinates of {model.id} with positive rational ratios")
+    plain = {c: (k.numerator, k.denominator) for c, k in measured.items()}
+    common = (model.id, dict(model.parameters), model.metadata.get("truncate"), vary)
+    tasks = [(*common, order, frequency, transient, measure, 1e-9, plain) for order in (up, up[::-1])]
     results = run_tasks(sweep_task, tasks, workers=workers, scheduler=scheduler, progress=progress)
     sweeps = []
     for direction, r in zip(("up", "down"), results):
@@ -186,6 +193,7 @@ def numerical_sweeps(
                 {k: np.array(v) for k, v in r["harmonic"].items()},
                 {k: np.array(v) for k, v in r["peak"].items()},
                 list(r["warnings"]),
+                dict(measured),
             )
         )
     return sweeps[0], sweeps[1]
