@@ -396,3 +396,22 @@ def test_a_subharmonics_comparison_holds_its_forced_response() -> None:
     assert np.all(np.isfinite(error))
     assert np.max(error[amplitude > 0.4]) < 0.05 and np.sum(amplitude > 0.4) > 20
     assert np.max(error[amplitude < 0.3]) < 0.15 and np.sum(amplitude < 0.3) > 10
+
+
+def test_orbits_too_short_for_the_asymptotic_motion_are_said_and_tiny_amplitudes_compare_absolutely() -> None:
+    """The 2:1 pendulum's swing runs at Ω/2: orbits of one forcing period cannot hold it, and the
+    curve says so, naming multiple=2 (it listed the θ ≡ 0 orbits alone and a 378041 % error). With
+    multiple=2, an orbit that does not swing (θ ≈ 1e-10) is compared with the asymptotic θ = 0 on
+    the curve's own scale (1e-3 of its largest amplitude), not relatively (it read 1.5e8 %)."""
+    model = pendviz.load_model("elastic-pendulum", F=0.1, cu=0.1, ctheta=0.02, Omega=5.4249)
+    relations = ["2·ω[theta] ≈ ω[u]", "Omega ≈ ω[u]"]
+    values = np.linspace(5.2, 5.65, 40)
+    short = periodic(model, "Omega", values, resonances=relations, order=2)
+    assert any("repeats only after 2 forcing periods" in w and "multiple=2" in w for w in short.warnings)
+    curve = periodic(model, "Omega", values, resonances=relations, order=2, multiple=2)
+    assert not any("repeats only after" in w for w in curve.warnings)
+    result, asymptotic_curve = curve.reference
+    report = compare(curve, asymptotic_curve, result, coordinate="theta")
+    still = [e for b, e in zip(curve.branches, report.errors) if float(np.max(b.amplitudes["theta"])) < 1e-6]
+    assert still and np.nanmax(np.concatenate(still)) < 1e-6
+    assert np.nanmax(np.concatenate(report.errors)) <= 1.0

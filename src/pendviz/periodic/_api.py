@@ -17,6 +17,7 @@ from ..solve import simulate
 from ._branch import OrbitPoint, Tracer
 from ._detect import Bifurcation, detect
 from ._parallel import trace_groups
+from ._period import period_mismatch
 from ._shooting import Flow, initial_steps
 from ._shooting import newton as shoot
 
@@ -142,6 +143,8 @@ def periodic(
     if seeds != "simulation":
         more, curve.reference = _asymptotic_guesses(model, vary, vals, resonances, order, curve.warnings)
         guesses += more
+        if curve.reference is not None and (why := period_mismatch(*curve.reference, vary, multiple)):
+            curve.warnings.append(why)
     if not guesses:
         raise InputError(f"no periodic orbit to start from in {vary} = [{lo:g}, {hi:g}]")
     steps = Flow.at(model.with_parameters(**{vary: guesses[0][1]}), multiple, steps).refined(guesses[0][0]).steps

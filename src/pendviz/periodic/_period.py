@@ -1,10 +1,14 @@
 """The forcing period of a model: the common period of its excitations (harmonic loads with a
-non-zero amplitude and the pivot motion), when their frequencies are commensurate."""
+non-zero amplitude and the pivot motion), when their frequencies are commensurate; and whether
+orbits of some forcing periods can hold the multiple-scales motion."""
 
 from __future__ import annotations
 
 import math
 from fractions import Fraction
+from typing import Any
+
+import numpy as np
 
 from ..asymptotics import excitation_frequencies
 from ..errors import InputError
@@ -45,3 +49,29 @@ def base_frequency(model: Model) -> float:
 def forcing_period(model: Model, multiple: int = 1) -> float:
     """``multiple`` times the common period 2π/ω of the excitations (model time units)."""
     return multiple * 2 * math.pi / base_frequency(model)
+
+
+def period_mismatch(res: Any, asymptotic_curve: Any, vary: str, multiple: int) -> str | None:
+    """Why orbits of ``multiple`` forcing periods cannot hold the multiple-scales motion, or None:
+    a mode excited on some branch responds at k·Ω with k = p/q (its relations) and repeats only
+    after q forcing periods (the 2:1 pendulum's swing at Ω/2: orbits of 1 period miss its
+    swinging branch, and their comparison reads θ ≡ 0 against a swing)."""
+
+    from ..steady import measured_frequency
+
+    frequency = measured_frequency(res.model, vary)
+    excited = {
+        j
+        for b in asymptotic_curve.branches
+        for j, name in enumerate(asymptotic_curve.amplitude_names)
+        if float(np.max(b.amplitudes[name], initial=0.0)) > 0
+    }
+    ratios = {j: k for j, k in res.response_ratios(frequency).items() if j in excited}
+    need = math.lcm(*(k.denominator for k in ratios.values())) if ratios else 1
+    if multiple % need == 0:
+        return None
+    slow = ", ".join(f"{res.mode_names[j]} at {frequency}·{k}" for j, k in ratios.items() if k.denominator > 1)
+    return (
+        f"the multiple-scales motion repeats only after {need} forcing periods ({slow}): orbits of {multiple} "
+        f"cannot follow it and its branches are not found here; allowed: multiple={need} (--multiple {need})"
+    )

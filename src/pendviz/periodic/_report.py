@@ -159,6 +159,7 @@ def compare(
         for piece in _monotone_pieces(ab.values, ab.states, e)
     ]
     span = max((float(np.ptp(b.values)) for b in exact.branches), default=0.0)
+    floor = FLOOR * max((float(np.max(b.amplitudes[coordinate], initial=0.0)) for b in exact.branches), default=0.0)
     slack = 1e-9 * max(span, 1e-300)  # an orbit at the range's end, a rounding beyond it (3.3000000000000003)
     for b in exact.branches:
         err = np.full(len(b.points), np.nan)
@@ -170,11 +171,15 @@ def compare(
                     candidates.append(motion.at(piece, value))
         a = b.amplitudes[coordinate]
         for k, c in zip(orbits, motion.resolved(candidates)):
-            if a[k] > 0:
-                err[k] = np.fmin(err[k], abs(c - a[k]) / a[k])
+            if max(a[k], floor) > 0:
+                err[k] = np.fmin(err[k], abs(c - a[k]) / max(a[k], floor))
         comp.errors.append(err)
     return comp
 
+
+FLOOR = 1e-3
+"""Amplitudes below this share of the curve's largest count as this in the relative error (an orbit
+of a 2:1 pendulum that does not swing, θ ≈ 1e-10, read 1.5e8 % against a motionless asymptotic θ)."""
 
 SAMPLES = 256
 """Samples per period of the reconstructed motion for its excursion (the extremes refined by a

@@ -18,6 +18,10 @@ if TYPE_CHECKING:
     from ..periodic import PeriodicCurve
 
 
+FOOT = 1e-3
+"""Errors (%) below this are drawn at it: agreement to rounding (an orbit that does not swing
+against an asymptotic θ = 0) would stretch the scale over 25 decades."""
+
 TITLE_WIDTH = 100
 """Characters per line of the title (a model's parameters run longer than the figure is wide)."""
 
@@ -72,12 +76,13 @@ def periodic_png(
     if comparison is not None:
         ax2 = axes[1, 0]
         for b, err in zip(curve.branches, comparison.errors):
-            ax2.plot(b.values, 100 * err, ".", ms=2, color="C2" if b.multiple > 1 else "C0")
+            ax2.plot(b.values, np.clip(100 * err, FOOT, None), ".", ms=2, color="C2" if b.multiple > 1 else "C0")
         ax2.axhline(
             100 * comparison.tolerance, color="k", lw=0.8, ls=":", label=f"tolerance {comparison.tolerance:.0%}"
         )
         ax2.set_ylabel("asymptotic amplitude error [%]")
         ax2.set_yscale("log")
+        ax2.set_ylim(bottom=FOOT / 2)
         ax2.legend(fontsize=7)
     axes[-1, 0].set_xlabel(curve.vary + (f" [{vary_unit}]" if vary_unit else ""))
     fig.tight_layout(rect=draw_notes(fig, notes))
