@@ -381,10 +381,12 @@ def test_a_subharmonics_comparison_holds_its_forced_response() -> None:
     """Duffing's 1/3 subharmonic (Ω ≈ 3ω, μ = 0.005, α = 0.2, F = 1.5): the motion is the
     subharmonic plus the forced response Λ cos Ωt (Λ ≈ 0.17), and the exact orbits' excursion is
     compared with the reconstructed asymptotic motion's, not with the subharmonic's modal
-    amplitude alone (which missed by over 100 % everywhere: 0 on the trivial branch). The
-    subharmonic orbits agree within 5 %; the trivial branch within 15 % (the multiple-scales Λ is
-    that of the one Ω analysed). The model's own Ω = 1 lies outside the range: the analysis is
-    made at the range's middle (at Ω = 1 the primary resonance was exact and it refused)."""
+    amplitude alone (which missed by over 100 % everywhere: 0 on the trivial branch). The slow flow
+    is re-derived along the range (Λ depends on Ω), and so is the motion: the subharmonic orbits
+    agree within 5 % (2.3 %), the trivial branch within 1e-3 (2e-5; with the one analysis at the
+    range's middle, Λ frozen there, it missed by 13 %). The model's own Ω = 1 lies outside the range:
+    the analysis is made at the range's middle (at Ω = 1 the primary resonance was exact and it
+    refused)."""
     model = pendviz.load_model("duffing", mu=0.005, alpha=0.2, F=1.5)
     curve = periodic(model, "Omega", np.linspace(2.95, 3.3, 30), resonances=["Omega ≈ 3·ω[x]"], multiple=3)
     assert not [w for w in curve.warnings if "no asymptotic seeds" in w], curve.warnings
@@ -395,7 +397,7 @@ def test_a_subharmonics_comparison_holds_its_forced_response() -> None:
     error = np.concatenate(report.errors)
     assert np.all(np.isfinite(error))
     assert np.max(error[amplitude > 0.4]) < 0.05 and np.sum(amplitude > 0.4) > 20
-    assert np.max(error[amplitude < 0.3]) < 0.15 and np.sum(amplitude < 0.3) > 10
+    assert np.max(error[amplitude < 0.3]) < 1e-3 and np.sum(amplitude < 0.3) > 10
 
 
 def test_orbits_too_short_for_the_asymptotic_motion_are_said_and_tiny_amplitudes_compare_absolutely() -> None:

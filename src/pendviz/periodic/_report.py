@@ -151,7 +151,7 @@ def compare(
     share = abs(float(result.modes[i, j]))
     comp = Comparison(coordinate, exact.vary, exact, asymptotic, name, share, tolerance)
     motion = _Motion(result, asymptotic, i, min((b.multiple for b in exact.branches), default=1))
-    comp.excursions = [motion.excursions(b.states) for b in asymptotic.branches]
+    comp.excursions = [motion.excursions(b.states, b.values) for b in asymptotic.branches]
     folds = [p.value for p in asymptotic.folds]
     pieces = [
         _to_folds(piece, folds)
@@ -170,7 +170,7 @@ def compare(
                     orbits.append(k)
                     candidates.append(motion.at(piece, value))
         a = b.amplitudes[coordinate]
-        for k, c in zip(orbits, motion.resolved(candidates)):
+        for k, c in zip(orbits, motion.resolved(candidates, [float(b.values[k]) for k in orbits])):
             if max(a[k], floor) > 0:
                 err[k] = np.fmin(err[k], abs(c - a[k]) / max(a[k], floor))
         comp.errors.append(err)
@@ -187,21 +187,36 @@ parabola through the three samples about each)."""
 
 
 class _Motion:
-    """Excursions of one coordinate of the reconstructed multiple-scales motion at steady states."""
+    """Excursions of one coordinate of the reconstructed multiple-scales motion at steady states:
+    with the one analysis of the curve, or where the curve's slow flow was re-derived along the
+    range (a coefficient depends on the varied value: a subharmonic's Λ(Ω), a structural
+    parameter's modes), with each node's analysis, interpolated to the state's value (Chebyshev,
+    as the slow flow's coefficients are)."""
 
     def __init__(self, result: Asymptotic, curve: ResponseCurve, coordinate: int, multiple: int):
         from ._api import _modes_of
 
-        self.result, self.curve, self.coordinate = result, curve, coordinate
+        self.result, self.curve, self.coordinate, self.multiple = result, curve, coordinate, multiple
         self.modes = _modes_of(curve.variables)
-        period = forcing_period(result.model, multiple)
-        self.t = np.linspace(0.0, period, SAMPLES, endpoint=False)
+        self.analyses: list[Asymptotic] = list(getattr(curve.system, "analyses", None) or [])
 
-    def excursions(self, states: np.ndarray) -> np.ndarray:
-        """Half the peak-to-peak excursion over one period at each steady state (rows)."""
+    def excursions(self, states: np.ndarray, values: np.ndarray) -> np.ndarray:
+        """Half the peak-to-peak excursion over one period at each steady state (rows of
+        ``states``, at ``values`` of the varied parameter)."""
         if not len(states):
             return np.zeros(0)
-        q = self.result.steady_coordinates(self.t, self.modes, states)[..., self.coordinate]
+        if not self.analyses:
+            return self._with(self.result, states)
+        from numpy.polynomial import chebyshev as C
+
+        system = self.curve.system
+        table = np.array([self._with(a, states) for a in self.analyses])  # (nodes, states)
+        coef = C.chebfit(system.nodes, table, len(system.nodes) - 1)
+        return np.sum(C.chebvander(system.position(values), len(system.nodes) - 1) * coef.T, axis=1)
+
+    def _with(self, analysis: Asymptotic, states: np.ndarray) -> np.ndarray:
+        t = np.linspace(0.0, forcing_period(analysis.model, self.multiple), SAMPLES, endpoint=False)
+        q = analysis.steady_coordinates(t, self.modes, states)[..., self.coordinate]
         return 0.5 * (_extreme(q, 1.0) - _extreme(q, -1.0))
 
     def at(self, piece: Piece, value: float) -> np.ndarray | float:
@@ -213,10 +228,13 @@ class _Motion:
         state = self.curve.steady_state_at(np.array([np.interp(value, x, column) for column in X.T]), value)
         return float(np.interp(value, x, e)) if state is None else state
 
-    def resolved(self, found: list[np.ndarray | float]) -> list[float]:
-        """The excursions of what :meth:`at` found: of its steady states, in one evaluation."""
-        states = [s for s in found if isinstance(s, np.ndarray)]
-        excursions = iter(self.excursions(np.array(states)) if states else [])
+    def resolved(self, found: list[np.ndarray | float], values: list[float]) -> list[float]:
+        """The excursions of what :meth:`at` found (at ``values``): of its steady states, in one
+        evaluation."""
+        picked = [(s, v) for s, v in zip(found, values) if isinstance(s, np.ndarray)]
+        excursions = iter(
+            self.excursions(np.array([s for s, _ in picked]), np.array([v for _, v in picked])) if picked else []
+        )
         return [float(next(excursions)) if isinstance(s, np.ndarray) else s for s in found]
 
 

@@ -6,10 +6,10 @@ slow flow, structural ones by re-deriving it along the range (:class:`RederivedF
 The fixed points are those of the Cartesian modulation equations (p_j, q_j), regular at a_j = 0,
 so trivial and single-mode branches need no special phase handling; a_j = √(p_j² + q_j²). Varying
 an excitation frequency Ω moves each detuning σ_k = r_k·(ω, Ω) linearly; the coefficients of the
-slow flow stay those of the analysed parameter set (the usual multiple-scales practice): derive it
-at a value inside the range (:func:`analysed_in_range` chooses the range's middle where the model's
-own value lies outside; ``pendviz frequency-response`` and ``pendviz.periodic`` do so), as a
-coefficient may depend on Ω beyond the detunings (a subharmonic's Λ = F/(ω² − Ω²)).
+slow flow stay those of the analysed parameter set (the usual multiple-scales practice), unless
+they depend on Ω (a sub- or superharmonic's Λ = F/(ω² − Ω²)): then the analysis is re-derived
+along the range (:class:`RederivedFlow`). :func:`analysed_in_range` picks the analysed set inside
+the range (``pendviz frequency-response`` and ``pendviz.periodic`` use it).
 """
 
 from __future__ import annotations
@@ -32,10 +32,10 @@ from ._systems import SlowFlowSystem, _system
 
 def analysed_in_range(model: Model, vary: str, values: Sequence[float] | np.ndarray) -> Model:
     """``model`` to derive a response curve's slow flow from: as given where its value of ``vary``
-    lies in [min, max] of ``values``, else with ``vary`` at the range's middle. Coefficients of
-    the slow flow may depend on ``vary`` beyond the detunings (a 1/3 subharmonic's Λ = F/(ω² − Ω²)):
-    derived at Duffing's default Ω = 1 for a range about 3, the primary resonance was exact there
-    and the analysis refused, and anywhere else outside the range it is the wrong value."""
+    lies in [min, max] of ``values``, else with ``vary`` at the range's middle. Derived at
+    Duffing's default Ω = 1 for a 1/3 subharmonic's range about 3, the primary resonance was exact
+    there and the analysis refused; and the analysis is the curve's reference (its modes, the
+    reconstructed motion, the table of resonances)."""
     vals = np.asarray(values, dtype=float)
     if vary not in model.parameters or not vals.size or not np.all(np.isfinite(vals)):
         return model

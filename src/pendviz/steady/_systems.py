@@ -154,6 +154,10 @@ class RederivedFlow(_CartesianFixedPoints):
         model = result.model
         keys: list[list[tuple[Any, ...]]] = [[] for _ in range(sc.r)]
         samples = []
+        self.nodes = nodes
+        self.analyses: list[Asymptotic] = []
+        """The analysis at each node (``nodes`` in [−1, 1] of the widened range, see :meth:`_x`):
+        the motion at a steady state is reconstructed with the analyses about its value."""
         for lam in lams:
             other = asymptotic(
                 model.with_parameters(**{vary: float(lam)}),
@@ -161,6 +165,7 @@ class RederivedFlow(_CartesianFixedPoints):
                 order=result.order,
                 ordering=dict(result.ordering) or None,
             )
+            self.analyses.append(other)
             o = other.scales
             if o.r != sc.r or len(o.relations) != len(sc.relations):
                 raise InputError(f"vary {vary!r}: the analysis changes structure inside the range")
@@ -188,6 +193,11 @@ class RederivedFlow(_CartesianFixedPoints):
 
     def _x(self, lam: float) -> float:
         return (2 * lam - (self.lo + self.hi)) / (self.hi - self.lo)
+
+    def position(self, lam: np.ndarray) -> np.ndarray:
+        """Values of the varied parameter as the coordinate of :attr:`nodes` (in [−1, 1] over the
+        widened range)."""
+        return (2 * np.asarray(lam, dtype=float) - (self.lo + self.hi)) / (self.hi - self.lo)
 
     def F(self, x: np.ndarray, lam: float) -> np.ndarray:
         C, r, k = self._C, self.r, self._k
