@@ -197,4 +197,7 @@ def _main(spec: str, method: str, truncate: str, expected: str) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(_main(*sys.argv[1:5]))
+    code = _main(*sys.argv[1:5])
+    sys.stdout.flush()
+    os._exit(code)  # the cache is written and closed: no 0.3-0.5 s of numba's and LLVM's teardown
+    # taking the CPU from the command the user runs next (the first warm run was that much slower)
