@@ -91,12 +91,13 @@ def _interpreter_start() -> float:
 
 @pytest.mark.parametrize("delay", [0.15, 0.3, 0.6])
 def test_ctrl_c_while_the_command_line_starts_is_one_line(tmp_path: Path, delay: float) -> None:
-    """Ctrl-C during the imports or while typer builds the command (before `record` runs): exit
-    130 (or the signal itself, before Python's handler exists) and one line, no traceback, no file.
-    pendviz's first lines import nothing but sys and types, so its handler is in place a few ms
-    after the interpreter's own start (site), which no program can guard: the signal comes
-    ``delay`` after that start as measured just before (at 0.15 s flat, a clean-clone CI run on a
-    loaded machine interrupted site itself: "Fatal Python error: init_import_site")."""
+    """Ctrl-C during the imports or while typer builds the command: exit 130 (or the signal itself,
+    before Python's handler exists) and one line, no traceback, no file. pendviz's first lines
+    import nothing but sys and types, so its handler is in place a few ms after the interpreter's
+    own start (site), which no program can guard: the signal comes ``delay`` after that start as
+    measured just before (at 0.15 s flat, a clean-clone CI run on a loaded machine interrupted site
+    itself: "Fatal Python error: init_import_site"). On a quick machine the run may have begun by
+    0.6 s: then the line says where it stopped and the recordings hold what it computed."""
     start = _interpreter_start()
     p = _start(["record", "duffing", "--t-end", "20000", "--out", "r"], tmp_path)
     time.sleep(start + delay)
@@ -104,7 +105,11 @@ def test_ctrl_c_while_the_command_line_starts_is_one_line(tmp_path: Path, delay:
     _, err = p.communicate(timeout=120)
     assert p.returncode in (130, -signal.SIGINT), (p.returncode, err)
     assert "Traceback" not in err and len(err.strip().splitlines()) <= 1, err
-    assert not [f for f in tmp_path.iterdir() if f.name.startswith("r.")]
+    written = [f for f in tmp_path.iterdir() if f.name.startswith("r.")]
+    if "interrupted at t = " in err:  # the run had begun
+        assert all(len(pendviz.replay.load(tmp_path / f"r{suffix}")) >= 1 for suffix in (".rrd", ".mcap")), err
+    else:
+        assert not written, (err, written)
 
 
 def test_simulate_terminated_writes_what_it_computed(tmp_path: Path) -> None:
