@@ -82,7 +82,7 @@ def periodic_png(
         )
         ax2.set_ylabel("asymptotic amplitude error [%]")
         ax2.set_yscale("log")
-        ax2.set_ylim(bottom=FOOT / 2)
+        ax2.set_ylim(bottom=max(FOOT / 2, ax2.get_ylim()[0]))
         ax2.legend(fontsize=7)
     axes[-1, 0].set_xlabel(curve.vary + (f" [{vary_unit}]" if vary_unit else ""))
     fig.tight_layout(rect=draw_notes(fig, notes))
