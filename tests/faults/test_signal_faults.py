@@ -97,7 +97,8 @@ def test_ctrl_c_while_the_command_line_starts_is_one_line(tmp_path: Path, delay:
     own start (site), which no program can guard: the signal comes ``delay`` after that start as
     measured just before (at 0.15 s flat, a clean-clone CI run on a loaded machine interrupted site
     itself: "Fatal Python error: init_import_site"). On a quick machine the run may have begun by
-    0.6 s: then the line says where it stopped and the recordings hold what it computed."""
+    0.6 s: then the line says where it stopped, and either the recordings hold what it computed or
+    (stopped as it began) none was written."""
     start = _interpreter_start()
     p = _start(["record", "duffing", "--t-end", "20000", "--out", "r"], tmp_path)
     time.sleep(start + delay)
@@ -106,9 +107,9 @@ def test_ctrl_c_while_the_command_line_starts_is_one_line(tmp_path: Path, delay:
     assert p.returncode in (130, -signal.SIGINT), (p.returncode, err)
     assert "Traceback" not in err and len(err.strip().splitlines()) <= 1, err
     written = [f for f in tmp_path.iterdir() if f.name.startswith("r.")]
-    if "interrupted at t = " in err:  # the run had begun
+    if "the files hold everything computed so far" in err:  # the run had begun and written
         assert all(len(pendviz.replay.load(tmp_path / f"r{suffix}")) >= 1 for suffix in (".rrd", ".mcap")), err
-    else:
+    else:  # before the run, or as it began ("interrupted at t = 0 …; no file written, older ones kept")
         assert not written, (err, written)
 
 
