@@ -24,10 +24,13 @@ class CompiledSeries:
         """``variables``: (..., nvar) complex; ``t``: matching (...) → values (...)."""
         if not len(self.coef):
             return np.zeros(np.shape(variables)[:-1], dtype=complex)
-        v = np.asarray(variables)[..., None, :]
-        mono = np.prod(np.where(self.exps > 0, v**self.exps, 1.0), axis=-1)
+        mono = self._monomials(np.asarray(variables))
         phase = np.exp(1j * np.multiply.outer(np.asarray(t, dtype=float), self.freq))
         return (mono * phase) @ self.coef
+
+    def _monomials(self, v: np.ndarray) -> np.ndarray:
+        """Each term's monomial at ``v`` (..., nvar): (..., terms)."""
+        return np.prod(np.where(self.exps > 0, v[..., None, :] ** self.exps, 1.0), axis=-1)
 
     def harmonics(self, variables: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The series at A_j(t) = c_j e^{iλ_j t} as Σ_k C_k e^{iν_k t}, the terms of one frequency
@@ -36,7 +39,7 @@ class CompiledSeries:
         v = np.asarray(variables)
         if not len(self.coef):
             return np.zeros(0), np.zeros((len(v), 0), dtype=complex)
-        mono = np.prod(np.where(self.exps > 0, v[:, None, :] ** self.exps, 1.0), axis=-1)
+        mono = self._monomials(v)
         nu = self.freq + self.exps @ rates
         _, first, index = np.unique(np.round(nu, 10), return_index=True, return_inverse=True)
         C = np.zeros((len(v), len(first)), dtype=complex)

@@ -29,8 +29,7 @@ class Comparison:
     exact: PeriodicCurve
     asymptotic: ResponseCurve
     mode: str
-    share: float
-    """The mode shape's component in ``coordinate`` (the asymptotic amplitude is scaled by it)."""
+    """The asymptotic amplitude (``a<j>``) of the mode ``coordinate`` stands for."""
     tolerance: float
     errors: list[np.ndarray] = field(default_factory=list)
     """Per exact branch, the relative error at each orbit (NaN where no asymptotic branch covers it)."""
@@ -147,9 +146,7 @@ def compare(
         coordinate = result.model.coordinates[int(np.argmax(np.abs(result.modes[:, j])))]
     i = result.model.coordinates.index(coordinate)
     j = int(np.argmax(np.abs(result.modes[i, :])))
-    name = asymptotic.amplitude_names[j]
-    share = abs(float(result.modes[i, j]))
-    comp = Comparison(coordinate, exact.vary, exact, asymptotic, name, share, tolerance)
+    comp = Comparison(coordinate, exact.vary, exact, asymptotic, asymptotic.amplitude_names[j], tolerance)
     motion = _Motion(result, asymptotic, i, min((b.multiple for b in exact.branches), default=1))
     comp.excursions = [motion.excursions(b.states, b.values) for b in asymptotic.branches]
     folds = [p.value for p in asymptotic.folds]

@@ -27,11 +27,13 @@ def _plt() -> Any:
     return plt
 
 
-def _save(fig: Any, path: str | Path) -> Path:
+def _save(
+    fig: Any, path: str | Path, *, rect: tuple[float, float, float, float] = (0, 0, 1, 1), dpi: int = 110
+) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.tight_layout(rect=rect)
+    fig.savefig(path, dpi=dpi)
     _plt().close(fig)
     return path
 
@@ -197,8 +199,4 @@ def bifurcation(
     ax.set_xlabel(labels[0])
     ax.set_ylabel(labels[1])
     ax.set_title(textwrap.fill(title, 100), fontsize=9)
-    fig.tight_layout(rect=draw_notes(fig, notes))
-    path = Path(path)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(fig, path, rect=draw_notes(fig, notes), dpi=120)
