@@ -4,7 +4,8 @@ of the same orbits, measured in the same run on a sample of the curve's orbits (
 cost): (a) each orbit found from the previous orbit of the branch, as a point-by-point scipy
 continuation over the same values would; (b) each from itself perturbed by 1e-3 (scipy's best
 case). A second call's time is split between the asymptotic seeds, the tracing (and of it the
-compiled variational integrations) and the amplitudes, beside the time 50x would allow the curve."""
+compiled corrector's calls, or the Python corrector's compiled integrations) and the amplitudes,
+beside the time 50x would allow the curve."""
 
 from __future__ import annotations
 
@@ -50,7 +51,7 @@ def _breakdown(run: Callable[[], object]) -> dict[str, float]:
     """Where one call's time goes: the asymptotic seeds (the multiple-scales curve and its
     guesses), the branches' tracing, of it the compiled variational integrations, and the
     amplitudes' integrations (the call's internals wrapped for its duration only)."""
-    from pendviz.periodic import _api, _branch, _shooting
+    from pendviz.periodic import _api, _branch, _corrector, _shooting
 
     spent: dict[str, float] = {}
 
@@ -87,6 +88,7 @@ def _breakdown(run: Callable[[], object]) -> dict[str, float]:
         timed(_api, "_asymptotic_guesses", "seeds"),
         timed(_api, "_amplitudes", "amplitudes"),
         timed(_branch.Tracer, "both_ways", "tracing"),
+        timed(_corrector.CompiledCorrector, "correct", "integrations"),
     ]
     _shooting.variational_stepper = counted  # type: ignore[assignment]
     t0 = time.perf_counter()
@@ -130,7 +132,7 @@ def main(quick: bool = False) -> None:
         budget = sorted(len(points) * np.mean(cost) / 50 for cost in (previous, perturbed))
         print(
             f"{model_id:10s} another call, {parts['total']:.2f} s: asymptotic seeds {parts.get('seeds', 0):.2f} s, "
-            f"tracing {parts.get('tracing', 0):.2f} s (compiled integrations {parts.get('integrations', 0):.2f} s), "
+            f"tracing {parts.get('tracing', 0):.2f} s (compiled corrector or integrations {parts.get('integrations', 0):.2f} s), "
             f"amplitudes {parts.get('amplitudes', 0):.2f} s; 50x needs the whole curve in {budget[0]:.2f}-{budget[1]:.2f} s"
         )
         for label, cost in (("(a) previous", previous), ("(b) 1e-3", perturbed)):

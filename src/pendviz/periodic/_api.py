@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..models import Model
-from ..solve import simulate
+from ..solve import dense_states, simulate
 from ._branch import OrbitPoint, Tracer
 from ._detect import Bifurcation, detect
 from ._parallel import trace_groups
@@ -349,8 +349,12 @@ def _amplitudes(tracer: Tracer, points: list[OrbitPoint]) -> dict[str, np.ndarra
     out = np.zeros((len(points), model.n))
     for i, p in enumerate(points):
         m = tracer.flow(p.value).model
-        run = simulate(m, t_end=p.period, y0=p.state, dt=p.period / SAMPLES, rtol=1e-10, atol=1e-12)
-        q = run.q if len(run) else p.state[None, : model.n]
+        y = dense_states(m, p.state, np.linspace(0.0, p.period, SAMPLES + 1), 1e-10, 1e-12)
+        if y is not None:
+            q = y[:, : model.n]
+        else:  # no compiled run (a massless junction's states are projected by simulate)
+            run = simulate(m, t_end=p.period, y0=p.state, dt=p.period / SAMPLES, rtol=1e-10, atol=1e-12)
+            q = run.q if len(run) else p.state[None, : model.n]
         out[i] = (q.max(axis=0) - q.min(axis=0)) / 2
     return {c: out[:, j] for j, c in enumerate(model.coordinates)}
 

@@ -11,7 +11,11 @@ import numpy as np
 
 from ..errors import InputError
 from ..models import Model
+from ._corrector import CompiledCorrector
 from ._shooting import Flow
+
+RESIDUAL_TOL = 1e-10
+"""The corrector's residual test: max |G| below this times (1 + the state's size)."""
 
 STEP_TOL = 1e-8
 """A Newton step of the corrector below this (scaled unknowns, relative) ends it: the next residual
@@ -68,6 +72,8 @@ class Tracer:
     _flows: dict[float, Flow] = field(default_factory=dict)
     _traced: list[OrbitPoint] = field(default_factory=list)
     """The points of the branch's half already traced (their tangents follow its scale's growth)."""
+    _compiled: list[CompiledCorrector | None] = field(default_factory=list)
+    """The compiled corrector once looked up (empty before; [None] where there is none)."""
 
     @property
     def weights(self) -> np.ndarray:
@@ -160,8 +166,18 @@ class Tracer:
         Converged when the residual is below 1e-10 (relative), or, as AUTO's EPSU/EPSL criteria,
         when a Newton step that shrank quadratically is below :data:`STEP_TOL`: the point is then
         that step's end (its residual, of the order of the step squared, is not integrated again),
-        with ∂G/∂X and the monodromy matrix of the point before, :data:`STEP_TOL` away."""
+        with ∂G/∂X and the monodromy matrix of the point before, :data:`STEP_TOL` away. Single
+        shooting runs it compiled (:mod:`._corrector`) where the law of the parameters allows."""
         w = self.weights
+        if self.segments == 1 and (compiled := self._corrector()) is not None:
+            out = compiled.correct(Z0, direction, w, iterations)
+            if out is None:
+                return None
+            try:
+                self.flow(float(out[0][-1] / w[-1]))
+            except InputError:  # the corrector ended on a value the model does not allow
+                return None
+            return out
         Z = Z0.copy()
         previous = np.inf
         for k in range(1, iterations + 1):
@@ -171,7 +187,7 @@ class Tracer:
             g, J, M = out
             y = Z[:-1] / w[:-1]  # every segment's start
             residual = float(np.max(np.abs(g)))
-            if residual <= 1e-10 * (1.0 + float(np.max(np.abs(y)))) and k > 1:
+            if residual <= RESIDUAL_TOL * (1.0 + float(np.max(np.abs(y)))) and k > 1:
                 return Z, J, M, k
             A = np.vstack([J / w, direction])
             try:
@@ -186,6 +202,15 @@ class Tracer:
                 return Z, J, M, k
             previous = size
         return None
+
+    def _corrector(self) -> CompiledCorrector | None:
+        if not self._compiled:
+            bounds = (self.lo, self.hi)
+            tolerances = (STEP_TOL, RESIDUAL_TOL)
+            self._compiled.append(
+                CompiledCorrector.of(self.model, self.vary, bounds, self.flow, self.steps, tolerances)
+            )
+        return self._compiled[0]
 
     def point(self, Z: np.ndarray, J: np.ndarray, M: np.ndarray, previous: np.ndarray) -> OrbitPoint:
         w = self.weights

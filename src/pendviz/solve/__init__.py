@@ -2,7 +2,10 @@
 
 from ._batch import Batch as Batch
 from ._batch import simulate_batch as simulate_batch
+from ._compiled import dense_states as dense_states
 from ._compiled import jacobian as jacobian
+from ._compiled import kernel_parameters as kernel_parameters
+from ._compiled import shooting_corrector as shooting_corrector
 from ._compiled import variational_stepper as variational_stepper
 from ._limits import MAX_STEPS as MAX_STEPS
 from ._sections import section as section

@@ -32,10 +32,10 @@ from ._vector_math import cpu_flags
 
 EXPORTS = ("rhs", "first_step", "dop853_run")
 """The kernels a DOP853 run calls (:func:`pendviz.solve._compiled.dop853_chunks`)."""
-VARIATIONAL = ("jac", "variational_dop853", "variational_rk4")
+VARIATIONAL = ("jac", "variational_dop853", "variational_rk4", "shoot_correct")
 """Also built where the model has a kernel Jacobian: the Jacobian and the fixed-step integrators of
-the variational equations (periodic orbits' shooting, Lyapunov exponents), so that those runs do
-not import numba either (≈ 1 s to load them from numba's cache)."""
+the variational equations (periodic orbits' shooting, Lyapunov exponents) and the shooting's
+corrector, so that those runs do not import numba either (≈ 1 s to load them from numba's cache)."""
 _VEC, _MAT = "f8[::1]", "f8[:, ::1]"
 """The exported signatures' arrays: C-contiguous vectors and matrices of float64."""
 _SHIFT = 1 << 32
@@ -159,6 +159,13 @@ def _export_variational(cc: Any, jit: ModuleType) -> None:
     @cc.export("variational_rk4", f"b1(f8, {_VEC}, {_MAT}, f8, i8, {_VEC})")
     def _rk4(t, y, Q, dt, steps, p):  # type: ignore[no-untyped-def]
         return rk4(t, y, Q, dt, steps, p)
+
+    correct = jit.shoot_correct
+    vectors = ", ".join([_VEC] * 8)
+
+    @cc.export("shoot_correct", f"i8({vectors}, i8, i8, {_MAT}, {_MAT})")
+    def _correct(Z, Z0, d, w, p_a, dp, ddp, law, steps, iterations, J, M):  # type: ignore[no-untyped-def]
+        return correct(Z, Z0, d, w, p_a, dp, ddp, law, steps, iterations, J, M)
 
 
 class Kernels:

@@ -1,7 +1,7 @@
 """Running a model's compiled integrators (numba): DOP853 with dense output, fixed-step RK4 and
 batches over cores. The kernels are the model's generated ``rhs_into`` plus
-``_kernel_template.py`` and ``_kernel_template_rk45.py``, assembled into one file in the derivation cache so that numba caches
-the machine code per model."""
+``_kernel_template.py``, ``_kernel_template_rk45.py`` and ``_kernel_template_shooting.py``, assembled into one file in
+the derivation cache so that numba caches the machine code per model."""
 
 from __future__ import annotations
 
@@ -22,11 +22,11 @@ import numpy as np
 from ..files import write_text_atomic
 from ..models import Model
 from . import _aot
-from ._limits import MAX_STEPS, STEPS_PER_CALL, out_of_steps
+from ._limits import BLOWUP, MAX_STEPS, STEPS_PER_CALL, out_of_steps
 from ._tableaus import inline
 from ._trajectory import FAILED, INTERRUPTED, SUCCESS, Chunk
 
-_TEMPLATES = ("_kernel_template.py", "_kernel_template_rk45.py")
+_TEMPLATES = ("_kernel_template.py", "_kernel_template_rk45.py", "_kernel_template_shooting.py")
 """The integrators' source, appended in this order to each model's generated kernels."""
 _HERE = Path(__file__).parent
 _MODULES: dict[str, Any] = {}
@@ -149,6 +149,10 @@ def parameters(model: Model) -> np.ndarray:
     return cached
 
 
+kernel_parameters = parameters
+"""The public name of :func:`parameters` (the periodic corrector fits its law of λ to them)."""
+
+
 def rhs(model: Model, t: float, y: Sequence[float] | np.ndarray) -> np.ndarray:
     """The compiled right-hand side at one state (for tests and benchmarks)."""
     out = np.empty(model.state_size)
@@ -196,6 +200,49 @@ def variational_stepper(
         return bool(kernel(t, y, Phi, h, m, p))
 
     return step
+
+
+def shooting_corrector(model: Model) -> Callable[..., int] | None:
+    """The compiled corrector of single shooting (``shoot_correct`` of
+    ``_kernel_template_shooting.py``), or None without numba or a kernel Jacobian."""
+    if not available():
+        return None
+    k = kernels(model)
+    if getattr(k, "jac", None) is None:
+        return None
+    return k.shoot_correct  # type: ignore[no-any-return]
+
+
+def dense_states(model: Model, y0: np.ndarray, grid: np.ndarray, rtol: float, atol: float) -> np.ndarray | None:
+    """The states at the times ``grid`` (increasing, from ``grid[0]``) of one compiled adaptive
+    DOP853 run from ``y0`` — :func:`dop853_chunks` in one array, without its chunks (a short run
+    per periodic orbit) — or None where the run fails, diverges or is not compiled (a massless
+    junction: ``simulate`` projects its states)."""
+    if not available() or model.massless_junction:
+        return None
+    k = kernels(model)
+    p = parameters(model)
+    n = model.state_size
+    g = np.ascontiguousarray(grid, dtype=float)
+    t0, t_end = float(g[0]), float(g[-1])
+    y = np.array(y0, dtype=float)
+    f = np.empty(n)
+    k.rhs(t0, y, p, f)
+    st = np.array([t0, k.first_step(t0, y, f, t_end, np.inf, rtol, atol, p, 7), 1.0, 0.0, 0.0, 0.0, 2.0, 0.0])
+    F, y_old = np.zeros((7, n)), np.zeros(n)
+    out_t, out = np.empty(g.size), np.empty((g.size, n))
+    out[0] = y
+    held = 1
+    while st[7] < MAX_STEPS:
+        code, written = k.dop853_run(
+            st, y, f, F, y_old, t_end, g, out_t[held:], out[held:], rtol, atol, np.inf, BLOWUP, p, STEPS_PER_CALL
+        )
+        held += written
+        if held == g.size:
+            return out
+        if code not in (0, 2):
+            return None
+    return None
 
 
 def dop853_chunks(
