@@ -14,6 +14,7 @@ correctors, the step length per path halved on failure and grown on success.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -55,37 +56,55 @@ class PolynomialSystem:
 
     def evaluate(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(P(X), ∂P/∂x(X)) at points X (P, n): shapes (P, n) and (P, n, n)."""
-        E = self.exps
-        powers = _powers(X, int(E.max(initial=0)))
-        n = X.shape[1]
-        mono = np.ones((X.shape[0], E.shape[0]), dtype=complex)
-        for k in range(n):
-            mono *= powers[:, k, :][:, E[:, k]]
-        value = self._apply(mono)
-        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            D = E.T[None, :, :] * mono[:, None, :] / X[:, :, None]  # ∂(monomial)/∂x_k = e_k m / x_k
-        for p, k in zip(*np.nonzero(np.abs(X) < 1e-150)):  # x_k at or next to 0: multiplied out
-            lower = powers[p, k, :][np.maximum(E[:, k] - 1, 0)]
-            D[p, k] = E[:, k] * lower * _others(powers[p : p + 1], E, k)[0]
-        jac = self._apply(D.reshape(-1, E.shape[0])).reshape(X.shape[0], n, -1)
-        return value, np.swapaxes(jac, 1, 2)
+        union, table = self._tables
+        powers = _powers(X, int(union.max(initial=0)))
+        mono = powers[:, 0, :][:, union[:, 0]]
+        for k in range(1, X.shape[1]):
+            mono = mono * powers[:, k, :][:, union[:, k]]
+        out = self._apply(mono, table)  # (P, rows · (1 + n)): the values, then each ∂/∂x_k
+        rows = self.coef.shape[-2]
+        return out[:, :rows], out[:, rows:].reshape(X.shape[0], X.shape[1], rows).swapaxes(1, 2)
 
-    def _apply(self, mono: np.ndarray) -> np.ndarray:
-        if self.coef.ndim == 2:
-            return mono @ self.coef.T
+    @functools.cached_property
+    def _tables(self) -> tuple[np.ndarray, np.ndarray]:
+        """(monomials U, coefficients (…, U, rows · (1 + n))): P and every ∂P/∂x_k as sums over
+        the monomials U — the terms' own and those one degree lower in each x_k — so that one
+        product evaluates them all (no division by x_k, exact at x_k = 0)."""
+        E = self.exps
+        n = E.shape[1]
+        lowered = [E - np.eye(n, dtype=int)[k] for k in range(n)]
+        union = np.unique(np.vstack([E, *[d[d.min(axis=1) >= 0] for d in lowered]]), axis=0)
+        where = {tuple(int(v) for v in e): i for i, e in enumerate(union)}
+        rows = self.coef.shape[-2]
+        table = np.zeros((*self.coef.shape[:-2], len(union), rows * (1 + n)), dtype=complex)
+        for t, e in enumerate(E):
+            table[..., where[tuple(int(v) for v in e)], :rows] += self.coef[..., :, t]
+            for k in range(n):
+                if e[k] > 0:
+                    u = where[tuple(int(v) for v in lowered[k][t])]
+                    table[..., u, rows * (1 + k) : rows * (2 + k)] += e[k] * self.coef[..., :, t]
+        return union, table
+
+    def _apply(self, mono: np.ndarray, table: np.ndarray) -> np.ndarray:
+        if table.ndim == 2:
+            return mono @ table
         assert self.owner is not None
-        owner = np.repeat(self.owner, mono.shape[0] // len(self.owner))  # Jacobian rows: n per point
-        if mono.size * self.coef.shape[1] < 2_000_000:  # small: one einsum beats a product per system
-            return np.einsum("pt,pnt->pn", mono, self.coef[owner])
-        out = np.empty((mono.shape[0], self.coef.shape[1]), dtype=complex)
-        for b in np.unique(owner):  # one matrix product per system of the batch
-            rows = owner == b
-            out[rows] = mono[rows] @ self.coef[b].T
+        if mono.size * table.shape[-1] < 2_000_000:  # small: one stacked product beats one per system
+            return np.matmul(mono[:, None, :], table[self.owner])[:, 0, :]
+        out = np.empty((mono.shape[0], table.shape[-1]), dtype=complex)
+        for b in np.unique(self.owner):  # one matrix product per system of the batch
+            rows = self.owner == b
+            out[rows] = mono[rows] @ table[b]
         return out
 
     def select(self, owner: np.ndarray) -> PolynomialSystem:
-        """The batch evaluated at points owned by ``owner`` (a single system is shared by all)."""
-        return self if self.coef.ndim == 2 else PolynomialSystem(self.exps, self.coef, owner)
+        """The batch evaluated at points owned by ``owner`` (a single system is shared by all);
+        its evaluation tables are this system's."""
+        if self.coef.ndim == 2:
+            return self
+        out = PolynomialSystem(self.exps, self.coef, owner)
+        out.__dict__["_tables"] = self._tables
+        return out
 
 
 def _common_monomials(systems: list[PolynomialSystem]) -> list[PolynomialSystem]:
@@ -103,15 +122,6 @@ def _over(union: np.ndarray, exps: np.ndarray, coef: np.ndarray) -> np.ndarray:
     out = np.zeros((*coef.shape[:-1], len(union)), dtype=complex)
     for t, e in enumerate(exps):
         out[..., where[tuple(int(v) for v in e)]] += coef[..., t]
-    return out
-
-
-def _others(powers: np.ndarray, E: np.ndarray, k: int) -> np.ndarray:
-    """Π_{i≠k} x_i^{E[t, i]} for every point and term."""
-    out = np.ones((powers.shape[0], E.shape[0]), dtype=complex)
-    for i in range(E.shape[1]):
-        if i != k:
-            out *= powers[:, i, :][:, E[:, i]]
     return out
 
 
@@ -182,15 +192,17 @@ def solve_many(systems: list[PolynomialSystem], *, seed: int = 2026, max_paths: 
         todo = todo[~ended[todo]]
         if not todo.size:
             break
+    at_infinity = np.abs(Y[:, 0]) < np.abs(Y).max(axis=1) / INFINITE
+    finite = ended & ~at_infinity
+    batch = PolynomialSystem(systems[0].exps, np.stack([s.coef for s in systems]))
+    with np.errstate(all="ignore"):
+        X, converged = _newton(batch, owner[finite], Y[finite, 1:] / Y[finite, :1])
     out = []
     for b, s in enumerate(systems):
         mine = owner == b
-        y = Y[mine & ended]
-        at_infinity = np.abs(y[:, 0]) < np.abs(y).max(axis=1) / INFINITE
-        finite = y[~at_infinity]
         with np.errstate(all="ignore"):
-            roots, accepted = _refine(s, finite[:, 1:] / finite[:, :1])
-        out.append(Roots(roots, count, len(y) - accepted, int(mine.sum() - (mine & ended).sum())))
+            roots, accepted = _refine(s, X[(owner[finite] == b) & converged])
+        out.append(Roots(roots, count, int((mine & ended).sum()) - accepted, int(mine.sum() - (mine & ended).sum())))
     return out
 
 
@@ -210,35 +222,54 @@ RETRIES = 2
 singular point) is tracked again from its start root with a fresh random γ, whose paths avoid
 that point (with probability one): the roots at its end would otherwise be missing."""
 
+STALL = 1e-4
+"""A path whose steps shrink to nothing past t = 1 − STALL is at a singular end point (a root at
+infinity or a multiple root, where the corrector's accuracy runs out): Newton on P decides, as at
+t = 1 − END."""
+
 MAX_STEPS = 4000
 """Steps of the tracker (each over every live path) before the paths still running count as failed."""
+
+
+MAX_DT = 0.1
+"""Largest step in t."""
+
+MAX_DS = 2.0
+"""Largest step in s = −ln(1 − t), the tracker's variable: near t = 1 the paths to roots at infinity
+(and to multiple roots) go as a power of 1 − t, smooth in s, so the steps stay a fixed fraction of
+1 − t instead of shrinking with it (trbp's and Duffing's seed values: 60 → 44 tracker steps, half
+of them failed before, a tenth now)."""
 
 
 def _track(batch: PolynomialSystem, owner: np.ndarray, start: int, Y: np.ndarray) -> np.ndarray:
     """Every path from t = 0 to 1 (``Y`` updated in place); returns which paths ended."""
     t = np.zeros(len(Y))
-    h = np.full(len(Y), 0.02)
+    h = np.full(len(Y), 0.02)  # steps in s
     alive = np.ones(len(Y), dtype=bool)
     done = np.zeros(len(Y), dtype=bool)
+    s_end = -np.log(END)
     for _ in range(MAX_STEPS):
         idx = np.flatnonzero(alive & ~done)
         if idx.size == 0:
             break
-        step = np.minimum(h[idx], 1.0 - t[idx])
+        rest = 1.0 - t[idx]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cap = np.where(rest > MAX_DT, -np.log1p(-MAX_DT / rest), MAX_DS)
+        step = np.minimum(np.minimum(h[idx], cap), s_end + np.log(rest))
         system = batch.select(owner[idx])
-        Yp = _predict(system, start, Y[idx], t[idx], step)
-        Yc, ok = _correct(system, start, Yp, t[idx] + step)
+        Yp, t_new = _predict(system, start, Y[idx], t[idx], step)
+        Yc, ok = _correct(system, start, Yp, t_new)
         good = idx[ok]
-        Y[good], t[good] = Yc[ok], t[good] + step[ok]
-        h[good] = np.minimum(h[good] * 1.6, 0.1)
+        Y[good], t[good] = Yc[ok], t_new[ok]
+        h[good] = np.minimum(h[good] * 1.6, MAX_DS)
         bad = idx[~ok]
         h[bad] *= 0.5
         far = idx[(t[idx] > 0.95) & (np.abs(Y[idx, 0]) * FAR < np.abs(Y[idx]).max(axis=1))]
         done[far] = True  # heading to a root at infinity: classified as such below
         stalled = bad[h[bad] < 1e-13]
-        done[stalled[t[stalled] > 1 - 1e-6]] = True  # a singular end point: Newton on P decides
-        alive[stalled[t[stalled] <= 1 - 1e-6]] = False
-        done |= alive & (t >= 1.0 - END)
+        done[stalled[t[stalled] > 1 - STALL]] = True  # a singular end point: Newton on P decides
+        alive[stalled[t[stalled] <= 1 - STALL]] = False
+        done |= alive & (t >= 1.0 - END * (1 + 1e-9))
     return done & alive
 
 
@@ -298,13 +329,18 @@ def _velocity(system: PolynomialSystem, start: int, X: np.ndarray, t: np.ndarray
     return -_solve(hx, ht)
 
 
-def _predict(system: PolynomialSystem, start: int, X: np.ndarray, t: np.ndarray, h: np.ndarray) -> np.ndarray:
+def _predict(
+    system: PolynomialSystem, start: int, X: np.ndarray, t: np.ndarray, h: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """RK4 in s = −ln(1 − t) (dX/ds = (1 − t)·dX/dt) over steps ``h`` in s: (X, t) at their ends."""
     hh = h[:, None]
-    k1 = _velocity(system, start, X, t)
-    k2 = _velocity(system, start, X + 0.5 * hh * k1, t + 0.5 * h)
-    k3 = _velocity(system, start, X + 0.5 * hh * k2, t + 0.5 * h)
-    k4 = _velocity(system, start, X + hh * k3, t + h)
-    return X + hh * (k1 + 2 * k2 + 2 * k3 + k4) / 6
+    rest = 1.0 - t
+    mid, end = 1.0 - rest * np.exp(-0.5 * h), 1.0 - rest * np.exp(-h)
+    k1 = rest[:, None] * _velocity(system, start, X, t)
+    k2 = (1.0 - mid)[:, None] * _velocity(system, start, X + 0.5 * hh * k1, mid)
+    k3 = (1.0 - mid)[:, None] * _velocity(system, start, X + 0.5 * hh * k2, mid)
+    k4 = (1.0 - end)[:, None] * _velocity(system, start, X + hh * k3, end)
+    return X + hh * (k1 + 2 * k2 + 2 * k3 + k4) / 6, end
 
 
 def _correct(system: PolynomialSystem, start: int, X: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -335,21 +371,28 @@ def _solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
         return out
 
 
-def _refine(system: PolynomialSystem, X: np.ndarray) -> tuple[np.ndarray, int]:
-    """Newton on P from each end point (kept where its steps converge: an end point near a root
-    at infinity creeps outwards instead), then one root per cluster; and how many end points
-    were roots."""
+def _newton(batch: PolynomialSystem, owner: np.ndarray, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Newton on P from each end point X[i] (of the system ``owner[i]`` of ``batch``), up to 30
+    steps, a point left alone once its step is below 1e-14 (relative); and which converged (its
+    last step below 1e-9: an end point near a root at infinity creeps outwards instead)."""
+    X = X.copy()
     converged = np.zeros(len(X), dtype=bool)
+    active = np.arange(len(X))
     for _ in range(30):
-        if len(X) == 0:
+        if not active.size:
             break
-        p, pj = system.evaluate(X)
+        p, pj = batch.select(owner[active]).evaluate(X[active])
         dx = _solve(pj, -p)
-        X = X + np.where(np.isfinite(dx), dx, 0)
-        converged = np.all(np.abs(dx) < 1e-9 * (1 + np.abs(X)), axis=1)
-        if np.all(np.abs(dx) < 1e-14 * (1 + np.abs(X))):
-            break
-    X = X[converged]
+        X[active] += np.where(np.isfinite(dx), dx, 0)
+        scale = 1 + np.abs(X[active])
+        converged[active] = np.all(np.abs(dx) < 1e-9 * scale, axis=1)
+        active = active[~np.all(np.abs(dx) < 1e-14 * scale, axis=1)]
+    return X, converged
+
+
+def _refine(system: PolynomialSystem, X: np.ndarray) -> tuple[np.ndarray, int]:
+    """The converged end points ``X`` that are roots of P (the residual at rounding level), one per
+    cluster; and how many end points were roots."""
     out: list[np.ndarray] = []
     if len(X):
         value, _ = system.evaluate(X)
