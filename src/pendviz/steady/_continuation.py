@@ -8,6 +8,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._linalg import solve_small
+
 Fun = Callable[[np.ndarray, float], np.ndarray]
 Jac = Callable[[np.ndarray, float], np.ndarray]
 
@@ -86,32 +88,13 @@ def continue_branch(
     start, travelled = X.copy(), 0.0
     while len(path.x) < max_points:
         pred = X + h * t
-        Y = pred.copy()
-        ok = False
-        for _ in range(30):
-            f = F(Y[:n], Y[n])
-            g = np.concatenate([f, [np.dot(t, Y - pred)]])
-            if not np.all(np.isfinite(g)):
-                break
-            if np.abs(g).max() < 1e-11:
-                ok = True
-                break
-            A = np.vstack([_augmented(J, Y[:n], Y[n], dlam), t])
-            try:
-                dY = np.linalg.solve(A, -g)
-            except np.linalg.LinAlgError:
-                break
-            Y = Y + dY
-            if np.abs(dY).max() < 1e-13 * (1 + np.abs(Y).max()):
-                ok = np.abs(F(Y[:n], Y[n])).max() < 1e-9
-                break
-        if not ok:
+        Y = _corrected(F, J, dlam, pred, t)
+        if Y is None:
             h /= 2
             if h < 1e-9 * span:
                 break
             continue
-        t_new = tangent(J, dlam, Y[:n], Y[n], t)
-        X, t = Y, t_new
+        X, t = Y, _bordered_tangent(J, dlam, Y, t)
         path.x.append(X[:-1].copy())
         path.lam.append(float(X[-1]))
         path.tangents.append(t.copy())
@@ -128,6 +111,55 @@ def continue_branch(
     else:
         path.truncated = True
     return path
+
+
+def _corrected(
+    F: Fun, J: Jac, dlam: Callable[[np.ndarray, float], np.ndarray], pred: np.ndarray, t: np.ndarray
+) -> np.ndarray | None:
+    """Newton on F = 0 with (x, λ) on the hyperplane through ``pred`` normal to ``t`` (at most 30
+    steps), or None."""
+    n = len(pred) - 1
+    Y = pred.copy()
+    A = np.empty((n + 1, n + 1))
+    g = np.empty(n + 1)
+    for _ in range(30):
+        g[:n] = F(Y[:n], Y[n])
+        g[n] = np.dot(t, Y - pred)
+        size = np.abs(g).max()
+        if not np.isfinite(size):
+            return None
+        if size < 1e-11:
+            return Y
+        A[:n, :n] = J(Y[:n], Y[n])
+        A[:n, n] = dlam(Y[:n], Y[n])
+        A[n] = t
+        dY = solve_small(A, -g)
+        if dY is None:
+            return None
+        Y = Y + dY
+        if np.abs(dY).max() < 1e-13 * (1 + np.abs(Y).max()):
+            return Y if np.abs(F(Y[:n], Y[n])).max() < 1e-9 else None
+    return None
+
+
+def _bordered_tangent(
+    J: Jac, dlam: Callable[[np.ndarray, float], np.ndarray], Y: np.ndarray, t: np.ndarray
+) -> np.ndarray:
+    """The unit null vector of [F_x F_λ] at Y oriented like ``t``: the solution v of
+    [F_x F_λ; tᵀ] v = e_{n+1}, normalized (:func:`tangent`'s vector without an SVD; that where
+    the bordered matrix is singular, as at a branch point met along t)."""
+    n = len(Y) - 1
+    A = np.empty((n + 1, n + 1))
+    A[:n, :n] = J(Y[:n], Y[n])
+    A[:n, n] = dlam(Y[:n], Y[n])
+    A[n] = t
+    e = np.zeros(n + 1)
+    e[n] = 1.0
+    v = solve_small(A, e)
+    size = np.linalg.norm(v) if v is not None else np.inf
+    if size > 1e12:
+        return tangent(J, dlam, Y[:n], Y[n], t)
+    return v / size  # type: ignore[operator]
 
 
 def second_direction(

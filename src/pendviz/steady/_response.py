@@ -26,7 +26,7 @@ from ._curve import Branch, Point, ResponseCurve
 from ._detection import branch_points, folds, hopf_points
 from ._homotopy import MAX_PATHS
 from ._seeds import both_ways, on_branch, seed_values, steady_states
-from ._stability import stability
+from ._stability import stabilities
 from ._systems import SlowFlowSystem, _system
 
 
@@ -61,7 +61,7 @@ def _thin(path: Path, points: int) -> Path:
 def _branch_from_path(sys: SlowFlowSystem, path: Path, kind: str, result: Asymptotic) -> Branch:
     xs = np.array(path.x)
     lam = np.array(path.lam)
-    stab = [stability(sys.J(x, l)) for x, l in zip(xs, lam)]
+    stab = stabilities(np.array([sys.J(x, l) for x, l in zip(xs, lam)]).reshape(len(xs), len(sys.variables), -1))
     amps = sys.amplitudes(xs)
     return Branch(
         kind,

@@ -111,3 +111,63 @@ def _float_verdict(A: np.ndarray, rho: float, margin: float = 1e-6) -> bool | No
         if d < margin * size or c[k - 1] < margin:
             clear = False
     return True if clear else None
+
+
+def stabilities(Js: np.ndarray, tol: float = 1e-10) -> list[Stability]:
+    """:func:`stability` of each Jacobian of the stack ``Js`` (N, n, n) — the same verdicts, with
+    the eigenvalues, the characteristic polynomials and the Hurwitz minors of all the points
+    computed together (a branch's hundreds of points in one call each instead of one per point);
+    only the points too close to call in floating point go one by one to 60 digits."""
+    Js = np.asarray(Js, dtype=float)
+    N, n = Js.shape[0], Js.shape[1]
+    if N == 0:
+        return []
+    eig = np.linalg.eigvals(Js)
+    rho = np.abs(eig).max(axis=1)
+    rho = np.where(rho > 0, rho, 1.0)
+    stable_eigen = np.all(eig.real < -tol * rho[:, None], axis=1)
+    c = _monic_from_roots(eig)
+    shifted = Js + (tol * rho)[:, None, None] * np.eye(n)
+    scaled = _monic_from_roots(np.linalg.eigvals(shifted)) / rho[:, None] ** np.arange(1, n + 1)
+    hz, _ = _minors(c)
+    verdict_minors, sizes = _minors(scaled)
+    margin = 1e-6
+    low = (verdict_minors < -margin * sizes) | (scaled < -margin)
+    unclear = (verdict_minors < margin * sizes) | (scaled < margin)
+    out = []
+    for i in range(N):
+        if low[i].any():
+            verdict = False
+        elif not unclear[i].any():
+            verdict = True
+        else:  # too close to call in floating point: 60 digits
+            verdict = _hurwitz_positive(_charpoly_mp(shifted[i]))
+        out.append(Stability(eig[i], bool(stable_eigen[i]), c[i], hz[i], verdict))
+    return out
+
+
+def _monic_from_roots(r: np.ndarray) -> np.ndarray:
+    """c_1 … c_n (real parts) of Π (s − r_k) for each row of roots (N, n), as ``np.poly``."""
+    a = np.zeros((r.shape[0], r.shape[1] + 1), dtype=complex)
+    a[:, 0] = 1.0
+    for k in range(r.shape[1]):
+        a[:, 1 : k + 2] = a[:, 1 : k + 2] - r[:, k : k + 1] * a[:, : k + 1]
+    return np.real(a[:, 1:])
+
+
+def _minors(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The leading principal minors Δ_1 … Δ_n of each row's Hurwitz matrix (N, n), and Hadamard's
+    bound of each (the product of the minor's row norms)."""
+    N, n = c.shape
+    a = np.concatenate([np.ones((N, 1)), c, np.zeros((N, 1))], axis=1)
+    i, j = np.meshgrid(np.arange(1, n + 1), np.arange(1, n + 1), indexing="ij")
+    index = 2 * j - i
+    H = np.where((index >= 0) & (index <= n), a[:, np.clip(index, 0, n + 1)], 0.0)
+    minors = np.empty((N, n))
+    sizes = np.empty((N, n))
+    for k in range(1, n + 1):
+        sub = H[:, :k, :k]
+        minors[:, k - 1] = np.linalg.det(sub)
+        size = np.prod(np.linalg.norm(sub, axis=2), axis=1)
+        sizes[:, k - 1] = np.where(size > 0, size, 1.0)
+    return minors, sizes
