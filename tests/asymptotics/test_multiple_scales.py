@@ -228,6 +228,25 @@ def test_cached_solution_is_reused(monkeypatch):
     assert again.scales.slow_flow() == first.scales.slow_flow()
 
 
+def test_the_cartesian_slow_flow_is_cached_beside_the_solution(monkeypatch):
+    """The Cartesian and polar slow flows of an analysis already made load from the cache (not
+    derived again) and equal the derived ones; an analysis that is not cached derives them."""
+    model = pendviz.load_model("duffing", mu=0.01, alpha=0.1, F=0.03)
+    first = asymptotic(model, resonances=["Omega ≈ ω[x]"])
+    derived = (first.cartesian().equations, first.polar().equations)
+    import pendviz.asymptotics._slowflow as slowflow_module
+
+    def fail(*a, **k):
+        raise AssertionError("derived again")
+
+    monkeypatch.setattr(slowflow_module, "cartesian", fail)
+    monkeypatch.setattr(slowflow_module, "polar", fail)
+    again = asymptotic(model, resonances=["Omega ≈ ω[x]"])
+    assert (again.cartesian().equations, again.polar().equations) == derived
+    with pytest.raises(AssertionError, match="derived again"):
+        asymptotic(model, resonances=["Omega ≈ ω[x]"], use_cache=False).cartesian()
+
+
 def test_paper_ordering_of_seed_000_and_how_it_compares():
     """trbp with seed 000's ordering (B, N, M, S, damping of order ε about the uncoupled 1, ω, ϖ;
     the three primary resonances): the modes are the uncoupled ones, the report names the

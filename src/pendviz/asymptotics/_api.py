@@ -111,6 +111,7 @@ def asymptotic(
         ],
         ordering_label=label,
         reasons={r.relation: reasons[r.relation] for r in used if r.relation in reasons},
+        cache_key=key if use_cache else None,
     )
 
 

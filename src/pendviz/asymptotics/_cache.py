@@ -59,3 +59,21 @@ def _store_cached(key: str, scales: Scales) -> None:
 
 def _junction_direction(model: Model) -> np.ndarray | None:
     return model.junction_direction if getattr(model, "massless_junction", False) else None
+
+
+def load_form(key: str, name: str) -> tuple[bool, Any]:
+    """(found, form) of the slow-flow form ``name`` cached beside the analysis ``key``."""
+    try:
+        with open(_cache_path(key).with_suffix(f".{name}.pkl"), "rb") as f:
+            return True, pickle.load(f)
+    except (OSError, pickle.PickleError, EOFError, AttributeError, ImportError):
+        return False, None
+
+
+def store_form(key: str, name: str, form: Any) -> None:
+    path = _cache_path(key).with_suffix(f".{name}.pkl")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_bytes_atomic(path, pickle.dumps(form))
+    except (OSError, InputError, pickle.PicklingError, TypeError, AttributeError):
+        pass  # an unwritable cache (or an unpicklable form) only costs speed

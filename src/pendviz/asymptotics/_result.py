@@ -4,7 +4,7 @@ reconstructed approximate solution, and its text, LaTeX and JSON."""
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
@@ -57,6 +57,9 @@ class Asymptotic:
     """Why ``resonances="auto"`` declared each relation it declared (relation → reason)."""
     _recon: Reconstruction | None = None
     _forms: dict[str, Any] = field(default_factory=dict)
+    cache_key: str | None = None
+    """The on-disk cache's key of this analysis (None: not cached); its slow-flow forms are cached
+    beside it."""
 
     # --- the modulation equations -------------------------------------------------------------
     @property
@@ -69,7 +72,7 @@ class Asymptotic:
         if "polar" not in self._forms:
             from ._slowflow import polar
 
-            self._forms["polar"] = polar(self.scales, self.small_values)
+            self._forms["polar"] = self._cached_form("polar", lambda: polar(self.scales, self.small_values))
         return self._forms["polar"]
 
     def cartesian(self) -> Any:
@@ -77,8 +80,22 @@ class Asymptotic:
         if "cartesian" not in self._forms:
             from ._slowflow import cartesian
 
-            self._forms["cartesian"] = cartesian(self.scales, self.small_values)
+            self._forms["cartesian"] = self._cached_form("cartesian", lambda: cartesian(self.scales, self.small_values))
         return self._forms["cartesian"]
+
+    def _cached_form(self, name: str, derive: Callable[[], Any]) -> Any:
+        """A slow-flow form from the on-disk cache beside the analysis (a pure function of what
+        its key holds), else derived and stored there: the sympy work takes 0.1–0.3 s in a
+        fresh process (Duffing's Cartesian form: 0.33 s), loading it under 1 ms."""
+        from ._cache import load_form, store_form
+
+        if self.cache_key is None:
+            return derive()
+        found, form = load_form(self.cache_key, name)
+        if not found:
+            form = derive()
+            store_form(self.cache_key, name, form)
+        return form
 
     def phase_eliminated(self) -> Any | None:
         """The steady-state (frequency-response) equation G = 0 with the phase eliminated, where

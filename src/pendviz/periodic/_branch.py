@@ -11,6 +11,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..models import Model
+from ..steady import solve_small
 from ._corrector import CompiledCorrector
 from ._shooting import Flow
 
@@ -75,10 +76,18 @@ class Tracer:
     _compiled: list[CompiledCorrector | None] = field(default_factory=list)
     """The compiled corrector once looked up (empty before; [None] where there is none)."""
 
+    _weights: tuple[tuple[float, int], np.ndarray] | None = field(default=None, repr=False)
+
     @property
     def weights(self) -> np.ndarray:
-        n = self.model.state_size * self.segments
-        return np.concatenate([np.full(n, 1.0 / self.y_scale), [1.0 / (self.hi - self.lo)]])
+        """The scales of the unknowns (1/y_scale for the states, 1/(hi − lo) for λ; read-only)."""
+        key = (self.y_scale, self.segments)
+        if self._weights is None or self._weights[0] != key:
+            n = self.model.state_size * self.segments
+            w = np.concatenate([np.full(n, 1.0 / self.y_scale), [1.0 / (self.hi - self.lo)]])
+            w.flags.writeable = False
+            self._weights = (key, w)
+        return self._weights[1]
 
     def scaled(self, y0: np.ndarray, value: float) -> np.ndarray | None:
         """The scaled unknowns of a guess: the segments' starts integrated from y₀ at ``value``."""
@@ -151,8 +160,16 @@ class Tracer:
         return np.array(ends), blocks
 
     def tangent(self, J: np.ndarray, previous: np.ndarray) -> np.ndarray:
-        """The unit null vector of J in scaled coordinates, oriented like ``previous``."""
+        """The unit null vector of J in scaled coordinates, oriented like ``previous``: from the
+        bordered system [J; previousᵀ] v = e (an SVD where that is singular, as at a turn met
+        with ``previous`` along λ)."""
         Js = J / self.weights
+        e = np.zeros(Js.shape[1])
+        e[-1] = 1.0
+        v = solve_small(np.vstack([Js, previous]), e)
+        size = float(np.linalg.norm(v)) if v is not None else np.inf
+        if size < 1e8:
+            return v / size  # type: ignore[operator]
         _, _, vt = np.linalg.svd(Js)
         t = vt[-1]
         return t if np.dot(t, previous) >= 0 else -t
