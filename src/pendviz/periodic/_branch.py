@@ -15,6 +15,10 @@ from ..steady import solve_small
 from ._corrector import CompiledCorrector
 from ._shooting import Flow
 
+FLOWS = 4096
+"""Period maps kept per tracer (one per value met: a branch's orbits' models are there again for
+their excursions; a few kB each)."""
+
 RESIDUAL_TOL = 1e-10
 """The corrector's residual test: max |G| below this times (1 + the state's size)."""
 
@@ -102,7 +106,7 @@ class Tracer:
 
     def flow(self, value: float) -> Flow:
         if value not in self._flows:
-            if len(self._flows) > 64:
+            if len(self._flows) > FLOWS:
                 self._flows.clear()
             model = self.model.with_parameter(self.vary, value)
             self._flows[value] = Flow.at(model, self.multiple, self.steps)
