@@ -103,16 +103,20 @@ def asymptotic(
         table,
         used,
         scales,
-        list(scales.warnings)
-        + [
-            f"{a} = {'' if k == 1 else f'{k}·'}{b}: the excitation at {a} is expressed through {b} in the expansion "
-            f"(a resonance with {b} keeps both; varying {b} moves both)"
-            for a, (b, k) in aliases.items()
-        ],
+        list(scales.warnings) + _alias_notes(aliases),
         ordering_label=label,
         reasons={r.relation: reasons[r.relation] for r in used if r.relation in reasons},
         cache_key=key if use_cache else None,
     )
+
+
+def _alias_notes(aliases: Mapping[str, tuple[str, int]]) -> list[str]:
+    """What the analysis says of each excitation expressed through another's frequency."""
+    return [
+        f"{a} = {'' if k == 1 else f'{k}·'}{b}: the excitation at {a} is expressed through {b} in the expansion "
+        f"(a resonance with {b} keeps both; varying {b} moves both)"
+        for a, (b, k) in aliases.items()
+    ]
 
 
 def _declare(
