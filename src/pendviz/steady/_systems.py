@@ -190,6 +190,7 @@ class RederivedFlow(_CartesianFixedPoints):
         self._p = samples[0][2]
         self._C = C
         self._k = k
+        self._last: tuple[float, np.ndarray, dict[int, np.ndarray]] | None = None
 
     def _x(self, lam: float) -> float:
         return (2 * lam - (self.lo + self.hi)) / (self.hi - self.lo)
@@ -199,22 +200,33 @@ class RederivedFlow(_CartesianFixedPoints):
         widened range)."""
         return (2 * np.asarray(lam, dtype=float) - (self.lo + self.hi)) / (self.hi - self.lo)
 
+    def _interpolated(self, lam: float) -> tuple[np.ndarray, dict[int, np.ndarray]]:
+        """(phase rates, each active mode's coefficients) at λ, kept for the last λ asked: the
+        Jacobian's central differences ask 2n times at one λ (Chebyshev sums are most of F)."""
+        if self._last is None or self._last[0] != lam:
+            C, u = self._C, self._x(lam)
+            sig = np.atleast_1d(C.chebval(u, self._sig))
+            rates = self._L @ sig if self._L.size else np.zeros(self.r)
+            self._last = (lam, rates, {j: C.chebval(u, self._coef[j]) for j in self.active})
+        return self._last[1], self._last[2]
+
     def F(self, x: np.ndarray, lam: float) -> np.ndarray:
-        C, r, k = self._C, self.r, self._k
-        u = self._x(lam)
-        sig = np.atleast_1d(C.chebval(u, self._sig))
-        rates = self._L @ sig if self._L.size else np.zeros(r)
-        B = np.zeros(r, dtype=complex)
-        B[self.active] = 0.5 * (x[:k] - 1j * x[k:])
-        v = np.concatenate([B, np.conj(B), self._p])
-        out_p, out_q = [], []
-        for j in self.active:
-            coef = C.chebval(u, self._coef[j])
-            mono = np.prod(np.where(self._exps[j] > 0, v ** self._exps[j], 1.0), axis=-1)
-            dB = -1j * rates[j] * B[j] + np.sum(coef * mono)
-            out_p.append(2 * dB.real)
-            out_q.append(-2 * dB.imag)
-        return np.array(out_p + out_q)
+        return self._many(np.asarray(x, dtype=float)[None, :], lam)[0]
+
+    def _many(self, X: np.ndarray, lam: float) -> np.ndarray:
+        """F at each row of X (m, 2k), at one λ."""
+        r, k = self.r, self._k
+        rates, coefs = self._interpolated(lam)
+        B = np.zeros((len(X), r), dtype=complex)
+        B[:, self.active] = 0.5 * (X[:, :k] - 1j * X[:, k:])
+        v = np.concatenate([B, np.conj(B), np.broadcast_to(self._p, (len(X), len(self._p)))], axis=1)
+        out = np.empty((len(X), 2 * k))
+        for i, j in enumerate(self.active):
+            E = self._exps[j]
+            mono = np.prod(np.where(E > 0, v[:, None, :] ** E[None], 1.0), axis=-1)
+            dB = -1j * rates[j] * B[:, j] + mono @ coefs[j]
+            out[:, i], out[:, k + i] = 2 * dB.real, -2 * dB.imag
+        return out
 
     def polynomial(self, lam: float) -> PolynomialSystem:
         """F(·, λ) as a polynomial system in the Cartesian variables (the interpolated
@@ -246,13 +258,10 @@ class RederivedFlow(_CartesianFixedPoints):
 
     def J(self, x: np.ndarray, lam: float) -> np.ndarray:
         n = len(x)
-        out = np.empty((n, n))
         h = 1e-7 * max(1.0, float(np.abs(x).max()))
-        for i in range(n):
-            e = np.zeros(n)
-            e[i] = h
-            out[:, i] = (self.F(x + e, lam) - self.F(x - e, lam)) / (2 * h)
-        return out
+        steps = h * np.eye(n)
+        values = self._many(np.concatenate([x + steps, x - steps]), lam)
+        return ((values[:n] - values[n:]) / (2 * h)).T
 
     def dlam(self, x: np.ndarray, lam: float) -> np.ndarray:
         h = 1e-7 * max(1.0, abs(lam), self.hi - self.lo)
