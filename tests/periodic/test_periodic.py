@@ -417,3 +417,25 @@ def test_orbits_too_short_for_the_asymptotic_motion_are_said_and_tiny_amplitudes
     still = [e for b, e in zip(curve.branches, report.errors) if float(np.max(b.amplitudes["theta"])) < 1e-6]
     assert still and np.nanmax(np.concatenate(still)) < 1e-6
     assert np.nanmax(np.concatenate(report.errors)) <= 1.0
+
+
+def test_steps_refined_on_small_seeds_are_checked_on_the_largest_orbits() -> None:
+    """A hard Duffing oscillator seeded by simulation off resonance: the small seeds integrate to
+    1e-11 in 16 steps per period, the resonant orbits need 256. The branches are traced again with
+    the steps the largest orbit needs (before, 16 steps gave a branch that never left the range),
+    and every reported orbit closes under scipy."""
+    from pendviz.periodic._shooting import Flow
+
+    model = pendviz.load_model("duffing", mu=0.02, alpha=5.0, F=2.0)
+    curve = periodic(model, "Omega", np.linspace(0.5, 6.0, 40), seeds="simulation", max_points=2000)
+    assert curve.steps >= 128
+    assert not [w for w in curve.warnings if "max_points" in w]
+    for branch in curve.branches:
+        p = max(branch.points, key=lambda q: float(np.max(np.abs(q.state))))
+        m = model.with_parameters(Omega=p.value)
+        coarse = Flow.at(m, 1, curve.steps).map(p.state, monodromy=False)[0]
+        fine = Flow.at(m, 1, 2 * curve.steps).map(p.state, monodromy=False)[0]
+        assert np.max(np.abs(coarse - fine)) <= 1e-11 * (1 + np.max(np.abs(fine)))
+        for q in branch.points[:: max(1, len(branch.points) // 8)]:
+            mq = model.with_parameters(Omega=q.value)
+            assert np.max(np.abs(_scipy_map(mq, q.state, q.period) - q.state)) < 1e-8

@@ -147,23 +147,26 @@ def periodic(
             curve.warnings.append(why)
     if not guesses:
         raise InputError(f"no periodic orbit to start from in {vary} = [{lo:g}, {hi:g}]")
-    steps = Flow.at(model.with_parameters(**{vary: guesses[0][1]}), multiple, steps).refined(guesses[0][0]).steps
-    curve.steps = steps
-    y_scale = max(1e-6, max(float(np.max(np.abs(g[0]))) for g in guesses))
+    largest = max(guesses, key=lambda g: float(np.max(np.abs(g[0]))))
+    steps = Flow.at(model.with_parameters(**{vary: largest[1]}), multiple, steps).refined(largest[0]).steps
+    y_scale = max(1e-6, float(np.max(np.abs(largest[0]))))
     step = 1.0 / max(10, len(vals))
-    tracer = Tracer(model, vary, lo, hi, multiple, steps, y_scale, step, 2 * step, max_points)
-    tracer.segments = _segments(tracer, guesses, segments)
-    curve.segments = tracer.segments
-    if workers == 1 and scheduler is None:
-        _trace_seeds(tracer, guesses, curve, multiple, progress)
-    else:
-        for origin, seed, points in trace_groups(
-            tracer, guesses, workers=workers, scheduler=scheduler, progress=progress
-        ):
-            if not _on_curve(seed, curve, tracer):
-                _keep(curve, tracer, points, f"from {origin}", multiple)
+    for _ in range(RETRACES + 1):  # again with finer steps where an orbit found needs them
+        tracer = Tracer(model, vary, lo, hi, multiple, steps, y_scale, step, 2 * step, max_points)
+        tracer.segments = _segments(tracer, guesses, segments)
+        curve.branches, curve.bifurcations, curve.steps, curve.segments = [], [], steps, tracer.segments
+        if workers == 1 and scheduler is None:
+            _trace_seeds(tracer, guesses, curve, multiple, progress)
+        else:
+            for origin, seed, points in trace_groups(
+                tracer, guesses, workers=workers, scheduler=scheduler, progress=progress
+            ):
+                if not _on_curve(seed, curve, tracer):
+                    _keep(curve, tracer, points, f"from {origin}", multiple)
+        if (steps := _steps_needed(tracer, curve)) == tracer.steps:
+            break
     if double:
-        _double(curve, model, vary, lo, hi, steps, y_scale, len(vals), max_points, progress)
+        _double(curve, model, vary, lo, hi, curve.steps, y_scale, len(vals), max_points, progress)
     curve.warnings += tracer.warnings
     if not curve.branches:
         curve.warnings.append(
@@ -171,6 +174,22 @@ def periodic(
             "quasi-periodic or chaotic); nothing to continue"
         )
     return curve
+
+
+RETRACES = 2
+"""Times the branches are traced again with doubled steps per period when the largest orbit of
+one needs them (the steps are refined on the largest guess, which may be far smaller)."""
+
+
+def _steps_needed(tracer: Tracer, curve: PeriodicCurve) -> int:
+    """The DOP853 steps per period that integrate the largest orbit of every branch to 1e-11
+    (:meth:`Flow.refined`): the tracer's own unless one needs more."""
+    steps = tracer.steps
+    for b in curve.branches:
+        p = max(b.points, key=lambda q: float(np.max(np.abs(q.state))))
+        flow = tracer.flow(p.value)
+        steps = max(steps, Flow(flow.model, flow.T, tracer.steps, flow.stepper).refined(p.state).steps)
+    return steps
 
 
 def _trace_seeds(

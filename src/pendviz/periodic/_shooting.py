@@ -95,12 +95,14 @@ def _difference_stepper(model: Model) -> Callable[[float, np.ndarray, np.ndarray
 
 
 def initial_steps(model: Model, multiple: int) -> int:
-    """A first guess of DOP853 steps per period: 8 per period of the fastest linear mode or
-    excitation, at least 32 (refined by :meth:`Flow.refined`)."""
+    """A first guess of DOP853 steps per period: 4 per period of the fastest linear mode or
+    excitation, at least 16 — order 8 integrates trbp's period to 5e-12 so — refined by
+    :meth:`Flow.refined` on the largest guess, and checked on the largest orbit of every branch
+    found."""
     w = model.natural_frequencies()
     fastest = float(np.max(np.abs(w))) if w.size else 0.0
     T = forcing_period(model, multiple)
-    return int(max(32, 2 ** math.ceil(math.log2(max(1.0, 8 * T * fastest / (2 * math.pi))))))
+    return int(max(16, 2 ** math.ceil(math.log2(max(1.0, 4 * T * fastest / (2 * math.pi))))))
 
 
 def newton(
