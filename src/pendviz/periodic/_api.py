@@ -13,9 +13,10 @@ import numpy as np
 
 from ..errors import InputError
 from ..models import Model
-from ..solve import dense_states, simulate
+from ..solve import simulate
 from ._branch import OrbitPoint, Tracer
 from ._detect import Bifurcation, detect
+from ._excursions import excursions as _amplitudes
 from ._parallel import trace_groups
 from ._period import period_mismatch
 from ._shooting import Flow, initial_steps
@@ -153,16 +154,7 @@ def periodic(
     step = 1.0 / max(10, len(vals))
     for _ in range(RETRACES + 1):  # again with finer steps where an orbit found needs them
         tracer = Tracer(model, vary, lo, hi, multiple, steps, y_scale, step, 2 * step, max_points)
-        tracer.segments = _segments(tracer, guesses, segments)
-        curve.branches, curve.bifurcations, curve.steps, curve.segments = [], [], steps, tracer.segments
-        if workers == 1 and scheduler is None:
-            _trace_seeds(tracer, guesses, curve, multiple, progress)
-        else:
-            for origin, seed, points in trace_groups(
-                tracer, guesses, workers=workers, scheduler=scheduler, progress=progress
-            ):
-                if not _on_curve(seed, curve, tracer):
-                    _keep(curve, tracer, points, f"from {origin}", multiple)
+        _trace_all(tracer, guesses, curve, segments, workers, scheduler, progress)
         if (steps := _steps_needed(tracer, curve)) == tracer.steps:
             break
     if double:
@@ -174,6 +166,27 @@ def periodic(
             "quasi-periodic or chaotic); nothing to continue"
         )
     return curve
+
+
+def _trace_all(
+    tracer: Tracer,
+    guesses: list[tuple[np.ndarray, float, str, int]],
+    curve: PeriodicCurve,
+    segments: int | None,
+    workers: int | None,
+    scheduler: str | None,
+    progress: Callable[[str], None] | None,
+) -> None:
+    """The curve's branches from every seed (its branches and bifurcations replaced), one by one
+    or in parallel."""
+    tracer.segments = _segments(tracer, guesses, segments)
+    curve.branches, curve.bifurcations, curve.steps, curve.segments = [], [], tracer.steps, tracer.segments
+    if workers == 1 and scheduler is None:
+        _trace_seeds(tracer, guesses, curve, tracer.multiple, progress)
+        return
+    for origin, seed, points in trace_groups(tracer, guesses, workers=workers, scheduler=scheduler, progress=progress):
+        if not _on_curve(seed, curve, tracer):
+            _keep(curve, tracer, points, f"from {origin}", tracer.multiple)
 
 
 RETRACES = 2
@@ -356,26 +369,6 @@ def _reconstructed(res: Any, modes: list[int], x: np.ndarray, r: int) -> np.ndar
     with np.errstate(all="ignore"):
         y = res.states(np.zeros(1), A)[0][0]
     return y if np.isfinite(y).all() else None
-
-
-SAMPLES = 512
-"""Samples per orbit (DOP853's dense output) for its excursions: a sinusoid's peak within 2e-5."""
-
-
-def _amplitudes(tracer: Tracer, points: list[OrbitPoint]) -> dict[str, np.ndarray]:
-    """Half the peak-to-peak excursion of each coordinate over each orbit."""
-    model = tracer.model
-    out = np.zeros((len(points), model.n))
-    for i, p in enumerate(points):
-        m = tracer.flow(p.value).model
-        y = dense_states(m, p.state, np.linspace(0.0, p.period, SAMPLES + 1), 1e-10, 1e-12)
-        if y is not None:
-            q = y[:, : model.n]
-        else:  # no compiled run (a massless junction's states are projected by simulate)
-            run = simulate(m, t_end=p.period, y0=p.state, dt=p.period / SAMPLES, rtol=1e-10, atol=1e-12)
-            q = run.q if len(run) else p.state[None, : model.n]
-        out[i] = (q.max(axis=0) - q.min(axis=0)) / 2
-    return {c: out[:, j] for j, c in enumerate(model.coordinates)}
 
 
 def _at_doubling(found: Bifurcation, doubling: Bifurcation, width: float) -> bool:

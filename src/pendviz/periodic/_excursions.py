@@ -1,0 +1,28 @@
+"""The excursions of periodic orbits: half the peak-to-peak swing of each coordinate over one
+period, from one compiled DOP853 run per orbit with dense output."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..solve import dense_states, simulate
+from ._branch import OrbitPoint, Tracer
+
+SAMPLES = 512
+"""Samples per orbit (DOP853's dense output) for its excursions: a sinusoid's peak within 2e-5."""
+
+
+def excursions(tracer: Tracer, points: list[OrbitPoint]) -> dict[str, np.ndarray]:
+    """Half the peak-to-peak excursion of each coordinate over each orbit."""
+    model = tracer.model
+    out = np.zeros((len(points), model.n))
+    for i, p in enumerate(points):
+        m = tracer.flow(p.value).model
+        y = dense_states(m, p.state, np.linspace(0.0, p.period, SAMPLES + 1), 1e-10, 1e-12)
+        if y is not None:
+            q = y[:, : model.n]
+        else:  # no compiled run (a massless junction's states are projected by simulate)
+            run = simulate(m, t_end=p.period, y0=p.state, dt=p.period / SAMPLES, rtol=1e-10, atol=1e-12)
+            q = run.q if len(run) else p.state[None, : model.n]
+        out[i] = (q.max(axis=0) - q.min(axis=0)) / 2
+    return {c: out[:, j] for j, c in enumerate(model.coordinates)}
