@@ -40,10 +40,11 @@ def _seeding(model: pendviz.Model, vary: str, values: np.ndarray, relations: lis
     """The part of the curve's time spent on its asymptotic seeds (the multiple-scales response
     curve over the same range, as ``periodic`` computes it)."""
     from pendviz.asymptotics import asymptotic
-    from pendviz.steady import frequency_response
+    from pendviz.steady import analysed_in_range, frequency_response
 
     t0 = time.perf_counter()
-    frequency_response(asymptotic(model, resonances=relations, order=3), vary, values, points=len(values))
+    analysed = analysed_in_range(model, vary, values)  # as periodic: analysed in the range
+    frequency_response(asymptotic(analysed, resonances=relations, order=3), vary, values, points=len(values))
     return time.perf_counter() - t0
 
 

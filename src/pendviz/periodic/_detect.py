@@ -45,44 +45,39 @@ def _crossing(fa: float, fb: float) -> float:
 
 
 def detect(points: list[OrbitPoint], branch: int, scale: np.ndarray) -> list[Bifurcation]:
-    """Every bifurcation between consecutive points of one branch."""
+    """Every bifurcation between consecutive points of one branch (the test functions of all the
+    points computed together; only the pairs where one changes are looked at)."""
+    if len(points) < 2:
+        return []
+    mu = np.array([p.multipliers for p in points])
+    turn = np.array([p.tangent[-1] for p in points])
+    doubling = np.real(np.prod(1 + mu, axis=1))  # only a real multiplier passing -1 changes its sign
+    branching = np.real(np.prod(mu - 1, axis=1))
+    complex_pair = np.abs(np.imag(mu)) > 1e-9
+    outer = np.any(complex_pair & (np.abs(mu) > 1.0), axis=1)
+    radius = np.where(complex_pair, np.abs(mu), -np.inf).max(axis=1)
+    fold = turn[:-1] * turn[1:] < 0
+    flagged = (
+        fold
+        | (doubling[:-1] * doubling[1:] < 0)
+        | ((outer[:-1] != outer[1:]) & np.isfinite(radius[:-1]) & np.isfinite(radius[1:]))
+        | (branching[:-1] * branching[1:] < 0)
+    )
     out: list[Bifurcation] = []
-    for a, b in zip(points, points[1:]):
+    for k in np.flatnonzero(flagged):
+        a, b = points[k], points[k + 1]
         nearer = a.multipliers
-        fold = a.tangent[-1] * b.tangent[-1] < 0
-        if fold:  # λ of the turn from the cubic through both points, the state interpolated
+        if fold[k]:  # λ of the turn from the cubic through both points, the state interpolated
             sigma = hermite_turn(*_hermite(a, b, scale))
             _, state = _lerp(a, b, sigma)
             out.append(Bifurcation("fold", hermite_value(*_hermite(a, b, scale), sigma), branch, state, nearer))
-        pd_a, pd_b = float(np.real(np.prod(1 + a.multipliers))), float(np.real(np.prod(1 + b.multipliers)))
-        if pd_a * pd_b < 0:  # only a real multiplier passing -1 changes the sign of det(M + I)
-            sigma = _crossing(pd_a, pd_b)
-            value, state = _lerp(a, b, sigma)
+        if doubling[k] * doubling[k + 1] < 0:
+            value, state = _lerp(a, b, _crossing(doubling[k], doubling[k + 1]))
             out.append(Bifurcation("period-doubling", value, branch, state, nearer))
-        ca, cb = _outer_complex(a.multipliers), _outer_complex(b.multipliers)
-        if (
-            (ca > 0) != (cb > 0)
-            and _complex_radius(a.multipliers) is not None
-            and _complex_radius(b.multipliers) is not None
-        ):
-            ra, rb = _complex_radius(a.multipliers), _complex_radius(b.multipliers)
-            sigma = _crossing(ra - 1.0, rb - 1.0)  # type: ignore[operator]
-            value, state = _lerp(a, b, sigma)
+        if outer[k] != outer[k + 1] and np.isfinite(radius[k]) and np.isfinite(radius[k + 1]):
+            value, state = _lerp(a, b, _crossing(radius[k] - 1.0, radius[k + 1] - 1.0))
             out.append(Bifurcation("neimark-sacker", value, branch, state, nearer))
-        da, db = float(np.real(np.prod(a.multipliers - 1))), float(np.real(np.prod(b.multipliers - 1)))
-        if da * db < 0 and not fold:
-            sigma = _crossing(da, db)
-            value, state = _lerp(a, b, sigma)
+        if branching[k] * branching[k + 1] < 0 and not fold[k]:
+            value, state = _lerp(a, b, _crossing(branching[k], branching[k + 1]))
             out.append(Bifurcation("branch-point", value, branch, state, nearer))
     return out
-
-
-def _outer_complex(m: np.ndarray) -> int:
-    """How many multipliers with a non-zero imaginary part lie outside the unit circle."""
-    return int(np.sum((np.abs(np.imag(m)) > 1e-9) & (np.abs(m) > 1.0)))
-
-
-def _complex_radius(m: np.ndarray) -> float | None:
-    """The largest modulus of the multipliers with a non-zero imaginary part, or None."""
-    c = m[np.abs(np.imag(m)) > 1e-9]
-    return float(np.max(np.abs(c))) if c.size else None

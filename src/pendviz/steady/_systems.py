@@ -283,7 +283,24 @@ def _polynomial_table(exprs: list[Any], symbols: Any) -> tuple[np.ndarray, list[
     return np.array(monomials, dtype=int).reshape(len(monomials), len(symbols)), table
 
 
+_SYSTEMS: dict[tuple[str, str, float, float], SlowFlowSystem] = {}
+"""The slow-flow systems built in this process, by the analysis's cache key, the varied parameter
+and the range (a pure function of them; lambdifying one takes 5–25 ms)."""
+
+
 def _system(result: Asymptotic, vary: str, lo: float, hi: float) -> SlowFlowSystem:
+    key = None if result.cache_key is None else (result.cache_key, vary, float(lo), float(hi))
+    if key is not None and key in _SYSTEMS:
+        return _SYSTEMS[key]
+    system = _built(result, vary, lo, hi)
+    if key is not None:
+        if len(_SYSTEMS) >= 32:
+            _SYSTEMS.pop(next(iter(_SYSTEMS)))
+        _SYSTEMS[key] = system
+    return system
+
+
+def _built(result: Asymptotic, vary: str, lo: float, hi: float) -> SlowFlowSystem:
     model = result.model
     if vary in model.parameters and model.parameter_info[vary].role not in ("frequency", "damping", "forcing", "pivot"):
         return RederivedFlow(result, vary, lo, hi)
