@@ -65,3 +65,16 @@ def test_the_compiled_corrector_stops_where_the_model_refuses_the_value() -> Non
     Z0 = np.array([0.3, 0.0, 1e-3]) * tracer.weights
     direction = np.array([0.0, 0.0, -1.0])
     assert tracer.correct(Z0 + np.array([0.0, 0.0, -0.05]), direction) is None
+
+
+def test_a_long_compiled_call_is_left_to_the_python_corrector() -> None:
+    """Ctrl-C is seen between compiled calls: where one call of the compiled corrector (up to 12
+    Newton iterations) would integrate more than its budget, the Python corrector runs, which
+    returns after each integration."""
+    from pendviz.periodic._corrector import MAX_WORK
+
+    model = pendviz.load_model("trbp", f1=0, f2=0, f3=0.0005)
+    steps = 2 * MAX_WORK // model.state_size**2
+    tracer = Tracer(model, "sigma3", -0.04, 0.03, 1, steps, 1.0, 0.02, 0.04, 400)
+    assert tracer._corrector() is None
+    assert _tracer(model, "sigma3", -0.04, 0.03, True)._corrector() is not None

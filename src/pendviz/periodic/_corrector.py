@@ -18,6 +18,11 @@ from ..models import Model
 from ..solve import kernel_parameters, shooting_corrector
 from ._shooting import Flow
 
+MAX_WORK = 1 << 16
+"""Largest steps per period × state size² run by the compiled corrector (trbp: 1820 steps, a few
+ms a call): Ctrl-C is seen when a compiled call returns, and the Python corrector returns after
+each integration — above this, a call of up to 12 Newton iterations could hold it for seconds."""
+
 LAW_TOL = 1e-12
 """Relative misfit of the fitted law at its check points above which it is not used."""
 
@@ -47,9 +52,9 @@ class CompiledCorrector:
     ) -> CompiledCorrector | None:
         """The compiled corrector of single shooting of ``model`` in ``vary`` over ``bounds``
         (``flow_at``: the period map at a value; ``tolerances``: the step and residual tests), or
-        None where the kernel is missing or the law does not hold."""
+        None where the kernel is missing, the law does not hold or the work per call passes :data:`MAX_WORK`."""
         kernel = shooting_corrector(model)
-        if kernel is None:
+        if kernel is None or steps * model.state_size**2 > MAX_WORK:
             return None
         lo, hi = bounds
         width = hi - lo
