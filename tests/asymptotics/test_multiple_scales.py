@@ -309,3 +309,16 @@ def test_phase_eliminated_frequency_response_equation_is_nayfehs():
     assert max(ratios) == pytest.approx(min(ratios), rel=1e-10)
     assert json.loads(res.to_json())["slow_flow"]["phase_eliminated"].endswith(" = 0")
     assert asymptotic(pendviz.load_model("elastic-pendulum")).phase_eliminated() is None  # two amplitudes
+
+
+def test_a_damaged_cached_slow_flow_is_derived_again():
+    """A truncated cache file of the Cartesian slow flow (a disk filled while it was written, say)
+    is derived again, not an error."""
+    from pendviz.asymptotics._cache import _cache_path
+
+    model = pendviz.load_model("duffing", mu=0.02, alpha=0.1, F=0.03)
+    first = asymptotic(model, resonances=["Omega ≈ ω[x]"])
+    derived = first.cartesian().equations
+    path = _cache_path(first.cache_key).with_suffix(".cartesian.pkl")
+    path.write_bytes(path.read_bytes()[:20])
+    assert asymptotic(model, resonances=["Omega ≈ ω[x]"]).cartesian().equations == derived

@@ -66,7 +66,7 @@ def load_form(key: str, name: str) -> tuple[bool, Any]:
     try:
         with open(_cache_path(key).with_suffix(f".{name}.pkl"), "rb") as f:
             return True, pickle.load(f)
-    except (OSError, pickle.PickleError, EOFError, AttributeError, ImportError):
+    except Exception:  # unreadable, truncated or from another sympy: derived again
         return False, None
 
 

@@ -157,6 +157,11 @@ def periodic(
         _trace_all(tracer, guesses, curve, segments, workers, scheduler, progress)
         if (steps := _steps_needed(tracer, curve)) == tracer.steps:
             break
+    else:
+        curve.warnings.append(
+            f"the largest orbits need {steps} DOP853 steps per period to integrate to 1e-11, more than the "
+            f"{tracer.steps} they were traced with after {RETRACES} refinements: they close less accurately"
+        )
     if double:
         _double(curve, model, vary, lo, hi, curve.steps, y_scale, len(vals), max_points, progress)
     curve.warnings += tracer.warnings

@@ -8,7 +8,8 @@ MIT package (see ``docs/steady_states.md``).
 The homotopy H(x, t) = (1 − t)·γ·G(x) + t·P(x), G_i = x_i^{d_i} − 1 (d_i the degree of P_i) and
 a random complex γ (the "gamma trick"), joins the Π d_i known roots of G at t = 0 to every isolated
 root of P at t = 1 with probability one; the paths run in projective space, and those ending
-beyond :data:`INFINITE` go to roots at infinity and are dropped. Each step: a Runge–Kutta predictor along dx/dt = −H_x⁻¹ H_t and Newton
+beyond :data:`INFINITE` go to roots at infinity and are dropped. Each step: a Runge–Kutta
+predictor along dx/ds = −(1 − t)·H_x⁻¹ H_t in s = −ln(1 − t) (see :data:`MAX_DS`) and Newton
 correctors, the step length per path halved on failure and grown on success.
 """
 
