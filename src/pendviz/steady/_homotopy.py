@@ -91,12 +91,19 @@ class PolynomialSystem:
             return mono @ table
         assert self.owner is not None
         if mono.size * table.shape[-1] < 2_000_000:  # small: one stacked product beats one per system
-            return np.matmul(mono[:, None, :], table[self.owner])[:, 0, :]
+            return np.matmul(mono[:, None, :], self._gathered)[:, 0, :]
         out = np.empty((mono.shape[0], table.shape[-1]), dtype=complex)
         for b in np.unique(self.owner):  # one matrix product per system of the batch
             rows = self.owner == b
             out[rows] = mono[rows] @ table[b]
         return out
+
+    @functools.cached_property
+    def _gathered(self) -> np.ndarray:
+        """Each point's system's table (points, U, rows · (1 + n)), gathered once per selection
+        (a tracker step evaluates its selection seven times)."""
+        assert self.owner is not None
+        return self._tables[1][self.owner]
 
     def select(self, owner: np.ndarray) -> PolynomialSystem:
         """The batch evaluated at points owned by ``owner`` (a single system is shared by all);
