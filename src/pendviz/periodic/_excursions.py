@@ -16,13 +16,13 @@ def excursions(tracer: Tracer, points: list[OrbitPoint]) -> dict[str, np.ndarray
     """Half the peak-to-peak excursion of each coordinate over each orbit."""
     model = tracer.model
     out = np.zeros((len(points), model.n))
+    unit = np.linspace(0.0, 1.0, SAMPLES + 1)
     for i, p in enumerate(points):
         m = tracer.flow(p.value).model
-        y = dense_states(m, p.state, np.linspace(0.0, p.period, SAMPLES + 1), 1e-10, 1e-12)
-        if y is not None:
-            q = y[:, : model.n]
-        else:  # no compiled run (a massless junction's states are projected by simulate)
+        y = dense_states(m, p.state, p.period * unit, 1e-10, 1e-12)
+        if y is None:  # no compiled run (a massless junction's states are projected by simulate)
             run = simulate(m, t_end=p.period, y0=p.state, dt=p.period / SAMPLES, rtol=1e-10, atol=1e-12)
-            q = run.q if len(run) else p.state[None, : model.n]
-        out[i] = (q.max(axis=0) - q.min(axis=0)) / 2
+            y = run.y if len(run) else p.state[None, :]
+        q = np.ascontiguousarray(y[:, : model.n].T)  # numpy reduces a tall array's columns 7x slower
+        out[i] = (q.max(axis=1) - q.min(axis=1)) / 2
     return {c: out[:, j] for j, c in enumerate(model.coordinates)}
