@@ -25,7 +25,8 @@ from ..errors import InputError
 MAX_PATHS = 300
 """Default budget of the Bézout number Π d_i (the paths tracked): up to two modes in declared
 relations at cubic order (81 paths, about 0.1 s per parameter value), or one mode at any order.
-Three modes (729 paths) take 10–20 s per value: raise it with ``max_paths=`` knowing that."""
+Three modes (729 paths) take about 2 s per value (trbp's three primary resonances: 2.1 s, 4.4 s
+before the tracking in s): raise it with ``max_paths=`` knowing that."""
 
 INFINITE = 1e4
 """An end point whose largest |x_i| passes this counts as a root at infinity: the paths to the
