@@ -1,14 +1,14 @@
-"""The batched stability verdicts of a branch equal the point-by-point ones: the same eigenvalues,
-characteristic polynomials and Hurwitz determinants (to rounding) and the same eigenvalue and
-Routh–Hurwitz verdicts, the borderline points (a lightly damped oscillator's, too close to call in
-floating point) included."""
+"""The batched stability verdicts of a branch equal independent point-by-point computations: numpy's
+eigenvalues and characteristic polynomial, the Hurwitz determinants of that polynomial, the
+eigenvalue verdict, and the Routh–Hurwitz verdict in 60-digit arithmetic — the borderline points (a
+lightly damped oscillator's, too close to call in floating point) included."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from pendviz.steady._stability import stabilities, stability
+from pendviz.steady._stability import _charpoly_mp, _hurwitz_positive, hurwitz_determinants, stabilities
 
 
 @pytest.mark.parametrize("n", [2, 4, 6])
@@ -21,14 +21,17 @@ def test_a_stack_of_jacobians_gets_the_point_by_point_verdicts(n: int) -> None:
         for j in range(0, n, 2):
             block[j, j + 1], block[j + 1, j], block[j + 1, j + 1] = 1.0, -1.0, -c
         Js[k] = block
-    one_by_one = [stability(J) for J in Js]
     together = stabilities(Js)
-    assert [s.stable_eigen for s in together] == [s.stable_eigen for s in one_by_one]
-    assert [s.stable_rh for s in together] == [s.stable_rh for s in one_by_one]
-    for a, b in zip(together, one_by_one):
-        assert np.array_equal(a.eigenvalues, b.eigenvalues)
-        assert np.allclose(a.coefficients, b.coefficients, rtol=1e-12, atol=1e-12)
-        assert np.allclose(a.hurwitz, b.hurwitz, rtol=1e-10, atol=1e-12)
+    tol = 1e-10
+    for J, s in zip(Js, together):
+        eig = np.linalg.eigvals(J)
+        rho = float(np.abs(eig).max()) or 1.0
+        c = np.real(np.poly(J))[1:]
+        assert np.array_equal(s.eigenvalues, eig)
+        assert s.stable_eigen == bool(np.all(eig.real < -tol * rho))
+        assert np.allclose(s.coefficients, c, rtol=1e-12, atol=1e-12)
+        assert np.allclose(s.hurwitz, hurwitz_determinants(c), rtol=1e-10, atol=1e-12)
+        assert s.stable_rh == _hurwitz_positive(_charpoly_mp(J + tol * rho * np.eye(n)))
     assert len({s.stable_rh for s in together[: len(damping)]}) == 2  # the borderline ones both ways
 
 

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..models import Model
-from ..steady import solve_small
+from ..steady import null_direction
 from ._corrector import CompiledCorrector
 from ._shooting import Flow
 
@@ -167,16 +167,7 @@ class Tracer:
         """The unit null vector of J in scaled coordinates, oriented like ``previous``: from the
         bordered system [J; previousᵀ] v = e (an SVD where that is singular, as at a turn met
         with ``previous`` along λ)."""
-        Js = J / self.weights
-        e = np.zeros(Js.shape[1])
-        e[-1] = 1.0
-        v = solve_small(np.vstack([Js, previous]), e)
-        size = float(np.linalg.norm(v)) if v is not None else np.inf
-        if size < 1e8:
-            return v / size  # type: ignore[operator]
-        _, _, vt = np.linalg.svd(Js)
-        t = vt[-1]
-        return t if np.dot(t, previous) >= 0 else -t
+        return null_direction(J / self.weights, previous)
 
     def correct(
         self, Z0: np.ndarray, direction: np.ndarray, iterations: int = 12

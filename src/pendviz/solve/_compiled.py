@@ -213,6 +213,28 @@ def shooting_corrector(model: Model) -> Callable[..., int] | None:
     return k.shoot_correct  # type: ignore[no-any-return]
 
 
+def _loop_state(
+    k: Any,
+    p: np.ndarray,
+    y0: np.ndarray,
+    t0: float,
+    t_end: float,
+    max_step: float,
+    rtol: float,
+    atol: float,
+    order: int,
+) -> tuple[np.ndarray, ...]:
+    """(y, f, st, F, y_old): the arrays an adaptive loop of ``k`` (``dop853_run``, ``rk45_run``)
+    starts from at (t0, y0) — the state, its derivative, the loop's state with the first step
+    (see ``dop853_run``), the stages' and the last state's buffers."""
+    n = len(y0)
+    y = np.array(y0, dtype=float)
+    f = np.empty(n)
+    k.rhs(t0, y, p, f)
+    st = np.array([t0, k.first_step(t0, y, f, t_end, max_step, rtol, atol, p, order), 0.0, 0.0, 0.0, 0.0, 2.0, 0.0])
+    return y, f, st, np.zeros((7, n)), np.zeros(n)
+
+
 def dense_states(model: Model, y0: np.ndarray, grid: np.ndarray, rtol: float, atol: float) -> np.ndarray | None:
     """The states at the times ``grid`` (increasing, from ``grid[0]``) of one compiled adaptive
     DOP853 run from ``y0`` — :func:`dop853_chunks` in one array, without its chunks (a short run
@@ -225,11 +247,8 @@ def dense_states(model: Model, y0: np.ndarray, grid: np.ndarray, rtol: float, at
     n = model.state_size
     g = np.ascontiguousarray(grid, dtype=float)
     t0, t_end = float(g[0]), float(g[-1])
-    y = np.array(y0, dtype=float)
-    f = np.empty(n)
-    k.rhs(t0, y, p, f)
-    st = np.array([t0, k.first_step(t0, y, f, t_end, np.inf, rtol, atol, p, 7), 1.0, 0.0, 0.0, 0.0, 2.0, 0.0])
-    F, y_old = np.zeros((7, n)), np.zeros(n)
+    y, f, st, F, y_old = _loop_state(k, p, y0, t0, t_end, np.inf, rtol, atol, 7)
+    st[2] = 1.0  # the grid's first time is t0: its state is the initial one, written below
     out_t, out = np.empty(g.size), np.empty((g.size, n))
     out[0] = y
     held = 1
@@ -266,13 +285,9 @@ def dop853_chunks(
     run, order = (k.dop853_run, 7) if method == "DOP853" else (k.rk45_run, 4)
     p = parameters(model)
     n = model.state_size
-    y = np.array(y0, dtype=float)
-    f = np.empty(n)
-    k.rhs(t0, y, p, f)
     max_step = float(max_step) if math.isfinite(max_step) else np.inf
-    st = np.array([t0, k.first_step(t0, y, f, t_end, max_step, rtol, atol, p, order), 0.0, 0.0, 0.0, 0.0, 2.0, 0.0])
+    y, f, st, F, y_old = _loop_state(k, p, y0, t0, t_end, max_step, rtol, atol, order)
     g = np.zeros(0) if grid is None else np.ascontiguousarray(grid, dtype=float)
-    F, y_old = np.zeros((7, n)), np.zeros(n)
     first_t, first_y = [], []
     if grid is None or (g.size and g[0] == t0):
         first_t, first_y = [t0], [y.copy()]

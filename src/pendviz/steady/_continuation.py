@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._linalg import solve_small
+from ._linalg import null_direction, solve_small
 
 Fun = Callable[[np.ndarray, float], np.ndarray]
 Jac = Callable[[np.ndarray, float], np.ndarray]
@@ -94,7 +94,7 @@ def continue_branch(
             if h < 1e-9 * span:
                 break
             continue
-        X, t = Y, _bordered_tangent(J, dlam, Y, t)
+        X, t = Y, null_direction(_augmented(J, Y[:-1], float(Y[-1]), dlam), t, largest=1e12)
         path.x.append(X[:-1].copy())
         path.lam.append(float(X[-1]))
         path.tangents.append(t.copy())
@@ -140,26 +140,6 @@ def _corrected(
         if np.abs(dY).max() < 1e-13 * (1 + np.abs(Y).max()):
             return Y if np.abs(F(Y[:n], Y[n])).max() < 1e-9 else None
     return None
-
-
-def _bordered_tangent(
-    J: Jac, dlam: Callable[[np.ndarray, float], np.ndarray], Y: np.ndarray, t: np.ndarray
-) -> np.ndarray:
-    """The unit null vector of [F_x F_λ] at Y oriented like ``t``: the solution v of
-    [F_x F_λ; tᵀ] v = e_{n+1}, normalized (:func:`tangent`'s vector without an SVD; that where
-    the bordered matrix is singular, as at a branch point met along t)."""
-    n = len(Y) - 1
-    A = np.empty((n + 1, n + 1))
-    A[:n, :n] = J(Y[:n], Y[n])
-    A[:n, n] = dlam(Y[:n], Y[n])
-    A[n] = t
-    e = np.zeros(n + 1)
-    e[n] = 1.0
-    v = solve_small(A, e)
-    size = np.linalg.norm(v) if v is not None else np.inf
-    if size > 1e12:
-        return tangent(J, dlam, Y[:n], Y[n], t)
-    return v / size  # type: ignore[operator]
 
 
 def second_direction(

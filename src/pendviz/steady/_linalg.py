@@ -26,3 +26,20 @@ def solve_small(A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
     if info != 0 or not np.all(np.isfinite(x)):
         return None
     return x
+
+
+def null_direction(A: np.ndarray, previous: np.ndarray, largest: float = 1e8) -> np.ndarray:
+    """The unit null vector of the n × (n + 1) matrix A (of full rank) oriented like ``previous``:
+    the solution v of the bordered system [A; previousᵀ] v = e_{n+1}, normalized — a
+    continuation's tangent without an SVD — or, where that system is singular or |v| passes
+    ``largest`` (``previous`` nearly normal to the null vector, as at a turn met along λ), the
+    SVD's last right singular vector."""
+    e = np.zeros(A.shape[1])
+    e[-1] = 1.0
+    v = solve_small(np.vstack([A, previous]), e)
+    size = float(np.linalg.norm(v)) if v is not None else np.inf
+    if size <= largest:
+        return v / size  # type: ignore[operator]
+    _, _, vt = np.linalg.svd(A)
+    t = vt[-1] / np.linalg.norm(vt[-1])
+    return t if np.dot(t, previous) >= 0 else -t

@@ -80,37 +80,11 @@ def stability(J: np.ndarray, tol: float = 1e-10) -> Stability:
 
     Both answer the same question — do all eigenvalues satisfy Re λ < −tol·ρ (ρ the spectral
     radius)? — the first from the eigenvalues, the second from the Routh–Hurwitz conditions on the
-    characteristic polynomial of J + tol·ρ·I, computed in 60-digit arithmetic.
+    characteristic polynomial of J + tol·ρ·I, in double precision where every condition is clear
+    by 1e-6 of its size, else in 60-digit arithmetic (:func:`stabilities` of one point).
     """
     J = np.asarray(J, dtype=float)
-    eig = np.linalg.eigvals(J)
-    rho = float(np.abs(eig).max()) or 1.0
-    stable_eigen = bool(np.all(eig.real < -tol * rho))
-    c = np.real(np.poly(J))[1:]
-    hz = hurwitz_determinants(c)
-    A = J + tol * rho * np.eye(len(J))
-    verdict = _float_verdict(A, rho)
-    if verdict is None:  # too close to call in floating point: 60 digits
-        verdict = _hurwitz_positive(_charpoly_mp(A))
-    return Stability(eig, stable_eigen, c, hz, verdict)
-
-
-def _float_verdict(A: np.ndarray, rho: float, margin: float = 1e-6) -> bool | None:
-    """Routh–Hurwitz in double precision on the polynomial of s/ρ, when every condition is clear
-    by ``margin`` relative to its size (else None)."""
-    n = len(A)
-    c = np.real(np.poly(A))[1:] / rho ** np.arange(1, n + 1)
-    H = np.array(hurwitz_rows([float(x) for x in c]))
-    clear = True
-    for k in range(1, n + 1):
-        sub = H[:k, :k]
-        d = np.linalg.det(sub)
-        size = float(np.prod(np.linalg.norm(sub, axis=1))) or 1.0  # Hadamard's bound
-        if d < -margin * size or c[k - 1] < -margin:
-            return False
-        if d < margin * size or c[k - 1] < margin:
-            clear = False
-    return True if clear else None
+    return stabilities(J.reshape(1, *J.shape), tol)[0]
 
 
 def stabilities(Js: np.ndarray, tol: float = 1e-10) -> list[Stability]:
