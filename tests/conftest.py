@@ -15,6 +15,12 @@ from pendviz.record import record
 # of one test agree to rounding whichever ran first; tests/solve/test_warmup.py tests the handover.
 os.environ["PENDVIZ_NO_HANDOVER"] = "1"
 
+# The steady-state search's compiled kernels, built (or waited for) before any test runs, as every
+# run after a machine's first uses them; tests/steady/test_native.py checks them against numpy.
+from pendviz.steady import _native  # noqa: E402
+
+_native.ensure()
+
 
 @pytest.fixture(scope="session")
 def rng() -> np.random.Generator:

@@ -45,9 +45,21 @@ _SHIFT = 1 << 32
 @functools.lru_cache(maxsize=1)
 def _host() -> str:
     """A digest of this machine's architecture and CPU flags (the code is built for this CPU)."""
-    flags = " ".join(cpu_flags()) or platform.processor()
     exports = ",".join(EXPORTS + VARIATIONAL)  # a module built with fewer kernels is another file
-    return hashlib.sha256(f"{platform.machine()} {flags} {exports}".encode()).hexdigest()[:8]
+    return host_digest(exports)
+
+
+@functools.lru_cache(maxsize=8)
+def host_digest(contents: str) -> str:
+    """8 hex digits of this machine's architecture, its CPU flags and ``contents`` (what a module
+    holds): the name of an ahead-of-time module built here from those contents."""
+    flags = " ".join(cpu_flags()) or platform.processor()
+    return hashlib.sha256(f"{platform.machine()} {flags} {contents}".encode()).hexdigest()[:8]
+
+
+def extension_suffix() -> str:
+    """The file name ending of this interpreter's extension modules (``.cpython-311-….so``)."""
+    return importlib.machinery.EXTENSION_SUFFIXES[0]
 
 
 def module_name(kernel: Path) -> str:
@@ -56,8 +68,7 @@ def module_name(kernel: Path) -> str:
 
 def path(kernel: Path) -> Path:
     """The extension module of the kernel file ``kernel`` on this host."""
-    suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
-    return kernel.with_name(f"{module_name(kernel)}_{_host()}{suffix}")
+    return kernel.with_name(f"{module_name(kernel)}_{_host()}{extension_suffix()}")
 
 
 def enabled() -> bool:
@@ -81,12 +92,14 @@ def failed(kernel: Path) -> Path:
 
 def load(kernel: Path) -> ModuleType | None:
     """The built module of ``kernel``, or None (not built, disabled, or it does not load)."""
-    if not enabled():
+    return load_extension(path(kernel), module_name(kernel), EXPORTS)
+
+
+def load_extension(file: Path, name: str, exports: tuple[str, ...]) -> ModuleType | None:
+    """The extension module ``name`` in ``file`` if it loads and holds ``exports``, else None
+    (also where ahead-of-time modules are disabled, ``PENDVIZ_NO_AOT=1``)."""
+    if not enabled() or not file.exists():
         return None
-    file = path(kernel)
-    if not file.exists():
-        return None
-    name = module_name(kernel)
     try:
         loader = importlib.machinery.ExtensionFileLoader(name, str(file))
         spec = importlib.util.spec_from_loader(name, loader)
@@ -94,7 +107,38 @@ def load(kernel: Path) -> ModuleType | None:
         loader.exec_module(module)
     except (ImportError, OSError):
         return None
-    return module if all(hasattr(module, e) for e in EXPORTS) else None
+    return module if all(hasattr(module, e) for e in exports) else None
+
+
+def new_module(name: str) -> Any:
+    """numba's ``pycc`` builder of the extension module ``name``, for this host's CPU (call only
+    where :func:`buildable`)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # pycc is pending deprecation
+        from numba.pycc.cc import CC
+    cc = CC(name)
+    cc.target_cpu = "host"
+    cc.verbose = False
+    return cc
+
+
+def compile_module(cc: Any, target: Path, failed: Path) -> Path | None:
+    """Compile ``cc`` into ``target`` atomically (a temporary file moved into place): ``target``,
+    or None after a compiler or linker failure, which ``failed`` then marks (so that it is not
+    tried again)."""
+    with tempfile.TemporaryDirectory(dir=target.parent, prefix=".aot-") as tmp:
+        cc.output_dir = tmp
+        cc.output_file = target.name
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                cc.compile()
+        except Exception:  # a compiler or linker failure: the fallback serves, and no run tries again
+            failed.touch()
+            return None
+        os.chmod(Path(tmp) / target.name, 0o755)
+        os.replace(Path(tmp) / target.name, target)
+    return target
 
 
 def build(kernel: Path, jit: ModuleType) -> Path | None:
@@ -102,13 +146,8 @@ def build(kernel: Path, jit: ModuleType) -> Path | None:
     cache); its path, or None where it cannot be built."""
     if not buildable():
         return None
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        from numba.pycc.cc import CC
     rhs, first_step, run = jit.rhs, jit.first_step, jit.dop853_run
-    cc = CC(module_name(kernel))
-    cc.target_cpu = "host"
-    cc.verbose = False
+    cc = new_module(module_name(kernel))
 
     @cc.export("rhs", f"void(f8, {_VEC}, {_VEC}, {_VEC})")
     def _rhs(t, y, p, dy):  # type: ignore[no-untyped-def]
@@ -127,20 +166,7 @@ def build(kernel: Path, jit: ModuleType) -> Path | None:
 
     if getattr(jit, "jac", None) is not None:
         _export_variational(cc, jit)
-    target = path(kernel)
-    with tempfile.TemporaryDirectory(dir=kernel.parent, prefix=".aot-") as tmp:
-        cc.output_dir = tmp
-        cc.output_file = target.name
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                cc.compile()
-        except Exception:  # a compiler or linker failure: the JIT cache serves, and no run tries again
-            failed(kernel).touch()
-            return None
-        os.chmod(Path(tmp) / target.name, 0o755)
-        os.replace(Path(tmp) / target.name, target)
-    return target
+    return compile_module(cc, path(kernel), failed(kernel))
 
 
 def _export_variational(cc: Any, jit: ModuleType) -> None:

@@ -5,9 +5,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
+from . import _native
 from ._linalg import null_direction, solve_small
 
 Fun = Callable[[np.ndarray, float], np.ndarray]
@@ -25,6 +27,26 @@ class Path:
     """The branch reached ``max_points`` before leaving the range: it is cut there."""
     closed: bool = False
     """The branch came back to its first point: a closed curve (an isola when detached)."""
+
+
+@dataclass(frozen=True)
+class PolynomialLaw:
+    """F(x, λ) = Σ_t c_it(λ)·Π_k x_k^exps[t, k] with c(λ) = coef[0] + s·coef[1] + s²·coef[2],
+    s = λ − lam: a slow flow in the form the compiled continuation evaluates."""
+
+    exps: np.ndarray
+    """(terms, n) int64 exponents."""
+    coef: np.ndarray
+    """(3, n, terms) float."""
+    lam: float
+
+
+LARGEST = 1e12
+"""A bordered tangent longer than this (the previous tangent nearly normal to the null vector) is
+taken from a factorization instead (see :func:`._linalg.null_direction`)."""
+
+BUFFER = 1024
+"""Points per call of the compiled continuation (Ctrl-C is seen between calls, a few ms apart)."""
 
 
 def newton(F: Fun, J: Jac, x: np.ndarray, lam: float, *, tol: float = 1e-12, iters: int = 40) -> np.ndarray | None:
@@ -73,8 +95,13 @@ def continue_branch(
     step: float,
     max_points: int = 20000,
     x_bound: float = 1e6,
+    law: PolynomialLaw | None = None,
 ) -> Path:
-    """Continue from a solution (x0, λ0) along ``direction`` (in (x, λ)) until λ leaves ``bounds``."""
+    """Continue from a solution (x0, λ0) along ``direction`` (in (x, λ)) until λ leaves ``bounds``
+    (where F is ``law``, given, and the compiled kernels are built: by them, the same steps)."""
+    kernels = None if law is None else _native.kernels()
+    if kernels is not None and law is not None:
+        return _continued_natively(kernels, law, x0, lam0, direction, bounds, step, max_points, x_bound)
     path = Path()
     X = np.concatenate([x0, [lam0]])
     t = direction / np.linalg.norm(direction)
@@ -94,7 +121,7 @@ def continue_branch(
             if h < 1e-9 * span:
                 break
             continue
-        X, t = Y, null_direction(_augmented(J, Y[:-1], float(Y[-1]), dlam), t, largest=1e12)
+        X, t = Y, null_direction(_augmented(J, Y[:-1], float(Y[-1]), dlam), t, largest=LARGEST)
         path.x.append(X[:-1].copy())
         path.lam.append(float(X[-1]))
         path.tangents.append(t.copy())
@@ -111,6 +138,35 @@ def continue_branch(
     else:
         path.truncated = True
     return path
+
+
+def _continued_natively(
+    kernels: Any,
+    law: PolynomialLaw,
+    x0: np.ndarray,
+    lam0: float,
+    direction: np.ndarray,
+    bounds: tuple[float, float],
+    step: float,
+    max_points: int,
+    x_bound: float,
+) -> Path:
+    """:func:`continue_branch` by the compiled kernel, :data:`BUFFER` points per call."""
+    n = len(x0)
+    first = np.array([np.concatenate([x0, [lam0]]), direction / np.linalg.norm(direction)], dtype=float)
+    current, scalars = first.copy(), np.array([step, 0.0, 1.0])
+    opts = np.array([law.lam, bounds[0], bounds[1], step, x_bound, LARGEST, max_points], dtype=float)
+    buffer = np.empty((BUFFER, 2, n + 1))
+    path = Path(x=[first[0, :n].copy()], lam=[float(first[0, n])], tangents=[first[1].copy()])
+    while True:
+        code = kernels.continue_path(law.exps, law.coef, opts, first, current, scalars, buffer)
+        written, status = divmod(int(code), 4)
+        path.x.extend(buffer[:written, 0, :n].copy())
+        path.lam.extend(buffer[:written, 0, n].tolist())
+        path.tangents.extend(buffer[:written, 1].copy())
+        if status != 3:
+            path.closed, path.truncated = status == 1, status == 2
+            return path
 
 
 def _corrected(

@@ -225,8 +225,9 @@ def _first_path(
         raise InputError(f"no steady state found at {vary} = {lo:g} from the linear response")
     t0 = tangent(sys.J, sys.dlam, x0, lo, np.eye(n + 1)[-1])
     path = continue_branch(
-        sys.F, sys.J, sys.dlam, x0, lo, t0, (lo, hi), step=step, max_points=_branch_budget(step, lo, hi)
-    )
+        sys.F, sys.J, sys.dlam, x0, lo, t0, (lo, hi), step=step, max_points=_branch_budget(step, lo, hi),
+        law=sys.law(lo, hi),
+    )  # fmt: skip
     return path, "from linear"
 
 
@@ -256,7 +257,9 @@ def _switch(
             continue  # the mirror image of a branch just found (a pitchfork's phase copy): counted, not redrawn
         t1 = tangent(sys.J, sys.dlam, found[:n], found[n], sign * direction)
         budget = _branch_budget(step, *bounds)
-        path = continue_branch(sys.F, sys.J, sys.dlam, found[:n], found[n], t1, bounds, step=step, max_points=budget)
+        path = continue_branch(
+            sys.F, sys.J, sys.dlam, found[:n], found[n], t1, bounds, step=step, max_points=budget, law=sys.law(*bounds)
+        )
         paths.append((path, "from branch point"))
     return starts
 

@@ -60,10 +60,11 @@ def both_ways(
 ) -> Path:
     """The branch through (x, λ), continued in both directions (once if it closes on itself)."""
     t0 = tangent(sys.J, sys.dlam, x, lam, None)
-    ahead = continue_branch(sys.F, sys.J, sys.dlam, x, lam, t0, bounds, step=step, max_points=budget)
+    law = sys.law(*bounds)
+    ahead = continue_branch(sys.F, sys.J, sys.dlam, x, lam, t0, bounds, step=step, max_points=budget, law=law)
     if ahead.closed:
         return ahead
-    back = continue_branch(sys.F, sys.J, sys.dlam, x, lam, -t0, bounds, step=step, max_points=budget)
+    back = continue_branch(sys.F, sys.J, sys.dlam, x, lam, -t0, bounds, step=step, max_points=budget, law=law)
     return Path(
         back.x[::-1] + ahead.x[1:],
         back.lam[::-1] + ahead.lam[1:],

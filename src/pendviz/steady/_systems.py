@@ -13,7 +13,8 @@ import numpy as np
 
 from ..asymptotics import Asymptotic, CompiledSeries, phase_rates
 from ..errors import InputError
-from ._homotopy import PolynomialSystem
+from ._continuation import PolynomialLaw
+from ._polynomial import PolynomialSystem
 
 
 class _CartesianFixedPoints:
@@ -27,6 +28,11 @@ class _CartesianFixedPoints:
         self.active = [j for j in range(r) if any(rel[j] for rel in scales.relations)] or list(range(r))
         self.variables = [f"p{j + 1}" for j in self.active] + [f"q{j + 1}" for j in self.active]
         self.amplitude_names = [f"a{j + 1}" for j in range(r)]
+
+    def law(self, lo: float, hi: float) -> PolynomialLaw | None:
+        """F as a polynomial in x whose coefficients are quadratics in λ over [lo, hi], for the
+        compiled continuation; None where it is not one."""
+        return None
 
     def amplitudes(self, x: np.ndarray) -> np.ndarray:
         """a_j of every mode (zero for the modes left out) at fixed points ``x`` (N, 2·active)."""
@@ -100,6 +106,7 @@ class SlowFlowSystem(_CartesianFixedPoints):
         dl = sp.Matrix(exprs).diff(lam)
         self._exprs, self._syms, self._lam = exprs, syms, lam
         self._poly: Any = None
+        self._laws: dict[tuple[float, float], PolynomialLaw | None] = {}
         self._f = sp.lambdify([syms, lam], exprs, "numpy")
         self._j = sp.lambdify([syms, lam], jac, "numpy")
         self._dl = sp.lambdify([syms, lam], list(dl), "numpy")
@@ -121,6 +128,16 @@ class SlowFlowSystem(_CartesianFixedPoints):
 
     def J(self, x: np.ndarray, lam: float) -> np.ndarray:
         return np.array(self._j(list(x), lam), dtype=float).reshape(len(x), len(x))
+
+    def law(self, lo: float, hi: float) -> PolynomialLaw | None:
+        """The coefficients of :meth:`polynomial` fitted by a quadratic in λ through lo, the middle
+        and hi, kept where it reproduces them to 1e-12 (of the largest) at three more values, two
+        of them half the range outside it (frequencies, detunings, amplitudes and dampings enter
+        the slow flow affinely)."""
+        key = (float(lo), float(hi))
+        if key not in self._laws:
+            self._laws[key] = _fitted_law(self.polynomial, *key)
+        return self._laws[key]
 
     def dlam(self, x: np.ndarray, lam: float) -> np.ndarray:
         return np.array(self._dl(list(x), lam), dtype=float).reshape(-1)
@@ -266,6 +283,26 @@ class RederivedFlow(_CartesianFixedPoints):
     def dlam(self, x: np.ndarray, lam: float) -> np.ndarray:
         h = 1e-7 * max(1.0, abs(lam), self.hi - self.lo)
         return (self.F(x, lam + h) - self.F(x, lam - h)) / (2 * h)
+
+
+def _fitted_law(polynomial: Any, lo: float, hi: float) -> PolynomialLaw | None:
+    """:meth:`SlowFlowSystem.law` of the coefficients ``polynomial(λ)``."""
+    span = hi - lo
+    if not (np.isfinite(span) and span > 0):
+        return None
+    fit, check = np.array([0.0, 0.5, 1.0]) * span, np.array([-0.5, 0.3, 1.5]) * span
+    values = [polynomial(lo + s) for s in [*fit, *check]]
+    exps = values[0].exps
+    coef = np.array([v.coef for v in values])
+    if np.abs(coef.imag).max(initial=0.0) > 0 or not np.all(np.isfinite(coef.real)):
+        return None
+    coef = coef.real
+    law = np.linalg.solve(np.vander(fit, 3, increasing=True), coef[:3].reshape(3, -1)).reshape(3, *coef.shape[1:])
+    predicted = np.einsum("ks,k...->s...", np.vander(check, 3, increasing=True).T, law)
+    scale = 1.0 + np.abs(coef).max(initial=0.0)
+    if np.abs(predicted - coef[3:]).max(initial=0.0) > 1e-12 * scale:
+        return None
+    return PolynomialLaw(np.ascontiguousarray(exps, dtype=np.int64), np.ascontiguousarray(law), float(lo))
 
 
 def _polynomial_table(exprs: list[Any], symbols: Any) -> tuple[np.ndarray, list[list[Any]]]:
