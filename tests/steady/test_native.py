@@ -183,3 +183,20 @@ def test_no_kernels_where_ahead_of_time_modules_are_off(monkeypatch: pytest.Monk
     monkeypatch.setattr(_native, "_LOADED", [])
     assert _native.kernels() is None and not _native._lock().exists()
     assert os.environ["PENDVIZ_NO_AOT"] == "1"
+
+
+def test_the_compiled_null_direction_is_numpys(monkeypatch: pytest.MonkeyPatch) -> None:
+    """steady.null_direction, compiled and on numpy, of random 5 × 6 matrices: the same unit
+    vector oriented like ``previous``, by the bordered solve and, with it refused (largest = 0),
+    by the fallback (QR compiled, SVD on numpy)."""
+    require("the compiled steady-state kernels", _native.kernels())
+    from pendviz.steady import null_direction
+
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        A, previous = rng.normal(size=(5, 6)), rng.normal(size=6)
+        for largest in (1e8, 0.0):
+            compiled = null_direction(A, previous, largest)
+            reference = _on_numpy(monkeypatch, lambda: null_direction(A, previous, largest))  # noqa: B023
+            assert np.abs(compiled - reference).max() < 1e-12
+            assert np.abs(A @ compiled).max() < 1e-12 and np.dot(compiled, previous) > 0

@@ -5,6 +5,7 @@ to third order can make secular."""
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from collections.abc import Sequence
@@ -107,6 +108,26 @@ def _text(m: dict[str, int], k: dict[str, int]) -> str:
     return f"{_side(left)} ≈ {_side(right)}"
 
 
+@functools.cache
+def _relations(count: int, modes: int) -> np.ndarray:
+    """Every coefficient vector (m, k) of a relation over ``modes`` mode frequencies and
+    ``count − modes`` excitation frequencies: entries in −3 … 3, |m|₁ + |k|₁ from 2 to 4, at least
+    one mode, its first nonzero entry positive and the entries coprime (one sign and reduced form
+    per relation), at most one excitation; (relations, count), in ``itertools.product`` order."""
+    rows = []
+    for coeffs in itertools.product(range(-3, 4), repeat=count):
+        total = sum(abs(c) for c in coeffs)
+        if total < 2 or total > 4 or not any(coeffs[:modes]):
+            continue
+        first = next(c for c in coeffs if c)
+        if first < 0 or math.gcd(*[abs(c) for c in coeffs if c]) != 1:
+            continue
+        if sum(1 for c in coeffs[modes:] if c) > 1:
+            continue
+        rows.append(coeffs)
+    return np.array(rows, dtype=float).reshape(len(rows), count)
+
+
 def resonances(
     model: Model,
     *,
@@ -122,22 +143,16 @@ def resonances(
     exc = excitation_frequencies(model)
     names = modes + list(exc)
     values = np.concatenate([freqs, np.array(list(exc.values()))])
-    count = len(names)
     found: dict[tuple[int, ...], Resonance] = {}
-    for coeffs in itertools.product(range(-3, 4), repeat=count):
-        total = sum(abs(c) for c in coeffs)
-        if total < 2 or total > 4 or not any(coeffs[: len(modes)]):
-            continue
-        first = next(c for c in coeffs if c)
-        if first < 0 or math.gcd(*[abs(c) for c in coeffs if c]) != 1:
-            continue  # one sign and reduced form per relation
+    table = _relations(len(names), len(modes))
+    sigmas = table @ values
+    scales = np.max(np.abs(table) * values, axis=1, initial=0.0)
+    with np.errstate(invalid="ignore"):
+        near = np.flatnonzero((scales > 0) & (np.abs(sigmas) <= within * scales))
+    for row in near:
+        coeffs = tuple(int(c) for c in table[row])
         k_part = coeffs[len(modes) :]
-        if sum(1 for c in k_part if c) > 1:
-            continue  # one excitation frequency at a time
-        sigma = float(np.dot(coeffs, values))
-        scale = float(max(abs(c) * v for c, v in zip(coeffs, values) if c))
-        if scale <= 0 or abs(sigma) > within * scale:
-            continue
+        sigma, scale = float(np.dot(coeffs, values)), float(scales[row])
         # write it as "excitations/ larger side ≈ the rest", with σ = left − right
         m = {n: int(c) for n, c in zip(modes, coeffs[: len(modes)]) if c}
         k = {n: int(c) for n, c in zip(exc, k_part) if c}

@@ -59,12 +59,17 @@ class RebindingMixin:
     with_parameters: Callable[..., Self]
     """The general path, defined by the model class."""
 
-    def with_parameter(self, name: str, value: float) -> Self:
-        """``with_parameters(**{name: value})`` for one parameter, in a few µs instead of ≈ 25:
-        checked the same, sharing with this model everything that does not depend on the values.
-        Definitions with a junction (whose form depends on a value) take the general path."""
+    def check_parameter(self, name: str, value: float) -> None:
+        """Raise :class:`~pendviz.errors.InputError` where ``with_parameter(name, value)`` would,
+        without building the model (a few µs: a continuation checks every value it visits)."""
         if name not in self.parameter_info or self._compiled.meta.get("junction"):
-            return self.with_parameters(**{name: value})
+            self.with_parameters(**{name: value})
+        else:
+            self._checked(name, value)
+
+    def _checked(self, name: str, value: float) -> dict[str, float]:
+        """The parameter values with ``name`` = ``value``, checked (and resolved, where the
+        definition derives some from others)."""
         info = self.parameter_info
         values = {**self.parameters, name: info[name].check(value)}
         if self._definition.resolve is not None:  # no alias given: only what it derives may change
@@ -73,6 +78,16 @@ class RebindingMixin:
                 if v != values.get(k):
                     info[k].check(v)
             values = resolved
+        return values
+
+    def with_parameter(self, name: str, value: float) -> Self:
+        """``with_parameters(**{name: value})`` for one parameter, in a few µs instead of ≈ 25:
+        checked the same, sharing with this model everything that does not depend on the values.
+        Definitions with a junction (whose form depends on a value) take the general path."""
+        if name not in self.parameter_info or self._compiled.meta.get("junction"):
+            return self.with_parameters(**{name: value})
+        values = self._checked(name, value)
+        info = self.parameter_info
         new = object.__new__(type(self))
         new.__dict__.update(self.__dict__)
         new.parameters = {k: float(values[k]) for k in info}

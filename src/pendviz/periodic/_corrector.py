@@ -86,6 +86,16 @@ class CompiledCorrector:
         c = np.ascontiguousarray
         return cls(kernel, c(table[0, :-1]), c(dp[:-1]), c(ddp[:-1]), law, steps, model.state_size)
 
+    def period(self, lam: float) -> float:
+        """T(λ) of the law: the period the kernel integrates over at λ (bit for bit)."""
+        s = lam - float(self.law[0])
+        return 1.0 / (float(self.law[1]) + s * float(self.law[2]))
+
+    def parameters(self, lam: float) -> np.ndarray:
+        """The kernel parameters p(λ) of the law (the kernel's own at λ)."""
+        s = lam - float(self.law[0])
+        return self.p_a + s * (self.dp + s * self.ddp)
+
     def correct(
         self, Z0: np.ndarray, direction: np.ndarray, weights: np.ndarray, iterations: int
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int] | None:

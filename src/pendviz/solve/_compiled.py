@@ -235,15 +235,18 @@ def _loop_state(
     return y, f, st, np.zeros((7, n)), np.zeros(n)
 
 
-def dense_states(model: Model, y0: np.ndarray, grid: np.ndarray, rtol: float, atol: float) -> np.ndarray | None:
+def dense_states(
+    model: Model, y0: np.ndarray, grid: np.ndarray, rtol: float, atol: float, p: np.ndarray | None = None
+) -> np.ndarray | None:
     """The states at the times ``grid`` (increasing, from ``grid[0]``) of one compiled adaptive
     DOP853 run from ``y0`` — :func:`dop853_chunks` in one array, without its chunks (a short run
     per periodic orbit) — or None where the run fails, diverges or is not compiled (a massless
-    junction: ``simulate`` projects its states)."""
+    junction: ``simulate`` projects its states). ``p``: the kernel parameters to run with instead
+    of the model's (:func:`kernel_parameters` of a model of the same definition)."""
     if not available() or model.massless_junction:
         return None
     k = kernels(model)
-    p = parameters(model)
+    p = parameters(model) if p is None else np.ascontiguousarray(p, dtype=float)
     n = model.state_size
     g = np.ascontiguousarray(grid, dtype=float)
     t0, t_end = float(g[0]), float(g[-1])

@@ -167,8 +167,10 @@ def _refine(system: PolynomialSystem, X: np.ndarray) -> tuple[np.ndarray, int]:
     cluster; and how many end points were roots."""
     out: list[np.ndarray] = []
     if len(X):
-        value, _ = system.evaluate(X)
-        size = np.abs(PolynomialSystem(system.exps, np.abs(system.coef)).evaluate(np.abs(X))[0])
+        with np.errstate(all="ignore"):  # an overflowing point is not finite, hence not a root
+            mono = np.prod(X[:, None, :] ** system.exps[None, :, :], axis=2)  # (points, terms)
+            value = mono @ system.coef.T  # P at each point, and Σ|c|·|monomial|, its size:
+            size = np.abs(mono) @ np.abs(system.coef).T
         floor = 1e-13 * np.abs(system.coef).max(axis=-1)  # absolute, for roots at or next to 0
         ok = np.all(np.isfinite(value), axis=1) & np.all(np.abs(value) <= 1e-9 * size + floor, axis=1)
         X = X[ok]

@@ -10,6 +10,8 @@ from typing import Any
 
 import numpy as np
 
+from . import _native
+
 
 @functools.cache
 def _dgesv() -> Any:
@@ -33,7 +35,15 @@ def null_direction(A: np.ndarray, previous: np.ndarray, largest: float = 1e8) ->
     the solution v of the bordered system [A; previousᵀ] v = e_{n+1}, normalized — a
     continuation's tangent without an SVD — or, where that system is singular or |v| passes
     ``largest`` (``previous`` nearly normal to the null vector, as at a turn met along λ), the
-    SVD's last right singular vector."""
+    SVD's last right singular vector (compiled, :mod:`._native`, where built: the same bordered
+    solve, and the last column of a QR factorization of Aᵀ for the SVD — the same vector)."""
+    kernels = _native.kernels()
+    if kernels is not None:
+        out = np.empty(A.shape[1])
+        kernels.null_vector(
+            np.ascontiguousarray(A, dtype=float), np.ascontiguousarray(previous, dtype=float), float(largest), out
+        )
+        return out
     e = np.zeros(A.shape[1])
     e[-1] = 1.0
     v = solve_small(np.vstack([A, previous]), e)

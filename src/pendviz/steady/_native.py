@@ -25,7 +25,7 @@ from pathlib import Path
 from types import ModuleType
 
 NAME = "pendviz_steady_native"
-EXPORTS = ("track_paths", "newton_paths", "continue_path")
+EXPORTS = ("track_paths", "newton_paths", "continue_path", "null_vector")
 STALE = 600.0
 """Seconds after which a build's lock is taken to be left by a process that died."""
 
@@ -151,6 +151,10 @@ def build() -> Path | None:
     @cc.export("continue_path", f"i8(i8[:, ::1], {tensor}, {real}, {matrix}, {matrix}, {real}, {tensor})")
     def _continue(exps, coef, opts, first, current, scalars, buffer):  # type: ignore[no-untyped-def]
         return c.continue_path(exps, coef, opts, first, current, scalars, buffer)
+
+    @cc.export("null_vector", f"void({matrix}, {real}, f8, {real})")
+    def _null(A, previous, largest, out):  # type: ignore[no-untyped-def]
+        c.null_vector(A, previous, largest, out)
 
     path().parent.mkdir(parents=True, exist_ok=True)
     return compile_module(cc, path(), _failed())

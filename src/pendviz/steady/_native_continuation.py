@@ -218,3 +218,10 @@ def continue_path(exps, coef, opts, first, current, scalars, buffer):  # type: i
         h = min(8 * step, h * 1.3)
     scalars[0], scalars[1], scalars[2] = h, travelled, count
     return 4 * written + status
+
+
+@_njit(nogil=True)
+def null_vector(A, previous, largest, out):  # type: ignore[no-untyped-def]
+    """:func:`_null_direction` with its own work arrays (``steady.null_direction``'s kernel)."""
+    n = A.shape[0]
+    _null_direction(A, previous, largest, out, _np.empty((n + 1, n + 1)), _np.empty(n + 1))
