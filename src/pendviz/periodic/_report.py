@@ -191,7 +191,7 @@ class _Motion:
     as the slow flow's coefficients are)."""
 
     def __init__(self, result: Asymptotic, curve: ResponseCurve, coordinate: int, multiple: int):
-        from ._api import _modes_of
+        from ._guesses import _modes_of
 
         self.result, self.curve, self.coordinate, self.multiple = result, curve, coordinate, multiple
         self.modes = _modes_of(curve.variables)

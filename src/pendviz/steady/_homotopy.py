@@ -81,8 +81,7 @@ def solve_many(systems: list[PolynomialSystem], *, seed: int = 2026, max_paths: 
     rng = np.random.default_rng(seed)
     gamma = np.exp(2j * np.pi * rng.random())
     patch = rng.normal(size=n + 1) + 1j * rng.normal(size=n + 1)
-    homogeneous = [_homogenize(s, d, patch) for s in systems]
-    target = PolynomialSystem(homogeneous[0].exps, np.stack([s.coef for s in homogeneous]))
+    target = _homogenize(PolynomialSystem(systems[0].exps, np.stack([s.coef for s in systems])), d, patch)
     grids = np.meshgrid(*[np.exp(2j * np.pi * np.arange(k) / k) for k in d], indexing="ij")
     zeta = np.column_stack([np.ones(count), *[g.ravel() for g in grids]]).astype(complex)
     start = np.tile(zeta / (zeta @ patch)[:, None], (len(systems), 1))
