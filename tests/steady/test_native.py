@@ -200,3 +200,30 @@ def test_the_compiled_null_direction_is_numpys(monkeypatch: pytest.MonkeyPatch) 
             reference = _on_numpy(monkeypatch, lambda: null_direction(A, previous, largest))  # noqa: B023
             assert np.abs(compiled - reference).max() < 1e-12
             assert np.abs(A @ compiled).max() < 1e-12 and np.dot(compiled, previous) > 0
+
+
+def test_a_machines_first_run_builds_them_in_the_background(
+    tmp_path: os.PathLike[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """On an empty cache the first call finds no module, starts one background build (its lock
+    held meanwhile, numpy serving), and a later call, once the build ended, loads the module."""
+    import time
+
+    from pendviz.solve import buildable
+
+    require("numba.pycc and a C compiler", buildable())
+    monkeypatch.setenv("PENDVIZ_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(_native, "_LOADED", [])
+    monkeypatch.setattr(_native, "LOOK_AGAIN", 0.0)
+    _native.path.cache_clear()
+    try:
+        assert _native.kernels() is None and _native._lock().exists()
+        assert str(_native.path()).startswith(str(tmp_path))
+        deadline = time.monotonic() + 240
+        while _native._lock().exists() and time.monotonic() < deadline:
+            time.sleep(0.5)
+        module = _native.kernels()
+        assert module is not None and _native.path().exists()
+        assert not _native._lock().exists()
+    finally:
+        _native.path.cache_clear()

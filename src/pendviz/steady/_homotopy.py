@@ -1,8 +1,8 @@
 """Every isolated root of a small polynomial system, by a total-degree homotopy.
 
 Why our own: the slow flows' fixed-point systems are small (2 to 6 Cartesian variables, degree 3
-to 5), so the Bézout number of paths is at most a few thousand and all of them are tracked at once
-as numpy arrays. The one packaged alternative, bertini2, is GPL-3 and cannot be a dependency of an
+to 5), so the Bézout number of paths is at most a few thousand, each tracked by compiled code
+(:mod:`._tracker`; all at once as numpy arrays where it is not built). The one packaged alternative, bertini2, is GPL-3 and cannot be a dependency of an
 MIT package (see ``docs/steady_states.md``).
 
 The homotopy H(x, t) = (1 − t)·γ·G(x) + t·P(x), G_i = x_i^{d_i} − 1 (d_i the degree of P_i) and
@@ -25,9 +25,10 @@ from ._tracker import _newton, _track
 
 MAX_PATHS = 300
 """Default budget of the Bézout number Π d_i (the paths tracked): up to two modes in declared
-relations at cubic order (81 paths, about 0.1 s per parameter value), or one mode at any order.
-Three modes (729 paths) take about 2 s per value (trbp's three primary resonances: 2.1 s, 4.4 s
-before the tracking in s): raise it with ``max_paths=`` knowing that."""
+relations at cubic order (81 paths), or one mode at any order (Duffing's nine seed values, 81
+paths together: 0.013 s compiled, 0.049 s on numpy). Three modes (729 paths) take about 0.5 s per
+value compiled (trbp's three primary resonances: 0.50 s, 1.65 s on numpy): raise it with
+``max_paths=`` knowing that."""
 
 INFINITE = 1e4
 """An end point whose largest |x_i| passes this counts as a root at infinity: the paths to the

@@ -29,7 +29,12 @@ EXPORTS = ("track_paths", "newton_paths", "continue_path", "null_vector")
 STALE = 600.0
 """Seconds after which a build's lock is taken to be left by a process that died."""
 
+LOOK_AGAIN = 1.0
+"""Seconds between looks for a module that was not built (a background build may end meanwhile;
+the hot callers, a continuation's tangents say, should not look at the disk on every call)."""
+
 _LOADED: list[ModuleType | None] = []
+_LOOKED = [0.0]
 
 
 @functools.cache
@@ -56,6 +61,10 @@ def kernels() -> ModuleType | None:
     where one can be (not built, not failed before, none running) and the caller uses numpy."""
     if _LOADED and _LOADED[0] is not None:
         return _LOADED[0]
+    now = time.monotonic()
+    if _LOADED and now - _LOOKED[0] < LOOK_AGAIN:
+        return None
+    _LOOKED[0] = now
     from ..solve import load_extension
 
     module = load_extension(path(), NAME, EXPORTS)
