@@ -15,6 +15,7 @@ from pendviz.steady._continuation import PolynomialLaw, continue_branch, tangent
 from pendviz.steady._homotopy import PolynomialSystem, solve_many
 from pendviz.steady._systems import _fitted_law
 from tests.components import require
+from tests.steady.test_continuation import _circle, _dlam, _jac
 
 
 @pytest.fixture
@@ -68,18 +69,6 @@ def _circle_law() -> PolynomialLaw:
     coef[0, 0, 0], coef[0, 0, 1], coef[2, 0, 1] = 1.0, -1.0, 1.0
     coef[0, 1, 2], coef[0, 1, 3] = 1.0, -0.3
     return PolynomialLaw(exps, coef, 0.0)
-
-
-def _circle(x: np.ndarray, lam: float) -> np.ndarray:
-    return np.array([x[0] ** 2 + lam**2 - 1.0, x[1] - 0.3 * x[0]])
-
-
-def _jac(x: np.ndarray, lam: float) -> np.ndarray:
-    return np.array([[2 * x[0], 0.0], [-0.3, 1.0]])
-
-
-def _dlam(x: np.ndarray, lam: float) -> np.ndarray:
-    return np.array([2 * lam, 0.0])
 
 
 def _both(monkeypatch: pytest.MonkeyPatch, **kwargs):  # type: ignore[no-untyped-def]

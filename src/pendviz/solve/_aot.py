@@ -21,6 +21,7 @@ import os
 import platform
 import shutil
 import tempfile
+import time
 import warnings
 from pathlib import Path
 from types import ModuleType
@@ -83,6 +84,26 @@ def buildable() -> bool:
     if not any(shutil.which(c) for c in (os.environ.get("CC", "cc"), "cc", "gcc", "clang")):
         return False
     return importlib.util.find_spec("numba.pycc") is not None  # imports numba itself: last
+
+
+def take_lock(lock: Path, stale: float) -> bool | None:
+    """Create the file ``lock`` (True: this process now holds it), or find it held by a live
+    process (False; one older than ``stale`` seconds is taken to be left by a process that died,
+    and taken over), or None where its folder is not writable."""
+    try:
+        os.close(os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
+        return True
+    except FileExistsError:
+        try:
+            fresh = time.time() - lock.stat().st_mtime < stale
+        except OSError:
+            fresh = False
+        if fresh:
+            return False
+        lock.unlink(missing_ok=True)
+        return take_lock(lock, stale)
+    except OSError:
+        return None
 
 
 def failed(kernel: Path) -> Path:

@@ -19,7 +19,6 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -94,38 +93,19 @@ def start(model: Model, method: str) -> Handover | None:
     if marker.exists():  # compiled: the ahead-of-time module is built in the background if missing
         kernel = kernel_file(model)[0]
         missing = not _aot.path(kernel).exists() and not _aot.failed(kernel).exists()
-        if method == "DOP853" and missing and _aot.buildable() and _take(_lock(marker)):
+        if method == "DOP853" and missing and _aot.buildable() and _aot.take_lock(_lock(marker), STALE):
             _spawn(model, spec, method, _lock(marker))
         elif not missing or method != "DOP853" or not _aot.buildable():
             _SETTLED.add(marker)
         return None
     lock = _lock(marker)
-    taken = _take(lock)
+    taken = _aot.take_lock(lock, STALE)
     if taken is None:  # no writable cache
         return None
     if not taken:
         return Handover(marker, lock, None)
     process = _spawn(model, spec, method, lock)
     return None if process is None else Handover(marker, lock, process)
-
-
-def _take(lock: Path) -> bool | None:
-    """Create ``lock`` (True), or find it held by a live compilation (False; a stale one is taken
-    over), or None where the cache is not writable."""
-    try:
-        os.close(os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
-        return True
-    except FileExistsError:
-        try:
-            fresh = time.time() - lock.stat().st_mtime < STALE
-        except OSError:
-            fresh = False
-        if fresh:
-            return False
-        lock.unlink(missing_ok=True)
-        return _take(lock)
-    except OSError:
-        return None
 
 
 def _spawn(model: Model, spec: str, method: str, lock: Path) -> subprocess.Popen[bytes] | None:

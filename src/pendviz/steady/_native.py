@@ -94,24 +94,15 @@ def _start_build() -> None:
 
 
 def _take() -> bool:
-    """Create the build's lock (True), or find it held by a live build (False; a stale one is
-    taken over). False where the cache is not writable."""
-    lock = _lock()
+    """Take the build's lock (False where another live build holds it or the cache is not
+    writable)."""
+    from ..solve import take_lock
+
     try:
-        lock.parent.mkdir(parents=True, exist_ok=True)
-        os.close(os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
-        return True
-    except FileExistsError:
-        try:
-            fresh = time.time() - lock.stat().st_mtime < STALE
-        except OSError:
-            fresh = False
-        if fresh:
-            return False
-        lock.unlink(missing_ok=True)
-        return _take()
+        _lock().parent.mkdir(parents=True, exist_ok=True)
     except OSError:
         return False
+    return bool(take_lock(_lock(), STALE))
 
 
 def ensure(timeout: float = 300.0) -> ModuleType | None:

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as _np
 from numba import njit as _njit
 
-from ._native_kernels import _solve_in_place
+from ._native_kernels import _fill_powers, _solve_in_place
 
 
 @_njit(nogil=True)
@@ -16,11 +16,7 @@ def _flow(exps, coef, s, x, powers, F, J, dl):  # type: ignore[no-untyped-def]
     """F(x, λ), ∂F/∂x and ∂F/∂λ of the polynomial slow flow Σ_t c_it(λ)·x^exps[t] whose
     coefficients are c(λ) = coef[0] + s·coef[1] + s²·coef[2] (coef (3, n, terms)), s = λ − λ_a."""
     n = x.size
-    top = powers.shape[1] - 1
-    for k in range(n):
-        powers[k, 0] = 1.0
-        for e in range(1, top + 1):
-            powers[k, e] = powers[k, e - 1] * x[k]
+    _fill_powers(x, powers)
     F[:] = 0.0
     J[:] = 0.0
     dl[:] = 0.0

@@ -54,14 +54,19 @@ def _solve_in_place(A, b):  # type: ignore[no-untyped-def]
 
 
 @_njit(nogil=True)
+def _fill_powers(x, powers):  # type: ignore[no-untyped-def]
+    """powers[k, e] ← x[k]^e for e = 0 … powers.shape[1] − 1 (real or complex)."""
+    for k in range(x.size):
+        powers[k, 0] = 1.0
+        for e in range(1, powers.shape[1]):
+            powers[k, e] = powers[k, e - 1] * x[k]
+
+
+@_njit(nogil=True)
 def _evaluate(exps, nz_u, nz_c, coef, x, powers, mono, out):  # type: ignore[no-untyped-def]
     """``out`` ← the sparse table's outputs at the point ``x`` (complex)."""
     m = x.size
-    top = powers.shape[1] - 1
-    for k in range(m):
-        powers[k, 0] = 1.0
-        for e in range(1, top + 1):
-            powers[k, e] = powers[k, e - 1] * x[k]
+    _fill_powers(x, powers)
     for u in range(exps.shape[0]):
         v = powers[0, exps[u, 0]]
         for k in range(1, m):
