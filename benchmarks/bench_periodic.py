@@ -103,8 +103,17 @@ def _breakdown(run: Callable[[], object]) -> dict[str, float]:
     return spent
 
 
+def _steady_kernels() -> str:
+    """Build (or wait for) the steady-state search's compiled kernels, as every run after a
+    machine's first has them; what the curves below then run on."""
+    from pendviz.steady import _native
+
+    return "compiled" if _native.ensure() is not None else "numpy (no C compiler or numba.pycc)"
+
+
 def main(quick: bool = False) -> None:
     print("\n## periodic orbits: 200-point curves, pendviz against scipy solve_ivp + fsolve shooting")
+    print(f"the multiple-scales seeds' homotopy and continuation: {_steady_kernels()}")
     print(f"{'model':10s} {'orbits':>7s} {'pendviz (s)':>12s} {'per orbit':>10s} {'scipy/orbit':>12s} {'ratio':>8s}")
     for model_id, (values, vary, (lo, hi), relations) in CASES.items():
         model = pendviz.load_model(model_id, **values)

@@ -34,6 +34,9 @@ def main(quick: bool = False) -> None:
         print(f"{mid:28s} {first:10.3f} {cached:11.3f} {first / cached:7.1f}")
 
     print("\n## asymptotic frequency-response curves, 400 points: all-solutions seeding against none (goal < 1 s)")
+    from benchmarks.bench_periodic import _steady_kernels
+
+    print(f"homotopy and continuation: {_steady_kernels()}")
     print(f"{'curve':34s} {'seeded (s)':>11s} {'unseeded (s)':>13s} {'ratio':>7s} {'branches':>9s}")
     cases = [
         ("Duffing primary", "duffing", {"alpha": 0.1, "mu": 0.01, "F": 0.02}, ["Omega ≈ ω[x]"], "Omega", (0.95, 1.08)),

@@ -216,3 +216,22 @@ def test_a_machines_first_run_builds_them_in_the_background(
         assert not _native._lock().exists()
     finally:
         _native.path.cache_clear()
+
+
+def test_an_unwritable_cache_is_not_waited_for(tmp_path: os.PathLike[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    """A cache the module cannot be written to (here a file where its folder would be): the
+    first call starts no build and ensure() returns None at once instead of waiting for one."""
+    import time
+    from pathlib import Path
+
+    blocked = Path(tmp_path) / "cache"
+    blocked.write_text("not a folder")
+    monkeypatch.setenv("PENDVIZ_CACHE_DIR", str(blocked))
+    monkeypatch.setattr(_native, "_LOADED", [])
+    _native.path.cache_clear()
+    try:
+        assert _native.kernels() is None
+        t0 = time.monotonic()
+        assert _native.ensure(timeout=60) is None and time.monotonic() - t0 < 5
+    finally:
+        _native.path.cache_clear()

@@ -93,16 +93,16 @@ def _start_build() -> None:
         _lock().unlink(missing_ok=True)
 
 
-def _take() -> bool:
-    """Take the build's lock (False where another live build holds it or the cache is not
-    writable)."""
+def _take() -> bool | None:
+    """Take the build's lock: True, False where another live build holds it, None where the
+    cache is not writable."""
     from ..solve import take_lock
 
     try:
         _lock().parent.mkdir(parents=True, exist_ok=True)
     except OSError:
-        return False
-    return bool(take_lock(_lock(), STALE))
+        return None
+    return take_lock(_lock(), STALE)
 
 
 def ensure(timeout: float = 300.0) -> ModuleType | None:
@@ -117,12 +117,13 @@ def ensure(timeout: float = 300.0) -> ModuleType | None:
         if module is not None or not buildable() or _failed().exists():
             _LOADED[:] = [module]
             return module
-        if _take():
+        taken = _take()
+        if taken:
             try:
                 build()
             finally:
                 _lock().unlink(missing_ok=True)
-        elif time.monotonic() > deadline:
+        elif taken is None or time.monotonic() > deadline:  # a read-only cache: nothing to wait for
             return None
         else:
             time.sleep(0.5)
