@@ -285,10 +285,12 @@ class Tracer:
         points = [first]
         t = sign * first.tangent
         h = self.step
+        bend: np.ndarray | None = None  # dt/ds from the last step: the predictor's second-order term
         while len(points) < self.max_points:
             last = points[-1]
             Z_last = last.unknowns * self.weights
-            out = self.correct(Z_last + h * t, t)
+            guess = Z_last + h * t if bend is None else Z_last + h * t + (0.5 * h * h) * bend
+            out = self.correct(guess, t)
             if out is None:
                 if h <= self.step * 1e-3:
                     self.warnings.append(
@@ -299,14 +301,16 @@ class Tracer:
                 continue
             Z, J, M, iterations = out
             p = self.point(Z, J, M, t, later=True)
-            t = p.tangent
+            previous, t = t, p.tangent
             if not self.lo <= p.value <= self.hi:
                 end = self._boundary(last, p)
                 if end is not None:
                     points.append(end)
                 return points
             points.append(p)
-            t = self._grown(points, t)
+            grown = self._grown(points, t)
+            bend = (t - previous) / float(np.linalg.norm(Z - Z_last)) if grown is t else None
+            t = grown
             h = min(self.max_step, h * 1.5) if iterations <= 3 else (h / 2 if iterations > 6 else h)
         self.warnings.append(
             f"a branch reached max_points = {self.max_points} before leaving the range at {self.vary} = "
