@@ -113,7 +113,8 @@ def test_the_compiled_fallback_tangent_is_the_svd_null_vector(monkeypatch: pytes
 
 def test_a_slow_flows_law_reproduces_it_and_a_cubic_one_is_refused() -> None:
     """Duffing's slow flow in Ω: the fitted law's F, J and ∂F/∂λ equal the lambdified ones at
-    random points to 1e-12; a coefficient cubic in λ has no quadratic law."""
+    random points to 1e-12; a coefficient cubic in λ has no quadratic law, nor one undefined at a
+    probe (1/λ at λ = 0)."""
     from pendviz.asymptotics import asymptotic
     from pendviz.steady import analysed_in_range
     from pendviz.steady._systems import _system
@@ -134,6 +135,8 @@ def test_a_slow_flows_law_reproduces_it_and_a_cubic_one_is_refused() -> None:
         assert np.abs((law.coef[1] + 2 * s * law.coef[2]) @ mono - system.dlam(x, lam)).max() < 1e-12
     exps = np.array([[0]])
     assert _fitted_law(lambda lam: PolynomialSystem(exps, np.array([[lam**3 + 0j]])), 0.0, 1.0) is None
+    assert _fitted_law(lambda lam: PolynomialSystem(exps, np.array([[1 / float(lam) + 0j]])), 0.0, 1.0) is None
+    assert _fitted_law(lambda lam: PolynomialSystem(exps, np.array([[np.log(lam) + 0j]])), 0.0, 1.0) is None
     quadratic = _fitted_law(lambda lam: PolynomialSystem(exps, np.array([[2 - lam + lam**2 + 0j]])), 1.0, 2.0)
     assert quadratic is not None and np.allclose(quadratic.coef[:, 0, 0], [2.0, 1.0, 1.0])
 

@@ -291,7 +291,11 @@ def _fitted_law(polynomial: Any, lo: float, hi: float) -> PolynomialLaw | None:
     if not (np.isfinite(span) and span > 0):
         return None
     fit, check = np.array([0.0, 0.5, 1.0]) * span, np.array([-0.5, 0.3, 1.5]) * span
-    values = [polynomial(lo + s) for s in [*fit, *check]]
+    try:
+        with np.errstate(all="ignore"):  # a coefficient not finite at a probe: no law (below)
+            values = [polynomial(lo + s) for s in [*fit, *check]]
+    except (ArithmeticError, ValueError):  # a coefficient undefined at a probe (a 1/λ at λ = 0, say)
+        return None
     exps = values[0].exps
     coef = np.array([v.coef for v in values])
     if np.abs(coef.imag).max(initial=0.0) > 0 or not np.all(np.isfinite(coef.real)):
