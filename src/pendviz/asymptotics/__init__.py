@@ -6,6 +6,7 @@ from ._api import accuracy as accuracy
 from ._api import asymptotic as asymptotic
 from ._api import parse_relation as parse_relation
 from ._approximate import CompiledSeries as CompiledSeries
+from ._approximate import monomials as monomials
 from ._expand import frequency_aliases as frequency_aliases
 from ._expand import frequency_slopes as frequency_slopes
 from ._expand import symbolic_equations as symbolic_equations

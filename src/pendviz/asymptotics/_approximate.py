@@ -11,6 +11,12 @@ from . import _series as S
 from ._msm import Scales
 
 
+def monomials(values: np.ndarray, exps: np.ndarray) -> np.ndarray:
+    """Each term's monomial Π_k v_k^exps[t, k] at ``values`` (..., nvar): (..., terms); a zero
+    exponent gives 1 whatever the value (0⁰, and the conjugate of an unused amplitude)."""
+    return np.prod(np.where(exps > 0, values[..., None, :] ** exps, 1.0), axis=-1)
+
+
 class CompiledSeries:
     """A series as arrays, evaluated at many (variables, t) at once."""
 
@@ -24,13 +30,9 @@ class CompiledSeries:
         """``variables``: (..., nvar) complex; ``t``: matching (...) → values (...)."""
         if not len(self.coef):
             return np.zeros(np.shape(variables)[:-1], dtype=complex)
-        mono = self._monomials(np.asarray(variables))
+        mono = monomials(np.asarray(variables), self.exps)
         phase = np.exp(1j * np.multiply.outer(np.asarray(t, dtype=float), self.freq))
         return (mono * phase) @ self.coef
-
-    def _monomials(self, v: np.ndarray) -> np.ndarray:
-        """Each term's monomial at ``v`` (..., nvar): (..., terms)."""
-        return np.prod(np.where(self.exps > 0, v[..., None, :] ** self.exps, 1.0), axis=-1)
 
     def harmonics(self, variables: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The series at A_j(t) = c_j e^{iλ_j t} as Σ_k C_k e^{iν_k t}, the terms of one frequency
@@ -39,7 +41,7 @@ class CompiledSeries:
         v = np.asarray(variables)
         if not len(self.coef):
             return np.zeros(0), np.zeros((len(v), 0), dtype=complex)
-        mono = self._monomials(v)
+        mono = monomials(v, self.exps)
         nu = self.freq + self.exps @ rates
         _, first, index = np.unique(np.round(nu, 10), return_index=True, return_inverse=True)
         C = np.zeros((len(v), len(first)), dtype=complex)

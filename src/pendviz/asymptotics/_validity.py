@@ -20,6 +20,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from . import _series as S
+from ._approximate import monomials
 from ._msm import Scales
 
 VALIDITY_LIMIT = 0.1
@@ -39,8 +40,7 @@ class _Magnitudes:
     def __call__(self, v: np.ndarray) -> np.ndarray:
         if not len(self.coef):
             return np.zeros(v.shape[0])
-        mono = np.prod(np.where(self.exps > 0, v[:, None, :] ** self.exps, 1.0), axis=-1)
-        return mono @ self.coef
+        return monomials(v, self.exps) @ self.coef
 
 
 class Validity:

@@ -16,6 +16,7 @@ import numpy as np
 from ..errors import InputError
 from ..models import Model
 from ..solve import kernel_parameters, shooting_corrector
+from ..steady import quadratic_through
 from ._shooting import Flow
 
 MAX_WORK = 1 << 16
@@ -74,10 +75,7 @@ class CompiledCorrector:
             return None
         table = np.array(rows)
         s = np.array(probes) - lo
-        half = 0.5 * width
-        first = (table[1] - table[0]) / half
-        second = ((table[2] - table[1]) / half - first) / width  # Newton's divided differences
-        dp, ddp = first - half * second, second  # p(s) = p_a + s·dp + s²·ddp
+        _, dp, ddp = quadratic_through(0.5 * width, table[:3])  # p(s) = p_a + s·dp + s²·ddp
         fitted = table[0] + s[:, None] * (dp + s[:, None] * ddp)
         misfit = np.abs(fitted - table) / (1.0 + np.abs(table))
         if float(misfit.max()) > LAW_TOL or abs(float(ddp[-1])) > LAW_TOL * abs(float(table[0, -1])) / width**2:

@@ -61,21 +61,20 @@ def _asymptotic_guesses(
     out = []
     group = 0
     modes = _modes_of(curve.variables)
+    w, n = np.asarray(res.frequencies, dtype=float), model.state_size
     for branch in curve.branches:
         for k in np.linspace(0, len(branch.values) - 1, min(5, len(branch.values))).astype(int):
             a = np.array([branch.amplitudes[name][k] for name in curve.amplitude_names])
             if not np.any(a > 0):
                 continue
-            m = model.with_parameters(**{vary: float(branch.values[k])})
-            w = np.asarray(res.frequencies, dtype=float)
             y = _reconstructed(res, modes, branch.states[k], len(curve.amplitude_names))
             if y is not None:
-                out.append((y[: m.state_size], float(branch.values[k]), "asymptotic", group))
+                out.append((y[:n], float(branch.values[k]), "asymptotic", group))
             for theta in np.linspace(0, 2 * np.pi, PHASES, endpoint=False):
                 eta = a[: len(w)] * np.cos(theta)
                 rate = -a[: len(w)] * w * np.sin(theta)
                 q = res.q0 + res.modes @ eta
-                y = np.concatenate([q, res.modes @ rate])[: m.state_size]
+                y = np.concatenate([q, res.modes @ rate])[:n]
                 out.append((y, float(branch.values[k]), "asymptotic", group))
             group += 1
     return out, (res, curve)

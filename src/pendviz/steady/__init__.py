@@ -13,6 +13,7 @@ from ._hermite import hermite_turn as hermite_turn
 from ._hermite import hermite_value as hermite_value
 from ._homotopy import MAX_PATHS as MAX_PATHS
 from ._linalg import null_direction as null_direction
+from ._linalg import quadratic_through as quadratic_through
 from ._linalg import solve_small as solve_small
 from ._response import SlowFlowSystem as SlowFlowSystem
 from ._response import analysed_in_range as analysed_in_range

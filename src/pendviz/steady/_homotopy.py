@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..asymptotics import monomials
 from ..errors import InputError
 from ._polynomial import PolynomialSystem, _over
 from ._tracker import _newton, _track
@@ -168,7 +169,7 @@ def _refine(system: PolynomialSystem, X: np.ndarray) -> tuple[np.ndarray, int]:
     out: list[np.ndarray] = []
     if len(X):
         with np.errstate(all="ignore"):  # an overflowing point is not finite, hence not a root
-            mono = np.prod(X[:, None, :] ** system.exps[None, :, :], axis=2)  # (points, terms)
+            mono = monomials(X, system.exps)  # (points, terms)
             value = mono @ system.coef.T  # P at each point, and Σ|c|·|monomial|, its size:
             size = np.abs(mono) @ np.abs(system.coef).T
         floor = 1e-13 * np.abs(system.coef).max(axis=-1)  # absolute, for roots at or next to 0

@@ -30,6 +30,14 @@ def solve_small(A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
     return x
 
 
+def quadratic_through(h: float, values: np.ndarray) -> np.ndarray:
+    """(c₀, c₁, c₂) of the quadratic c₀ + c₁·s + c₂·s² through ``values`` (3, …) at s = 0, h and
+    2h, by Newton's divided differences (a parameter law fitted over a range, say)."""
+    first = (values[1] - values[0]) / h
+    second = ((values[2] - values[1]) / h - first) / (2 * h)
+    return np.stack([values[0], first - h * second, second])
+
+
 def null_direction(A: np.ndarray, previous: np.ndarray, largest: float = 1e8) -> np.ndarray:
     """The unit null vector of the n × (n + 1) matrix A (of full rank) oriented like ``previous``:
     the solution v of the bordered system [A; previousᵀ] v = e_{n+1}, normalized — a

@@ -290,7 +290,7 @@ def backbone(result: Asymptotic, mode: str, amplitudes: Sequence[float]) -> np.n
     """Backbone curve of one mode: the frequency ω_j + β_j'(a) of its free, undamped single-mode
     oscillation at each amplitude a (modal, unit dominant coordinate), from the slow flow with
     every small parameter and every other amplitude zero."""
-    from ..asymptotics import CompiledSeries
+    from ..asymptotics import CompiledSeries, monomials
 
     if mode not in result.mode_names:
         raise InputError(f"mode {mode!r} is unknown; allowed: {', '.join(result.mode_names)}")
@@ -302,7 +302,7 @@ def backbone(result: Asymptotic, mode: str, amplitudes: Sequence[float]) -> np.n
     for a in np.asarray(amplitudes, dtype=float):
         v = np.zeros(sc.nvar, dtype=complex)
         v[j], v[sc.r + j] = a / 2, a / 2
-        mono = np.prod(np.where(flow.exps > 0, v**flow.exps, 1.0), axis=-1)
+        mono = monomials(v, flow.exps)
         s = complex(np.sum(flow.coef[keep] * mono[keep]))
         out.append(result.frequencies[j] + (s / (a / 2)).imag if a > 0 else result.frequencies[j])
     return np.array(out)

@@ -11,9 +11,10 @@ from typing import Any
 
 import numpy as np
 
-from ..asymptotics import Asymptotic, CompiledSeries, phase_rates
+from ..asymptotics import Asymptotic, CompiledSeries, monomials, phase_rates
 from ..errors import InputError
 from ._continuation import PolynomialLaw
+from ._linalg import quadratic_through
 from ._polynomial import PolynomialSystem
 
 
@@ -239,9 +240,7 @@ class RederivedFlow(_CartesianFixedPoints):
         v = np.concatenate([B, np.conj(B), np.broadcast_to(self._p, (len(X), len(self._p)))], axis=1)
         out = np.empty((len(X), 2 * k))
         for i, j in enumerate(self.active):
-            E = self._exps[j]
-            mono = np.prod(np.where(E > 0, v[:, None, :] ** E[None], 1.0), axis=-1)
-            dB = -1j * rates[j] * B[:, j] + mono @ coefs[j]
+            dB = -1j * rates[j] * B[:, j] + monomials(v, self._exps[j]) @ coefs[j]
             out[:, i], out[:, k + i] = 2 * dB.real, -2 * dB.imag
         return out
 
@@ -301,7 +300,7 @@ def _fitted_law(polynomial: Any, lo: float, hi: float) -> PolynomialLaw | None:
     if np.abs(coef.imag).max(initial=0.0) > 0 or not np.all(np.isfinite(coef.real)):
         return None
     coef = coef.real
-    law = np.linalg.solve(np.vander(fit, 3, increasing=True), coef[:3].reshape(3, -1)).reshape(3, *coef.shape[1:])
+    law = quadratic_through(0.5 * span, coef[:3])
     predicted = np.einsum("ks,k...->s...", np.vander(check, 3, increasing=True).T, law)
     scale = 1.0 + np.abs(coef).max(initial=0.0)
     if np.abs(predicted - coef[3:]).max(initial=0.0) > 1e-12 * scale:
