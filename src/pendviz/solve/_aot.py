@@ -77,9 +77,9 @@ def enabled() -> bool:
 
 
 def buildable() -> bool:
-    """Whether this machine can build the module: numba's ``pycc`` and a C compiler (looked up,
-    not imported)."""
-    if not enabled() or importlib.util.find_spec("numba") is None:
+    """Whether this machine can build the module: numba's ``pycc``, the setuptools it compiles
+    with, and a C compiler (looked up, not imported)."""
+    if not enabled() or importlib.util.find_spec("numba") is None or importlib.util.find_spec("setuptools") is None:
         return False
     if not any(shutil.which(c) for c in (os.environ.get("CC", "cc"), "cc", "gcc", "clang")):
         return False
