@@ -67,7 +67,7 @@ def main() -> None:
     )  # fmt: skip
     for p in curve.points:
         print(f"{p.kind} at σ3 = {p.value:.5f}: " + ", ".join(f"{k} = {v:.4f}" for k, v in p.amplitudes.items()))
-    result = record(model, t_end=t[-1] / 5, out=out / "trbp-asymptotic", mcap=False, asymptotic=asymptotic(model))
+    result = record(model, t_end=t[-1] / 5, out=out / "trbp-asymptotic", mcap=False, overlay=asymptotic(model))
     print("overlay accuracy:", {c: f"max {v['max']:.2e}" for c, v in result.accuracy.items()})
     print("wrote", ", ".join(str(p) for p in sorted(out.glob("trbp*"))))
 

@@ -66,7 +66,7 @@ def main() -> None:
         "series-springs: spring-mode resonance (radial force Fr = 0.5 N only)",
         x_label="Wr, radial force frequency (rad/s)",
     )
-    record(model, t_end=t[-1] / 2, out=out / "series-springs-asymptotic", mcap=False, asymptotic=res)  # a tenth
+    record(model, t_end=t[-1] / 2, out=out / "series-springs-asymptotic", mcap=False, overlay=res)  # a tenth
     print("wrote", ", ".join(str(p) for p in sorted(out.glob("series*"))))
 
 

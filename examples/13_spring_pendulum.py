@@ -70,7 +70,7 @@ def main() -> None:
         "spring-pendulum: primary resonance of the spring mode (f₂ = f₃ = 0)",
         x_label="p1, excitation frequency of the spring force (1/τ)",
     )
-    record(model, t_end=t[-1] / 4, out=out / "spring-pendulum-asymptotic", mcap=False, asymptotic=res)
+    record(model, t_end=t[-1] / 4, out=out / "spring-pendulum-asymptotic", mcap=False, overlay=res)
     print("wrote", ", ".join(str(p) for p in sorted(out.glob("spring*"))))
 
 

@@ -63,7 +63,7 @@ def main() -> None:
         window=10.0,
     )
     print("overlay max error:", {c: f"{v['max']:.2e}" for c, v in accuracy(approx, num).items()})
-    record(model, t_end=t_end, out=out / "rotating-spring-pendulum-asymptotic", mcap=False, asymptotic=res)
+    record(model, t_end=t_end, out=out / "rotating-spring-pendulum-asymptotic", mcap=False, overlay=res)
     print("wrote", ", ".join(str(p) for p in sorted(out.glob("rotating*"))))
 
 

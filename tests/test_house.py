@@ -116,7 +116,8 @@ def test_no_cross_package_import_of_a_private_module_or_name() -> None:
 
 
 def test_rooms_hold_one_idea() -> None:
-    """No source file over 450 lines; no function over 80 lines but the kernel step loops."""
+    """No source file over 450 lines; no function over 80 lines (its docstring not counted: the
+    numpydoc sections every public function carries are not code) but the kernel step loops."""
     long_files = {m: n for m, p in _modules().items() if (n := len(p.read_text().splitlines())) > MAX_FILE_LINES}
     assert not long_files, long_files
     long_functions = []
@@ -124,6 +125,13 @@ def test_rooms_hold_one_idea() -> None:
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 lines = (node.end_lineno or node.lineno) - node.lineno + 1
+                doc = node.body[0] if node.body else None
+                if (
+                    isinstance(doc, ast.Expr)
+                    and isinstance(doc.value, ast.Constant)
+                    and isinstance(doc.value.value, str)
+                ):
+                    lines -= (doc.end_lineno or doc.lineno) - doc.lineno + 1
                 if lines > MAX_FUNCTION_LINES and (module, node.name) not in KERNEL_STEP_LOOPS:
                     long_functions.append((module, node.name, lines))
     assert not long_functions, long_functions

@@ -26,6 +26,7 @@ if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __g
     from .models import build_model as build_model
     from .models import load_model as load_model
     from .models import models as models
+    from .record import stream as stream
     from .solve import METHODS as METHODS
     from .solve import Trajectory as Trajectory
     from .solve import integrate as integrate
@@ -52,6 +53,7 @@ _LAZY = {
     "frequency_response": ("steady", "frequency_response"),
     "numerical_sweeps": ("steady", "numerical_sweeps"),
     "lyapunov": ("chaos", "lyapunov"),
+    "stream": ("record", "stream"),
 }
 
 
@@ -105,6 +107,7 @@ __all__ = [
     "replay",
     "simulate",
     "simulate_batch",
+    "stream",
 ]
 
 if "IPython" in _sys.modules:  # in a notebook or IPython: curves and runs show as figures

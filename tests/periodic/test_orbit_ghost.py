@@ -45,12 +45,12 @@ def _orbit_at(model: pendviz.Model, state: np.ndarray, period: float, t: np.ndar
 
 
 def test_record_draws_the_orbit_as_the_ghost(unstable_orbit, tmp_path: Path) -> None:
-    """record(..., ghost=(OrbitOverlay, info)) writes the orbit's states as the overlay of both
+    """record(..., overlay=OrbitOverlay(...)) writes the orbit's states as the overlay of both
     files (equal when read back), within 1e-5 of scipy's integration of the orbit at t mod T."""
     model, point, _, _ = unstable_orbit
     assert not point.stable
-    source = OrbitOverlay(model, point.state, point.period)
-    result = record(model, t_end=30.0, out=tmp_path / "g", ghost=(source, source.info("unstable orbit")))
+    source = OrbitOverlay(model, point.state, point.period, "unstable orbit")
+    result = record(model, t_end=30.0, out=tmp_path / "g", overlay=source)
     assert result.status == pendviz.solve.SUCCESS
     mcap, rrd = pendviz.replay.load(tmp_path / "g.mcap"), pendviz.replay.load(tmp_path / "g.rrd")
     np.testing.assert_array_equal(mcap.extra["overlay"]["q"], rrd.extra["overlay"]["q"])

@@ -26,7 +26,7 @@ def overlay_run(tmp_path_factory: pytest.TempPathFactory):
     model = pendviz.load_model("elastic-pendulum")
     analysis = asymptotic(model)
     out = tmp_path_factory.mktemp("overlay") / "ep"
-    result = record(model, out=out, t_end=40.0, asymptotic=analysis, chunk_size=300)
+    result = record(model, out=out, t_end=40.0, overlay=analysis, chunk_size=300)
     return model, analysis, result
 
 
@@ -101,5 +101,5 @@ def test_files_with_an_overlay_pass_the_rerun_checks(overlay_run) -> None:
 def test_overlay_of_other_parameters_is_refused(tmp_path: Path) -> None:
     model = pendviz.load_model("duffing")
     with pytest.raises(pendviz.InputError, match="other parameter values"):
-        record(model.with_parameters(F=0.2), out=tmp_path / "d", t_end=1.0, asymptotic=asymptotic(model))
+        record(model.with_parameters(F=0.2), out=tmp_path / "d", t_end=1.0, overlay=asymptotic(model))
     assert list(tmp_path.iterdir()) == []

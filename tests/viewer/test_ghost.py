@@ -52,7 +52,7 @@ def test_replay_ghost_is_the_recorded_overlay(tmp_path: Path) -> None:
     from pendviz.viewer import Viewer
 
     model = pendviz.load_model("elastic-pendulum")
-    record(model, t_end=4.0, out=tmp_path / "ep", asymptotic=True)
+    record(model, t_end=4.0, out=tmp_path / "ep", overlay=True)
     run = pendviz.replay.load(tmp_path / "ep.rrd")
     viewer = Viewer(model, port=0, replay=run, asymptotic=True, log=lambda _: None)
     try:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -53,6 +54,20 @@ class OverlayStream:
             rho = self.result.validity(A)
             self.worst_validity = max(self.worst_validity, float(np.nanmax(rho, initial=0.0)))
         return OverlayChunk(y, 2 * np.abs(A), np.angle(A))
+
+    def describe(self) -> dict[str, Any]:
+        """The analysis behind the overlay, stored with a recording (``RunInfo.extra["asymptotic"]``):
+        order, resonances, ordering, modes with their linear frequencies (rad per model time
+        unit), the analysis's warnings."""
+        result = self.result
+        return {
+            "order": result.order,
+            "resonances": [r.relation for r in result.used],
+            "ordering": result.ordering,
+            "modes": list(result.mode_names),
+            "frequencies": [float(w) for w in result.frequencies],
+            "warnings": list(result.warnings),
+        }
 
 
 OVERLAY_TOLERANCE = 0.2

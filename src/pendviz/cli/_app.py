@@ -22,6 +22,7 @@ from ._resonances import resonances_command
 from ._serve import serve_command, view_command
 from ._simulate import simulate_command
 from ._steady import frequency_response_command
+from ._stream import stream_command
 
 app = typer.Typer(
     name="pendviz",
@@ -53,6 +54,7 @@ COMMANDS: tuple[tuple[str, Callable[..., Any], str], ...] = (
     ("show", show, "Describe a model: parameters, coordinates, frequencies, equations and errata."),
     ("simulate", simulate_command, "Integrate a model and write its samples to a file."),
     ("record", record_command, "Simulate a model and record it for Rerun (.rrd) and Foxglove (.mcap)."),
+    ("stream", stream_command, "Stream a run live to a Rerun viewer and/or Foxglove, paced to the clock."),
     ("replay", replay_command, "Summarize what a recording holds."),
     ("resonances", resonances_command, "List a model's near-resonances with their detunings."),
     ("asymptotic", asymptotic_command, "Solve a model by multiple scales: modes, ordering, slow flow."),

@@ -15,7 +15,6 @@ from ..replay import contents
 from ..solve import FAILED, INTERRUPTED
 
 if TYPE_CHECKING:
-    from ..asymptotics import Asymptotic
     from ..models import Model
     from ..record import RecordResult
 
@@ -122,15 +121,13 @@ def record_command(
             max_samples=max_samples,
             max_steps=max_steps,
         )
-        if ghost is not None:
-            options["ghost"] = ghost
-        result = _record_with_progress(m, t_end, analysis, options)
+        result = _record_with_progress(m, t_end, analysis if ghost is None else ghost, options)
     _report(result, order)
 
 
 def _model_and_ghost(
     model: str, orbit: str | None, set_: list[str] | None, asymptotic: bool, truncate: int | None
-) -> tuple[Model, tuple[Any, dict[str, Any]] | None]:
+) -> tuple[Model, Any]:
     if orbit is None:
         return load_model(model, truncate=truncate, **parse_assignments(set_, "--set")), None
     if set_ or asymptotic:
@@ -138,7 +135,7 @@ def _model_and_ghost(
     return _orbit_ghost(model, orbit, truncate)
 
 
-def _orbit_ghost(model: str, orbit: str, truncate: int | None) -> tuple[Model, tuple[Any, dict[str, Any]]]:
+def _orbit_ghost(model: str, orbit: str, truncate: int | None) -> tuple[Model, Any]:
     """The model at the orbit's parameters and the orbit as a ghost, from FILE.json:BRANCH:INDEX."""
     from ..periodic import OrbitOverlay, orbit_from_json
 
@@ -156,11 +153,10 @@ def _orbit_ghost(model: str, orbit: str, truncate: int | None) -> tuple[Model, t
         fail(f"--orbit: {path} holds orbits of {doc.get('model')!r}, not {model!r}")
     parameters, state, period, label = orbit_from_json(doc, b, k)
     m = load_model(model, truncate=truncate, **parameters)
-    source = OrbitOverlay(m, state, period)
-    return m, (source, source.info(label))
+    return m, OrbitOverlay(m, state, period, label)
 
 
-def _record_with_progress(m: Model, t_end: float | None, analysis: Asymptotic | None, options: dict) -> RecordResult:  # type: ignore[type-arg]
+def _record_with_progress(m: Model, t_end: float | None, overlay: Any, options: dict) -> RecordResult:  # type: ignore[type-arg]
     from ..record import default_t_end, record
 
     horizon = t_end if t_end is not None else default_t_end(m)
@@ -173,7 +169,7 @@ def _record_with_progress(m: Model, t_end: float | None, analysis: Asymptotic | 
     ) as progress:
         task = progress.add_task("run", total=horizon, t=0.0)
         return record(
-            m, t_end=horizon, asymptotic=analysis, progress=lambda t: progress.update(task, completed=t, t=t), **options
+            m, t_end=horizon, overlay=overlay, progress=lambda t: progress.update(task, completed=t, t=t), **options
         )
 
 

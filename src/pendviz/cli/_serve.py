@@ -61,7 +61,7 @@ def serve_command(
 
             if set_:
                 fail("--orbit sets the parameters; allowed without --set")
-            m, (source, _) = _orbit_ghost(model, orbit, None)
+            m, source = _orbit_ghost(model, orbit, None)
             y0 = initial_state(m, parse_assignments(ic, "--ic"))
         else:
             m = load_model(model, **parse_assignments(set_, "--set"))

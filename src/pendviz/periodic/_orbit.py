@@ -10,8 +10,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..models import Model
-from ..record import Samples
-from ..solve import simulate
+from ..solve import Samples, simulate
 
 SAMPLES = 4096
 """Samples of the one integrated period (linear interpolation between them: error ~ (T/4096)²)."""
@@ -21,7 +20,9 @@ class OrbitOverlay:
     """The periodic orbit through ``state`` (at t = 0, the excitation's phase 0) of period
     ``period``, for the pump's ``overlay``: ``advance(t)`` gives its states at the times ``t``."""
 
-    def __init__(self, model: Model, state: Sequence[float] | np.ndarray, period: float) -> None:
+    def __init__(
+        self, model: Model, state: Sequence[float] | np.ndarray, period: float, label: str = "periodic orbit"
+    ) -> None:
         y0 = np.asarray(state, dtype=float)
         if y0.size != model.state_size or not np.all(np.isfinite(y0)) or not (np.isfinite(period) and period > 0):
             raise InputError(f"an orbit of {model.id} needs {model.state_size} finite state values and a period > 0")
@@ -32,6 +33,7 @@ class OrbitOverlay:
         if closure > 1e-6 * (1.0 + float(np.max(np.abs(y0)))):
             raise InputError(f"the state does not return after one period (by {closure:.3g}): not a periodic orbit")
         self.period = float(period)
+        self.label = label
         self._t, self._y = run.t, run.y
 
     def advance(self, t: np.ndarray) -> Samples:
@@ -40,9 +42,9 @@ class OrbitOverlay:
         none = np.zeros((len(tau), 0))
         return Samples(y, none, none)
 
-    def info(self, label: str) -> dict[str, Any]:
+    def describe(self) -> dict[str, Any]:
         """The overlay's description stored with a recording (the sinks' ``asymptotic`` record)."""
-        return {"kind": "periodic orbit", "label": label, "order": None, "modes": [], "period": self.period}
+        return {"kind": "periodic orbit", "label": self.label, "order": None, "modes": [], "period": self.period}
 
 
 def orbit_from_json(doc: dict[str, Any], branch: int, index: int) -> tuple[dict[str, float], np.ndarray, float, str]:

@@ -1,11 +1,16 @@
-"""``record``: a run to Rerun and MCAP files."""
+"""``record``: a run to Rerun and MCAP files, or streamed live to Rerun and Foxglove; the run
+assembler every output starts from."""
 
-from ._pump import OverlaySource as OverlaySource
+from ._pump import ErrorCounter as ErrorCounter
 from ._pump import Pump as Pump
 from ._pump import RecordedOverlay as RecordedOverlay
-from ._pump import Samples as Samples
 from ._record import RecordResult as RecordResult
-from ._record import default_t_end as default_t_end
 from ._record import output_paths as output_paths
 from ._record import partial_path as partial_path
 from ._record import record as record
+from ._run import Run as Run
+from ._run import assemble as assemble
+from ._run import default_t_end as default_t_end
+from ._run import resolve_overlay as resolve_overlay
+from ._stream import StreamResult as StreamResult
+from ._stream import stream as stream

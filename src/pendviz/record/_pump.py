@@ -9,42 +9,35 @@ import contextlib
 from collections.abc import Callable, Iterable, Sequence
 from contextlib import AbstractContextManager
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
 from ..models import Model
 from ..scene import Extent, SceneSpec, compute_frames, frames_extent
 from ..sinks import OverlayPiece, Piece, Sink
-from ..solve import Chunk
+from ..solve import Chunk, OverlaySamples, OverlaySource, Samples
 
 TRAIL_RATE = 10.0
 """The trail is re-drawn at most this many times per model time unit."""
 
 
-class OverlaySamples(Protocol):
-    """The approximate solution on a chunk's samples (``y`` in the model's state layout, modal
-    ``amplitudes`` and ``phases``)."""
-
-    @property
-    def y(self) -> np.ndarray: ...
-    @property
-    def amplitudes(self) -> np.ndarray: ...
-    @property
-    def phases(self) -> np.ndarray: ...
-
-
-class OverlaySource(Protocol):
-    """Anything that gives the overlay on successive chunks of times (an
-    :class:`pendviz.asymptotics.OverlayStream`, or a recorded overlay)."""
-
-    def advance(self, t: np.ndarray) -> OverlaySamples: ...
-
-
 class ErrorCounter(Protocol):
-    """Accumulates the overlay's error against the run and returns it per sample (N, n)."""
+    """Accumulates the overlay's error against the run and returns it per sample (N, n); reports
+    it at the end (e.g. :class:`pendviz.asymptotics.ErrorTally`)."""
+
+    count: int
+    """Samples counted so far."""
 
     def add(self, q_run: np.ndarray, q_overlay: np.ndarray) -> np.ndarray: ...
+
+    def text(self) -> str:
+        """The report as one line."""
+        ...
+
+    def report(self) -> dict[str, dict[str, float]]:
+        """Per coordinate: RMS and max error, the half-range, the max relative to it."""
+        ...
 
 
 @dataclass
@@ -57,19 +50,14 @@ class RecordedOverlay:
     _next: int = 0
 
     def advance(self, t: np.ndarray) -> OverlaySamples:
+        """The recorded overlay's next ``t.size`` samples (the times are the recording's)."""
         lo, self._next = self._next, self._next + t.size
         q = self.q[lo : self._next]
         none = np.zeros((t.size, 0))
         return Samples(np.hstack([q, np.zeros((t.size, self.state_size - q.shape[1]))]), none, none)
 
-
-@dataclass
-class Samples:
-    """Overlay samples as plain arrays (for sources other than the asymptotic stream)."""
-
-    y: np.ndarray
-    amplitudes: np.ndarray
-    phases: np.ndarray
+    def describe(self) -> dict[str, Any]:
+        return {"kind": "recorded", "label": "recorded overlay", "modes": []}
 
 
 class _Trail:

@@ -4,30 +4,24 @@ not grow with t_end), with events for start, end, divergence and interruption.""
 from __future__ import annotations
 
 import contextlib
-import itertools
-import math
 import os
 import signal
 import threading
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from ..errors import InputError
 from ..files import write_text_atomic
-from ..models import Model, check_finite_state, source_of
-from ..scene import build_scene
-from ..sinks import McapSink, ProcessSink, RunInfo, Sink, WriteFailed, rerun_sink
-from ..solve import FAILED, INTERRUPTED, MAX_SAMPLES, MAX_STEPS, SUCCESS, integrate
-from ._pump import OverlaySource, Pump
+from ..models import Model
+from ..sinks import FoxgloveServer, McapSink, ProcessSink, RunInfo, Sink, ViewerGone, WriteFailed, rerun_sink
+from ..solve import FAILED, INTERRUPTED, MAX_SAMPLES, MAX_STEPS, SUCCESS, Chunk, OverlaySource
+from ._pump import ErrorCounter, Pump
 from ._room import DiskFull, guarded
-
-if TYPE_CHECKING:  # imported when used: the multiple-scales engine costs 0.4 s of start-up
-    from ..asymptotics import Asymptotic, ErrorTally, OverlayStream
-from ..version import __version__
+from ._run import Run, assemble, default_t_end
 
 CHUNK_SAMPLES = 4096
 """Samples integrated and written per chunk: each sink call costs ≈ 0.1 ms per entity whatever its
@@ -50,13 +44,6 @@ class RecordResult:
     :data:`pendviz.asymptotics.VALIDITY_LIMIT`)."""
     layout: Path | None = None
     """The Foxglove layout written beside the ``.mcap`` (``STEM.layout.json``)."""
-
-
-def default_t_end(model: Model) -> float:
-    """Ten periods of the slowest linear mode (the default of ``pendviz record``)."""
-    w = model.natural_frequencies()
-    w = w[w > 0]
-    return float(10 * 2 * math.pi / w.min()) if w.size else 20.0
 
 
 def output_paths(stem: str | Path, *, rrd: bool, mcap: bool, create_folder: bool = False) -> tuple[Path, ...]:
@@ -162,8 +149,7 @@ def record(
     atol: float = 1e-12,
     progress: Callable[[float], None] | None = None,
     chunk_size: int = CHUNK_SAMPLES,
-    asymptotic: Asymptotic | bool | None = None,
-    ghost: tuple[OverlaySource, dict[str, Any]] | None = None,
+    overlay: Any = None,
     max_samples: int = MAX_SAMPLES,
     max_steps: int = MAX_STEPS,
 ) -> RecordResult:
@@ -178,49 +164,75 @@ def record(
     are written as ``STEM.partial.*`` and renamed over ``STEM.*`` once closed (none if interrupted
     before the first sample: ``paths`` is empty and older recordings of the name stay).
 
-    ``asymptotic``: an :class:`pendviz.asymptotics.Asymptotic` of ``model`` (or True) adds its
-    approximate solution from the same state as an overlay (series, modal amplitudes and phases,
-    ghost bodies) and an accuracy report (events, metadata, ``RecordResult.accuracy``).
-    ``ghost``: (an overlay source, its description) drawn the same way instead, e.g. an exact
-    periodic orbit (:class:`pendviz.periodic.OrbitOverlay` and its ``info``).
+    ``overlay``: True or an :class:`pendviz.asymptotics.Asymptotic` of ``model`` adds the
+    multiple-scales approximate solution from the same state (series, modal amplitudes and
+    phases, ghost bodies) and an accuracy report (events, metadata, ``RecordResult.accuracy``);
+    any other overlay source (e.g. an exact periodic orbit, :class:`pendviz.periodic.OrbitOverlay`)
+    is drawn the same way.
+
+    >>> import pendviz
+    >>> from pendviz.record import record
+    >>> result = record(pendviz.load_model("duffing"), t_end=1.0, out=getfixture("tmp_path") / "d")
+    >>> [p.name for p in result.paths], result.samples
+    (['d.rrd', 'd.mcap'], 31)
     """
-    if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
-        raise InputError(f"fps={fps!r} is out of range; allowed: finite and > 0")
     if not (rrd or mcap):
         raise InputError("nothing to write: rrd and mcap are both False")
-    if t_end is None:
-        t_end = default_t_end(model)
-    step = float(dt) if dt is not None else 1.0 / fps
-    display_every = max(1, int(round((1.0 / fps) / step))) if step > 0 else 1
-    y_start = model.default_initial_state() if y0 is None else check_finite_state(model, y0)
-    options: dict[str, Any] = {"method": method, "rtol": rtol, "atol": atol, "max_steps": max_steps}
-    stream = integrate(
-        model, t_end=t_end, y0=y_start, dt=step, max_samples=max_samples, chunk_size=chunk_size, **options
-    )
-    first = next(stream)  # validates every argument before a file or folder is created
+    run = assemble(
+        model, t_end=default_t_end(model) if t_end is None else t_end, dt=dt, fps=fps, y0=y0, method=method,
+        rtol=rtol, atol=atol, chunk_size=chunk_size, overlay=overlay, max_samples=max_samples, max_steps=max_steps,
+    )  # fmt: skip
+    return record_run(run, stem_for(model, out), rrd=rrd, mcap=mcap, progress=progress)
+
+
+def stem_for(model: Model, out: str | Path | None) -> tuple[Path, bool]:
+    """(stem, whether its folder may be made) for ``out``: a stem, a folder (``DIR/`` or an
+    existing one: ``DIR/<model id>``) or None (``recordings/<model id>``)."""
     given = Path(out) if out is not None else None
     folder = given is None or str(out).endswith(("/", os.sep)) or given.is_dir()
-    stem = (given or Path("recordings")) / model.id if folder or given is None else given
-    paths = output_paths(stem, rrd=rrd, mcap=mcap, create_folder=folder)
-    spec = build_scene(model, t_end=float(t_end))
-    overlay, tally, overlay_info = _overlays(model, asymptotic, ghost, y_start)
-    solver = {"method": method, "rtol": rtol, "atol": atol, "dt": step, "t0": 0.0, "t_end": float(t_end), "fps": fps}
-    info = _run_info(model, y_start, solver, display_every, overlay_info)
+    return ((given or Path("recordings")) / model.id if folder or given is None else given), folder
+
+
+def record_run(
+    run: Run,
+    stem: tuple[Path, bool] | None,
+    *,
+    rrd: bool = True,
+    mcap: bool = True,
+    progress: Callable[[float], None] | None = None,
+    live: Sequence[Sink] = (),
+    chunks: Iterator[Chunk] | None = None,
+    foxglove: FoxgloveServer | None = None,
+    wrap_rrd: Callable[[Sink], Sink] | None = None,
+) -> RecordResult:
+    """Pump an assembled run into ``STEM.rrd``/``STEM.mcap`` (``stem`` from :func:`stem_for`;
+    None: no files) and into the ``live`` sinks; ``chunks`` replaces the run's own (e.g. paced
+    to the wall clock); ``foxglove``: a live server that the MCAP sink's channels also feed
+    (without files, a sink of its own); ``wrap_rrd``: what the .rrd sink is wrapped in (a
+    stream joins its small pieces for it: each Rerun call is a chunk per entity in the file; the
+    MCAP sink shares its channels with the live server and takes every piece as it comes)."""
+    paths = output_paths(stem[0], rrd=rrd, mcap=mcap, create_folder=stem[1]) if stem is not None else ()
     partial = [partial_path(p) for p in paths]  # renamed over paths once closed
-    sinks: list[Sink] = [rerun_sink(q) if q.suffix == ".rrd" else McapSink(q) for q in partial]
-    sinks.sort(key=lambda s: isinstance(s, ProcessSink))  # closed last: this process's files close meanwhile
-    pump = Pump(model, spec, display_every=display_every, overlay=overlay, tally=tally)
-    chunks = guarded(itertools.chain([first], stream), partial, sinks)
-    start = f"start: {model.id}, t_end = {t_end:g}, method {method}"
-    status, message, failed = _run(pump, chunks, sinks, spec, info, start, progress, tally)
+    files: list[Sink] = [rerun_sink(q) if q.suffix == ".rrd" else McapSink(q, live=foxglove) for q in partial]
+    files.sort(key=lambda s: isinstance(s, ProcessSink))  # closed last: this process's files close meanwhile
+    sinks = [wrap_rrd(s) if wrap_rrd is not None and not isinstance(s, McapSink) else s for s in files]
+    if foxglove is not None and not any(q.suffix == ".mcap" for q in partial):
+        sinks.insert(0, McapSink(None, live=foxglove))
+    sinks = [*live, *sinks]
+    pump = run.pump()
+    guarded_chunks = guarded(chunks if chunks is not None else run.chunks(), partial, sinks)
+    horizon = f"{run.t_end:g}" if run.t_end is not None else "none (until stopped)"
+    start = f"start: {run.model.id}, t_end = {horizon}, method {run.solver['method']}"
+    status, message, failed = pump_into(pump, guarded_chunks, sinks, run.spec, run.info(), start, progress, run.tally)
     if failed is not None:
         return _write_failed(partial, failed, pump.samples, pump.t_last)
     if status == INTERRUPTED and pump.samples == 0:
         return _nothing_computed(partial, pump.t_last, message)
     paths = _publish(partial, paths)
     layout = _foxglove_layout(sinks, paths)
+    tally = run.tally
     accuracy = tally.report() if tally is not None and tally.count else None
-    validity = _worst_validity(overlay)
+    validity = _worst_validity(run.overlay)
     return RecordResult(paths, pump.samples, pump.t_last, status, message, accuracy, validity, layout)
 
 
@@ -250,8 +262,12 @@ def _foxglove_layout(sinks: list[Sink], paths: tuple[Path, ...]) -> Path | None:
     """Write the MCAP sink's Foxglove layout as ``STEM.layout.json`` beside the published
     ``STEM.mcap`` (atomically: an older layout stays until the new one is complete)."""
     mcap = next((p for p in paths if p.suffix == ".mcap"), None)
-    sink = next((s for s in sinks if isinstance(s, McapSink)), None)
-    text = sink.layout() if sink is not None else None
+    text: str | None = None
+    for s in sinks:  # the MCAP sink's (with a file: the file's; without, the live server's)
+        layout = getattr(s, "layout", None)
+        if callable(layout) and isinstance(found := layout(), str):
+            text = found
+            break
     if mcap is None or text is None:
         return None
     target = mcap.with_name(mcap.stem + ".layout.json")
@@ -259,7 +275,7 @@ def _foxglove_layout(sinks: list[Sink], paths: tuple[Path, ...]) -> Path | None:
     return target
 
 
-def _run(
+def pump_into(
     pump: Pump,
     chunks: Iterator[Any],
     sinks: list[Sink],
@@ -267,7 +283,7 @@ def _run(
     info: RunInfo,
     start: str,
     progress: Callable[[float], None] | None,
-    tally: ErrorTally | None,
+    tally: ErrorCounter | None,
 ) -> tuple[int, str, WriteFailed | None]:
     """Open the sinks, pump the run into them and close them, whatever stops it: (status,
     message naming the signal that interrupted it, the first write failure)."""
@@ -285,6 +301,8 @@ def _run(
             status, message = FAILED, f"{e}; stopped at t = {pump.t_last:.9g}"
         except WriteFailed as e:
             status, message = FAILED, str(e)
+        except ViewerGone as e:
+            status, message = FAILED, str(e)
         finally:
             with _signals_blocked():
                 failed = _close(sinks, status, message, pump.t_last, tally)
@@ -300,20 +318,6 @@ def _worst_validity(overlay: OverlaySource | None) -> float | None:
     from ..asymptotics import OverlayStream
 
     return overlay.worst_validity if isinstance(overlay, OverlayStream) else None
-
-
-def _overlays(
-    model: Model,
-    asymptotic: Asymptotic | bool | None,
-    ghost: tuple[OverlaySource, dict[str, Any]] | None,
-    y0: np.ndarray,
-) -> tuple[OverlaySource | None, ErrorTally | None, dict[str, Any]]:
-    """The run's overlay: the multiple-scales one, or the ghost given, or none."""
-    if ghost is None:
-        return _overlay(model, asymptotic, y0)
-    if asymptotic not in (None, False):
-        raise InputError("one overlay at a time: asymptotic or ghost, not both")
-    return ghost[0], None, ghost[1]
 
 
 def _publish(partial: list[Path], paths: tuple[Path, ...]) -> tuple[Path, ...]:
@@ -334,34 +338,9 @@ def partial_path(path: Path) -> Path:
     return path.with_name(f"{path.stem}.partial{path.suffix}")
 
 
-def _run_info(
-    model: Model, y0: np.ndarray, solver: dict[str, Any], display_every: int, overlay_info: dict[str, Any]
-) -> RunInfo:
-    extra: dict[str, Any] = {"reference": model.reference}
-    source = source_of(model.id)
-    if source:  # a model declared in a file: replay and view find it there
-        extra["model_file"] = source
-    if overlay_info:
-        extra["asymptotic"] = overlay_info
-    if model.metadata.get("truncate"):
-        extra["truncate"] = model.metadata["truncate"]
-    return RunInfo(
-        model.id,
-        model.title,
-        dict(model.parameters),
-        model.state_names,
-        model.coordinates,
-        tuple(e.name for e in model.excitations),
-        tuple(float(v) for v in y0),
-        solver,
-        model.time_unit,
-        __version__,
-        display_every,
-        extra=extra,
-    )
-
-
-def _close(sinks: list[Sink], status: int, message: str, t_last: float, tally: ErrorTally | None) -> WriteFailed | None:
+def _close(
+    sinks: list[Sink], status: int, message: str, t_last: float, tally: ErrorCounter | None
+) -> WriteFailed | None:
     """The closing events (end, divergence or interruption; the overlay's accuracy), then close
     every sink; a sink that fails to log still gets closed. Returns the first write failure."""
     failed = None
@@ -379,27 +358,3 @@ def _close(sinks: list[Sink], status: int, message: str, t_last: float, tally: E
         except WriteFailed as e:
             failed = failed or e
     return failed
-
-
-def _overlay(
-    model: Model, asymptotic: Asymptotic | bool | None, y0: np.ndarray
-) -> tuple[OverlayStream | None, ErrorTally | None, dict[str, Any]]:
-    if asymptotic is None or asymptotic is False:
-        return None, None, {}
-    from ..asymptotics import Asymptotic, ErrorTally, OverlayStream
-    from ..asymptotics import asymptotic as analyse
-
-    result = analyse(model) if asymptotic is True else asymptotic
-    if not isinstance(result, Asymptotic) or result.model.id != model.id:
-        raise InputError("asymptotic must be True or an Asymptotic of the recorded model")
-    if result.model.parameters != model.parameters:
-        raise InputError("the asymptotic analysis was made for other parameter values than the recorded model's")
-    info = {
-        "order": result.order,
-        "resonances": [r.relation for r in result.used],
-        "ordering": result.ordering,
-        "modes": list(result.mode_names),
-        "frequencies": [float(w) for w in result.frequencies],
-        "warnings": list(result.warnings),
-    }
-    return OverlayStream(result, y0), ErrorTally(model.coordinates), info

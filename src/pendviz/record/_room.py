@@ -38,6 +38,9 @@ def guarded(chunks: Iterable[Chunk], paths: list[Path], sinks: Sequence[Sink]) -
     pieces arrive), so the sizes on disk may not count all of it: where the room left is not
     clearly more than the reserve and each sink's bound on its lag (``unsynced``), the sinks are
     synced first and the room is judged on what they hold."""
+    if not paths:  # nothing on disk (a live stream alone)
+        yield from chunks
+        return
     pieces = 0
     for chunk in chunks:
         pieces += 1

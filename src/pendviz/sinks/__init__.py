@@ -10,6 +10,10 @@ if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __g
     from ._curves import write_periodic_rrd as write_periodic_rrd
     from ._curves import write_response_rrd as write_response_rrd
     from ._file import WriteFailed as WriteFailed
+    from ._live import FoxgloveServer as FoxgloveServer
+    from ._live import RerunWatch as RerunWatch
+    from ._live import ViewerGone as ViewerGone
+    from ._live import check_rerun as check_rerun
     from ._mcap import EPOCH_NS as EPOCH_NS
     from ._mcap import McapSink as McapSink
     from ._mcap import state_message_class as state_message_class
@@ -20,6 +24,7 @@ if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __g
     from ._protocol import Piece as Piece
     from ._protocol import RunInfo as RunInfo
     from ._protocol import Sink as Sink
+    from ._protocol import merge_pieces as merge_pieces
     from ._protocol import time_ns as time_ns
     from ._rerun import RerunSink as RerunSink
 
@@ -27,6 +32,10 @@ _LAZY = {
     "write_periodic_rrd": "_curves",
     "write_response_rrd": "_curves",
     "WriteFailed": "_file",
+    "FoxgloveServer": "_live",
+    "RerunWatch": "_live",
+    "ViewerGone": "_live",
+    "check_rerun": "_live",
     "EPOCH_NS": "_mcap",
     "McapSink": "_mcap",
     "state_message_class": "_mcap",
@@ -37,6 +46,7 @@ _LAZY = {
     "Piece": "_protocol",
     "RunInfo": "_protocol",
     "Sink": "_protocol",
+    "merge_pieces": "_protocol",
     "time_ns": "_protocol",
     "RerunSink": "_rerun",
 }
@@ -46,6 +56,10 @@ __getattr__, __dir__ = lazy_names(__name__, _LAZY, globals())
 
 __all__ = [
     "EPOCH_NS",
+    "FoxgloveServer",
+    "RerunWatch",
+    "ViewerGone",
+    "check_rerun",
     "McapSink",
     "OverlayPiece",
     "Piece",
@@ -57,6 +71,7 @@ __all__ = [
     "prestart_rerun",
     "rerun_sink",
     "state_message_class",
+    "merge_pieces",
     "time_ns",
     "write_periodic_rrd",
     "write_response_rrd",

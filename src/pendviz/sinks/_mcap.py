@@ -14,6 +14,7 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+import time
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +33,7 @@ from ..scene import (
 )
 from ._file import CheckedFile, quiet_foxglove_write_errors
 from ._foxglove_layout import foxglove_layout
+from ._live import FoxgloveServer
 from ._mcap_encoding import (
     _coil_column,
     _frame_transforms,
@@ -52,6 +54,10 @@ EPOCH_NS = 946_684_800 * 1_000_000_000
 """2000-01-01T00:00:00Z: model time 0 in every MCAP file."""
 CHUNK_SIZE = 256 * 1024
 ZSTD_LEVEL = 1
+FLUSH_SAMPLES = 256
+FLUSH_SECONDS = 1.0
+"""Each piece's messages are flushed to the file (a killed writer keeps them) when it holds this
+many samples, else at most once this many wall seconds (a live stream's thirtieth-of-a-second pieces)."""
 TRAIL_LIFETIME_NS = int(TRAIL_SECONDS * 1e9)
 """How long a trail segment stays in Foxglove's 3D panel (3 model time units)."""
 
@@ -90,10 +96,16 @@ def _metadata(info: RunInfo) -> dict[str, str]:
 
 class McapSink:
     """Write a run to ``path`` (.mcap) through the Foxglove SDK's MCAP writer (Rust; about ten
-    times the message rate of the pure-Python writer). Messages are protobuf, serialized here."""
+    times the message rate of the pure-Python writer) and/or, with ``live``, to the clients of a
+    Foxglove WebSocket server: one set of channels feeds both, so the live topics and schemas are
+    the file's. Messages are protobuf, serialized here."""
 
-    def __init__(self, path: Path) -> None:
-        self.path = Path(path)
+    def __init__(self, path: Path | None, *, live: FoxgloveServer | None = None) -> None:
+        if path is None and live is None:
+            raise ValueError("an MCAP sink needs a path or a live server")
+        self.path = Path(path) if path is not None else None
+        self._live = live
+        self._flushed = 0.0
         self._writer: Any = None
         self._file: CheckedFile | None = None
         self._extent: Extent | None = None
@@ -123,7 +135,8 @@ class McapSink:
             su, [_Line("world/plane/loads", STYLE.load.color, STYLE.load.thickness(spec.length), 2)]
         )
         self._open(foxglove, info)
-        self._writer.write_metadata("pendviz", _metadata(info))
+        if self._writer is not None:
+            self._writer.write_metadata("pendviz", _metadata(info))
         t0 = float(info.solver.get("t0", 0.0))
         self._put("/scene", self._static_scene(t0), t0)
 
@@ -134,15 +147,16 @@ class McapSink:
         from mcap_protobuf.schema import build_file_descriptor_set
 
         ft, lg, su = self._ft, self._lg, self._su
-        context = foxglove.Context()
+        context = self._live.context if self._live is not None else foxglove.Context()
         self._context = context  # the channels close when their context is collected
-        # zstd level 1: on these chunks (doubles) faster than the default level 3 and as small
-        options = MCAPWriteOptions(
-            compression=MCAPCompression.Zstd, compression_level=ZSTD_LEVEL, chunk_size=CHUNK_SIZE
-        )
-        quiet_foxglove_write_errors()
-        self._file = CheckedFile(self.path)
-        self._writer = foxglove.open_mcap(self._file, writer_options=options, context=context)
+        if self.path is not None:
+            # zstd level 1: on these chunks (doubles) faster than the default level 3 and as small
+            options = MCAPWriteOptions(
+                compression=MCAPCompression.Zstd, compression_level=ZSTD_LEVEL, chunk_size=CHUNK_SIZE
+            )
+            quiet_foxglove_write_errors()
+            self._file = CheckedFile(self.path)
+            self._writer = foxglove.open_mcap(self._file, writer_options=options, context=context)
         self._channels: dict[str, Any] = {}
         for topic, cls in (
             ("/tf", ft.FrameTransforms),
@@ -245,6 +259,10 @@ class McapSink:
     def write(self, piece: Piece) -> None:
         """Write the piece; :class:`WriteFailed` when the file could not take it."""
         self._check()
+        if self._live is not None and self._live.listener.scene_wanted.is_set() and piece.t.size:
+            self._live.listener.scene_wanted.clear()  # a client subscribed since: it gets the bodies
+            t = float(piece.t[0])
+            self._put("/scene", self._static_scene(t), t)
         self._write(piece)
         self._check()
         if piece.extent is not None:
@@ -326,6 +344,11 @@ class McapSink:
                 log_trails(trails[k], ns)
             if k in loads:
                 log_loads(loads[k], ns)
+        if self._writer is None:
+            return
+        if piece.t.size < FLUSH_SAMPLES and time.monotonic() - self._flushed < FLUSH_SECONDS:
+            return  # a live stream's small pieces: one chunk a second compresses, one a piece does not
+        self._flushed = time.monotonic()
         try:
             self._writer.flush()
         except RuntimeError:  # the file failed: _check() raises its error
@@ -333,7 +356,7 @@ class McapSink:
             raise
 
     def event(self, t: float, level: str, text: str) -> None:
-        if self._writer is None or (self._file is not None and self._file.failed):
+        if not hasattr(self, "_channels") or (self._file is not None and self._file.failed):
             return
         lg = self._lg
         msg = lg.Log(level=getattr(lg.Log, level.upper(), lg.Log.INFO), message=text, name="pendviz")

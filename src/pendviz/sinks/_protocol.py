@@ -131,3 +131,45 @@ def trail_segments(piece: Piece) -> list[tuple[int, np.ndarray]]:
     body's positions since the previous trail frame, where it moved. Each output keeps the recent
     ones on screen (MCAP: a lifetime; rerun: a visible time range)."""
     return [(k, seg) for k, seg in sorted(piece.trail.items()) if len(seg) > 1]
+
+
+def merge_pieces(pieces: list[Piece]) -> Piece:
+    """Consecutive pieces of one run as one (the samples, frames, display and trail samples and
+    overlay joined; the extent the last one's): a file sink writes fewer, larger chunks."""
+    if len(pieces) == 1:
+        return pieces[0]
+    offsets = np.cumsum([0] + [p.t.size for p in pieces[:-1]])
+    f = [p.frames for p in pieces]
+
+    def cat(arrays: list[np.ndarray], axis: int = 0) -> np.ndarray:
+        return np.concatenate(arrays, axis=axis)
+
+    frames = type(f[0])(
+        cat([x.t for x in f]),
+        cat([x.plane_quat for x in f]),
+        {k: cat([x.points[k] for x in f]) for k in f[0].points},
+        cat([x.body_pos for x in f], 1),
+        cat([x.body_quat for x in f], 1),
+        cat([x.load_origin for x in f], 1),
+        cat([x.load_vector for x in f], 1),
+    )
+    overlay = None
+    if all(p.overlay is not None for p in pieces):
+        ov = [p.overlay for p in pieces if p.overlay is not None]
+        overlay = OverlayPiece(
+            cat([o.y for o in ov]), cat([o.amplitudes for o in ov]), cat([o.phases for o in ov]),
+            cat([o.body_pos for o in ov], 1), cat([o.body_quat for o in ov], 1), cat([o.error for o in ov]),
+        )  # fmt: skip
+    return Piece(
+        pieces[0].step0,
+        cat([p.t for p in pieces]),
+        cat([p.y for p in pieces]),
+        cat([p.qd for p in pieces]),
+        cat([p.energy for p in pieces]),
+        cat([p.excitations for p in pieces]),
+        frames,
+        cat([p.display + o for p, o in zip(pieces, offsets)]).astype(pieces[0].display.dtype),
+        {int(k + o): seg for p, o in zip(pieces, offsets) for k, seg in p.trail.items()},
+        overlay,
+        pieces[-1].extent,
+    )

@@ -99,16 +99,25 @@ def _strips(strips: list[np.ndarray]) -> np.ndarray | list[np.ndarray]:
     return strips
 
 
+LIVE_CLOSE = 0.5
+"""Seconds a live stream's last pieces may take to reach the viewer when it ends (Ctrl-C ends a
+stream within a second)."""
 FLUSH_STALL = 10.0
 """Seconds a flush may go without the file growing before the writer is taken to be dead: rerun's
 file thread can die on a full disk, and a flush queued as it dies then waits for ever."""
 
 
 class RerunSink:
-    """Write a run to ``path`` (.rrd)."""
+    """Write a run to ``path`` (.rrd), or stream it live: to the Rerun viewer or proxy at ``url``
+    (gRPC, ``rerun+http://HOST:PORT/proxy``), or with ``spawn`` to a native viewer started for it.
+    A live stream is its own recording (a fresh id: two streams of the same run are two entries in
+    the viewer); its layout is sent at once and each piece is flushed as it is written."""
 
-    def __init__(self, path: Path) -> None:
-        self.path = Path(path)
+    def __init__(self, path: Path | None = None, *, url: str | None = None, spawn: bool = False) -> None:
+        if sum((path is not None, url is not None, spawn)) != 1:
+            raise ValueError("a Rerun sink writes one of: a path, a url, a spawned viewer")
+        self.path = Path(path) if path is not None else None
+        self.url, self.spawn = url, spawn
         self._rec: Any = None
         self._extent: Extent | None = None
         self._unsynced = 0
@@ -119,9 +128,23 @@ class RerunSink:
 
         self.spec, self.info = spec, info
         self._drawn = drawn_points(spec)
-        rec = rr.RecordingStream(APP_ID, recording_id=recording_id(info), send_properties=False)
+        live = self.path is None
+        # live: Rerun's low-latency batching (8 ms ticks; at most 100 MB in flight to a slow viewer)
+        rec = rr.RecordingStream(
+            APP_ID,
+            recording_id=uuid.uuid4() if live else recording_id(info),
+            send_properties=False,
+            batcher_config=rr.ChunkBatcherConfig.LOW_LATENCY() if live else None,
+        )
         rec.set_log_time_enabled(False)
-        rec.save(str(self.path))  # the layout at close, its eye on the whole run (see close)
+        if self.path is not None:
+            rec.save(str(self.path))  # the layout at close, its eye on the whole run (see close)
+        elif self.url is not None:
+            rec.connect_grpc(self.url)
+        else:
+            rec.spawn(connect=True, hide_welcome_screen=True)
+        if live:  # a viewer shows the run as it comes: the layout now, on the machine at rest
+            rec.send_blueprint(blueprint(spec, info), make_active=True, make_default=True)
         rec.send_recording_name(f"{info.model_id}")
         rec.send_property(
             "pendviz",
@@ -141,7 +164,8 @@ class RerunSink:
         )
         self._rec = rec
         self._log_static(rr)
-        self._flush()  # properties and static geometry on disk before any data: a killed writer keeps them
+        if not live:
+            self._flush()  # properties and static geometry on disk before any data: a killed writer keeps them
 
     def _log_static(self, rr) -> None:  # type: ignore[no-untyped-def]
         rec, spec = self._rec, self.spec
@@ -377,6 +401,8 @@ class RerunSink:
         """``rec.flush()``; :class:`WriteFailed` if rerun's writer failed, or if the file stops
         growing for :data:`FLUSH_STALL` seconds before the flush is done."""
         rec = rec or self._rec
+        path = self.path
+        assert path is not None  # a file sink's
         size = -1
         while True:
             try:
@@ -384,12 +410,10 @@ class RerunSink:
                 return
             except RuntimeError as e:
                 if "timed out" not in str(e):
-                    raise WriteFailed(
-                        self.path, OSError(str(e).splitlines()[0] if str(e) else "flush failed")
-                    ) from None
-            grown = self.path.stat().st_size if self.path.exists() else 0
+                    raise WriteFailed(path, OSError(str(e).splitlines()[0] if str(e) else "flush failed")) from None
+            grown = path.stat().st_size if path.exists() else 0
             if grown == size:
-                raise WriteFailed(self.path, OSError(f"the Rerun file writer wrote nothing for {FLUSH_STALL:g} s"))
+                raise WriteFailed(path, OSError(f"the Rerun file writer wrote nothing for {FLUSH_STALL:g} s"))
             size = grown
 
     def unsynced(self) -> int:
@@ -397,7 +421,7 @@ class RerunSink:
 
     def sync(self) -> None:
         """Wait until rerun's writer thread has put every call so far in the file."""
-        if self._rec is not None:
+        if self._rec is not None and self.path is not None:
             self._flush()
         self._unsynced = 0
 
@@ -409,6 +433,14 @@ class RerunSink:
         killed itself leaves a file without it (the viewer's own layout then)."""
         if self._rec is not None:
             rec, self._rec = self._rec, None
+            if self.path is None:  # live: the viewer keeps the user's layout; what was sent goes out
+                try:
+                    rec.flush(timeout_sec=LIVE_CLOSE)
+                except RuntimeError:
+                    pass  # the viewer is gone: nothing to lose that a file would hold
+                finally:
+                    rec.disconnect()
+                return
             camera = framing(self._extent) if self._extent is not None else None
             rec.send_blueprint(blueprint(self.spec, self.info, camera), make_active=True, make_default=True)
             try:

@@ -15,6 +15,9 @@ from ._compiled import kernel_parameters as kernel_parameters
 from ._compiled import shooting_corrector as shooting_corrector
 from ._compiled import variational_stepper as variational_stepper
 from ._limits import MAX_STEPS as MAX_STEPS
+from ._overlay import OverlaySamples as OverlaySamples
+from ._overlay import OverlaySource as OverlaySource
+from ._overlay import Samples as Samples
 from ._sections import section as section
 from ._sections import stroboscopic as stroboscopic
 from ._simulate import BACKENDS as BACKENDS

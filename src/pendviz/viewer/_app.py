@@ -19,8 +19,9 @@ import numpy as np
 
 from ..errors import InputError
 from ..models import Model
-from ..record import OverlaySource, default_t_end, record
+from ..record import default_t_end, record
 from ..scene import Extent, build_scene, damper_segments, framing, helix
+from ..solve import OverlaySource
 from ._gate import Gate, gated, new_token
 from ._nodes import Nodes, build_nodes, pose_bodies, pose_ghosts
 from ._panel import PanelMixin

@@ -11,10 +11,10 @@ from typing import Any
 import numpy as np
 
 from ..models import Model
-from ..record import OverlaySource, Pump, RecordedOverlay
+from ..record import Pump, RecordedOverlay, assemble, resolve_overlay
 from ..scene import Extent, Frames, SceneSpec, initial_extent
 from ..sinks import OverlayPiece, Piece, RunInfo
-from ..solve import integrate
+from ..solve import OverlaySource
 
 
 @dataclass
@@ -171,17 +171,18 @@ def fill(
     multiple-scales approximation from the same state is computed alongside (its frames are the
     translucent ghost); if the engine refuses the model, ``timeline.ghost_message`` says why.
     ``overlay``: another ghost instead (e.g. an exact periodic orbit)."""
+    model = timeline.model
     if ghost and overlay is None:
         try:
-            from ..asymptotics import OverlayStream, asymptotic
-
-            overlay = OverlayStream(asymptotic(timeline.model), y0)
+            overlay, _ = resolve_overlay(model, True, np.asarray(y0, dtype=float))
         except Exception as e:  # the animation goes on without the ghost
             timeline.ghost_message = str(e).splitlines()[0] if str(e) else type(e).__name__
-    pump = Pump(timeline.model, timeline.spec, overlay=overlay)
     try:
-        chunks = integrate(timeline.model, t_end=timeline.t_end, y0=y0, dt=dt, method=method, chunk_size=chunk_size)
-        status, message = pump.run(chunks, [timeline], stop=lambda: current() != timeline.generation)
+        run = assemble(
+            model, t_end=timeline.t_end, dt=dt, fps=1.0 / dt, y0=y0, method=method, chunk_size=chunk_size,
+            overlay=overlay, spec=timeline.spec,
+        )  # fmt: skip
+        status, message = run.pump().run(run.chunks(), [timeline], stop=lambda: current() != timeline.generation)
         if status is not None:
             timeline.message = message
     finally:

@@ -1,0 +1,267 @@
+"""Live streams: a run sent as it is computed to a running Rerun viewer (gRPC) and/or to Foxglove
+(its WebSocket protocol), paced to the wall clock, optionally recorded to files at the same time.
+The run comes from the same assembler as ``record``'s and goes through the same sinks: what a live
+viewer shows is what the files hold."""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from ..models import Model
+from ..scene import SceneSpec
+from ..sinks import FoxgloveServer, Piece, RerunSink, RerunWatch, RunInfo, Sink, check_rerun, merge_pieces
+from ..solve import MAX_STEPS, Chunk
+from ._record import RecordResult, record_run, stem_for
+from ._run import assemble
+
+WALL_RATE = 30.0
+"""Pieces sent per wall-clock second when paced (each holds the samples due in that time)."""
+LOOKAHEAD = 0.5
+"""Wall seconds of samples integrated ahead of the clock when paced."""
+MAX_SPEED = 1e6
+"""The largest ``speed`` (model time units per wall second); 0 is as fast as it computes."""
+
+
+BATCH_SAMPLES = 1024
+BATCH_SECONDS = 1.0
+"""A stream's files get its pieces joined: at most this many samples, or this many wall seconds,
+per write (a live piece holds a thirtieth of a second; written one by one, each is a chunk per
+entity and the .rrd grows tenfold)."""
+
+
+class Batched:
+    """A file sink fed a stream's small pieces joined into larger ones (:func:`merge_pieces`);
+    what it holds goes out before any event, sync or close."""
+
+    def __init__(self, sink: Sink) -> None:
+        self.sink = sink
+        self._held: list[Piece] = []
+        self._samples = 0
+        self._since = 0.0
+
+    def begin(self, spec: SceneSpec, info: RunInfo) -> None:
+        self.sink.begin(spec, info)
+
+    def write(self, piece: Piece) -> None:
+        if not self._held:
+            self._since = time.monotonic()
+        self._held.append(piece)
+        self._samples += piece.t.size
+        if self._samples >= BATCH_SAMPLES or time.monotonic() - self._since >= BATCH_SECONDS:
+            self._release()
+
+    def _release(self) -> None:
+        if self._held:
+            held, self._held, self._samples = self._held, [], 0
+            self.sink.write(merge_pieces(held))
+
+    def event(self, t: float, level: str, text: str) -> None:
+        self._release()
+        self.sink.event(t, level, text)
+
+    def annotate(self, name: str, data: dict[str, Any]) -> None:
+        self._release()
+        self.sink.annotate(name, data)
+
+    def unsynced(self) -> int:
+        return sum(p.y.nbytes * 8 for p in self._held) + self.sink.unsynced()
+
+    def sync(self) -> None:
+        self._release()
+        self.sink.sync()
+
+    def close(self) -> None:
+        try:
+            self._release()
+        finally:
+            self.sink.close()
+
+
+@dataclass(frozen=True)
+class StreamResult:
+    """What ``stream`` sent and wrote.
+
+    Attributes:
+        record: the run's outcome (samples, last time, status, message) and the files written
+            with ``out`` (``record.paths``; empty without).
+        targets: where the stream went (the Rerun URL, ``spawned viewer``, the Foxglove ``ws://`` URL).
+        lag_max: the largest lateness of a piece behind the wall clock, seconds (0 with speed 0).
+        lag_mean: its mean over the pieces, seconds.
+        wall: wall-clock seconds from the first piece to the end.
+    """
+
+    record: RecordResult
+    targets: tuple[str, ...]
+    lag_max: float
+    lag_mean: float
+    wall: float
+
+
+class Pacer:
+    """Splits chunks into pieces of :data:`WALL_RATE` per wall second and holds each back until
+    its last sample is due (``speed`` model time units per wall second; 0: no pacing). :meth:`seen`
+    measures how late a piece was once the sinks had it."""
+
+    def __init__(self, speed: float, step: float) -> None:
+        self.speed, self.step = speed, step
+        self.per_piece = max(1, int(round(speed / (WALL_RATE * step)))) if speed > 0 else 0
+        self._wall0: float | None = None
+        self._t0 = 0.0
+        self.lags: list[float] = []
+        self.first_wall: float | None = None
+
+    def due(self, t: float) -> float:
+        assert self._wall0 is not None
+        return self._wall0 + (t - self._t0) / self.speed
+
+    def paced(self, chunks: Iterator[Chunk]) -> Iterator[Chunk]:
+        for chunk in chunks:
+            if self.first_wall is None:
+                self.first_wall = time.monotonic()
+            if self.speed == 0 or chunk.t.size == 0:
+                yield chunk
+                continue
+            if self._wall0 is None:
+                self._wall0, self._t0 = time.monotonic(), float(chunk.t[0])
+            n = chunk.t.size
+            for lo in range(0, n, self.per_piece):
+                hi = min(n, lo + self.per_piece)
+                delay = self.due(float(chunk.t[hi - 1])) - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+                last = hi == n
+                yield Chunk(
+                    chunk.t[lo:hi], chunk.y[lo:hi], chunk.nfev if last else 0,
+                    chunk.status if last else None, chunk.message if last else "",
+                )  # fmt: skip
+
+    def seen(self, t: float) -> None:
+        """The sinks have every sample up to ``t``."""
+        if self.speed > 0 and self._wall0 is not None:
+            self.lags.append(max(0.0, time.monotonic() - self.due(t)))
+
+
+def _check_targets(speed: float, rerun: str | None, spawn: bool, foxglove: int | None) -> None:
+    """:class:`InputError` for a bad speed, no target, two Rerun viewers, a spawn without a
+    display, an unreachable Rerun viewer."""
+    if not (isinstance(speed, (int, float)) and math.isfinite(speed) and 0 <= speed <= MAX_SPEED):
+        raise InputError(f"speed={speed!r} is out of range; allowed: 0 (as fast as it computes) to {MAX_SPEED:g}")
+    if rerun is None and not spawn and foxglove is None:
+        raise InputError("nothing to stream to; allowed: rerun=URL, spawn=True and/or foxglove=PORT")
+    if rerun is not None and spawn:
+        raise InputError("rerun=URL and spawn=True together; allowed: one Rerun viewer per stream")
+    if spawn and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise InputError("spawn needs a display (DISPLAY is not set); allowed: rerun=URL of a viewer running elsewhere")
+    if rerun is not None:
+        check_rerun(rerun)
+
+
+def stream(
+    model: Model,
+    *,
+    rerun: str | None = None,
+    spawn: bool = False,
+    foxglove: int | None = None,
+    host: str = "127.0.0.1",
+    out: str | Path | None = None,
+    rrd: bool = True,
+    mcap: bool = True,
+    speed: float = 1.0,
+    fps: float = 30.0,
+    t_end: float | None = None,
+    dt: float | None = None,
+    y0: Sequence[float] | np.ndarray | None = None,
+    method: str = "DOP853",
+    rtol: float = 1e-9,
+    atol: float = 1e-12,
+    overlay: Any = None,
+    max_steps: int = MAX_STEPS,
+    progress: Callable[[float], None] | None = None,
+    ready: Callable[[tuple[str, ...]], None] | None = None,
+) -> StreamResult:
+    """Stream a run of ``model`` live as it is computed.
+
+    Parameters
+    ----------
+    model : Model
+        The bound model.
+    rerun : str, optional
+        A running Rerun viewer or proxy, ``rerun+http://HOST:PORT/proxy`` (checked reachable first).
+    spawn : bool
+        Start Rerun's native viewer for it (needs a display).
+    foxglove : int, optional
+        Serve Foxglove's WebSocket protocol on ``host:foxglove`` (0: a free port) with the topics
+        and schemas of the ``.mcap``; Foxglove: Open connection › ``ws://HOST:PORT``.
+    host : str
+        The address the Foxglove server binds (default loopback only).
+    out : str or Path, optional
+        Also record the run to ``STEM.rrd``/``STEM.mcap`` (as ``record``'s ``out``).
+    rrd, mcap : bool
+        Which files ``out`` writes.
+    speed : float
+        Model time units per wall second (1: real time; 0: as fast as it computes; ≤ 1e6).
+    fps : float
+        Display frames (springs, trails, arrows) per model time unit, and the default sample rate.
+    t_end : float, optional
+        Final time (model time units); None: until Ctrl-C or SIGTERM (memory bounded).
+    dt, y0, method, rtol, atol, overlay, max_steps
+        As for :func:`pendviz.record.record`.
+    progress : callable, optional
+        Called with the model time reached after each piece.
+    ready : callable, optional
+        Called with the targets once every live sink is open (before the first sample is sent).
+
+    Returns
+    -------
+    StreamResult
+        Ctrl-C ends the stream with status ``INTERRUPTED`` and the files (``out``) valid; a viewer
+        that goes away ends it with status ``FAILED`` and a message naming it. Bad input, an
+        unreachable viewer and a port in use raise :class:`~pendviz.errors.InputError` before
+        anything is sent or written.
+    """
+    _check_targets(speed, rerun, spawn, foxglove)
+    step = float(dt) if dt is not None else 1.0 / fps if isinstance(fps, (int, float)) and fps > 0 else 1.0
+    ahead = max(32, min(4096, int(speed * LOOKAHEAD / step))) if speed > 0 else 4096
+    run = assemble(
+        model, t_end=t_end, dt=dt, fps=fps, y0=y0, method=method, rtol=rtol, atol=atol, chunk_size=ahead,
+        overlay=overlay, max_steps=max_steps,
+    )  # fmt: skip
+    server = FoxgloveServer(foxglove, host) if foxglove is not None else None
+    pacer = Pacer(float(speed), run.step)
+    try:
+        live: list[Sink] = [RerunSink(url=rerun, spawn=spawn)] if rerun is not None or spawn else []
+        targets = ([rerun or "spawned Rerun viewer"] if live else []) + ([server.url] if server is not None else [])
+        watch = RerunWatch(rerun) if rerun is not None else None
+
+        def seen(t: float) -> None:
+            pacer.seen(t)
+            if watch is not None:
+                watch.check(t)
+            if progress is not None:
+                progress(t)
+
+        def announced(chunks: Iterator[Chunk]) -> Iterator[Chunk]:
+            if ready is not None:
+                ready(tuple(targets))
+            yield from chunks
+
+        stem = stem_for(model, out) if out is not None else None
+        result = record_run(
+            run, stem, rrd=rrd, mcap=mcap, progress=seen, live=live,
+            chunks=pacer.paced(announced(run.chunks())), foxglove=server, wrap_rrd=Batched,
+        )  # fmt: skip
+    finally:
+        if server is not None:
+            server.stop()
+    lags = pacer.lags
+    wall = time.monotonic() - pacer.first_wall if pacer.first_wall is not None else 0.0
+    return StreamResult(result, tuple(targets), max(lags, default=0.0), float(np.mean(lags)) if lags else 0.0, wall)
