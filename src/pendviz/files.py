@@ -53,3 +53,18 @@ def write_text_atomic(path: str | Path, text: str) -> None:
 def write_bytes_atomic(path: str | Path, data: bytes) -> None:
     """:func:`write_atomic` of a binary file."""
     write_atomic(path, lambda tmp: tmp.write_bytes(data))
+
+
+def check_folder(folder: Path, *, create: bool = False) -> Path:
+    """Check, before any work, that outputs can be written in ``folder`` (``create``: make it
+    if missing, as for the default ``recordings/``); :class:`InputError` naming what is in the way."""
+    blocking = next((f for f in (folder, *folder.parents) if f.exists() and not f.is_dir()), None)
+    if blocking is not None:
+        raise InputError(f"output folder {str(folder)!r}: {str(blocking)!r} is a file; allowed: a folder")
+    if create and not folder.exists():
+        folder.mkdir(parents=True)
+    if not folder.is_dir():
+        raise InputError(f"output folder {str(folder)!r} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise InputError(f"output folder {str(folder)!r} is not writable")
+    return folder

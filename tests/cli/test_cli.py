@@ -322,3 +322,43 @@ def test_the_sweeps_say_where_they_measure_each_coordinate(tmp_path: Path) -> No
     up = doc["numerical"]["up"]
     assert up["measured_at"] == {"theta": "1/2", "u": "1"}
     assert min(up["amplitudes"]["theta"]) > 0.1
+
+
+def test_version_names_the_package_s_version() -> None:
+    """`pendviz --version` prints the version and exits 0."""
+    done = subprocess.run([sys.executable, "-m", "pendviz", "--version"], capture_output=True, text=True, timeout=60)
+    from pendviz import __version__
+
+    assert done.returncode == 0 and done.stdout.strip() == f"pendviz {__version__}"
+
+
+def test_an_out_under_a_file_names_the_file(tmp_path: Path) -> None:
+    """`--out FILE/x` where FILE is a file: one line saying it is a file (not "does not exist"), exit 2."""
+    (tmp_path / "notes.md").write_text("x")
+    for verb in (["record", "duffing", "--t-end", "1"], ["simulate", "duffing", "--t-end", "1"]):
+        out = "notes.md/x" if verb[0] == "record" else "notes.md/x.csv"
+        done = subprocess.run(
+            [sys.executable, "-m", "pendviz", *verb, "--out", out], capture_output=True, text=True, timeout=60,
+            cwd=tmp_path,
+        )  # fmt: skip
+        assert done.returncode == 2 and "'notes.md' is a file" in done.stderr, done.stderr
+        assert done.stderr.count("\n") == 1
+
+
+def test_output_starts_with_what_was_written_not_an_empty_line(tmp_path: Path) -> None:
+    """Piped, `record` and `simulate` print their result first (no progress bar's empty line)."""
+    for verb in (["record", "duffing", "--out", "r"], ["simulate", "duffing", "--out", "r.csv"]):
+        done = subprocess.run(
+            [sys.executable, "-m", "pendviz", *verb, "--t-end", "1"], capture_output=True, text=True, timeout=60,
+            cwd=tmp_path,
+        )  # fmt: skip
+        assert done.returncode == 0 and done.stdout.startswith("wrote "), repr(done.stdout)
+
+
+def test_replay_of_a_missing_recording_points_at_what_the_run_left(tmp_path: Path) -> None:
+    """`replay STEM.rrd` where a killed writer left STEM.partial.rrd: the line names that file."""
+    (tmp_path / "s.partial.rrd").write_bytes(b"")
+    done = subprocess.run(
+        [sys.executable, "-m", "pendviz", "replay", "s.rrd"], capture_output=True, text=True, timeout=60, cwd=tmp_path
+    )
+    assert done.returncode == 2 and "no such file; beside it: s.partial.rrd" in done.stderr, done.stderr

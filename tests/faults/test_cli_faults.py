@@ -164,3 +164,31 @@ def test_a_state_that_overflows_ends_at_once(ic: str, tmp_path: Path) -> None:
     assert done.returncode == 1 and "diverged" in done.stderr and len(done.stderr.strip().splitlines()) == 1
     assert time.monotonic() - start < 30  # compile included
     assert (tmp_path / "h.csv").exists()
+
+
+def test_a_run_that_fails_writes_beside_an_older_recording_and_keeps_it(tmp_path: Path) -> None:
+    """A typo must not destroy the previous run: with a complete STEM.* there, a run out of steps
+    (exit 1) writes STEM.failed.* beside it, one line names both, the older files stay byte for
+    byte; an initial state out of bounds (diverged at t = 0) writes nothing at all, in one line
+    without a traceback (the layout's camera once overflowed to a JSON error)."""
+    from pendviz.record import record
+
+    stem = tmp_path / "S"
+    assert record(pendviz.load_model("trbp"), t_end=2.0, out=stem).status == 0
+    names = ("S.rrd", "S.mcap", "S.layout.json")
+    older = {n: (tmp_path / n).read_bytes() for n in names}
+    done = _run(["record", "trbp", "--max-steps", "20", "--out", str(stem)], tmp_path)
+    assert done.returncode == 1 and len(done.stderr.strip().splitlines()) == 1, done.stderr
+    assert "S.failed.rrd" in done.stderr and "beside the older" in done.stderr, done.stderr
+    assert {n: (tmp_path / n).read_bytes() for n in names} == older
+    assert pendviz.replay.load(tmp_path / "S.failed.mcap").t[-1] > 0
+    for ic in ("psi1=1e20", "psi1=1e200"):
+        done = _run(["record", "trbp", "--ic", ic, "--out", str(stem)], tmp_path)
+        assert done.returncode == 1 and done.stderr.count("\n") == 1, done.stderr
+        assert "diverged" in done.stderr and "at t = 0" in done.stderr and "Traceback" not in done.stderr
+        assert {n: (tmp_path / n).read_bytes() for n in names} == older
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [*names, "S.failed.rrd", "S.failed.mcap", "S.failed.layout.json"]
+    )
+    done = _run(["record", "trbp", "--t-end", "1", "--out", str(stem)], tmp_path)  # complete: replaces
+    assert done.returncode == 0 and (tmp_path / "S.rrd").read_bytes() != older["S.rrd"]

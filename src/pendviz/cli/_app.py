@@ -35,6 +35,23 @@ app = typer.Typer(
 )
 
 
+def _version(value: bool) -> None:
+    if value:
+        from ..version import __version__
+
+        typer.echo(f"pendviz {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print pendviz's version and exit."
+    ),
+) -> None:
+    """Equations of motion, simulations and recordings of pendulum-like machines."""
+
+
 def _ctrl_c(command: Callable[..., Any]) -> Callable[..., Any]:
     """``command`` with Ctrl-C as one line and exit 130 (commands that run something write what
     they computed first, and say so; click would print 'Aborted!' and exit 1)."""

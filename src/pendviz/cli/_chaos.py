@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import typer
-from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+from rich.progress import BarColumn, TextColumn, TimeRemainingColumn
 
 from ..errors import InputError
 from ..models import load_model
@@ -27,6 +27,7 @@ from ._common import (
     exit_if_interrupted,
     fail,
     parse_assignments,
+    progress_bar,
     user_errors,
     write_atomic,
 )
@@ -71,7 +72,7 @@ def lyapunov_command(
         if steps < 1:
             fail(f"--steps {steps} is out of range; allowed: >= 1")
         columns = (TextColumn("[bold]lyapunov"), BarColumn(), TextColumn("{task.percentage:>3.0f} %"))
-        with Progress(*columns, TimeRemainingColumn(), transient=True) as bar:
+        with progress_bar(*columns, TimeRemainingColumn()) as bar:
             task = bar.add_task("averaging", total=1.0)
             L = lyapunov(
                 m,
@@ -139,8 +140,8 @@ def poincare_command(
         c = coordinate or m.coordinates[0]
         if c not in m.coordinates:
             fail(f"--coordinate {c!r} is unknown; allowed: {', '.join(m.coordinates)}")
-        with Progress(
-            TextColumn("[bold]poincare[/] t = {task.fields[t]:.5g}"), BarColumn(), TimeRemainingColumn(), transient=True
+        with progress_bar(
+            TextColumn("[bold]poincare[/] t = {task.fields[t]:.5g}"), BarColumn(), TimeRemainingColumn()
         ) as bar:
             task = bar.add_task("run", total=None, t=0.0)
 
@@ -247,8 +248,8 @@ def bifurcation_command(
         c = coordinate or m.coordinates[0]
         if c not in m.coordinates:
             fail(f"--coordinate {c!r} is unknown; allowed: {', '.join(m.coordinates)}")
-        with Progress(
-            TextColumn("[bold]bifurcation"), BarColumn(), TextColumn("{task.completed}/{task.total}"), transient=True
+        with progress_bar(
+            TextColumn("[bold]bifurcation"), BarColumn(), TextColumn("{task.completed}/{task.total}")
         ) as progress:
             task = progress.add_task("values", total=len(values))
             diagram = bifurcation(

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import os
 import sys
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -12,6 +11,7 @@ from typing import TYPE_CHECKING, Any, NoReturn
 import typer
 
 from ..errors import InputError, unknown
+from ..files import check_folder
 from ..files import write_atomic as _write_atomic
 
 if TYPE_CHECKING:
@@ -101,11 +101,7 @@ def check_output(path: Path, suffixes: tuple[str, ...]) -> Path:
         raise InputError(f"output {str(path)!r} has an unknown format; allowed: {', '.join(suffixes)}")
     if path.is_dir():
         raise InputError(f"output {str(path)!r} is a directory; allowed: a file path ending in {'/'.join(suffixes)}")
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(f"output folder {str(folder)!r} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise InputError(f"output folder {str(folder)!r} is not writable")
+    check_folder(path.parent if str(path.parent) else Path("."))
     return path
 
 
@@ -152,3 +148,15 @@ def exit_if_interrupted(warnings: Iterator[str] | list[str]) -> None:
     """After a sweep's outputs are written: exit 130 if Ctrl-C stopped it (its warnings say so)."""
     if any("interrupted (Ctrl-C)" in w for w in warnings):
         fail("interrupted (Ctrl-C); wrote what was computed", 130)
+
+
+def progress_bar(*columns: Any, **options: Any) -> Any:
+    """A rich progress bar on standard error, removed when done, and none where standard error is
+    not a terminal (a pipe or a file gets no control codes and no empty line on stdout)."""
+    import sys
+
+    from rich.console import Console
+    from rich.progress import Progress
+
+    options.setdefault("transient", True)
+    return Progress(*columns, console=Console(stderr=True), disable=not sys.stderr.isatty(), **options)

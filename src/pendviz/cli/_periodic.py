@@ -19,6 +19,7 @@ from ._common import (
     declared_resonances,
     fail,
     parse_assignments,
+    progress_bar,
     user_errors,
     write_atomic,
 )
@@ -113,11 +114,11 @@ def _compute(
     max_points: int,
     parallel: dict[str, Any],
 ) -> PeriodicCurve:
-    from rich.progress import Progress, SpinnerColumn, TextColumn
+    from rich.progress import SpinnerColumn, TextColumn
 
     from ..periodic import periodic
 
-    with Progress(SpinnerColumn(), TextColumn("[bold]periodic[/] {task.description}"), transient=True) as progress:
+    with progress_bar(SpinnerColumn(), TextColumn("[bold]periodic[/] {task.description}")) as progress:
         task = progress.add_task("seeding", total=None)
         curve = periodic(
             m,

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import typer
-from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+from rich.progress import BarColumn, TextColumn, TimeRemainingColumn
 
 from ..models import load_model
 from ..replay import contents
@@ -34,6 +34,7 @@ from ._common import (
     fail,
     initial_state,
     parse_assignments,
+    progress_bar,
     user_errors,
 )
 
@@ -160,12 +161,8 @@ def _record_with_progress(m: Model, t_end: float | None, overlay: Any, options: 
     from ..record import default_t_end, record
 
     horizon = t_end if t_end is not None else default_t_end(m)
-    with Progress(
-        TextColumn(f"[bold]record {m.id}"),
-        BarColumn(),
-        TextColumn("t = {task.fields[t]:.4g}"),
-        TimeRemainingColumn(),
-        transient=True,
+    with progress_bar(
+        TextColumn(f"[bold]record {m.id}"), BarColumn(), TextColumn("t = {task.fields[t]:.4g}"), TimeRemainingColumn()
     ) as progress:
         task = progress.add_task("run", total=horizon, t=0.0)
         return record(
@@ -175,8 +172,11 @@ def _record_with_progress(m: Model, t_end: float | None, overlay: Any, options: 
 
 def _report(result: RecordResult, order: int) -> None:
     """What was written, the overlay's accuracy, and the exit code of a failed or interrupted run."""
-    files = ", ".join(str(p) for p in result.paths) or "no file (stopped before the first sample; older files kept)"
-    typer.echo(f"wrote {files}: {result.samples} samples, t = 0 .. {result.t_last:g} ({result.message})")
+    if result.paths:
+        typer.echo(
+            f"wrote {', '.join(str(p) for p in result.paths)}: {result.samples} samples, "
+            f"t = 0 .. {result.t_last:g} ({result.message})"
+        )
     if result.layout is not None:
         typer.echo(f"wrote {result.layout} (Foxglove: Layouts > Import from file, then open the .mcap)")
     if result.accuracy:
@@ -206,12 +206,16 @@ def _report(result: RecordResult, order: int) -> None:
                 f"{VALIDITY_LIMIT:g}): do not trust it there",
                 err=True,
             )
+    beside = next((p for p in result.paths if p.stem.endswith((".failed", ".interrupted"))), None)
+    kept = f", beside the older {beside.with_name(beside.stem.rsplit('.', 1)[0])}.* (kept)" if beside else ""
     if result.status == FAILED:
-        fail(f"{result.message}; recorded up to there", EXIT_RUN_FAILED)
+        where = f"; recorded up to there in {', '.join(str(p) for p in result.paths)}{kept}" if result.paths else ""
+        fail(f"{result.message}{where}", EXIT_RUN_FAILED)
     if result.status == INTERRUPTED:
         code = 143 if "SIGTERM" in result.message else 130
-        kept = "the files hold everything computed so far" if result.paths else "no file written, older ones kept"
-        fail(f"{result.message}; {kept}", code)
+        files = ", ".join(str(p) for p in result.paths)
+        done = f"{files} hold everything computed so far{kept}" if result.paths else "no file written, older ones kept"
+        fail(f"{result.message}; {done}", code)
 
 
 def replay_command(

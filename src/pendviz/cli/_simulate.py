@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import typer
-from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+from rich.progress import BarColumn, TextColumn, TimeRemainingColumn
 
 from ..files import write_atomic as _write_atomic
 from ..models import load_model
@@ -28,6 +28,7 @@ from ._common import (
     fail,
     initial_state,
     parse_assignments,
+    progress_bar,
     terminate_as_interrupt,
     user_errors,
 )
@@ -107,7 +108,7 @@ def simulate_command(
                     max_steps=max_steps,
                 )
                 columns = (TextColumn("[bold]simulate"), BarColumn(), TextColumn("t = {task.fields[t]:.4g}"))
-                with Progress(*columns, TimeRemainingColumn(), transient=True) as progress:
+                with progress_bar(*columns, TimeRemainingColumn()) as progress:
                     task = progress.add_task("run", total=t_end, t=0.0)
                     first = next(stream)  # raises InputError before any work
                     chunks.append(first)

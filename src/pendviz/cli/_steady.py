@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import typer
-from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn
+from rich.progress import BarColumn, SpinnerColumn, TextColumn
 
 from ..models import Model, load_model
 
@@ -28,6 +28,7 @@ from ._common import (
     exit_if_interrupted,
     fail,
     parse_assignments,
+    progress_bar,
     user_errors,
     write_atomic,
 )
@@ -138,7 +139,7 @@ def _curve(
     from ..asymptotics import asymptotic
     from ..steady import analysed_in_range, frequency_response
 
-    with Progress(SpinnerColumn(), TextColumn("[bold]frequency-response[/] {task.description}"), transient=True) as bar:
+    with progress_bar(SpinnerColumn(), TextColumn("[bold]frequency-response[/] {task.description}")) as bar:
         task = bar.add_task("multiple scales", total=None)
         analysed = analysed_in_range(m, vary, values)
         if analysed is not m:
@@ -196,7 +197,7 @@ def _sweeps(
 ) -> tuple[Sweep, Sweep]:
     from ..steady import numerical_sweeps
 
-    with Progress(
+    with progress_bar(
         TextColumn("[bold]sweeps"), BarColumn(), TextColumn("{task.completed}/{task.total}"), transient=True
     ) as progress:
         task = progress.add_task("sweep", total=2)

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..files import write_text_atomic
+from ..files import check_folder, write_text_atomic
 from ..models import Model
 from ..sinks import FoxgloveServer, McapSink, ProcessSink, RunInfo, Sink, ViewerGone, WriteFailed, rerun_sink
 from ..solve import FAILED, INTERRUPTED, MAX_SAMPLES, MAX_STEPS, SUCCESS, Chunk, OverlaySource
@@ -62,14 +62,7 @@ def output_paths(stem: str | Path, *, rrd: bool, mcap: bool, create_folder: bool
         if want
     )
     folder = stem.parent if str(stem.parent) else Path(".")
-    if create_folder and not folder.exists():
-        folder.mkdir(parents=True)
-    if not folder.is_dir():
-        raise InputError(f"output folder {str(folder)!r} does not exist")
-    import os
-
-    if not os.access(folder, os.W_OK):
-        raise InputError(f"output folder {str(folder)!r} is not writable")
+    check_folder(folder, create=create_folder)
     for p in paths:
         if p.is_dir():
             raise InputError(f"output {str(p)!r} is a directory")
@@ -212,6 +205,9 @@ def record_run(
     stream joins its small pieces for it: each Rerun call is a chunk per entity in the file; the
     MCAP sink shares its channels with the live server and takes every piece as it comes)."""
     paths = output_paths(stem[0], rrd=rrd, mcap=mcap, create_folder=stem[1]) if stem is not None else ()
+    if run.failed_at_start is not None:  # the initial state alone: nothing a viewer could draw
+        message = f"{run.failed_at_start}; nothing recorded (the initial state is out of bounds)"
+        return RecordResult((), 0, 0.0, FAILED, message)
     partial = [partial_path(p) for p in paths]  # renamed over paths once closed
     files: list[Sink] = [rerun_sink(q) if q.suffix == ".rrd" else McapSink(q, live=foxglove) for q in partial]
     files.sort(key=lambda s: isinstance(s, ProcessSink))  # closed last: this process's files close meanwhile
@@ -228,7 +224,7 @@ def record_run(
         return _write_failed(partial, failed, pump.samples, pump.t_last)
     if status == INTERRUPTED and pump.samples == 0:
         return _nothing_computed(partial, pump.t_last, message)
-    paths = _publish(partial, paths)
+    paths = _publish(partial, beside_older(paths, status))
     layout = _foxglove_layout(sinks, paths)
     tally = run.tally
     accuracy = tally.report() if tally is not None and tally.count else None
@@ -318,6 +314,21 @@ def _worst_validity(overlay: OverlaySource | None) -> float | None:
     from ..asymptotics import OverlayStream
 
     return overlay.worst_validity if isinstance(overlay, OverlayStream) else None
+
+
+FAILED_TAGS = {FAILED: "failed", INTERRUPTED: "interrupted"}
+"""The name a run that did not end well takes beside an older recording: ``STEM.failed.rrd``
+(diverged, out of steps, a viewer gone), ``STEM.interrupted.rrd`` (Ctrl-C, SIGTERM)."""
+
+
+def beside_older(paths: tuple[Path, ...], status: int) -> tuple[Path, ...]:
+    """Where a run's files are published: ``paths`` for a complete run, or where no recording of
+    the stem exists yet; else (a failed or interrupted run beside an older recording, which it
+    must not replace) ``STEM.failed.*`` or ``STEM.interrupted.*``."""
+    tag = FAILED_TAGS.get(status)
+    if tag is None or not any(p.exists() for p in paths):
+        return paths
+    return tuple(p.with_name(f"{p.stem}.{tag}{p.suffix}") for p in paths)
 
 
 def _publish(partial: list[Path], paths: tuple[Path, ...]) -> tuple[Path, ...]:

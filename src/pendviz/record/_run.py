@@ -16,7 +16,7 @@ from ..errors import InputError
 from ..models import Model, check_finite_state, source_of
 from ..scene import SceneSpec, build_scene
 from ..sinks import RunInfo
-from ..solve import MAX_SAMPLES, MAX_STEPS, SUCCESS, Chunk, OverlaySource, integrate
+from ..solve import FAILED, MAX_SAMPLES, MAX_STEPS, SUCCESS, Chunk, OverlaySource, integrate
 from ..version import __version__
 from ._pump import ErrorCounter, Pump
 
@@ -69,6 +69,9 @@ class Run:
     overlay: OverlaySource | None
     tally: ErrorCounter | None
     _chunks: Iterator[Chunk] = field(repr=False, default_factory=lambda: iter(()))
+    failed_at_start: str | None = None
+    """Why the run could not take a single step (the initial state is out of bounds: diverged at
+    t = 0), or None: there is nothing to draw or record."""
 
     @property
     def display_every(self) -> int:
@@ -183,6 +186,8 @@ def assemble(
     solver = {"method": method, "rtol": rtol, "atol": atol, "dt": step, "t0": 0.0, "t_end": horizon, "fps": fps}
     run = Run(model, y_start, horizon, step, float(fps), solver, scene, source, tally)
     run._chunks = _prepend(first, stream)
+    if first.status == FAILED and first.t.size <= 1:
+        run.failed_at_start = first.message
     return run
 
 

@@ -8,11 +8,17 @@ from pathlib import Path
 from ..solve import Trajectory
 from ._common import ReplayError
 
+NEIGHBOURS = ("partial", "failed", "interrupted")
+"""What a run may have left instead of ``STEM.rrd``: a killed writer's ``STEM.partial.rrd``, a failed
+or interrupted run's beside an older recording (``STEM.failed.rrd``, ``STEM.interrupted.rrd``)."""
+
 
 def _checked(path: str | Path) -> tuple[Path, str]:
     p = Path(path)
     if not p.exists():
-        raise ReplayError(f"{p}: no such file")
+        near = [q for q in (p.with_name(f"{p.stem}.{tag}{p.suffix}") for tag in NEIGHBOURS) if q.exists()]
+        hint = f"; beside it: {', '.join(str(q) for q in near)}" if near else ""
+        raise ReplayError(f"{p}: no such file{hint}")
     if p.is_dir():
         raise ReplayError(f"{p}: is a directory, not a recording")
     suffix = p.suffix.lower()

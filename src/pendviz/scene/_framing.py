@@ -78,8 +78,13 @@ def frames_extent(spec: SceneSpec, frames: Frames, samples: np.ndarray | None = 
     return Extent(box.lo - pad, box.hi + pad)
 
 
+DRAWABLE = 1e12
+"""Coordinates beyond this (the integrators' divergence bound) are left out of any extent: a
+camera framing them would overflow."""
+
+
 def _extent(parts: list[np.ndarray], rotating: bool) -> Extent:
-    """The box holding the finite rows of the (N, 3) ``parts`` (plane frame); ``rotating``: turned
+    """The box holding the finite (and drawable, :data:`DRAWABLE`) rows of the (N, 3) ``parts`` (plane frame); ``rotating``: turned
     by any angle about the vertical axis. Min and max per array: no stacked copy of every point
     (a record's hot path)."""
     lo, hi, r = np.full(3, np.inf), np.full(3, -np.inf), 0.0
@@ -87,8 +92,8 @@ def _extent(parts: list[np.ndarray], rotating: bool) -> Extent:
         if not part.size:
             continue
         a, b = _minmax(part)
-        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
-            part = part[np.all(np.isfinite(part), axis=1)]
+        if not (np.all(np.abs(a) <= DRAWABLE) and np.all(np.abs(b) <= DRAWABLE)):
+            part = part[np.all(np.abs(part) <= DRAWABLE, axis=1)]
             if not part.size:
                 continue
             a, b = _minmax(part)
