@@ -8,13 +8,15 @@ and the sympy version. Later loads read those files without importing sympy.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import inspect
 import json
 import os
 import tempfile
-from collections.abc import Callable, Mapping
+import traceback
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -275,8 +277,9 @@ def build(definition: ModelDefinition, *, use_cache: bool = True) -> Compiled:
     from ._system import PlanarSystem
 
     system = PlanarSystem(definition.id, title=definition.id)
-    definition.declare(system)
-    derivation = derive(system)
+    with declaration_errors(definition):
+        definition.declare(system)
+        derivation = derive(system)
     if definition.truncate is not None:
         from ._truncate import truncate_derivation
 
@@ -326,8 +329,32 @@ def summary(definition: ModelDefinition) -> Summary:
     from ._system import PlanarSystem
 
     system = PlanarSystem(definition.id, title=definition.id)
-    definition.declare(system)
+    with declaration_errors(definition):
+        definition.declare(system)
     return Summary(system.id, system.title, tuple(c.name for c in system.coordinates), system.time_unit)
+
+
+@contextlib.contextmanager
+def declaration_errors(definition: ModelDefinition) -> Iterator[None]:
+    """An error raised while a definition is declared or derived as one :class:`InputError`:
+    the model, the place in the declaring file (its deepest frame outside pendviz and sympy) and
+    the message. ``PENDVIZ_DEBUG=1`` lets the original exception through with its traceback."""
+    try:
+        yield
+    except InputError:
+        raise
+    except Exception as e:
+        if os.environ.get("PENDVIZ_DEBUG") == "1":
+            raise
+        frames = traceback.extract_tb(e.__traceback__)
+        ours = Path(__file__).parents[1]
+        own = [f for f in frames if not Path(f.filename).is_relative_to(ours) and "site-packages" not in f.filename]
+        where = f" at {own[-1].filename}:{own[-1].lineno}" if own else ""
+        detail = str(e).splitlines()[0] if str(e) else ""
+        raise InputError(
+            f"model {definition.id!r}: its declaration failed{where}: {type(e).__name__}"
+            f"{': ' + detail if detail else ''} (PENDVIZ_DEBUG=1 shows the traceback)"
+        ) from None
 
 
 def _junction_path(kernel_path: Path) -> Path:

@@ -131,4 +131,37 @@ def build_model(defn: ModelDefinition, **overrides: Any) -> Model:
 
     c = compiled(defn)
     defaults = {p.name: p.default for p in c.parameters}
-    return Model.bind(defn, c, {**defaults, **overrides})
+    model = Model.bind(defn, c, {**defaults, **overrides})
+    check_inertia(model)
+    return model
+
+
+def check_inertia(model: Model) -> None:
+    """:class:`InputError` where the mass matrix is not positive definite at the initial state
+    (a negative or zero inertia, a coordinate with none), naming the coordinate and the inertia
+    parameters: no integrator or analysis can run on it. A massless junction's coordinate is
+    exempt (its inertia is zero by declaration; its equation is the constraint)."""
+    import numpy as np
+
+    if model.massless_junction:
+        return
+    q0 = model.default_initial_state()[: model.n]
+    M = np.asarray(model.mass_matrix(0.0, q0), dtype=float)
+    w, v = np.linalg.eigh((M + M.T) / 2)
+    scale = max(float(np.max(np.abs(np.diag(M)), initial=0.0)), 1e-300)
+    if np.all(np.isfinite(w)) and w[0] > 1e-12 * scale:
+        return
+    k = int(np.argmax(np.abs(v[:, 0])))
+    coordinate = model.coordinates[k]
+    info = model.parameter_info
+    inertias = [
+        f"{n}={x:g}"
+        for n, x in model.parameters.items()
+        if (info[n].role == "inertia" or "kg" in (info[n].unit or "")) and (x <= 0 or w[0] >= 0)
+    ]
+    kind = "no inertia" if abs(M[k, k]) <= 1e-12 * scale else "a negative inertia" if w[0] < 0 else "no inertia"
+    raise InputError(
+        f"model {model.id!r}: the mass matrix is not positive definite at the initial state (coordinate "
+        f"{coordinate} has {kind}: smallest eigenvalue {w[0]:.3g}); allowed: every coordinate with a positive "
+        f"mass or moment of inertia{' (inertia parameters: ' + ', '.join(inertias) + ')' if inertias else ''}"
+    )

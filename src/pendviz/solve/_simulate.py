@@ -103,7 +103,26 @@ def integrate(
     """
     stream = _integrate(model, t_end, y0, t_eval, dt, method, rtol, atol, t0, max_step, chunk_size, backend,
                         max_samples, max_steps)  # fmt: skip
-    yield from _capped(stream, max_samples)
+    for chunk in _capped(stream, max_samples):
+        if chunk.status == FAILED and chunk.t.size and "mass matrix" not in chunk.message:
+            why = _singular_mass(model, float(chunk.t[-1]), chunk.y[-1])
+            chunk = Chunk(chunk.t, chunk.y, chunk.nfev, chunk.status, chunk.message + why)
+        yield chunk
+
+
+def _singular_mass(model: Model, t: float, y: np.ndarray) -> str:
+    """Why a run cannot go on from the state ``y`` at ``t`` where the mass matrix there is
+    (nearly) singular (the step size collapses whatever the solver), else ""."""
+    if model.massless_junction:
+        return ""
+    q = y[: model.n]
+    if not np.all(np.isfinite(q)):
+        return ""
+    with np.errstate(all="ignore"):
+        w = np.linalg.eigvalsh(np.asarray(model.mass_matrix(t, q), dtype=float))
+    if np.all(np.isfinite(w)) and w[0] > 1e-10 * max(abs(w[-1]), 1e-300):
+        return ""
+    return f" (the mass matrix is singular there: eigenvalues {w[0]:.3g} .. {w[-1]:.3g}; the machine has lost a degree of freedom)"
 
 
 def _integrate(
@@ -147,6 +166,9 @@ def _integrate(
         yield Chunk(
             np.array([t0]), y[None, :].copy(), 0, FAILED, f"diverged (non-finite or > {BLOWUP:g} state) at t = {t0:.9g}"
         )
+        return
+    if singular := _singular_mass(model, t0, y):  # no step can start from it either
+        yield Chunk(np.array([t0]), y[None, :].copy(), 0, FAILED, f"cannot start at t = {t0:.9g}{singular}")
         return
     if _use_compiled(model, method, backend):
         handover = _warmup.start(model, method) if backend == "auto" else None
