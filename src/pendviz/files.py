@@ -20,10 +20,12 @@ def _umask() -> int:
     return mask
 
 
-def write_atomic(path: str | Path, write: Callable[[Path], object]) -> None:
+def write_atomic(path: str | Path, write: Callable[[Path], object]) -> Path:
     """Call ``write(tmp)`` to fill a temporary file beside ``path``, then rename it to ``path``
-    (mode 0666 less the umask, like a plainly created file). On any error, or
-    KeyboardInterrupt, the temporary file is removed and ``path`` is left as it was."""
+    (mode 0666 less the umask, like a plainly created file), or to the path ``write`` returns
+    (e.g. an interrupted writer's whole part, beside an older file). On any error, or
+    KeyboardInterrupt, the temporary file is removed and ``path`` is left as it was. Returns
+    where the file went."""
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
     try:
@@ -32,9 +34,11 @@ def write_atomic(path: str | Path, write: Callable[[Path], object]) -> None:
         raise InputError(f"cannot write {str(path)!r}: {e.strerror or e}") from None
     os.close(fd)
     try:
-        write(Path(tmp))
+        dest = write(Path(tmp))
+        target = dest if isinstance(dest, Path) else path
         os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
+        os.replace(tmp, target)
+        return target
     except OSError as e:  # a full disk, a vanished folder: one line, the old file kept
         with contextlib.suppress(OSError):
             os.unlink(tmp)

@@ -207,3 +207,30 @@ def test_an_interrupt_while_the_files_open_keeps_the_older_files(tmp_path: Path,
     assert result.status == pendviz.solve.INTERRUPTED and result.paths == () and result.samples == 0
     assert (tmp_path / "r.mcap").read_bytes() == b"older"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.mcap"]
+
+
+def test_ctrl_c_while_a_large_csv_is_written_stops_within_a_second(tmp_path: Path) -> None:
+    """`simulate --t-end 1e5 --dt 0.01` (10⁷ rows): Ctrl-C once the file is being written stops the
+    writer within 1 s, exit 130; the line says how many rows the file holds, and it holds exactly
+    those, whole (the header, then rows of three numbers each)."""
+    import glob
+
+    out = tmp_path / "big.csv"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pendviz", "simulate", "duffing", "--t-end", "1e5", "--dt", "0.01", "--out", str(out)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    deadline = time.monotonic() + 240
+    while not glob.glob(str(tmp_path / ".big.csv.*")):
+        assert time.monotonic() < deadline and proc.poll() is None, "the writer never started"
+        time.sleep(0.05)
+    time.sleep(0.5)
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert time.monotonic() - sent < 1.0
+    assert proc.returncode == 130 and len(err.strip().splitlines()) == 1, err
+    rows = int(re.search(r"holds the first ([\d,]+) of 10,000,001 rows", err).group(1).replace(",", ""))  # type: ignore[union-attr]
+    lines = out.read_text().splitlines()
+    assert lines[0] == "t,x,x_dot" and len(lines) == rows + 1 and 0 < rows < 10_000_001
+    assert all(len(line.split(",")) == 3 for line in lines[-5:])

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -10,9 +9,8 @@ import numpy as np
 import typer
 from rich.progress import BarColumn, TextColumn, TimeRemainingColumn
 
-from ..files import write_atomic as _write_atomic
 from ..models import load_model
-from ..solve import FAILED, INTERRUPTED, Chunk, Trajectory, integrate, trajectory_from_chunks
+from ..solve import FAILED, INTERRUPTED, SAVE_FORMATS, Chunk, integrate, save_trajectory, trajectory_from_chunks
 from ._common import (
     ATOL_OPTION,
     EXIT_RUN_FAILED,
@@ -32,33 +30,6 @@ from ._common import (
     terminate_as_interrupt,
     user_errors,
 )
-
-OUTPUT_FORMATS = (".csv", ".npz")
-
-
-def write_trajectory(run: Trajectory, path: Path) -> None:
-    """Write ``run`` as CSV (header ``t`` then the state names) or NPZ, atomically."""
-
-    def write(tmp: Path) -> None:
-        if path.suffix.lower() == ".csv":
-            data = np.column_stack([run.t, run.y])
-            np.savetxt(tmp, data, delimiter=",", header=",".join(("t", *run.names)), comments="", fmt="%.17g")
-        else:
-            with open(tmp, "wb") as f:
-                np.savez(
-                    f,
-                    t=run.t,
-                    y=run.y,
-                    q=run.q,
-                    qd=run.qd,
-                    names=np.array(run.names),
-                    model=run.model_id,
-                    parameters=json.dumps(run.parameters),
-                    status=run.status,
-                    message=run.message,
-                )
-
-    _write_atomic(path, write)  # the command says what it wrote, with the sample count
 
 
 def simulate_command(
@@ -91,7 +62,7 @@ def simulate_command(
                     fail("--method rk4 needs a step: give --dt (e.g. --dt 0.01)")
                 m = load_model(model, truncate=truncate, **parse_assignments(set_, "--set"))
                 y0 = initial_state(m, parse_assignments(ic, "--ic"))
-                check_output(out, OUTPUT_FORMATS)
+                check_output(out, SAVE_FORMATS)
                 if not math.isfinite(t_end) or t_end <= 0:
                     fail(f"--t-end {t_end!r} is out of range; allowed: finite and > 0")
                 chunks = []
@@ -134,8 +105,17 @@ def simulate_command(
             fail("interrupted before the first sample; nothing written", 143 if signals else 130)
     settings = {"t_end": t_end, "dt": dt, "rtol": rtol, "atol": atol, "method": method}
     run = trajectory_from_chunks(m, chunks, method=method, settings=settings)
-    with user_errors():
-        write_trajectory(run, out)
+    with user_errors(), progress_bar(TextColumn("[bold]writing"), BarColumn(), TimeRemainingColumn()) as bar:
+        task = bar.add_task("write", total=len(run))
+        saved = save_trajectory(run, out, progress=lambda rows: bar.update(task, completed=rows))
+    if not saved.complete:
+        t_cut = float(run.t[saved.rows - 1]) if saved.rows else float(run.t[0])
+        kept = f", beside the older {out} (kept)" if saved.path != out else ""
+        fail(
+            f"interrupted while writing: {saved.path} holds the first {saved.rows:,} of {saved.total:,} rows "
+            f"(t = {run.t[0]:g} .. {t_cut:g}){kept}",
+            130,
+        )
     typer.echo(f"wrote {out} ({len(run)} samples, t = {run.t[0]:g} .. {run.t[-1]:g})")
     if run.status == FAILED:
         fail(f"{run.message}; wrote what was computed", EXIT_RUN_FAILED)

@@ -18,6 +18,9 @@ from ._limits import MAX_STEPS as MAX_STEPS
 from ._overlay import OverlaySamples as OverlaySamples
 from ._overlay import OverlaySource as OverlaySource
 from ._overlay import Samples as Samples
+from ._save import SAVE_FORMATS as SAVE_FORMATS
+from ._save import Saved as Saved
+from ._save import save_trajectory as save_trajectory
 from ._sections import section as section
 from ._sections import stroboscopic as stroboscopic
 from ._simulate import BACKENDS as BACKENDS
