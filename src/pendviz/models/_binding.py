@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from typing import Any, Self
 
-from ..errors import unknown
+from ..errors import InputError, unknown
 from ..mechanics import Compiled, ModelDefinition, ParameterInfo
 
 
@@ -28,6 +28,26 @@ def checked_values(defn: ModelDefinition, compiled: Compiled, values: Mapping[st
         for name, value in plain.items():
             info[name].check(value)
     return plain
+
+
+def check_overrides(defn: ModelDefinition, defaults: Mapping[str, float], overrides: Mapping[str, Any]) -> None:
+    """:class:`InputError` where an alias given (e.g. trbp's ``P1``) sets a parameter that is also
+    given (``sigma1``: P1 = 1 + σ₁) to another value: which one the user meant cannot be told."""
+    aliases = {k: v for k, v in overrides.items() if k in defn.aliases}
+    plain = {k: v for k, v in overrides.items() if k not in defn.aliases}
+    if not aliases or not plain or defn.resolve is None:
+        return
+    for alias, value in aliases.items():
+        try:
+            resolved = defn.resolve({alias: float(value)}, {**defaults, **{k: float(v) for k, v in plain.items()}})
+        except (TypeError, ValueError):
+            return  # a bad value: the range check names it
+        for name, given in plain.items():
+            if name in resolved and abs(resolved[name] - float(given)) > 1e-9 * max(1.0, abs(float(given))):
+                raise InputError(
+                    f"parameters {alias}={value} and {name}={given} of {defn.id} contradict each other "
+                    f"({alias} sets {name} to {resolved[name]:.6g}); allowed: one of the two"
+                )
 
 
 def derived_values(

@@ -127,10 +127,12 @@ def truncated(defn: ModelDefinition, order: int) -> ModelDefinition:
 
 def build_model(defn: ModelDefinition, **overrides: Any) -> Model:
     """A :class:`Model` from any definition (built-in or your own), with parameter overrides."""
+    from ._binding import check_overrides
     from ._model import Model  # not at import: a derivation elsewhere reads definitions without numpy
 
     c = compiled(defn)
     defaults = {p.name: p.default for p in c.parameters}
+    check_overrides(defn, defaults, overrides)
     model = Model.bind(defn, c, {**defaults, **overrides})
     check_inertia(model)
     return model
