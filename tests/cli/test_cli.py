@@ -362,3 +362,15 @@ def test_replay_of_a_missing_recording_points_at_what_the_run_left(tmp_path: Pat
         [sys.executable, "-m", "pendviz", "replay", "s.rrd"], capture_output=True, text=True, timeout=60, cwd=tmp_path
     )
     assert done.returncode == 2 and "no such file; beside it: s.partial.rrd" in done.stderr, done.stderr
+
+
+def test_benchmarks_help_lists_them_and_runs_none() -> None:
+    """`python -m benchmarks --help` says how to run them and names each, running none."""
+    root = Path(__file__).parents[2]
+    done = subprocess.run(
+        [sys.executable, "-m", "benchmarks", "--help"], capture_output=True, text=True, timeout=60, cwd=root
+    )
+    assert done.returncode == 0 and "--quick" in done.stdout
+    for name in ("startup", "solve", "record", "replay", "stream", "viewer", "steady", "periodic"):
+        assert f"  {name} " in done.stdout
+    assert "samples" not in done.stdout  # no benchmark output

@@ -93,3 +93,30 @@ def test_an_rrd_cut_inside_a_message_is_recovered_up_to_it(tmp_path: Path) -> No
     np.testing.assert_array_equal(run.y, ref.y[: len(run)])
     out = subprocess.run([sys.executable, "-m", "pendviz", "replay", str(cut)], capture_output=True, text=True)
     assert out.returncode == 0 and "recovered" in out.stdout, out.stderr
+
+
+def test_the_column_reader_matches_the_mcap_library_s_decoding(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The .mcap reader that splits chunks itself and reads /state as columns gives the arrays the
+    mcap library's message-by-message protobuf decoding gives (the recovery path), bit for bit:
+    states, rates, times, the moving pivot and an asymptotic overlay; contents() counts the same."""
+    import pendviz.replay._mcap as reader
+    from pendviz.record import record
+
+    model = pendviz.load_model("elastic-pendulum")
+    record(model, t_end=20.0, out=tmp_path / "e", rrd=False, overlay=True)
+    record(pendviz.load_model("triple-pendulum"), t_end=5.0, out=tmp_path / "p", rrd=False)
+    for stem in ("e", "p"):
+        path = tmp_path / f"{stem}.mcap"
+        fast, counts = pendviz.replay.load(path), pendviz.replay.contents(path)
+        with monkeypatch.context() as m:
+            m.setattr(reader, "summary", lambda p: None)  # as for a file without a summary
+            slow, slow_counts = pendviz.replay.load(path), reader.read_mcap(path)[3]
+        assert counts == slow_counts
+        for name in ("t", "y", "qd"):
+            np.testing.assert_array_equal(getattr(fast, name), getattr(slow, name))
+        for key in ("time_ns", "pivot"):
+            np.testing.assert_array_equal(fast.extra[key], slow.extra[key])
+        assert np.ptp(fast.extra["pivot"][:, 0]) > 0 or stem == "e"  # the pivot on a circle moves
+        if stem == "e":
+            np.testing.assert_array_equal(fast.extra["overlay"]["q"], slow.extra["overlay"]["q"])
+            np.testing.assert_array_equal(fast.extra["overlay"]["amplitudes"], slow.extra["overlay"]["amplitudes"])

@@ -148,10 +148,14 @@ def check_inertia(model: Model) -> None:
     if model.massless_junction:
         return
     q0 = model.default_initial_state()[: model.n]
-    M = np.asarray(model.mass_matrix(0.0, q0), dtype=float)
-    w, v = np.linalg.eigh((M + M.T) / 2)
+    with np.errstate(all="ignore"):
+        M = np.asarray(model.mass_matrix(0.0, q0), dtype=float)
+    if not np.all(np.isfinite(M)):  # overflowing values: the run's first step says so
+        return
+    with np.errstate(all="ignore"):
+        w, v = np.linalg.eigh((M + M.T) / 2)
     scale = max(float(np.max(np.abs(np.diag(M)), initial=0.0)), 1e-300)
-    if np.all(np.isfinite(w)) and w[0] > 1e-12 * scale:
+    if not np.all(np.isfinite(w)) or w[0] > 1e-12 * scale:
         return
     k = int(np.argmax(np.abs(v[:, 0])))
     coordinate = model.coordinates[k]

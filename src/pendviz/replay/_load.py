@@ -46,6 +46,6 @@ def contents(path: str | Path) -> dict[str, int]:
         from ._rrd import read_rrd
 
         return read_rrd(p)[3]
-    from ._mcap import read_mcap
+    from ._mcap import mcap_counts
 
-    return read_mcap(p)[3]
+    return mcap_counts(p)

@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import json
+import struct
 import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..sinks import state_message_class
 from ..solve import Trajectory
 from ._common import ReplayError, trajectory
+from ._mcap_chunks import messages, state_columns, summary
 
 
 def _decoders() -> list[Any]:
@@ -83,25 +86,113 @@ def read_mcap(
     return meta, messages, recovered, counts
 
 
+def _metadata(path: Path) -> dict[str, str]:
+    from mcap.reader import make_reader
+
+    meta: dict[str, str] = {}
+    with open(path, "rb") as f:
+        for m in make_reader(f).iter_metadata():
+            if m.name == "pendviz":
+                meta = {**dict(m.metadata), **meta}
+            elif m.name == "pendviz.accuracy":
+                meta["accuracy"] = m.metadata["json"]
+    return meta
+
+
+def mcap_counts(path: str | Path) -> dict[str, int]:
+    """Topic → messages, from the summary's statistics where the file has them (no message read)."""
+    path = Path(path)
+    found = summary(path)
+    if found is not None and found.statistics is not None and found.statistics.channel_message_counts:
+        meta = _metadata(path)
+        if "model" not in meta:
+            raise ReplayError(f"{path}: not a pendviz recording (no pendviz metadata record)")
+        counts: dict[str, int] = {}
+        for cid, count in found.statistics.channel_message_counts.items():
+            topic = found.channels[cid].topic
+            counts[topic] = counts.get(topic, 0) + count
+        return counts
+    return read_mcap(path)[3]
+
+
 def load_mcap(path: str | Path) -> Trajectory:
     """A pendviz .mcap as a :class:`Trajectory` (t and states bit-exact from ``/state``)."""
-    meta, messages, recovered, _ = read_mcap(path, topics=["/state", "/tf"])
-    states = [m for topic, _, m in messages if topic == "/state"]
-    names = json.loads(meta["state_names"])
-    coords = json.loads(meta["coordinates"])
-    t = np.array([s.t for s in states], dtype=float)
-    y = np.array([list(s.y) for s in states], dtype=float).reshape(-1, len(names))
-    qd = np.array([list(s.qd) for s in states], dtype=float).reshape(-1, len(coords))
-    ns = np.array([lt for topic, lt, _ in messages if topic == "/state"], dtype=np.int64) - int(meta.get("epoch_ns", 0))
-    pivot = np.array(
+    path = Path(path)
+    found = summary(path)
+    if found is not None and found.chunk_indexes:
+        meta = _metadata(path)
+        if "model" not in meta:
+            raise ReplayError(f"{path}: not a pendviz recording (no pendviz metadata record)")
+        read = messages(path, found, {"/state", "/tf"})
+        ns_state, states = read.get("/state", (np.zeros(0, dtype=np.int64), []))
+        columns = state_columns(states, state_message_class())
+        tf = read.get("/tf", (None, []))[1]
+        return _trajectory(path, meta, columns, ns_state, _pivot(tf), recovered=False)
+    meta, messages_, recovered, _ = read_mcap(path, topics=["/state", "/tf"])
+    decoded = [m for topic, _, m in messages_ if topic == "/state"]
+    columns = {
+        name: np.array([[*getattr(s, name)] for s in decoded], dtype=float)
+        for name in ("q", "qd", "y", "excitation", "overlay")
+    }
+    columns["t"] = np.array([s.t for s in decoded], dtype=float)
+    ns_state = np.array([lt for topic, lt, _ in messages_ if topic == "/state"], dtype=np.int64)
+    transforms = [m for topic, _, m in messages_ if topic == "/tf"]
+    return _trajectory(path, meta, columns, ns_state, _pivot_decoded(transforms), recovered=recovered)
+
+
+PIVOT_FRAME = b"\x1a\x11world/plane/pivot"
+"""``FrameTransform.child_frame_id`` (field 3, 17 bytes) of the pivot's transform; its
+``translation`` (field 4, a ``Vector3``) follows it in every message pendviz writes."""
+
+
+def _pivot(datas: list[bytes]) -> np.ndarray:
+    """The pivot frame's translation in each ``/tf`` message (N, 3): read where the pivot's frame
+    id is followed by its translation (a few µs a message), else by protobuf's decoding."""
+    out = np.zeros((len(datas), 3))
+    unpack = struct.unpack_from
+    decode = None
+    for k, data in enumerate(datas):
+        at = data.find(PIVOT_FRAME)
+        pos = at + len(PIVOT_FRAME)
+        if at >= 0 and pos + 2 <= len(data) and data[pos] == 0x22 and data[pos + 1] < 0x80:
+            end, pos = pos + 2 + data[pos + 1], pos + 2
+            while pos < end and data[pos] in (0x09, 0x11, 0x19):  # x, y, z doubles; a zero may be left out
+                out[k, (data[pos] >> 3) - 1] = unpack("<d", data, pos + 1)[0]
+                pos += 9
+            if pos == end:
+                continue
+        if decode is None:
+            from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+
+            decode = FrameTransforms.FromString
+        found = _pivot_decoded([decode(data)])
+        out[k] = found[0] if len(found) else 0.0
+    return out
+
+
+def _pivot_decoded(transforms: list[Any]) -> np.ndarray:
+    return np.array(
         [
             [tr.translation.x, tr.translation.y, tr.translation.z]
-            for topic, _, m in messages
-            if topic == "/tf"
+            for m in transforms
             for tr in m.transforms
             if tr.child_frame_id == "world/plane/pivot"
         ]
-    ).reshape(-1, 3)[: len(t)]
+    ).reshape(-1, 3)
+
+
+def _trajectory(
+    path: Path, meta: dict[str, str], columns: dict[str, np.ndarray], ns_state: np.ndarray, pivot: np.ndarray,
+    *, recovered: bool,
+) -> Trajectory:  # fmt: skip
+    names = json.loads(meta["state_names"])
+    coords = json.loads(meta["coordinates"])
+    n_samples = len(columns["t"])
+    t = np.asarray(columns["t"], dtype=float)
+    y = np.asarray(columns["y"], dtype=float).reshape(n_samples, len(names))
+    qd = np.asarray(columns["qd"], dtype=float).reshape(n_samples, len(coords))
+    ns = ns_state - int(meta.get("epoch_ns", 0))
+    pivot = pivot[: len(t)]
     notes = []
     if recovered:
         notes.append("the file has no footer (writer killed?): recovered the complete chunks")
@@ -109,11 +200,11 @@ def load_mcap(path: str | Path) -> Trajectory:
     extra = {"time_ns": ns, "format": "mcap", "pivot": pivot}
     overlay = json.loads(meta.get("extra", "{}") or "{}").get("asymptotic")
     if overlay:
-        n, r, ns = len(coords), len(overlay["modes"]), len(names)
-        rows = np.array([list(s.overlay) for s in states], dtype=float).reshape(-1, ns + 2 * r)
+        n, r, width = len(coords), len(overlay["modes"]), len(names)
+        rows = np.asarray(columns["overlay"], dtype=float).reshape(n_samples, width + 2 * r)
         extra["overlay"] = {
             "q": rows[:, :n],
-            "amplitudes": rows[:, ns : ns + r],
+            "amplitudes": rows[:, width : width + r],
             "info": overlay,
             "accuracy": json.loads(meta["accuracy"]) if "accuracy" in meta else None,
         }

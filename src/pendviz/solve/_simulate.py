@@ -119,8 +119,12 @@ def _singular_mass(model: Model, t: float, y: np.ndarray) -> str:
     if not np.all(np.isfinite(q)):
         return ""
     with np.errstate(all="ignore"):
-        w = np.linalg.eigvalsh(np.asarray(model.mass_matrix(t, q), dtype=float))
-    if np.all(np.isfinite(w)) and w[0] > 1e-10 * max(abs(w[-1]), 1e-300):
+        M = np.asarray(model.mass_matrix(t, q), dtype=float)
+    if not np.all(np.isfinite(M)):  # an overflow, not a lost degree of freedom
+        return ""
+    with np.errstate(all="ignore"):
+        w = np.linalg.eigvalsh(M)
+    if not np.all(np.isfinite(w)) or w[0] > 1e-10 * max(abs(w[-1]), 1e-300):
         return ""
     return f" (the mass matrix is singular there: eigenvalues {w[0]:.3g} .. {w[-1]:.3g}; the machine has lost a degree of freedom)"
 
