@@ -374,3 +374,12 @@ def test_benchmarks_help_lists_them_and_runs_none() -> None:
     for name in ("startup", "solve", "record", "replay", "stream", "viewer", "steady", "periodic"):
         assert f"  {name} " in done.stdout
     assert "samples" not in done.stdout  # no benchmark output
+
+
+def test_a_range_over_the_budget_is_refused_by_the_budget() -> None:
+    """`--range 1:2:1e9` names the budget (it was "not START:STOP:N"); a fractional N is named as such."""
+    base = [sys.executable, "-m", "pendviz", "frequency-response", "duffing", "--vary", "Omega", "-r", "Omega ≈ ω[x]"]
+    done = subprocess.run([*base, "--range", "1:2:1e9"], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2 and "over the budget of 100,000 values" in done.stderr, done.stderr
+    done = subprocess.run([*base, "--range", "1:2:2.5"], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2 and "is not a whole number" in done.stderr, done.stderr

@@ -60,5 +60,12 @@ def test_the_curve_has_its_two_folds(executed) -> None:  # type: ignore[no-untyp
 
 def test_the_recording_plays_in_rerun_s_notebook_viewer(executed) -> None:  # type: ignore[no-untyped-def]
     outputs = _outputs(executed[0], "show(result)")
-    assert any("application/vnd.jupyter.widget-view+json" in o["data"] for o in outputs), outputs
+    widgets = [o for o in outputs if "rerun_notebook.Viewer" in o["data"].get("text/plain", "")]
+    assert len(widgets) == 1, outputs  # one viewer: show() displays it and returns nothing
     assert (executed[1] / "recordings" / "duffing.rrd").exists()
+
+
+def test_the_exact_periodic_orbits_show_as_a_figure(executed) -> None:  # type: ignore[no-untyped-def]
+    """The cell the notebook's first line promises: the exact orbits, a figure of their curve."""
+    png = base64.b64decode(_outputs(executed[0], "exact = periodic")[0]["data"]["image/png"])
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000

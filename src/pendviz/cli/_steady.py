@@ -38,11 +38,18 @@ MAX_RANGE_POINTS = 100_000
 
 
 def parse_range(text: str, name: str = "--range") -> np.ndarray:
+    """N values from START to STOP. The order does not matter: a curve is continued across the
+    interval, and the numerical sweeps run it both up and down (the jumps of a hysteresis in
+    both directions). N may be written 200 or 2e2; over :data:`MAX_RANGE_POINTS` it is refused
+    by the budget."""
     parts = text.split(":")
     try:
-        start, stop, n = float(parts[0]), float(parts[1]), int(parts[2])
+        start, stop, count = float(parts[0]), float(parts[1]), float(parts[2])
     except (IndexError, ValueError):
         fail(f"{name} {text!r} is not START:STOP:N; allowed: e.g. 0.9:1.1:200")
+    if not (math.isfinite(count) and count == int(count)):
+        fail(f"{name} {text!r}: N = {parts[2]} is not a whole number; allowed: 2 <= N <= {MAX_RANGE_POINTS:,}")
+    n = int(count)
     if len(parts) != 3 or not (math.isfinite(start) and math.isfinite(stop)):
         fail(f"{name} {text!r} is not START:STOP:N with finite numbers")
     if n < 2:
@@ -64,7 +71,9 @@ def frequency_response_command(
         help="Varied parameter: an excitation frequency (e.g. Omega), a detuning "
         "or a small parameter (forcing amplitude: a force-response curve).",
     ),
-    range_: str = typer.Option(..., "--range", help="START:STOP:N values of the varied parameter."),
+    range_: str = typer.Option(
+        ..., "--range", help="START:STOP:N values of the varied parameter (either order: the interval between them)."
+    ),
     set_: list[str] = SET_OPTION,
     resonance: list[str] = typer.Option(
         None, "--resonance", "-r", help="Declared resonance (see `pendviz asymptotic`)."

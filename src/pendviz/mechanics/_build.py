@@ -25,7 +25,7 @@ from ..errors import InputError
 from ..files import write_text_atomic
 from ._info import BodyInfo, CoordinateInfo, ExcitationInfo, ParameterInfo, SpringInfo
 
-FORMAT = 5
+FORMAT = 6
 
 
 @dataclass(frozen=True)
@@ -276,7 +276,7 @@ def build(definition: ModelDefinition, *, use_cache: bool = True) -> Compiled:
     from ._derive import derive
     from ._system import PlanarSystem
 
-    system = PlanarSystem(definition.id, title=definition.id)
+    system = PlanarSystem(definition.id, title=definition.id, default_provenance=_provenance(definition))
     with declaration_errors(definition):
         definition.declare(system)
         derivation = derive(system)
@@ -332,6 +332,15 @@ def summary(definition: ModelDefinition) -> Summary:
     with declaration_errors(definition):
         definition.declare(system)
     return Summary(system.id, system.title, tuple(c.name for c in system.coordinates), system.time_unit)
+
+
+def _provenance(definition: ModelDefinition) -> str:
+    """ "printed" for the models pendviz ships (their defaults are the seed papers'), else
+    "declared" (a model file's author gave them)."""
+    declare = definition.declare
+    while getattr(declare, "__wrapped__", None) is not None:  # a truncated variant: the original's
+        declare = declare.__wrapped__  # type: ignore[union-attr]
+    return "printed" if (getattr(declare, "__module__", "") or "").startswith("pendviz.models.") else "declared"
 
 
 @contextlib.contextmanager

@@ -8,9 +8,10 @@ from typing import Any
 
 from ..errors import InputError
 
-PROVENANCES = ("printed", "garbled", "assumed", "derived")
+PROVENANCES = ("printed", "garbled", "assumed", "derived", "declared")
 """Where a default comes from: printed in the paper, read from garbled text, assumed by pendviz
-(never printed), or derived from other values."""
+(never printed), derived from other values, or declared by the author of a model file (no paper
+behind it)."""
 
 ROLES = ("inertia", "geometry", "stiffness", "damping", "forcing", "frequency", "pivot", "frame", "gravity", "other")
 """What a parameter does; ``forcing`` and ``pivot`` amplitudes are zeroed by ``Model.unforced()``,
@@ -33,7 +34,7 @@ class ParameterInfo:
     maximum: float = math.inf
     exclusive_minimum: bool = False
     exclusive_maximum: bool = False
-    provenance: str = "printed"
+    provenance: str = "declared"
     """One of :data:`PROVENANCES`."""
     role: str = "other"
     """One of :data:`ROLES`."""

@@ -58,6 +58,9 @@ class PlanarSystem:
     time_unit: str = "s"
     length_unit: str = "m"
     errata: list[str] = field(default_factory=list)
+    default_provenance: str = "declared"
+    """The provenance of a parameter declared without one: "declared" (by the model's author; the
+    builder makes it "printed" for the seed papers' models shipped with pendviz)."""
     energy_kind: str = "mechanical"
 
     def __post_init__(self) -> None:
@@ -102,7 +105,7 @@ class PlanarSystem:
         maximum: float = math.inf,
         exclusive_minimum: bool = False,
         exclusive_maximum: bool = False,
-        provenance: str = "printed",
+        provenance: str | None = None,
         role: str = "other",
         positive: bool = False,
         nonnegative: bool = False,
@@ -122,7 +125,7 @@ class PlanarSystem:
             maximum,
             exclusive_minimum,
             exclusive_maximum,
-            provenance,
+            provenance or self.default_provenance,
             role,
         )
         info.check(default)

@@ -64,9 +64,10 @@ def register(shell: Any = None) -> bool:
     return True
 
 
-def show(recording: Any, *, width: int | None = None, height: int = 600) -> Any:
+def show(recording: Any, *, width: int | None = None, height: int = 600) -> None:
     """Play a recording (a path to a ``.rrd``, or a :class:`pendviz.record.RecordResult`) in
-    Rerun's notebook viewer, with the blueprint it was recorded with; returns the viewer."""
+    Rerun's notebook viewer, with the blueprint it was recorded with. Displays it and returns
+    nothing (a returned viewer, the cell's value, was displayed a second time)."""
     try:
         import rerun as rr
         from rerun.notebook import Viewer
@@ -82,4 +83,3 @@ def show(recording: Any, *, width: int | None = None, height: int = 600) -> Any:
     viewer = Viewer(width=width, height=height, recording=stream)
     stream.log_file_from_path(rrd)
     viewer.display()
-    return viewer
