@@ -37,20 +37,25 @@ def _interrupted(
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,  # its own process group, as a shell job
-        env={**os.environ, "TTY_INTERACTIVE": "1", "TTY_COMPATIBLE": "1"},  # rich draws its bars to the pipe
+        env={**os.environ, "TTY_INTERACTIVE": "1", "TTY_COMPATIBLE": "1"},  # rich draws its bars to the pipes
     )
-    assert proc.stdout is not None
+    assert proc.stdout is not None and proc.stderr is not None
     out: list[str] = []
+    err: list[str] = []
     drawn = threading.Event()
 
-    def read(stream) -> None:
+    def read(stream, into: list[str], watch: bool) -> None:  # type: ignore[no-untyped-def]
         for line in iter(lambda: stream.read(256), ""):
-            out.append(line)
-            if started in "".join(out[-2:]):
+            into.append(line)
+            if watch and started in "".join(into[-2:]):
                 drawn.set()
 
-    reader = threading.Thread(target=read, args=(proc.stdout,), daemon=True)
-    reader.start()
+    readers = [
+        threading.Thread(target=read, args=(proc.stdout, out, False), daemon=True),
+        threading.Thread(target=read, args=(proc.stderr, err, True), daemon=True),  # the bars are on stderr
+    ]
+    for reader in readers:
+        reader.start()
     assert drawn.wait(timeout=120), f"no {started!r} progress within 120 s"
     time.sleep(6.0)  # workers started and sweeping
     sent = time.monotonic()
@@ -58,11 +63,11 @@ def _interrupted(
         os.killpg(proc.pid, signal.SIGINT)
     else:
         proc.send_signal(signal.SIGINT)
-    proc.wait(timeout=60)  # not communicate(): it would read stdout too, and close it under the reader
-    reader.join(timeout=10)
-    assert proc.stderr is not None
-    err = proc.stderr.read()
-    return subprocess.CompletedProcess(args, proc.returncode, "".join(out), err), time.monotonic() - sent
+    proc.wait(timeout=60)  # not communicate(): it would read the pipes too, and close them under the readers
+    took = time.monotonic() - sent
+    for reader in readers:
+        reader.join(timeout=10)
+    return subprocess.CompletedProcess(args, proc.returncode, "".join(out), "".join(err)), took
 
 
 @pytest.mark.parametrize("whole_group", [True, False], ids=["terminal", "kill-pid"])

@@ -152,11 +152,11 @@ def exit_if_interrupted(warnings: Iterator[str] | list[str]) -> None:
 
 def progress_bar(*columns: Any, **options: Any) -> Any:
     """A rich progress bar on standard error, removed when done, and none where standard error is
-    not a terminal (a pipe or a file gets no control codes and no empty line on stdout)."""
-    import sys
-
+    not a terminal as rich sees it (``TTY_INTERACTIVE=1`` forces one): a pipe or a file gets no
+    control codes, and standard output only the results."""
     from rich.console import Console
     from rich.progress import Progress
 
     options.setdefault("transient", True)
-    return Progress(*columns, console=Console(stderr=True), disable=not sys.stderr.isatty(), **options)
+    console = Console(stderr=True)
+    return Progress(*columns, console=console, disable=not console.is_terminal, **options)

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..models import Model, check_finite_state, source_of
-from ..scene import SceneSpec, build_scene
+from ..scene import DRAWABLE, SceneSpec, build_scene
 from ..sinks import RunInfo
 from ..solve import FAILED, MAX_SAMPLES, MAX_STEPS, SUCCESS, Chunk, OverlaySource, integrate
 from ..version import __version__
@@ -186,7 +186,7 @@ def assemble(
     solver = {"method": method, "rtol": rtol, "atol": atol, "dt": step, "t0": 0.0, "t_end": horizon, "fps": fps}
     run = Run(model, y_start, horizon, step, float(fps), solver, scene, source, tally)
     run._chunks = _prepend(first, stream)
-    if first.status == FAILED and first.t.size <= 1:
+    if first.status == FAILED and not np.all(np.abs(y_start) <= DRAWABLE):  # nan fails the test too
         run.failed_at_start = first.message
     return run
 
