@@ -22,8 +22,10 @@ from pendviz.steady import _native  # noqa: E402
 _native.ensure()
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture
 def rng() -> np.random.Generator:
+    """A generator of its own for each test: its draws do not depend on which tests ran before it
+    (under -n 2 the order differs from run to run)."""
     return np.random.default_rng(20261213)
 
 

@@ -40,8 +40,13 @@ def test_quick_start_records_the_demo(tmp_path: Path) -> None:
 
 
 def test_named_files_and_verbs_exist() -> None:
+    """Every file the README links exists, and every `pendviz VERB` it and docs/cli.md show is a
+    verb of `pendviz --help` (the whole name: "frequency" is not "frequency-response")."""
     for path in re.findall(r"\]\(([^)#]+)\)", README):
         assert (ROOT / path).exists(), path
     help_text = subprocess.run([sys.executable, "-m", "pendviz", "--help"], capture_output=True, text=True).stdout
-    for verb in set(re.findall(r"^pendviz (\w+)", README, flags=re.M)):
-        assert verb in help_text, verb
+    verbs = set(re.findall(r"^│ ([a-z][a-z-]*) ", help_text, flags=re.M))
+    assert {"record", "stream", "frequency-response", "periodic"} <= verbs, verbs
+    for text in (README, (ROOT / "docs" / "cli.md").read_text()):
+        for verb in set(re.findall(r"^pendviz ([a-z][a-z-]*)", text, flags=re.M)):
+            assert verb in verbs, verb
