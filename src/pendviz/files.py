@@ -72,3 +72,60 @@ def check_folder(folder: Path, *, create: bool = False) -> Path:
     if not os.access(folder, os.W_OK):
         raise InputError(f"output folder {str(folder)!r} is not writable")
     return folder
+
+
+def save_document(path: str | Path, document: Callable[[], dict], table: Callable[[], str] | None = None) -> Path:  # type: ignore[type-arg]
+    """Write a result by ``path``'s suffix, atomically: ``.json`` the ``document()`` (finite
+    numbers only: a NaN or an infinity is written as null), ``.csv`` the ``table()``; anything
+    else is an :class:`InputError`. Returns the path."""
+    import json
+    import math
+
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".csv" and table is not None:
+        write_text_atomic(path, table())
+        return path
+    if suffix != ".json":
+        allowed = ".json, .csv" if table is not None else ".json"
+        raise InputError(f"{str(path)!r} has an unknown format; allowed: {allowed}")
+
+    def finite(x: object) -> object:
+        if isinstance(x, float) and not math.isfinite(x):
+            return None
+        if isinstance(x, dict):
+            return {k: finite(v) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [finite(v) for v in x]
+        return x
+
+    doc = document()
+    try:
+        text = json.dumps(doc, indent=1, allow_nan=False)
+    except ValueError:  # a non-finite number somewhere: null, as JSON has no NaN
+        text = json.dumps(finite(doc), indent=1, allow_nan=False)
+    write_text_atomic(path, text)
+    return path
+
+
+def load_document(path: str | Path, schema: str, required: str) -> dict:  # type: ignore[type-arg]
+    """The JSON document at ``path`` written with ``schema`` (or before documents were versioned:
+    none, but the key ``required``); :class:`InputError` naming the file otherwise."""
+    import json
+
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text())
+    except OSError as e:
+        raise InputError(f"cannot read {str(path)!r}: {e.strerror or e}") from None
+    except ValueError:
+        raise InputError(f"{str(path)!r} is not JSON; allowed: a document written by pendviz") from None
+    name, _, version = schema.rpartition("/")
+    found = doc.get("schema") if isinstance(doc, dict) else None
+    if not isinstance(doc, dict) or (found is None and required not in doc):
+        raise InputError(f"{str(path)!r} is no {name} document (no {required!r})")
+    if found is not None:
+        found_name, _, found_version = str(found).rpartition("/")
+        if found_name != name or not found_version.isdigit() or int(found_version) > int(version):
+            raise InputError(f"{str(path)!r} holds {found!r}; allowed: {name} up to version {version}")
+    return doc

@@ -3,7 +3,6 @@ with Floquet stability, bifurcations and the comparison with the multiple-scales
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -164,15 +163,13 @@ def _summary(curve: PeriodicCurve, comparison: Comparison | None) -> None:
 
 
 def _write(outputs: dict[str, Path | None], m: Model, curve: PeriodicCurve, comparison: Comparison | None) -> None:
-    doc = curve.to_dict()
-    doc["parameters"] = m.parameters
     if comparison is not None:
-        doc["comparison"] = comparison.to_dict()
+        curve.comparison = comparison.to_dict()
+    doc = curve.to_dict()
     coordinate = comparison.coordinate if comparison is not None else _main_coordinate(curve)
-    if (path := outputs[".json"]) is not None:
-        write_atomic(path, lambda tmp: tmp.write_text(json.dumps(doc, indent=1)))
-    if (path := outputs[".csv"]) is not None:
-        write_atomic(path, lambda tmp: tmp.write_text(_csv(curve)))
+    for suffix in (".json", ".csv"):
+        if (path := outputs[suffix]) is not None:
+            curve.save(path)
     if (path := outputs[".rrd"]) is not None:
         from ..sinks import write_periodic_rrd
 
@@ -192,13 +189,3 @@ def _write(outputs: dict[str, Path | None], m: Model, curve: PeriodicCurve, comp
 def _main_coordinate(curve: PeriodicCurve) -> str:
     names = list(curve.branches[0].amplitudes) if curve.branches else [""]
     return max(names, key=lambda c: max((float(np.max(b.amplitudes[c])) for b in curve.branches), default=0.0))
-
-
-def _csv(curve: PeriodicCurve) -> str:
-    names = list(curve.branches[0].amplitudes) if curve.branches else []
-    lines = ["branch,multiple,value,period,stable," + ",".join(names)]
-    for i, b in enumerate(curve.branches):
-        for k, p in enumerate(b.points):
-            amps = ",".join(repr(float(b.amplitudes[n][k])) for n in names)
-            lines.append(f"{i},{b.multiple},{p.value!r},{p.period!r},{int(p.stable)},{amps}")
-    return "\n".join(lines) + "\n"

@@ -3,7 +3,6 @@ equations."""
 
 from __future__ import annotations
 
-import json
 import math
 from fractions import Fraction
 from pathlib import Path
@@ -127,7 +126,7 @@ def frequency_response_command(
         if numerical:
             sweeps = _sweeps(m, vary, values, transient, measure, workers, scheduler, _ratios(m, vary, res))
     _summary(m.id, vary, values, res, curve)
-    _write_outputs(outputs, _document(m, vary, res, curve, sweeps), m.id, vary, res, curve, sweeps)
+    _write_outputs(outputs, curve.document(sweeps), m.id, vary, res, curve, sweeps)
     exit_if_interrupted([w for s in sweeps or () for w in s.warnings])
 
 
@@ -245,29 +244,6 @@ def _summary(model_id: str, vary: str, values: np.ndarray, res: Asymptotic, curv
     )
 
 
-def _document(m: Model, vary: str, res: Asymptotic, curve: ResponseCurve, sweeps: tuple[Sweep, Sweep] | None) -> dict:  # type: ignore[type-arg]
-    doc = {
-        "model": m.id,
-        "vary": vary,
-        "parameters": m.parameters,
-        "mode_names": res.mode_names,
-        "resonances": [r.relation for r in res.used],
-        "asymptotic": curve.to_dict(),
-    }
-    if sweeps is not None:
-        doc["numerical"] = {
-            s.direction: {
-                "values": s.values.tolist(),
-                "amplitudes": {k: v.tolist() for k, v in s.harmonic.items()},
-                "peak": {k: v.tolist() for k, v in s.peak.items()},
-                "measured_at": {c: str(s.ratios.get(c, 1)) for c in s.harmonic},
-                "warnings": s.warnings,
-            }
-            for s in sweeps
-        }
-    return doc
-
-
 def _write_outputs(
     outputs: dict[str, Path | None],
     doc: dict,  # type: ignore[type-arg]
@@ -278,10 +254,9 @@ def _write_outputs(
     sweeps: tuple[Sweep, Sweep] | None,
 ) -> None:
     json_out, png_out, csv_out, rrd_out = (outputs[k] for k in (".json", ".png", ".csv", ".rrd"))
-    if json_out is not None:
-        write_atomic(json_out, lambda tmp: tmp.write_text(json.dumps(doc, indent=1)))
-    if csv_out is not None:
-        write_atomic(csv_out, lambda tmp: tmp.write_text(_csv(curve)))
+    for out in (json_out, csv_out):
+        if out is not None:
+            curve.save(out, numerical=sweeps)
     if rrd_out is not None:
         from ..sinks import write_response_rrd
 
@@ -291,15 +266,3 @@ def _write_outputs(
 
         title = f"{model_id}: response to {vary}"
         write_atomic(png_out, lambda tmp: response_png(tmp, curve, res.mode_names, sweeps, title))
-
-
-def _csv(curve: ResponseCurve) -> str:
-    names = curve.amplitude_names
-    lines = ["branch,kind,value,stable,stable_routh_hurwitz,validity," + ",".join(names)]
-    for i, b in enumerate(curve.branches):
-        for k in range(len(b.values)):
-            lines.append(
-                f"{i},{b.kind},{b.values[k]!r},{int(b.stable[k])},{int(b.stable_rh[k])},{float(b.validity[k])!r},"
-                + ",".join(repr(float(b.amplitudes[n][k])) for n in names)
-            )
-    return "\n".join(lines) + "\n"

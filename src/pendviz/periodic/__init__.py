@@ -2,10 +2,10 @@
 equations, pseudo-arclength continuation in any parameter, Floquet multipliers, bifurcations
 (fold, period doubling with the doubled branch, Neimark–Sacker, branch points)."""
 
-from ._api import PeriodicBranch as PeriodicBranch
-from ._api import PeriodicCurve as PeriodicCurve
 from ._api import periodic as periodic
 from ._branch import OrbitPoint as OrbitPoint
+from ._curve import PeriodicBranch as PeriodicBranch
+from ._curve import PeriodicCurve as PeriodicCurve
 from ._detect import Bifurcation as Bifurcation
 from ._orbit import OrbitOverlay as OrbitOverlay
 from ._orbit import orbit_from_json as orbit_from_json

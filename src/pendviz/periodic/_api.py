@@ -6,14 +6,13 @@ with Floquet stability, bifurcations and the doubled branch at each period doubl
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
 from ..errors import InputError
 from ..models import Model
 from ._branch import OrbitPoint, Tracer
+from ._curve import PeriodicBranch, PeriodicCurve
 from ._detect import Bifurcation, detect
 from ._excursions import excursions as _amplitudes
 from ._guesses import _asymptotic_guesses, _simulated_guesses
@@ -24,70 +23,6 @@ from ._shooting import newton as shoot
 
 MAX_POINTS = 20_000
 """Budget of orbits per branch (a branch that needs more is truncated, with a warning)."""
-
-
-@dataclass
-class PeriodicBranch:
-    """One continued branch: ``kind`` says where it was seeded; ``multiple``: its period in
-    forcing periods (2 after a period doubling)."""
-
-    kind: str
-    multiple: int
-    points: list[OrbitPoint]
-    amplitudes: dict[str, np.ndarray]
-    """Per coordinate, half the peak-to-peak excursion over the orbit."""
-
-    @property
-    def values(self) -> np.ndarray:
-        return np.array([p.value for p in self.points])
-
-    @property
-    def stable(self) -> np.ndarray:
-        return np.array([p.stable for p in self.points])
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "kind": self.kind,
-            "multiple": self.multiple,
-            "values": self.values.tolist(),
-            "period": [p.period for p in self.points],
-            "state": [p.state.tolist() for p in self.points],
-            "amplitudes": {k: v.tolist() for k, v in self.amplitudes.items()},
-            "multipliers": [[[float(m.real), float(m.imag)] for m in p.multipliers] for p in self.points],
-            "stable": self.stable.tolist(),
-        }
-
-
-@dataclass
-class PeriodicCurve:
-    """Periodic orbits of the full equations of ``model_id`` against ``vary``."""
-
-    model_id: str
-    vary: str
-    branches: list[PeriodicBranch] = field(default_factory=list)
-    bifurcations: list[Bifurcation] = field(default_factory=list)
-    warnings: list[str] = field(default_factory=list)
-    segments: int = 1
-    """Shooting segments per period (1: single shooting)."""
-    steps: int = 0
-    """DOP853 steps per forcing period of the shooting (refined until y(T) changes < 1e-11)."""
-    reference: tuple[Any, Any] | None = None
-    """(Asymptotic, ResponseCurve): the multiple-scales analysis and its curve over the same range,
-    when the asymptotic seeds were made."""
-
-    def folds(self) -> list[Bifurcation]:
-        return [b for b in self.bifurcations if b.kind == "fold"]
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "model": self.model_id,
-            "vary": self.vary,
-            "steps_per_period": self.steps,
-            "segments": self.segments,
-            "branches": [b.to_dict() for b in self.branches],
-            "bifurcations": [b.to_dict() for b in self.bifurcations],
-            "warnings": list(self.warnings),
-        }
 
 
 def periodic(
@@ -136,7 +71,7 @@ def periodic(
     Flow.at(start, multiple, 2)  # refuses an unforced or incommensurate model before any work
     _check_period_along(model, vary, lo, hi)
     steps = initial_steps(start, multiple)
-    curve = PeriodicCurve(model.id, vary)
+    curve = PeriodicCurve(model.id, vary, parameters=dict(model.parameters))
     guesses = _simulated_guesses(model, vary, (lo, hi), multiple, transient) if seeds != "asymptotic" else []
     if seeds != "simulation":
         more, curve.reference = _asymptotic_guesses(model, vary, vals, resonances, order, curve.warnings)

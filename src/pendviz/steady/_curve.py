@@ -3,11 +3,18 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..asymptotics import VALIDITY_LIMIT, ModeLabel
+from ..errors import InputError
+from ..files import load_document, save_document
+
+RESPONSE_SCHEMA = "pendviz.response-curve/1"
+"""The JSON document's ``"schema"``: its name and version (a file without one is the same layout,
+written before it was versioned)."""
 
 
 @dataclass
@@ -57,6 +64,13 @@ class ResponseCurve:
     ``amplitude_names``."""
     system: Any = field(default=None, repr=False, compare=False)
     """The slow flow's fixed-point system the curve solves (for :meth:`steady_state_at`; not pickled)."""
+    model_id: str = ""
+    parameters: dict[str, float] = field(default_factory=dict)
+    """The model's parameter values the analysis was made at."""
+    mode_names: list[str] = field(default_factory=list)
+    """The analysis's modes (their dominant coordinates), in amplitude order."""
+    resonances: list[str] = field(default_factory=list)
+    """The resonance relations the analysis treats."""
 
     def __getstate__(self) -> dict[str, Any]:
         return {**self.__dict__, "system": None}
@@ -81,7 +95,13 @@ class ResponseCurve:
         return [p for p in self.points if p.kind == "hopf"]
 
     def to_dict(self) -> dict[str, Any]:
+        """The curve as plain data (the ``"asymptotic"`` part of :meth:`document`): every branch
+        with its values, amplitudes, fixed points (``states``), stability by both tests,
+        eigenvalues ([re, im] pairs) and validity; the special points; the modes' labels."""
         return {
+            "vary": self.vary,
+            "variables": list(self.variables),
+            "amplitude_names": list(self.amplitude_names),
             "branches": [
                 {
                     "kind": b.kind,
@@ -90,6 +110,8 @@ class ResponseCurve:
                     "stable": b.stable.tolist(),
                     "stable_routh_hurwitz": b.stable_rh.tolist(),
                     "validity": b.validity.tolist(),
+                    "states": np.asarray(b.states, dtype=float).tolist(),
+                    "eigenvalues": np.stack([np.real(b.eigenvalues), np.imag(b.eigenvalues)], axis=-1).tolist(),
                 }
                 for b in self.branches
             ],
@@ -103,8 +125,96 @@ class ResponseCurve:
             ],
             "validity_limit": VALIDITY_LIMIT,
             "modes": {
-                m.amplitude: {"coordinate": m.coordinate, "unit": m.unit, "kinetic_share": m.share, "paper": m.paper}
+                m.amplitude: {
+                    "coordinate": m.coordinate, "unit": m.unit, "kinetic_share": m.share, "paper": m.paper,
+                    "symbol": m.symbol,
+                }
                 for m in self.modes
             },
             "warnings": list(self.warnings),
+        }  # fmt: skip
+
+    def document(self, numerical: Any = None) -> dict[str, Any]:
+        """The file's document (schema :data:`RESPONSE_SCHEMA`): the model, the varied parameter,
+        the parameter values, the modes and resonances, the curve (``"asymptotic"``) and, given
+        the up and down :class:`~pendviz.steady.Sweep` s, the numerical sweeps (``"numerical"``)."""
+        doc: dict[str, Any] = {
+            "schema": RESPONSE_SCHEMA,
+            "model": self.model_id,
+            "vary": self.vary,
+            "parameters": dict(self.parameters),
+            "mode_names": list(self.mode_names),
+            "resonances": list(self.resonances),
+            "asymptotic": self.to_dict(),
         }
+        if numerical is not None:
+            doc["numerical"] = {
+                s.direction: {
+                    "values": s.values.tolist(),
+                    "amplitudes": {k: v.tolist() for k, v in s.harmonic.items()},
+                    "peak": {k: v.tolist() for k, v in s.peak.items()},
+                    "measured_at": {c: str(s.ratios.get(c, 1)) for c in s.harmonic},
+                    "warnings": s.warnings,
+                }
+                for s in numerical
+            }
+        return doc
+
+    def csv(self) -> str:
+        """One row per point: branch, kind, value, the two stability verdicts, validity, amplitudes."""
+        names = self.amplitude_names
+        lines = ["branch,kind,value,stable,stable_routh_hurwitz,validity," + ",".join(names)]
+        for i, b in enumerate(self.branches):
+            for k in range(len(b.values)):
+                lines.append(
+                    f"{i},{b.kind},{b.values[k]!r},{int(b.stable[k])},{int(b.stable_rh[k])},{float(b.validity[k])!r},"
+                    + ",".join(repr(float(b.amplitudes[n][k])) for n in names)
+                )
+        return "\n".join(lines) + "\n"
+
+    def save(self, path: str | Path, numerical: Any = None) -> Path:
+        """Write the curve by ``path``'s suffix, atomically: ``.json`` the :meth:`document`
+        (loads back with :meth:`load`), ``.csv`` the :meth:`csv` table. Returns the path."""
+        return save_document(path, lambda: self.document(numerical), self.csv)
+
+    @classmethod
+    def load(cls, path: str | Path) -> ResponseCurve:
+        """A curve saved by :meth:`save` (or ``pendviz frequency-response --json``); the numerical
+        sweeps stay in the file (``json.load`` reads them). Without the slow-flow system:
+        :meth:`steady_state_at` gives None."""
+        doc = load_document(path, RESPONSE_SCHEMA, "asymptotic")
+        c = doc["asymptotic"]
+        try:
+            curve = cls(
+                doc["vary"], list(c.get("variables", [])), list(c.get("amplitude_names", [])),
+                warnings=list(c.get("warnings", [])), model_id=doc.get("model", ""),
+                parameters=dict(doc.get("parameters", {})), mode_names=list(doc.get("mode_names", [])),
+                resonances=list(doc.get("resonances", [])),
+            )  # fmt: skip
+            for b in c["branches"]:
+                eig = np.asarray(b.get("eigenvalues", []), dtype=float)
+                curve.branches.append(
+                    Branch(
+                        b["kind"], np.asarray(b["values"], dtype=float),
+                        {k: np.asarray(v, dtype=float) for k, v in b["amplitudes"].items()},
+                        np.asarray(b.get("states", []), dtype=float), np.asarray(b["stable"], dtype=bool),
+                        np.asarray(b["stable_routh_hurwitz"], dtype=bool),
+                        eig[..., 0] + 1j * eig[..., 1] if eig.size else eig, np.asarray(b["validity"], dtype=float),
+                    )
+                )  # fmt: skip
+            for key, kind in (
+                ("folds", "fold"),
+                ("hopf", "hopf"),
+                ("pitchforks", "pitchfork"),
+                ("branch_points", "branch point"),
+            ):
+                curve.points += [Point(kind, float(p["value"]), dict(p["amplitudes"])) for p in c.get(key, [])]
+            curve.modes = [
+                ModeLabel(
+                    a, m["coordinate"], m.get("symbol", m["coordinate"]), m["unit"], m["kinetic_share"], m["paper"]
+                )
+                for a, m in c.get("modes", {}).items()
+            ]
+        except (KeyError, TypeError, ValueError, IndexError) as e:
+            raise InputError(f"{path}: not a response curve ({type(e).__name__}: {e})") from None
+        return curve

@@ -104,7 +104,11 @@ def frequency_response(
     lo, hi = float(vals.min()), float(vals.max())
     sys = _system(result, vary, lo, hi)
     step = (hi - lo) / max(points, 10)
-    curve = ResponseCurve(vary, sys.variables, sys.amplitude_names, modes=result.mode_labels(), system=sys)
+    curve = ResponseCurve(
+        vary, sys.variables, sys.amplitude_names, modes=result.mode_labels(), system=sys, model_id=result.model.id,
+        parameters=dict(result.model.parameters), mode_names=list(result.mode_names),
+        resonances=[r.relation for r in result.used],
+    )  # fmt: skip
     paths: list[tuple[Path, str]] = [_first_path(sys, vary, lo, hi, np.linspace(lo, hi, max(points, 10)), step)]
     done = _switch_all(sys, curve, paths, 0, step, (lo, hi), max_branches)
     if all_solutions:
