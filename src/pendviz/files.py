@@ -20,12 +20,19 @@ def _umask() -> int:
     return mask
 
 
+class Elsewhere:
+    """What a writer given to :func:`write_atomic` returns to have its file renamed to ``path``
+    instead of the target (e.g. an interrupted writer's whole part, beside an older file)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+
+
 def write_atomic(path: str | Path, write: Callable[[Path], object]) -> Path:
     """Call ``write(tmp)`` to fill a temporary file beside ``path``, then rename it to ``path``
-    (mode 0666 less the umask, like a plainly created file), or to the path ``write`` returns
-    (e.g. an interrupted writer's whole part, beside an older file). On any error, or
-    KeyboardInterrupt, the temporary file is removed and ``path`` is left as it was. Returns
-    where the file went."""
+    (mode 0666 less the umask, like a plainly created file), or where ``write`` says by returning
+    an :class:`Elsewhere`; anything else it returns is ignored. On any error, or KeyboardInterrupt,
+    the temporary file is removed and ``path`` is left as it was. Returns where the file went."""
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
     try:
@@ -35,7 +42,7 @@ def write_atomic(path: str | Path, write: Callable[[Path], object]) -> Path:
     os.close(fd)
     try:
         dest = write(Path(tmp))
-        target = dest if isinstance(dest, Path) else path
+        target = dest.path if isinstance(dest, Elsewhere) else path
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, target)
         return target

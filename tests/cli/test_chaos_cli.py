@@ -48,6 +48,7 @@ def test_poincare_of_a_periodic_response_and_bifurcation_png(tmp_path: Path) -> 
         str(png),
     )
     assert out.returncode == 0, out.stderr
+    assert png.exists(), (out.stdout, out.stderr)
     assert png.read_bytes()[:4] == b"\x89PNG"
 
 

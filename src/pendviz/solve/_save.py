@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..files import write_atomic
+from ..files import Elsewhere, write_atomic
 from ._trajectory import Trajectory
 
 SAVE_FORMATS = (".csv", ".npz")
@@ -60,7 +60,7 @@ def save_trajectory(run: Trajectory, path: str | Path, *, progress: Callable[[in
         return Saved(write_atomic(path, lambda tmp: _npz(run, tmp)), total, total)
     written = [0]
 
-    def csv(tmp: Path) -> Path | None:
+    def csv(tmp: Path) -> Elsewhere | None:
         with open(tmp, "w", encoding="ascii", newline="") as f:
             whole = 0
             try:
@@ -78,7 +78,7 @@ def save_trajectory(run: Trajectory, path: str | Path, *, progress: Callable[[in
                 f.truncate(whole)  # a block cut short: only whole rows stay
         if written[0] == total or not path.exists():
             return None
-        return path.with_name(f"{path.stem}.interrupted{path.suffix}")
+        return Elsewhere(path.with_name(f"{path.stem}.interrupted{path.suffix}"))
 
     return Saved(write_atomic(path, csv), written[0], total)
 
