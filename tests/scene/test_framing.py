@@ -60,3 +60,21 @@ def test_before_a_run_the_reach_at_rest_is_framed() -> None:
     spec = build_scene(m, t_end=10.0)
     extent = initial_extent(spec)
     assert np.all(extent.hi[[0, 2]] >= spec.length) and np.all(extent.lo[[0, 2]] <= -spec.length)
+
+
+@pytest.mark.parametrize("fov, aspect", [(45.0, 1.0), (75.0, 1400 / 900), (50.0, 0.5)])
+def test_the_machine_fills_the_asked_share_of_the_view(fov: float, aspect: float) -> None:
+    """With the view's own field of view and aspect, the extent's box projects onto FILL of the
+    view's height, or of its width where the machine is the wider (a portrait view): the issue
+    measured trbp at 0.15 of the canvas with the bounding sphere in an assumed 45° cone."""
+    from pendviz.scene import FILL, Extent
+
+    extent = Extent(np.array([-1.0, -0.1, -3.0]), np.array([1.0, 0.1, 0.0]))  # 2 wide, 3 tall, thin
+    camera = framing(extent, "front", fov=fov, aspect=aspect)
+    corners = np.array([[x, y, z] for x in (-1.0, 1.0) for y in (-0.1, 0.1) for z in (-3.0, 0.0)])
+    depth = corners[:, 1] - camera.position[1]  # the camera looks along +y from y < 0
+    t = np.tan(np.radians(fov) / 2)
+    up = np.abs(corners[:, 2] - camera.look_at[2]) / (depth * t)  # share of the half height
+    side = np.abs(corners[:, 0] - camera.look_at[0]) / (depth * t * aspect)
+    assert max(up.max(), side.max()) == pytest.approx(FILL, rel=1e-9)
+    assert up.max() <= FILL + 1e-12 and side.max() <= FILL + 1e-12

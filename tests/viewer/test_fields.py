@@ -103,7 +103,8 @@ def test_each_page_starts_framing_the_whole_run_and_a_moved_camera_stays() -> No
         time.sleep(1.5)
         tl = v.timeline
         assert tl is not None and tl.done and tl.run_extent is not None
-        want = framing(tl.extent, "front")
+        lens = next(iter(v.server.get_clients().values())).camera  # both send the same CAMERA message
+        want = framing(tl.extent, "front", fov=float(np.degrees(lens.fov)), aspect=float(lens.aspect))
         positions = sorted((tuple(c.camera.position) for c in v.server.get_clients().values()), key=lambda p: p[0])
         assert len(positions) == 2
         np.testing.assert_allclose(positions[0], want.position, rtol=1e-5, atol=1e-6)

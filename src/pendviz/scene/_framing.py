@@ -11,11 +11,16 @@ import numpy as np
 from ._geometry import Frames, SceneSpec, plane_rectangle
 
 FIELD_OF_VIEW = 45.0
-"""Degrees, the narrowest vertical field of view the framing assumes (Rerun's 3D view and viser
-both open wider), so the machine fits in either."""
+"""Degrees, the vertical field of view assumed where the viewer's own is not known (a recording's
+layout for Rerun and Foxglove, which open at 45-60°); the live viewer frames with its client's."""
 
-MARGIN = 1.15
-"""Distance beyond the one at which the bounding sphere just touches the view's edge."""
+FILL = 0.65
+"""The share of the view's height (or width, where the machine is wider than the view) the
+machine's extent fills when framed with the view's own field of view and aspect."""
+
+FILL_ASSUMED = 0.75
+"""The share it fills at :data:`FIELD_OF_VIEW` where the field of view is assumed: 0.54 in a
+60° view, so 50-80 % either way."""
 
 VIEWS = {"front": (0.0, -1.0, 0.0), "side": (1.0, 0.0, 0.0), "top": (0.0, -1e-3, 1.0)}
 """Direction from the target to the camera of each preset view ("front": facing the plane of
@@ -114,13 +119,40 @@ def _minmax(part: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.array([c.min() for c in cols]), np.array([c.max() for c in cols])
 
 
-def framing(extent: Extent, view: str = "front") -> Camera:
-    """A camera looking at ``extent``'s centre from the ``view`` side (see :data:`VIEWS`), far
-    enough that the sphere holding the box fits a :data:`FIELD_OF_VIEW` cone."""
+def framing(
+    extent: Extent, view: str = "front", *, fov: float | None = None, aspect: float = 1.0, fill: float | None = None
+) -> Camera:
+    """A camera looking at ``extent``'s centre from the ``view`` side (see :data:`VIEWS`), as
+    close as lets the box's projection fill ``fill`` of the view's height (or of its width, if
+    the machine is wider than the view).
+
+    Parameters
+    ----------
+    extent : Extent
+        The box to frame (world coordinates).
+    view : str
+        One of :data:`VIEWS`.
+    fov : float, optional
+        The view's vertical field of view, degrees; default :data:`FIELD_OF_VIEW` (assumed).
+    aspect : float
+        The view's width over its height.
+    fill : float, optional
+        Default :data:`FILL` with a given ``fov``, :data:`FILL_ASSUMED` with the assumed one.
+    """
     direction = np.asarray(VIEWS[view], dtype=float)
     direction /= np.linalg.norm(direction)
-    radius = max(extent.radius, 1e-6)
-    distance = MARGIN * radius / np.sin(np.radians(FIELD_OF_VIEW) / 2)
+    up = np.array([0.0, 0.0, 1.0])
+    right = np.cross(direction, up)
+    if np.linalg.norm(right) < 1e-6:  # looking straight down: the screen's up is +y
+        right = np.array([1.0, 0.0, 0.0])
+    right /= np.linalg.norm(right)
+    screen_up = np.cross(right, direction)
+    half = np.maximum((extent.hi - extent.lo) / 2, 0.0)
+    w, h, d = (float(np.abs(axis) @ half) for axis in (right, screen_up, direction))
+    share = fill if fill is not None else (FILL if fov is not None else FILL_ASSUMED)
+    t = np.tan(np.radians(fov if fov is not None else FIELD_OF_VIEW) / 2)
+    size = max(h / t, w / (t * max(aspect, 1e-3)), 1e-6 * (1.0 + extent.radius))
+    distance = size / share + d  # the box's near face fills `share` of the view
     target = extent.centre
     position = target + distance * direction
     return Camera(tuple(float(v) for v in position), tuple(float(v) for v in target))  # type: ignore[arg-type]

@@ -283,7 +283,9 @@ class Viewer(PanelMixin):
             self._framed.pop(client.client_id, None)
             return
         tl = self.timeline
-        camera = framing(tl.extent if tl is not None else Extent(-np.ones(3), np.ones(3)), view)
+        fov, aspect = _lens(client)
+        extent = tl.extent if tl is not None else Extent(-np.ones(3), np.ones(3))
+        camera = framing(extent, view, fov=fov, aspect=aspect)
         with client.atomic():
             client.camera.position = camera.position
             client.camera.look_at = camera.look_at
@@ -380,3 +382,15 @@ class Viewer(PanelMixin):
 def warn_public(host: str) -> None:
     if host not in LOCAL_HOSTS:
         print(f"pendviz: warning: serving on {host}: the page is reachable from the network", file=sys.stderr)
+
+
+def _lens(client: Any) -> tuple[float | None, float]:
+    """The client's own vertical field of view (degrees) and aspect, as its browser reports them
+    (None and 1 before it has)."""
+    try:
+        fov, aspect = float(client.camera.fov), float(client.camera.aspect)
+    except (AttributeError, TypeError, ValueError):
+        return None, 1.0
+    if not (np.isfinite(fov) and 0.05 < fov < 3.0 and np.isfinite(aspect) and aspect > 0):
+        return None, 1.0
+    return float(np.degrees(fov)), aspect
