@@ -1,8 +1,8 @@
 """Scene geometry: one description of what every output draws (see docs/conventions.md)."""
 
 from ._framing import DRAWABLE as DRAWABLE
-from ._framing import FILL as FILL
 from ._framing import FIELD_OF_VIEW as FIELD_OF_VIEW
+from ._framing import FILL as FILL
 from ._framing import VIEWS as VIEWS
 from ._framing import Camera as Camera
 from ._framing import Extent as Extent
