@@ -10,6 +10,9 @@ from pathlib import Path
 
 import pytest
 
+import pendviz
+from pendviz.errors import InputError
+
 HEADER = "from pendviz.mechanics import ModelDefinition\n\n\ndef declare(s):\n    s.title = 'odd'\n"
 PENDULUM = (
     "    m = s.parameter('m', {m}, unit='kg', role='inertia')\n"
@@ -87,3 +90,19 @@ def test_a_run_from_a_singular_mass_matrix_says_so(tmp_path: Path) -> None:
     )  # fmt: skip
     assert done.returncode == 1 and "the mass matrix is singular" in done.stderr, done.stderr
     assert done.stderr.count("\n") == 1
+
+
+def test_an_alias_and_the_parameter_it_sets_given_apart_are_an_error() -> None:
+    """trbp's P1 = 1 + σ₁: P1=1.2 with sigma1=0.5 contradict each other, an InputError naming
+    both (P1 used to win silently); with sigma1=0.2 they agree and the model binds."""
+    with pytest.raises(InputError, match=r"P1=1.2 and sigma1=0.5 of trbp contradict each other"):
+        pendviz.load_model("trbp", P1=1.2, sigma1=0.5)
+    assert abs(pendviz.load_model("trbp", P1=1.2, sigma1=0.2).parameters["sigma1"] - 0.2) < 1e-12
+
+
+def test_a_model_file_s_parameters_are_declared_not_printed() -> None:
+    """A parameter a model file declares without a provenance is "declared" (no paper printed it);
+    the shipped seed models' stay "printed"."""
+    own = pendviz.load_model(str(Path(__file__).parents[2] / "examples" / "01_custom_model.py"))
+    assert {p.provenance for p in own.parameter_info.values()} == {"declared"}
+    assert pendviz.load_model("trbp").parameter_info["B1"].provenance == "printed"

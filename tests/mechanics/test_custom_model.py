@@ -65,13 +65,3 @@ def test_custom_model_validates_parameters_like_builtins() -> None:
         assert "m1=-1 is out of range" in str(e)
     else:
         raise AssertionError("negative mass accepted")
-
-
-def test_a_model_file_s_parameters_are_declared_not_printed() -> None:
-    """A parameter a model file declares without a provenance is "declared" (no paper printed it);
-    the shipped seed models' stay "printed"."""
-    import pendviz
-
-    own = pendviz.load_model(str(Path(__file__).parents[2] / "examples" / "01_custom_model.py"))
-    assert {p.provenance for p in own.parameter_info.values()} == {"declared"}
-    assert pendviz.load_model("trbp").parameter_info["B1"].provenance == "printed"

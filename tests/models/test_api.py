@@ -164,11 +164,3 @@ def test_with_parameter_binds_exactly_what_with_parameters_binds(model_id: str) 
                 assert fast.parameter_values == general.parameter_values
                 y = general.default_initial_state() + 0.05  # a junction's mass may switch its state form
                 assert np.array_equal(fast.rhs(0.3, y), general.rhs(0.3, y), equal_nan=True)
-
-
-def test_an_alias_and_the_parameter_it_sets_given_apart_are_an_error() -> None:
-    """trbp's P1 = 1 + σ₁: P1=1.2 with sigma1=0.5 contradict each other, an InputError naming
-    both (P1 used to win silently); with sigma1=0.2 they agree and the model binds."""
-    with pytest.raises(InputError, match=r"P1=1.2 and sigma1=0.5 of trbp contradict each other"):
-        pendviz.load_model("trbp", P1=1.2, sigma1=0.5)
-    assert abs(pendviz.load_model("trbp", P1=1.2, sigma1=0.2).parameters["sigma1"] - 0.2) < 1e-12

@@ -169,7 +169,7 @@ def _write(outputs: dict[str, Path | None], m: Model, curve: PeriodicCurve, comp
     coordinate = comparison.coordinate if comparison is not None else _main_coordinate(curve)
     for suffix in (".json", ".csv"):
         if (path := outputs[suffix]) is not None:
-            curve.save(path)
+            typer.echo(f"wrote {curve.save(path)}")
     if (path := outputs[".rrd"]) is not None:
         from ..sinks import write_periodic_rrd
 

@@ -256,7 +256,7 @@ def _write_outputs(
     json_out, png_out, csv_out, rrd_out = (outputs[k] for k in (".json", ".png", ".csv", ".rrd"))
     for out in (json_out, csv_out):
         if out is not None:
-            curve.save(out, numerical=sweeps)
+            typer.echo(f"wrote {curve.save(out, numerical=sweeps)}")
     if rrd_out is not None:
         from ..sinks import write_response_rrd
 
