@@ -74,7 +74,11 @@ def main(quick: bool = False) -> None:
             )
         finally:
             receiver.send_signal(signal.SIGINT)
-            receiver.wait(timeout=30)
+            try:
+                receiver.wait(timeout=30)
+            except subprocess.TimeoutExpired:  # it holds on to a stream it still writes
+                receiver.kill()
+                receiver.wait()
 
 
 if __name__ == "__main__":

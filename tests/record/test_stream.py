@@ -93,7 +93,11 @@ def test_stream_to_a_rerun_receiver_sends_the_entities_of_the_file(tmp_path: Pat
     finally:
         time.sleep(1.0)  # the receiver writes what arrived
         server.send_signal(signal.SIGINT)
-        server.wait(timeout=30)
+        try:
+            server.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            server.kill()
+            server.wait()
     live, file = _entities(received), _entities(tmp_path / "f.rrd")
     data = {e for e in file if not e.startswith("/__")}
     assert data <= set(live), sorted(data - set(live))

@@ -10,7 +10,6 @@ from typing import Any
 
 import numpy as np
 
-from ..sinks import state_message_class
 from ..solve import Trajectory
 from ._common import ReplayError, trajectory
 from ._mcap_chunks import messages, state_columns, summary
@@ -125,7 +124,7 @@ def load_mcap(path: str | Path) -> Trajectory:
             raise ReplayError(f"{path}: not a pendviz recording (no pendviz metadata record)")
         read = messages(path, found, {"/state", "/tf"})
         ns_state, states = read.get("/state", (np.zeros(0, dtype=np.int64), []))
-        columns = state_columns(states, state_message_class())
+        columns = state_columns(states, _state_class)
         tf = read.get("/tf", (None, []))[1]
         return _trajectory(path, meta, columns, ns_state, _pivot(tf), recovered=False)
     meta, messages_, recovered, _ = read_mcap(path, topics=["/state", "/tf"])
@@ -143,6 +142,12 @@ def load_mcap(path: str | Path) -> Trajectory:
 PIVOT_FRAME = b"\x1a\x11world/plane/pivot"
 """``FrameTransform.child_frame_id`` (field 3, 17 bytes) of the pivot's transform; its
 ``translation`` (field 4, a ``Vector3``) follows it in every message pendviz writes."""
+
+
+def _state_class() -> Any:
+    from ..sinks import state_message_class
+
+    return state_message_class()
 
 
 def _pivot(datas: list[bytes]) -> np.ndarray:

@@ -93,9 +93,11 @@ def _records(buffer: bytes) -> Iterator[tuple[int, int, bytes]]:
         pos = start + length
 
 
-def state_columns(datas: list[bytes], cls: Any) -> dict[str, np.ndarray]:
+def state_columns(datas: list[bytes], message_class: Any) -> dict[str, np.ndarray]:
     """The ``pendviz.State`` fields of every message as arrays (N, width): ``t``, ``energy`` (N,),
-    ``q``, ``qd``, ``y``, ``excitation``, ``overlay`` (N, k); bit for bit as protobuf decodes them."""
+    ``q``, ``qd``, ``y``, ``excitation``, ``overlay`` (N, k); bit for bit as protobuf decodes them.
+    ``message_class()`` gives the protobuf class for a message the layout of the others does not
+    fit (called only then: building it imports protobuf)."""
     by_length: dict[int, list[int]] = {}
     for i, d in enumerate(datas):
         by_length.setdefault(len(d), []).append(i)
@@ -112,6 +114,7 @@ def state_columns(datas: list[bytes], cls: Any) -> dict[str, np.ndarray]:
             parts.append((idx, _columns(matrix, layout)))
             continue
         parts.append((idx[same], _columns(matrix[same], layout)))
+        cls = message_class()
         parts.extend((np.array([i]), _decoded(cls.FromString(datas[i]))) for i in idx[~same])
     return _joined(parts, len(datas))
 
