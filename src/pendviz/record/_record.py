@@ -10,7 +10,7 @@ import threading
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -22,6 +22,9 @@ from ..solve import FAILED, INTERRUPTED, MAX_SAMPLES, MAX_STEPS, SUCCESS, Chunk,
 from ._pump import ErrorCounter, Pump
 from ._room import DiskFull, guarded
 from ._run import Run, assemble, default_t_end
+
+if TYPE_CHECKING:
+    from ._run import Overlay
 
 CHUNK_SAMPLES = 4096
 """Samples integrated and written per chunk: each sink call costs ≈ 0.1 ms per entity whatever its
@@ -142,7 +145,7 @@ def record(
     atol: float = 1e-12,
     progress: Callable[[float], None] | None = None,
     chunk_size: int = CHUNK_SAMPLES,
-    overlay: Any = None,
+    overlay: Overlay = None,
     max_samples: int = MAX_SAMPLES,
     max_steps: int = MAX_STEPS,
 ) -> RecordResult:

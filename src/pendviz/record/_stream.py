@@ -11,7 +11,7 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -22,6 +22,9 @@ from ..sinks import FoxgloveServer, Piece, RerunSink, RerunWatch, RunInfo, Sink,
 from ..solve import MAX_STEPS, Chunk
 from ._record import RecordResult, record_run, stem_for
 from ._run import assemble
+
+if TYPE_CHECKING:
+    from ._run import Overlay
 
 WALL_RATE = 30.0
 """Pieces sent per wall-clock second when paced (each holds the samples due in that time)."""
@@ -183,7 +186,7 @@ def stream(
     method: str = "DOP853",
     rtol: float = 1e-9,
     atol: float = 1e-12,
-    overlay: Any = None,
+    overlay: Overlay = None,
     max_steps: int = MAX_STEPS,
     progress: Callable[[float], None] | None = None,
     ready: Callable[[tuple[str, ...]], None] | None = None,
