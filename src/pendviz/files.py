@@ -85,8 +85,6 @@ def save_document(path: str | Path, document: Callable[[], dict], table: Callabl
     """Write a result by ``path``'s suffix, atomically: ``.json`` the ``document()`` (finite
     numbers only: a NaN or an infinity is written as null), ``.csv`` the ``table()``; anything
     else is an :class:`InputError`. Returns the path."""
-    import json
-    import math
 
     path = Path(path)
     suffix = path.suffix.lower()
@@ -97,6 +95,16 @@ def save_document(path: str | Path, document: Callable[[], dict], table: Callabl
         allowed = ".json, .csv" if table is not None else ".json"
         raise InputError(f"{str(path)!r} has an unknown format; allowed: {allowed}")
 
+    write_text_atomic(path, json_text(document()))
+    return path
+
+
+def json_text(doc: object, *, indent: int | None = 1, ensure_ascii: bool = True) -> str:
+    """``doc`` as JSON with finite numbers only: a NaN or an infinity (which JSON has not; Python
+    would write ``NaN``, which other readers refuse) becomes null."""
+    import json
+    import math
+
     def finite(x: object) -> object:
         if isinstance(x, float) and not math.isfinite(x):
             return None
@@ -106,13 +114,10 @@ def save_document(path: str | Path, document: Callable[[], dict], table: Callabl
             return [finite(v) for v in x]
         return x
 
-    doc = document()
     try:
-        text = json.dumps(doc, indent=1, allow_nan=False)
-    except ValueError:  # a non-finite number somewhere: null, as JSON has no NaN
-        text = json.dumps(finite(doc), indent=1, allow_nan=False)
-    write_text_atomic(path, text)
-    return path
+        return json.dumps(doc, indent=indent, allow_nan=False, ensure_ascii=ensure_ascii)
+    except ValueError:  # a non-finite number somewhere
+        return json.dumps(finite(doc), indent=indent, allow_nan=False, ensure_ascii=ensure_ascii)
 
 
 def load_document(path: str | Path, schema: str, required: str) -> dict:  # type: ignore[type-arg]

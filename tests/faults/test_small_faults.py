@@ -67,3 +67,49 @@ def test_a_range_over_the_budget_is_refused_by_the_budget() -> None:
     assert done.returncode == 2 and "over the budget of 100,000 values" in done.stderr, done.stderr
     done = subprocess.run([*base, "--range", "1:2:2.5"], capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and "is not a whole number" in done.stderr, done.stderr
+
+
+CART = """
+from pendviz.mechanics import ModelDefinition
+
+
+def declare(s):
+    s.title = "a cart on a hardening spring, forced"
+    m = s.parameter("m", 2.0, unit="kg", positive=True, role="inertia")
+    k = s.parameter("k", 8.0, unit="N/m", positive=True)
+    k3 = s.parameter("k3", 4.0, unit="N/m^3")
+    c = s.parameter("c", 0.04, unit="N*s/m", nonnegative=True, role="damping")
+    F = s.parameter("F", 0.01, unit="N", role="forcing")
+    W = s.parameter("W", 2.0, unit="rad/s", role="frequency")
+    x = s.coordinate("x", unit="m", description="cart position")
+    s.particle("cart", m, s.vec(x, 0))
+    s.potential_energy(k * x**2 / 2 + k3 * x**4 / 4)
+    s.damper("dashpot", c, x.diff(s.t))
+    s.harmonic("push", "moment", F, W, x)
+
+
+DEFINITION = ModelDefinition("odd-cart", declare)
+"""
+
+
+def test_a_model_file_s_amplitude_is_in_its_coordinate_s_unit(tmp_path: Path) -> None:
+    """The response plot's "a[x] (m)" for a model file's cart: the mode is scaled to a unit
+    dominant coordinate, so the amplitude is the cart's excursion in metres — it matches the
+    full equations' first-harmonic amplitude off resonance within 5 % (0.0208 against 0.0208 m at
+    W = 1.94 when measured for the issue)."""
+    import numpy as np
+
+    import pendviz
+    from pendviz.asymptotics import asymptotic
+    from pendviz.steady import frequency_response, numerical_sweeps
+
+    path = tmp_path / "cart.py"
+    path.write_text(CART)
+    model = pendviz.load_model(str(path))
+    curve = frequency_response(asymptotic(model, resonances=["W ≈ ω[x]"]), "W", (1.9, 1.96), points=40)
+    (label,) = curve.modes
+    assert label.unit == "m" and label.axis() == "a[x] (m)"
+    up, _ = numerical_sweeps(model, "W", [1.9, 1.94], workers=1)
+    (branch,) = curve.branches
+    asym = np.interp(up.values, branch.values, branch.amplitudes[label.amplitude])
+    np.testing.assert_allclose(up.harmonic["x"], asym, rtol=0.05)

@@ -3,7 +3,6 @@ reconstructed approximate solution, and its text, LaTeX and JSON."""
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -12,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from ..files import json_text
 from ..models import Model
 from ..solve import Trajectory
 from ._approximate import Reconstruction
@@ -342,7 +342,7 @@ class Asymptotic:
         return out
 
     def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=1, ensure_ascii=False)
+        return json_text(self.to_dict(), ensure_ascii=False)
 
     def _repr_latex_(self) -> str:
         """In a notebook: the modulation equations (polar, and Cartesian where it exists)."""

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import typer
 
 from ..errors import InputError
+from ..files import json_text
 from ..models import load_model
 
 if TYPE_CHECKING:
@@ -85,9 +85,8 @@ def asymptotic_command(
         text = result.text()
         points, note = _steady_states(result)
         text += "\n" + _steady_text(points, note)
-        doc = json.dumps(
+        doc = json_text(
             {**result.to_dict(), "steady_states": [p.to_dict() for p in points], "steady_states_note": note},
-            indent=1,
             ensure_ascii=False,
         )
         tex = result.latex() if latex_out is not None else None

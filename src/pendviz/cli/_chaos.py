@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable
 from pathlib import Path
@@ -13,6 +12,7 @@ import typer
 from rich.progress import BarColumn, TextColumn, TimeRemainingColumn
 
 from ..errors import InputError
+from ..files import json_text
 from ..models import load_model
 
 if TYPE_CHECKING:
@@ -103,7 +103,7 @@ def lyapunov_command(
             "steps": steps,
             "history": {"t": L.history[0].tolist(), "largest": L.history[1][:, 0].tolist()},
         }
-        write_atomic(json_out, lambda tmp: tmp.write_text(json.dumps(doc, indent=1)))
+        write_atomic(json_out, lambda tmp: tmp.write_text(json_text(doc)))
 
 
 def poincare_command(
@@ -279,7 +279,7 @@ def bifurcation_command(
             "points": [p.tolist() for p in diagram.points],
             "warnings": diagram.warnings,
         }
-        write_atomic(json_out, lambda tmp: tmp.write_text(json.dumps(doc)))
+        write_atomic(json_out, lambda tmp: tmp.write_text(json_text(doc, indent=None)))
     if png_out is not None:
         from ..plots import bifurcation as bifurcation_png
 

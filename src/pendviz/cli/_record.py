@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any
 import typer
 from rich.progress import BarColumn, TextColumn, TimeRemainingColumn
 
+from ..files import json_text
 from ..models import load_model
 from ..replay import contents
 from ..solve import FAILED, INTERRUPTED
@@ -249,7 +250,7 @@ def replay_command(
         "contents": contents,
     }
     if as_json:
-        typer.echo(json.dumps(summary, indent=1))
+        typer.echo(json_text(summary))
         return
     typer.echo(
         f"{file}: model {run.model_id}, {len(run)} samples, t = {summary['t_start']:g} .. {summary['t_end']:g}"

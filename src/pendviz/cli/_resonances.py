@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import typer
@@ -10,6 +9,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
+from ..files import json_text
 from ..models import load_model
 from ._common import MODEL_HELP, SET_OPTION, check_output, fail, parse_assignments, user_errors, write_atomic
 
@@ -70,4 +70,4 @@ def resonances_command(
                 for r in found
             ],
         }
-        write_atomic(json_out, lambda tmp: tmp.write_text(json.dumps(data, indent=1)))
+        write_atomic(json_out, lambda tmp: tmp.write_text(json_text(data)))
