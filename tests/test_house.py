@@ -149,3 +149,47 @@ def test_the_checks_see_a_violation(tmp_path: Path) -> None:
         ("pendviz.b._y", "pendviz.a._x"),
         ("pendviz.b._y", "pendviz.a._x:_g"),
     }
+
+
+ANALYSIS = {"mechanics", "models", "solve", "asymptotics", "steady", "periodic", "chaos", "continuation"}
+"""Packages that compute: they never import an output."""
+OUTPUT = {"record", "sinks", "viewer", "cli", "plots", "notebook"}
+"""Packages that show or write what was computed."""
+SINK_MAY_USE = {"models", "solve"}
+"""The analyses a sink may import (curves reach it as data or through a protocol)."""
+
+
+def _layer_violations(imports: list[tuple[str, str, list[str]]]) -> list[tuple[str, str]]:
+    """(importer, imported) for every import, at any depth and type-checking ones included, of an
+    output package by an analysis package, or of an analysis beyond models and solve by a sink."""
+    bad = []
+    for a, b, _ in imports:
+        if not b.startswith("pendviz."):
+            continue
+        pa, pb = _package(a), _package(b)
+        if pa in ANALYSIS and pb in OUTPUT:
+            bad.append((a, b))
+        elif pa == "sinks" and pb in ANALYSIS - SINK_MAY_USE:
+            bad.append((a, b))
+    return bad
+
+
+def test_analyses_never_import_outputs_and_sinks_only_models_and_solve() -> None:
+    """Data flows one way between the layers: model → solver → analyses → outputs."""
+    bad = _layer_violations(_imports(_modules()))
+    assert not bad, bad
+
+
+def test_the_layer_contract_catches_a_violation() -> None:
+    """The check itself: an analysis importing a sink, a sink importing steady, are caught; an
+    output importing an analysis and a sink importing solve are not."""
+    imports = [
+        ("pendviz.steady._response", "pendviz.sinks", ["RunInfo"]),
+        ("pendviz.sinks._curves", "pendviz.steady", ["ResponseCurve"]),
+        ("pendviz.cli._steady", "pendviz.steady", ["frequency_response"]),
+        ("pendviz.sinks._rerun", "pendviz.solve", ["Chunk"]),
+    ]
+    assert _layer_violations(imports) == [
+        ("pendviz.steady._response", "pendviz.sinks"),
+        ("pendviz.sinks._curves", "pendviz.steady"),
+    ]

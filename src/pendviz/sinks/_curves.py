@@ -5,15 +5,27 @@
 
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from ..steady import ResponseCurve
+from ..files import json_text
+
+
+class ResponseShape(Protocol):
+    """What the response-curve writer draws (a ``pendviz.steady.ResponseCurve``: the analyses sit
+    upstream of the sinks, which name only its shape): the amplitude names, branches with
+    ``values``, ``amplitudes`` per name and ``stable``, special points with ``kind``, ``value``,
+    ``amplitudes``."""
+
+    @property
+    def amplitude_names(self) -> Sequence[str]: ...
+    @property
+    def branches(self) -> Sequence[Any]: ...
+    @property
+    def points(self) -> Sequence[Any]: ...
 
 
 class OrbitCurve(Protocol):
@@ -55,7 +67,7 @@ def _log_branch(rec: Any, path: str, values: np.ndarray, amplitudes: np.ndarray,
 
 
 def write_response_rrd(
-    path: Path, curve: ResponseCurve, mode_names: list[str], numerical: Any, doc: dict[str, Any]
+    path: Path, curve: ResponseShape, mode_names: list[str], numerical: Any, doc: dict[str, Any]
 ) -> None:
     import rerun as rr
     import rerun.blueprint as rrb
@@ -66,7 +78,7 @@ def write_response_rrd(
     ]
     bp = rrb.Blueprint(rrb.Vertical(*views))
     rec.save(str(path), default_blueprint=bp)
-    rec.send_property("pendviz", rr.AnyValues(kind="frequency-response", json=json.dumps(doc)))
+    rec.send_property("pendviz", rr.AnyValues(kind="frequency-response", json=json_text(doc, indent=None)))
     for j, a in enumerate(curve.amplitude_names):
         for i, b in enumerate(curve.branches):
             _log_branch(rec, f"response/{a}/branch{i}", b.values, b.amplitudes[a], b.stable)
@@ -104,7 +116,7 @@ def write_periodic_rrd(path: Path, curve: OrbitCurve, coordinate: str, doc: dict
     rec = rr.RecordingStream("pendviz", send_properties=False)
     bp = rrb.Blueprint(rrb.Spatial2DView(origin="/periodic", name=f"{coordinate} amplitude against {curve.vary}"))
     rec.save(str(path), default_blueprint=bp)
-    rec.send_property("pendviz", rr.AnyValues(kind="periodic", json=json.dumps(doc)))
+    rec.send_property("pendviz", rr.AnyValues(kind="periodic", json=json_text(doc, indent=None)))
     for i, b in enumerate(curve.branches):
         _log_branch(rec, f"periodic/branch{i}", b.values, b.amplitudes[coordinate], b.stable)
     if curve.bifurcations:
