@@ -55,3 +55,13 @@ def test_the_tutorial_runs_as_written() -> None:
         ).stdout
         for option in re.findall(r"(--[a-z-]+|-r)\b", rest):
             assert option in help_text, (verb, option)
+
+
+def test_the_architecture_page_names_every_package() -> None:
+    """docs/architecture.md (the docs site's architecture page) has an entry for every package
+    under src/pendviz, so the structure it shows is the tree's."""
+    root = Path(__file__).parents[1]
+    text = (root / "docs" / "architecture.md").read_text()
+    packages = sorted(p.parent.name for p in (root / "src" / "pendviz").glob("*/__init__.py"))
+    missing = [p for p in packages if f"`{p}/`" not in text]
+    assert not missing, missing
