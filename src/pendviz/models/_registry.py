@@ -81,6 +81,15 @@ def load_model(model_id: str, *, truncate: int | None = None, **overrides: Any) 
 
     Raises :class:`InputError` for an unknown id or parameter, or a value that is not a finite
     number in the parameter's allowed range.
+
+    Examples
+    --------
+    >>> import pendviz
+    >>> model = pendviz.load_model("duffing", alpha=0.1, mu=0.01, F=0.02)
+    >>> model.coordinates, model.state_names, model.time_unit
+    (('x',), ('x', 'x_dot'), 'dimensionless')
+    >>> model.natural_frequencies()  # rad per model time unit
+    array([1.])
     """
     defn = definition(model_id)
     if truncate is not None:

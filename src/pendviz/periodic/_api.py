@@ -55,6 +55,17 @@ def periodic(
     one by one). ``segments``: shooting segments per period (1: single shooting; None: single
     unless the first orbit's largest multiplier exceeds 1e3 or the period holds more than 50
     periods of the fastest mode, then multiple shooting with 4 or 8 segments).
+
+    Examples
+    --------
+    >>> import numpy as np, pendviz
+    >>> model = pendviz.load_model("duffing", alpha=0.1, mu=0.01, F=0.02)
+    >>> curve = periodic(model, "Omega", np.linspace(0.95, 1.08, 60), seeds="simulation")
+    >>> [(b.kind, round(b.value, 3)) for b in curve.bifurcations]  # exact folds of the full equations
+    [('fold', 1.035), ('fold', 1.026)]
+    >>> path = curve.save("orbits.json")  # any orbit of it: pendviz record duffing --orbit orbits.json:0:K
+    >>> len(type(curve).load(path).branches[0].points) == len(curve.branches[0].points)
+    True
     """
     if segments is not None and segments not in (1, 2, 4, 8):
         raise InputError(f"segments={segments!r} is not allowed; allowed: 1, 2, 4, 8 or None (automatic)")

@@ -166,11 +166,16 @@ def record(
     any other overlay source (e.g. an exact periodic orbit, :class:`pendviz.periodic.OrbitOverlay`)
     is drawn the same way.
 
-    >>> import pendviz
-    >>> from pendviz.record import record
-    >>> result = record(pendviz.load_model("duffing"), t_end=1.0, out=getfixture("tmp_path") / "d")
-    >>> [p.name for p in result.paths], result.samples
-    (['d.rrd', 'd.mcap'], 31)
+    Examples
+    --------
+    >>> import numpy as np, pendviz
+    >>> model = pendviz.load_model("duffing")
+    >>> result = record(model, t_end=1.0, out="d")
+    >>> [p.name for p in result.paths], result.samples, result.status
+    (['d.rrd', 'd.mcap'], 31, 0)
+    >>> back = pendviz.replay.load("d.mcap")  # the same states, bit for bit
+    >>> bool(np.array_equal(back.y, pendviz.simulate(model, t_end=1.0, dt=1 / 30).y))
+    True
     """
     if not (rrd or mcap):
         raise InputError("nothing to write: rrd and mcap are both False")

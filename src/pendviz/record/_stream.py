@@ -230,6 +230,13 @@ def stream(
         that goes away ends it with status ``FAILED`` and a message naming it. Bad input, an
         unreachable viewer and a port in use raise :class:`~pendviz.errors.InputError` before
         anything is sent or written.
+
+    Examples
+    --------
+    >>> import pendviz
+    >>> live = stream(pendviz.load_model("duffing"), foxglove=0, t_end=1.0, speed=0)  # ws:// on a free port
+    >>> live.record.samples, live.record.status, live.targets[0].startswith("ws://127.0.0.1:")
+    (31, 0, True)
     """
     _check_targets(speed, rerun, spawn, foxglove)
     step = float(dt) if dt is not None else 1.0 / fps if isinstance(fps, (int, float)) and fps > 0 else 1.0

@@ -53,6 +53,14 @@ def save_trajectory(run: Trajectory, path: str | Path, *, progress: Callable[[in
     Saved
         Ctrl-C while a CSV is written stops it within a block of :data:`CSV_BLOCK` rows and
         returns what it wrote (``complete`` False) instead of raising.
+
+    Examples
+    --------
+    >>> import pendviz
+    >>> run = pendviz.simulate(pendviz.load_model("duffing"), t_end=10.0, dt=0.5)
+    >>> saved = save_trajectory(run, "run.csv")
+    >>> saved.rows, saved.complete, open("run.csv").readline().strip()
+    (21, True, 't,x,x_dot')
     """
     path = Path(path)
     total = len(run)

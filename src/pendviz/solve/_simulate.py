@@ -300,6 +300,13 @@ def simulate(
         A :class:`Trajectory`. A diverging or failing run returns what it computed up to then,
         with ``status == FAILED`` and a message naming the time; Ctrl-C returns it with
         ``status == INTERRUPTED``.
+
+    Examples
+    --------
+    >>> import pendviz
+    >>> run = pendviz.simulate(pendviz.load_model("duffing"), t_end=10.0, dt=0.5)
+    >>> len(run), float(run.t[-1]), run.y.shape, run.success
+    (21, 10.0, (21, 2), True)
     """
     # one trajectory held whole: large chunks (fewer compiled calls and joins; results do not
     # depend on the chunking)

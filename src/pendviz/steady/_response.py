@@ -93,7 +93,21 @@ def frequency_response(
     eigenvalues and Routh–Hurwitz; folds, Hopf points and branch points located on the branches.
     Phase-shifted copies of one response (the k copies of a 1/k subharmonic) count as one branch.
     A fixed-point system needing more than ``max_paths`` homotopy paths is not seeded (a warning
-    says so: branches reached neither from the start nor from a branch point may then be missing)."""
+    says so: branches reached neither from the start nor from a branch point may then be missing).
+    Examples
+    --------
+    >>> import pendviz
+    >>> from pendviz.asymptotics import asymptotic
+    >>> res = asymptotic(pendviz.load_model("duffing", alpha=0.1, mu=0.01, F=0.02), resonances=["Omega ≈ ω[x]"])
+    >>> res.order, res.mode_names
+    (3, ['x'])
+    >>> curve = frequency_response(res, "Omega", (0.95, 1.08), points=120)
+    >>> [round(p.value, 4) for p in curve.folds]  # the two folds of the hardening resonance
+    [1.0382, 1.0265]
+    >>> path = curve.save("curve.json")  # versioned JSON; curve.csv would be a table
+    >>> [round(p.value, 4) for p in type(curve).load(path).folds]
+    [1.0382, 1.0265]
+    """
     if vary in result.model.parameters:
         result.model.check_sweep(vary, values)
     vals = np.asarray(values, dtype=float)
