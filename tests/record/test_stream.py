@@ -217,14 +217,29 @@ def test_the_cli_refuses_bad_input_in_one_line_with_exit_2() -> None:
         ["--foxglove", "0", "--speed", "-2"],
         ["--foxglove", "0", "--fps", "0"],
         ["--foxglove", "70000"],
+        ["--spawn", "--rerun", f"rerun+http://127.0.0.1:{dead}/proxy"],
         [],
     ):
         done = subprocess.run(
             [sys.executable, "-m", "pendviz", "stream", "duffing", *args], capture_output=True, text=True, timeout=120
         )
         assert done.returncode == 2, (args, done.stderr)
+        assert "rerun=" not in done.stderr and "spawn=" not in done.stderr  # the flags' names, not the API's
         lines = done.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("pendviz: error:"), (args, done.stderr)
+
+
+def test_spawn_without_a_display_is_one_line_naming_the_flag() -> None:
+    """`--spawn` where no display is: one line naming --spawn and the alternative, exit 2."""
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    done = subprocess.run(
+        [sys.executable, "-m", "pendviz", "stream", "duffing", "--spawn"], capture_output=True, text=True,
+        timeout=120, env=env,
+    )  # fmt: skip
+    assert done.returncode == 2 and done.stderr.count("\n") == 1, done.stderr
+    assert "--spawn needs a display" in done.stderr and "--rerun URL" in done.stderr
 
 
 def test_ctrl_c_ends_an_endless_stream_within_a_second_with_valid_files(tmp_path: Path) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import sys
 
 import typer
@@ -104,6 +105,14 @@ def stream_command(
             fail(f"--t-end {t_end!r} is out of range; allowed: finite and > 0, or none (until Ctrl-C)")
         if rerun is None and not spawn and foxglove is None:
             fail("nothing to stream to; allowed: --rerun URL, --spawn and/or --foxglove PORT")
+        if rerun is not None and spawn:
+            fail("--rerun and --spawn together; allowed: one Rerun viewer per stream (the URL, or a spawned one)")
+        if spawn and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            fail("--spawn needs a display (DISPLAY is not set); allowed: --rerun URL of a viewer running elsewhere")
+        if foxglove is not None and host not in ("127.0.0.1", "localhost", "::1"):
+            typer.echo(
+                f"pendviz: warning: serving Foxglove on {host}: the stream is reachable from the network", err=True
+            )
         m, ghost = _model_and_ghost(model, orbit, set_, asymptotic, truncate)
         y0 = initial_state(m, parse_assignments(ic, "--ic"))
         overlay = ghost
