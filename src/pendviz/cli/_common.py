@@ -42,6 +42,14 @@ ORBIT_OPTION = typer.Option(
     help="FILE.json:BRANCH:INDEX of `pendviz periodic --json`: run at that orbit's parameters with the orbit "
     "(stable or not) as the ghost beside the simulated motion.",
 )
+RESONANCE_OPTION = typer.Option(
+    None,
+    "--resonance",
+    "-r",
+    help="With --asymptotic: declare a resonance (see `pendviz asymptotic --help`); default: the near-resonances "
+    "within 5 %.",
+)
+ORDER_OPTION = typer.Option(3, "--order", help="With --asymptotic: the expansion order (2 to 5).")
 IC_OPTION = typer.Option(None, "--ic", help="Initial state override name=value (repeatable).")
 METHOD_OPTION = typer.Option(
     "DOP853", "--method", help="DOP853, RK45 (compiled), Radau, LSODA (scipy) or rk4 (needs --dt)."

@@ -28,6 +28,8 @@ from ._common import (
     METHOD_OPTION,
     MODEL_HELP,
     ORBIT_OPTION,
+    ORDER_OPTION,
+    RESONANCE_OPTION,
     RTOL_OPTION,
     SET_OPTION,
     TRUNCATE_OPTION,
@@ -73,14 +75,8 @@ def record_command(
         help="Add the multiple-scales approximate solution as an "
         "overlay (series, modal amplitudes, ghost bodies) and print its accuracy.",
     ),
-    resonance: list[str] = typer.Option(
-        None,
-        "--resonance",
-        "-r",
-        help="With --asymptotic: declare a resonance "
-        "(see `pendviz asymptotic --help`); default: the near-resonances within 5 %.",
-    ),
-    order: int = typer.Option(3, "--order", help="With --asymptotic: the expansion order (2 to 5)."),
+    resonance: list[str] = RESONANCE_OPTION,
+    order: int = ORDER_OPTION,
     orbit: str = ORBIT_OPTION,
 ) -> None:
     """Simulate MODEL and record it as a Rerun recording (.rrd) and an MCAP log (.mcap).
@@ -101,15 +97,7 @@ def record_command(
         y0 = initial_state(m, parse_assignments(ic, "--ic"))
         if t_end is not None and (not math.isfinite(t_end) or t_end <= 0):
             fail(f"--t-end {t_end!r} is out of range; allowed: finite and > 0")
-        analysis = None
-        if asymptotic:
-            from ..asymptotics import asymptotic as analyse
-
-            analysis = analyse(m, resonances=declared_resonances(resonance), order=order)
-            for w in analysis.warnings:
-                typer.echo(f"warning: {w}", err=True)
-        elif resonance:
-            fail("--resonance needs --asymptotic")
+        overlay = run_overlay(m, ghost, asymptotic, resonance, order)
         options: dict[str, Any] = dict(
             out=out,
             rrd=rrd,
@@ -123,8 +111,23 @@ def record_command(
             max_samples=max_samples,
             max_steps=max_steps,
         )
-        result = _record_with_progress(m, t_end, analysis if ghost is None else ghost, options)
+        result = _record_with_progress(m, t_end, overlay, options)
     _report(result, order)
+
+
+def run_overlay(m: Model, ghost: Any, asymptotic: bool, resonance: list[str] | None, order: int) -> Any:
+    """The run's overlay from the command's options: the orbit's ghost (``--orbit``), the
+    multiple-scales analysis (``--asymptotic``, its warnings printed), or None."""
+    if not asymptotic:
+        if resonance:
+            fail("--resonance needs --asymptotic")
+        return ghost
+    from ..asymptotics import asymptotic as analyse
+
+    analysis = analyse(m, resonances=declared_resonances(resonance), order=order)
+    for w in analysis.warnings:
+        typer.echo(f"warning: {w}", err=True)
+    return analysis
 
 
 def _model_and_ghost(

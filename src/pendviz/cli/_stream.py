@@ -17,16 +17,17 @@ from ._common import (
     METHOD_OPTION,
     MODEL_HELP,
     ORBIT_OPTION,
+    ORDER_OPTION,
+    RESONANCE_OPTION,
     RTOL_OPTION,
     SET_OPTION,
     TRUNCATE_OPTION,
-    declared_resonances,
     fail,
     initial_state,
     parse_assignments,
     user_errors,
 )
-from ._record import _model_and_ghost
+from ._record import _model_and_ghost, run_overlay
 
 TYPE_CHECKING = False
 if TYPE_CHECKING:
@@ -72,10 +73,8 @@ def stream_command(
     atol: float = ATOL_OPTION,
     max_steps: int = MAX_STEPS_OPTION,
     asymptotic: bool = typer.Option(False, "--asymptotic", help="Stream the multiple-scales overlay and ghost too."),
-    resonance: list[str] = typer.Option(
-        None, "--resonance", "-r", help="With --asymptotic: declare a resonance (see `pendviz asymptotic --help`)."
-    ),
-    order: int = typer.Option(3, "--order", help="With --asymptotic: the expansion order (2 to 5)."),
+    resonance: list[str] = RESONANCE_OPTION,
+    order: int = ORDER_OPTION,
     orbit: str = ORBIT_OPTION,
 ) -> None:
     """Stream MODEL live as it is computed: to a running Rerun viewer (--rerun URL, or --spawn) and/or
@@ -115,13 +114,7 @@ def stream_command(
             )
         m, ghost = _model_and_ghost(model, orbit, set_, asymptotic, truncate)
         y0 = initial_state(m, parse_assignments(ic, "--ic"))
-        overlay = ghost
-        if asymptotic:
-            from ..asymptotics import asymptotic as analyse
-
-            overlay = analyse(m, resonances=declared_resonances(resonance), order=order)
-        elif resonance:
-            fail("--resonance needs --asymptotic")
+        overlay = run_overlay(m, ghost, asymptotic, resonance, order)
         from ..record import stream
 
         def ready(targets: tuple[str, ...]) -> None:
