@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 from ..lazy import lazy_names
 
 if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __getattr__
+    from ._inertia import lost_inertia as lost_inertia
     from ._model import Linearization as Linearization
     from ._model import Model as Model
     from ._model import check_finite_state as check_finite_state
@@ -19,6 +20,7 @@ if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __g
     from ._sources import source_of as source_of
 
 _LAZY = {
+    "lost_inertia": "_inertia",
     "Linearization": "_model",
     "Model": "_model",
     "check_finite_state": "_model",
@@ -42,6 +44,7 @@ __all__ = [
     "check_finite_state",
     "definition",
     "load_model",
+    "lost_inertia",
     "models",
     "prestart_derivation",
     "source_of",

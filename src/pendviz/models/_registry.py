@@ -123,7 +123,7 @@ def truncated(defn: ModelDefinition, order: int) -> ModelDefinition:
 
     def derived(p: Any) -> dict[str, float]:
         values = dict(base.derived(p)) if base.derived else {}
-        full = build_model(base, **{k: v for k, v in p.items()})
+        full = _bound(base, dict(p))
         values.update({f"q0_{c}": float(x) for c, x in zip(full.coordinates, full.equilibrium())})
         return values
 
@@ -137,6 +137,7 @@ def truncated(defn: ModelDefinition, order: int) -> ModelDefinition:
 def build_model(defn: ModelDefinition, **overrides: Any) -> Model:
     """A :class:`Model` from any definition (built-in or your own), with parameter overrides."""
     from ._binding import check_overrides
+    from ._inertia import check_inertia
     from ._model import Model  # not at import: a derivation elsewhere reads definitions without numpy
 
     c = compiled(defn)
@@ -147,36 +148,11 @@ def build_model(defn: ModelDefinition, **overrides: Any) -> Model:
     return model
 
 
-def check_inertia(model: Model) -> None:
-    """:class:`InputError` where the mass matrix is not positive definite at the initial state
-    (a negative or zero inertia, a coordinate with none), naming the coordinate and the inertia
-    parameters: no integrator or analysis can run on it. A massless junction's coordinate is
-    exempt (its inertia is zero by declaration; its equation is the constraint)."""
-    import numpy as np
+def _bound(defn: ModelDefinition, values: dict[str, Any]) -> Model:
+    """The model of ``defn`` at ``values`` (checked against the ranges), without the declaration
+    checks :func:`build_model` makes once for a user (a truncation's derived values bind the full
+    model at every parameter change)."""
+    from ._model import Model
 
-    if model.massless_junction:
-        return
-    q0 = model.default_initial_state()[: model.n]
-    with np.errstate(all="ignore"):
-        M = np.asarray(model.mass_matrix(0.0, q0), dtype=float)
-    if not np.all(np.isfinite(M)):  # overflowing values: the run's first step says so
-        return
-    with np.errstate(all="ignore"):
-        w, v = np.linalg.eigh((M + M.T) / 2)
-    scale = max(float(np.max(np.abs(np.diag(M)), initial=0.0)), 1e-300)
-    if not np.all(np.isfinite(w)) or w[0] > 1e-12 * scale:
-        return
-    k = int(np.argmax(np.abs(v[:, 0])))
-    coordinate = model.coordinates[k]
-    info = model.parameter_info
-    inertias = [
-        f"{n}={x:g}"
-        for n, x in model.parameters.items()
-        if (info[n].role == "inertia" or "kg" in (info[n].unit or "")) and (x <= 0 or w[0] >= 0)
-    ]
-    kind = "no inertia" if abs(M[k, k]) <= 1e-12 * scale else "a negative inertia" if w[0] < 0 else "no inertia"
-    raise InputError(
-        f"model {model.id!r}: the mass matrix is not positive definite at the initial state (coordinate "
-        f"{coordinate} has {kind}: smallest eigenvalue {w[0]:.3g}); allowed: every coordinate with a positive "
-        f"mass or moment of inertia{' (inertia parameters: ' + ', '.join(inertias) + ')' if inertias else ''}"
-    )
+    c = compiled(defn)
+    return Model.bind(defn, c, {**{p.name: p.default for p in c.parameters}, **values})

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..models import Model, check_finite_state
+from ..models import Model, check_finite_state, lost_inertia
 from . import _compiled, _warmup
 from ._limits import BLOWUP, MAX_STEPS
 from ._python import adaptive, diverged, rk4
@@ -113,19 +113,10 @@ def integrate(
 def _singular_mass(model: Model, t: float, y: np.ndarray) -> str:
     """Why a run cannot go on from the state ``y`` at ``t`` where the mass matrix there is
     (nearly) singular (the step size collapses whatever the solver), else ""."""
-    if model.massless_junction:
+    found = lost_inertia(model, t, y[: model.n])
+    if found is None:
         return ""
-    q = y[: model.n]
-    if not np.all(np.isfinite(q)):
-        return ""
-    with np.errstate(all="ignore"):
-        M = np.asarray(model.mass_matrix(t, q), dtype=float)
-    if not np.all(np.isfinite(M)):  # an overflow, not a lost degree of freedom
-        return ""
-    with np.errstate(all="ignore"):
-        w = np.linalg.eigvalsh(M)
-    if not np.all(np.isfinite(w)) or w[0] > 1e-10 * max(abs(w[-1]), 1e-300):
-        return ""
+    w = found[0]
     return f" (the mass matrix is singular there: eigenvalues {w[0]:.3g} .. {w[-1]:.3g}; the machine has lost a degree of freedom)"
 
 
