@@ -12,7 +12,7 @@ import numpy as np
 
 from ..solve import Trajectory
 from ._common import ReplayError, trajectory
-from ._mcap_chunks import messages, state_columns, summary
+from ._mcap_chunks import decoded_columns, messages, pendviz_metadata, state_columns, summary
 
 
 def _decoders() -> list[Any]:
@@ -37,11 +37,7 @@ def read_mcap(
         with open(path, "rb") as f:
             reader = make_reader(f, decoder_factories=_decoders())
             reader.get_summary()
-            for m in reader.iter_metadata():
-                if m.name == "pendviz":
-                    meta = {**dict(m.metadata), **meta}
-                elif m.name == "pendviz.accuracy":
-                    meta["accuracy"] = m.metadata["json"]
+            meta = pendviz_metadata(reader.iter_metadata())
             for _, channel, message, decoded in reader.iter_decoded_messages(topics=topics, log_time_order=True):
                 messages.append((channel.topic, message.log_time, decoded))
                 counts[channel.topic] = counts.get(channel.topic, 0) + 1
@@ -67,47 +63,38 @@ def read_mcap(
                 from mcap.records import Metadata
                 from mcap.stream_reader import StreamReader
 
+                found: list[Any] = []
                 try:
                     for record in StreamReader(f, record_size_limit=64 * 1024 * 1024).records:
-                        if isinstance(record, Metadata) and record.name == "pendviz":
-                            meta = {**dict(record.metadata), **meta}
-                        elif isinstance(record, Metadata) and record.name == "pendviz.accuracy":
-                            meta["accuracy"] = record.metadata["json"]
+                        if isinstance(record, Metadata):
+                            found.append(record)
                 except Exception:
                     pass
+                meta = pendviz_metadata(found)
         except ReplayError:
             raise
         except OSError as e:
             raise ReplayError(f"{path}: cannot be read ({e.strerror})") from None
         messages.sort(key=lambda m: m[1])
-    if "model" not in meta:
-        raise ReplayError(f"{path}: not a pendviz recording (no pendviz metadata record)")
+    _check_pendviz(path, meta)
     return meta, messages, recovered, counts
 
 
-def _metadata(path: Path) -> dict[str, str]:
-    from mcap.reader import make_reader
-
-    meta: dict[str, str] = {}
-    with open(path, "rb") as f:
-        for m in make_reader(f).iter_metadata():
-            if m.name == "pendviz":
-                meta = {**dict(m.metadata), **meta}
-            elif m.name == "pendviz.accuracy":
-                meta["accuracy"] = m.metadata["json"]
-    return meta
+def _check_pendviz(path: Path, meta: dict[str, str]) -> None:
+    if "model" not in meta:
+        raise ReplayError(f"{path}: not a pendviz recording (no pendviz metadata record)")
 
 
 def mcap_counts(path: str | Path) -> dict[str, int]:
     """Topic → messages, from the summary's statistics where the file has them (no message read)."""
     path = Path(path)
-    found = summary(path)
-    if found is not None and found.statistics is not None and found.statistics.channel_message_counts:
-        meta = _metadata(path)
-        if "model" not in meta:
-            raise ReplayError(f"{path}: not a pendviz recording (no pendviz metadata record)")
+    indexed = summary(path)
+    stats = indexed[0].statistics if indexed is not None else None
+    if indexed is not None and stats is not None and stats.channel_message_counts:
+        found, meta = indexed
+        _check_pendviz(path, meta)
         counts: dict[str, int] = {}
-        for cid, count in found.statistics.channel_message_counts.items():
+        for cid, count in stats.channel_message_counts.items():
             topic = found.channels[cid].topic
             counts[topic] = counts.get(topic, 0) + count
         return counts
@@ -117,23 +104,17 @@ def mcap_counts(path: str | Path) -> dict[str, int]:
 def load_mcap(path: str | Path) -> Trajectory:
     """A pendviz .mcap as a :class:`Trajectory` (t and states bit-exact from ``/state``)."""
     path = Path(path)
-    found = summary(path)
-    if found is not None and found.chunk_indexes:
-        meta = _metadata(path)
-        if "model" not in meta:
-            raise ReplayError(f"{path}: not a pendviz recording (no pendviz metadata record)")
+    indexed = summary(path)
+    if indexed is not None and indexed[0].chunk_indexes:
+        found, meta = indexed
+        _check_pendviz(path, meta)
         read = messages(path, found, {"/state", "/tf"})
         ns_state, states = read.get("/state", (np.zeros(0, dtype=np.int64), []))
         columns = state_columns(states, _state_class)
         tf = read.get("/tf", (None, []))[1]
         return _trajectory(path, meta, columns, ns_state, _pivot(tf), recovered=False)
     meta, messages_, recovered, _ = read_mcap(path, topics=["/state", "/tf"])
-    decoded = [m for topic, _, m in messages_ if topic == "/state"]
-    columns = {
-        name: np.array([[*getattr(s, name)] for s in decoded], dtype=float)
-        for name in ("q", "qd", "y", "excitation", "overlay")
-    }
-    columns["t"] = np.array([s.t for s in decoded], dtype=float)
+    columns = decoded_columns([m for topic, _, m in messages_ if topic == "/state"])
     ns_state = np.array([lt for topic, lt, _ in messages_ if topic == "/state"], dtype=np.int64)
     transforms = [m for topic, _, m in messages_ if topic == "/tf"]
     return _trajectory(path, meta, columns, ns_state, _pivot_decoded(transforms), recovered=recovered)

@@ -8,7 +8,7 @@ double fields are read with numpy at their offsets."""
 from __future__ import annotations
 
 import struct
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -18,15 +18,35 @@ MESSAGE = 0x05
 CHUNK = 0x06
 
 
-def summary(path: Path) -> Any | None:
-    """The file's summary (channels, schemas, statistics, chunk indexes), or None without one."""
+def summary(path: Path) -> tuple[Any, dict[str, str]] | None:
+    """The file's summary (channels, schemas, statistics, chunk indexes) and its pendviz metadata,
+    read in one pass over the footer, or None without a summary (a killed writer: the caller
+    recovers)."""
     from mcap.reader import make_reader
 
     try:
         with open(path, "rb") as f:
-            return make_reader(f).get_summary()
-    except Exception:  # no footer or summary (a killed writer): the caller recovers
+            reader = make_reader(f)
+            found = reader.get_summary()
+            return (found, pendviz_metadata(reader.iter_metadata())) if found is not None else None
+    except Exception:  # no footer or summary
         return None
+
+
+def pendviz_metadata(records: Iterable[Any]) -> dict[str, str]:
+    """The ``pendviz`` metadata record's entries, and ``accuracy`` from ``pendviz.accuracy``."""
+    meta: dict[str, str] = {}
+    for m in records:
+        if m.name == "pendviz":
+            meta = {**dict(m.metadata), **meta}
+        elif m.name == "pendviz.accuracy":
+            meta["accuracy"] = m.metadata["json"]
+    return meta
+
+
+def decoded_columns(messages: list[Any]) -> dict[str, np.ndarray]:
+    """:func:`state_columns` of messages protobuf has decoded already (the recovery path)."""
+    return _joined([(np.array([i]), _decoded(m)) for i, m in enumerate(messages)], len(messages))
 
 
 def messages(path: Path, summary: Any, topics: set[str]) -> dict[str, tuple[np.ndarray, list[bytes]]]:

@@ -88,10 +88,8 @@ class _Subscriptions(ServerListener):
 
     def __init__(self) -> None:
         self.scene_wanted = threading.Event()
-        self.clients: set[int] = set()
 
     def on_subscribe(self, client: Any, channel: Any) -> None:
-        self.clients.add(client.id)
         if channel.topic == "/scene":
             self.scene_wanted.set()
 
