@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from pendviz.steady._continuation import continue_branch, tangent
-from pendviz.steady._linalg import solve_small
+from pendviz.continuation import tangent
+from pendviz.steady._continuation import continue_branch
 
 
 def _circle(x: np.ndarray, lam: float) -> np.ndarray:
@@ -32,8 +32,3 @@ def test_the_tangents_are_the_null_vectors_through_the_folds() -> None:
         assert abs(np.linalg.norm(t) - 1.0) < 1e-12
     turns = int(np.sum(np.diff(np.sign([t[-1] for t in path.tangents[:-1]])) != 0))
     assert turns == 2  # round the circle: λ turns back at +1 and at -1
-
-
-def test_a_small_singular_system_has_no_solution() -> None:
-    assert solve_small(np.array([[1.0, 2.0], [2.0, 4.0]]), np.array([1.0, 0.0])) is None
-    assert np.allclose(solve_small(np.array([[2.0, 1.0], [1.0, 3.0]]), np.array([3.0, 4.0])), [1.0, 1.0])

@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 import pendviz
+from pendviz.continuation import tangent
 from pendviz.steady import _continuation, _native, frequency_response
-from pendviz.steady._continuation import PolynomialLaw, continue_branch, tangent
+from pendviz.steady._continuation import PolynomialLaw, continue_branch
 from pendviz.steady._homotopy import PolynomialSystem, solve_many
 from pendviz.steady._systems import _fitted_law
 from tests.components import require
@@ -178,18 +179,19 @@ def test_no_kernels_where_ahead_of_time_modules_are_off(monkeypatch: pytest.Monk
 
 
 def test_the_compiled_null_direction_is_numpys(monkeypatch: pytest.MonkeyPatch) -> None:
-    """steady.null_direction, compiled and on numpy, of random 5 × 6 matrices: the same unit
-    vector oriented like ``previous``, by the bordered solve and, with it refused (largest = 0),
-    by the fallback (QR compiled, SVD on numpy)."""
-    require("the compiled steady-state kernels", _native.kernels())
-    from pendviz.steady import null_direction
+    """continuation.null_direction with the compiled steady-state kernel and on numpy, of random
+    5 × 6 matrices: the same unit vector oriented like ``previous``, by the bordered solve and,
+    with it refused (largest = 0), by the fallback (QR compiled, SVD on numpy)."""
+    kernels = _native.kernels()
+    require("the compiled steady-state kernels", kernels)
+    from pendviz.continuation import null_direction
 
     rng = np.random.default_rng(5)
     for _ in range(20):
         A, previous = rng.normal(size=(5, 6)), rng.normal(size=6)
         for largest in (1e8, 0.0):
-            compiled = null_direction(A, previous, largest)
-            reference = _on_numpy(monkeypatch, lambda: null_direction(A, previous, largest))  # noqa: B023
+            compiled = null_direction(A, previous, largest, kernels.null_vector)
+            reference = null_direction(A, previous, largest)
             assert np.abs(compiled - reference).max() < 1e-12
             assert np.abs(A @ compiled).max() < 1e-12 and np.dot(compiled, previous) > 0
 

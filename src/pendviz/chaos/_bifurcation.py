@@ -36,8 +36,7 @@ def poincare_task(
     skip: int,
 ) -> list[list[float]]:
     from ..models import load_model
-    from ..solve import INTERRUPTED, stroboscopic
-    from ..steady import Interrupted
+    from ..solve import INTERRUPTED, Interrupted, stroboscopic
 
     model = load_model(model_id, truncate=truncate, **{**parameters, vary: value})
     omega = float({**model.parameters, **model.derived}[frequency])
@@ -84,7 +83,7 @@ def bifurcation(
     scheduler: str | None = None,
     progress: Any = None,
 ) -> Bifurcation:
-    from ..steady import Interrupted, run_tasks
+    from ..solve import Interrupted, run_tasks
 
     vals = model.check_sweep(vary, values).tolist()
     if frequency is None:

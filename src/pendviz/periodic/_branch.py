@@ -1,7 +1,8 @@
-"""Pseudo-arclength continuation of periodic orbits in (y₀, λ): predictor along the tangent (the
-null vector of [M − I, ∂G/∂λ]), Newton corrector on the hyperplane normal to it, step control by
-the corrector's iterations, in coordinates scaled so that the parameter range and the state's size
-are both of order one."""
+"""Pseudo-arclength continuation of periodic orbits in (y₀, λ) by the continuation core
+(:func:`pendviz.continuation.trace`) on the shooting residual: second-order predictor along the
+tangent (the null vector of [M − I, ∂G/∂λ]), Newton corrector on the hyperplane normal to it
+(compiled where the law of the parameters allows), step control by the corrector's iterations, in
+coordinates scaled so that the parameter range and the state's size are both of order one."""
 
 from __future__ import annotations
 
@@ -9,9 +10,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..continuation import Corrected, Steps, null_direction, trace
 from ..errors import InputError
 from ..models import Model
-from ..steady import null_direction
 from ._corrector import CompiledCorrector
 from ._shooting import Flow
 
@@ -282,41 +283,33 @@ class Tracer:
         return with_multipliers(self._trace(first, sign))
 
     def _trace(self, first: OrbitPoint, sign: float) -> list[OrbitPoint]:
-        points = [first]
-        t = sign * first.tangent
-        h = self.step
-        bend: np.ndarray | None = None  # dt/ds from the last step: the predictor's second-order term
-        while len(points) < self.max_points:
-            last = points[-1]
-            Z_last = last.unknowns * self.weights
-            guess = Z_last + h * t if bend is None else Z_last + h * t + (0.5 * h * h) * bend
-            out = self.correct(guess, t)
-            if out is None:
-                if h <= self.step * 1e-3:
-                    self.warnings.append(
-                        f"the corrector did not converge near {self.vary} = {last.value:.6g}: the branch stops there"
-                    )
-                    return points
-                h /= 2
-                continue
-            Z, J, M, iterations = out
-            p = self.point(Z, J, M, t, later=True)
-            previous, t = t, p.tangent
-            if not self.lo <= p.value <= self.hi:
-                end = self._boundary(last, p)
-                if end is not None:
-                    points.append(end)
-                return points
-            points.append(p)
-            grown = self._grown(points, t)
-            bend = (t - previous) / float(np.linalg.norm(Z - Z_last)) if grown is t else None
-            t = grown
-            h = min(self.max_step, h * 1.5) if iterations <= 3 else (h / 2 if iterations > 6 else h)
-        self.warnings.append(
-            f"a branch reached max_points = {self.max_points} before leaving the range at {self.vary} = "
-            f"{points[-1].value:.6g}: it is truncated there (raise max_points)"
-        )
+        steps = Steps(
+            first=self.step, largest=self.max_step, smallest=self.step * 1e-3, grow=1.5, grow_within=3,
+            shrink_beyond=6, second_order=True,
+        )  # fmt: skip
+        traced = trace(
+            _Shooting(self), first, sign * first.tangent, steps, inside=lambda p: self.lo <= p.value <= self.hi,
+            max_points=self.max_points, settle=self._settle,
+        )  # fmt: skip
+        points = traced.points
+        if traced.end == "left" and traced.beyond is not None:
+            end = self._boundary(points[-1], traced.beyond)
+            if end is not None:
+                points.append(end)
+        elif traced.end == "stalled":
+            self.warnings.append(
+                f"the corrector did not converge near {self.vary} = {points[-1].value:.6g}: the branch stops there"
+            )
+        elif traced.end == "truncated":
+            self.warnings.append(
+                f"a branch reached max_points = {self.max_points} before leaving the range at {self.vary} = "
+                f"{points[-1].value:.6g}: it is truncated there (raise max_points)"
+            )
         return points
+
+    def _settle(self, points: list[OrbitPoint]) -> bool:
+        """The branch's scale grown with its orbits (:meth:`_grown`): True where it changed."""
+        return self._grown(points, points[-1].tangent) is not points[-1].tangent
 
     def _boundary(self, inside: OrbitPoint, outside: OrbitPoint) -> OrbitPoint | None:
         """The orbit at the range's end crossed between two points (λ held at the bound), its
@@ -364,6 +357,29 @@ class Tracer:
         for p in {id(q): q for q in [*self._traced, *points]}.values():
             p.tangent = _rescaled(p.tangent, w, self.weights)
         return _rescaled(t, w, self.weights)
+
+
+@dataclass(frozen=True)
+class _Shooting:
+    """The tracer's shooting residual as a problem of :func:`pendviz.continuation.trace`: points are
+    orbits, positions their unknowns scaled by the tracer's current weights."""
+
+    tracer: Tracer
+
+    def correct(self, prediction: np.ndarray, direction: np.ndarray) -> Corrected[OrbitPoint] | None:
+        """The orbit from a scaled prediction on the hyperplane normal to ``direction``, its
+        multipliers waiting in its monodromy matrix (:func:`with_multipliers`)."""
+        out = self.tracer.correct(prediction, direction)
+        if out is None:
+            return None
+        Z, J, M, iterations = out
+        return Corrected(self.tracer.point(Z, J, M, direction, later=True), Z, iterations)
+
+    def position(self, point: OrbitPoint) -> np.ndarray:
+        return point.unknowns * self.tracer.weights
+
+    def tangent(self, point: OrbitPoint) -> np.ndarray:
+        return point.tangent
 
 
 def _rescaled(t: np.ndarray, old: np.ndarray, new: np.ndarray) -> np.ndarray:

@@ -13,10 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..continuation import quadratic_through
 from ..errors import InputError
 from ..models import Model
 from ..solve import kernel_parameters, shooting_corrector
-from ..steady import quadratic_through
 from ._shooting import Flow
 
 MAX_WORK = 1 << 16

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..steady import hermite_turn, hermite_value
+from ..continuation import crossing, fold_between, sign_changes
 from ._branch import OrbitPoint
 
 
@@ -40,10 +40,6 @@ def _lerp(a: OrbitPoint, b: OrbitPoint, sigma: float) -> tuple[float, np.ndarray
     return a.value + sigma * (b.value - a.value), a.state + sigma * (b.state - a.state)
 
 
-def _crossing(fa: float, fb: float) -> float:
-    return fa / (fa - fb) if fa != fb else 0.5
-
-
 def detect(points: list[OrbitPoint], branch: int, scale: np.ndarray) -> list[Bifurcation]:
     """Every bifurcation between consecutive points of one branch (the test functions of all the
     points computed together; only the pairs where one changes are looked at)."""
@@ -56,28 +52,24 @@ def detect(points: list[OrbitPoint], branch: int, scale: np.ndarray) -> list[Bif
     complex_pair = np.abs(np.imag(mu)) > 1e-9
     outer = np.any(complex_pair & (np.abs(mu) > 1.0), axis=1)
     radius = np.where(complex_pair, np.abs(mu), -np.inf).max(axis=1)
-    fold = turn[:-1] * turn[1:] < 0
-    flagged = (
-        fold
-        | (doubling[:-1] * doubling[1:] < 0)
-        | ((outer[:-1] != outer[1:]) & np.isfinite(radius[:-1]) & np.isfinite(radius[1:]))
-        | (branching[:-1] * branching[1:] < 0)
-    )
+    fold, doubles, branches = sign_changes(turn), sign_changes(doubling), sign_changes(branching)
+    leaves = (outer[:-1] != outer[1:]) & np.isfinite(radius[:-1]) & np.isfinite(radius[1:])
+    flagged = fold | doubles | leaves | branches
     out: list[Bifurcation] = []
     for k in np.flatnonzero(flagged):
         a, b = points[k], points[k + 1]
         nearer = a.multipliers
         if fold[k]:  # λ of the turn from the cubic through both points, the state interpolated
-            sigma = hermite_turn(*_hermite(a, b, scale))
+            sigma, value = fold_between(*_hermite(a, b, scale))
             _, state = _lerp(a, b, sigma)
-            out.append(Bifurcation("fold", hermite_value(*_hermite(a, b, scale), sigma), branch, state, nearer))
-        if doubling[k] * doubling[k + 1] < 0:
-            value, state = _lerp(a, b, _crossing(doubling[k], doubling[k + 1]))
+            out.append(Bifurcation("fold", value, branch, state, nearer))
+        if doubles[k]:
+            value, state = _lerp(a, b, crossing(doubling[k], doubling[k + 1]))
             out.append(Bifurcation("period-doubling", value, branch, state, nearer))
-        if outer[k] != outer[k + 1] and np.isfinite(radius[k]) and np.isfinite(radius[k + 1]):
-            value, state = _lerp(a, b, _crossing(radius[k] - 1.0, radius[k + 1] - 1.0))
+        if leaves[k]:
+            value, state = _lerp(a, b, crossing(radius[k] - 1.0, radius[k + 1] - 1.0))
             out.append(Bifurcation("neimark-sacker", value, branch, state, nearer))
-        if branching[k] * branching[k + 1] < 0 and not fold[k]:
-            value, state = _lerp(a, b, _crossing(branching[k], branching[k + 1]))
+        if branches[k] and not fold[k]:
+            value, state = _lerp(a, b, crossing(branching[k], branching[k + 1]))
             out.append(Bifurcation("branch-point", value, branch, state, nearer))
     return out

@@ -1,5 +1,5 @@
 """Branches traced in parallel: each group of guesses (one orbit's phases) corrected and continued
-both ways in its own task, on local processes or a Dask cluster (``steady.run_tasks``), then merged
+both ways in its own task, on local processes or a Dask cluster (``solve.run_tasks``), then merged
 in the order of the guesses with the same rule as the serial path (a seed on a branch already kept
 is dropped)."""
 
@@ -12,7 +12,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..models import load_model, models
-from ..steady import Interrupted, interrupted, run_tasks
+from ..solve import Interrupted, interrupted, run_tasks
 from ._branch import OrbitPoint, Tracer
 
 Guess = tuple[np.ndarray, float, str, int]

@@ -14,6 +14,9 @@ from ._compiled import jacobian as jacobian
 from ._compiled import kernel_parameters as kernel_parameters
 from ._compiled import shooting_corrector as shooting_corrector
 from ._compiled import variational_stepper as variational_stepper
+from ._executors import Interrupted as Interrupted
+from ._executors import interrupted as interrupted
+from ._executors import run_tasks as run_tasks
 from ._limits import MAX_STEPS as MAX_STEPS
 from ._overlay import OverlaySamples as OverlaySamples
 from ._overlay import OverlaySource as OverlaySource

@@ -4,17 +4,9 @@ eigenvalue and Routh–Hurwitz stability, folds, Hopf and branch points)."""
 from ._curve import Branch as Branch
 from ._curve import Point as Point
 from ._curve import ResponseCurve as ResponseCurve
-from ._executors import Interrupted as Interrupted
-from ._executors import interrupted as interrupted
-from ._executors import run_tasks as run_tasks
 from ._fixed import FixedPoint as FixedPoint
 from ._fixed import fixed_points as fixed_points
-from ._hermite import hermite_turn as hermite_turn
-from ._hermite import hermite_value as hermite_value
 from ._homotopy import MAX_PATHS as MAX_PATHS
-from ._linalg import null_direction as null_direction
-from ._linalg import quadratic_through as quadratic_through
-from ._linalg import solve_small as solve_small
 from ._response import SlowFlowSystem as SlowFlowSystem
 from ._response import analysed_in_range as analysed_in_range
 from ._response import backbone as backbone

@@ -1,5 +1,6 @@
-"""Pseudo-arclength continuation of F(x, λ) = 0 through folds, with branch-point detection and
-switching (the direction of the second null vector of [F_x F_λ])."""
+"""The slow flow's branches by pseudo-arclength continuation through folds: the core's loop
+(:func:`pendviz.continuation.trace`) on the slow flow, or, where the flow is a polynomial law and the
+compiled kernels are built, the same loop compiled (:mod:`._native_continuation`)."""
 
 from __future__ import annotations
 
@@ -9,8 +10,8 @@ from typing import Any
 
 import numpy as np
 
+from ..continuation import Corrected, Steps, augmented, null_direction, pseudo_arclength, trace
 from . import _native
-from ._linalg import null_direction, solve_small
 
 Fun = Callable[[np.ndarray, float], np.ndarray]
 Jac = Callable[[np.ndarray, float], np.ndarray]
@@ -49,38 +50,32 @@ BUFFER = 1024
 """Points per call of the compiled continuation (Ctrl-C is seen between calls, a few ms apart)."""
 
 
-def newton(F: Fun, J: Jac, x: np.ndarray, lam: float, *, tol: float = 1e-12, iters: int = 40) -> np.ndarray | None:
-    """x with F(x, λ) = 0 near ``x`` (None if Newton fails)."""
-    x = np.array(x, dtype=float)
-    for _ in range(iters):
-        f = F(x, lam)
-        if not np.all(np.isfinite(f)):
+@dataclass(frozen=True)
+class _SlowFlow:
+    """The slow flow as a problem of :func:`pendviz.continuation.trace`: its points are (X, t),
+    X = (x, λ) unscaled, t the unit tangent (the compiled tangent where the kernels are built)."""
+
+    F: Fun
+    J: Jac
+    dlam: Jac
+
+    def correct(self, prediction: np.ndarray, direction: np.ndarray) -> Corrected[tuple[np.ndarray, np.ndarray]] | None:
+        out = pseudo_arclength(self.F, self.J, self.dlam, prediction, direction)
+        if out is None:
             return None
-        if np.abs(f).max() < tol:
-            return x
-        try:
-            dx = np.linalg.solve(J(x, lam), -f)
-        except np.linalg.LinAlgError:
-            dx = np.linalg.lstsq(J(x, lam), -f, rcond=None)[0]
-        x = x + dx
-        if np.abs(dx).max() < tol * (1 + np.abs(x).max()):
-            return x
-    return x if np.abs(F(x, lam)).max() < 1e3 * tol else None
+        Y, iterations = out
+        kernels = _native.kernels()
+        t = null_direction(
+            augmented(self.J, self.dlam, Y[:-1], float(Y[-1])), direction, LARGEST,
+            None if kernels is None else kernels.null_vector,
+        )  # fmt: skip
+        return Corrected((Y, t), Y, iterations)
 
+    def position(self, point: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+        return point[0]
 
-def _augmented(J: Jac, x: np.ndarray, lam: float, dlam: Callable[[np.ndarray, float], np.ndarray]) -> np.ndarray:
-    return np.column_stack([J(x, lam), dlam(x, lam)])
-
-
-def tangent(
-    J: Jac, dlam: Callable[[np.ndarray, float], np.ndarray], x: np.ndarray, lam: float, previous: np.ndarray | None
-) -> np.ndarray:
-    A = _augmented(J, x, lam, dlam)
-    _, _, vt = np.linalg.svd(A)
-    t = vt[-1]
-    if previous is not None and np.dot(t, previous) < 0:
-        t = -t
-    return t / np.linalg.norm(t)
+    def tangent(self, point: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+        return point[1]
 
 
 def continue_branch(
@@ -102,42 +97,24 @@ def continue_branch(
     kernels = None if law is None else _native.kernels()
     if kernels is not None and law is not None:
         return _continued_natively(kernels, law, x0, lam0, direction, bounds, step, max_points, x_bound)
-    path = Path()
-    X = np.concatenate([x0, [lam0]])
-    t = direction / np.linalg.norm(direction)
-    h = step
     lo, hi = bounds
     span = hi - lo
-    path.x.append(X[:-1].copy())
-    path.lam.append(float(X[-1]))
-    path.tangents.append(t.copy())
     n = len(x0)
-    start, travelled = X.copy(), 0.0
-    while len(path.x) < max_points:
-        pred = X + h * t
-        Y = _corrected(F, J, dlam, pred, t)
-        if Y is None:
-            h /= 2
-            if h < 1e-9 * span:
-                break
-            continue
-        X, t = Y, null_direction(_augmented(J, Y[:-1], float(Y[-1]), dlam), t, largest=LARGEST)
-        path.x.append(X[:-1].copy())
-        path.lam.append(float(X[-1]))
-        path.tangents.append(t.copy())
-        if X[n] < lo - 1e-9 * span or X[n] > hi + 1e-9 * span or np.abs(X[:n]).max() > x_bound:
-            break
-        travelled += h
-        if travelled > 4 * step and np.linalg.norm(X - start) < 1.5 * h:
-            path.x.append(start[:-1].copy())
-            path.lam.append(float(start[-1]))
-            path.tangents.append(path.tangents[0].copy())
-            path.closed = True
-            break
-        h = min(8 * step, h * 1.3)
-    else:
-        path.truncated = True
-    return path
+
+    def inside(point: tuple[np.ndarray, np.ndarray]) -> bool:
+        X = point[0]
+        return lo - 1e-9 * span <= X[n] <= hi + 1e-9 * span and np.abs(X[:n]).max() <= x_bound
+
+    first = (np.concatenate([x0, [lam0]]), direction / np.linalg.norm(direction))
+    steps = Steps(first=step, largest=8 * step, smallest=2e-9 * span, closes=True)
+    traced = trace(_SlowFlow(F, J, dlam), first, first[1], steps, inside=inside, max_points=max_points)
+    points = traced.points + ([traced.beyond] if traced.beyond is not None else [])
+    if traced.end == "closed":
+        points.append(first)
+    return Path(
+        x=[X[:n].copy() for X, _ in points], lam=[float(X[n]) for X, _ in points],
+        tangents=[t.copy() for _, t in points], truncated=traced.end == "truncated", closed=traced.end == "closed",
+    )  # fmt: skip
 
 
 def _continued_natively(
@@ -167,66 +144,3 @@ def _continued_natively(
         if status != 3:
             path.closed, path.truncated = status == 1, status == 2
             return path
-
-
-def _corrected(
-    F: Fun, J: Jac, dlam: Callable[[np.ndarray, float], np.ndarray], pred: np.ndarray, t: np.ndarray
-) -> np.ndarray | None:
-    """Newton on F = 0 with (x, λ) on the hyperplane through ``pred`` normal to ``t`` (at most 30
-    steps), or None."""
-    n = len(pred) - 1
-    Y = pred.copy()
-    A = np.empty((n + 1, n + 1))
-    g = np.empty(n + 1)
-    for _ in range(30):
-        g[:n] = F(Y[:n], Y[n])
-        g[n] = np.dot(t, Y - pred)
-        size = np.abs(g).max()
-        if not np.isfinite(size):
-            return None
-        if size < 1e-11:
-            return Y
-        A[:n, :n] = J(Y[:n], Y[n])
-        A[:n, n] = dlam(Y[:n], Y[n])
-        A[n] = t
-        dY = solve_small(A, -g)
-        if dY is None:
-            return None
-        Y = Y + dY
-        if np.abs(dY).max() < 1e-13 * (1 + np.abs(Y).max()):
-            return Y if np.abs(F(Y[:n], Y[n])).max() < 1e-9 else None
-    return None
-
-
-def second_direction(
-    J: Jac, dlam: Callable[[np.ndarray, float], np.ndarray], x: np.ndarray, lam: float, current: np.ndarray
-) -> np.ndarray:
-    """At a branch point: the null direction of [F_x F_λ] other than the current tangent."""
-    A = _augmented(J, x, lam, dlam)
-    _, _, vt = np.linalg.svd(A)
-    basis = vt[-2:]
-    v = basis[0] - np.dot(basis[0], current) * current
-    if np.linalg.norm(v) < 1e-8:
-        v = basis[1] - np.dot(basis[1], current) * current
-    return v / np.linalg.norm(v)
-
-
-def on_plane(
-    F: Fun, J: Jac, dlam: Callable[[np.ndarray, float], np.ndarray], pred: np.ndarray, direction: np.ndarray
-) -> np.ndarray | None:
-    """Newton on F = 0 with the point (x, λ) held on the hyperplane through ``pred`` normal to
-    ``direction`` (None if it fails)."""
-    n = len(pred) - 1
-    Y = pred.copy()
-    for _ in range(40):
-        g = np.concatenate([F(Y[:n], Y[n]), [np.dot(direction, Y - pred)]])
-        if not np.all(np.isfinite(g)):
-            return None
-        if np.abs(g).max() < 1e-11:
-            return Y
-        A = np.vstack([_augmented(J, Y[:n], Y[n], dlam), direction])
-        try:
-            Y = Y + np.linalg.solve(A, -g)
-        except np.linalg.LinAlgError:
-            return None
-    return None

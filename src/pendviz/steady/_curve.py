@@ -81,7 +81,7 @@ class ResponseCurve:
         own there, not the interpolation's; None without the system or where Newton fails."""
         if self.system is None:
             return None
-        from ._continuation import newton
+        from ..continuation import newton
 
         x = newton(self.system.F, self.system.J, np.asarray(state, dtype=float), float(value))
         return None if x is None or not np.all(np.isfinite(x)) else x

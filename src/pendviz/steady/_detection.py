@@ -1,7 +1,8 @@
 """Special points on continued branches of steady states: branch points (det J changes sign
 away from a fold), folds (the tangent's λ component changes sign) and Hopf points (stability
-changes through a complex pair while det J keeps its sign), each located by linear
-interpolation between the two points that bracket it (folds by a cubic Hermite in arclength)."""
+changes through a complex pair while det J keeps its sign), each found by the sign change of its
+test function between two points (:func:`pendviz.continuation.sign_changes`) and located by linear
+interpolation between them (folds by the core's cubic Hermite in arclength, then refined)."""
 
 from __future__ import annotations
 
@@ -10,9 +11,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._continuation import Path, on_plane, second_direction, tangent
+from ..continuation import fold_between, on_plane, second_direction, sign_changes, tangent
+from ._continuation import Path
 from ._curve import Branch, Point
-from ._hermite import hermite_turn, hermite_value
 
 if TYPE_CHECKING:
     from ._systems import SlowFlowSystem
@@ -21,18 +22,18 @@ if TYPE_CHECKING:
 def branch_points(sys: SlowFlowSystem, path: Path, kind: str) -> Iterator[tuple[int, np.ndarray, float, np.ndarray]]:
     """(index, x, λ, direction of the crossing branch) at each sign change of det J along
     ``path`` that is not a fold."""
-    dets = [np.linalg.det(sys.J(x, l)) for x, l in zip(path.x, path.lam)]
-    for k in range(len(path.x) - 1):
-        fold = path.tangents[k][-1] * path.tangents[k + 1][-1] < 0
-        if dets[k] * dets[k + 1] < 0 and not fold:
-            xm = 0.5 * (path.x[k] + path.x[k + 1])
-            lm = 0.5 * (path.lam[k] + path.lam[k + 1])
-            if kind == "trivial":
-                _, _, vt = np.linalg.svd(sys.J(xm, lm))
-                direction = np.concatenate([vt[-1], [0.0]])
-            else:
-                direction = second_direction(sys.J, sys.dlam, xm, lm, path.tangents[k])
-            yield k, xm, lm, direction
+    dets = np.array([np.linalg.det(sys.J(x, l)) for x, l in zip(path.x, path.lam)])
+    turning = sign_changes(np.array([t[-1] for t in path.tangents]))
+    for k in np.flatnonzero(sign_changes(dets) & ~turning):
+        k = int(k)
+        xm = 0.5 * (path.x[k] + path.x[k + 1])
+        lm = 0.5 * (path.lam[k] + path.lam[k + 1])
+        if kind == "trivial":
+            _, _, vt = np.linalg.svd(sys.J(xm, lm))
+            direction = np.concatenate([vt[-1], [0.0]])
+        else:
+            direction = second_direction(sys.J, sys.dlam, xm, lm, path.tangents[k])
+        yield k, xm, lm, direction
 
 
 def folds(sys: SlowFlowSystem, path: Path, lo: float, hi: float) -> list[Point]:
@@ -41,18 +42,15 @@ def folds(sys: SlowFlowSystem, path: Path, lo: float, hi: float) -> list[Point]:
     flam, ftan = np.array(path.lam), np.array(path.tangents)
     famp = sys.amplitudes(np.array(path.x))
     X = np.column_stack([np.array(path.x), flam])
-    for k in range(len(flam) - 1):
-        if ftan[k][-1] * ftan[k + 1][-1] < 0:
-            chord = float(np.linalg.norm(X[k + 1] - X[k]))
-            ends = (float(flam[k]), float(flam[k + 1]), chord * ftan[k][-1], chord * ftan[k + 1][-1])
-            w = hermite_turn(*ends)
-            val = hermite_value(*ends, w)
-            refined = _refine_fold(sys, X[k], ftan[k], X[k + 1], w * chord, chord)
-            if refined is not None:
-                w, val = refined
-            amps = {a: float(famp[k, j] + w * (famp[k + 1, j] - famp[k, j])) for j, a in enumerate(sys.amplitude_names)}
-            if lo <= val <= hi:
-                out.append(Point("fold", val, amps))
+    for k in np.flatnonzero(sign_changes(ftan[:, -1])) if len(ftan) else []:
+        chord = float(np.linalg.norm(X[k + 1] - X[k]))
+        w, val = fold_between(float(flam[k]), float(flam[k + 1]), chord * ftan[k][-1], chord * ftan[k + 1][-1])
+        refined = _refine_fold(sys, X[k], ftan[k], X[k + 1], w * chord, chord)
+        if refined is not None:
+            w, val = refined
+        amps = {a: float(famp[k, j] + w * (famp[k + 1, j] - famp[k, j])) for j, a in enumerate(sys.amplitude_names)}
+        if lo <= val <= hi:
+            out.append(Point("fold", val, amps))
     return out
 
 

@@ -19,9 +19,10 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..asymptotics import VALIDITY_LIMIT, Asymptotic
+from ..continuation import newton, on_plane, tangent
 from ..errors import InputError
 from ..models import Model
-from ._continuation import Path, continue_branch, newton, on_plane, tangent
+from ._continuation import Path, continue_branch
 from ._curve import Branch, Point, ResponseCurve
 from ._detection import branch_points, folds, hopf_points
 from ._homotopy import MAX_PATHS

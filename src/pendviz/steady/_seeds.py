@@ -10,7 +10,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._continuation import Path, continue_branch, newton, tangent
+from ..continuation import newton, tangent
+from ._continuation import Path, continue_branch
 from ._homotopy import MAX_PATHS, real_roots, solve_many
 
 if TYPE_CHECKING:

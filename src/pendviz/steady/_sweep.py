@@ -56,7 +56,7 @@ def sweep_task(
     """One sweep direction, as plain data (a task for an executor); ``ratios``: coordinate →
     (p, q), measured at p/q × the excitation frequency."""
     from ..models import load_model
-    from ._executors import Interrupted
+    from ..solve import Interrupted
 
     base = load_model(model_id, truncate=truncate, **parameters)
     out: dict[str, Any] = {
@@ -162,7 +162,7 @@ def numerical_sweeps(
     coordinate → k, its first harmonic measured at k × the excitation frequency (the response
     frequency of the mode it stands for: :meth:`pendviz.asymptotics.Asymptotic.response_ratios`)."""
     from ..errors import InputError
-    from ._executors import Interrupted, run_tasks
+    from ..solve import Interrupted, run_tasks
 
     vals = model.check_sweep(vary, values).tolist()
     if frequency is None:

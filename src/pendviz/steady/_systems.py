@@ -12,9 +12,9 @@ from typing import Any
 import numpy as np
 
 from ..asymptotics import Asymptotic, CompiledSeries, monomials, phase_rates
+from ..continuation import quadratic_through
 from ..errors import InputError
 from ._continuation import PolynomialLaw
-from ._linalg import quadratic_through
 from ._polynomial import PolynomialSystem
 
 

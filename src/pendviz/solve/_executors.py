@@ -8,13 +8,11 @@ from __future__ import annotations
 
 import contextlib
 import math
-import multiprocessing
 import os
 import signal
 import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any
 
 from ..errors import InputError
@@ -79,6 +77,9 @@ def run_tasks(
             if progress:
                 progress(done, len(tasks))
         return results
+    import multiprocessing  # here: importing the solvers should not pay for a process pool
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
     # fork: spawn would re-run a user's script without a __main__ guard; the sweep tasks use the
     # serial compiled integrators, which are safe in forked children
     context = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")

@@ -23,3 +23,23 @@ def hermite_value(p0: float, p1: float, m0: float, m1: float, sigma: float) -> f
     h01 = -2 * sigma**3 + 3 * sigma**2
     h11 = sigma**3 - sigma**2
     return float(h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1)
+
+
+def fold_between(p0: float, p1: float, m0: float, m1: float) -> tuple[float, float]:
+    """Where a branch turns back in λ between two points.
+
+    Parameters
+    ----------
+    p0, p1 : float
+        λ at the two points.
+    m0, m1 : float
+        dλ/dσ at them: each tangent's λ component times the chord between the points.
+
+    Returns
+    -------
+    (float, float)
+        (σ, λ) of the fold: the fraction of the chord and the parameter value, from the stationary
+        point of the cubic Hermite λ(σ) (located to third order in the step).
+    """
+    sigma = hermite_turn(p0, p1, m0, m1)
+    return sigma, hermite_value(p0, p1, m0, m1, sigma)

@@ -8,7 +8,8 @@ import pytest
 
 import pendviz
 from pendviz import InputError
-from pendviz.steady import numerical_sweeps, run_tasks
+from pendviz.solve import run_tasks
+from pendviz.steady import numerical_sweeps
 from tests.components import require
 
 VALUES = np.linspace(0.97, 1.05, 9)

@@ -1,0 +1,153 @@
+"""Newton correctors for a problem F(u, λ) = 0 given as callables (F, F_u, F_λ): at fixed λ, and
+with (u, λ) held on a hyperplane (pseudo-arclength), with the tangents of the null space of
+[F_u F_λ] by an SVD (a start, a branch point's second direction)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from ._linalg import solve_small
+
+Fun = Callable[[np.ndarray, float], np.ndarray]
+"""F(u, λ) → (n,) residual; its derivatives F_u (n, n) and F_λ (n,) have the same signature."""
+
+
+def newton(F: Fun, J: Fun, x: np.ndarray, lam: float, *, tol: float = 1e-12, iters: int = 40) -> np.ndarray | None:
+    """A solution of F(·, λ) = 0 near a guess, λ held fixed.
+
+    Parameters
+    ----------
+    F, J : callables (u, λ) → array
+        The residual (n,) and its Jacobian F_u (n, n).
+    x : (n,) float array
+        The guess.
+    lam : float
+        λ.
+    tol : float
+        The residual (max norm) or relative step at which it has converged.
+    iters : int
+        The most Newton steps.
+
+    Returns
+    -------
+    (n,) float array or None
+        The solution, or None where Newton fails.
+    """
+    x = np.array(x, dtype=float)
+    for _ in range(iters):
+        f = F(x, lam)
+        if not np.all(np.isfinite(f)):
+            return None
+        if np.abs(f).max() < tol:
+            return x
+        try:
+            dx = np.linalg.solve(J(x, lam), -f)
+        except np.linalg.LinAlgError:
+            dx = np.linalg.lstsq(J(x, lam), -f, rcond=None)[0]
+        x = x + dx
+        if np.abs(dx).max() < tol * (1 + np.abs(x).max()):
+            return x
+    return x if np.abs(F(x, lam)).max() < 1e3 * tol else None
+
+
+def augmented(J: Fun, dlam: Fun, x: np.ndarray, lam: float) -> np.ndarray:
+    """[F_u F_λ] at (x, λ): the (n, n + 1) matrix whose null vector is the branch's tangent."""
+    return np.column_stack([J(x, lam), dlam(x, lam)])
+
+
+def tangent(J: Fun, dlam: Fun, x: np.ndarray, lam: float, previous: np.ndarray | None) -> np.ndarray:
+    """The unit tangent of the branch at (x, λ) by an SVD, oriented like ``previous`` (if given).
+
+    Returns
+    -------
+    (n + 1,) float array
+        In (u, λ).
+    """
+    _, _, vt = np.linalg.svd(augmented(J, dlam, x, lam))
+    t = vt[-1]
+    if previous is not None and np.dot(t, previous) < 0:
+        t = -t
+    return t / np.linalg.norm(t)
+
+
+def second_direction(J: Fun, dlam: Fun, x: np.ndarray, lam: float, current: np.ndarray) -> np.ndarray:
+    """At a branch point: the null direction of [F_u F_λ] other than the current tangent.
+
+    Returns
+    -------
+    (n + 1,) float array
+        Unit length, normal to ``current``.
+    """
+    _, _, vt = np.linalg.svd(augmented(J, dlam, x, lam))
+    basis = vt[-2:]
+    v = basis[0] - np.dot(basis[0], current) * current
+    if np.linalg.norm(v) < 1e-8:
+        v = basis[1] - np.dot(basis[1], current) * current
+    return v / np.linalg.norm(v)
+
+
+def on_plane(F: Fun, J: Fun, dlam: Fun, pred: np.ndarray, direction: np.ndarray) -> np.ndarray | None:
+    """Newton on F = 0 with (u, λ) held on the hyperplane through ``pred`` normal to ``direction``.
+
+    Parameters
+    ----------
+    pred : (n + 1,) float array
+        The prediction, in (u, λ).
+    direction : (n + 1,) float array
+        The plane's normal.
+
+    Returns
+    -------
+    (n + 1,) float array or None
+        The point (residual below 1e-11 within 40 steps), or None.
+    """
+    n = len(pred) - 1
+    Y = pred.copy()
+    for _ in range(40):
+        g = np.concatenate([F(Y[:n], Y[n]), [np.dot(direction, Y - pred)]])
+        if not np.all(np.isfinite(g)):
+            return None
+        if np.abs(g).max() < 1e-11:
+            return Y
+        A = np.vstack([augmented(J, dlam, Y[:n], Y[n]), direction])
+        try:
+            Y = Y + np.linalg.solve(A, -g)
+        except np.linalg.LinAlgError:
+            return None
+    return None
+
+
+def pseudo_arclength(F: Fun, J: Fun, dlam: Fun, pred: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, int] | None:
+    """A continuation step's corrector: :func:`on_plane` with LAPACK's small solves, at most 30
+    steps, converged at a residual below 1e-11 (or a step below 1e-13 relative with the residual
+    below 1e-9).
+
+    Returns
+    -------
+    ((n + 1,) float array, int) or None
+        The point and the Newton steps taken, or None.
+    """
+    n = len(pred) - 1
+    Y = pred.copy()
+    A = np.empty((n + 1, n + 1))
+    g = np.empty(n + 1)
+    for k in range(1, 31):
+        g[:n] = F(Y[:n], Y[n])
+        g[n] = np.dot(t, Y - pred)
+        size = np.abs(g).max()
+        if not np.isfinite(size):
+            return None
+        if size < 1e-11:
+            return Y, k
+        A[:n, :n] = J(Y[:n], Y[n])
+        A[:n, n] = dlam(Y[:n], Y[n])
+        A[n] = t
+        dY = solve_small(A, -g)
+        if dY is None:
+            return None
+        Y = Y + dY
+        if np.abs(dY).max() < 1e-13 * (1 + np.abs(Y).max()):
+            return (Y, k) if np.abs(F(Y[:n], Y[n])).max() < 1e-9 else None
+    return None
