@@ -86,7 +86,7 @@ def _breakdown(run: Callable[[], object]) -> dict[str, float]:
         return kernel
 
     saved = [
-        timed(_api, "_asymptotic_guesses", "seeds"),
+        timed(_api, "asymptotic_guesses", "seeds"),
         timed(_api, "_amplitudes", "amplitudes"),
         timed(_branch.Tracer, "both_ways", "tracing"),
         timed(_corrector.CompiledCorrector, "correct", "integrations"),

@@ -193,3 +193,31 @@ def test_the_layer_contract_catches_a_violation() -> None:
         ("pendviz.steady._response", "pendviz.sinks"),
         ("pendviz.sinks._curves", "pendviz.steady"),
     ]
+
+
+MAX_PRIVATE_NAMES_WITHIN = 15
+"""Private names a module may take from a sibling module of its package: more is one idea split
+across two rooms (merge them, or make the names the package's inner face)."""
+
+
+def _private_names_within(modules: dict[str, Path]) -> list[tuple[str, str, str]]:
+    """(importer, sibling module, name) for every underscore name taken from a sibling module."""
+    out = []
+    for a, b, names in _imports(modules):
+        if not b.startswith("pendviz") or a == b or _package(a) != _package(b):
+            continue
+        out += [(a, b, n) for n in names if n.startswith("_") and not n.startswith("__") and f"{b}.{n}" not in modules]
+    return out
+
+
+def test_modules_trade_few_private_names_within_a_package() -> None:
+    """At most 15 underscore names cross between the modules of one package."""
+    found = _private_names_within(_modules())
+    assert len(found) <= MAX_PRIVATE_NAMES_WITHIN, found
+
+
+def test_the_private_name_count_sees_a_sibling_s_private_name(tmp_path: Path) -> None:
+    sample = {"pendviz.a._x": tmp_path / "x.py", "pendviz.a._y": tmp_path / "y.py"}
+    sample["pendviz.a._x"].write_text("from ._y import _f, g\n")
+    sample["pendviz.a._y"].write_text("def _f(): ...\ndef g(): ...\n")
+    assert _private_names_within(sample) == [("pendviz.a._x", "pendviz.a._y", "_f")]

@@ -105,10 +105,9 @@ def test_a_write_that_fails_anyway_is_one_error_and_the_file_recovers(tmp_path: 
 RRD_WRITE_FAILS = """
 import pendviz, pendviz.record._record as r
 from pendviz.sinks import prestart_rerun
-if {process}:
-    prestart_rerun()
+writer = prestart_rerun() if {process} else None
 r.guarded = lambda chunks, paths, sinks: chunks  # as if the room ran out between two checks
-res = r.record(pendviz.load_model("trbp"), t_end=600.0, out="{out}", mcap=False)
+res = r.record(pendviz.load_model("trbp"), t_end=600.0, out="{out}", mcap=False, writer=writer)
 print(res.status, res.samples)
 print(res.message)
 """

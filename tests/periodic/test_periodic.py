@@ -309,11 +309,11 @@ def test_asymptotic_seeds_start_from_the_reconstructed_motion() -> None:
     both ends of Duffing's curve, away from the resonance, its phase in the (x, −ẋ/Ω) plane is
     the exact orbit's within 0.02 rad (a guess at phase 0 was 0.18 rad off at Ω = 0.95) and its
     size within 10 % (the multiple-scales amplitude error there)."""
-    from pendviz.periodic._api import _asymptotic_guesses
+    from pendviz.periodic._api import asymptotic_guesses
     from pendviz.periodic._shooting import Flow, newton
 
     model = pendviz.load_model("duffing", **DUFFING)
-    guesses = _asymptotic_guesses(model, "Omega", np.linspace(0.95, 1.12, 40), ["Omega ≈ ω[x]"], 3, [])[0]
+    guesses = asymptotic_guesses(model, "Omega", np.linspace(0.95, 1.12, 40), ["Omega ≈ ω[x]"], 3, [])[0]
     first = {}
     for y0, value, _, group in guesses:
         first.setdefault(group, (y0, value))
@@ -332,9 +332,9 @@ def test_the_folds_do_not_depend_on_where_a_branch_is_seeded(monkeypatch) -> Non
     traced backwards from the seed had its tangents reversed: a fold was reported at 1.0431)."""
     from pendviz.periodic import _api
 
-    guesses = _api._asymptotic_guesses
+    guesses = _api.asymptotic_guesses
     monkeypatch.setattr(
-        _api, "_asymptotic_guesses", lambda *a: (lambda g, r: ([x for x in g if 1.0 < x[1] < 1.1], r))(*guesses(*a))
+        _api, "asymptotic_guesses", lambda *a: (lambda g, r: ([x for x in g if 1.0 < x[1] < 1.1], r))(*guesses(*a))
     )
     model = pendviz.load_model("duffing", **DUFFING)
     curve = periodic(model, "Omega", np.linspace(0.95, 1.12, 160), resonances=["Omega ≈ ω[x]"], seeds="asymptotic")

@@ -6,16 +6,16 @@ from __future__ import annotations
 import numpy as np
 from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
 
-from pendviz.sinks._mcap_encoding import _points_column, _points_fields
+from pendviz.sinks._mcap_encoding import points_column, points_fields
 
 
 def test_encoded_points_equal_the_message_api() -> None:
     rng = np.random.default_rng(3)
     lines = rng.normal(size=(4, 37, 3)) * 10.0 ** rng.integers(-40, 40, size=(4, 37, 3))
     lines[0, 0] = (0.0, -0.0, np.inf)
-    column = _points_column(lines)
-    assert [bytes(row) for row in column] == _points_fields(list(lines))
-    for points, data in zip(lines, _points_fields(list(lines))):
+    column = points_column(lines)
+    assert [bytes(row) for row in column] == points_fields(list(lines))
+    for points, data in zip(lines, points_fields(list(lines))):
         ours = LinePrimitive(type=0, thickness=0.5)
         ours.MergeFromString(data)
         api = LinePrimitive(type=0, thickness=0.5)
@@ -31,10 +31,10 @@ def test_encoded_points_equal_the_message_api() -> None:
 def test_coil_column_equals_the_general_encoding() -> None:
     """A coil in its own frame (x, y fixed, z per frame) encodes as the same points would."""
     from pendviz.scene import coils
-    from pendviz.sinks._mcap_encoding import _coil_column
+    from pendviz.sinks._mcap_encoding import coil_column
 
     rng = np.random.default_rng(4)
     start, end = rng.normal(size=(6, 3)), rng.normal(size=(6, 3))
     start[:, 1] = end[:, 1] = 0.0
     c = coils(start, end, turns=4, radius=0.2)
-    assert [bytes(r) for r in _coil_column(c)] == [bytes(r) for r in _points_column(c.points)]
+    assert [bytes(r) for r in coil_column(c)] == [bytes(r) for r in points_column(c.points)]

@@ -7,7 +7,7 @@ import numpy as np
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 
 from pendviz.sinks._mcap import EPOCH_NS
-from pendviz.sinks._mcap_encoding import _frame_transforms, _Line, _Stamps, _transform_segments, state_message_class
+from pendviz.sinks._mcap_encoding import Line, Stamps, frame_transforms, state_message_class, transform_segments
 from pendviz.sinks._wire import varint, varints
 
 STAMPS = [0, 1, 127, 128, 999_999_999, EPOCH_NS, EPOCH_NS + 7, EPOCH_NS + 123_456_789, EPOCH_NS + 123_456_789_012]
@@ -30,7 +30,7 @@ def test_frame_transforms_parse_as_the_api_builds_them() -> None:
     quat2 = rng.normal(size=(count, 4))
     moving = [(None, quat), (pos, None), (pos * 2.0, quat2)]
     parents, children = ["world", "world/plane", "world/plane"], ["world/plane", "world/plane/pivot", "world/plane/b"]
-    rows = _frame_transforms(_transform_segments(parents, children, moving, count), _Stamps(np.array(STAMPS)))
+    rows = frame_transforms(transform_segments(parents, children, moving, count), Stamps(np.array(STAMPS)))
     for k, (ns, data) in enumerate(zip(STAMPS, rows)):
         sec, nanos = divmod(ns, 1_000_000_000)
         api = FrameTransforms()
@@ -48,7 +48,7 @@ def test_frame_transforms_parse_as_the_api_builds_them() -> None:
 def test_state_messages_parse_as_the_api_builds_them() -> None:
     from types import SimpleNamespace
 
-    from pendviz.sinks._mcap_encoding import _state_rows
+    from pendviz.sinks._mcap_encoding import state_rows
 
     rng = np.random.default_rng(11)
     count, n = 300, 3  # steps 16 300 … 16 599: varints of 2 and 3 bytes in one chunk
@@ -62,7 +62,7 @@ def test_state_messages_parse_as_the_api_builds_them() -> None:
     )
     overlay = rng.normal(size=(count, 5))
     State = state_message_class()
-    for k, data in enumerate(_state_rows(piece, n, overlay)):
+    for k, data in enumerate(state_rows(piece, n, overlay)):
         api = State(
             t=piece.t[k],
             step=piece.step0 + k,
@@ -82,22 +82,20 @@ def test_spring_updates_parse_as_the_api_builds_them() -> None:
     from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
 
     from pendviz.sinks._mcap import McapSink, _foxglove
-    from pendviz.sinks._mcap_encoding import _LineEntities, _points_column, _pose_segments
+    from pendviz.sinks._mcap_encoding import LineEntities, points_column, pose_segments
 
     _, _, su = _foxglove()
     lines = [
-        _Line("world/plane/springs/a", (230, 230, 230, 255), 0.006, 0, posed=True),
-        _Line("world/plane/dampers/b", (1, 2, 3, 4), 0.01, 2),
+        Line("world/plane/springs/a", (230, 230, 230, 255), 0.006, 0, posed=True),
+        Line("world/plane/dampers/b", (1, 2, 3, 4), 0.01, 2),
     ]
     rng = np.random.default_rng(5)
     count = len(STAMPS)
     coils, dash = rng.normal(size=(count, 49, 3)), rng.normal(size=(count, 4, 3))
     origin, rotation = rng.normal(size=(count, 3)), rng.normal(size=(count, 4))
-    encoded = _LineEntities(su, lines)
+    encoded = LineEntities(su, lines)
     rows = encoded.updates(
-        _Stamps(np.array(STAMPS)),
-        [_points_column(coils), _points_column(dash)],
-        poses=[_pose_segments(origin, rotation)],
+        Stamps(np.array(STAMPS)), [points_column(coils), points_column(dash)], poses=[pose_segments(origin, rotation)]
     )
     for k, (ns, data) in enumerate(zip(STAMPS, rows)):
         api = su.SceneUpdate()
@@ -121,15 +119,15 @@ def test_trail_segments_with_lifetime_and_per_frame_id_parse_as_the_api_builds_t
     """Trail segments: entities whose id (the step) is joined in per frame, whose number of points
     varies, and that Foxglove drops after their lifetime."""
     from pendviz.sinks._mcap import TRAIL_LIFETIME_NS, McapSink, _foxglove
-    from pendviz.sinks._mcap_encoding import _LineEntities, _points_fields
+    from pendviz.sinks._mcap_encoding import LineEntities, points_fields
 
     _, _, su = _foxglove()
     rng = np.random.default_rng(6)
     stamps, steps = [EPOCH_NS, EPOCH_NS + 123_456_789_012, EPOCH_NS + 5], [0, 2**40, 99]
     segments = [rng.normal(size=(9, 3)), rng.normal(size=(2, 3)), rng.normal(size=(9, 3))]
     ids = [f"world/plane/trails/link3/{step}" for step in steps]
-    encoded = _LineEntities(su, [_Line(None, (255, 120, 80, 255), 0.003, 0)], TRAIL_LIFETIME_NS)
-    rows = encoded.updates(_Stamps(np.array(stamps)), [_points_fields(segments)], ids=[ids])
+    encoded = LineEntities(su, [Line(None, (255, 120, 80, 255), 0.003, 0)], TRAIL_LIFETIME_NS)
+    rows = encoded.updates(Stamps(np.array(stamps)), [points_fields(segments)], ids=[ids])
     for ns, entity_id, segment, data in zip(stamps, ids, segments, rows):
         api = su.SceneUpdate()
         e = api.entities.add(frame_id="world/plane", id=entity_id, frame_locked=True)

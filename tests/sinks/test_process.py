@@ -54,8 +54,7 @@ def test_the_writer_process_writes_what_this_process_writes(tmp_path: Path) -> N
     verified by `rerun rrd verify`, read without a warning (closed with its footer)."""
     model = pendviz.load_model("trbp")
     here = record(model, t_end=20.0, out=tmp_path / "here", mcap=False)
-    prestart_rerun()
-    there = record(model, t_end=20.0, out=tmp_path / "there", mcap=False)
+    there = record(model, t_end=20.0, out=tmp_path / "there", mcap=False, writer=prestart_rerun())
     assert here.status == there.status == 0 and here.samples == there.samples
     runs = []
     for result in (here, there):
@@ -69,9 +68,9 @@ def test_the_writer_process_writes_what_this_process_writes(tmp_path: Path) -> N
     assert runs[0].parameters == runs[1].parameters
 
 
-def test_rerun_sink_takes_the_started_writer_once(tmp_path: Path) -> None:
-    prestart_rerun()
-    first = rerun_sink(tmp_path / "a.rrd")
+def test_rerun_sink_runs_in_the_writer_it_is_given(tmp_path: Path) -> None:
+    """The started writer is handed to the sink explicitly; a sink given none runs here."""
+    first = rerun_sink(tmp_path / "a.rrd", prestart_rerun())
     second = rerun_sink(tmp_path / "b.rrd")
     assert isinstance(first, ProcessSink) and isinstance(second, RerunSink)
     first.close()  # never begun: no file
@@ -79,17 +78,14 @@ def test_rerun_sink_takes_the_started_writer_once(tmp_path: Path) -> None:
 
 
 def test_a_writer_that_dies_fails_the_run_and_keeps_the_older_recording(tmp_path: Path) -> None:
-    from pendviz.sinks import _process
-
     model = pendviz.load_model("duffing")
     older = record(model, t_end=2.0, out=tmp_path / "r", mcap=False)
     before = older.paths[0].read_bytes()
-    prestart_rerun()
-    writer = _process._ready
+    writer = prestart_rerun()
     assert writer is not None
     os.kill(writer._proc.pid, 9)
     writer._proc.wait(timeout=60)
-    result = record(model, t_end=50.0, out=tmp_path / "r", mcap=False)
+    result = record(model, t_end=50.0, out=tmp_path / "r", mcap=False, writer=writer)
     assert result.status == FAILED
     assert "Rerun writer process" in result.message and "\n" not in result.message
     assert result.paths == () and "no file holds the run" in result.message  # the dead writer made none
@@ -106,8 +102,7 @@ def _run_info(model: pendviz.Model) -> RunInfo:
 def test_a_writer_that_cannot_create_its_file_says_why(tmp_path: Path) -> None:
     """The operating system's reason, from the writer process, in one line at close."""
     model = pendviz.load_model("duffing")
-    prestart_rerun()
-    sink = rerun_sink(tmp_path / "gone" / "x.rrd")
+    sink = rerun_sink(tmp_path / "gone" / "x.rrd", prestart_rerun())
     sink.begin(build_scene(model, t_end=1.0), _run_info(model))
     with pytest.raises(WriteFailed, match="No such file or directory") as failed:
         sink.close()
@@ -116,12 +111,9 @@ def test_a_writer_that_cannot_create_its_file_says_why(tmp_path: Path) -> None:
 
 def test_a_writer_that_crashes_reports_its_last_error_line(tmp_path: Path) -> None:
     """A writer that dies of an exception: its exit code and the exception's line, not silence."""
-    from pendviz.sinks import _process
-
-    prestart_rerun()
-    writer = _process._ready
+    writer = prestart_rerun()
     assert writer is not None
-    sink = rerun_sink(tmp_path / "x.rrd")
+    sink = rerun_sink(tmp_path / "x.rrd", writer)
     writer.send("no_such_call")
     with pytest.raises(WriteFailed, match="exit code 1: AttributeError: .*no_such_call"):
         sink.close()
@@ -135,8 +127,7 @@ def test_sync_returns_once_the_file_holds_every_sample_sent(tmp_path: Path) -> N
 
     model = pendviz.load_model("duffing")
     spec = build_scene(model, t_end=10.0)
-    prestart_rerun()
-    sink = rerun_sink(tmp_path / "x.rrd")
+    sink = rerun_sink(tmp_path / "x.rrd", prestart_rerun())
     assert isinstance(sink, ProcessSink)
     sink.begin(spec, _run_info(model))
     t = np.linspace(0.0, 10.0, 301)
@@ -203,8 +194,7 @@ def test_ctrl_c_during_a_sync_leaves_close_its_own_answer(tmp_path: Path) -> Non
     import threading
 
     model = pendviz.load_model("duffing")
-    prestart_rerun()
-    sink = rerun_sink(tmp_path / "x.rrd")
+    sink = rerun_sink(tmp_path / "x.rrd", prestart_rerun())
     sink.begin(build_scene(model, t_end=1.0), _run_info(model))
     with pytest.raises(KeyboardInterrupt):
         threading.Timer(0.05, lambda: os.kill(os.getpid(), signal.SIGINT)).start()

@@ -118,12 +118,12 @@ def test_a_slow_flows_law_reproduces_it_and_a_cubic_one_is_refused() -> None:
     probe (1/λ at λ = 0)."""
     from pendviz.asymptotics import asymptotic
     from pendviz.steady import analysed_in_range
-    from pendviz.steady._systems import _system
+    from pendviz.steady._systems import slow_flow_system
 
     model = pendviz.load_model("duffing", mu=0.01, alpha=0.1, F=0.03)
     grid = np.linspace(0.95, 1.12, 20)
     result = asymptotic(analysed_in_range(model, "Omega", grid), resonances=["Omega ≈ ω[x]"], order=3)
-    system = _system(result, "Omega", 0.95, 1.12)
+    system = slow_flow_system(result, "Omega", 0.95, 1.12)
     law = system.law(0.95, 1.12)
     assert law is not None
     rng = np.random.default_rng(3)

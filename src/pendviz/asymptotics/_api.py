@@ -11,19 +11,19 @@ import numpy as np
 from ..errors import InputError
 from ..models import Model
 from ..solve import Trajectory
-from ._auto import TABLE_WITHIN, _weight, declared
-from ._cache import _cache_key, _junction_direction, _load_cached, _store_cached
+from ._auto import TABLE_WITHIN, declared, resonance_weight
+from ._cache import derivation_key, junction_direction, load_cached, store_cached
 from ._expand import expand, frequency_aliases, frequency_basis
-from ._msm import _Lattice, multiple_scales
+from ._msm import Lattice, multiple_scales
 from ._ordering import (
-    _as_resonance,
-    _small_parameters,
-    _unit_modes,
-    _unperturbed_modes,
-    _vector,
+    as_resonance,
     default_ordering,
     parse_relation,
     resolve_ordering,
+    small_parameters,
+    unit_modes,
+    unperturbed_modes,
+    vector_of,
 )
 from ._resonance import Resonance, excitation_frequencies, mode_names
 from ._resonance import resonances as find_resonances
@@ -72,7 +72,7 @@ def asymptotic(
     ordering, resonances, label = resolve_ordering(model, ordering, resonances)
     if weights:
         ordering = {**(ordering or {}), **weights}
-    small = _small_parameters(model)
+    small = small_parameters(model)
     values = {**model.parameters, **model.derived}
     q0, T, freqs, names, normalize = _expansion_modes(model, ordering or {}, small, values)
     table = find_resonances(model, within=within, frequencies=freqs, modes=names)
@@ -82,16 +82,16 @@ def asymptotic(
     used, vectors = _declare(model, resonances, freqs, names, order, over, reasons, basis_names, aliases)
     chosen = _weights(used, vectors, small, ordering or {}, order, names, basis_names, aliases)
     chosen = {k: w for k, w in chosen.items() if values.get(k, 0.0) != 0.0}
-    key = _cache_key(model, order, chosen, vectors)
-    scales = _load_cached(key) if use_cache else None
+    key = derivation_key(model, order, chosen, vectors)
+    scales = load_cached(key) if use_cache else None
     if scales is None:
         try:
-            ex = expand(model, T, q0, chosen, order, junction=_junction_direction(model), normalize=normalize)
+            ex = expand(model, T, q0, chosen, order, junction=junction_direction(model), normalize=normalize)
             scales = multiple_scales(ex, freqs, vectors, order, names)
         except (ValueError, KeyError) as e:  # what the model or the ordering does not allow, in one line
             raise InputError(f"model {model.id}: {str(e).strip(chr(39))}") from None
         if use_cache:
-            _store_cached(key, scales)
+            store_cached(key, scales)
     return Asymptotic(
         model,
         order,
@@ -169,11 +169,11 @@ def _auto_candidates(
                 best[r.relation] = r
                 reasons[r.relation] = why + (f" (at {name} = {m.parameters[name]:g})" if m is not model else "")
     out = [
-        _as_resonance(r.modes, r.excitations, fmap, exc) if r.excitations.keys() <= exc.keys() else r
+        as_resonance(r.modes, r.excitations, fmap, exc) if r.excitations.keys() <= exc.keys() else r
         for r in best.values()
     ]
-    rivals = [r for r in table if r.relation not in best and _weight(r) <= order + 1]
-    return sorted(out, key=lambda r: (_weight(r), r.relative)), rivals
+    rivals = [r for r in table if r.relation not in best and resonance_weight(r) <= order + 1]
+    return sorted(out, key=lambda r: (resonance_weight(r), r.relative)), rivals
 
 
 def _expansion_modes(
@@ -193,9 +193,9 @@ def _expansion_modes(
     normalize = None
     if structural:
         q0 = model.equilibrium()
-        T, freqs, normalize, names = _unperturbed_modes(model, q0, structural)
+        T, freqs, normalize, names = unperturbed_modes(model, q0, structural)
     else:
-        q0, T, freqs = _unit_modes(model)
+        q0, T, freqs = unit_modes(model)
         names = mode_names(model)
     if np.any(freqs <= 0):
         raise InputError(
@@ -212,9 +212,9 @@ def _candidates(
     if isinstance(resonances, str):
         if resonances in ("none", ""):
             return []
-        return [_as_resonance(*parse_relation(x, names, list(exc)), fmap, exc) for x in resonances.split(";")]
+        return [as_resonance(*parse_relation(x, names, list(exc)), fmap, exc) for x in resonances.split(";")]
     return [
-        x if isinstance(x, Resonance) else _as_resonance(*parse_relation(str(x), names, list(exc)), fmap, exc)
+        x if isinstance(x, Resonance) else as_resonance(*parse_relation(str(x), names, list(exc)), fmap, exc)
         for x in resonances
     ]
 
@@ -236,13 +236,13 @@ def _independent(
     used: list[Resonance] = []
     vectors: list[np.ndarray] = []
     for r in candidates:
-        v = _vector(r, names, basis_names, aliases)
+        v = vector_of(r, names, basis_names, aliases)
         if any(np.array_equal(v, w) for w in vectors):
             continue  # the same relation through a shared frequency (an alias): already declared
         trial = np.array(vectors + [v])
         modal = trial[:, : len(names)]
         if np.linalg.matrix_rank(trial) == len(trial) and (not auto or np.linalg.matrix_rank(modal) == len(trial)):
-            if auto and _implies(trial, [_vector(o, names, basis_names, aliases) for o in rivals]):
+            if auto and _implies(trial, [vector_of(o, names, basis_names, aliases) for o in rivals]):
                 continue  # with the others it would make a far-from-resonant relation secular
             used.append(r)
             vectors.append(v)
@@ -253,7 +253,7 @@ def _independent(
 
 def _implies(relations: np.ndarray, others: list[np.ndarray]) -> bool:
     """Whether the integer lattice of ``relations`` holds any of ``others``."""
-    lattice = _Lattice(list(relations), relations.shape[1])
+    lattice = Lattice(list(relations), relations.shape[1])
     return any(lattice.coordinates(v) is not None for v in others if v.any())
 
 
@@ -270,7 +270,7 @@ def _weights(
     """The ordering weights: the default from the resonances (an excitation resonant with a mode
     not at first order), then the given weights."""
     weights = default_ordering(used, small, order)
-    lattice = _Lattice(vectors, len(names) + len(basis_names))
+    lattice = Lattice(vectors, len(names) + len(basis_names))
     for name, owner in small.items():
         owner, multiple = aliases.get(owner, (owner, 1))
         if weights.get(name) == 1 and owner in basis_names:

@@ -27,7 +27,7 @@ TABLE_WITHIN = 1.0
 """Relative detuning up to which relations are looked at as candidates and competitors."""
 
 
-def _weight(r: Resonance) -> int:
+def resonance_weight(r: Resonance) -> int:
     """|m|₁ + |k|₁: the order of the terms that make the relation secular (2 for primary)."""
     return sum(abs(c) for c in (*r.modes.values(), *r.excitations.values()))
 
@@ -45,7 +45,7 @@ def declared(table: Sequence[Resonance], freqs: dict[str, float], order: int) ->
     """The relations of ``table`` that ``"auto"`` declares, closest first, each with the reason."""
     out = []
     for r in table:
-        if _weight(r) > order + 1:
+        if resonance_weight(r) > order + 1:
             continue
         j = _mode(r, freqs)
         nu = _drive(r, j, freqs)
@@ -57,7 +57,7 @@ def declared(table: Sequence[Resonance], freqs: dict[str, float], order: int) ->
             and j in o.modes
             and o.modes.keys() <= r.modes.keys()
             and o.excitations.keys() == r.excitations.keys()
-            and _weight(o) <= order + 1
+            and resonance_weight(o) <= order + 1
         ]
         rivals = [(d, o) for d, o in rivals if d > 1e-9 * max(abs(nu), 1e-300)]
         if rivals:

@@ -19,7 +19,7 @@ from ..models import Model
 from ._msm import Scales
 
 
-def _cache_key(model: Model, order: int, weights: Mapping[str, int], vectors: Sequence[np.ndarray]) -> str:
+def derivation_key(model: Model, order: int, weights: Mapping[str, int], vectors: Sequence[np.ndarray]) -> str:
     h = hashlib.sha256()
     here = Path(__file__).parent
     for f in sorted(here.glob("*.py")):
@@ -38,7 +38,7 @@ def _cache_path(key: str) -> Any:
     return cache_dir() / "asymptotic" / f"{key}.pkl"
 
 
-def _load_cached(key: str) -> Scales | None:
+def load_cached(key: str) -> Scales | None:
     path = _cache_path(key)
     try:
         with open(path, "rb") as f:
@@ -48,7 +48,7 @@ def _load_cached(key: str) -> Scales | None:
         return None
 
 
-def _store_cached(key: str, scales: Scales) -> None:
+def store_cached(key: str, scales: Scales) -> None:
     path = _cache_path(key)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -57,7 +57,7 @@ def _store_cached(key: str, scales: Scales) -> None:
         pass  # an unwritable cache only costs speed
 
 
-def _junction_direction(model: Model) -> np.ndarray | None:
+def junction_direction(model: Model) -> np.ndarray | None:
     return model.junction_direction if getattr(model, "massless_junction", False) else None
 
 

@@ -75,7 +75,7 @@ def relation_text(nu: Sequence[int], names: Sequence[str]) -> str:
     return f"{side(left)} ≈ {side(right)}"
 
 
-class _Lattice:
+class Lattice:
     def __init__(self, relations: Sequence[np.ndarray], size: int):
         self.R = np.array(relations, dtype=float).reshape(len(relations), size)
         if len(relations) and np.linalg.matrix_rank(self.R) < len(relations):
@@ -133,7 +133,7 @@ class _Solver:
         self.W = np.concatenate([np.asarray(omegas, float), np.asarray(ex.frequency_values, float)])
         self.names = [f"ω[{n}]" for n in mode_names] + list(ex.frequencies)
         self.rel = [np.asarray(x, dtype=int) for x in relations]
-        self.lattice = _Lattice(self.rel, self.nfull)
+        self.lattice = Lattice(self.rel, self.nfull)
         self.small_w = [round(w) for w in ex.weights[self.ns :]]
         self.swap = list(range(r, 2 * r)) + list(range(r)) + list(range(2 * r, self.nvar))
         self.warnings: list[str] = []

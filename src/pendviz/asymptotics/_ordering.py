@@ -11,10 +11,10 @@ import numpy as np
 from ..errors import InputError
 from ..models import Model
 from ._expand import expand, linear_part
-from ._resonance import Resonance, _kind, _text, names_by_share
+from ._resonance import Resonance, names_by_share, resonance_kind, resonance_text
 
 
-def _unit_modes(model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def unit_modes(model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     lin = model.linearization()
     T = lin.modes.copy()
     for j in range(T.shape[1]):
@@ -66,13 +66,13 @@ def parse_relation(
     return {a: b for a, b in m.items() if b}, {a: b for a, b in k.items() if b}
 
 
-def _as_resonance(m: dict[str, int], k: dict[str, int], freqs: dict[str, float], exc: dict[str, float]) -> Resonance:
+def as_resonance(m: dict[str, int], k: dict[str, int], freqs: dict[str, float], exc: dict[str, float]) -> Resonance:
     sigma = sum(c * freqs[n] for n, c in m.items()) + sum(c * exc[n] for n, c in k.items())
     scale = max([abs(c) * freqs[n] for n, c in m.items()] + [abs(c) * exc[n] for n, c in k.items()])
-    return Resonance(_kind(m, k), _text(m, k), m, k, sigma, abs(sigma) / scale if scale else 0.0)
+    return Resonance(resonance_kind(m, k), resonance_text(m, k), m, k, sigma, abs(sigma) / scale if scale else 0.0)
 
 
-def _vector(
+def vector_of(
     res: Resonance, modes: Sequence[str], exc: Sequence[str], aliases: Mapping[str, tuple[str, int]] | None = None
 ) -> np.ndarray:
     """The relation over (modes, basis frequencies), an alias k·W counted as k times W."""
@@ -88,7 +88,7 @@ def _vector(
     return np.array([res.modes.get(n, 0) for n in modes] + k, dtype=int)
 
 
-def _small_parameters(model: Model) -> dict[str, str]:
+def small_parameters(model: Model) -> dict[str, str]:
     """Small parameter → what it belongs to: "damping", or the excitation frequency it drives."""
     out: dict[str, str] = {}
     for n, p in model.parameter_info.items():
@@ -127,7 +127,7 @@ def default_ordering(used: Sequence[Resonance], small: Mapping[str, str], order:
     return out
 
 
-def _unperturbed_modes(
+def unperturbed_modes(
     model: Model, q0: np.ndarray, structural: Mapping[str, int]
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
     """Modes, frequencies, modal masses and names of the linear part without the structural

@@ -74,7 +74,7 @@ def excitation_frequencies(model: Model) -> dict[str, float]:
     return out
 
 
-def _kind(m: dict[str, int], k: dict[str, int]) -> str:
+def resonance_kind(m: dict[str, int], k: dict[str, int]) -> str:
     mm = sorted((abs(v) for v in m.values() if v), reverse=True)
     kk = sorted((abs(v) for v in k.values() if v), reverse=True)
     if not kk:
@@ -102,7 +102,7 @@ def _side(terms: list[tuple[int, str]]) -> str:
     return " + ".join(parts) if parts else "0"
 
 
-def _text(m: dict[str, int], k: dict[str, int]) -> str:
+def resonance_text(m: dict[str, int], k: dict[str, int]) -> str:
     left = [(v, n) for n, v in k.items() if v > 0] + [(v, f"ω[{n}]") for n, v in m.items() if v > 0]
     right = [(-v, n) for n, v in k.items() if v < 0] + [(-v, f"ω[{n}]") for n, v in m.items() if v < 0]
     return f"{_side(left)} ≈ {_side(right)}"
@@ -158,5 +158,5 @@ def resonances(
         k = {n: int(c) for n, c in zip(exc, k_part) if c}
         if k and next(iter(k.values())) < 0:
             m, k, sigma = {n: -v for n, v in m.items()}, {n: -v for n, v in k.items()}, -sigma
-        found[coeffs] = Resonance(_kind(m, k), _text(m, k), m, k, sigma, abs(sigma) / scale)
+        found[coeffs] = Resonance(resonance_kind(m, k), resonance_text(m, k), m, k, sigma, abs(sigma) / scale)
     return sorted(found.values(), key=lambda r: r.relative)

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ._msm import Scales, _Lattice
+from ._msm import Lattice, Scales
 
 
 @dataclass
@@ -69,7 +69,7 @@ def polar(sc: Scales, small_values: Mapping[str, float]) -> SlowFlow:
     g = [sp.Symbol(f"gamma{k + 1}") for k in range(nrel)]
     sig = [sp.Symbol(f"sigma{k + 1}") for k in range(nrel)]
     p = [sp.Symbol(names[n]) for n in sc.small]
-    lattice = _Lattice(sc.relations, len(sc.frequencies))
+    lattice = Lattice(sc.relations, len(sc.frequencies))
     flow = sc.slow_flow()
     da, adb = [], []
     for j in range(r):
@@ -169,7 +169,7 @@ def solvability(sc: Scales, small_values: Mapping[str, float]) -> list[tuple[int
     prm = [sp.Symbol(names[n]) for n in sc.small]
     sig = [sp.Symbol(f"sigma{k + 1}") for k in range(nrel)]
     t = sp.Symbol("t")
-    lattice = _Lattice(sc.relations, len(sc.frequencies))
+    lattice = Lattice(sc.relations, len(sc.frequencies))
     out = []
     for m in range(1, sc.order):
         for j in range(r):

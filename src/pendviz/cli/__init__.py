@@ -24,11 +24,12 @@ def main() -> None:
     one (each command says what it wrote). The process then ends without the interpreter's
     teardown (:func:`_leave`)."""
     code: object = 0
+    writer = None
     try:
         if _writes_rrd(sys.argv[1:]):
             from ..sinks import prestart_rerun
 
-            prestart_rerun()
+            writer = prestart_rerun()
         if (model := _model_argument(sys.argv[1:])) is not None:
             from ..models import prestart_derivation
 
@@ -36,7 +37,7 @@ def main() -> None:
                 import scipy.integrate  # noqa: F401  (a cold run starts on scipy while its kernel compiles: imported meanwhile)
         from ._app import app
 
-        app()
+        app(obj=writer)  # the record verb's .rrd sink takes the writer (typer.Context.obj)
     except KeyboardInterrupt:
         sys.stderr.write("pendviz: error: interrupted (Ctrl-C) before the command started; nothing written\n")
         code = 130

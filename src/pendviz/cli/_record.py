@@ -50,6 +50,7 @@ OUT_OPTION = typer.Option(
 
 
 def record_command(
+    ctx: typer.Context,
     model: str = typer.Argument(..., help=MODEL_HELP),
     t_end: float = typer.Option(
         None, "--t-end", help="Final time (s, or τ). Default: ten periods of the slowest mode."
@@ -93,7 +94,7 @@ def record_command(
     with user_errors():
         if not (rrd or mcap):
             fail("nothing to write: --no-rrd and --no-mcap together")
-        m, ghost = _model_and_ghost(model, orbit, set_, asymptotic, truncate)
+        m, ghost = model_and_ghost(model, orbit, set_, asymptotic, truncate)
         y0 = initial_state(m, parse_assignments(ic, "--ic"))
         if t_end is not None and (not math.isfinite(t_end) or t_end <= 0):
             fail(f"--t-end {t_end!r} is out of range; allowed: finite and > 0")
@@ -110,6 +111,7 @@ def record_command(
             atol=atol,
             max_samples=max_samples,
             max_steps=max_steps,
+            writer=ctx.obj,  # the Rerun writer process main() started (or None)
         )
         result = _record_with_progress(m, t_end, overlay, options)
     _report(result, order)
@@ -130,17 +132,17 @@ def run_overlay(m: Model, ghost: Any, asymptotic: bool, resonance: list[str] | N
     return analysis
 
 
-def _model_and_ghost(
+def model_and_ghost(
     model: str, orbit: str | None, set_: list[str] | None, asymptotic: bool, truncate: int | None
 ) -> tuple[Model, Any]:
     if orbit is None:
         return load_model(model, truncate=truncate, **parse_assignments(set_, "--set")), None
     if set_ or asymptotic:
         fail("--orbit sets the parameters and the overlay; allowed without --set and --asymptotic")
-    return _orbit_ghost(model, orbit, truncate)
+    return orbit_ghost(model, orbit, truncate)
 
 
-def _orbit_ghost(model: str, orbit: str, truncate: int | None) -> tuple[Model, Any]:
+def orbit_ghost(model: str, orbit: str, truncate: int | None) -> tuple[Model, Any]:
     """The model at the orbit's parameters and the orbit as a ghost, from FILE.json:BRANCH:INDEX."""
     from ..periodic import OrbitOverlay, orbit_from_json
 

@@ -57,11 +57,11 @@ def serve_command(
             run, m = _replayed(replay)
             y0 = None
         elif orbit is not None:
-            from ._record import _orbit_ghost
+            from ._record import orbit_ghost
 
             if set_:
                 fail("--orbit sets the parameters; allowed without --set")
-            m, source = _orbit_ghost(model, orbit, None)
+            m, source = orbit_ghost(model, orbit, None)
             y0 = initial_state(m, parse_assignments(ic, "--ic"))
         else:
             m = load_model(model, **parse_assignments(set_, "--set"))

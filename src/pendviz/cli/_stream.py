@@ -27,7 +27,7 @@ from ._common import (
     parse_assignments,
     user_errors,
 )
-from ._record import _model_and_ghost, run_overlay
+from ._record import model_and_ghost, run_overlay
 
 TYPE_CHECKING = False
 if TYPE_CHECKING:
@@ -112,7 +112,7 @@ def stream_command(
             typer.echo(
                 f"pendviz: warning: serving Foxglove on {host}: the stream is reachable from the network", err=True
             )
-        m, ghost = _model_and_ghost(model, orbit, set_, asymptotic, truncate)
+        m, ghost = model_and_ghost(model, orbit, set_, asymptotic, truncate)
         y0 = initial_state(m, parse_assignments(ic, "--ic"))
         overlay = run_overlay(m, ghost, asymptotic, resonance, order)
         from ..record import stream

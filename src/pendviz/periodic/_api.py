@@ -15,7 +15,7 @@ from ._branch import OrbitPoint, Tracer
 from ._curve import PeriodicBranch, PeriodicCurve
 from ._detect import Bifurcation, detect
 from ._excursions import excursions as _amplitudes
-from ._guesses import _asymptotic_guesses, _simulated_guesses
+from ._guesses import asymptotic_guesses, simulated_guesses
 from ._parallel import trace_groups
 from ._period import period_mismatch
 from ._shooting import Flow, initial_steps
@@ -83,9 +83,9 @@ def periodic(
     _check_period_along(model, vary, lo, hi)
     steps = initial_steps(start, multiple)
     curve = PeriodicCurve(model.id, vary, parameters=dict(model.parameters))
-    guesses = _simulated_guesses(model, vary, (lo, hi), multiple, transient) if seeds != "asymptotic" else []
+    guesses = simulated_guesses(model, vary, (lo, hi), multiple, transient) if seeds != "asymptotic" else []
     if seeds != "simulation":
-        more, curve.reference = _asymptotic_guesses(model, vary, vals, resonances, order, curve.warnings)
+        more, curve.reference = asymptotic_guesses(model, vary, vals, resonances, order, curve.warnings)
         guesses += more
         if curve.reference is not None and (why := period_mismatch(*curve.reference, vary, multiple)):
             curve.warnings.append(why)

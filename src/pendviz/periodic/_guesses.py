@@ -23,7 +23,7 @@ guess, which it takes to the orbit to 1e-10 (trbp's two transients of 300 period
 1e-9, 8 ms at 1e-7, their ends 5e-7 apart)."""
 
 
-def _simulated_guesses(
+def simulated_guesses(
     model: Model, vary: str, ends: tuple[float, float], multiple: int, transient: float
 ) -> list[tuple[np.ndarray, float, str, int]]:
     """The state at phase 0 after ``transient`` forcing periods from the default initial state,
@@ -39,7 +39,7 @@ def _simulated_guesses(
     return out
 
 
-def _asymptotic_guesses(
+def asymptotic_guesses(
     model: Model, vary: str, values: np.ndarray, resonances: str | Sequence[str], order: int, warnings: list[str]
 ) -> tuple[list[tuple[np.ndarray, float, str, int]], tuple[Any, Any] | None]:
     """Orbits guessed from the multiple-scales response curve: at a few points of each branch,
@@ -60,7 +60,7 @@ def _asymptotic_guesses(
         return [], (res, curve)
     out = []
     group = 0
-    modes = _modes_of(curve.variables)
+    modes = modes_of(curve.variables)
     w, n = np.asarray(res.frequencies, dtype=float), model.state_size
     for branch in curve.branches:
         for k in np.linspace(0, len(branch.values) - 1, min(5, len(branch.values))).astype(int):
@@ -80,7 +80,7 @@ def _asymptotic_guesses(
     return out, (res, curve)
 
 
-def _modes_of(variables: Sequence[str]) -> list[int]:
+def modes_of(variables: Sequence[str]) -> list[int]:
     """The mode index of each Cartesian variable ``p<j>`` / ``q<j>`` of a response curve (the p's
     first, then the q's, of the same modes)."""
     return [int(v[1:]) - 1 for v in variables[: len(variables) // 2]]

@@ -191,10 +191,10 @@ class _Motion:
     as the slow flow's coefficients are)."""
 
     def __init__(self, result: Asymptotic, curve: ResponseCurve, coordinate: int, multiple: int):
-        from ._guesses import _modes_of
+        from ._guesses import modes_of
 
         self.result, self.curve, self.coordinate, self.multiple = result, curve, coordinate, multiple
-        self.modes = _modes_of(curve.variables)
+        self.modes = modes_of(curve.variables)
         self.analyses: list[Asymptotic] = list(getattr(curve.system, "analyses", None) or [])
 
     def excursions(self, states: np.ndarray, values: np.ndarray) -> np.ndarray:

@@ -24,6 +24,7 @@ from ._room import DiskFull, guarded
 from ._run import Run, assemble, default_t_end
 
 if TYPE_CHECKING:
+    from ..sinks import WriterProcess
     from ._run import Overlay
 
 CHUNK_SAMPLES = 4096
@@ -148,6 +149,7 @@ def record(
     overlay: Overlay = None,
     max_samples: int = MAX_SAMPLES,
     max_steps: int = MAX_STEPS,
+    writer: WriterProcess | None = None,
 ) -> RecordResult:
     """Simulate ``model`` and write ``STEM.rrd`` and ``STEM.mcap`` (default stem
     ``recordings/<model id>``).
@@ -164,7 +166,8 @@ def record(
     multiple-scales approximate solution from the same state (series, modal amplitudes and
     phases, ghost bodies) and an accuracy report (events, metadata, ``RecordResult.accuracy``);
     any other overlay source (e.g. an exact periodic orbit, :class:`pendviz.periodic.OrbitOverlay`)
-    is drawn the same way.
+    is drawn the same way. ``writer``: a Rerun writer process started earlier
+    (:func:`pendviz.sinks.prestart_rerun`) that writes the .rrd.
 
     Examples
     --------
@@ -183,7 +186,7 @@ def record(
         model, t_end=default_t_end(model) if t_end is None else t_end, dt=dt, fps=fps, y0=y0, method=method,
         rtol=rtol, atol=atol, chunk_size=chunk_size, overlay=overlay, max_samples=max_samples, max_steps=max_steps,
     )  # fmt: skip
-    return record_run(run, stem_for(model, out), rrd=rrd, mcap=mcap, progress=progress)
+    return record_run(run, stem_for(model, out), rrd=rrd, mcap=mcap, progress=progress, writer=writer)
 
 
 def stem_for(model: Model, out: str | Path | None) -> tuple[Path, bool]:
@@ -205,19 +208,21 @@ def record_run(
     chunks: Iterator[Chunk] | None = None,
     foxglove: FoxgloveServer | None = None,
     wrap_rrd: Callable[[Sink], Sink] | None = None,
+    writer: WriterProcess | None = None,
 ) -> RecordResult:
     """Pump an assembled run into ``STEM.rrd``/``STEM.mcap`` (``stem`` from :func:`stem_for`;
     None: no files) and into the ``live`` sinks; ``chunks`` replaces the run's own (e.g. paced
     to the wall clock); ``foxglove``: a live server that the MCAP sink's channels also feed
     (without files, a sink of its own); ``wrap_rrd``: what the .rrd sink is wrapped in (a
     stream joins its small pieces for it: each Rerun call is a chunk per entity in the file; the
-    MCAP sink shares its channels with the live server and takes every piece as it comes)."""
+    MCAP sink shares its channels with the live server and takes every piece as it comes);
+    ``writer``: the writer process the .rrd sink runs in (else in this process)."""
     paths = output_paths(stem[0], rrd=rrd, mcap=mcap, create_folder=stem[1]) if stem is not None else ()
     if run.failed_at_start is not None:  # the initial state alone: nothing a viewer could draw
         message = f"{run.failed_at_start}; nothing recorded (the initial state is out of bounds)"
         return RecordResult((), 0, 0.0, FAILED, message)
     partial = [partial_path(p) for p in paths]  # renamed over paths once closed
-    files: list[Sink] = [rerun_sink(q) if q.suffix == ".rrd" else McapSink(q, live=foxglove) for q in partial]
+    files: list[Sink] = [rerun_sink(q, writer) if q.suffix == ".rrd" else McapSink(q, live=foxglove) for q in partial]
     files.sort(key=lambda s: isinstance(s, ProcessSink))  # closed last: this process's files close meanwhile
     sinks = [wrap_rrd(s) if wrap_rrd is not None and not isinstance(s, McapSink) else s for s in files]
     if foxglove is not None and not any(q.suffix == ".mcap" for q in partial):

@@ -35,18 +35,18 @@ from ._file import CheckedFile, quiet_foxglove_write_errors
 from ._foxglove_layout import foxglove_layout
 from ._live import FoxgloveServer
 from ._mcap_encoding import (
-    _coil_column,
-    _frame_transforms,
-    _Line,
-    _LineEntities,
-    _points_column,
-    _points_fields,
-    _pose_segments,
-    _Stamps,
-    _state_rows,
-    _transform_segments,
+    Line,
+    LineEntities,
+    Stamps,
+    coil_column,
+    frame_transforms,
+    points_column,
+    points_fields,
+    pose_segments,
     set_color,
     state_message_class,
+    state_rows,
+    transform_segments,
 )
 from ._protocol import TRAIL_SECONDS, Piece, RunInfo, time_ns, trail_segments
 
@@ -118,21 +118,18 @@ class McapSink:
         ft, lg, su = _foxglove()
         self.spec, self.info = spec, info
         self._ft, self._lg, self._su = ft, lg, su
-        self._springs = _LineEntities(
+        self._springs = LineEntities(
             su,
-            [
-                _Line(s.path, STYLE.spring.color, STYLE.spring.thickness(spec.length), 0, posed=True)
-                for s in spec.springs
-            ]
-            + [_Line(d.path, STYLE.damper.color, STYLE.damper.thickness(spec.length), 2) for d in spec.dampers],
+            [Line(s.path, STYLE.spring.color, STYLE.spring.thickness(spec.length), 0, posed=True) for s in spec.springs]
+            + [Line(d.path, STYLE.damper.color, STYLE.damper.thickness(spec.length), 2) for d in spec.dampers],
         )
         # Each trail segment is a separate entity that lives TRAIL_LIFETIME_NS: the 3D panel shows
         # the recent path.
-        self._trail = _LineEntities(
-            su, [_Line(None, STYLE.trail.color, STYLE.trail.thickness(spec.length), 0)], TRAIL_LIFETIME_NS
+        self._trail = LineEntities(
+            su, [Line(None, STYLE.trail.color, STYLE.trail.thickness(spec.length), 0)], TRAIL_LIFETIME_NS
         )
-        self._loads = _LineEntities(
-            su, [_Line("world/plane/loads", STYLE.load.color, STYLE.load.thickness(spec.length), 2)]
+        self._loads = LineEntities(
+            su, [Line("world/plane/loads", STYLE.load.color, STYLE.load.thickness(spec.length), 2)]
         )
         self._open(foxglove, info)
         if self._writer is not None:
@@ -297,10 +294,10 @@ class McapSink:
         if ov is not None:
             children += [ghost_path(b.path) for b in spec.bodies]
         parents = ["world"] + ["world/plane"] * (len(children) - 1)
-        stamps = _Stamps(ns_array)
-        transforms = _frame_transforms(_transform_segments(parents, children, moving, piece.t.size), stamps)
+        stamps = Stamps(ns_array)
+        transforms = frame_transforms(transform_segments(parents, children, moving, piece.t.size), stamps)
         overlay = np.hstack([ov.y, ov.amplitudes, ov.phases]) if ov is not None else np.zeros((piece.t.size, 0))
-        states = _state_rows(piece, len(info.coordinates), overlay)
+        states = state_rows(piece, len(info.coordinates), overlay)
         # Channel.base.log: the SDK's own call, without the wrapper's per-message type dispatch
         log_tf, log_state = self._channels["/tf"].base.log, self._channels["/state"].base.log
         for tf, state, ns in zip(transforms, states, ns_all):
@@ -310,11 +307,11 @@ class McapSink:
         springs: list[bytes] = []
         if spec.springs:
             coils = spring_coils_many(spec, f, piece.display)
-            dashpots = [_points_column(d) for d in damper_segments(spec, f, piece.display)]
+            dashpots = [points_column(d) for d in damper_segments(spec, f, piece.display)]
             springs = self._springs.updates(
                 stamps.subset(piece.display),
-                [*(_coil_column(c) for c in coils), *dashpots],
-                poses=[_pose_segments(c.origin, c.rotation) for c in coils],
+                [*(coil_column(c) for c in coils), *dashpots],
+                poses=[pose_segments(c.origin, c.rotation) for c in coils],
             )
         trail_frames = [k for k in display if k in piece.trail]
         pieces = trail_segments(piece)
@@ -324,7 +321,7 @@ class McapSink:
             zip(
                 trail_keys,
                 self._trail.updates(
-                    stamps.subset(trail_keys), [_points_fields([p for _, p in pieces])], ids=[trail_ids]
+                    stamps.subset(trail_keys), [points_fields([p for _, p in pieces])], ids=[trail_ids]
                 ),
             )
         )
@@ -334,7 +331,7 @@ class McapSink:
             ends = np.empty((tk.size, 2 * len(spec.loads), 3))  # LINE_LIST: one arrow a pair
             ends[:, 0::2] = f.load_origin[:, tk].transpose(1, 0, 2)
             ends[:, 1::2] = (f.load_origin[:, tk] + f.load_vector[:, tk]).transpose(1, 0, 2)
-            loads = dict(zip(trail_frames, self._loads.updates(stamps.subset(tk), [_points_column(ends)])))
+            loads = dict(zip(trail_frames, self._loads.updates(stamps.subset(tk), [points_column(ends)])))
         log_springs, log_trails, log_loads = (self._channels[c].base.log for c in ("/springs", "/trails", "/loads"))
         for i, k in enumerate(display):
             ns = ns_all[k]

@@ -64,8 +64,8 @@ def _point_segments(pts: np.ndarray) -> list[_wire.Segment]:
     return _wire.nested(LinePrimitive.DESCRIPTOR, "points", xyz)
 
 
-def _coil_column(coils: Coils) -> np.ndarray:
-    """:func:`_points_column` of coils in their own frames, whose x, y are the same in every
+def coil_column(coils: Coils) -> np.ndarray:
+    """:func:`points_column` of coils in their own frames, whose x, y are the same in every
     frame: one frame's bytes copied to every row and only z (each point's last 8 bytes) written."""
     count, n = coils.z.shape
     one = _point_segments(np.column_stack([coils.xy, np.zeros(n)]))
@@ -78,7 +78,7 @@ def _coil_column(coils: Coils) -> np.ndarray:
     return _wire.bytes_column(rows)
 
 
-def _points_column(lines: np.ndarray) -> np.ndarray:
+def points_column(lines: np.ndarray) -> np.ndarray:
     """The wire bytes of ``LinePrimitive.points`` (repeated ``Point3``) of each line of an
     (lines, n, 3) array, as a per-row bytes segment (:func:`_point_segments`): encoded in one pass
     with numpy, where building each point through the message API costs ≈ 2 µs a point."""
@@ -89,8 +89,8 @@ def _points_column(lines: np.ndarray) -> np.ndarray:
     return _wire.bytes_column(data.reshape(count, n * _wire.size(segments)))
 
 
-def _points_fields(lines: list[np.ndarray]) -> list[bytes]:
-    """As :func:`_points_column`, for lines of different lengths: the bytes of each."""
+def points_fields(lines: list[np.ndarray]) -> list[bytes]:
+    """As :func:`points_column`, for lines of different lengths: the bytes of each."""
     lengths = [len(line) for line in lines]
     if not lengths:
         return []
@@ -98,7 +98,7 @@ def _points_fields(lines: list[np.ndarray]) -> list[bytes]:
     return _wire.runs(_point_segments(pts), lengths)
 
 
-def _pose_segments(origin: np.ndarray, rotation: np.ndarray) -> list[_wire.Segment]:
+def pose_segments(origin: np.ndarray, rotation: np.ndarray) -> list[_wire.Segment]:
     """``LinePrimitive.pose`` of each row: position (N, 3) and quaternion (N, 4), (x, y, z, w)."""
     from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
     from foxglove_schemas_protobuf.Pose_pb2 import Pose
@@ -112,7 +112,7 @@ def _pose_segments(origin: np.ndarray, rotation: np.ndarray) -> list[_wire.Segme
     return _wire.nested(LinePrimitive.DESCRIPTOR, "pose", pose)
 
 
-def _transform_segments(
+def transform_segments(
     parents: list[str], children: list[str], moving: list[tuple[Any, Any]], count: int
 ) -> list[list[_wire.Segment]]:
     """Per transform of a ``FrameTransforms`` message, the segments of its fields but the
@@ -140,8 +140,8 @@ def _transform_segments(
     return out
 
 
-def _frame_transforms(transforms: list[list[_wire.Segment]], stamps: _Stamps) -> list[bytes]:
-    """Each sample's ``FrameTransforms`` bytes: the transforms of :func:`_transform_segments`,
+def frame_transforms(transforms: list[list[_wire.Segment]], stamps: Stamps) -> list[bytes]:
+    """Each sample's ``FrameTransforms`` bytes: the transforms of :func:`transform_segments`,
     each stamped with the sample's time."""
     from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
     from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
@@ -156,7 +156,7 @@ def _frame_transforms(transforms: list[list[_wire.Segment]], stamps: _Stamps) ->
     return _wire.grouped_rows(stamps.keys, build)
 
 
-class _Stamps:
+class Stamps:
     """``google.protobuf.Timestamp`` payloads of samples (integer ns since the Unix epoch), as
     varint columns; samples whose seconds and nanos have the same byte lengths share a layout
     (``keys``)."""
@@ -169,8 +169,8 @@ class _Stamps:
     def __len__(self) -> int:
         return len(self.keys)
 
-    def subset(self, index: Any) -> _Stamps:
-        out = object.__new__(_Stamps)
+    def subset(self, index: Any) -> Stamps:
+        out = object.__new__(Stamps)
         index = np.asarray(index, dtype=np.int64)
         out._seconds = (self._seconds[0][index], self._seconds[1][index])
         out._nanos = (self._nanos[0][index], self._nanos[1][index])
@@ -191,7 +191,7 @@ class _Stamps:
         return _wire.nested(descriptor, "timestamp", payload)
 
 
-class _Line(NamedTuple):
+class Line(NamedTuple):
     entity_id: str | None
     """``None``: the id is given per frame."""
     rgba: tuple[int, int, int, int]
@@ -202,18 +202,18 @@ class _Line(NamedTuple):
     """The line's pose is given per frame (a spring's coil in its own frame)."""
 
 
-class _LineEntities:
+class LineEntities:
     """``SceneUpdate`` bytes of entities that each hold one line whose points change from frame to
     frame (springs, dampers, trail segments, load arrows), in the frame ``world/plane``: every
     constant part serialized once by the protobuf API; the timestamp, the points, the pose (posed
     lines) and the entity id (lines declared without one) laid out per frame with numpy.
     ``lifetime_ns`` > 0 gives every entity that lifetime (Foxglove drops it after)."""
 
-    def __init__(self, su: Any, lines: list[_Line], lifetime_ns: int = 0) -> None:
+    def __init__(self, su: Any, lines: list[Line], lifetime_ns: int = 0) -> None:
         from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
 
         self._entity, self._update = su.SceneEntity.DESCRIPTOR, su.SceneUpdate.DESCRIPTOR
-        self._lines = [_Line(*line) for line in lines]
+        self._lines = [Line(*line) for line in lines]
         self._heads = []
         for line in self._lines:
             e = su.SceneEntity(frame_id="world/plane", frame_locked=True)
@@ -229,14 +229,14 @@ class _LineEntities:
 
     def updates(
         self,
-        stamps: _Stamps,
+        stamps: Stamps,
         points: list[np.ndarray | list[bytes]],
         poses: list[list[_wire.Segment]] | None = None,
         ids: list[list[str]] | None = None,
     ) -> list[bytes]:
         """One ``SceneUpdate`` per frame: ``stamps`` the frames' times, ``points[j]`` line j's
-        encoded points in each frame (a :func:`_points_column`, or :func:`_points_fields` when
-        their number varies), ``poses[j]`` the posed lines' :func:`_pose_segments` in order,
+        encoded points in each frame (a :func:`points_column`, or :func:`points_fields` when
+        their number varies), ``poses[j]`` the posed lines' :func:`pose_segments` in order,
         ``ids[j]`` the entity ids of the lines declared without one, in order."""
         keys = [stamps.keys]
         keys += [np.array([len(p) for p in pts]) for pts in points if not isinstance(pts, np.ndarray)]
@@ -266,7 +266,7 @@ class _LineEntities:
         return _wire.grouped_rows(np.column_stack(keys), build)
 
 
-def _state_rows(piece: Piece, ncoord: int, overlay: np.ndarray) -> list[bytes]:
+def state_rows(piece: Piece, ncoord: int, overlay: np.ndarray) -> list[bytes]:
     """Each sample's ``pendviz.State`` bytes (``step`` = ``piece.step0`` + its index)."""
     d = state_message_class().DESCRIPTOR
     y = np.asarray(piece.y, dtype=float)

@@ -1,6 +1,6 @@
 """The Rerun sink in a process of its own: ``import rerun`` alone takes 0.5–1 s, so the command
-line starts this writer (:func:`prestart_rerun`) before it imports anything else, and the writer
-imports rerun while the run is being computed. Each sink call reaches it pickled through a pipe
+line starts this writer (:func:`prestart_rerun`) before it imports anything else, hands it to the
+recording (:func:`rerun_sink`), and the writer imports rerun while the run is being computed. Each sink call reaches it pickled through a pipe
 (a writer thread here, at most :data:`QUEUED` calls waiting: memory does not grow with the run);
 it answers, with the first error it met, only when synced (its file then holds every call so
 far: the room check asks where the disk is nearly full) and when closed.
@@ -42,8 +42,6 @@ from its import of rerun and from the run)."""
 
 _REPLIES = {"sync": "synced", "close": "closed"}
 """The writer's answer to each call that has one."""
-
-_ready: WriterProcess | None = None
 
 
 class WriterProcess:
@@ -166,22 +164,35 @@ class WriterProcess:
             self._calls.put(None)
 
 
-def prestart_rerun() -> None:
-    """Start the Rerun writer process now, so that its imports overlap this process's work; the
-    next :func:`rerun_sink` takes it (``PENDVIZ_NO_PRESTART=1``: never; the sink then runs here)."""
-    global _ready
-    if _ready is None and os.environ.get("PENDVIZ_NO_PRESTART") != "1":
-        try:
-            _ready = WriterProcess()
-        except OSError:  # no process to be had: the sink runs in this one
-            _ready = None
+def prestart_rerun() -> WriterProcess | None:
+    """Start a Rerun writer process now, so that its imports overlap this process's work.
+
+    Returns
+    -------
+    WriterProcess or None
+        The writer, for one :func:`rerun_sink` (``record(..., writer=)``); None where no process
+        can be started or ``PENDVIZ_NO_PRESTART=1`` (the sink then runs in this process). A writer
+        never used ends with this process.
+    """
+    if os.environ.get("PENDVIZ_NO_PRESTART") == "1":
+        return None
+    try:
+        return WriterProcess()
+    except OSError:  # no process to be had: the sink runs in this one
+        return None
 
 
-def rerun_sink(path: Path) -> Sink:
-    """The Rerun sink writing ``path``: the prestarted writer process if there is one, else a
-    :class:`~pendviz.sinks.RerunSink` in this process."""
-    global _ready
-    writer, _ready = _ready, None
+def rerun_sink(path: Path, writer: WriterProcess | None = None) -> Sink:
+    """The Rerun sink writing ``path``.
+
+    Parameters
+    ----------
+    path : Path
+        The .rrd to write.
+    writer : WriterProcess, optional
+        A writer from :func:`prestart_rerun`, used by this sink only; without one, a
+        :class:`~pendviz.sinks.RerunSink` in this process.
+    """
     if writer is None:
         from ._rerun import RerunSink
 

@@ -14,7 +14,7 @@ from ..errors import InputError
 from ..models import Model
 from . import _compiled
 from ._limits import MAX_STEPS, STEPS_PER_CALL
-from ._simulate import BLOWUP, MAX_SAMPLES, _grid, _use_compiled, simulate
+from ._simulate import BLOWUP, MAX_SAMPLES, sample_grid, simulate, use_compiled
 from ._trajectory import FAILED, INTERRUPTED, SUCCESS
 
 
@@ -56,7 +56,7 @@ def simulate_batch(
         raise InputError(f"y0 has {count} states but parameters has {len(parameters)} sets")
     models = [model.with_parameters(**dict(p)) for p in parameters] if parameters is not None else [model] * count
     states = [m.default_initial_state() if y0 is None else np.asarray(y0[i], dtype=float) for i, m in enumerate(models)]
-    grid = _grid(0.0, float(t_end), t_eval, dt, "DOP853")
+    grid = sample_grid(0.0, float(t_end), t_eval, dt, "DOP853")
     if grid is None:
         raise InputError("simulate_batch needs a common time grid: give t_eval or dt")
     if count * grid.size > MAX_SAMPLES:
@@ -65,7 +65,7 @@ def simulate_batch(
             f"{MAX_SAMPLES:,}; allowed: fewer trajectories, a coarser grid or a shorter run"
         )
     params = [dict(m.parameters) for m in models]
-    if not _use_compiled(model, "DOP853", backend):
+    if not use_compiled(model, "DOP853", backend):
         runs = [
             simulate(m, t_end=t_end, y0=s, t_eval=grid, rtol=rtol, atol=atol, max_step=max_step, backend="python")
             for m, s in zip(models, states)

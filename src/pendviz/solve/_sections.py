@@ -10,7 +10,7 @@ from ..errors import InputError, unknown
 from ..models import Model, check_finite_state
 from . import _compiled
 from ._limits import MAX_STEPS, STEPS_PER_CALL
-from ._simulate import BLOWUP, SIMULATE_CHUNK, _positive, integrate, run_settings, trajectory_from_chunks
+from ._simulate import BLOWUP, SIMULATE_CHUNK, integrate, positive, run_settings, trajectory_from_chunks
 from ._trajectory import FAILED, INTERRUPTED, SUCCESS, Trajectory
 
 
@@ -41,7 +41,7 @@ def section(
         raise InputError(f"direction={direction!r}; allowed: -1, 0, 1")
     if not _compiled.available():
         raise InputError("Poincaré sections by crossing need numba (pip install numba)")
-    t_end = _positive("t_end", t_end)
+    t_end = positive("t_end", t_end)
     k = _compiled.kernels(model)
     p = _compiled.parameters(model)
     y = (model.default_initial_state() if y0 is None else check_finite_state(model, y0)).copy()
@@ -116,7 +116,7 @@ def stroboscopic(
     """States sampled once per ``period`` (e.g. the forcing period) for ``periods`` periods,
     dropping the first ``skip`` (the transient); ``progress(t)`` is called every 32 periods
     (after the transient, which is one stretch)."""
-    period = _positive("period", period)
+    period = positive("period", period)
     if periods < 1 or skip < 0 or skip >= periods:
         raise InputError(f"periods={periods}, skip={skip}; allowed: periods >= 1 and 0 <= skip < periods")
     grid = period * np.arange(skip, periods + 1)

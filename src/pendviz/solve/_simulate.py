@@ -26,7 +26,7 @@ MAX_SAMPLES = 20_000_000
 (``--max-samples``)."""
 
 
-def _positive(name: str, value: Any) -> float:
+def positive(name: str, value: Any) -> float:
     try:
         x = float(value)
     except (TypeError, ValueError):
@@ -36,7 +36,7 @@ def _positive(name: str, value: Any) -> float:
     return x
 
 
-def _grid(t0: float, t_end: float, t_eval: Any, dt: float | None, method: str) -> np.ndarray | None:
+def sample_grid(t0: float, t_end: float, t_eval: Any, dt: float | None, method: str) -> np.ndarray | None:
     if t_eval is not None:
         if method == "rk4":
             raise InputError("t_eval is not allowed with method='rk4'; it samples every step dt")
@@ -63,7 +63,7 @@ pure-Python RK4 over the generated code; ``auto``: compiled where numba is insta
 method and model allow it."""
 
 
-def _use_compiled(model: Model, method: str, backend: str) -> bool:
+def use_compiled(model: Model, method: str, backend: str) -> bool:
     if backend not in BACKENDS:
         raise InputError(f"unknown backend {backend!r}; allowed: {', '.join(BACKENDS)}")
     if backend == "python":
@@ -143,10 +143,10 @@ def _integrate(
     if t_end <= t0:
         raise InputError(f"t_end={t_end:g} must be greater than t0={t0:g}")
     if dt is not None:
-        dt = _positive("dt", dt)
+        dt = positive("dt", dt)
     if method == "rk4" and dt is None:
         raise InputError("method 'rk4' needs a step: give dt (e.g. dt=0.01)")
-    rtol, atol = _positive("rtol", rtol), _positive("atol", atol)
+    rtol, atol = positive("rtol", rtol), positive("atol", atol)
     if dt is not None and t_eval is None:
         count = (t_end - t0) / dt + 1
         if count > max_samples:
@@ -156,7 +156,7 @@ def _integrate(
             )
     y = model.default_initial_state() if y0 is None else check_finite_state(model, y0)
     y = model.project_state(t0, y)
-    grid = _grid(t0, t_end, t_eval, dt, method)
+    grid = sample_grid(t0, t_end, t_eval, dt, method)
     if diverged(y):  # no step can start from it: the run has diverged already
         yield Chunk(
             np.array([t0]), y[None, :].copy(), 0, FAILED, f"diverged (non-finite or > {BLOWUP:g} state) at t = {t0:.9g}"
@@ -165,7 +165,7 @@ def _integrate(
     if singular := _singular_mass(model, t0, y):  # no step can start from it either
         yield Chunk(np.array([t0]), y[None, :].copy(), 0, FAILED, f"cannot start at t = {t0:.9g}{singular}")
         return
-    if _use_compiled(model, method, backend):
+    if use_compiled(model, method, backend):
         handover = _warmup.start(model, method) if backend == "auto" else None
         if handover is not None:  # a cold cache: scipy first, compiled once the cache holds it
             yield from _warmup.warm_start(

@@ -21,8 +21,8 @@ import numpy as np
 
 from ..asymptotics import monomials
 from ..errors import InputError
-from ._polynomial import PolynomialSystem, _over
-from ._tracker import _newton, _track
+from ._polynomial import PolynomialSystem, on_monomials
+from ._tracker import newton_refine, track
 
 MAX_PATHS = 300
 """Default budget of the Bézout number Π d_i (the paths tracked): up to two modes in declared
@@ -42,7 +42,7 @@ def _common_monomials(systems: list[PolynomialSystem]) -> list[PolynomialSystem]
     if all(s.exps.shape == systems[0].exps.shape and np.array_equal(s.exps, systems[0].exps) for s in systems):
         return systems
     union = np.unique(np.vstack([s.exps for s in systems]), axis=0)
-    return [PolynomialSystem(union, _over(union, s.exps, s.coef)) for s in systems]
+    return [PolynomialSystem(union, on_monomials(union, s.exps, s.coef)) for s in systems]
 
 
 @dataclass(frozen=True)
@@ -98,7 +98,7 @@ def solve_many(systems: list[PolynomialSystem], *, seed: int = 2026, max_paths: 
         batch = _joint(target, _start_system(d, patch, gamma))
         Z = Y[todo]
         with np.errstate(all="ignore"):  # a path that overflows fails its corrector and is dropped
-            ended[todo] = _track(batch, owner[todo], n + 1, Z)
+            ended[todo] = track(batch, owner[todo], n + 1, Z)
         Y[todo] = Z
         todo = todo[~ended[todo]]
         if not todo.size:
@@ -107,7 +107,7 @@ def solve_many(systems: list[PolynomialSystem], *, seed: int = 2026, max_paths: 
     finite = ended & ~at_infinity
     batch = PolynomialSystem(systems[0].exps, np.stack([s.coef for s in systems]))
     with np.errstate(all="ignore"):
-        X, converged = _newton(batch, owner[finite], Y[finite, 1:] / Y[finite, :1])
+        X, converged = newton_refine(batch, owner[finite], Y[finite, 1:] / Y[finite, :1])
     out = []
     for b, s in enumerate(systems):
         mine = owner == b
@@ -136,7 +136,7 @@ def _homogenize(system: PolynomialSystem, degrees: np.ndarray, patch: np.ndarray
     keep = np.all(exps >= 0, axis=1)
     exps, coef = exps[keep], coef[..., keep]
     unique = np.unique(exps, axis=0)  # equal degrees: the equations' blocks coincide
-    return PolynomialSystem(unique, _over(unique, exps, coef))
+    return PolynomialSystem(unique, on_monomials(unique, exps, coef))
 
 
 def _start_system(degrees: np.ndarray, patch: np.ndarray, gamma: complex) -> PolynomialSystem:
@@ -158,8 +158,10 @@ def _joint(target: PolynomialSystem, start: PolynomialSystem) -> PolynomialSyste
     """Target (batch) and start system as one batch whose rows are both, over their monomials'
     union, so that each evaluation of the homotopy computes the monomials once."""
     union = np.unique(np.vstack([target.exps, start.exps]), axis=0)
-    rows = _over(union, target.exps, target.coef)
-    extra = np.broadcast_to(_over(union, start.exps, start.coef), (rows.shape[0], *start.coef.shape[:-1], len(union)))
+    rows = on_monomials(union, target.exps, target.coef)
+    extra = np.broadcast_to(
+        on_monomials(union, start.exps, start.coef), (rows.shape[0], *start.coef.shape[:-1], len(union))
+    )
     return PolynomialSystem(union, np.concatenate([rows, extra], axis=1))
 
 

@@ -140,11 +140,11 @@ def build() -> Path | None:
     cmat, cvec_b, real = "c16[:, ::1]", "b1[::1]", "f8[::1]"
 
     @cc.export("track_paths", f"i8(i8[:, ::1], {ints}, {ints}, {cmat}, {ints}, {cmat}, {real}, {cvec_b})")
-    def _track(exps, nz_u, nz_c, coefs, owner, Y, consts, ended):  # type: ignore[no-untyped-def]
+    def track(exps, nz_u, nz_c, coefs, owner, Y, consts, ended):  # type: ignore[no-untyped-def]
         return k.track_paths(exps, nz_u, nz_c, coefs, owner, Y, consts, ended)
 
     @cc.export("newton_paths", f"void(i8[:, ::1], {ints}, {ints}, {cmat}, {ints}, {cmat}, {cvec_b})")
-    def _newton(exps, nz_u, nz_c, coefs, owner, X, converged):  # type: ignore[no-untyped-def]
+    def newton_refine(exps, nz_u, nz_c, coefs, owner, X, converged):  # type: ignore[no-untyped-def]
         k.newton_paths(exps, nz_u, nz_c, coefs, owner, X, converged)
 
     tensor, matrix = "f8[:, :, ::1]", "f8[:, ::1]"

@@ -91,7 +91,7 @@ class PolynomialSystem:
         return out
 
 
-def _over(union: np.ndarray, exps: np.ndarray, coef: np.ndarray) -> np.ndarray:
+def on_monomials(union: np.ndarray, exps: np.ndarray, coef: np.ndarray) -> np.ndarray:
     """Coefficients (…, len(union)) over the monomials ``union`` of the terms ``exps`` with
     coefficients ``coef`` (…, terms); repeated monomials add up."""
     where = {tuple(int(v) for v in e): i for i, e in enumerate(union)}

@@ -28,7 +28,7 @@ from ._detection import branch_points, folds, hopf_points
 from ._homotopy import MAX_PATHS
 from ._seeds import both_ways, on_branch, seed_values, steady_states
 from ._stability import stabilities
-from ._systems import SlowFlowSystem, _system
+from ._systems import SlowFlowSystem, slow_flow_system
 
 
 def analysed_in_range(model: Model, vary: str, values: Sequence[float] | np.ndarray) -> Model:
@@ -117,7 +117,7 @@ def frequency_response(
     if not isinstance(points, int) or not 2 <= points <= MAX_POINTS:
         raise InputError(f"points={points!r} is out of range; allowed: an integer in [2, {MAX_POINTS:,}]")
     lo, hi = float(vals.min()), float(vals.max())
-    sys = _system(result, vary, lo, hi)
+    sys = slow_flow_system(result, vary, lo, hi)
     step = (hi - lo) / max(points, 10)
     curve = ResponseCurve(
         vary, sys.variables, sys.amplitude_names, modes=result.mode_labels(), system=sys, model_id=result.model.id,

@@ -328,7 +328,7 @@ _SYSTEMS: dict[tuple[str, str, float, float], SlowFlowSystem] = {}
 and the range (a pure function of them; lambdifying one takes 5–25 ms)."""
 
 
-def _system(result: Asymptotic, vary: str, lo: float, hi: float) -> SlowFlowSystem:
+def slow_flow_system(result: Asymptotic, vary: str, lo: float, hi: float) -> SlowFlowSystem:
     key = None if result.cache_key is None else (result.cache_key, vary, float(lo), float(hi))
     if key is not None and key in _SYSTEMS:
         return _SYSTEMS[key]

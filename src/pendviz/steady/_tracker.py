@@ -46,7 +46,7 @@ CHUNK = 32
 a millisecond on the slow flows' systems, 4000 steps each at the very worst a second)."""
 
 
-def _track(batch: PolynomialSystem, owner: np.ndarray, start: int, Y: np.ndarray) -> np.ndarray:
+def track(batch: PolynomialSystem, owner: np.ndarray, start: int, Y: np.ndarray) -> np.ndarray:
     """Every path from t = 0 to 1 (``Y`` updated in place); returns which paths ended. On the
     compiled tracker where it is built (:mod:`._native`), else on numpy (:func:`_track_numpy`)."""
     kernels = _native.kernels()
@@ -80,7 +80,7 @@ def _sparse(system: PolynomialSystem) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
 
 def _track_numpy(batch: PolynomialSystem, owner: np.ndarray, start: int, Y: np.ndarray) -> np.ndarray:
-    """:func:`_track` on numpy, every live path a row of each step's arrays."""
+    """:func:`track` on numpy, every live path a row of each step's arrays."""
     t = np.zeros(len(Y))
     h = np.full(len(Y), 0.02)  # steps in s
     alive = np.ones(len(Y), dtype=bool)
@@ -169,7 +169,7 @@ def _solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
         return out
 
 
-def _newton(batch: PolynomialSystem, owner: np.ndarray, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def newton_refine(batch: PolynomialSystem, owner: np.ndarray, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Newton on P from each end point X[i] (of the system ``owner[i]`` of ``batch``), up to 30
     steps, a point left alone once its step is below 1e-14 (relative); and which converged (its
     last step below 1e-9: an end point near a root at infinity creeps outwards instead)."""
@@ -184,7 +184,7 @@ def _newton(batch: PolynomialSystem, owner: np.ndarray, X: np.ndarray) -> tuple[
 
 
 def _newton_numpy(batch: PolynomialSystem, owner: np.ndarray, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_newton` on numpy."""
+    """:func:`newton_refine` on numpy."""
     X = X.copy()
     converged = np.zeros(len(X), dtype=bool)
     active = np.arange(len(X))
