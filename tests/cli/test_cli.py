@@ -289,7 +289,10 @@ def test_the_verbs_that_prestart_a_derivation_are_those_taking_a_model() -> None
 
     from pendviz.cli import COMMANDS, MODEL_VERBS, _model_argument
 
-    taking = {name for name, command, _ in COMMANDS if list(inspect.signature(command).parameters)[:1] == ["model"]}
+    def first(command) -> list[str]:  # type: ignore[no-untyped-def]  (typer's context parameter is not an argument)
+        return [p for p in inspect.signature(command).parameters if p != "ctx"][:1]
+
+    taking = {name for name, command, _ in COMMANDS if first(command) == ["model"]}
     assert MODEL_VERBS == taking
     assert _model_argument(["record", "trbp", "--t-end", "5"]) == "trbp"
     assert _model_argument(["show", "my.py:MINE"]) == "my.py:MINE"

@@ -1,5 +1,7 @@
 """Scene geometry: one description of what every output draws (see docs/conventions.md)."""
 
+from ._decor import scale_bar as scale_bar
+from ._decor import support_hatch as support_hatch
 from ._framing import DRAWABLE as DRAWABLE
 from ._framing import FIELD_OF_VIEW as FIELD_OF_VIEW
 from ._framing import FILL as FILL

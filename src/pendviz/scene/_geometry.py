@@ -54,11 +54,19 @@ class Shape:
     """A solid fixed to a body, in the body's local frame (model length unit)."""
 
     kind: str
-    """``"box"`` (half_sizes) or ``"sphere"`` (radius)."""
+    """``"box"`` (half_sizes), ``"sphere"`` (radius) or ``"capsule"`` (a rod: a cylinder of
+    ``radius`` along the local z axis, half_sizes[2] from its centre to each cap's centre)."""
     center: tuple[float, float, float]
     half_sizes: tuple[float, float, float] = (0.0, 0.0, 0.0)
     radius: float = 0.0
     color: tuple[int, int, int, int] = (90, 140, 220, 255)
+
+    @property
+    def ends(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """A capsule's cap centres (its axis's ends) in the body frame."""
+        x, y, z = self.center
+        h = self.half_sizes[2]
+        return (x, y, z - h), (x, y, z + h)
 
 
 @dataclass(frozen=True)
@@ -121,6 +129,13 @@ class SceneSpec:
     trail_body: str
     points: tuple[str, ...] = field(default=())
     dampers: tuple[Damper, ...] = field(default=())
+    support: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 3)))
+    """(S, 2, 3) line segments of a fixed pivot's hatched support in the plane frame (none for a
+    moving pivot, whose path is drawn instead)."""
+    scale_bar: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 3)))
+    """(3, 2, 3) segments of a scale bar (the bar and its end ticks) in the plane frame."""
+    scale_label: str = ""
+    """The scale bar's length with the model's unit, e.g. "0.2 m"."""
 
 
 @dataclass(frozen=True)
@@ -171,6 +186,10 @@ def build_scene(model: Model, *, t_end: float = 0.0) -> SceneSpec:
     base = pts0.get("pivot", pts0["origin"])
     length = max([float(np.hypot(*(p - base))) for p in pts0.values()] + [0.5])
     bodies = []
+    declared = [
+        float(b["shape"].get("radius", 0.05 * length)) for b in meta["bodies"] if b["shape"].get("type") == "sphere"
+    ]
+    enlarge = max(1.0, PARTICLE_RADIUS * length / max(declared)) if declared else 1.0
     for info in model.metadata["bodies"]:
         name, shape = info["name"], info["shape"]
         c = pts0[info["point"]]
@@ -178,28 +197,22 @@ def build_scene(model: Model, *, t_end: float = 0.0) -> SceneSpec:
         shapes: list[Shape] = []
         display_only = bool(shape.get("display_only"))
         color = (160, 160, 170, 255) if display_only else (90, 140, 220, 255)
-        if shape.get("type") in ("rod", "box"):
-            a, b = pts0[shape["from"]], pts0[shape["to"]]
-            # local coordinates: rotate the plane offsets by +θ so the body axis maps to local −Z
-            local = []
-            for p in (a, b):
-                d = p - c
-                ct, st = math.cos(theta), math.sin(theta)
-                along = d[0] * st + d[1] * ct  # component along e(θ)
-                across = d[0] * ct - d[1] * st  # component along n(θ)
-                local.append(np.array([across, 0.0, -along]))
-            mid = (local[0] + local[1]) / 2
-            half_len = float(np.linalg.norm(local[1] - local[0])) / 2
-            w = float(shape.get("width", 0.05 * length)) / 2
-            depth = w if shape.get("type") == "rod" else 2 * w
-            shapes.append(Shape("box", tuple(mid), (w, depth, max(half_len, w)), color=color))
-            shapes.append(Shape("sphere", (0.0, 0.0, 0.0), radius=1.4 * w, color=(230, 90, 60, 255)))
+        if shape.get("type") == "rod":  # drawn at least ROD_WIDTH thick, whatever its declared width
+            width = max(float(shape.get("width", 0.0)), ROD_WIDTH * length)
+            shapes += _rod(pts0[shape["from"]], pts0[shape["to"]], c, theta, width, color)
+        elif shape.get("type") == "box":
+            ends = [_local(pts0[shape[k]], c, theta) for k in ("from", "to")]
+            mid = (ends[0] + ends[1]) / 2
+            half_len = float(np.linalg.norm(ends[1] - ends[0])) / 2
+            w = max(float(shape.get("width", 0.05 * length)), ROD_WIDTH * length) / 2
+            shapes.append(Shape("box", _triple(mid), (w, 2 * w, max(half_len, w)), color=color))
+            shapes.append(Shape("sphere", (0.0, 0.0, 0.0), radius=0.5 * w, color=(230, 90, 60, 255)))
         else:
-            radius = float(shape.get("radius", 0.05 * length))
+            radius = enlarge * float(shape.get("radius", 0.05 * length))  # the largest ≥ PARTICLE_RADIUS
             shapes.append(Shape("sphere", (0.0, 0.0, 0.0), radius=radius, color=(230, 150, 60, 255)))
         bodies.append(Body(name, f"{PLANE}/{name}", tuple(shapes), display_only))
     springs = tuple(
-        Spring(s["name"], f"{PLANE}/springs/{s['name']}", s["start"], s["end"], 8, 0.04 * length)
+        Spring(s["name"], f"{PLANE}/springs/{s['name']}", s["start"], s["end"], 10, 0.05 * length)
         for s in meta["springs"]
     )
     loads = []
@@ -222,6 +235,7 @@ def build_scene(model: Model, *, t_end: float = 0.0) -> SceneSpec:
     )
     trail = bodies[-1].name if bodies else "origin"
     half = (1.3 * length, 1.3 * length)
+    support, bar, label = _decorations(model, pts0, base, length)
     return SceneSpec(
         model.id,
         tuple(bodies),
@@ -234,7 +248,60 @@ def build_scene(model: Model, *, t_end: float = 0.0) -> SceneSpec:
         trail,
         tuple(meta["points"]),
         dampers,
+        support,
+        bar,
+        label,
     )
+
+
+ROD_WIDTH = 0.07
+"""A rod's least drawn diameter, in units of the scene's length (its declared width where larger)."""
+PARTICLE_RADIUS = 0.06
+"""The largest particle's least drawn radius, in units of the scene's length (all particles are
+enlarged by one factor: their declared sizes keep their proportions)."""
+PIN_COLOR = (70, 70, 80, 255)
+"""The joints' pins at a rod's ends."""
+
+
+def _local(p: np.ndarray, c: np.ndarray, theta: float) -> np.ndarray:
+    """A plane point in the frame of a body at ``c`` of angle θ (its axis e(θ) along local −Z)."""
+    d = p - c
+    ct, st = math.cos(theta), math.sin(theta)
+    return np.array([d[0] * ct - d[1] * st, 0.0, -(d[0] * st + d[1] * ct)])
+
+
+def _rod(
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, theta: float, width: float, color: tuple[int, int, int, int]
+) -> list[Shape]:
+    """A rod from ``a`` to ``b`` as a capsule of diameter ``width``, pins at both ends (the joints)
+    and a marker at its centre of mass ``c``."""
+    ends = [_local(p, c, theta) for p in (a, b)]
+    mid, r = (ends[0] + ends[1]) / 2, width / 2
+    half_len = float(np.linalg.norm(ends[1] - ends[0])) / 2
+    pins = [Shape("sphere", _triple(e), radius=1.3 * r, color=PIN_COLOR) for e in ends]
+    centre = Shape("sphere", (0.0, 0.0, 0.0), radius=0.8 * r, color=(230, 90, 60, 255))
+    return [Shape("capsule", _triple(mid), (r, r, half_len), radius=r, color=color), *pins, centre]
+
+
+def _triple(v: np.ndarray) -> tuple[float, float, float]:
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def _decorations(
+    model: Model, pts0: dict[str, np.ndarray], base: np.ndarray, length: float
+) -> tuple[np.ndarray, np.ndarray, str]:
+    """A fixed pivot's hatched support (above it where the machine hangs below it at rest) and a
+    scale bar below the machine's rest position, left of its pivot."""
+    from ._decor import scale_bar, scale_bar_segments, support_hatch
+
+    pivot3, rest = plane_to_3d(base), plane_to_3d(np.array(list(pts0.values())))
+    fixed = model.metadata["pivot"]["kind"] == "fixed"
+    hangs = float(rest[:, 2].mean()) <= float(pivot3[2])
+    support = support_hatch(pivot3, length, up=hangs) if fixed else np.zeros((0, 2, 3))
+    value, label = scale_bar(2 * length, model.length_unit)
+    low = float(rest[:, 2].min()) - 0.35 * length
+    origin = np.array([float(pivot3[0]) - 1.1 * length, 0.0, low])
+    return support, scale_bar_segments(origin, value, length), label
 
 
 def compute_frames(model: Model, spec: SceneSpec, t: np.ndarray, y: np.ndarray) -> Frames:

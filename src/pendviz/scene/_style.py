@@ -29,8 +29,12 @@ class SceneStyle:
     """Every style constant of the scene; ``STYLE`` is the one in use."""
 
     pivot_path: LineStyle = LineStyle((200, 200, 80, 255), 0.006)
-    spring: LineStyle = LineStyle((230, 230, 230, 255), 0.006)
-    damper: LineStyle = LineStyle((120, 120, 140, 255), 0.012)
+    spring: LineStyle = LineStyle((200, 205, 215, 255), 0.014)
+    """A spring's wire."""
+    damper: LineStyle = LineStyle((120, 120, 140, 255), 0.024)
+    support: LineStyle = LineStyle((90, 90, 100, 255), 0.012)
+    """A fixed pivot's hatched support."""
+    scale_bar: LineStyle = LineStyle((60, 60, 60, 255), 0.008)
     trail: LineStyle = LineStyle((255, 120, 80, 255), 0.004)
     load: LineStyle = LineStyle((80, 200, 120, 255), 0.01)
     pivot_marker_color: RGBA = (60, 60, 60, 255)

@@ -23,7 +23,9 @@ import numpy as np
 from ..scene import (
     STYLE,
     Extent,
+    LineStyle,
     SceneSpec,
+    Shape,
     damper_segments,
     framing,
     ghost_color,
@@ -205,6 +207,35 @@ class McapSink:
     def _color(msg: Any, rgba: tuple[int, int, int, int]) -> None:
         set_color(msg, rgba)
 
+    def _shape(self, entity: Any, s: Shape, rgba: tuple[int, int, int, int]) -> None:
+        """One body shape as Foxglove primitives: a cube, a sphere, or a capsule's cylinder (along
+        z, as Foxglove's) and its two caps."""
+        parts: list[tuple[Any, tuple[float, float, float], list[float]]] = []
+        if s.kind == "box":
+            parts.append((entity.cubes, s.center, [2 * h for h in s.half_sizes]))
+        elif s.kind == "capsule":
+            parts.append((entity.cylinders, s.center, [2 * s.radius, 2 * s.radius, 2 * s.half_sizes[2]]))
+            parts += [(entity.spheres, end, [2 * s.radius] * 3) for end in s.ends]
+        else:
+            parts.append((entity.spheres, s.center, [2 * s.radius] * 3))
+        for primitives, center, size in parts:
+            prim = primitives.add()
+            prim.pose.position.x, prim.pose.position.y, prim.pose.position.z = center
+            prim.pose.orientation.w = 1.0
+            prim.size.x, prim.size.y, prim.size.z = size
+            self._color(prim.color, rgba)
+
+    def _segments(self, t: float, entity_id: str, segments: np.ndarray, style: LineStyle) -> Any:
+        """A static entity of line segments in the plane frame (Foxglove's LINE_LIST)."""
+        e = self._entity(self._su, t, "world/plane", entity_id)
+        line = e.lines.add(type=2, thickness=style.thickness(self.spec.length))  # LINE_LIST
+        line.pose.orientation.w = 1.0
+        for p in np.asarray(segments, dtype=float).reshape(-1, 3):
+            pt = line.points.add()
+            pt.x, pt.y, pt.z = (float(v) for v in p)
+        self._color(line.color, style.color)
+        return e
+
     def _static_scene(self, t: float) -> Any:
         su, spec = self._su, self.spec
         update = su.SceneUpdate()
@@ -215,13 +246,20 @@ class McapSink:
             ):
                 e = self._entity(su, t, path, path)
                 for s in body.shapes:
-                    prim = e.cubes.add() if s.kind == "box" else e.spheres.add()
-                    prim.pose.position.x, prim.pose.position.y, prim.pose.position.z = s.center
-                    prim.pose.orientation.w = 1.0
-                    size = [2 * h for h in s.half_sizes] if s.kind == "box" else [2 * s.radius] * 3
-                    prim.size.x, prim.size.y, prim.size.z = size
-                    self._color(prim.color, color(s.color) if color else s.color)
+                    self._shape(e, s, color(s.color) if color else s.color)
                 update.entities.append(e)
+        for name, segments, style in (
+            ("support", spec.support, STYLE.support),
+            ("scale", spec.scale_bar, STYLE.scale_bar),
+        ):
+            if len(segments):
+                update.entities.append(self._segments(t, f"world/plane/{name}", segments, style))
+        if len(spec.scale_bar):
+            label = update.entities[-1].texts.add(text=spec.scale_label, billboard=True, font_size=14.0)
+            label.pose.orientation.w = 1.0
+            label.pose.position.x, label.pose.position.y, label.pose.position.z = spec.scale_bar[0].mean(axis=0)
+            label.pose.position.z -= 0.08 * spec.length
+            self._color(label.color, STYLE.scale_bar.color)
         path = self._entity(su, t, "world/plane", "world/plane/paths/pivot")
         line = path.lines.add(type=0, thickness=STYLE.pivot_path.thickness(spec.length))  # LINE_STRIP
         line.pose.orientation.w = 1.0

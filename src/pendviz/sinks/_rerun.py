@@ -20,7 +20,6 @@ import numpy as np
 
 from ..scene import (
     STYLE,
-    Camera,
     Extent,
     SceneSpec,
     damper_segments,
@@ -28,67 +27,12 @@ from ..scene import (
     framing,
     ghost_color,
     ghost_path,
-    initial_extent,
     plane_rectangle,
     spring_strips_many,
 )
+from ._blueprint import APP_ID, blueprint, recording_id
 from ._file import WriteFailed
-from ._protocol import LAG_FACTOR, TRAIL_SECONDS, OverlayPiece, Piece, RunInfo, drawn_bytes, time_ns, trail_segments
-
-APP_ID = "pendviz"
-
-
-def recording_id(info: RunInfo) -> uuid.UUID:
-    """A recording id fixed by the run's inputs (same inputs → same id)."""
-    key = json.dumps([info.model_id, info.parameters, info.initial_state, info.solver], sort_keys=True)
-    return uuid.uuid5(uuid.NAMESPACE_URL, "pendviz:" + key)
-
-
-def blueprint(spec: SceneSpec, info: RunInfo, camera: Camera | None = None):  # type: ignore[no-untyped-def]
-    """The recording's layout: the 3D view (its eye at ``camera``, else framing the machine's
-    reach at rest), the time series, the phase planes."""
-    import rerun.blueprint as rrb
-
-    camera = camera or framing(initial_extent(spec))
-
-    series = [rrb.TimeSeriesView(origin=f"/plots/{c}", name=c) for c in info.coordinates]
-    extra = [rrb.TimeSeriesView(origin="/plots/energy", name="energy")]
-    if info.extra.get("asymptotic"):
-        extra.append(rrb.TimeSeriesView(origin="/plots/amplitudes", name="modal amplitudes (asymptotic)"))
-    if info.excitations:
-        extra.append(rrb.TimeSeriesView(origin="/plots/excitations", name="excitations"))
-    phases = [
-        rrb.Spatial2DView(
-            origin=f"/phase/{c}",
-            name=f"{c} phase plane",
-            time_ranges=rrb.VisibleTimeRange(
-                "time", start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.cursor_relative()
-            ),
-        )
-        for c in info.coordinates
-    ]
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Spatial3DView(
-                origin="/world",
-                name="3D",
-                eye_controls=rrb.EyeControls3D(position=camera.position, look_target=camera.look_at, eye_up=camera.up),
-                overrides={
-                    f"/world/plane/trails/{spec.trail_body}": rrb.VisibleTimeRanges(
-                        rrb.VisibleTimeRange(
-                            "time",
-                            start=rrb.TimeRangeBoundary.cursor_relative(seconds=-TRAIL_SECONDS),
-                            end=rrb.TimeRangeBoundary.cursor_relative(),
-                        )
-                    )
-                },
-            ),
-            rrb.Vertical(*series, *extra),
-            rrb.Vertical(*phases),
-            column_shares=[3, 2, 2],
-        ),
-        rrb.TimePanel(state="collapsed"),
-    )
+from ._protocol import LAG_FACTOR, OverlayPiece, Piece, RunInfo, drawn_bytes, time_ns, trail_segments
 
 
 def _strips(strips: list[np.ndarray]) -> np.ndarray | list[np.ndarray]:
@@ -187,6 +131,22 @@ class RerunSink:
             ),
             static=True,
         )
+        for path, segments, style in (
+            ("world/plane/support", spec.support, STYLE.support),
+            ("world/plane/scale", spec.scale_bar, STYLE.scale_bar),
+        ):
+            if len(segments):
+                rec.log(
+                    path,
+                    rr.LineStrips3D(list(segments), radii=style.radius(spec.length), colors=[style.color]),
+                    static=True,
+                )
+        if len(spec.scale_bar):
+            rec.log(
+                "world/plane/scale/label",
+                rr.Points3D([spec.scale_bar[0].mean(axis=0)], radii=0.0, labels=[spec.scale_label]),
+                static=True,
+            )
         if spec.rotating:
             rect = plane_rectangle(spec)
             rec.log(
@@ -251,6 +211,7 @@ class RerunSink:
         for body in self.spec.bodies:
             boxes = [s for s in body.shapes if s.kind == "box"]
             spheres = [s for s in body.shapes if s.kind == "sphere"]
+            capsules = [s for s in body.shapes if s.kind == "capsule"]
             path = ghost_path(body.path) if ghost else body.path
             color = ghost_color if ghost else (lambda c: c)
             if boxes:
@@ -261,6 +222,17 @@ class RerunSink:
                         half_sizes=[b.half_sizes for b in boxes],
                         colors=[color(b.color) for b in boxes],
                         fill_mode="solid",
+                    ),
+                    static=True,
+                )
+            if capsules:  # Rerun's capsule runs from its translation along +z
+                self._rec.log(
+                    f"{path}/rod",
+                    rr.Capsules3D(
+                        lengths=[2 * c.half_sizes[2] for c in capsules],
+                        radii=[c.radius for c in capsules],
+                        translations=[c.ends[0] for c in capsules],
+                        colors=[color(c.color) for c in capsules],
                     ),
                     static=True,
                 )

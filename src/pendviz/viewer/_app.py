@@ -250,6 +250,7 @@ class Viewer(PanelMixin):
         spec = tl.spec
         with self.server.atomic():
             pose_bodies(nodes, frames, k)
+            nodes.clock.text = f"t = {t_sample:.2f} {_unit(self.model.time_unit)}"
             for s, h in zip(spec.springs, nodes.springs):
                 h.points = helix(frames.points[s.start][k], frames.points[s.end][k], turns=s.turns, radius=s.radius)
             if spec.dampers:
@@ -394,3 +395,8 @@ def _lens(client: Any) -> tuple[float | None, float]:
     if not (np.isfinite(fov) and 0.05 < fov < 3.0 and np.isfinite(aspect) and aspect > 0):
         return None, 1.0
     return float(np.degrees(fov)), aspect
+
+
+def _unit(time_unit: str) -> str:
+    """The time readout's unit: the model's, or τ for a dimensionless time."""
+    return "τ" if time_unit in ("", "dimensionless") else time_unit

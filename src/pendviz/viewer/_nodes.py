@@ -36,6 +36,8 @@ class Nodes:
     path: Any
     dampers: list[Any]
     ghosts: list[Any]
+    clock: Any
+    """The time readout beside the scale bar."""
 
 
 def add_shapes(scene: Any, path: str, shapes: tuple[Shape, ...], *, ghost: bool = False) -> Any:
@@ -48,6 +50,13 @@ def add_shapes(scene: Any, path: str, shapes: tuple[Shape, ...], *, ghost: bool 
         if s.kind == "box":
             dimensions = tuple(2 * h for h in s.half_sizes)
             scene.add_box(f"{path}/shape{i}", color=color, position=s.center, dimensions=dimensions, **extra)
+        elif s.kind == "capsule":  # viser's cylinder runs along z about its centre, as the capsule
+            height = 2 * s.half_sizes[2]
+            scene.add_cylinder(
+                f"{path}/shape{i}", radius=s.radius, height=height, color=color, position=s.center, **extra
+            )
+            for j, end in enumerate(s.ends):
+                scene.add_icosphere(f"{path}/shape{i}/cap{j}", radius=s.radius, color=color, position=end, **extra)
         else:
             scene.add_icosphere(f"{path}/shape{i}", radius=s.radius, color=color, position=s.center, **extra)
     return frame
@@ -72,6 +81,22 @@ def build_nodes(scene: Any, spec: SceneSpec) -> Nodes:
         thickness=STYLE.pivot_path.thickness(L),
         color=rgb(STYLE.pivot_path.color),
     )
+    for name, segments, style in (("support", spec.support, STYLE.support), ("scale", spec.scale_bar, STYLE.scale_bar)):
+        if len(segments):
+            scene.add_line_segments(
+                f"/world/plane/{name}", points=segments, colors=rgb(style.color), thickness=style.thickness(L)
+            )
+    if len(spec.scale_bar):
+        below = spec.scale_bar[0].mean(axis=0) - [0.0, 0.0, 0.08 * L]
+        scene.add_label("/world/plane/scale/label", spec.scale_label, position=tuple(float(v) for v in below))
+        cell = float(spec.scale_bar[0, 1, 0] - spec.scale_bar[0, 0, 0])  # the bar's length: one grid cell
+        size = 2 * max(spec.plane_half_size)
+        scene.add_grid(
+            "/world/plane/grid", size, size, plane="xz", cell_size=cell, section_size=5 * cell,
+            cell_color=(225, 225, 228), section_color=(190, 190, 196), position=(0.0, 0.02 * L, 0.0),
+        )  # fmt: skip
+    corner = spec.scale_bar[0, 1] + [0.3 * L, 0.0, 0.0] if len(spec.scale_bar) else np.zeros(3)
+    clock = scene.add_label("/world/plane/clock", "t = 0", position=tuple(float(v) for v in corner))
     pivot = scene.add_frame("/world/plane/pivot", show_axes=False)
     scene.add_icosphere(
         "/world/plane/pivot/marker", radius=STYLE.pivot_marker_radius * L, color=rgb(STYLE.pivot_marker_color)
@@ -105,7 +130,7 @@ def build_nodes(scene: Any, spec: SceneSpec) -> Nodes:
         for d in spec.dampers
     ]
     ghosts = [add_shapes(scene, ghost_path(body.path), body.shapes, ghost=True) for body in spec.bodies]
-    return Nodes(plane, pivot, bodies, springs, trail, loads, path, dampers, ghosts)
+    return Nodes(plane, pivot, bodies, springs, trail, loads, path, dampers, ghosts, clock)
 
 
 def pose_bodies(nodes: Nodes, frames: Frames, k: int) -> None:
