@@ -98,6 +98,9 @@ class Damper:
     start: str
     end: str
     offset: float
+    """How far beside the joining line it is drawn (model length unit)."""
+    rest_length: float = 0.0
+    """The distance between its ends at rest, which sizes its cup and piston (0: the current one)."""
 
 
 @dataclass(frozen=True)
@@ -190,8 +193,9 @@ def build_scene(model: Model, *, t_end: float = 0.0) -> SceneSpec:
         float(b["shape"].get("radius", 0.05 * length)) for b in meta["bodies"] if b["shape"].get("type") == "sphere"
     ]
     enlarge = max(1.0, PARTICLE_RADIUS * length / max(declared)) if declared else 1.0
+    undeclared = _derived_rods(model, q0)
     for info in model.metadata["bodies"]:
-        name, shape = info["name"], info["shape"]
+        name, shape = info["name"], undeclared.get(info["name"], info["shape"])
         c = pts0[info["point"]]
         theta = angles0.get(name, 0.0)
         shapes: list[Shape] = []
@@ -199,7 +203,8 @@ def build_scene(model: Model, *, t_end: float = 0.0) -> SceneSpec:
         color = (160, 160, 170, 255) if display_only else (90, 140, 220, 255)
         if shape.get("type") == "rod":  # drawn at least ROD_WIDTH thick, whatever its declared width
             width = max(float(shape.get("width", 0.0)), ROD_WIDTH * length)
-            shapes += _rod(pts0[shape["from"]], pts0[shape["to"]], c, theta, width, color)
+            a = pts0[shape["from"]]
+            shapes += _rod(a, pts0[shape["to"]] if "to" in shape else 2 * c - a, c, theta, width, color)
         elif shape.get("type") == "box":
             ends = [_local(pts0[shape[k]], c, theta) for k in ("from", "to")]
             mid = (ends[0] + ends[1]) / 2
@@ -230,7 +235,14 @@ def build_scene(model: Model, *, t_end: float = 0.0) -> SceneSpec:
             )
         )
     dampers = tuple(
-        Damper(d["name"], f"{PLANE}/dampers/{d['name']}", d["start"], d["end"], 0.1 * length)
+        Damper(
+            d["name"],
+            f"{PLANE}/dampers/{d['name']}",
+            d["start"],
+            d["end"],
+            0.14 * length,
+            float(np.hypot(*(pts0[d["end"]] - pts0[d["start"]]))),
+        )  # fmt: skip
         for d in meta.get("dampers", [])
     )
     trail = bodies[-1].name if bodies else "origin"
@@ -378,3 +390,39 @@ __all__ = [
     "plane_rectangle",
     "plane_to_3d",
 ]
+
+
+UNDECLARED = {"type": "sphere", "radius": 0.05}
+"""The shape the mechanics gives a rigid body declared without one."""
+
+
+def _derived_rods(model: Model, q0: np.ndarray) -> dict[str, dict[str, object]]:
+    """Rods for the rigid bodies declared without a shape, from the model's points: the points
+    fixed on a body's axis (on the line through its centre along e(θ) in two random states as at
+    rest) are its joints; the rod spans the outermost two, or runs from the one joint through the
+    centre to as far beyond it. A body with no point on its axis keeps its sphere."""
+    bodies = [b for b in model.metadata["bodies"] if b.get("kind") == "rigid" and b["shape"] == UNDECLARED]
+    if not bodies:
+        return {}
+    rng = np.random.default_rng(0)
+    states = [q0, q0 + rng.uniform(-0.6, 0.6, q0.shape), q0 + rng.uniform(-0.6, 0.6, q0.shape)]
+    views = [(model.point_positions(0.0, q), model.body_angles(0.0, q)) for q in states]
+    out: dict[str, dict[str, object]] = {}
+    for body in bodies:
+        name, centre = body["name"], body["point"]
+        if name not in views[0][1]:
+            continue
+        along: dict[str, float] = {}
+        for p in views[0][0]:
+            offsets = []
+            for points, angles in views:
+                e = np.array([math.sin(angles[name]), math.cos(angles[name])])  # e(θ), plane y down
+                d = np.asarray(points[p], dtype=float) - np.asarray(points[centre], dtype=float)
+                offsets.append((float(d @ e), abs(float(d[0] * e[1] - d[1] * e[0]))))
+            size = max(1.0, max(abs(a) for a, _ in offsets))
+            if p != centre and all(abs(a - offsets[0][0]) < 1e-9 * size and c < 1e-9 * size for a, c in offsets):
+                along[p] = offsets[0][0]
+        if along:
+            first, last = min(along, key=along.__getitem__), max(along, key=along.__getitem__)
+            out[name] = {"type": "rod", "from": first, "to": last} if first != last else {"type": "rod", "from": first}
+    return out

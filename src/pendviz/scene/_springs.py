@@ -120,7 +120,7 @@ def spring_strips_many(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> 
 def drawn_points(spec: SceneSpec) -> int:
     """Points drawn at each display sample for the springs' coils and the dampers' segments."""
     coil = [_coil_profile(s.turns, float(s.radius), COIL_POINTS_PER_TURN)[0].size for s in spec.springs]
-    return sum(coil) + 4 * len(spec.dampers)
+    return sum(coil) + 2 * DASHPOT_SEGMENTS * len(spec.dampers)
 
 
 def spring_coils_many(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> list[Coils]:
@@ -131,17 +131,33 @@ def spring_coils_many(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> l
     ]
 
 
+DASHPOT_SEGMENTS = 8
+"""Line segments of a drawn dashpot: two brackets, the cup (bottom, two walls, its stem) and the
+piston (plate and rod)."""
+
+
 def damper_segments(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> list[np.ndarray]:
-    """Per damper, (len(indices), 4, 3): the cylinder (first 60 % of the way) and the piston rod
-    (last 60 %) as two segments, offset from the joining line out of the plane (−Y)."""
+    """Per damper, (len(indices), 2 · DASHPOT_SEGMENTS, 3): a dashpot beside the line joining its
+    ends, in the plane (its offset along the line's in-plane normal), its cup fixed to the start
+    and its piston to the end, so that the piston slides in the cup as the damper's length changes
+    (the cup and the piston are sized by the damper's length at rest)."""
     out = []
     for d in spec.dampers:
         a, b = frames.points[d.start][indices], frames.points[d.end][indices]
-        shift = np.array([0.0, -d.offset, 0.0])
-        seg = np.empty((len(indices), 4, 3))
-        seg[:, 0] = a + shift
-        seg[:, 1] = a + 0.6 * (b - a) + shift
-        seg[:, 2] = a + 0.4 * (b - a) + shift
-        seg[:, 3] = b + shift
+        axis = b - a
+        size = np.linalg.norm(axis, axis=1, keepdims=True)
+        u = np.where(size > 1e-12, axis / np.maximum(size, 1e-300), [0.0, 0.0, -1.0])
+        n = np.cross(u, [0.0, 1.0, 0.0])  # in the plane (x, z), normal to the line
+        rest = d.rest_length if d.rest_length > 0 else size
+        wall, cup = 0.35 * d.offset * n, 0.45 * rest * u
+        a1, b1 = a + d.offset * n, b + d.offset * n
+        bottom, plate = a1 + 0.15 * rest * u, b1 - 0.55 * rest * u
+        ends = [
+            (a, a1), (a1, bottom), (bottom - wall, bottom + wall), (bottom - wall, bottom - wall + cup),
+            (bottom + wall, bottom + wall + cup), (plate - 0.8 * wall, plate + 0.8 * wall), (plate, b1), (b1, b),
+        ]  # fmt: skip
+        seg = np.empty((len(indices), 2 * DASHPOT_SEGMENTS, 3))
+        for k, (p, q) in enumerate(ends):
+            seg[:, 2 * k], seg[:, 2 * k + 1] = p, q
         out.append(seg)
     return out

@@ -29,9 +29,10 @@ class SceneStyle:
     """Every style constant of the scene; ``STYLE`` is the one in use."""
 
     pivot_path: LineStyle = LineStyle((200, 200, 80, 255), 0.006)
-    spring: LineStyle = LineStyle((200, 205, 215, 255), 0.014)
+    spring: LineStyle = LineStyle((150, 156, 170, 255), 0.014)
     """A spring's wire."""
-    damper: LineStyle = LineStyle((120, 120, 140, 255), 0.024)
+    damper: LineStyle = LineStyle((110, 110, 130, 255), 0.012)
+    """A dashpot's strokes."""
     support: LineStyle = LineStyle((90, 90, 100, 255), 0.012)
     """A fixed pivot's hatched support."""
     scale_bar: LineStyle = LineStyle((60, 60, 60, 255), 0.008)

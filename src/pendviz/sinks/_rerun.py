@@ -325,7 +325,7 @@ class RerunSink:
                 damper.path,
                 indexes=didx,
                 columns=rr.LineStrips3D.columns(strips=seg.reshape(-1, 2, 3)).partition(
-                    np.full(d.size, 2, dtype=np.int32)
+                    np.full(d.size, seg.shape[1] // 2, dtype=np.int32)
                 ),
             )
         for spring, coils in zip(spec.springs, spring_strips_many(spec, f, d)):

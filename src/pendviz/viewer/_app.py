@@ -255,7 +255,7 @@ class Viewer(PanelMixin):
                 h.points = helix(frames.points[s.start][k], frames.points[s.end][k], turns=s.turns, radius=s.radius)
             if spec.dampers:
                 for h, seg in zip(nodes.dampers, damper_segments(spec, frames, np.array([k]))):
-                    h.points = seg[0].reshape(2, 2, 3)
+                    h.points = seg[0].reshape(-1, 2, 3)
             if self.show_trails.value and spec.bodies:
                 names = [b.name for b in spec.bodies]
                 j = names.index(spec.trail_body) if spec.trail_body in names else 0

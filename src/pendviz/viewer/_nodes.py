@@ -9,7 +9,17 @@ from typing import Any
 
 import numpy as np
 
-from ..scene import GHOST_ALPHA, STYLE, Frames, SceneSpec, Shape, ghost_color, ghost_path, plane_rectangle
+from ..scene import (
+    DASHPOT_SEGMENTS,
+    GHOST_ALPHA,
+    STYLE,
+    Frames,
+    SceneSpec,
+    Shape,
+    ghost_color,
+    ghost_path,
+    plane_rectangle,
+)
 
 
 def wxyz(xyzw: np.ndarray) -> tuple[float, float, float, float]:
@@ -90,7 +100,7 @@ def build_nodes(scene: Any, spec: SceneSpec) -> Nodes:
         below = spec.scale_bar[0].mean(axis=0) - [0.0, 0.0, 0.08 * L]
         scene.add_label("/world/plane/scale/label", spec.scale_label, position=tuple(float(v) for v in below))
         cell = float(spec.scale_bar[0, 1, 0] - spec.scale_bar[0, 0, 0])  # the bar's length: one grid cell
-        size = 2 * max(spec.plane_half_size)
+        size = 6 * max(spec.plane_half_size)
         scene.add_grid(
             "/world/plane/grid", size, size, plane="xz", cell_size=cell, section_size=5 * cell,
             cell_color=(225, 225, 228), section_color=(190, 190, 196), position=(0.0, 0.02 * L, 0.0),
@@ -125,7 +135,10 @@ def build_nodes(scene: Any, spec: SceneSpec) -> Nodes:
     )
     dampers = [
         scene.add_line_segments(
-            d.path, points=np.zeros((2, 2, 3)), colors=rgb(STYLE.damper.color), thickness=STYLE.damper.thickness(L)
+            d.path,
+            points=np.zeros((DASHPOT_SEGMENTS, 2, 3)),
+            colors=rgb(STYLE.damper.color),
+            thickness=STYLE.damper.thickness(L),
         )
         for d in spec.dampers
     ]
