@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -195,7 +195,8 @@ def build_scene(model: Model, *, t_end: float = 0.0) -> SceneSpec:
     enlarge = max(1.0, PARTICLE_RADIUS * length / max(declared)) if declared else 1.0
     undeclared = _derived_rods(model, q0)
     for info in model.metadata["bodies"]:
-        name, shape = info["name"], undeclared.get(info["name"], info["shape"])
+        name = info["name"]
+        shape: dict[str, Any] = undeclared.get(name) or info["shape"]
         c = pts0[info["point"]]
         theta = angles0.get(name, 0.0)
         shapes: list[Shape] = []
@@ -396,7 +397,7 @@ UNDECLARED = {"type": "sphere", "radius": 0.05}
 """The shape the mechanics gives a rigid body declared without one."""
 
 
-def _derived_rods(model: Model, q0: np.ndarray) -> dict[str, dict[str, object]]:
+def _derived_rods(model: Model, q0: np.ndarray) -> dict[str, dict[str, Any]]:
     """Rods for the rigid bodies declared without a shape, from the model's points: the points
     fixed on a body's axis (on the line through its centre along e(θ) in two random states as at
     rest) are its joints; the rod spans the outermost two, or runs from the one joint through the
@@ -407,7 +408,7 @@ def _derived_rods(model: Model, q0: np.ndarray) -> dict[str, dict[str, object]]:
     rng = np.random.default_rng(0)
     states = [q0, q0 + rng.uniform(-0.6, 0.6, q0.shape), q0 + rng.uniform(-0.6, 0.6, q0.shape)]
     views = [(model.point_positions(0.0, q), model.body_angles(0.0, q)) for q in states]
-    out: dict[str, dict[str, object]] = {}
+    out: dict[str, dict[str, Any]] = {}
     for body in bodies:
         name, centre = body["name"], body["point"]
         if name not in views[0][1]:
