@@ -188,35 +188,7 @@ def build_scene(model: Model, *, t_end: float = 0.0) -> SceneSpec:
     angles0 = model.body_angles(0.0, q0)
     base = pts0.get("pivot", pts0["origin"])
     length = max([float(np.hypot(*(p - base))) for p in pts0.values()] + [0.5])
-    bodies = []
-    declared = [
-        float(b["shape"].get("radius", 0.05 * length)) for b in meta["bodies"] if b["shape"].get("type") == "sphere"
-    ]
-    enlarge = max(1.0, PARTICLE_RADIUS * length / max(declared)) if declared else 1.0
-    undeclared = _derived_rods(model, q0)
-    for info in model.metadata["bodies"]:
-        name = info["name"]
-        shape: dict[str, Any] = undeclared.get(name) or info["shape"]
-        c = pts0[info["point"]]
-        theta = angles0.get(name, 0.0)
-        shapes: list[Shape] = []
-        display_only = bool(shape.get("display_only"))
-        color = (160, 160, 170, 255) if display_only else (90, 140, 220, 255)
-        if shape.get("type") == "rod":  # drawn at least ROD_WIDTH thick, whatever its declared width
-            width = max(float(shape.get("width", 0.0)), ROD_WIDTH * length)
-            a = pts0[shape["from"]]
-            shapes += _rod(a, pts0[shape["to"]] if "to" in shape else 2 * c - a, c, theta, width, color)
-        elif shape.get("type") == "box":
-            ends = [_local(pts0[shape[k]], c, theta) for k in ("from", "to")]
-            mid = (ends[0] + ends[1]) / 2
-            half_len = float(np.linalg.norm(ends[1] - ends[0])) / 2
-            w = max(float(shape.get("width", 0.05 * length)), ROD_WIDTH * length) / 2
-            shapes.append(Shape("box", _triple(mid), (w, 2 * w, max(half_len, w)), color=color))
-            shapes.append(Shape("sphere", (0.0, 0.0, 0.0), radius=0.5 * w, color=(230, 90, 60, 255)))
-        else:
-            radius = enlarge * float(shape.get("radius", 0.05 * length))  # the largest ≥ PARTICLE_RADIUS
-            shapes.append(Shape("sphere", (0.0, 0.0, 0.0), radius=radius, color=(230, 150, 60, 255)))
-        bodies.append(Body(name, f"{PLANE}/{name}", tuple(shapes), display_only))
+    bodies = _bodies(model, q0, pts0, angles0, length)
     springs = tuple(
         Spring(s["name"], f"{PLANE}/springs/{s['name']}", s["start"], s["end"], 10, 0.05 * length)
         for s in meta["springs"]
@@ -265,6 +237,45 @@ def build_scene(model: Model, *, t_end: float = 0.0) -> SceneSpec:
         bar,
         label,
     )
+
+
+def _bodies(
+    model: Model, q0: np.ndarray, pts0: dict[str, np.ndarray], angles0: dict[str, float], length: float
+) -> list[Body]:
+    """The drawn bodies at rest: rods as capsules at least :data:`ROD_WIDTH` thick (derived for
+    rigid bodies declared without a shape), plates as boxes, particles as spheres enlarged together
+    so that the largest is at least :data:`PARTICLE_RADIUS`."""
+    meta = model.metadata
+    bodies = []
+    declared = [
+        float(b["shape"].get("radius", 0.05 * length)) for b in meta["bodies"] if b["shape"].get("type") == "sphere"
+    ]
+    enlarge = max(1.0, PARTICLE_RADIUS * length / max(declared)) if declared else 1.0
+    undeclared = _derived_rods(model, q0)
+    for info in model.metadata["bodies"]:
+        name = info["name"]
+        shape: dict[str, Any] = undeclared.get(name) or info["shape"]
+        c = pts0[info["point"]]
+        theta = angles0.get(name, 0.0)
+        shapes: list[Shape] = []
+        display_only = bool(shape.get("display_only"))
+        color = (160, 160, 170, 255) if display_only else (90, 140, 220, 255)
+        if shape.get("type") == "rod":  # drawn at least ROD_WIDTH thick, whatever its declared width
+            width = max(float(shape.get("width", 0.0)), ROD_WIDTH * length)
+            a = pts0[shape["from"]]
+            shapes += _rod(a, pts0[shape["to"]] if "to" in shape else 2 * c - a, c, theta, width, color)
+        elif shape.get("type") == "box":
+            ends = [_local(pts0[shape[k]], c, theta) for k in ("from", "to")]
+            mid = (ends[0] + ends[1]) / 2
+            half_len = float(np.linalg.norm(ends[1] - ends[0])) / 2
+            w = max(float(shape.get("width", 0.05 * length)), ROD_WIDTH * length) / 2
+            shapes.append(Shape("box", _triple(mid), (w, 2 * w, max(half_len, w)), color=color))
+            shapes.append(Shape("sphere", (0.0, 0.0, 0.0), radius=0.5 * w, color=(230, 90, 60, 255)))
+        else:
+            radius = enlarge * float(shape.get("radius", 0.05 * length))  # the largest ≥ PARTICLE_RADIUS
+            shapes.append(Shape("sphere", (0.0, 0.0, 0.0), radius=radius, color=(230, 150, 60, 255)))
+        bodies.append(Body(name, f"{PLANE}/{name}", tuple(shapes), display_only))
+    return bodies
 
 
 ROD_WIDTH = 0.07
