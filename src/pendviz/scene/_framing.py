@@ -14,7 +14,7 @@ FIELD_OF_VIEW = 45.0
 """Degrees, the vertical field of view assumed where the viewer's own is not known (a recording's
 layout for Rerun and Foxglove, which open at 45-60°); the live viewer frames with its client's."""
 
-FILL = 0.65
+FILL = 0.7
 """The share of the view's height (or width, where the machine is wider than the view) the
 machine's extent fills when framed with the view's own field of view and aspect."""
 
@@ -120,7 +120,13 @@ def _minmax(part: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def framing(
-    extent: Extent, view: str = "front", *, fov: float | None = None, aspect: float = 1.0, fill: float | None = None
+    extent: Extent,
+    view: str = "front",
+    *,
+    fov: float | None = None,
+    aspect: float = 1.0,
+    fill: float | None = None,
+    shift: float = 0.0,
 ) -> Camera:
     """A camera looking at ``extent``'s centre from the ``view`` side (see :data:`VIEWS`), as
     close as lets the box's projection fill ``fill`` of the view's height (or of its width, if
@@ -138,6 +144,10 @@ def framing(
         The view's width over its height.
     fill : float, optional
         Default :data:`FILL` with a given ``fov``, :data:`FILL_ASSUMED` with the assumed one.
+    shift : float
+        How far left of the view's centre the machine is drawn, in units of the view's height
+        (a view partly covered on its right by a panel frames the part left of it: ``aspect`` the
+        uncovered part's, ``shift`` half the panel's width over the height).
     """
     direction = np.asarray(VIEWS[view], dtype=float)
     direction /= np.linalg.norm(direction)
@@ -153,6 +163,6 @@ def framing(
     t = np.tan(np.radians(fov if fov is not None else FIELD_OF_VIEW) / 2)
     size = max(h / t, w / (t * max(aspect, 1e-3)), 1e-6 * (1.0 + extent.radius))
     distance = size / share + d  # the box's near face fills `share` of the view
-    target = extent.centre
+    target = extent.centre - (2 * shift * distance * t) * right  # ``right``: the screen's left
     position = target + distance * direction
     return Camera(tuple(float(v) for v in position), tuple(float(v) for v in target))  # type: ignore[arg-type]

@@ -284,9 +284,9 @@ class Viewer(PanelMixin):
             self._framed.pop(client.client_id, None)
             return
         tl = self.timeline
-        fov, aspect = _lens(client)
+        fov, aspect, shift = _lens(client)
         extent = tl.extent if tl is not None else Extent(-np.ones(3), np.ones(3))
-        camera = framing(extent, view, fov=fov, aspect=aspect)
+        camera = framing(extent, view, fov=fov, aspect=aspect, shift=shift)
         with client.atomic():
             client.camera.position = camera.position
             client.camera.look_at = camera.look_at
@@ -385,16 +385,28 @@ def warn_public(host: str) -> None:
         print(f"pendviz: warning: serving on {host}: the page is reachable from the network", file=sys.stderr)
 
 
-def _lens(client: Any) -> tuple[float | None, float]:
-    """The client's own vertical field of view (degrees) and aspect, as its browser reports them
-    (None and 1 before it has)."""
+PANEL_PX = 320 + 2 * 12
+"""The width viser's control panel covers at the canvas's right (20 em of 16 px, "medium", and its
+margins)."""
+
+
+def _lens(client: Any) -> tuple[float | None, float, float]:
+    """The client's own vertical field of view (degrees), the aspect of the canvas left of the
+    control panel and the shift that centres the machine there (see :func:`pendviz.scene.framing`),
+    as its browser reports them (None, 1 and 0 before it has; the whole canvas where it is too
+    narrow for the panel to leave half of it)."""
     try:
-        fov, aspect = float(client.camera.fov), float(client.camera.aspect)
+        fov, width, height = (
+            float(client.camera.fov),
+            float(client.camera.image_width),
+            float(client.camera.image_height),
+        )
     except (AttributeError, TypeError, ValueError):
-        return None, 1.0
-    if not (np.isfinite(fov) and 0.05 < fov < 3.0 and np.isfinite(aspect) and aspect > 0):
-        return None, 1.0
-    return float(np.degrees(fov)), aspect
+        return None, 1.0, 0.0
+    if not (np.isfinite(fov) and 0.05 < fov < 3.0 and width > 0 and height > 0):
+        return None, 1.0, 0.0
+    panel = PANEL_PX if width > 2 * PANEL_PX else 0.0
+    return float(np.degrees(fov)), (width - panel) / height, panel / (2 * height)
 
 
 def _unit(time_unit: str) -> str:
