@@ -144,7 +144,7 @@ def test_page_renders_moves_pauses_and_reruns(browser) -> None:  # type: ignore[
         d = _shot(page)
         assert np.array_equal(c, d), "the scene moves while paused"
         page.get_by_role("button", name="Play").click()
-        page.get_by_text("Parameters", exact=True).click()
+        page.get_by_text("Parameters", exact=True).wait_for()  # open from the start, below the controls
         # the parameter fields are text inputs (any float notation); viser labels them beside, not for
         field = page.locator("xpath=//label[normalize-space()='m1']/following::input[1]")
         field.fill("-3")

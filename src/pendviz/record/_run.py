@@ -96,6 +96,7 @@ class Run:
         source = source_of(model.id)
         if source:  # a model declared in a file: replay and view find it there
             extra["model_file"] = source
+        extra["units"] = {c["name"]: c.get("unit", "") for c in model.metadata["coordinates"]}
         if self.overlay is not None:
             extra["asymptotic"] = self.overlay.describe()
         if model.metadata.get("truncate"):

@@ -45,6 +45,10 @@ class SceneStyle:
     """The rotating plane's translucent surface."""
     plane_thickness: float = 0.004
     """In units of ``SceneSpec.length``."""
+    phase_history: LineStyle = LineStyle((150, 175, 220, 110), 1.0)
+    """A phase plane's whole portrait so far: faint; width in screen points."""
+    phase_recent: LineStyle = LineStyle((30, 90, 200, 255), 2.0)
+    """Its last few time units: bright; width in screen points."""
     asymptotic_series: RGBA = (240, 140, 40, 255)
     error_series: RGBA = (200, 60, 60, 255)
 

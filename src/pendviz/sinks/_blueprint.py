@@ -18,6 +18,10 @@ def recording_id(info: RunInfo) -> uuid.UUID:
     return uuid.uuid5(uuid.NAMESPACE_URL, "pendviz:" + key)
 
 
+PHASE_RECENT_SECONDS = 3.0
+"""The phase planes' bright stretch: the last this many model time units (over the faint whole)."""
+
+
 def blueprint(spec: SceneSpec, info: RunInfo, camera: Camera | None = None):  # type: ignore[no-untyped-def]
     """The recording's layout: the 3D view (its eye at ``camera``, else framing the machine's
     reach at rest), the time series, the phase planes."""
@@ -25,7 +29,7 @@ def blueprint(spec: SceneSpec, info: RunInfo, camera: Camera | None = None):  # 
 
     camera = camera or framing(initial_extent(spec))
 
-    series = [rrb.TimeSeriesView(origin=f"/plots/{c}", name=c) for c in info.coordinates]
+    series = [rrb.TimeSeriesView(origin=f"/plots/{c}", name=series_names(info, c)[0]) for c in info.coordinates]
     extra = [rrb.TimeSeriesView(origin="/plots/energy", name="energy")]
     if info.extra.get("asymptotic"):
         extra.append(rrb.TimeSeriesView(origin="/plots/amplitudes", name="modal amplitudes (asymptotic)"))
@@ -34,10 +38,19 @@ def blueprint(spec: SceneSpec, info: RunInfo, camera: Camera | None = None):  # 
     phases = [
         rrb.Spatial2DView(
             origin=f"/phase/{c}",
-            name=f"{c} phase plane",
+            name=f"{series_names(info, c)[0]} phase plane",
             time_ranges=rrb.VisibleTimeRange(
                 "time", start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.cursor_relative()
             ),
+            overrides={
+                f"/phase/{c}/recent": rrb.VisibleTimeRanges(
+                    rrb.VisibleTimeRange(
+                        "time",
+                        start=rrb.TimeRangeBoundary.cursor_relative(seconds=-PHASE_RECENT_SECONDS),
+                        end=rrb.TimeRangeBoundary.cursor_relative(),
+                    )
+                )
+            },
         )
         for c in info.coordinates
     ]
@@ -62,4 +75,16 @@ def blueprint(spec: SceneSpec, info: RunInfo, camera: Camera | None = None):  # 
             column_shares=[3, 2, 2],
         ),
         rrb.TimePanel(state="collapsed"),
+        rrb.BlueprintPanel(state="collapsed"),  # the views get the window's whole width
+        rrb.SelectionPanel(state="collapsed"),
     )
+
+
+def series_names(info: RunInfo, coordinate: str) -> tuple[str, str]:
+    """The legend of a coordinate's series and of its rate's, with their units (e.g. "phi (rad)",
+    "phi_dot (rad/s)"; bare names for a dimensionless one)."""
+    unit = info.extra.get("units", {}).get(coordinate, "")
+    time_unit = "" if info.time_unit in ("", "dimensionless") else info.time_unit
+    if unit in ("", "dimensionless"):
+        return coordinate, f"{coordinate}_dot" + (f" (1/{time_unit})" if time_unit else "")
+    return f"{coordinate} ({unit})", f"{coordinate}_dot ({unit}/{time_unit})" if time_unit else f"{coordinate}_dot"

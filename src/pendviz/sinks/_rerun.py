@@ -30,7 +30,7 @@ from ..scene import (
     plane_rectangle,
     spring_strips_many,
 )
-from ._blueprint import APP_ID, blueprint, recording_id
+from ._blueprint import APP_ID, blueprint, recording_id, series_names
 from ._file import WriteFailed
 from ._protocol import LAG_FACTOR, OverlayPiece, Piece, RunInfo, drawn_bytes, time_ns, trail_segments
 
@@ -71,6 +71,7 @@ class RerunSink:
         import rerun as rr
 
         self.spec, self.info = spec, info
+        self._phase_last: np.ndarray | None = None
         self._drawn = drawn_points(spec)
         live = self.path is None
         # live: Rerun's low-latency batching (8 ms ticks; at most 100 MB in flight to a slow viewer)
@@ -180,8 +181,13 @@ class RerunSink:
     def _log_series_styles(self, rr) -> None:  # type: ignore[no-untyped-def]
         rec = self._rec
         for c in self.info.coordinates:
-            rec.log(f"plots/{c}/numeric", rr.SeriesLines(names=c, widths=1.5), static=True)
-            rec.log(f"plots/{c}_dot/numeric", rr.SeriesLines(names=c + "_dot", widths=1.0), static=True)
+            value, rate = series_names(self.info, c)
+            rec.log(f"plots/{c}/numeric", rr.SeriesLines(names=value, widths=1.5), static=True)
+            rec.log(f"plots/{c}_dot/numeric", rr.SeriesLines(names=rate, widths=1.0), static=True)
+            rec.log(f"phase/{c}", rr.LineStrips2D.from_fields(colors=[STYLE.phase_history.color],
+                    radii=[-STYLE.phase_history.width]), static=True)  # fmt: skip
+            rec.log(f"phase/{c}/recent", rr.LineStrips2D.from_fields(colors=[STYLE.phase_recent.color],
+                    radii=[-STYLE.phase_recent.width]), static=True)  # fmt: skip
         for name in self.info.state_names:
             if name not in self.info.coordinates and not name.endswith("_dot"):
                 rec.log(f"plots/{name}/numeric", rr.SeriesLines(names=name), static=True)
@@ -291,13 +297,27 @@ class RerunSink:
                 indexes=idx,
                 columns=rr.Scalars.columns(scalars=piece.excitations[:, k]),
             )
-        for k, name in enumerate(info.coordinates):
-            pts = np.column_stack([piece.y[:, k], piece.qd[:, k]])
-            rec.send_columns(f"phase/{name}", indexes=idx, columns=rr.Points2D.columns(positions=pts))
+        self._write_phase(rr, piece, idx)
         if piece.overlay is not None:
             self._write_overlay(rr, piece.overlay, idx)
         if piece.display.size:
             self._write_display(rr, piece, ns, steps)
+
+    def _write_phase(self, rr, piece: Piece, idx: list) -> None:  # type: ignore[no-untyped-def, type-arg]
+        """Each phase plane as line segments, one per sample from the one before (the first from
+        itself): the whole portrait so far (``phase/<c>``) and its last stretch (``/recent``)."""
+        n = len(self.info.coordinates)
+        if not piece.t.size:
+            return
+        pts = np.stack([piece.y[:, :n], piece.qd[:, :n]], axis=-1)  # (N, n, 2)
+        before = self._phase_last if self._phase_last is not None else pts[0]
+        segments = np.stack([np.concatenate([before[None], pts[:-1]]), pts], axis=2)  # (N, n, 2 ends, 2)
+        self._phase_last = pts[-1].copy()
+        ones = np.ones(piece.t.size, dtype=np.int32)
+        for k, name in enumerate(self.info.coordinates):
+            columns = rr.LineStrips2D.columns(strips=segments[:, k]).partition(ones)
+            self._rec.send_columns(f"phase/{name}", indexes=idx, columns=columns)
+            self._rec.send_columns(f"phase/{name}/recent", indexes=idx, columns=columns)
 
     def _write_overlay(self, rr, ov: OverlayPiece, idx: list) -> None:  # type: ignore[no-untyped-def, type-arg]
         rec, spec, info = self._rec, self.spec, self.info

@@ -71,10 +71,6 @@ class PanelMixin:
             options = tuple(models()) + (() if self.model.id in models() else (self.model.id,))
             self.model_dropdown = gui.add_dropdown("Model", options=options, initial_value=self.model.id)
             self.about = gui.add_markdown("")
-        self.params_folder = gui.add_folder("Parameters", expand_by_default=False)
-        self.param_inputs: dict[str, Any] = {}
-        self.state_inputs: dict[str, Any] = {}
-        self.rerun_button = None
         with gui.add_folder("Show"):
             self.show_trails = gui.add_checkbox("Trails", initial_value=True)
             self.show_path = gui.add_checkbox("Pivot path", initial_value=True)
@@ -87,6 +83,11 @@ class PanelMixin:
         with gui.add_folder("Camera"):
             self.camera_buttons = gui.add_button_group("View", options=("front", "side", "top", "follow"))
         self.record_button = gui.add_button("Record to recordings/")
+        # open, below the controls: the values a researcher changes first, never an empty-looking fold
+        self.params_folder = gui.add_folder("Parameters", expand_by_default=True)
+        self.param_inputs: dict[str, Any] = {}
+        self.state_inputs: dict[str, Any] = {}
+        self.rerun_button = None
         self.plot = None
         self._plot_overlay = False
 
