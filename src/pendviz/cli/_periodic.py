@@ -61,7 +61,11 @@ def periodic_command(
     csv_out: Path = typer.Option(
         None, "--csv", help="Write every orbit as CSV (branch, value, period, stable, amplitudes)."
     ),
-    rrd_out: Path = typer.Option(None, "--rrd", help="Write the curves as a Rerun recording (a 2D view)."),
+    rrd_out: Path = typer.Option(
+        None,
+        "--rrd",
+        help="Write the curves as a Rerun recording: the curve, and a walk along its branches (the `orbit` timeline) showing each orbit in 3D with a cursor on the curve, its stability and multipliers (at most 240 orbits: a longer curve is walked at every k-th).",
+    ),
 ) -> None:
     """Periodic orbits of MODEL's full equations against a varied parameter: single shooting with
     the compiled variational equations (each Newton step one integration of the state and its
@@ -171,9 +175,13 @@ def _write(outputs: dict[str, Path | None], m: Model, curve: PeriodicCurve, comp
         if (path := outputs[suffix]) is not None:
             typer.echo(f"wrote {curve.save(path)}")
     if (path := outputs[".rrd"]) is not None:
+        from ..record import periodic_atlas
         from ..sinks import write_periodic_rrd
 
-        write_atomic(path, lambda tmp: write_periodic_rrd(tmp, curve, coordinate, doc))
+        atlas = periodic_atlas(m, curve, coordinate)
+        for note in atlas.notes():
+            typer.echo(f"note: {note}", err=True)
+        write_atomic(path, lambda tmp: write_periodic_rrd(tmp, curve, coordinate, doc, atlas))
     if (path := outputs[".png"]) is not None:
         from ..plots import periodic_png
 

@@ -1,6 +1,10 @@
 """``record``: a run to Rerun and MCAP files, or streamed live to Rerun and Foxglove; the run
 assembler every output starts from."""
 
+from ._atlas import ATLAS_ORBITS as ATLAS_ORBITS
+from ._atlas import Atlas as Atlas
+from ._atlas import AtlasOrbit as AtlasOrbit
+from ._atlas import periodic_atlas as periodic_atlas
 from ._pump import ErrorCounter as ErrorCounter
 from ._pump import Pump as Pump
 from ._pump import RecordedOverlay as RecordedOverlay

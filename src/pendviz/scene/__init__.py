@@ -11,6 +11,7 @@ from ._framing import Extent as Extent
 from ._framing import frames_extent as frames_extent
 from ._framing import framing as framing
 from ._framing import initial_extent as initial_extent
+from ._framing import points_extent as points_extent
 from ._geometry import GHOST_ALPHA as GHOST_ALPHA
 from ._geometry import PLANE as PLANE
 from ._geometry import Body as Body

@@ -83,6 +83,14 @@ def frames_extent(spec: SceneSpec, frames: Frames, samples: np.ndarray | None = 
     return Extent(box.lo - pad, box.hi + pad)
 
 
+def points_extent(spec: SceneSpec, parts: list[np.ndarray]) -> Extent:
+    """The box holding the (N, 3) arrays of plane-frame points ``parts`` (an atlas's orbits, say),
+    padded like :func:`frames_extent`; a rotating plane's points swept about the vertical."""
+    box = _extent(parts, spec.rotating)
+    pad = spec.length * 0.05
+    return Extent(box.lo - pad, box.hi + pad)
+
+
 DRAWABLE = 1e12
 """Coordinates beyond this (the integrators' divergence bound) are left out of any extent: a
 camera framing them would overflow."""

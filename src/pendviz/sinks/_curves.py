@@ -106,16 +106,31 @@ def write_response_rrd(
     rec.disconnect()
 
 
-def write_periodic_rrd(path: Path, curve: OrbitCurve, coordinate: str, doc: dict[str, Any]) -> None:
+class AtlasShape(Protocol):
+    """What the periodic-orbit writer walks in 3D (a ``pendviz.record.Atlas``): the scene, and the
+    orbits with ``branch``, ``index``, ``value``, ``amplitude``, ``stable``, ``period``,
+    ``multipliers``, ``paths``, ``body_pos``, ``body_quat``, ``springs``."""
+
+    @property
+    def spec(self) -> Any: ...
+    @property
+    def orbits(self) -> Sequence[Any]: ...
+    def notes(self) -> list[str]: ...
+
+
+def write_periodic_rrd(
+    path: Path, curve: OrbitCurve, coordinate: str, doc: dict[str, Any], atlas: AtlasShape | None = None
+) -> None:
     """Periodic orbits' amplitudes of ``coordinate`` against the varied parameter in one 2D view:
     ``periodic/branch<i>/stable|unstable`` line strips and ``periodic/bifurcations`` labelled
-    points; the document as the ``pendviz`` property."""
+    points; the document as the ``pendviz`` property. With ``atlas``, also the walk along the
+    branches on the ``orbit`` timeline: at each orbit the machine at phase 0 and each body's path
+    over the period in 3D (``world/plane/...``, ``world/plane/orbits``), the cursor on the curve
+    (``periodic/cursor``) and the orbit's value, stability and multipliers (``atlas/orbit``)."""
     import rerun as rr
-    import rerun.blueprint as rrb
 
     rec = rr.RecordingStream("pendviz", send_properties=False)
-    bp = rrb.Blueprint(rrb.Spatial2DView(origin="/periodic", name=f"{coordinate} amplitude against {curve.vary}"))
-    rec.save(str(path), default_blueprint=bp)
+    rec.save(str(path), default_blueprint=_periodic_blueprint(curve, coordinate, atlas))
     rec.send_property("pendviz", rr.AnyValues(kind="periodic", json=json_text(doc, indent=None)))
     for i, b in enumerate(curve.branches):
         _log_branch(rec, f"periodic/branch{i}", b.values, b.amplitudes[coordinate], b.stable)
@@ -130,5 +145,70 @@ def write_periodic_rrd(path: Path, curve: OrbitCurve, coordinate: str, doc: dict
             rr.Points2D(points, labels=[p.kind for p in curve.bifurcations], radii=rr.Radius.ui_points(4.0)),
             static=True,
         )
+    if atlas is not None:
+        _log_atlas(rec, atlas, curve.vary)
     rec.flush()
     rec.disconnect()
+
+
+def _periodic_blueprint(curve: OrbitCurve, coordinate: str, atlas: AtlasShape | None) -> Any:
+    import rerun.blueprint as rrb
+
+    plane = rrb.Spatial2DView(origin="/periodic", name=f"{coordinate} amplitude against {curve.vary}")
+    if atlas is None:
+        return rrb.Blueprint(plane)
+    from ..scene import framing, points_extent
+
+    extent = points_extent(atlas.spec, [o.paths.reshape(-1, 3) for o in atlas.orbits])
+    camera = framing(extent)
+    view = rrb.Spatial3DView(
+        origin="/world",
+        name="the orbit in 3D (phase 0, and each body's path over the period)",
+        eye_controls=rrb.EyeControls3D(position=camera.position, look_target=camera.look_at, eye_up=camera.up),
+    )
+    info = rrb.TextDocumentView(origin="/atlas", name="orbit")
+    return rrb.Blueprint(
+        rrb.Horizontal(view, rrb.Vertical(plane, info, row_shares=[3, 1]), column_shares=[1, 1]),
+        rrb.TimePanel(state="expanded"),
+        rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
+    )
+
+
+def _log_atlas(rec: Any, atlas: AtlasShape, vary: str) -> None:
+    """The walk: static bodies, then per orbit (``orbit`` timeline) their poses, paths, springs,
+    the cursor and the orbit's card."""
+    import rerun as rr
+
+    from ..scene import STYLE
+    from ._rerun import log_bodies
+
+    spec = atlas.spec
+    rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    log_bodies(rec, spec)
+    if len(spec.support):
+        rec.log("world/plane/support", rr.LineStrips3D(list(spec.support), colors=[STYLE.support.color],
+                radii=STYLE.support.radius(spec.length)), static=True)  # fmt: skip
+    notes = atlas.notes()
+    for n, o in enumerate(atlas.orbits):
+        rec.set_time("orbit", sequence=n)
+        for j, body in enumerate(spec.bodies):
+            rec.log(body.path, rr.Transform3D(translation=o.body_pos[j], quaternion=o.body_quat[j]))
+        color = (40, 110, 220) if o.stable else (220, 50, 50)
+        rec.log(
+            "world/plane/orbits", rr.LineStrips3D(list(o.paths), colors=[color], radii=STYLE.trail.radius(spec.length))
+        )
+        for s, coil in zip(spec.springs, o.springs):
+            rec.log(
+                s.path, rr.LineStrips3D([coil], colors=[STYLE.spring.color], radii=STYLE.spring.radius(spec.length))
+            )
+        rec.log(
+            "periodic/cursor", rr.Points2D([[o.value, o.amplitude]], colors=[(0, 0, 0)], radii=rr.Radius.ui_points(6.0))
+        )
+        moduli = ", ".join(f"{abs(m):.4g}" for m in sorted(o.multipliers, key=abs, reverse=True))
+        card = (
+            f"**{vary} = {o.value:.6g}** (branch {o.branch}, orbit {o.index})  \n"
+            f"{'stable' if o.stable else '**unstable**'}; period {o.period:.6g}  \n"
+            f"|multipliers|: {moduli}" + "".join(f"  \n_{note}_" for note in notes)
+        )
+        rec.log("atlas/orbit", rr.TextDocument(card, media_type=rr.MediaType.MARKDOWN))

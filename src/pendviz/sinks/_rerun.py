@@ -175,7 +175,7 @@ class RerunSink:
             rec.log(
                 load.path, rr.Arrows3D.from_fields(colors=[STYLE.load.color], radii=[STYLE.load.radius(L)]), static=True
             )
-        self._log_bodies(rr, ghost=False)
+        log_bodies(self._rec, self.spec)
         self._log_series_styles(rr)
 
     def _log_series_styles(self, rr) -> None:  # type: ignore[no-untyped-def]
@@ -195,7 +195,7 @@ class RerunSink:
         overlay = self.info.extra.get("asymptotic")
         if overlay:
             label = overlay.get("label") or f"asymptotic, order {overlay['order']}"
-            self._log_bodies(rr, ghost=True)
+            log_bodies(self._rec, self.spec, ghost=True)
             for c in self.info.coordinates:
                 rec.log(
                     f"plots/{c}/asymptotic",
@@ -210,49 +210,6 @@ class RerunSink:
             for mode in overlay["modes"]:
                 rec.log(f"plots/amplitudes/{mode}", rr.SeriesLines(names=f"a[{mode}]"), static=True)
                 rec.log(f"plots/phases/{mode}", rr.SeriesLines(names=f"β[{mode}]"), static=True)
-
-    def _log_bodies(self, rr, *, ghost: bool) -> None:  # type: ignore[no-untyped-def]
-        """Each body's shapes in its frame, static: boxes under ``shape``, spheres under
-        ``centre``; with ``ghost``, the translucent ghost of the overlay."""
-        for body in self.spec.bodies:
-            boxes = [s for s in body.shapes if s.kind == "box"]
-            spheres = [s for s in body.shapes if s.kind == "sphere"]
-            capsules = [s for s in body.shapes if s.kind == "capsule"]
-            path = ghost_path(body.path) if ghost else body.path
-            color = ghost_color if ghost else (lambda c: c)
-            if boxes:
-                self._rec.log(
-                    f"{path}/shape",
-                    rr.Boxes3D(
-                        centers=[b.center for b in boxes],
-                        half_sizes=[b.half_sizes for b in boxes],
-                        colors=[color(b.color) for b in boxes],
-                        fill_mode="solid",
-                    ),
-                    static=True,
-                )
-            if capsules:  # Rerun's capsule runs from its translation along +z
-                self._rec.log(
-                    f"{path}/rod",
-                    rr.Capsules3D(
-                        lengths=[2 * c.half_sizes[2] for c in capsules],
-                        radii=[c.radius for c in capsules],
-                        translations=[c.ends[0] for c in capsules],
-                        colors=[color(c.color) for c in capsules],
-                    ),
-                    static=True,
-                )
-            if spheres:
-                self._rec.log(
-                    f"{path}/centre",
-                    rr.Ellipsoids3D(
-                        centers=[s.center for s in spheres],
-                        half_sizes=[[s.radius] * 3 for s in spheres],
-                        colors=[color(s.color) for s in spheres],
-                        fill_mode="solid",
-                    ),
-                    static=True,
-                )
 
     def write(self, piece: Piece) -> None:
         import rerun as rr
@@ -439,3 +396,49 @@ class RerunSink:
                 self._flush(rec)
             finally:
                 rec.disconnect()
+
+
+def log_bodies(rec: Any, spec: SceneSpec, *, ghost: bool = False) -> None:
+    """Each body's shapes in its frame, static: boxes under ``shape``, spheres under
+    ``centre``, capsules under ``rod``; with ``ghost``, the translucent ghost of the overlay."""
+    import rerun as rr
+
+    for body in spec.bodies:
+        boxes = [s for s in body.shapes if s.kind == "box"]
+        spheres = [s for s in body.shapes if s.kind == "sphere"]
+        capsules = [s for s in body.shapes if s.kind == "capsule"]
+        path = ghost_path(body.path) if ghost else body.path
+        color = ghost_color if ghost else (lambda c: c)
+        if boxes:
+            rec.log(
+                f"{path}/shape",
+                rr.Boxes3D(
+                    centers=[b.center for b in boxes],
+                    half_sizes=[b.half_sizes for b in boxes],
+                    colors=[color(b.color) for b in boxes],
+                    fill_mode="solid",
+                ),
+                static=True,
+            )
+        if capsules:  # Rerun's capsule runs from its translation along +z
+            rec.log(
+                f"{path}/rod",
+                rr.Capsules3D(
+                    lengths=[2 * c.half_sizes[2] for c in capsules],
+                    radii=[c.radius for c in capsules],
+                    translations=[c.ends[0] for c in capsules],
+                    colors=[color(c.color) for c in capsules],
+                ),
+                static=True,
+            )
+        if spheres:
+            rec.log(
+                f"{path}/centre",
+                rr.Ellipsoids3D(
+                    centers=[s.center for s in spheres],
+                    half_sizes=[[s.radius] * 3 for s in spheres],
+                    colors=[color(s.color) for s in spheres],
+                    fill_mode="solid",
+                ),
+                static=True,
+            )

@@ -1,0 +1,114 @@
+"""The atlas of a periodic curve: for orbits spread along its branches, the machine's motion over
+one period (each body's closed path), its pose at the excitation's phase 0 and its springs there,
+with the orbit's parameter value, amplitude, stability and multipliers — what a recording needs to
+walk the branch in 3D (:func:`pendviz.sinks.write_periodic_rrd`). Integrated here, drawn there."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..models import Model
+from ..scene import SceneSpec, build_scene, compute_frames, spring_strips
+from ..solve import simulate
+
+ATLAS_ORBITS = 240
+"""The most orbits an atlas holds: a longer curve is walked at every k-th orbit (the atlas says
+so), each orbit one integrated period."""
+ORBIT_SAMPLES = 96
+"""Samples of each orbit's period (the bodies' closed paths)."""
+
+
+@dataclass(frozen=True)
+class AtlasOrbit:
+    """One orbit of the walk: where it is on the curve and how the machine moves on it (plane frame,
+    model length unit)."""
+
+    branch: int
+    index: int
+    value: float
+    amplitude: float
+    stable: bool
+    period: float
+    multipliers: np.ndarray
+    paths: np.ndarray
+    """(bodies, ORBIT_SAMPLES + 1, 3) each body's path over the period (closed: last = first)."""
+    body_pos: np.ndarray
+    """(bodies, 3) the bodies at phase 0."""
+    body_quat: np.ndarray
+    """(bodies, 4) their orientations (x, y, z, w)."""
+    springs: list[np.ndarray]
+    """Each spring's coil at phase 0, (points, 3)."""
+
+
+@dataclass
+class Atlas:
+    """The walk along a periodic curve's branches, in order (branch 0 first)."""
+
+    spec: SceneSpec
+    vary: str
+    coordinate: str
+    orbits: list[AtlasOrbit]
+    stride: int = 1
+    """Every this many orbits of each branch are in the walk (1: all)."""
+    failed: list[str] = field(default_factory=list)
+    """Orbits left out: their period did not integrate."""
+
+    def notes(self) -> list[str]:
+        """What the atlas leaves out, in words (empty when it holds every orbit)."""
+        out = [f"the 3D walk holds every {self.stride}th orbit (at most {ATLAS_ORBITS})"] if self.stride > 1 else []
+        if self.failed:
+            out.append(f"{len(self.failed)} orbit(s) left out of the 3D walk: {'; '.join(self.failed[:3])}")
+        return out
+
+
+def periodic_atlas(model: Model, curve: Any, coordinate: str, max_orbits: int = ATLAS_ORBITS) -> Atlas:
+    """The atlas of ``curve`` (a :class:`pendviz.periodic.PeriodicCurve` of ``model``).
+
+    Parameters
+    ----------
+    model : Model
+        The model the curve was continued for (its other parameters).
+    curve : PeriodicCurve
+        Branches of orbits with their states at phase 0 and periods.
+    coordinate : str
+        The coordinate whose amplitude places each orbit on the curve.
+    max_orbits : int
+        The budget of orbits (default :data:`ATLAS_ORBITS`).
+
+    Returns
+    -------
+    Atlas
+    """
+    total = sum(len(b.points) for b in curve.branches)
+    stride = max(1, -(-total // max_orbits))
+    spec = build_scene(model)
+    atlas = Atlas(spec, curve.vary, coordinate, [], stride)
+    for i, branch in enumerate(curve.branches):
+        for k in range(0, len(branch.points), stride):
+            p = branch.points[k]
+            orbit = _orbit(model.with_parameters(**{curve.vary: p.value}), spec, p, ORBIT_SAMPLES)
+            if orbit is None:
+                atlas.failed.append(f"branch {i} at {curve.vary} = {p.value:.6g}")
+                continue
+            paths, pos, quat, springs = orbit
+            amplitude = float(branch.amplitudes[coordinate][k])
+            atlas.orbits.append(
+                AtlasOrbit(i, k, p.value, amplitude, p.stable, p.period, p.multipliers, paths, pos, quat, springs)
+            )
+    return atlas
+
+
+def _orbit(
+    model: Model, spec: SceneSpec, point: Any, samples: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray]] | None:
+    """(closed body paths, body positions, orientations, springs) of one orbit, or None where its
+    period does not integrate."""
+    run = simulate(model, t_end=point.period, y0=point.state, dt=point.period / samples, rtol=1e-10, atol=1e-12)
+    if not run.success or len(run.t) < 2:
+        return None
+    frames = compute_frames(model, spec, run.t, run.y)
+    paths = np.concatenate([frames.body_pos, frames.body_pos[:, :1]], axis=1)
+    return paths, frames.body_pos[:, 0], frames.body_quat[:, 0], spring_strips(spec, frames, 0)
