@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import signal
 import threading
@@ -15,7 +16,7 @@ from ._common import IC_OPTION, MODEL_HELP, SET_OPTION, fail, initial_state, par
 
 
 def serve_command(
-    model: str = typer.Argument("trbp", help=MODEL_HELP),
+    model: str = typer.Argument(None, help=MODEL_HELP + " Default: trbp, or the --periodic document's."),
     port: int = typer.Option(8080, "--port", help="TCP port (0 picks a free one). A port in use is an error."),
     host: str = typer.Option(
         "127.0.0.1", "--host", help="Interface to bind; anything but localhost is reachable from the network."
@@ -28,6 +29,12 @@ def serve_command(
     replay: Path = typer.Option(None, "--replay", help="Play a .rrd or .mcap recording instead of simulating."),
     orbit: str | None = typer.Option(
         None, "--orbit", help="FILE.json:BRANCH:INDEX of `pendviz periodic --json`: that orbit as the ghost."
+    ),
+    periodic: Path | None = typer.Option(
+        None,
+        "--periodic",
+        help="A `pendviz periodic --json` document: its curve as a plot in the page, a branch and an orbit to "
+        "pick on it, and a button that animates that orbit (its ghost the exact orbit).",
     ),
     asymptotic: bool = typer.Option(
         False,
@@ -44,6 +51,7 @@ def serve_command(
       pendviz serve triple-pendulum --set a=0.05 --port 8090
       pendviz serve --replay recordings/trbp.mcap
       pendviz serve elastic-pendulum --asymptotic
+      pendviz serve --periodic periodic.json   # walk a periodic curve's orbits
     """
     from ..viewer import Viewer, check_port, warn_public
 
@@ -51,8 +59,13 @@ def serve_command(
         run, source = None, None
         if t_end is not None and not (math.isfinite(t_end) and t_end > 0):
             fail(f"--t-end {t_end!r} is out of range; allowed: finite and > 0")
-        if replay is not None and orbit is not None:
-            fail("--orbit and --replay together; allowed: one of them")
+        if sum(x is not None for x in (replay, orbit, periodic)) > 1:
+            fail("--orbit, --periodic and --replay together; allowed: one of them")
+        doc = _periodic_document(periodic) if periodic is not None else None
+        if doc is not None and model is None:
+            model = str(doc.get("model"))
+            set_ = [f"{k}={v!r}" for k, v in (doc.get("parameters") or {}).items()] + list(set_ or [])
+        model = model or "trbp"
         if replay is not None:
             run, m = _replayed(replay)
             y0 = None
@@ -69,7 +82,9 @@ def serve_command(
         check_port(host, port)  # the port's and the host's errors before the warning
         warn_public(host)
         ghost = asymptotic or bool(run is not None and run.extra.get("overlay"))
-        viewer = Viewer(m, host=host, port=port, t_end=t_end, y0=y0, replay=run, asymptotic=ghost, orbit=source)
+        viewer = Viewer(
+            m, host=host, port=port, t_end=t_end, y0=y0, replay=run, asymptotic=ghost, orbit=source, periodic=doc
+        )
     typer.echo(f"pendviz viewer at {viewer.url} (Ctrl-C stops)")
     stopped = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stopped.set())
@@ -80,6 +95,19 @@ def serve_command(
         pass
     finally:
         viewer.stop()
+
+
+def _periodic_document(path: Path) -> dict[str, Any]:
+    """A ``pendviz periodic --json`` document, or one line and exit 2."""
+    from ..errors import InputError
+    from ..periodic import PeriodicCurve
+
+    try:
+        PeriodicCurve.load(path)  # the library's validation of the schema
+        doc = json.loads(path.read_text())
+    except (OSError, ValueError, InputError) as e:
+        fail(f"--periodic: cannot read {str(path)!r} as a periodic curve ({e})")
+    return doc
 
 
 def _replayed(replay: Path) -> tuple[Any, Any]:
@@ -113,5 +141,6 @@ def view_command(
     Example: pendviz view recordings/trbp.rrd
     """
     serve_command(
-        model="trbp", port=port, host=host, set_=None, ic=None, t_end=None, replay=file, orbit=None, asymptotic=False
-    )
+        model="trbp", port=port, host=host, set_=None, ic=None, t_end=None, replay=file, orbit=None, periodic=None,
+        asymptotic=False,
+    )  # fmt: skip

@@ -24,6 +24,7 @@ from ..scene import Extent, build_scene, damper_segments, framing, helix
 from ..solve import OverlaySource
 from ._gate import Gate, gated, new_token
 from ._nodes import Nodes, build_nodes, pose_bodies, pose_ghosts
+from ._orbits import OrbitPicker
 from ._panel import PanelMixin
 from ._timeline import Timeline, fill, from_arrays
 
@@ -84,6 +85,7 @@ class Viewer(PanelMixin):
         log: Any = None,
         asymptotic: bool = False,
         orbit: OverlaySource | None = None,
+        periodic: dict[str, Any] | None = None,
         token: str | None = None,
     ) -> None:
         import viser
@@ -134,6 +136,7 @@ class Viewer(PanelMixin):
         self._record_lock = threading.Lock()
         self._worker: threading.Thread | None = None
         self._build_gui()
+        self.picker = OrbitPicker(self, periodic) if periodic is not None else None
         self._start(model, y0)
         self.server.on_client_connect(lambda client: self._camera(client, "front"))
         self._thread = threading.Thread(target=self._play_loop, name="pendviz-playback", daemon=True)
@@ -211,6 +214,21 @@ class Viewer(PanelMixin):
     def _orbit_for(self, model: Model) -> OverlaySource | None:
         """The orbit's ghost, while the run has the orbit's parameters (a re-run with others drops it)."""
         return self.orbit if self.orbit is not None and model.parameters == self._orbit_parameters else None
+
+    def animate_orbit(self, doc: dict[str, Any], branch: int, index: int) -> None:
+        """Run the model at orbit ``index`` of ``branch`` of a ``pendviz periodic --json`` document
+        from the orbit's state, the exact orbit as the ghost."""
+        from ..periodic import OrbitOverlay, orbit_from_json
+
+        parameters, state, period, label = orbit_from_json(doc, branch, index)
+        model = self.model.with_parameters(**parameters)
+        self.orbit = OrbitOverlay(model, state, period, label)
+        self._orbit_parameters = dict(model.parameters)
+        self.asymptotic = True
+        self.show_ghost.value = True
+        self.replay = None
+        self._start(model, state)
+        self.log(f"animating {label}")
 
     def rerun(self, values: dict[str, Any], state: dict[str, Any] | None = None) -> None:
         """Re-run with parameter values (validated; :class:`InputError` leaves the run as it is)."""
