@@ -45,27 +45,42 @@ def asymptotic(
 ) -> Asymptotic:
     """Multiple scales for ``model`` about its equilibrium.
 
-    Args:
-        model: any pendviz model with a stable equilibrium; a massless junction is eliminated
-            order by order from its balance (algebraic, or first-order with junction dampers).
-        resonances: ``"auto"`` declares every near-resonance whose mode detuning is below half the
-            gap to the next frequency that could drive the same mode (see :mod:`._auto`; the
-            reason is kept in :attr:`Asymptotic.reasons`), closest first, as long as they stay
-            independent in their mode parts (at most one modified phase per mode, so a Cartesian
-            form exists); ``"none"`` or ``[]`` the
-            non-resonant case; or relations such as ``"Omega ≈ ω[x]"``, ``"ω[xi] = 2·ω[phi]"``, or
-            :class:`Resonance` objects of :func:`resonances`.
-        order: expansion order, 2 to 5 (3: cubic nonlinearities and three time scales).
-        ordering: ``None``/``"modal"`` (exact linear modes, damping and excitations ordered from
-            the resonances), ``"paper"`` (the seed paper's ordering its model definition carries, :attr:`Model.paper_ordering`;
-            its resonances too unless given), or weights to override (parameter → weight ≥ 1). A
-            weight on a structural parameter (inertia, coupling, stiffness group) makes it a
-            perturbation: the modes are then those of the linear system without it.
-        weights: weights applied on top of ``ordering`` (e.g. ``ordering="paper"`` with one change).
-        within: relative detuning up to which near-resonances are listed in the table.
-        use_cache: reuse a solution cached on disk for the same model, values and options.
-        over: (parameter, values): with ``"auto"``, declare what qualifies at *any* of these
-            values (a response curve's range), so the relations hold across the whole range.
+    Parameters
+    ----------
+    model : Model
+        Any pendviz model with a stable equilibrium; a massless junction is eliminated order by
+        order from its balance (algebraic, or first-order with junction dampers).
+    resonances : str or sequence of str or Resonance
+        ``"auto"`` declares every near-resonance whose mode detuning is below half the
+        gap to the next frequency that could drive the same mode (see :mod:`._auto`; the
+        reason is kept in :attr:`Asymptotic.reasons`), closest first, as long as they stay
+        independent in their mode parts (at most one modified phase per mode, so a Cartesian
+        form exists); ``"none"`` or ``[]`` the
+        non-resonant case; or relations such as ``"Omega ≈ ω[x]"``, ``"ω[xi] = 2·ω[phi]"``, or
+        :class:`Resonance` objects of :func:`resonances`.
+    order : int
+        Expansion order, 2 to 5 (3: cubic nonlinearities and three time scales).
+    ordering : str or mapping, optional
+        ``None``/``"modal"`` (exact linear modes, damping and excitations ordered from
+        the resonances), ``"paper"`` (the seed paper's ordering its model definition carries, :attr:`Model.paper_ordering`;
+        its resonances too unless given), or weights to override (parameter → weight ≥ 1). A
+        weight on a structural parameter (inertia, coupling, stiffness group) makes it a
+        perturbation: the modes are then those of the linear system without it.
+    weights : mapping of str to int, optional
+        Weights applied on top of ``ordering`` (e.g. ``ordering="paper"`` with one change).
+    within : float
+        Relative detuning up to which near-resonances are listed in the table.
+    use_cache : bool
+        Reuse a solution cached on disk for the same model, values and options.
+    over : (str, sequence of float), optional
+        (parameter, values): with ``"auto"``, declare what qualifies at *any* of these
+        values (a response curve's range), so the relations hold across the whole range.
+
+    Returns
+    -------
+    Asymptotic
+        The modes, the ordering, the modulation equations in complex, polar and Cartesian forms,
+        the approximate solution and its validity (``.text()``, ``.to_dict()``, ``.latex()``).
     """
     if order not in ORDERS:
         raise InputError(f"order={order!r} is not supported; allowed: {', '.join(map(str, ORDERS))}")

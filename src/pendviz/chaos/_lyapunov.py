@@ -59,8 +59,37 @@ def lyapunov(
     progress: Callable[[float], None] | None = None,
 ) -> Lyapunov:
     """The ``count`` largest Lyapunov exponents of ``model`` from ``y0`` averaged over ``t_end``
-    (after ``t_transient``). ``renormalize`` defaults to the shortest period among the linear modes
-    and the excitations. ``progress(fraction)`` is called after each renormalization."""
+    (after ``t_transient``), from the variational equations with QR renormalization.
+
+    Parameters
+    ----------
+    model : Model
+        A state-space model (no massless junction).
+    t_end : float
+        The averaging time (model time unit).
+    y0 : (state_size,) array_like, optional
+        The initial state (default the model's).
+    t_transient : float
+        Time integrated before averaging.
+    count : int
+        How many exponents, 1 to state_size.
+    renormalize : float, optional
+        Time between renormalizations (default the shortest period among the linear modes and the
+        excitations).
+    rtol, atol : float
+        Tolerances of the integration.
+    seed : int
+        Seed of the random initial perturbations.
+    steps : int
+        Points of the running estimate kept in ``history``.
+    progress : callable(fraction), optional
+        Called after each renormalization.
+
+    Returns
+    -------
+    Lyapunov
+        The exponents (1/model time unit), largest first, their history and convergence.
+    """
     if model.massless_junction:
         raise InputError(f"model {model.id}: Lyapunov exponents need a state-space ODE (massless junction)")
     n = model.state_size

@@ -53,12 +53,34 @@ def newton(F: Fun, J: Fun, x: np.ndarray, lam: float, *, tol: float = 1e-12, ite
 
 
 def augmented(J: Fun, dlam: Fun, x: np.ndarray, lam: float) -> np.ndarray:
-    """[F_u F_λ] at (x, λ): the (n, n + 1) matrix whose null vector is the branch's tangent."""
+    """The matrix whose null vector is the branch's tangent.
+
+    Parameters
+    ----------
+    J, dlam : callables (u, λ) → array
+        F_u (n, n) and F_λ (n,).
+    x : (n,) float array
+    lam : float
+
+    Returns
+    -------
+    (n, n + 1) float array
+        [F_u F_λ] at (x, λ).
+    """
     return np.column_stack([J(x, lam), dlam(x, lam)])
 
 
 def tangent(J: Fun, dlam: Fun, x: np.ndarray, lam: float, previous: np.ndarray | None) -> np.ndarray:
     """The unit tangent of the branch at (x, λ) by an SVD, oriented like ``previous`` (if given).
+
+    Parameters
+    ----------
+    J, dlam : callables (u, λ) → array
+        F_u (n, n) and F_λ (n,).
+    x : (n,) float array
+    lam : float
+    previous : (n + 1,) float array or None
+        The orientation (the last tangent), or None.
 
     Returns
     -------
@@ -74,6 +96,16 @@ def tangent(J: Fun, dlam: Fun, x: np.ndarray, lam: float, previous: np.ndarray |
 
 def second_direction(J: Fun, dlam: Fun, x: np.ndarray, lam: float, current: np.ndarray) -> np.ndarray:
     """At a branch point: the null direction of [F_u F_λ] other than the current tangent.
+
+    Parameters
+    ----------
+    J, dlam : callables (u, λ) → array
+        F_u (n, n) and F_λ (n,).
+    x : (n,) float array
+        The branch point (approximately).
+    lam : float
+    current : (n + 1,) unit float array
+        The tangent of the branch traced.
 
     Returns
     -------
@@ -93,6 +125,8 @@ def on_plane(F: Fun, J: Fun, dlam: Fun, pred: np.ndarray, direction: np.ndarray)
 
     Parameters
     ----------
+    F, J, dlam : callables (u, λ) → array
+        The residual (n,), F_u (n, n) and F_λ (n,).
     pred : (n + 1,) float array
         The prediction, in (u, λ).
     direction : (n + 1,) float array
@@ -123,6 +157,15 @@ def pseudo_arclength(F: Fun, J: Fun, dlam: Fun, pred: np.ndarray, t: np.ndarray)
     """A continuation step's corrector: :func:`on_plane` with LAPACK's small solves, at most 30
     steps, converged at a residual below 1e-11 (or a step below 1e-13 relative with the residual
     below 1e-9).
+
+    Parameters
+    ----------
+    F, J, dlam : callables (u, λ) → array
+        The residual (n,), F_u (n, n) and F_λ (n,).
+    pred : (n + 1,) float array
+        The prediction, in (u, λ).
+    t : (n + 1,) float array
+        The hyperplane's normal (the tangent the prediction followed).
 
     Returns
     -------

@@ -8,7 +8,20 @@ import numpy as np
 
 
 def hermite_turn(p0: float, p1: float, m0: float, m1: float) -> float:
-    """σ in [0, 1] where the Hermite λ(σ) is stationary (the root nearest the middle)."""
+    """Where the cubic Hermite λ(σ) through two points is stationary.
+
+    Parameters
+    ----------
+    p0, p1 : float
+        λ at σ = 0 and σ = 1.
+    m0, m1 : float
+        dλ/dσ there.
+
+    Returns
+    -------
+    float
+        σ in [0, 1] of the stationary point nearest the middle (0.5 where there is none).
+    """
     c2 = 3 * (p1 - p0) - 2 * m0 - m1
     c3 = 2 * (p0 - p1) + m0 + m1
     roots = np.roots([3 * c3, 2 * c2, m0]) if abs(c3) > 1e-300 else np.roots([2 * c2, m0])
@@ -17,7 +30,20 @@ def hermite_turn(p0: float, p1: float, m0: float, m1: float) -> float:
 
 
 def hermite_value(p0: float, p1: float, m0: float, m1: float, sigma: float) -> float:
-    """λ(σ) of the Hermite interpolant."""
+    """The cubic Hermite interpolant through two points.
+
+    Parameters
+    ----------
+    p0, p1, m0, m1 : float
+        As :func:`hermite_turn`.
+    sigma : float
+        Where, in [0, 1].
+
+    Returns
+    -------
+    float
+        λ(σ).
+    """
     h00 = 2 * sigma**3 - 3 * sigma**2 + 1
     h10 = sigma**3 - 2 * sigma**2 + sigma
     h01 = -2 * sigma**3 + 3 * sigma**2

@@ -79,8 +79,26 @@ def load_model(model_id: str, *, truncate: int | None = None, **overrides: Any) 
     system the papers integrate as their "numerical solution"; see
     :mod:`pendviz.mechanics._truncate`).
 
-    Raises :class:`InputError` for an unknown id or parameter, or a value that is not a finite
-    number in the parameter's allowed range.
+    Parameters
+    ----------
+    model_id : str
+        A registered id (``pendviz models`` lists them), ``"PATH.py"`` or ``"PATH.py:NAME"``.
+    truncate : int, optional
+        The Taylor order of the equations about the equilibrium (3: cubic), or None (exact).
+    **overrides : float
+        Parameter values in the model's units (``pendviz show MODEL`` lists them with their ranges).
+
+    Returns
+    -------
+    Model
+        Its equations derived (from the derivation cache after the first time) and bound to the
+        parameter values.
+
+    Raises
+    ------
+    InputError
+        An unknown id or parameter, or a value that is not a finite number in the parameter's
+        allowed range.
 
     Examples
     --------
@@ -135,7 +153,25 @@ def truncated(defn: ModelDefinition, order: int) -> ModelDefinition:
 
 
 def build_model(defn: ModelDefinition, **overrides: Any) -> Model:
-    """A :class:`Model` from any definition (built-in or your own), with parameter overrides."""
+    """A :class:`Model` from any definition (built-in or your own), with parameter overrides.
+
+    Parameters
+    ----------
+    defn : ModelDefinition
+        The declaration (``ModelDefinition(id, declare, ...)``).
+    **overrides : float
+        Parameter values in the model's units.
+
+    Returns
+    -------
+    Model
+
+    Raises
+    ------
+    InputError
+        An unknown parameter, a value out of its range, contradicting aliases, or a coordinate
+        the declaration gives no inertia.
+    """
     from ._binding import check_overrides
     from ._inertia import check_inertia
     from ._model import Model  # not at import: a derivation elsewhere reads definitions without numpy

@@ -48,6 +48,32 @@ def simulate_batch(
 
     ``y0`` gives B initial states and/or ``parameters`` B sets of overrides (each validated like
     ``load_model``); a single one of them is repeated. ``threads`` caps the cores used.
+
+    Parameters
+    ----------
+    model : Model
+    t_end : float
+        Final time (model time unit); every trajectory starts at 0.
+    t_eval : (N,) array_like, optional
+        The common output times; else every ``dt``.
+    dt : float, optional
+        The output interval.
+    y0 : sequence of (state_size,) array_like, optional
+        B initial states.
+    parameters : sequence of mapping, optional
+        B sets of parameter overrides.
+    rtol, atol, max_step : float
+        As :func:`simulate` (DOP853).
+    backend : str
+        ``"auto"``, ``"compiled"`` (threads over the trajectories) or ``"python"``.
+    threads : int, optional
+        The most cores used (default: all).
+
+    Returns
+    -------
+    Batch
+        ``t`` (N,), ``y`` (B, N, state_size) (NaN after a trajectory's failure), ``status`` (B,),
+        ``nfev`` (B,), the parameters of each.
     """
     if y0 is None and parameters is None:
         raise InputError("simulate_batch needs y0= or parameters= (a list of initial states or overrides)")

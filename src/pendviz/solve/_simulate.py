@@ -100,6 +100,19 @@ def integrate(
     does a ``dt`` grid (or rk4 steps) of more than ``max_samples`` samples; a run sampled at its
     own steps ends as failed when it reaches ``max_samples``, an adaptive one after ``max_steps``
     steps (:data:`MAX_STEPS`).
+
+    Parameters
+    ----------
+    model, t_end, y0, t_eval, dt, method, rtol, atol, t0, max_step, backend, max_samples, max_steps
+        As :func:`simulate`.
+    chunk_size : int
+        Rows per chunk (about; Ctrl-C and the sinks are served between chunks).
+
+    Yields
+    ------
+    Chunk
+        ``t`` (n,), ``y`` (n, state_size), the function evaluations, the status and its message;
+        the chunks joined are :func:`simulate`'s trajectory, bit for bit.
     """
     stream = _integrate(model, t_end, y0, t_eval, dt, method, rtol, atol, t0, max_step, chunk_size, backend,
                         max_samples, max_steps)  # fmt: skip
@@ -272,25 +285,38 @@ def simulate(
 ) -> Trajectory:
     """Integrate ``model`` from ``t0`` to ``t_end``.
 
-    Args:
-        model: a :class:`~pendviz.Model`.
-        t_end: final time, in the model's time unit.
-        y0: initial state (default: ``model.default_initial_state()``).
-        t_eval: output times; else every ``dt``; else the solver's steps.
-        dt: output interval (adaptive methods) or the fixed step (``rk4``).
-        method: one of :data:`METHODS`.
-        rtol, atol: tolerances of the adaptive methods.
-        t0: start time.
-        max_step: largest step of the adaptive methods.
-        backend: ``"auto"`` (compiled where possible), ``"compiled"`` or ``"python"`` (scipy);
-            see :data:`BACKENDS`.
-        max_samples: the budget of samples, see :data:`MAX_SAMPLES`.
-        max_steps: the budget of solver steps, see :data:`MAX_STEPS`.
+    Parameters
+    ----------
+    model : Model
+        Any pendviz model.
+    t_end : float
+        Final time, in the model's time unit.
+    y0 : (state_size,) array_like, optional
+        Initial state, coordinates then rates (default ``model.default_initial_state()``).
+    t_eval : (N,) array_like, optional
+        Output times; else every ``dt``; else the solver's own steps.
+    dt : float, optional
+        Output interval (adaptive methods) or the fixed step (``rk4``), model time unit.
+    method : str
+        One of :data:`METHODS`.
+    rtol, atol : float
+        Tolerances of the adaptive methods (relative; absolute, in the state's units).
+    t0 : float
+        Start time.
+    max_step : float
+        Largest step of the adaptive methods.
+    backend : str
+        ``"auto"`` (compiled where possible), ``"compiled"`` or ``"python"`` (scipy); see
+        :data:`BACKENDS`.
+    max_samples, max_steps : int
+        The budgets of samples and solver steps (:data:`MAX_SAMPLES`, :data:`MAX_STEPS`).
 
-    Returns:
-        A :class:`Trajectory`. A diverging or failing run returns what it computed up to then,
-        with ``status == FAILED`` and a message naming the time; Ctrl-C returns it with
-        ``status == INTERRUPTED``.
+    Returns
+    -------
+    Trajectory
+        ``t`` (N,) and ``y`` (N, state_size). A diverging or failing run returns what it computed
+        up to then, with ``status == FAILED`` and a message naming the time; Ctrl-C returns it
+        with ``status == INTERRUPTED``.
 
     Examples
     --------

@@ -95,6 +95,30 @@ def frequency_response(
     Phase-shifted copies of one response (the k copies of a 1/k subharmonic) count as one branch.
     A fixed-point system needing more than ``max_paths`` homotopy paths is not seeded (a warning
     says so: branches reached neither from the start nor from a branch point may then be missing).
+
+    Parameters
+    ----------
+    result : Asymptotic
+        The multiple-scales analysis whose slow flow is continued.
+    vary : str
+        The parameter varied: a model parameter or a detuning of the analysis.
+    values : (N,) array_like
+        Its range, [min, max] of these values.
+    points : int
+        Sets the continuation's step: about this many points across the range.
+    max_branches : int
+        The budget of branches.
+    all_solutions : bool
+        Seed branches from every steady state at :data:`SEEDS` values (isolas, detached branches).
+    max_paths : int
+        The budget of homotopy paths per seed value.
+
+    Returns
+    -------
+    ResponseCurve
+        Branches with their amplitudes (the coordinates' units), stability and eigenvalues, the
+        folds, Hopf and branch points, and warnings for anything cut or missing.
+
     Examples
     --------
     >>> import pendviz

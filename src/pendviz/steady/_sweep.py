@@ -158,9 +158,36 @@ def numerical_sweeps(
     progress: Any = None,
     ratios: Mapping[str, Fraction] | None = None,
 ) -> tuple[Sweep, Sweep]:
-    """Up- and down-sweeps of ``vary`` over ``values`` (two independent tasks). ``ratios``:
-    coordinate → k, its first harmonic measured at k × the excitation frequency (the response
-    frequency of the mode it stands for: :meth:`pendviz.asymptotics.Asymptotic.response_ratios`)."""
+    """Up- and down-sweeps of ``vary`` over ``values`` of the full equations (two independent tasks):
+    at each value, integrate ``transient`` forcing periods from the state the last value ended in,
+    then measure over ``measure`` periods.
+
+    Parameters
+    ----------
+    model : Model
+    vary : str
+        The parameter swept.
+    values : (N,) array_like
+        Its values (each direction runs them all, sorted).
+    frequency : str, optional
+        The parameter that sets the excitation frequency (default: found from ``vary``).
+    transient, measure : float
+        Forcing periods integrated before and while measuring, at each value.
+    workers : int, optional
+        Local processes (default: one per core; 1: this process).
+    scheduler : str, optional
+        ``tcp://HOST:PORT`` of a Dask cluster to run the two tasks on.
+    progress : callable(done, total), optional
+    ratios : mapping of str to Fraction, optional
+        Coordinate → k: its first harmonic measured at k × the excitation frequency (the response
+        frequency of the mode it stands for, :meth:`pendviz.asymptotics.Asymptotic.response_ratios`).
+
+    Returns
+    -------
+    (Sweep, Sweep)
+        Up, then down: per coordinate the first-harmonic amplitude and the peak, (N,) each, in the
+        coordinate's unit.
+    """
     from ..errors import InputError
     from ..solve import Interrupted, run_tasks
 
