@@ -22,6 +22,7 @@ from ._common import (
     user_errors,
     write_atomic,
 )
+from ._settling import settling_lines
 from ._steady import parse_range
 
 if TYPE_CHECKING:
@@ -102,7 +103,7 @@ def periodic_command(
         parallel = {"workers": workers or None, "scheduler": scheduler, "segments": segments or None}
         curve = _compute(m, vary, values, resonance, order, multiple, seeds, max_points, parallel)
         comparison = _comparison(curve, tolerance)
-    _summary(curve, comparison)
+    _summary(curve, comparison, m.time_unit)
     _write(outputs, m, curve, comparison)
 
 
@@ -149,7 +150,7 @@ def _comparison(curve: PeriodicCurve, tolerance: float) -> Comparison | None:
     return compare(curve, asymptotic_curve, result, tolerance=tolerance)
 
 
-def _summary(curve: PeriodicCurve, comparison: Comparison | None) -> None:
+def _summary(curve: PeriodicCurve, comparison: Comparison | None, time_unit: str) -> None:
     typer.echo(
         f"{curve.model_id}: {len(curve.branches)} branch(es) of periodic orbits against {curve.vary} "
         f"({curve.steps} DOP853 steps per forcing period)"
@@ -162,6 +163,14 @@ def _summary(curve: PeriodicCurve, comparison: Comparison | None) -> None:
         )
     for p in curve.bifurcations:
         typer.echo(f"  {p.kind} at {curve.vary} = {p.value:.6g} (branch {p.branch})")
+    orbits = [p for b in curve.branches for p in b.points]
+    for line in settling_lines(
+        curve.vary, np.array([p.value for p in orbits]), np.array([p.decay_rate for p in orbits]),
+        np.array([p.stable for p in orbits], dtype=bool), np.array([p.neutral for p in orbits], dtype=bool),
+        lambda value, periods={p.value: p.period / b.multiple for b in curve.branches for p in b.points}: periods.get(value),
+        time_unit,
+    ):  # fmt: skip
+        typer.echo(line)
     if comparison is not None:
         typer.echo(comparison.text())
 

@@ -4,6 +4,7 @@ equations."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -31,6 +32,7 @@ from ._common import (
     user_errors,
     write_atomic,
 )
+from ._settling import settling_lines
 
 MAX_RANGE_POINTS = 100_000
 """Budget of N in START:STOP:N (values of a sweep, points of a curve), checked before allocating."""
@@ -226,6 +228,21 @@ def _sweeps(
     return sweeps
 
 
+def _period_at(m: Model, vary: str) -> Callable[[float], float | None]:
+    """The forcing period of ``m`` at a value of ``vary`` (a detuning or other analysis parameter:
+    the model's own), None where it is unforced."""
+    from ..errors import InputError
+    from ..periodic import forcing_period
+
+    def at(value: float) -> float | None:
+        try:
+            return forcing_period(m.with_parameters(**{vary: value}) if vary in m.parameters else m)
+        except InputError:
+            return None
+
+    return at
+
+
 def _summary(model_id: str, vary: str, values: np.ndarray, res: Asymptotic, curve: ResponseCurve) -> None:
     typer.echo(
         f"{model_id}: {len(curve.branches)} branch(es) of steady states for {vary} in "
@@ -242,6 +259,12 @@ def _summary(model_id: str, vary: str, values: np.ndarray, res: Asymptotic, curv
         f"  {unstable} unstable point(s); eigenvalue and Routh–Hurwitz verdicts "
         + ("agree everywhere" if agree else "DISAGREE somewhere")
     )
+    join = lambda get: np.concatenate([get(b) for b in curve.branches]) if curve.branches else np.zeros(0)  # noqa: E731
+    for line in settling_lines(
+        vary, join(lambda b: b.values), join(lambda b: b.decay_rate), join(lambda b: b.stable),
+        join(lambda b: b.neutral), _period_at(res.model, vary), res.model.time_unit,
+    ):  # fmt: skip
+        typer.echo(line)
 
 
 def _write_outputs(

@@ -27,6 +27,10 @@ STEP_TOL = 1e-8
 """A Newton step of the corrector below this (scaled unknowns, relative) ends it: the next residual
 is of order STEP_TOL² times the curvature of the shooting map, under the 1e-10 residual test."""
 
+NEUTRAL = 1e-8
+"""|ln|μ|| of the largest multiplier below which an orbit is neutral (the multipliers are accurate
+to about the monodromy matrix's integration tolerance): neither stable nor unstable."""
+
 GROWTH = 1.5
 """A branch whose orbit outgrows the state's scale by this factor takes that orbit's size as its
 scale while it is traced (the steps, scaled, then keep about the asked number of orbits)."""
@@ -57,6 +61,17 @@ class OrbitPoint:
     def stable(self) -> bool:
         """Every Floquet multiplier inside the unit circle."""
         return bool(np.max(np.abs(self.multipliers)) < 1.0)
+
+    @property
+    def decay_rate(self) -> float:
+        """−max ln|μ| / T (1/model time unit): how fast a perturbed orbit returns to it (e-folding
+        time 1/decay_rate); negative where unstable."""
+        return float(-np.log(np.max(np.abs(self.multipliers))) / self.period)
+
+    @property
+    def neutral(self) -> bool:
+        """The largest multiplier's modulus indistinguishable from 1 (within :data:`NEUTRAL`)."""
+        return bool(abs(np.log(np.max(np.abs(self.multipliers)))) <= NEUTRAL)
 
 
 def with_multipliers(points: list[OrbitPoint]) -> list[OrbitPoint]:

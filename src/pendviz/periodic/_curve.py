@@ -49,6 +49,8 @@ class PeriodicBranch:
             "amplitudes": {k: v.tolist() for k, v in self.amplitudes.items()},
             "multipliers": [[[float(m.real), float(m.imag)] for m in p.multipliers] for p in self.points],
             "stable": self.stable.tolist(),
+            "decay_rate": [p.decay_rate for p in self.points],
+            "neutral": [p.neutral for p in self.points],
         }
 
 
@@ -97,13 +99,13 @@ class PeriodicCurve:
         return doc
 
     def csv(self) -> str:
-        """One row per orbit: branch, multiple, value, period, stable, the amplitudes."""
+        """One row per orbit: branch, multiple, value, period, stable, the amplitudes, the decay rate."""
         names = list(self.branches[0].amplitudes) if self.branches else []
-        lines = ["branch,multiple,value,period,stable," + ",".join(names)]
+        lines = ["branch,multiple,value,period,stable," + ",".join(names) + ",decay_rate"]
         for i, b in enumerate(self.branches):
             for k, p in enumerate(b.points):
                 amps = ",".join(repr(float(b.amplitudes[n][k])) for n in names)
-                lines.append(f"{i},{b.multiple},{p.value!r},{p.period!r},{int(p.stable)},{amps}")
+                lines.append(f"{i},{b.multiple},{p.value!r},{p.period!r},{int(p.stable)},{amps},{p.decay_rate!r}")
         return "\n".join(lines) + "\n"
 
     def save(self, path: str | Path) -> Path:

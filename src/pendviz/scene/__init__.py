@@ -28,6 +28,7 @@ from ._geometry import ghost_path as ghost_path
 from ._geometry import plane_rectangle as plane_rectangle
 from ._geometry import plane_to_3d as plane_to_3d
 from ._springs import DASHPOT_SEGMENTS as DASHPOT_SEGMENTS
+from ._springs import DASHPOT_STRIPS as DASHPOT_STRIPS
 from ._springs import Coils as Coils
 from ._springs import coils as coils
 from ._springs import damper_segments as damper_segments

@@ -36,7 +36,7 @@ class Coils:
         return out
 
 
-COIL_POINTS_PER_TURN = 12
+COIL_POINTS_PER_TURN = 10
 """Points per turn of a drawn spring coil."""
 
 
@@ -134,6 +134,12 @@ def spring_coils_many(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> l
 DASHPOT_SEGMENTS = 8
 """Line segments of a drawn dashpot: two brackets, the cup (bottom, two walls, its stem) and the
 piston (plate and rod)."""
+
+
+DASHPOT_STRIPS = np.array([[0, 1, 3, 3], [7, 6, 8, 9], [10, 11, 11, 11], [12, 13, 15, 15]])
+"""The dashpot's segments' end points (indices into :func:`damper_segments`' 16) as four polylines
+of four points (repeats where shorter): bracket and stem, the cup, the piston's plate, its rod —
+for a writer whose cost is per strip (Rerun's)."""
 
 
 def damper_segments(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> list[np.ndarray]:

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from ..scene import (
+    DASHPOT_STRIPS,
     STYLE,
     Extent,
     SceneSpec,
@@ -254,23 +255,24 @@ class RerunSink:
                 indexes=idx,
                 columns=rr.Scalars.columns(scalars=piece.excitations[:, k]),
             )
-        self._write_phase(rr, piece, idx)
+        self._write_phase(rr, piece, ns, steps)
         if piece.overlay is not None:
             self._write_overlay(rr, piece.overlay, idx)
         if piece.display.size:
             self._write_display(rr, piece, ns, steps)
 
-    def _write_phase(self, rr, piece: Piece, idx: list) -> None:  # type: ignore[no-untyped-def, type-arg]
-        """Each phase plane as line segments, one per sample from the one before (the first from
+    def _write_phase(self, rr, piece: Piece, ns: np.ndarray, steps: np.ndarray) -> None:  # type: ignore[no-untyped-def]
+        """Each phase plane as line segments between consecutive display samples (the first from
         itself): the whole portrait so far (``phase/<c>``) and its last stretch (``/recent``)."""
-        n = len(self.info.coordinates)
-        if not piece.t.size:
+        n, d = len(self.info.coordinates), piece.display
+        if not d.size:
             return
-        pts = np.stack([piece.y[:, :n], piece.qd[:, :n]], axis=-1)  # (N, n, 2)
+        pts = np.stack([piece.y[d, :n], piece.qd[d, :n]], axis=-1)  # (D, n, 2)
         before = self._phase_last if self._phase_last is not None else pts[0]
-        segments = np.stack([np.concatenate([before[None], pts[:-1]]), pts], axis=2)  # (N, n, 2 ends, 2)
+        segments = np.stack([np.concatenate([before[None], pts[:-1]]), pts], axis=2)  # (D, n, 2 ends, 2)
         self._phase_last = pts[-1].copy()
-        ones = np.ones(piece.t.size, dtype=np.int32)
+        idx = [rr.TimeColumn("time", duration=ns[d]), rr.TimeColumn("step", sequence=steps[d])]
+        ones = np.ones(d.size, dtype=np.int32)
         for k, name in enumerate(self.info.coordinates):
             columns = rr.LineStrips2D.columns(strips=segments[:, k]).partition(ones)
             self._rec.send_columns(f"phase/{name}", indexes=idx, columns=columns)
@@ -298,11 +300,12 @@ class RerunSink:
         rec, spec, f, d = self._rec, self.spec, piece.frames, piece.display
         didx = [rr.TimeColumn("time", duration=ns[d]), rr.TimeColumn("step", sequence=steps[d])]
         for damper, seg in zip(spec.dampers, damper_segments(spec, f, d)):
+            strips = seg[:, DASHPOT_STRIPS]  # (N, 4 strips, 4 points, 3): four polylines, not eight segments
             rec.send_columns(
                 damper.path,
                 indexes=didx,
-                columns=rr.LineStrips3D.columns(strips=seg.reshape(-1, 2, 3)).partition(
-                    np.full(d.size, seg.shape[1] // 2, dtype=np.int32)
+                columns=rr.LineStrips3D.columns(strips=strips.reshape(-1, 4, 3)).partition(
+                    np.full(d.size, strips.shape[1], dtype=np.int32)
                 ),
             )
         for spring, coils in zip(spec.springs, spring_strips_many(spec, f, d)):

@@ -12,6 +12,10 @@ from ..asymptotics import VALIDITY_LIMIT, ModeLabel
 from ..errors import InputError
 from ..files import load_document, save_document
 
+NEUTRAL = 1e-10
+"""Relative to the spectral radius, the slowest eigenvalue's real part below which a steady state is
+neutral (the tolerance the stability tests use: such a point is not called stable)."""
+
 RESPONSE_SCHEMA = "pendviz.response-curve/1"
 """The JSON document's ``"schema"``: its name and version (a file without one is the same layout,
 written before it was versioned)."""
@@ -37,6 +41,26 @@ class Branch:
     validity: np.ndarray
     """The validity figure ρ of each point (see :meth:`pendviz.asymptotics.Asymptotic.validity`):
     believable where ρ < :data:`pendviz.asymptotics.VALIDITY_LIMIT`."""
+
+    @property
+    def decay_rate(self) -> np.ndarray:
+        """(N,) −max Re λ of the slow flow's eigenvalues at each point (1/model time unit): how
+        fast a perturbed stable state returns (e-folding time 1/decay_rate); negative where
+        unstable, NaN where the eigenvalues are not known."""
+        eig = np.asarray(self.eigenvalues)
+        if eig.ndim != 2 or eig.shape[1] == 0:
+            return np.full(len(self.values), np.nan)
+        return -np.real(eig).max(axis=1)
+
+    @property
+    def neutral(self) -> np.ndarray:
+        """(N,) points whose slowest eigenvalue's real part is indistinguishable from zero (within
+        :data:`NEUTRAL` of the spectral radius): neither stable nor unstable to this precision."""
+        eig = np.asarray(self.eigenvalues)
+        if eig.ndim != 2 or eig.shape[1] == 0:
+            return np.zeros(len(self.values), dtype=bool)
+        radius = np.abs(eig).max(axis=1)
+        return np.abs(np.real(eig).max(axis=1)) <= NEUTRAL * np.where(radius > 0, radius, 1.0)
 
 
 @dataclass
@@ -97,7 +121,9 @@ class ResponseCurve:
     def to_dict(self) -> dict[str, Any]:
         """The curve as plain data (the ``"asymptotic"`` part of :meth:`document`): every branch
         with its values, amplitudes, fixed points (``states``), stability by both tests,
-        eigenvalues ([re, im] pairs) and validity; the special points; the modes' labels."""
+        eigenvalues ([re, im] pairs), the slowest decay rate (``decay_rate``, 1/model time unit;
+        NaN as null) with the ``neutral`` points, and validity; the special points; the modes'
+        labels."""
         return {
             "vary": self.vary,
             "variables": list(self.variables),
@@ -110,6 +136,8 @@ class ResponseCurve:
                     "stable": b.stable.tolist(),
                     "stable_routh_hurwitz": b.stable_rh.tolist(),
                     "validity": b.validity.tolist(),
+                    "decay_rate": b.decay_rate.tolist(),
+                    "neutral": b.neutral.tolist(),
                     "states": np.asarray(b.states, dtype=float).tolist(),
                     "eigenvalues": np.stack([np.real(b.eigenvalues), np.imag(b.eigenvalues)], axis=-1).tolist(),
                 }
@@ -161,14 +189,17 @@ class ResponseCurve:
         return doc
 
     def csv(self) -> str:
-        """One row per point: branch, kind, value, the two stability verdicts, validity, amplitudes."""
+        """One row per point: branch, kind, value, the two stability verdicts, validity, amplitudes,
+        the slowest decay rate."""
         names = self.amplitude_names
-        lines = ["branch,kind,value,stable,stable_routh_hurwitz,validity," + ",".join(names)]
+        lines = ["branch,kind,value,stable,stable_routh_hurwitz,validity," + ",".join(names) + ",decay_rate"]
         for i, b in enumerate(self.branches):
+            decay = b.decay_rate
             for k in range(len(b.values)):
                 lines.append(
                     f"{i},{b.kind},{b.values[k]!r},{int(b.stable[k])},{int(b.stable_rh[k])},{float(b.validity[k])!r},"
                     + ",".join(repr(float(b.amplitudes[n][k])) for n in names)
+                    + f",{float(decay[k])!r}"
                 )
         return "\n".join(lines) + "\n"
 
