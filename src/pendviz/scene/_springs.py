@@ -136,10 +136,10 @@ DASHPOT_SEGMENTS = 8
 piston (plate and rod)."""
 
 
-DASHPOT_STRIPS = np.array([[0, 1, 3, 3], [7, 6, 8, 9], [10, 11, 11, 11], [12, 13, 15, 15]])
-"""The dashpot's segments' end points (indices into :func:`damper_segments`' 16) as four polylines
-of four points (repeats where shorter): bracket and stem, the cup, the piston's plate, its rod —
-for a writer whose cost is per strip (Rerun's)."""
+DASHPOT_STRIPS = np.array([[7, 6, 8, 9, 8, 3, 1, 0], [10, 11, 12, 13, 15, 15, 15, 15]])
+"""The dashpot's segments' end points (indices into :func:`damper_segments`' 16) as two polylines
+of eight points (retracing, or repeating the last point): the cup with its stem and bracket, the
+piston's plate with its rod — for a writer whose cost is per strip (Rerun's)."""
 
 
 def damper_segments(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> list[np.ndarray]:

@@ -44,6 +44,10 @@ def _strips(strips: list[np.ndarray]) -> np.ndarray | list[np.ndarray]:
     return strips
 
 
+PHASE_HISTORY_EVERY = 4
+"""The phase planes' faint whole portrait joins every this many display samples (its bright last
+stretch joins all of them)."""
+
 LIVE_CLOSE = 0.5
 """Seconds a live stream's last pieces may take to reach the viewer when it ends (Ctrl-C ends a
 stream within a second)."""
@@ -72,7 +76,8 @@ class RerunSink:
         import rerun as rr
 
         self.spec, self.info = spec, info
-        self._phase_last: np.ndarray | None = None
+        self._phase_last: dict[str, np.ndarray] = {}
+        self._phase_seen: dict[str, int] = {}
         self._drawn = drawn_points(spec)
         live = self.path is None
         # live: Rerun's low-latency batching (8 ms ticks; at most 100 MB in flight to a slow viewer)
@@ -262,21 +267,28 @@ class RerunSink:
             self._write_display(rr, piece, ns, steps)
 
     def _write_phase(self, rr, piece: Piece, ns: np.ndarray, steps: np.ndarray) -> None:  # type: ignore[no-untyped-def]
-        """Each phase plane as line segments between consecutive display samples (the first from
-        itself): the whole portrait so far (``phase/<c>``) and its last stretch (``/recent``)."""
+        """Each phase plane as line segments: its last stretch bright (``phase/<c>/recent``, between
+        consecutive display samples) over the whole portrait so far, faint (``phase/<c>``, between
+        every :data:`PHASE_HISTORY_EVERY`-th display sample: a record's cost)."""
         n, d = len(self.info.coordinates), piece.display
         if not d.size:
             return
-        pts = np.stack([piece.y[d, :n], piece.qd[d, :n]], axis=-1)  # (D, n, 2)
-        before = self._phase_last if self._phase_last is not None else pts[0]
-        segments = np.stack([np.concatenate([before[None], pts[:-1]]), pts], axis=2)  # (D, n, 2 ends, 2)
-        self._phase_last = pts[-1].copy()
-        idx = [rr.TimeColumn("time", duration=ns[d]), rr.TimeColumn("step", sequence=steps[d])]
-        ones = np.ones(d.size, dtype=np.int32)
-        for k, name in enumerate(self.info.coordinates):
-            columns = rr.LineStrips2D.columns(strips=segments[:, k]).partition(ones)
-            self._rec.send_columns(f"phase/{name}", indexes=idx, columns=columns)
-            self._rec.send_columns(f"phase/{name}/recent", indexes=idx, columns=columns)
+        for layer, every in (("/recent", 1), ("", PHASE_HISTORY_EVERY)):
+            seen = self._phase_seen.get(layer, 0)
+            pick = d[(np.arange(seen, seen + d.size) % every) == 0]
+            self._phase_seen[layer] = seen + d.size
+            if not pick.size:
+                continue
+            pts = np.stack([piece.y[pick, :n], piece.qd[pick, :n]], axis=-1)  # (D, n, 2)
+            last = self._phase_last.get(layer)
+            before = last if last is not None else pts[0]
+            segments = np.stack([np.concatenate([before[None], pts[:-1]]), pts], axis=2)  # (D, n, 2 ends, 2)
+            self._phase_last[layer] = pts[-1].copy()
+            idx = [rr.TimeColumn("time", duration=ns[pick]), rr.TimeColumn("step", sequence=steps[pick])]
+            ones = np.ones(pick.size, dtype=np.int32)
+            for k, name in enumerate(self.info.coordinates):
+                columns = rr.LineStrips2D.columns(strips=segments[:, k]).partition(ones)
+                self._rec.send_columns(f"phase/{name}{layer}", indexes=idx, columns=columns)
 
     def _write_overlay(self, rr, ov: OverlayPiece, idx: list) -> None:  # type: ignore[no-untyped-def, type-arg]
         rec, spec, info = self._rec, self.spec, self.info
@@ -300,11 +312,11 @@ class RerunSink:
         rec, spec, f, d = self._rec, self.spec, piece.frames, piece.display
         didx = [rr.TimeColumn("time", duration=ns[d]), rr.TimeColumn("step", sequence=steps[d])]
         for damper, seg in zip(spec.dampers, damper_segments(spec, f, d)):
-            strips = seg[:, DASHPOT_STRIPS]  # (N, 4 strips, 4 points, 3): four polylines, not eight segments
+            strips = seg[:, DASHPOT_STRIPS]  # (N, 2 strips, 8 points, 3): two polylines, not eight segments
             rec.send_columns(
                 damper.path,
                 indexes=didx,
-                columns=rr.LineStrips3D.columns(strips=strips.reshape(-1, 4, 3)).partition(
+                columns=rr.LineStrips3D.columns(strips=strips.reshape(-1, strips.shape[2], 3)).partition(
                     np.full(d.size, strips.shape[1], dtype=np.int32)
                 ),
             )
