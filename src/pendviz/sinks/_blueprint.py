@@ -42,15 +42,7 @@ def blueprint(spec: SceneSpec, info: RunInfo, camera: Camera | None = None):  # 
             time_ranges=rrb.VisibleTimeRange(
                 "time", start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.cursor_relative()
             ),
-            overrides={
-                f"/phase/{c}/recent": rrb.VisibleTimeRanges(
-                    rrb.VisibleTimeRange(
-                        "time",
-                        start=rrb.TimeRangeBoundary.cursor_relative(seconds=-PHASE_RECENT_SECONDS),
-                        end=rrb.TimeRangeBoundary.cursor_relative(),
-                    )
-                )
-            },
+            overrides={f"/phase/{c}/recent": _last_seconds(PHASE_RECENT_SECONDS)},
         )
         for c in info.coordinates
     ]
@@ -60,15 +52,7 @@ def blueprint(spec: SceneSpec, info: RunInfo, camera: Camera | None = None):  # 
                 origin="/world",
                 name="3D",
                 eye_controls=rrb.EyeControls3D(position=camera.position, look_target=camera.look_at, eye_up=camera.up),
-                overrides={
-                    f"/world/plane/trails/{spec.trail_body}": rrb.VisibleTimeRanges(
-                        rrb.VisibleTimeRange(
-                            "time",
-                            start=rrb.TimeRangeBoundary.cursor_relative(seconds=-TRAIL_SECONDS),
-                            end=rrb.TimeRangeBoundary.cursor_relative(),
-                        )
-                    )
-                },
+                overrides={f"/world/plane/trails/{spec.trail_body}": _last_seconds(TRAIL_SECONDS)},
             ),
             rrb.Vertical(*series, *extra),
             rrb.Vertical(*phases),
@@ -77,6 +61,19 @@ def blueprint(spec: SceneSpec, info: RunInfo, camera: Camera | None = None):  # 
         rrb.TimePanel(state="collapsed"),
         rrb.BlueprintPanel(state="collapsed"),  # the views get the window's whole width
         rrb.SelectionPanel(state="collapsed"),
+    )
+
+
+def _last_seconds(seconds: float):  # type: ignore[no-untyped-def]
+    """An entity's visible time range in a view: the last ``seconds`` of model time up to the cursor."""
+    import rerun.blueprint as rrb
+
+    return rrb.VisibleTimeRanges(
+        rrb.VisibleTimeRange(
+            "time",
+            start=rrb.TimeRangeBoundary.cursor_relative(seconds=-seconds),
+            end=rrb.TimeRangeBoundary.cursor_relative(),
+        )
     )
 
 
