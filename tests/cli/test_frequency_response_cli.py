@@ -61,7 +61,7 @@ def test_json_png_csv_rrd(tmp_path: Path) -> None:
     assert set(doc["numerical"]) == {"up", "down"} and len(doc["numerical"]["up"]["amplitudes"]["x"]) == 120
     assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 10_000
     rows = c.read_text().splitlines()
-    assert rows[0] == "branch,kind,value,stable,stable_routh_hurwitz,validity,a1" and len(rows) > 100
+    assert rows[0] == "branch,kind,value,stable,stable_routh_hurwitz,validity,a1,decay_rate" and len(rows) > 100
     verify = subprocess.run(
         [rerun_cli(), "rrd", "verify", str(r)],
         capture_output=True,

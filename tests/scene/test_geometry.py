@@ -7,6 +7,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from pendviz.scene import coils, helix
+from pendviz.scene._springs import COIL_POINTS_PER_TURN
 
 
 def _planar_pairs(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -22,7 +23,7 @@ def test_helix_winds_about_the_spring_axis_with_its_envelope() -> None:
     start, end = _planar_pairs(20, 1)
     turns, radius = 8, 0.05
     points = helix(start, end, turns=turns, radius=radius)
-    m = turns * 12 + 1
+    m = turns * COIL_POINTS_PER_TURN + 1
     assert points.shape == (20, m, 3)
     axis = end - start
     length = np.linalg.norm(axis, axis=1)
@@ -53,4 +54,6 @@ def test_coils_in_their_own_frames_are_the_helix() -> None:
     keep = length > 0
     np.testing.assert_allclose(matrices[keep, :, 2], axis[keep] / length[keep, None], atol=1e-12)
     assert np.all(c.points[:, :, :2] == c.points[:1, :, :2])
-    np.testing.assert_allclose(c.points[:, :, 2], np.linspace(0.0, 1.0, 61)[None, :] * length[:, None], atol=1e-15)
+    np.testing.assert_allclose(
+        c.points[:, :, 2], np.linspace(0.0, 1.0, 5 * COIL_POINTS_PER_TURN + 1)[None, :] * length[:, None], atol=1e-15
+    )

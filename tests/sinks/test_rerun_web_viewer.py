@@ -22,9 +22,9 @@ from tests.components import require, rerun_cli
 
 VIEWPORT = {"width": 1400, "height": 900}
 # Where the blueprint's columns fall in that viewport (rerun 0.41: side panels, then 3 : 2 : 2)
-VIEW_3D = (slice(75, 845), slice(210, 572))
-SERIES = (slice(75, 845), slice(585, 820))
-PHASES = (slice(75, 845), slice(835, 1070))
+VIEW_3D = (slice(75, 845), slice(12, 588))  # the blueprint's panels collapsed: 3 : 2 : 2 of 1400 px
+SERIES = (slice(75, 845), slice(612, 988))
+PHASES = (slice(75, 845), slice(1012, 1388))
 
 
 def _free_port() -> int:
@@ -144,10 +144,10 @@ def test_rerun_web_viewer_shows_the_machine_whole_and_the_series(recording: Path
             deadline = time.monotonic() + 150  # software WebGL: the wasm bundle takes ~10-40 s
             shot = None
             while time.monotonic() < deadline:
-                shot = _image(page.screenshot())
+                shot = _image(page.screenshot(timeout=120000))  # software WebGL on a loaded host is slow
                 if _drawn(shot[VIEW_3D]).sum() > 500 and _coloured(shot[SERIES]) > 300:
                     time.sleep(3.0)  # let the last layout settle
-                    shot = _image(page.screenshot())
+                    shot = _image(page.screenshot(timeout=120000))
                     break
                 time.sleep(2.0)
             browser.close()

@@ -14,7 +14,7 @@ FIELD_OF_VIEW = 45.0
 """Degrees, the vertical field of view assumed where the viewer's own is not known (a recording's
 layout for Rerun and Foxglove, which open at 45-60°); the live viewer frames with its client's."""
 
-FILL = 0.7
+FILL = 0.8
 """The share of the view's height (or width, where the machine is wider than the view) the
 machine's extent fills when framed with the view's own field of view and aspect."""
 
@@ -66,6 +66,7 @@ def initial_extent(spec: SceneSpec) -> Extent:
     rectangle swept about the vertical axis."""
     L = spec.length
     parts = [spec.pivot_path.reshape(-1, 3), np.array([[-L, 0.0, -L], [L, 0.0, L]])]
+    parts += [spec.support.reshape(-1, 3), spec.scale_bar.reshape(-1, 3)]
     if spec.rotating:
         parts.append(plane_rectangle(spec))
     return _extent(parts, spec.rotating)
@@ -78,6 +79,7 @@ def frames_extent(spec: SceneSpec, frames: Frames, samples: np.ndarray | None = 
     pick = slice(None) if samples is None else samples
     parts = [p[pick] for p in frames.points.values()] + [b[pick] for b in frames.body_pos]
     parts += [o[pick] + v[pick] for o, v in zip(frames.load_origin, frames.load_vector)]
+    parts += [spec.support.reshape(-1, 3), spec.scale_bar.reshape(-1, 3)]  # drawn too: never cut
     box = _extent(parts, spec.rotating)
     pad = spec.length * 0.05  # the bodies' own size about their points
     return Extent(box.lo - pad, box.hi + pad)

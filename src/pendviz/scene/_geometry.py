@@ -315,16 +315,16 @@ def _decorations(
     model: Model, pts0: dict[str, np.ndarray], base: np.ndarray, length: float
 ) -> tuple[np.ndarray, np.ndarray, str]:
     """A fixed pivot's hatched support (above it where the machine hangs below it at rest) and a
-    scale bar below the machine's rest position, left of its pivot."""
+    scale bar beside the support, right of the pivot (the framing holds both)."""
     from ._decor import scale_bar, scale_bar_segments, support_hatch
 
     pivot3, rest = plane_to_3d(base), plane_to_3d(np.array(list(pts0.values())))
     fixed = model.metadata["pivot"]["kind"] == "fixed"
     hangs = float(rest[:, 2].mean()) <= float(pivot3[2])
     support = support_hatch(pivot3, length, up=hangs) if fixed else np.zeros((0, 2, 3))
-    value, label = scale_bar(2 * length, model.length_unit)
-    low = float(rest[:, 2].min()) - 0.35 * length
-    origin = np.array([float(pivot3[0]) - 1.1 * length, 0.0, low])
+    value, label = scale_bar(length, model.length_unit)
+    top = max(float(rest[:, 2].max()), float(pivot3[2])) + 0.1 * length
+    origin = np.array([float(pivot3[0]) + 0.35 * length, 0.0, top])
     return support, scale_bar_segments(origin, value, length), label
 
 

@@ -42,7 +42,7 @@ def blueprint(spec: SceneSpec, info: RunInfo, camera: Camera | None = None):  # 
             time_ranges=rrb.VisibleTimeRange(
                 "time", start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.cursor_relative()
             ),
-            overrides={f"/phase/{c}/recent": _last_seconds(PHASE_RECENT_SECONDS)},
+            overrides={f"/phase/{c}": _last_seconds(PHASE_RECENT_SECONDS)},  # bright; /history: all, faint
         )
         for c in info.coordinates
     ]

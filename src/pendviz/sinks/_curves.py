@@ -181,7 +181,7 @@ def _log_atlas(rec: Any, atlas: AtlasShape, vary: str) -> None:
     import rerun as rr
 
     from ..scene import STYLE
-    from ._rerun import log_bodies
+    from ._bodies import log_bodies
 
     spec = atlas.spec
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)

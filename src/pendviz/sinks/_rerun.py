@@ -26,12 +26,12 @@ from ..scene import (
     damper_segments,
     drawn_points,
     framing,
-    ghost_color,
     ghost_path,
     plane_rectangle,
     spring_strips_many,
 )
 from ._blueprint import APP_ID, blueprint, recording_id, series_names
+from ._bodies import log_bodies
 from ._file import WriteFailed
 from ._protocol import LAG_FACTOR, OverlayPiece, Piece, RunInfo, drawn_bytes, time_ns, trail_segments
 
@@ -190,9 +190,9 @@ class RerunSink:
             value, rate = series_names(self.info, c)
             rec.log(f"plots/{c}/numeric", rr.SeriesLines(names=value, widths=1.5), static=True)
             rec.log(f"plots/{c}_dot/numeric", rr.SeriesLines(names=rate, widths=1.0), static=True)
-            rec.log(f"phase/{c}", rr.LineStrips2D.from_fields(colors=[STYLE.phase_history.color],
+            rec.log(f"phase/{c}/history", rr.LineStrips2D.from_fields(colors=[STYLE.phase_history.color],
                     radii=[-STYLE.phase_history.width]), static=True)  # fmt: skip
-            rec.log(f"phase/{c}/recent", rr.LineStrips2D.from_fields(colors=[STYLE.phase_recent.color],
+            rec.log(f"phase/{c}", rr.LineStrips2D.from_fields(colors=[STYLE.phase_recent.color],
                     radii=[-STYLE.phase_recent.width]), static=True)  # fmt: skip
         for name in self.info.state_names:
             if name not in self.info.coordinates and not name.endswith("_dot"):
@@ -267,13 +267,13 @@ class RerunSink:
             self._write_display(rr, piece, ns, steps)
 
     def _write_phase(self, rr, piece: Piece, ns: np.ndarray, steps: np.ndarray) -> None:  # type: ignore[no-untyped-def]
-        """Each phase plane as line segments: its last stretch bright (``phase/<c>/recent``, between
-        consecutive display samples) over the whole portrait so far, faint (``phase/<c>``, between
-        every :data:`PHASE_HISTORY_EVERY`-th display sample: a record's cost)."""
+        """Each phase plane as line segments: its last stretch bright (``phase/<c>``, between
+        consecutive display samples) over the whole portrait so far, faint (``phase/<c>/history``,
+        between every :data:`PHASE_HISTORY_EVERY`-th display sample: a record's cost)."""
         n, d = len(self.info.coordinates), piece.display
         if not d.size:
             return
-        for layer, every in (("/recent", 1), ("", PHASE_HISTORY_EVERY)):
+        for layer, every in (("", 1), ("/history", PHASE_HISTORY_EVERY)):
             seen = self._phase_seen.get(layer, 0)
             pick = d[(np.arange(seen, seen + d.size) % every) == 0]
             self._phase_seen[layer] = seen + d.size
@@ -411,49 +411,3 @@ class RerunSink:
                 self._flush(rec)
             finally:
                 rec.disconnect()
-
-
-def log_bodies(rec: Any, spec: SceneSpec, *, ghost: bool = False) -> None:
-    """Each body's shapes in its frame, static: boxes under ``shape``, spheres under
-    ``centre``, capsules under ``rod``; with ``ghost``, the translucent ghost of the overlay."""
-    import rerun as rr
-
-    for body in spec.bodies:
-        boxes = [s for s in body.shapes if s.kind == "box"]
-        spheres = [s for s in body.shapes if s.kind == "sphere"]
-        capsules = [s for s in body.shapes if s.kind == "capsule"]
-        path = ghost_path(body.path) if ghost else body.path
-        color = ghost_color if ghost else (lambda c: c)
-        if boxes:
-            rec.log(
-                f"{path}/shape",
-                rr.Boxes3D(
-                    centers=[b.center for b in boxes],
-                    half_sizes=[b.half_sizes for b in boxes],
-                    colors=[color(b.color) for b in boxes],
-                    fill_mode="solid",
-                ),
-                static=True,
-            )
-        if capsules:  # Rerun's capsule runs from its translation along +z
-            rec.log(
-                f"{path}/rod",
-                rr.Capsules3D(
-                    lengths=[2 * c.half_sizes[2] for c in capsules],
-                    radii=[c.radius for c in capsules],
-                    translations=[c.ends[0] for c in capsules],
-                    colors=[color(c.color) for c in capsules],
-                ),
-                static=True,
-            )
-        if spheres:
-            rec.log(
-                f"{path}/centre",
-                rr.Ellipsoids3D(
-                    centers=[s.center for s in spheres],
-                    half_sizes=[[s.radius] * 3 for s in spheres],
-                    colors=[color(s.color) for s in spheres],
-                    fill_mode="solid",
-                ),
-                static=True,
-            )

@@ -105,7 +105,7 @@ def build_nodes(scene: Any, spec: SceneSpec) -> Nodes:
             "/world/plane/grid", size, size, plane="xz", cell_size=cell, section_size=5 * cell,
             cell_color=(225, 225, 228), section_color=(190, 190, 196), position=(0.0, 0.02 * L, 0.0),
         )  # fmt: skip
-    corner = spec.scale_bar[0, 1] + [0.3 * L, 0.0, 0.0] if len(spec.scale_bar) else np.zeros(3)
+    corner = spec.scale_bar[0, 0] - [0.0, 0.0, 0.2 * L] if len(spec.scale_bar) else np.zeros(3)  # under its label
     clock = scene.add_label("/world/plane/clock", "t = 0", position=tuple(float(v) for v in corner))
     pivot = scene.add_frame("/world/plane/pivot", show_axes=False)
     scene.add_icosphere(
