@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 import signal
 import threading
@@ -103,11 +102,9 @@ def _periodic_document(path: Path) -> dict[str, Any]:
     from ..periodic import PeriodicCurve
 
     try:
-        PeriodicCurve.load(path)  # the library's validation of the schema
-        doc = json.loads(path.read_text())
+        return PeriodicCurve.load(path).to_dict()  # read and validated once, by the library
     except (OSError, ValueError, InputError) as e:
         fail(f"--periodic: cannot read {str(path)!r} as a periodic curve ({e})")
-    return doc
 
 
 def _replayed(replay: Path) -> tuple[Any, Any]:
