@@ -164,11 +164,11 @@ def _summary(curve: PeriodicCurve, comparison: Comparison | None, time_unit: str
     for p in curve.bifurcations:
         typer.echo(f"  {p.kind} at {curve.vary} = {p.value:.6g} (branch {p.branch})")
     orbits = [p for b in curve.branches for p in b.points]
+    forcing = {p.value: p.period / b.multiple for b in curve.branches for p in b.points}  # one forcing period each
     for line in settling_lines(
         curve.vary, np.array([p.value for p in orbits]), np.array([p.decay_rate for p in orbits]),
         np.array([p.stable for p in orbits], dtype=bool), np.array([p.neutral for p in orbits], dtype=bool),
-        lambda value, periods={p.value: p.period / b.multiple for b in curve.branches for p in b.points}: periods.get(value),
-        time_unit,
+        forcing.get, time_unit,
     ):  # fmt: skip
         typer.echo(line)
     if comparison is not None:
