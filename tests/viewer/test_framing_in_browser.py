@@ -78,8 +78,8 @@ def test_the_machine_fills_half_the_view_or_more(browser, model: str) -> None:  
         page = browser.new_page(viewport={"width": 1200, "height": 900})
         page.goto(server.url)
         page.wait_for_selector("canvas", timeout=60000)
-        time.sleep(6)  # the run completes while it plays, and the camera frames all of it
         page.get_by_role("button", name="Pause").click()
+        server.wait_for(r"run 1 complete")  # the camera then frames all of it and moves no more
         fill, shot = _fill(page, float(f"{t_end:.6g}"))
         print(f"{Path(model).stem}: the motion spans {fill:.2f} of the view")
         # the target is half the view; eight instants under-read the run's true span (the

@@ -22,14 +22,20 @@ def _wait_done(viewer, timeout: float = 120.0) -> None:  # type: ignore[no-untyp
 
 
 def test_ghost_sits_at_the_approximate_solution() -> None:
-    """With asymptotic=True the ghost bodies are where approximate() puts them, sample by sample."""
+    """With asymptotic=True the ghost bodies are where approximate() puts them, sample by sample;
+    the viewer says once when the run is complete."""
     from pendviz.viewer import Viewer
 
     model = pendviz.load_model("elastic-pendulum")
-    viewer = Viewer(model, port=0, t_end=8.0, asymptotic=True, log=lambda _: None)
+    lines: list[str] = []
+    viewer = Viewer(model, port=0, t_end=8.0, asymptotic=True, log=lines.append)
     try:
         viewer.playing = False
         _wait_done(viewer)
+        deadline = time.time() + 10
+        while not any("complete" in line for line in lines) and time.time() < deadline:
+            time.sleep(0.05)
+        assert [line for line in lines if "complete" in line] == ["run 1 complete: reached t_end = 8"], lines
         t = np.concatenate(viewer.timeline.t)
         approx = asymptotic(model).approximate(t, model.default_initial_state())
         spec = build_scene(model, t_end=8.0)
@@ -90,20 +96,50 @@ def test_refused_model_keeps_animating_and_says_why() -> None:
 
 
 def test_ghost_is_drawn_in_chromium_and_hides_with_its_checkbox(browser) -> None:  # type: ignore[no-untyped-def]  # noqa: F811
-    """Paused, unticking "Asymptotic ghost" changes the picture (the translucent copy goes)."""
-    server = Server("elastic-pendulum", "--asymptotic", "--ic", "theta=0.3")
+    """Paused late in the run (at t = 0 the ghost sits exactly on the bodies and is hidden by them),
+    unticking "Asymptotic ghost" changes the picture (the translucent copy goes) and ticking it again
+    draws it again."""
+    server = Server("elastic-pendulum", "--asymptotic", "--ic", "theta=0.3", "--t-end", "8")
     try:
         page = _open(browser, server.url)
         page.get_by_role("button", name="Pause").click()
         page.get_by_role("button", name="Play").wait_for(timeout=30000)
-        time.sleep(3.0)
-        with_ghost = _shot(page)
-        page.get_by_text("Asymptotic ghost").click()
-        time.sleep(3.0)
-        without = _shot(page)
-        assert np.abs(with_ghost - without).sum() > 0, "the ghost is not drawn"
+        server.wait_for(r"run 1 complete")  # framed on the whole run: the camera moves no more
+        before = _shot(page)
+        field = page.locator("xpath=//label[normalize-space()='Time']/following::input[@type='text'][1]")
+        field.fill("7.5")
+        field.press("Enter")
+        box = page.get_by_text("Asymptotic ghost")
+        with_ghost = _settled(page, before)
+        box.click()
+        without = _settled(page, with_ghost)
+        assert _changed(with_ghost, without) > 0, "the ghost is not drawn"
+        box.click()
+        again = _settled(page, without)
+        assert _changed(again, with_ghost) == 0, "ticking the ghost back does not redraw it"
     finally:
         server.close()
+
+
+def _changed(a: np.ndarray, b: np.ndarray) -> int:
+    """How many pixels differ clearly between two shots."""
+    return int((np.abs(a - b).sum(axis=-1) > 40).sum())
+
+
+def _settled(page, before: np.ndarray) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """The scene once it differs from ``before`` (at most 20 s) and two shots 0.5 s apart agree."""
+    deadline = time.monotonic() + 20
+    last = _shot(page)
+    while np.array_equal(last, before) and time.monotonic() < deadline:
+        time.sleep(0.5)
+        last = _shot(page)
+    for _ in range(20):
+        time.sleep(0.5)
+        shot = _shot(page)
+        if np.array_equal(shot, last):
+            break
+        last = shot
+    return last
 
 
 def test_live_plot_carries_the_overlay_series() -> None:

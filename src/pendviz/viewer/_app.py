@@ -108,6 +108,9 @@ class Viewer(PanelMixin):
             self.server.stop()
             raise RuntimeError("viser started its server without pendviz's token and Origin checks; not serving")
         self.server.scene.set_up_direction("+z")
+        # shadows off until asked for (the Shadows box): in software WebGL (no GPU, a headless or
+        # remote browser) they take a frame from ~0.2 s to ~4 s (trbp, 1200 x 900, Chromium)
+        self.server.scene.configure_default_lights(enabled=True, cast_shadow=False)
         self.host = host
         self.model = model
         self.t_end_option = t_end
@@ -389,6 +392,9 @@ class Viewer(PanelMixin):
                     self._update_plot(shown)
             if tl is not None and tl.done and self._framed:
                 self._reframe()
+            if tl is not None and tl.done and not tl.done_reported:
+                tl.done_reported = True
+                self.log(f"run {self.runs} complete: {tl.message or f'at t = {tl.t_last:g} s'}")
             self._stop.wait(max(0.0, 1.0 / FPS - (time.perf_counter() - now)))
 
     def stop(self) -> None:

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import InputError
-from ..models import Model, load_model, models
+from ..models import Model, load_model, model_ids
 
 if TYPE_CHECKING:
     from ._nodes import Nodes
@@ -68,7 +68,7 @@ class PanelMixin:
             self.time_slider = gui.add_slider("Time", min=0.0, max=1.0, step=0.01, initial_value=0.0)
             self.loop_box = gui.add_checkbox("Loop", initial_value=True)
         with gui.add_folder("Model"):
-            options = tuple(models()) + (() if self.model.id in models() else (self.model.id,))
+            options = tuple(model_ids()) + (() if self.model.id in model_ids() else (self.model.id,))
             self.model_dropdown = gui.add_dropdown("Model", options=options, initial_value=self.model.id)
             self.about = gui.add_markdown("")
         with gui.add_folder("Show"):
@@ -79,6 +79,11 @@ class PanelMixin:
                 "Asymptotic ghost",
                 initial_value=self.asymptotic,
                 hint="the multiple-scales approximation from the same initial state, as translucent bodies",
+            )
+            self.show_shadows = gui.add_checkbox(
+                "Shadows",
+                initial_value=False,
+                hint="cast shadows: the depth they add costs a GPU-less browser about 20 times the frame time",
             )
         with gui.add_folder("Camera"):
             self.camera_buttons = gui.add_button_group("View", options=("front", "side", "top", "follow"))
@@ -113,12 +118,16 @@ class PanelMixin:
 
         @self.model_dropdown.on_update
         def _(event: Any) -> None:
-            if self.model_dropdown.value != self.model.id and self.model_dropdown.value in models():
+            if self.model_dropdown.value != self.model.id and self.model_dropdown.value in model_ids():
                 self.replay = None
                 self._start(load_model(self.model_dropdown.value), None)
 
         for box in (self.show_trails, self.show_path, self.show_loads):
             box.on_update(lambda _: self._apply_toggles())
+
+        @self.show_shadows.on_update
+        def _(event: Any) -> None:
+            self.server.scene.configure_default_lights(enabled=True, cast_shadow=bool(self.show_shadows.value))
 
         @self.show_ghost.on_update
         def _(event: Any) -> None:
@@ -151,6 +160,8 @@ class PanelMixin:
         self._nodes.trail.visible = bool(self.show_trails.value)
         self._nodes.path.visible = bool(self.show_path.value)
         self._nodes.loads.visible = bool(self.show_loads.value) and bool(self.timeline and self.timeline.spec.loads)
+        if not self.playing and self.timeline is not None:
+            self.render(self.time)  # paused, nothing else redraws: a box ticked back shows at once
 
     def _refresh_gui(self) -> None:
         m = self.model

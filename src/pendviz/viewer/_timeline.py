@@ -37,6 +37,8 @@ class Timeline:
     ghost_message: str = ""
     """Why there is no ghost although one was asked for (the asymptotic engine's error)."""
     ghost_reported: bool = False
+    done_reported: bool = False
+    """Whether the viewer has said that the run is complete (once, after framing it)."""
     y0: np.ndarray | None = None
     """The run's initial state (what Record starts from)."""
     run_extent: Extent | None = None
