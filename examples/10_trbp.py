@@ -79,6 +79,30 @@ PEAK_A3 = (-0.0689, 1.036)
 """Table 1 (Fig. 9c): the peak of a₃(σ₃), as printed."""
 
 
+VARPI = (0.3, 0.5, 0.7, 0.9, 0.95, 1.0, 1.2)
+"""Values of the unprinted ϖ = ω₃/ω₁ over which the printed set's verdicts are shown."""
+
+
+def whirl_across_varpi(smoke: bool) -> tuple[list[tuple[float, float]], list[tuple[float, float, float | None]]]:
+    """At the printed set, τ = 0..100, for each ϖ of VARPI: (ϖ, when ψ₃ first passes ±π) where it
+    whirls, and (ϖ, max |ψ₃| in rad, the approximate solution's worst relative RMS error or None
+    where the smoke run skips it) where it stays within ±π."""
+    whirls, bounded = [], []
+    t = np.linspace(0.0, 100.0, 2001)
+    for varpi in VARPI:
+        model = pendviz.load_model("trbp", wt=varpi)
+        run = pendviz.simulate(model, t_end=100.0, t_eval=t, rtol=1e-11, atol=1e-13)
+        psi3 = np.abs(run.q[:, 2])
+        if np.any(psi3 > np.pi):
+            whirls.append((varpi, float(t[np.argmax(psi3 > np.pi)])))
+            continue
+        error = None
+        if not smoke or not bounded:
+            error = max(v["relative_rms"] for v in accuracy(asymptotic(model).approximate(t), run).values())
+        bounded.append((varpi, float(psi3.max()), error))
+    return whirls, bounded
+
+
 def paper_page(pages: Path, smoke: bool) -> None:
     """docs/papers/seed-000.md: the printed set first (it whirls), then the example's weak set."""
     pages.mkdir(parents=True, exist_ok=True)
@@ -89,9 +113,11 @@ def paper_page(pages: Path, smoke: bool) -> None:
         "000",
         "A triple rigid-body pendulum under three harmonic moments (multiple scales, RK4, Routh-Hurwitz)",
         printed.reference,
-        "`trbp` at the paper's printed set (pendviz's defaults): B, N, M groups, ω = 0.4062, ϖ = 0.5, "
+        "`trbp` at the paper's printed set (pendviz's defaults): B, N, M groups, ω = 0.4062, "
         "f₁ = 0.02, f₂ = 0.05, f₃ = 1, σ₁ = −0.1, σ₂ = 0.2, σ₃ = 0.3, the printed damping, initial state "
-        "ψ = (0.0001, 0.0002, 0.3) at rest. The 'weak' set is the example's own: f₁ = f₂ = 0, f₃ = 0.001, "
+        "ψ = (0.0001, 0.0002, 0.3) at rest. ϖ, S₁ and S₂ are never printed: pendviz assumes ϖ = 0.5, "
+        "S₁ = 0.05, S₂ = 0.01 (marked assumed on the model page), and where a verdict depends on ϖ it is "
+        "shown across ϖ = 0.3-1.2. The 'weak' set is the example's own: f₁ = f₂ = 0, f₃ = 0.001, "
         "μ₂ = 0.004 (labelled where used).",
         "python examples/10_trbp.py",
     )
@@ -104,16 +130,28 @@ def paper_page(pages: Path, smoke: bool) -> None:
     t_end = 30.0 if smoke else 100.0
     t = np.linspace(0.0, t_end, int(20 * t_end) + 1)
     run = pendviz.simulate(printed, t_end=t_end, t_eval=t, rtol=1e-11, atol=1e-13)
-    psi3 = run.q[:, 2]
-    over = t[np.argmax(np.abs(psi3) > np.pi)] if np.any(np.abs(psi3) > np.pi) else None
-    page.row("the approximate and numerical solutions agree (Figs 5-7) at the printed set", "Figs 5-7",
-             (f"ψ₃ goes over the top at τ = {over:.2f} and reaches {psi3[-1]:.3g} rad by τ = {t_end:g}" if over
-              else f"ψ₃ stays within ±π up to τ = {t_end:g}"),
-             "differs" if over else "agrees",
-             "the printed f₃ = 1 whirls the third link: no small-amplitude expansion can follow it" if over else "")  # fmt: skip
+    whirls, bounded = whirl_across_varpi(smoke)
+    across = "; ".join(
+        ["ψ₃ over the top by τ = 100 for ϖ = " + ", ".join(f"{v:g} (at τ = {tau:.2f})" for v, tau in whirls)] * bool(whirls)
+        + ["bounded for ϖ = " + ", ".join(f"{v:g} (max |ψ₃| {a:.2f} rad, approximate vs numerical: relative RMS "
+                                           f"{e:.0%})" if e is not None else f"{v:g} (max |ψ₃| {a:.2f} rad)"
+                                           for v, a, e in bounded)] * bool(bounded)
+    )  # fmt: skip
+    agree = not whirls and all(e is not None and e < 0.1 for _, _, e in bounded)
+    page.row("the approximate and numerical solutions agree (Figs 5-7) at the printed set", "Figs 5-7", across,
+             "agrees" if agree else "differs",
+             "" if agree else "at none of the values of the unprinted ϖ: where the printed f₃ = 1 whirls the third "
+             "link no small-amplitude expansion can follow it"
+             + (f"; where it stays bounded it still reaches {min(a for _, a, _ in bounded):.2f} rad or more, beyond the "
+                "expansion's validity" if bounded else ""))  # fmt: skip
     page.row("periodic waves are produced (Fig. 4)", "Fig. 4; section 4",
-             "the printed set whirls (above)" if over else "bounded oscillation",
-             "differs" if over else "agrees", "the motion at the printed set is a whirl, not a periodic wave" if over else "")  # fmt: skip
+             f"whirls for {len(whirls)} of the {len(VARPI)} values of ϖ (above)",
+             "differs" if whirls else "agrees",
+             f"whether the printed set whirls depends on the unprinted ϖ: it does for ϖ = "
+             f"{', '.join(f'{v:g}' for v, _ in whirls)}"
+             + (f" (pendviz's assumed ϖ = {printed.parameters['wt']:g} among them)"
+                if any(v == printed.parameters["wt"] for v, _ in whirls) else "")
+             + ", so the motion there is not a periodic wave" if whirls else "")  # fmt: skip
     weak = pendviz.load_model("trbp", f1=0.0, f2=0.0, f3=0.001, mu2=0.004)
     res = asymptotic(weak)
     wt = np.linspace(0.0, 100.0 if smoke else 600.0, 2001)

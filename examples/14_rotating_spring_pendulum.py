@@ -67,6 +67,28 @@ def main() -> None:
     print("wrote", ", ".join(str(p) for p in sorted(out.glob("rotating*"))))
 
 
+RTOLS = (1e-6, 1e-8, 1e-10, 1e-12)
+"""Relative tolerances across which the extremes of ρ are shown (atol = rtol/100)."""
+
+
+def extremes(model: pendviz.Model, t_end: float, rtol: float) -> tuple[float, float]:
+    """(least, largest) ρ in m over 0..t_end s at relative tolerance ``rtol``."""
+    rho = pendviz.simulate(model, t_end=t_end, dt=0.01, rtol=rtol, atol=rtol * 1e-2).q[:, 0]
+    return float(rho.min()), float(rho.max())
+
+
+def trivial_branch(model: pendviz.Model, b: float) -> tuple[float, np.ndarray]:
+    """The spring stiffness k (N/m) that makes ρ = b, φ₁ = φ₂ = 0 at rest a relative equilibrium
+    (ρ̈ is affine in k: two evaluations), and the real parts (1/s) of the linearization's
+    eigenvalues there, from the model's own Jacobian."""
+    y = np.array([b, 0.0, 0.0, 0.0, 0.0, 0.0])
+    r1, r2 = (model.with_parameters(k=k, h=0.0).rhs(0.0, y)[3] for k in (1.0, 2.0))
+    k = 1.0 - r1 / (r2 - r1)
+    equilibrium = model.with_parameters(k=k, h=0.0)
+    assert np.abs(equilibrium.rhs(0.0, y)).max() < 1e-9, "not an equilibrium"
+    return float(k), np.abs(np.linalg.eigvals(equilibrium.jacobian(0.0, y)).real)
+
+
 def paper_page(pages: Path, smoke: bool) -> None:
     """docs/papers/seed-004.md: the printed (b, φ₀) cases checked against the equilibrium equations,
     then pendviz's consistent set (b = 3 m, φ₀ = 1.3949 rad) at the paper's h values."""
@@ -85,12 +107,18 @@ def paper_page(pages: Path, smoke: bool) -> None:
     )
     page.errata(base.metadata["errata"], skip=("k and J₃",))
     need = p["g"] / (p["omega"] ** 2 * (p["a"] + 3.0))
-    for phi0, fig in ((0.0, "Figs 2-5 (a-c)"), (0.4, "Figs 2-5 (d-f)")):
-        page.row(f"b = 3 m, φ₀ = {phi0:g} rad is a relative equilibrium to move about", fig,
-                 f"cos φ₀ = {np.cos(phi0):.4f} where the equilibrium needs g/(ω²(a+b)) = {need:.4f} "
-                 f"(φ₀ = {np.arccos(need):.4f} rad)", "not reproducible",
-                 "the printed pair violates the equilibrium equations (MODELS.md): no motion 'about' it exists "
-                 "to compare")  # fmt: skip
+    k_trivial, rates = trivial_branch(base, 3.0)
+    page.row("b = 3 m, φ₀ = 0 rad is a relative equilibrium to move about", "Figs 2-5 (a-c)",
+             f"φ₀ = 0 is the trivial branch that eq. (9) divides away (sin φ₀ = 0): with k = mg/(b − ℓ) = "
+             f"{k_trivial:.1f} N/m (not pendviz's {p['k']:.1f}) it is a relative equilibrium, a saddle: real "
+             f"eigenvalues ±{rates.max():.3f} 1/s", "differs",
+             "it is an equilibrium only with another spring, and an unstable one: motion near it leaves it "
+             f"(e-folding time {1 / rates.max():.2f} s) instead of oscillating about it")  # fmt: skip
+    page.row("b = 3 m, φ₀ = 0.4 rad is a relative equilibrium to move about", "Figs 2-5 (d-f)",
+             f"cos φ₀ = {np.cos(0.4):.4f} where the equilibrium needs g/(ω²(a+b)) = {need:.4f} "
+             f"(φ₀ = {np.arccos(need):.4f} rad); sin φ₀ ≠ 0, so no k helps", "not reproducible",
+             "the printed pair violates the equilibrium equations (MODELS.md): no motion 'about' it exists "
+             "to compare")  # fmt: skip
     k0 = p["m"] * p["omega"] ** 2 * p["a"] / (0.0 - p["ell"])
     page.row("b = 0, h = 4.5, φ₀ = 0.4 rad (Figs 6-8)", "Figs 6-8",
              f"the spring that holds b = 0 would need k = mω²a/(b − ℓ) = {k0:.1f} N/m < 0", "not reproducible",
@@ -104,7 +132,12 @@ def paper_page(pages: Path, smoke: bool) -> None:
         rho = run.q[:, 0]
         jump = float(np.abs(np.diff(run.q[:, 1])).max())
         through = rho.min() < 0.1 * m.equilibrium()[0] and jump > 1.0
+        lows, highs = zip(*(extremes(m, t_end, rtol) for rtol in RTOLS))
+        spread = (max(highs) - min(highs)) > 0.01 * max(highs) or (max(lows) - min(lows)) > 0.01 * max(lows)
         text = (f"over {t_end:g} s ρ runs from {rho.min():.3g} to {rho.max():.3g} m"
+                + (f" (tolerance-sensitive after the near-anchor passes: across rtol = {RTOLS[0]:g}…{RTOLS[-1]:g} the "
+                   f"least ρ is {min(lows):.3g}–{max(lows):.3g} m, the largest {min(highs):.3g}–{max(highs):.3g} m)"
+                   if spread else "")
                 + (f" and φ₁ jumps by {jump:.2f} rad in one step: the body passes the spring's anchor" if through
                    else f" (relative equilibrium ρ₀ = {m.equilibrium()[0]:g} m)"))  # fmt: skip
         page.row(f"h = {h:g} m: the oscillation stays bounded about the equilibrium (phase planes close)", fig,

@@ -1,8 +1,9 @@
 """A seed paper's claims side by side with pendviz: the page ``docs/papers/seed-00N.md`` an example
-writes (``--pages DIR`` elsewhere), one row per claim with one of three verdicts, and its figures.
+writes (``--pages DIR`` elsewhere), one row per claim with one of four verdicts, and its figures.
 
 Verdicts: ``agrees``; ``differs`` (with the reason: an erratum, a text-extraction loss, what the
-printed parameters do); ``not reproducible`` (why). tests/examples/test_paper_pages.py runs the
+printed parameters do); ``uncertain`` (an apparent erratum that the text extraction may have made:
+why); ``not reproducible`` (why). tests/examples/test_paper_pages.py runs the
 examples with ``--smoke`` and checks that each page is current (same claims, same verdicts).
 """
 
@@ -13,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-VERDICTS = ("agrees", "differs", "not reproducible")
+VERDICTS = ("agrees", "differs", "uncertain", "not reproducible")
 
 
 @dataclass(frozen=True)
@@ -56,7 +57,11 @@ class Page:
             lost = any(w in e for w in ("garbled", "not printed", "never printed", "no equation survives"))
             reason = ("a text-extraction loss (MODELS.md): pendviz's value is read or assumed as stated" if lost
                       else "an erratum (MODELS.md); pendviz derives the equations from the energies")  # fmt: skip
-            self.row(claim, where, e, "differs", reason)
+            if "possibly lost in the text extraction" in e:  # the paper may be right: not its error
+                self.row(claim, where, e, "uncertain", "the difference may be the text extraction's, not the "
+                         "paper's (MODELS.md); pendviz derives the equations from the energies either way")  # fmt: skip
+            else:
+                self.row(claim, where, e, "differs", reason)
 
     def figure(self, png: Path, caption: str) -> None:
         self.figures.append((png.name, caption))

@@ -21,7 +21,7 @@ if TYPE_CHECKING:
 
 _ERRATA = [
     "eq (1): the coefficient 'e' of sin(φ−γ)γ̈ is s",
-    "eq (2): '2ξφ̇ + 2ξφ̇' is 2(1+ξ)ξ̇φ̇",
+    "eq (2): '2ξφ̇ + 2ξφ̇' is 2(1+ξ)ξ̇φ̇ (dots possibly lost in the text extraction: 2ξ̇φ̇ + 2ξξ̇φ̇ is right)",
     "eq (3): 'ẋ' is ξ̇, and the φ̈ term needs the factor (1+ξ)",
     "ω₃² = Sg/R_A is dimensionally wrong: ω₃² = gS/R_A²; f₃ = M₀₂/(mR_A²ω₁²), c₃ = C₃/(mR_A²ω₁)",
 ]
