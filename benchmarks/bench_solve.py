@@ -212,7 +212,7 @@ def main(quick: bool = False) -> None:
         f"{'model':<26} {'t_end':>8} {'(a) np':>9} {'(b) lamb':>9} {'compiled':>9} {'vs (a)':>9} {'vs (b)':>9} "
         f"{'err (a)':>9} {'err comp':>9}"
     )
-    for model_id in pendviz.models():
+    for model_id in pendviz.model_ids():
         for line in single(model_id):
             print(line)
     steps = 20_000 if quick else 200_000

@@ -20,7 +20,7 @@ from pathlib import Path
 
 
 def _env(cache: Path | None = None) -> dict[str, str]:
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONDONTWRITEBYTECODE", "PENDVIZ_NO_HANDOVER")}
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONDONTWRITEBYTECODE", "PENDVIZ_NO_BACKGROUND")}
     env["RERUN_ANALYTICS"] = "0"
     if cache is not None:
         env["PENDVIZ_CACHE_DIR"] = str(cache)
@@ -67,7 +67,7 @@ def _first_picture(repeat: int) -> list[tuple[str, float]]:
 def main(quick: bool = False) -> None:
     repeat = 3 if quick else 7
     py = sys.executable
-    subprocess.run([py, "-c", "import pendviz; [pendviz.load_model(m) for m in pendviz.models()]"], check=True,
+    subprocess.run([py, "-c", "import pendviz; [pendviz.load_model(m) for m in pendviz.model_ids()]"], check=True,
                    env=_env())  # fmt: skip
     base = _time([py, "-c", "pass"], repeat)
     rows = [

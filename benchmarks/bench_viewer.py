@@ -55,7 +55,7 @@ def _client(url: str, stop: threading.Event) -> None:
 def main(quick: bool = False) -> None:
     frames = 100 if quick else 400
     print(f"{'viewer frame (server side)':<28} {'median ms':>10} {'p95 ms':>8} {'x empty':>8}")
-    for model_id in pendviz.models():
+    for model_id in pendviz.model_ids():
         viewer = Viewer(pendviz.load_model(model_id), port=0, log=lambda _: None)
         stop = threading.Event()
         threading.Thread(target=_client, args=(viewer.url, stop), daemon=True).start()

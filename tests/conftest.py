@@ -13,7 +13,7 @@ from pendviz.record import record
 
 # A cold run compiles first instead of starting on scipy (pendviz.solve._warmup), so that two runs
 # of one test agree to rounding whichever ran first; tests/solve/test_warmup.py tests the handover.
-os.environ["PENDVIZ_NO_HANDOVER"] = "1"
+os.environ["PENDVIZ_NO_BACKGROUND"] = "handover"
 
 # The steady-state search's compiled kernels, built (or waited for) before any test runs, as every
 # run after a machine's first uses them; tests/steady/test_native.py checks them against numpy.
@@ -29,7 +29,7 @@ def rng() -> np.random.Generator:
     return np.random.default_rng(20261213)
 
 
-@pytest.fixture(scope="session", params=pendviz.models())
+@pytest.fixture(scope="session", params=pendviz.model_ids())
 def model_id(request: pytest.FixtureRequest) -> str:
     return request.param
 

@@ -13,7 +13,7 @@ DOCS = Path(__file__).parents[1] / "docs"
 
 
 def test_every_model_has_a_page_naming_its_parameters_and_coordinates() -> None:
-    for mid in pendviz.models():
+    for mid in pendviz.model_ids():
         text = (DOCS / "models" / f"{mid}.md").read_text()
         model = pendviz.load_model(mid)
         assert all(f"| `{p}` |" in text for p in model.parameters)

@@ -71,6 +71,13 @@ def _edges(modules: dict[str, Path]) -> dict[str, set[str]]:
     return graph
 
 
+def test_one_lazy_import_mechanism() -> None:
+    """Every package that imports its public names on first use does it with pendviz.lazy: no
+    hand-written module ``__getattr__``."""
+    hand_written = [str(f.relative_to(SRC)) for f in SRC.rglob("*.py") if "\ndef __getattr__(" in f.read_text()]
+    assert not hand_written
+
+
 def test_no_import_cycle() -> None:
     """No module imports (directly or through others) a module that imports it back."""
     graph = _edges(_modules())
@@ -155,6 +162,8 @@ ANALYSIS = {"mechanics", "models", "solve", "asymptotics", "steady", "periodic",
 """Packages that compute: they never import an output."""
 OUTPUT = {"record", "sinks", "viewer", "cli", "plots", "notebook"}
 """Packages that show or write what was computed."""
+BASE = {"startup", "lazy"}
+"""Packages every other may use: they import no other (the command line asks them first)."""
 SINK_MAY_USE = {"models", "solve"}
 """The analyses a sink may import (curves reach it as data or through a protocol)."""
 
@@ -171,6 +180,8 @@ def _layer_violations(imports: list[tuple[str, str, list[str]]]) -> list[tuple[s
             bad.append((a, b))
         elif pa == "sinks" and pb in ANALYSIS - SINK_MAY_USE:
             bad.append((a, b))
+        elif pa in BASE and pb not in BASE | {""}:
+            bad.append((a, b))
     return bad
 
 
@@ -182,16 +193,20 @@ def test_analyses_never_import_outputs_and_sinks_only_models_and_solve() -> None
 
 def test_the_layer_contract_catches_a_violation() -> None:
     """The check itself: an analysis importing a sink, a sink importing steady, are caught; an
-    output importing an analysis and a sink importing solve are not."""
+    output importing an analysis and a sink importing solve are not; the base (startup) importing
+    the solver is caught, the solver importing the base is not."""
     imports = [
         ("pendviz.steady._response", "pendviz.sinks", ["RunInfo"]),
         ("pendviz.sinks._curves", "pendviz.steady", ["ResponseCurve"]),
         ("pendviz.cli._steady", "pendviz.steady", ["frequency_response"]),
         ("pendviz.sinks._rerun", "pendviz.solve", ["Chunk"]),
+        ("pendviz.startup._builder", "pendviz.solve", ["cpu_flags"]),
+        ("pendviz.solve._aot", "pendviz.startup", ["buildable"]),
     ]
     assert _layer_violations(imports) == [
         ("pendviz.steady._response", "pendviz.sinks"),
         ("pendviz.sinks._curves", "pendviz.steady"),
+        ("pendviz.startup._builder", "pendviz.solve"),
     ]
 
 

@@ -8,14 +8,13 @@ Every name below is imported on first use (PEP 562): ``import pendviz`` costs a 
 the command line can start its helpers before numpy, the models and the integrators load.
 """
 
-import sys as _sys
-import types as _types
-
+from .lazy import lazy_names as _lazy_names
 from .version import __version__ as __version__
 
 TYPE_CHECKING = False  # not typing's: importing typing (re, enum) would lengthen the start before Ctrl-C is caught
 
 if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __getattr__
+    from . import models as models
     from . import replay as replay
     from .asymptotics import asymptotic as asymptotic
     from .chaos import lyapunov as lyapunov
@@ -25,7 +24,7 @@ if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __g
     from .models import Model as Model
     from .models import build_model as build_model
     from .models import load_model as load_model
-    from .models import models as models
+    from .models import model_ids as model_ids
     from .record import stream as stream
     from .solve import METHODS as METHODS
     from .solve import Trajectory as Trajectory
@@ -35,58 +34,30 @@ if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __g
     from .steady import frequency_response as frequency_response
     from .steady import numerical_sweeps as numerical_sweeps
 
-_LAZY = {
-    "InputError": ("errors", "InputError"),
-    "ModelDefinition": ("mechanics", "ModelDefinition"),
-    "Linearization": ("models", "Linearization"),
-    "Model": ("models", "Model"),
-    "build_model": ("models", "build_model"),
-    "load_model": ("models", "load_model"),
-    "models": ("models", "models"),
-    "METHODS": ("solve", "METHODS"),
-    "Trajectory": ("solve", "Trajectory"),
-    "integrate": ("solve", "integrate"),
-    "simulate": ("solve", "simulate"),
-    "simulate_batch": ("solve", "simulate_batch"),
-    "replay": ("replay", None),
-    "asymptotic": ("asymptotics", "asymptotic"),
-    "frequency_response": ("steady", "frequency_response"),
-    "numerical_sweeps": ("steady", "numerical_sweeps"),
-    "lyapunov": ("chaos", "lyapunov"),
-    "stream": ("record", "stream"),
+_LAZY: dict[str, str | None] = {
+    "InputError": "errors",
+    "ModelDefinition": "mechanics",
+    "Linearization": "models",
+    "Model": "models",
+    "build_model": "models",
+    "load_model": "models",
+    "model_ids": "models",
+    "models": None,
+    "METHODS": "solve",
+    "Trajectory": "solve",
+    "integrate": "solve",
+    "simulate": "solve",
+    "simulate_batch": "solve",
+    "replay": None,
+    "asymptotic": "asymptotics",
+    "frequency_response": "steady",
+    "numerical_sweeps": "steady",
+    "lyapunov": "chaos",
+    "stream": "record",
 }
+"""Public name → the subpackage that defines it (None: the name is the subpackage)."""
 
-
-def __getattr__(name: str):  # type: ignore[no-untyped-def]
-    """The public names, each imported on first use (the analyses pull in scipy and sympy)."""
-    if name in _LAZY:
-        import importlib
-
-        module, attr = _LAZY[name]
-        found = importlib.import_module(f"{__name__}.{module}")
-        value = found if attr is None else getattr(found, attr)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *_LAZY})
-
-
-class _Package(_types.ModuleType):
-    """The package's module: ``pendviz.models`` stays the listing function when the import system
-    binds the submodule of that name on its first import (reach the submodule by
-    ``from pendviz.models import …``, as before)."""
-
-    def __setattr__(self, name: str, value: object) -> None:
-        if name == "models" and isinstance(value, _types.ModuleType):
-            return
-        super().__setattr__(name, value)
-
-
-_sys.modules[__name__].__class__ = _Package
-
+__getattr__, __dir__ = _lazy_names(__name__, _LAZY, globals())
 
 __all__ = [
     "InputError",
@@ -103,6 +74,7 @@ __all__ = [
     "build_model",
     "integrate",
     "load_model",
+    "model_ids",
     "models",
     "replay",
     "simulate",
@@ -110,7 +82,7 @@ __all__ = [
     "stream",
 ]
 
-if "IPython" in _sys.modules:  # in a notebook or IPython: curves and runs show as figures
+if "IPython" in __import__("sys").modules:  # in a notebook or IPython: curves and runs show as figures
     from . import notebook as _notebook
 
     _notebook.register()

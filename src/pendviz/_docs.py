@@ -51,12 +51,12 @@ def model_page(model_id: str) -> str:
 
 
 def write_pages(folder: str | Path) -> list[Path]:
-    from .models import models
+    from .models import model_ids
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     out = []
-    for mid in models():
+    for mid in model_ids():
         path = folder / f"{mid}.md"
         path.write_text(model_page(mid))
         out.append(path)

@@ -13,14 +13,30 @@ if TYPE_CHECKING:
 
 
 def lazy_names(
-    package: str, table: Mapping[str, str], namespace: dict[str, Any]
+    package: str, table: Mapping[str, str | None], namespace: dict[str, Any]
 ) -> tuple[Callable[[str], Any], Callable[[], list[str]]]:
-    """``(__getattr__, __dir__)`` for ``package``: each name of ``table`` imported from the
-    submodule it maps to on first use, then kept in the package's ``namespace``."""
+    """``(__getattr__, __dir__)`` for ``package``: each name of ``table`` imported on first use,
+    then kept in the package's ``namespace``.
+
+    Parameters
+    ----------
+    package
+        The package's ``__name__``.
+    table
+        Public name → the submodule (relative to ``package``) that defines it, or ``None`` where
+        the name is itself a submodule.
+    namespace
+        The package's ``globals()``.
+    """
 
     def getattr_(name: str) -> Any:
         if name in table:
-            value = getattr(importlib.import_module(f"{package}.{table[name]}"), name)
+            module = table[name]
+            value = (
+                importlib.import_module(f"{package}.{name}")
+                if module is None
+                else getattr(importlib.import_module(f"{package}.{module}"), name)
+            )
             namespace[name] = value
             return value
         raise AttributeError(f"module {package!r} has no attribute {name!r}")

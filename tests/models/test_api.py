@@ -30,7 +30,19 @@ EXPECTED = {
 
 
 def test_model_ids() -> None:
-    assert pendviz.models() == list(EXPECTED)
+    assert pendviz.model_ids() == list(EXPECTED)
+
+
+def test_models_is_the_package_and_its_old_call_still_lists_with_a_warning() -> None:
+    """``pendviz.models`` is the subpackage (no longer also a function); calling it, the old
+    spelling, still answers ``model_ids()`` and says it is deprecated."""
+    import types
+
+    import pendviz.models
+
+    assert isinstance(pendviz.models, types.ModuleType) and pendviz.models.load_model is pendviz.load_model
+    with pytest.warns(DeprecationWarning, match="use pendviz.model_ids"):
+        assert pendviz.models() == pendviz.model_ids()
 
 
 def test_coordinates_parameters_and_metadata(model_id: str) -> None:
@@ -117,7 +129,7 @@ def test_damaged_cache_is_rederived(tmp_path, monkeypatch) -> None:
     assert "def accel" in c.source
 
 
-@pytest.mark.parametrize("mid", pendviz.models())
+@pytest.mark.parametrize("mid", pendviz.model_ids())
 def test_each_model_cites_its_paper_not_a_file(mid: str) -> None:
     """A citation a reader can use: a title or quoted abstract, never a path of pendviz's sources
     (the seed files are no user's), in `show`, the model page and the recordings' properties."""
@@ -142,7 +154,7 @@ def test_recordings_carry_the_citation(tmp_path: Path) -> None:
         assert pendviz.replay.load(tmp_path / f"r{suffix}").extra["reference"] == m.reference
 
 
-@pytest.mark.parametrize("model_id", pendviz.models())
+@pytest.mark.parametrize("model_id", pendviz.model_ids())
 def test_with_parameter_binds_exactly_what_with_parameters_binds(model_id: str) -> None:
     """The continuation's fast rebinding of one parameter: the same values, derived values and
     kernel parameters as the general path (the same right-hand side to the last bit), the same

@@ -1,7 +1,7 @@
 """The first derivation of a model in a process of its own (what `pendviz record` starts on an
 empty cache before its imports): the command then loads what that process derived, the same
 equations as deriving here; a command that fails before it needs the model leaves no such
-process running; a cached model, a file model, an unknown id or PENDVIZ_NO_PRESTART=1 start none."""
+process running; a cached model, a file model, an unknown id or PENDVIZ_NO_BACKGROUND=derive start none."""
 
 from __future__ import annotations
 
@@ -15,11 +15,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pendviz.models._prederive import DERIVER
+from pendviz.startup._derivation import DERIVER
 
 
 def _python(code: str, cache: Path, **env: str) -> subprocess.CompletedProcess[str]:
-    environment = {k: v for k, v in os.environ.items() if k != "PENDVIZ_NO_PRESTART"}
+    environment = {**os.environ, "PENDVIZ_NO_BACKGROUND": "handover"}  # derivations may start
     environment.update({"PENDVIZ_CACHE_DIR": str(cache), **env})
     return subprocess.run(
         [sys.executable, "-c", textwrap.dedent(code)], env=environment, capture_output=True, text=True, timeout=300
@@ -34,7 +34,7 @@ def test_a_prestarted_derivation_is_what_load_model_gets(tmp_path: Path) -> None
         import sys, json
         import numpy as np
         from pendviz.models import prestart_derivation, load_model
-        from pendviz.models._prederive import _PENDING
+        from pendviz.startup._derivation import _PENDING
         started = prestart_derivation("duffing")
         pid = _PENDING["duffing"].pid
         m = load_model("duffing")
@@ -59,7 +59,7 @@ def test_a_prestarted_derivation_is_what_load_model_gets(tmp_path: Path) -> None
         print(json.dumps(load_model("duffing").rhs(0.7, np.array([0.3, -0.2])).tolist()))
         """,
         tmp_path / "other-cache",
-        PENDVIZ_NO_PRESTART="1",
+        PENDVIZ_NO_BACKGROUND="handover,derive",
     )
     assert here.returncode == 0, here.stderr
     np.testing.assert_array_equal(got["rhs"], json.loads(here.stdout.strip().splitlines()[-1]))
@@ -67,7 +67,7 @@ def test_a_prestarted_derivation_is_what_load_model_gets(tmp_path: Path) -> None
 
 def test_no_prestart_for_a_cached_file_or_unknown_model_or_when_disabled(tmp_path: Path) -> None:
     """None where the command would derive nothing or derive it anyway: a cached model, a file
-    model (its code runs once, in the command), an unknown id, PENDVIZ_NO_PRESTART=1, and a
+    model (its code runs once, in the command), an unknown id, PENDVIZ_NO_BACKGROUND=derive, and a
     cache folder that cannot be made (the other process's entry would never be found)."""
     blocker = tmp_path / "a-file"
     blocker.write_text("")
@@ -84,7 +84,7 @@ def test_no_prestart_for_a_cached_file_or_unknown_model_or_when_disabled(tmp_pat
         load_model("duffing")
         print(prestart_derivation("duffing"), prestart_derivation({str(model_file)!r}),
               prestart_derivation("no-such-model"))
-        os.environ["PENDVIZ_NO_PRESTART"] = "1"
+        os.environ["PENDVIZ_NO_BACKGROUND"] = "derive"
         print(prestart_derivation("elastic-pendulum"))
         """,
         tmp_path / "cache",
@@ -114,7 +114,7 @@ def test_a_command_failing_on_bad_input_leaves_no_derivation_running(tmp_path: P
     than the command did)."""
     cache = tmp_path / "cache"
     env = {**os.environ, "PENDVIZ_CACHE_DIR": str(cache)}
-    env.pop("PENDVIZ_NO_PRESTART", None)
+    env["PENDVIZ_NO_BACKGROUND"] = "handover"  # derivations may start
     out = subprocess.run(
         [sys.executable, "-m", "pendviz", "record", "duffing", "--t-end", "abc", "--out", str(tmp_path / "r")],
         env=env, capture_output=True, text=True, timeout=300,

@@ -62,7 +62,7 @@ def test_a_cold_cache_is_filled_in_the_background_and_used_by_the_next_run(tmp_p
     """First run on an empty PENDVIZ_CACHE_DIR: it succeeds without waiting for numba, leaves a
     background compilation that writes the ready marker and removes its lock; the next run in a
     new process needs no handover."""
-    env = {k: v for k, v in os.environ.items() if k != "PENDVIZ_NO_HANDOVER"} | {"PENDVIZ_CACHE_DIR": str(tmp_path)}
+    env = {k: v for k, v in os.environ.items() if k != "PENDVIZ_NO_BACKGROUND"} | {"PENDVIZ_CACHE_DIR": str(tmp_path)}
     code = (
         "import pendviz; from pendviz.solve import _compiled, _warmup; m = pendviz.load_model('duffing'); "
         "r = pendviz.simulate(m, t_end=50.0, dt=0.5); print(r.success, len(r)); "
@@ -109,7 +109,7 @@ def _the_next_run_loads_the_ahead_of_time_module(env: dict[str, str]) -> None:
     aot, jit = Path(env["PENDVIZ_CACHE_DIR"]) / "aot.npz", Path(env["PENDVIZ_CACHE_DIR"]) / "jit.npz"
     out = subprocess.run([sys.executable, "-c", run, str(aot)], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "True"], out.stdout + out.stderr
-    env_jit = env | {"PENDVIZ_NO_AOT": "1"}
+    env_jit = env | {"PENDVIZ_NO_BACKGROUND": "aot"}
     out = subprocess.run([sys.executable, "-c", run, str(jit)], env=env_jit, capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["True", "True"], out.stdout + out.stderr
     fast, slow = np.load(aot), np.load(jit)
@@ -124,7 +124,7 @@ def test_a_model_no_new_process_can_load_compiles_in_its_own(monkeypatch: pytest
 
     from pendviz.models import build_model, definition
 
-    monkeypatch.delenv("PENDVIZ_NO_HANDOVER")
+    monkeypatch.delenv("PENDVIZ_NO_BACKGROUND")
     defn = dataclasses.replace(definition("duffing"), id="duffing-made-here")
     m = build_model(defn)
     assert _warmup._spec(m) is None
@@ -133,7 +133,7 @@ def test_a_model_no_new_process_can_load_compiles_in_its_own(monkeypatch: pytest
 
 
 def test_the_handover_can_be_turned_off(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
-    """PENDVIZ_NO_HANDOVER=1: a cold run compiles first, as before; without it the same cold
+    """PENDVIZ_NO_BACKGROUND=handover: a cold run compiles first, as before; without it the same cold
     model gets a handover and a background compilation."""
     monkeypatch.setenv("PENDVIZ_CACHE_DIR", str(tmp_path))
     source = tmp_path / "cold.py"  # a model file: a new process finds it again
@@ -142,9 +142,9 @@ def test_the_handover_can_be_turned_off(monkeypatch: pytest.MonkeyPatch, tmp_pat
         "DEFINITION = dataclasses.replace(definition('duffing'), id='duffing-cold')\n"
     )
     m = pendviz.load_model(str(source))  # derived into the empty cache: its integrator is cold
-    monkeypatch.setenv("PENDVIZ_NO_HANDOVER", "1")
+    monkeypatch.setenv("PENDVIZ_NO_BACKGROUND", "handover")
     assert _warmup.start(m, "DOP853") is None
-    monkeypatch.delenv("PENDVIZ_NO_HANDOVER")
+    monkeypatch.delenv("PENDVIZ_NO_BACKGROUND")
     handover = _warmup.start(m, "DOP853")
     assert handover is not None and handover.process is not None
     handover.process.wait(timeout=240)

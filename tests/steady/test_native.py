@@ -171,11 +171,11 @@ def test_a_response_curve_is_the_same_on_either(monkeypatch: pytest.MonkeyPatch)
 
 
 def test_no_kernels_where_ahead_of_time_modules_are_off(monkeypatch: pytest.MonkeyPatch) -> None:
-    """``PENDVIZ_NO_AOT=1``: the kernels are neither loaded nor built; numpy serves."""
-    monkeypatch.setenv("PENDVIZ_NO_AOT", "1")
+    """``PENDVIZ_NO_BACKGROUND=aot``: the kernels are neither loaded nor built; numpy serves."""
+    monkeypatch.setenv("PENDVIZ_NO_BACKGROUND", "handover,aot")
     monkeypatch.setattr(_native, "_LOADED", [])
     assert _native.kernels() is None and not _native._lock().exists()
-    assert os.environ["PENDVIZ_NO_AOT"] == "1"
+    assert os.environ["PENDVIZ_NO_BACKGROUND"] == "handover,aot"
 
 
 def test_the_compiled_null_direction_is_numpys(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -203,7 +203,7 @@ def test_a_machines_first_run_builds_them_in_the_background(
     held meanwhile, numpy serving), and a later call, once the build ended, loads the module."""
     import time
 
-    from pendviz.solve import buildable
+    from pendviz.startup import buildable
 
     require("numba.pycc and a C compiler", buildable())
     monkeypatch.setenv("PENDVIZ_CACHE_DIR", str(tmp_path))

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import sys
 
+from ..lazy import lazy_names as _lazy_names
+
 TYPE_CHECKING = False  # not typing's: the less this imports, the earlier main() catches Ctrl-C
 if TYPE_CHECKING:
     from ._app import COMMANDS as COMMANDS
@@ -45,7 +47,7 @@ def main() -> None:
         code = e.code
     finally:
         if "pendviz.models" in sys.modules:
-            from ..models import cancel_derivations
+            from ..startup import cancel_derivations
 
             cancel_derivations()
     _leave(code)
@@ -92,9 +94,4 @@ def _leave(code: object) -> None:
     os._exit(status)
 
 
-def __getattr__(name: str):  # type: ignore[no-untyped-def]
-    if name in ("app", "COMMANDS"):
-        from . import _app
-
-        return getattr(_app, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__, __dir__ = _lazy_names(__name__, {"app": "_app", "COMMANDS": "_app"}, globals())

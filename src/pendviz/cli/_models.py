@@ -8,7 +8,7 @@ from rich.table import Table
 from rich.text import Text
 
 from ..mechanics import summary
-from ..models import definition, load_model, models
+from ..models import definition, load_model, model_ids
 from ._common import MODEL_HELP, parse_assignments, user_errors
 
 
@@ -20,10 +20,10 @@ def list_models() -> None:
     """
     console = Console(markup=False)  # a model's texts as written: "[m]" is a unit, not a style
     table = Table(title="pendviz models")
-    table.add_column("id", no_wrap=True, min_width=max(len(i) for i in models()))  # ids are typed: never cut
+    table.add_column("id", no_wrap=True, min_width=max(len(i) for i in model_ids()))  # ids are typed: never cut
     for col in ("coordinates", "time", "title"):
         table.add_column(col, overflow="fold")  # wrapped, never cut with …
-    for model_id in models():  # from the declarations: listing derives nothing
+    for model_id in model_ids():  # from the declarations: listing derives nothing
         s = summary(definition(model_id))
         table.add_row(s.id, ", ".join(s.coordinates), s.time_unit, s.title)
     console.print(table)

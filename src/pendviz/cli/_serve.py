@@ -10,7 +10,7 @@ from typing import Any
 
 import typer
 
-from ..models import load_model, models
+from ..models import load_model, model_ids
 from ._common import IC_OPTION, MODEL_HELP, SET_OPTION, fail, initial_state, parse_assignments, user_errors
 
 
@@ -125,7 +125,7 @@ def _replayed(replay: Path) -> tuple[Any, Any]:
         )
     source = run.extra.get("model_file")
     overrides: dict[str, Any] = dict(run.parameters)
-    return run, load_model(source if source and run.model_id not in models() else run.model_id, **overrides)
+    return run, load_model(source if source and run.model_id not in model_ids() else run.model_id, **overrides)
 
 
 def view_command(

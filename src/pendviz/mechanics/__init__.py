@@ -6,8 +6,9 @@ Importing this package does not import sympy; :class:`PlanarSystem` is imported 
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING
 
+from ..lazy import lazy_names as _lazy_names
 from ._build import Compiled as Compiled
 from ._build import ModelDefinition as ModelDefinition
 from ._build import PaperOrdering as PaperOrdering
@@ -32,14 +33,8 @@ from ._vector_math import TRIG_WIDTH as TRIG_WIDTH
 from ._vector_math import vcos4 as vcos4
 from ._vector_math import vsin4 as vsin4
 
+if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __getattr__
+    from ._derive import derive as derive
+    from ._system import PlanarSystem as PlanarSystem
 
-def __getattr__(name: str) -> Any:
-    if name == "PlanarSystem":
-        from ._system import PlanarSystem
-
-        return PlanarSystem
-    if name == "derive":
-        from ._derive import derive
-
-        return derive
-    raise AttributeError(name)
+__getattr__, __dir__ = _lazy_names(__name__, {"PlanarSystem": "_system", "derive": "_derive"}, globals())

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError, unknown
 from ..mechanics import Compiled, ModelDefinition, build, cache_writable, is_cached
-from ._prederive import await_derivation, spawn
+from ..startup import await_derivation, spawn_derivation
 from ._sources import from_file, from_plugin, is_file_spec, loaded_from, plugins
 
 if TYPE_CHECKING:
@@ -25,10 +25,24 @@ _MODULES = {
 _COMPILED: dict[tuple[str, int], Compiled] = {}
 
 
-def models() -> list[str]:
+def model_ids() -> list[str]:
     """The ids of the built-in models, then those installed packages add (entry-point group
-    ``pendviz.models``)."""
+    ``pendviz.models``).
+
+    Returns
+    -------
+    list of str
+        Ids that :func:`load_model` accepts, built-in ones first.
+    """
     return list(_MODULES) + sorted(k for k in plugins() if k not in _MODULES)
+
+
+def models() -> list[str]:
+    """Deprecated name of :func:`model_ids` (``pendviz.models`` is the package of the models)."""
+    import warnings
+
+    warnings.warn("pendviz.models() is deprecated: use pendviz.model_ids()", DeprecationWarning, stacklevel=2)
+    return model_ids()
 
 
 def definition(model_id: str) -> ModelDefinition:
@@ -36,14 +50,14 @@ def definition(model_id: str) -> ModelDefinition:
     ``PATH.py:NAME`` (a file defining it, ``DEFINITION`` by default), or the id of a file model
     loaded before in this process."""
     if not isinstance(model_id, str):
-        raise unknown("model", str(model_id), models())
+        raise unknown("model", str(model_id), model_ids())
     if model_id in _MODULES:
         return importlib.import_module(f"{__package__}.{_MODULES[model_id]}").DEFINITION
     if is_file_spec(model_id):
         return from_file(model_id)
     found = loaded_from(model_id) or from_plugin(model_id)
     if found is None:
-        raise unknown("model", model_id, models())
+        raise unknown("model", model_id, model_ids())
     return found
 
 
@@ -57,7 +71,7 @@ def prestart_derivation(model_id: str) -> bool:
         defn = definition(model_id)
     except InputError:  # the command says what is wrong with it
         return False
-    return not is_cached(defn) and cache_writable() and spawn(model_id)  # unwritable: it would derive twice
+    return not is_cached(defn) and cache_writable() and spawn_derivation(model_id)  # unwritable: it would derive twice
 
 
 def compiled(defn: ModelDefinition) -> Compiled:

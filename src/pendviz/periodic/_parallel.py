@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..models import load_model, models
+from ..models import load_model, model_ids
 from ..solve import Interrupted, interrupted, run_tasks
 from ._branch import OrbitPoint, Tracer
 
@@ -61,7 +61,7 @@ def trace_groups(
 ) -> list[tuple[str, OrbitPoint, list[OrbitPoint]]]:
     """(origin, seed, branch) for every group of guesses that converged, in the guesses' order."""
     model = tracer.model
-    if model.id not in models():
+    if model.id not in model_ids():
         raise InputError(
             f"workers and schedulers rebuild the model by id; {model.id!r} is not built in; allowed: workers=1"
         )

@@ -171,10 +171,12 @@ def prestart_rerun() -> WriterProcess | None:
     -------
     WriterProcess or None
         The writer, for one :func:`rerun_sink` (``record(..., writer=)``); None where no process
-        can be started or ``PENDVIZ_NO_PRESTART=1`` (the sink then runs in this process). A writer
+        can be started or ``PENDVIZ_NO_BACKGROUND=writer`` (the sink then runs in this process). A writer
         never used ends with this process.
     """
-    if os.environ.get("PENDVIZ_NO_PRESTART") == "1":
+    from ..startup import background_allowed
+
+    if not background_allowed("writer"):
         return None
     try:
         return WriterProcess()

@@ -1,12 +1,5 @@
 """Integrating models: :func:`simulate` (whole runs) and :func:`integrate` (chunks)."""
 
-from ._aot import buildable as buildable
-from ._aot import compile_module as compile_module
-from ._aot import extension_suffix as extension_suffix
-from ._aot import host_digest as host_digest
-from ._aot import load_extension as load_extension
-from ._aot import new_module as new_module
-from ._aot import take_lock as take_lock
 from ._batch import Batch as Batch
 from ._batch import simulate_batch as simulate_batch
 from ._compiled import dense_states as dense_states

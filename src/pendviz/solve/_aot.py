@@ -7,29 +7,22 @@ load its registries before it could read the cached machine code; the extension 
 milliseconds and needs no numba (its code is numba's, so runs agree bit for bit). Built by the
 background process of :mod:`._warmup` after the JIT compilation, for this host's CPU (the file's
 name carries a digest of the CPU's flags, so a cache moved to another machine is not used). Where
-``numba.pycc`` or a C compiler is missing, or ``PENDVIZ_NO_AOT=1``, nothing is built and runs use
+``numba.pycc`` or a C compiler is missing, or ``PENDVIZ_NO_BACKGROUND=aot``, nothing is built and runs use
 numba's JIT cache as before.
 """
 
 from __future__ import annotations
 
 import functools
-import hashlib
-import importlib.machinery
-import importlib.util
-import os
-import platform
-import shutil
-import tempfile
-import time
-import warnings
 from pathlib import Path
 from types import ModuleType
 from typing import Any
 
 import numpy as np
 
-from ._vector_math import cpu_flags
+from ..startup import buildable as buildable
+from ..startup import compile_module, extension_suffix, host_digest, load_extension, new_module
+from ..startup import take_lock as take_lock
 
 EXPORTS = ("rhs", "first_step", "dop853_run")
 """The kernels a DOP853 run calls (:func:`pendviz.solve._compiled.dop853_chunks`)."""
@@ -50,19 +43,6 @@ def _host() -> str:
     return host_digest(exports)
 
 
-@functools.lru_cache(maxsize=8)
-def host_digest(contents: str) -> str:
-    """8 hex digits of this machine's architecture, its CPU flags and ``contents`` (what a module
-    holds): the name of an ahead-of-time module built here from those contents."""
-    flags = " ".join(cpu_flags()) or platform.processor()
-    return hashlib.sha256(f"{platform.machine()} {flags} {contents}".encode()).hexdigest()[:8]
-
-
-def extension_suffix() -> str:
-    """The file name ending of this interpreter's extension modules (``.cpython-311-….so``)."""
-    return importlib.machinery.EXTENSION_SUFFIXES[0]
-
-
 def module_name(kernel: Path) -> str:
     return f"{kernel.stem}_aot"
 
@@ -70,40 +50,6 @@ def module_name(kernel: Path) -> str:
 def path(kernel: Path) -> Path:
     """The extension module of the kernel file ``kernel`` on this host."""
     return kernel.with_name(f"{module_name(kernel)}_{_host()}{extension_suffix()}")
-
-
-def enabled() -> bool:
-    return not os.environ.get("PENDVIZ_NO_AOT")
-
-
-def buildable() -> bool:
-    """Whether this machine can build the module: numba's ``pycc``, the setuptools it compiles
-    with, and a C compiler (looked up, not imported)."""
-    if not enabled() or importlib.util.find_spec("numba") is None or importlib.util.find_spec("setuptools") is None:
-        return False
-    if not any(shutil.which(c) for c in (os.environ.get("CC", "cc"), "cc", "gcc", "clang")):
-        return False
-    return importlib.util.find_spec("numba.pycc") is not None  # imports numba itself: last
-
-
-def take_lock(lock: Path, stale: float) -> bool | None:
-    """Create the file ``lock`` (True: this process now holds it), or find it held by a live
-    process (False; one older than ``stale`` seconds is taken to be left by a process that died,
-    and taken over), or None where its folder is not writable."""
-    try:
-        os.close(os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
-        return True
-    except FileExistsError:
-        try:
-            fresh = time.time() - lock.stat().st_mtime < stale
-        except OSError:
-            fresh = False
-        if fresh:
-            return False
-        lock.unlink(missing_ok=True)
-        return take_lock(lock, stale)
-    except OSError:
-        return None
 
 
 def failed(kernel: Path) -> Path:
@@ -114,52 +60,6 @@ def failed(kernel: Path) -> Path:
 def load(kernel: Path) -> ModuleType | None:
     """The built module of ``kernel``, or None (not built, disabled, or it does not load)."""
     return load_extension(path(kernel), module_name(kernel), EXPORTS)
-
-
-def load_extension(file: Path, name: str, exports: tuple[str, ...]) -> ModuleType | None:
-    """The extension module ``name`` in ``file`` if it loads and holds ``exports``, else None
-    (also where ahead-of-time modules are disabled, ``PENDVIZ_NO_AOT=1``)."""
-    if not enabled() or not file.exists():
-        return None
-    try:
-        loader = importlib.machinery.ExtensionFileLoader(name, str(file))
-        spec = importlib.util.spec_from_loader(name, loader)
-        module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
-        loader.exec_module(module)
-    except (ImportError, OSError):
-        return None
-    return module if all(hasattr(module, e) for e in exports) else None
-
-
-def new_module(name: str) -> Any:
-    """numba's ``pycc`` builder of the extension module ``name``, for this host's CPU (call only
-    where :func:`buildable`)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # pycc is pending deprecation
-        from numba.pycc.cc import CC
-    cc = CC(name)
-    cc.target_cpu = "host"
-    cc.verbose = False
-    return cc
-
-
-def compile_module(cc: Any, target: Path, failed: Path) -> Path | None:
-    """Compile ``cc`` into ``target`` atomically (a temporary file moved into place): ``target``,
-    or None after a compiler or linker failure, which ``failed`` then marks (so that it is not
-    tried again)."""
-    with tempfile.TemporaryDirectory(dir=target.parent, prefix=".aot-") as tmp:
-        cc.output_dir = tmp
-        cc.output_file = target.name
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                cc.compile()
-        except Exception:  # a compiler or linker failure: the fallback serves, and no run tries again
-            failed.touch()
-            return None
-        os.chmod(Path(tmp) / target.name, 0o755)
-        os.replace(Path(tmp) / target.name, target)
-    return target
 
 
 def build(kernel: Path, jit: ModuleType) -> Path | None:

@@ -9,7 +9,6 @@ import functools
 import hashlib
 import importlib.util
 import math
-import os
 import sys
 import weakref
 from collections.abc import Callable, Iterator, Sequence
@@ -21,6 +20,7 @@ import numpy as np
 
 from ..files import write_text_atomic
 from ..models import Model
+from ..startup import numba_allowed
 from . import _aot
 from ._limits import BLOWUP, MAX_STEPS, STEPS_PER_CALL, out_of_steps
 from ._tableaus import inline
@@ -41,7 +41,7 @@ def available() -> bool:
     """Whether numba can be used (``PENDVIZ_NO_NUMBA=1`` forces the Python path). Looked up, not
     imported: importing numba takes 0.2 s, which a run that starts on scipy (:mod:`._warmup`)
     does not need."""
-    if os.environ.get("PENDVIZ_NO_NUMBA"):
+    if not numba_allowed():
         return False
     return "numba" in sys.modules or importlib.util.find_spec("numba") is not None
 

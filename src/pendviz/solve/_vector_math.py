@@ -8,12 +8,12 @@ from __future__ import annotations
 
 import ctypes
 import functools
-import os
 import platform
 from typing import Any
 
 from ..mechanics import TRIG_WIDTH as WIDTH
 from ..mechanics import vcos4, vsin4
+from ..startup import cpu_flags, libmvec_allowed
 
 _SYMBOLS = {vsin4: "_ZGVdN4v_sin", vcos4: "_ZGVdN4v_cos"}
 _LIBMVEC = "libmvec.so.1"
@@ -21,21 +21,9 @@ _LIBMVEC = "libmvec.so.1"
 
 
 @functools.lru_cache(maxsize=1)
-def cpu_flags() -> tuple[str, ...]:
-    """The CPU's feature flags as Linux lists them (``flags``, or ``Features`` on ARM); empty
-    where there is no ``/proc/cpuinfo``."""
-    try:
-        with open("/proc/cpuinfo") as f:
-            line = next((line for line in f if line.startswith(("flags", "Features"))), "")
-    except OSError:
-        return ()
-    return tuple(line.split(":", 1)[-1].split())
-
-
-@functools.lru_cache(maxsize=1)
 def mode() -> str:
     """``"libmvec"`` where the SIMD library is used, else ``"scalar"``."""
-    if os.environ.get("PENDVIZ_NO_LIBMVEC") or platform.system() != "Linux" or platform.machine() != "x86_64":
+    if not libmvec_allowed() or platform.system() != "Linux" or platform.machine() != "x86_64":
         return "scalar"
     # the CPU's flags and libmvec's symbols looked up without llvmlite (80 ms of every start-up
     # that names a kernel file); numba's LLVM is given the library only in :func:`register`

@@ -10,7 +10,7 @@ differs after the switch).
 
 Only models a new process can load again by name take this path (built-in, package and
 ``PATH.py`` models; not massless-junction ones): the others compile in their own process as before.
-``PENDVIZ_NO_HANDOVER=1`` makes every cold run compile first (the test suite sets it, so that two
+``PENDVIZ_NO_BACKGROUND=handover`` makes every cold run compile first (the test suite sets it, so that two
 runs agree to rounding whichever was first).
 """
 
@@ -25,7 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..models import Model, models, source_of
+from ..models import Model, model_ids, source_of
+from ..startup import background_allowed
 from . import _aot
 from ._compiled import dop853_chunks, jit_kernels, kernel_file, marker_path, ready_marker
 from ._limits import BLOWUP
@@ -69,7 +70,7 @@ def _spec(model: Model) -> str | None:
     source = source_of(model.id)
     if source is not None:
         return source
-    return model.id if model.id in models() else None
+    return model.id if model.id in model_ids() else None
 
 
 _SETTLED: set[Path] = set()
@@ -82,7 +83,7 @@ def start(model: Model, method: str) -> Handover | None:
     started here unless another process already runs one), or None: the integrator is compiled
     already (then the DOP853 run's ahead-of-time module is built in the background if missing), or
     this model cannot take the scipy path first."""
-    if model.massless_junction or method not in ("DOP853", "RK45") or os.environ.get("PENDVIZ_NO_HANDOVER"):
+    if model.massless_junction or method not in ("DOP853", "RK45") or not background_allowed("handover"):
         return None
     marker = ready_marker(model, method)
     if marker in _SETTLED:

@@ -9,7 +9,7 @@ per continuation point of Duffing's curve); compiled, a path or a point costs mi
 numba's JIT would add 0.3–0.5 s of import to every run, so the module is built once, in a
 background process started by the first run that could use it (that run and any before the
 build ends use numpy: the same algorithms, constants and results to rounding). Where ``pycc`` or
-a C compiler is missing, or ``PENDVIZ_NO_AOT=1``, everything runs on numpy.
+a C compiler is missing, or ``PENDVIZ_NO_BACKGROUND=aot``, everything runs on numpy.
 
 Run as ``python -m pendviz.steady._native`` it builds the module (the background process).
 """
@@ -17,7 +17,6 @@ Run as ``python -m pendviz.steady._native`` it builds the module (the background
 from __future__ import annotations
 
 import functools
-import os
 import subprocess
 import sys
 import time
@@ -41,7 +40,7 @@ _LOOKED = [0.0]
 def path() -> Path:
     """The module's file on this host for this kernel source."""
     from ..mechanics import cache_dir
-    from ..solve import extension_suffix, host_digest
+    from ..startup import extension_suffix, host_digest
 
     here = Path(__file__).parent
     source = "".join((here / f"{name}.py").read_text() for name in ("_native_kernels", "_native_continuation"))
@@ -65,7 +64,7 @@ def kernels() -> ModuleType | None:
     if _LOADED and now - _LOOKED[0] < LOOK_AGAIN:
         return None
     _LOOKED[0] = now
-    from ..solve import load_extension
+    from ..startup import load_extension
 
     module = load_extension(path(), NAME, EXPORTS)
     if module is not None:
@@ -78,9 +77,9 @@ def kernels() -> ModuleType | None:
 
 
 def _start_build() -> None:
-    from ..solve import buildable
+    from ..startup import buildable
 
-    if os.environ.get("PENDVIZ_NO_AOT") or _failed().exists() or not buildable():
+    if _failed().exists() or not buildable():
         return
     if not _take():
         return
@@ -96,7 +95,7 @@ def _start_build() -> None:
 def _take() -> bool | None:
     """Take the build's lock: True, False where another live build holds it, None where the
     cache is not writable."""
-    from ..solve import take_lock
+    from ..startup import take_lock
 
     try:
         _lock().parent.mkdir(parents=True, exist_ok=True)
@@ -109,7 +108,7 @@ def ensure(timeout: float = 300.0) -> ModuleType | None:
     """The built module, built here first if missing (or waited for while another process builds
     it, up to ``timeout`` s): for the test suite and the benchmarks, which measure the compiled
     code. None where it cannot be built."""
-    from ..solve import buildable, load_extension
+    from ..startup import buildable, load_extension
 
     deadline = time.monotonic() + timeout
     while True:
@@ -131,7 +130,7 @@ def ensure(timeout: float = 300.0) -> ModuleType | None:
 
 def build() -> Path | None:
     """Compile the module into the cache (its path, or None after a compiler failure)."""
-    from ..solve import compile_module, new_module
+    from ..startup import compile_module, new_module
     from . import _native_continuation as c
     from . import _native_kernels as k
 

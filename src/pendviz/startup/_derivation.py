@@ -8,9 +8,10 @@ code, once). If that process fails, the command derives the model itself, with i
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
+
+from ._switches import background_allowed
 
 _PENDING: dict[str, subprocess.Popen[bytes]] = {}
 
@@ -18,10 +19,20 @@ DERIVER = "import sys\nfrom pendviz.models._registry import definition\nfrom pen
 """What the other process runs (``python -c DERIVER ID``): the derivation, into the cache."""
 
 
-def spawn(model_id: str) -> bool:
-    """Start deriving ``model_id`` in another process (``PENDVIZ_NO_PRESTART=1``: never); whether
-    it started."""
-    if os.environ.get("PENDVIZ_NO_PRESTART") == "1" or model_id in _PENDING:
+def spawn_derivation(model_id: str) -> bool:
+    """Start deriving ``model_id`` in another process (``PENDVIZ_NO_BACKGROUND=derive``: never).
+
+    Parameters
+    ----------
+    model_id : str
+        A built-in or package model id (the other process loads it by name).
+
+    Returns
+    -------
+    bool
+        Whether a process started (not when one is already deriving it).
+    """
+    if not background_allowed("derive") or model_id in _PENDING:
         return False
     try:
         _PENDING[model_id] = subprocess.Popen(
@@ -36,7 +47,7 @@ def spawn(model_id: str) -> bool:
 
 
 def await_derivation(model_id: str) -> None:
-    """Wait for the derivation of ``model_id`` started by :func:`prestart_derivation`, if any
+    """Wait for the derivation of ``model_id`` started by :func:`spawn_derivation`, if any
     (Ctrl-C stops it too)."""
     process = _PENDING.pop(model_id, None)
     if process is None:

@@ -1,0 +1,141 @@
+"""Ahead-of-time builds: numba's ``pycc`` compiles numba kernels into CPython extension modules
+for this host's CPU, atomically (a temporary file moved into place), under a lock file, with a
+marker where a build failed so that it is not tried again; the modules load in milliseconds and
+need no numba. The solver's integrators (:mod:`pendviz.solve`) and the slow flow's kernels
+(:mod:`pendviz.steady`) are built with these helpers. ``PENDVIZ_NO_BACKGROUND=aot`` (or ``1``):
+nothing is built or loaded."""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import importlib.machinery
+import importlib.util
+import os
+import platform
+import shutil
+import tempfile
+import time
+import warnings
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+from ._switches import background_allowed
+
+
+@functools.lru_cache(maxsize=1)
+def cpu_flags() -> tuple[str, ...]:
+    """The CPU's feature flags as Linux lists them (``flags``, or ``Features`` on ARM).
+
+    Returns
+    -------
+    tuple of str
+        The flags; empty where there is no ``/proc/cpuinfo``.
+    """
+    try:
+        with open("/proc/cpuinfo") as f:
+            line = next((line for line in f if line.startswith(("flags", "Features"))), "")
+    except OSError:
+        return ()
+    return tuple(line.split(":", 1)[-1].split())
+
+
+@functools.lru_cache(maxsize=8)
+def host_digest(contents: str) -> str:
+    """8 hex digits of this machine's architecture, its CPU flags and ``contents`` (what a module
+    holds): the name of an ahead-of-time module built here from those contents."""
+    flags = " ".join(cpu_flags()) or platform.processor()
+    return hashlib.sha256(f"{platform.machine()} {flags} {contents}".encode()).hexdigest()[:8]
+
+
+def extension_suffix() -> str:
+    """The file name ending of this interpreter's extension modules (``.cpython-311-….so``)."""
+    return importlib.machinery.EXTENSION_SUFFIXES[0]
+
+
+def enabled() -> bool:
+    """Whether ahead-of-time modules may be built and loaded (``PENDVIZ_NO_BACKGROUND=aot``: not).
+
+    Returns
+    -------
+    bool
+        True unless the switch leaves them out.
+    """
+    return background_allowed("aot")
+
+
+def buildable() -> bool:
+    """Whether this machine can build the module: numba's ``pycc``, the setuptools it compiles
+    with, and a C compiler (looked up, not imported)."""
+    if not enabled() or importlib.util.find_spec("numba") is None or importlib.util.find_spec("setuptools") is None:
+        return False
+    if not any(shutil.which(c) for c in (os.environ.get("CC", "cc"), "cc", "gcc", "clang")):
+        return False
+    return importlib.util.find_spec("numba.pycc") is not None  # imports numba itself: last
+
+
+def take_lock(lock: Path, stale: float) -> bool | None:
+    """Create the file ``lock`` (True: this process now holds it), or find it held by a live
+    process (False; one older than ``stale`` seconds is taken to be left by a process that died,
+    and taken over), or None where its folder is not writable."""
+    try:
+        os.close(os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
+        return True
+    except FileExistsError:
+        try:
+            fresh = time.time() - lock.stat().st_mtime < stale
+        except OSError:
+            fresh = False
+        if fresh:
+            return False
+        lock.unlink(missing_ok=True)
+        return take_lock(lock, stale)
+    except OSError:
+        return None
+
+
+def load_extension(file: Path, name: str, exports: tuple[str, ...]) -> ModuleType | None:
+    """The extension module ``name`` in ``file`` if it loads and holds ``exports``, else None
+    (also where ahead-of-time modules are switched off, ``PENDVIZ_NO_BACKGROUND=aot``)."""
+    if not enabled() or not file.exists():
+        return None
+    try:
+        loader = importlib.machinery.ExtensionFileLoader(name, str(file))
+        spec = importlib.util.spec_from_loader(name, loader)
+        module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
+        loader.exec_module(module)
+    except (ImportError, OSError):
+        return None
+    return module if all(hasattr(module, e) for e in exports) else None
+
+
+def new_module(name: str) -> Any:
+    """numba's ``pycc`` builder of the extension module ``name``, for this host's CPU (call only
+    where :func:`buildable`)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # pycc is pending deprecation
+        from numba.pycc.cc import CC
+    cc = CC(name)
+    cc.target_cpu = "host"
+    cc.verbose = False
+    return cc
+
+
+def compile_module(cc: Any, target: Path, failed: Path) -> Path | None:
+    """Compile ``cc`` into ``target`` atomically (a temporary file moved into place): ``target``,
+    or None after a compiler or linker failure, which ``failed`` then marks (so that it is not
+    tried again)."""
+    with tempfile.TemporaryDirectory(dir=target.parent, prefix=".aot-") as tmp:
+        cc.output_dir = tmp
+        cc.output_file = target.name
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                cc.compile()
+        except Exception:  # a compiler or linker failure: the fallback serves, and no run tries again
+            failed.touch()
+            return None
+        os.chmod(Path(tmp) / target.name, 0o755)
+        os.replace(Path(tmp) / target.name, target)
+    return target
