@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 
 from . import (
+    bench_basins,
     bench_periodic,
     bench_record,
     bench_replay,
@@ -24,6 +25,7 @@ BENCHMARKS = {
     "viewer": bench_viewer,
     "steady": bench_steady,
     "periodic": bench_periodic,
+    "basins": bench_basins,
 }
 
 

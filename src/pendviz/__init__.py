@@ -17,6 +17,7 @@ if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __g
     from . import models as models
     from . import replay as replay
     from .asymptotics import asymptotic as asymptotic
+    from .chaos import basins as basins
     from .chaos import lyapunov as lyapunov
     from .errors import InputError as InputError
     from .mechanics import ModelDefinition as ModelDefinition
@@ -53,6 +54,7 @@ _LAZY: dict[str, str | None] = {
     "frequency_response": "steady",
     "numerical_sweeps": "steady",
     "lyapunov": "chaos",
+    "basins": "chaos",
     "stream": "record",
 }
 """Public name → the subpackage that defines it (None: the name is the subpackage)."""
@@ -63,6 +65,7 @@ __all__ = [
     "InputError",
     "Linearization",
     "asymptotic",
+    "basins",
     "frequency_response",
     "lyapunov",
     "numerical_sweeps",

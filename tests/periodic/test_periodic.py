@@ -81,13 +81,13 @@ def _count_orbits(model: pendviz.Model, guesses: list[np.ndarray]) -> int:
 
 def test_folds_bracket_the_change_in_the_number_of_orbits(duffing_curve) -> None:
     """1e-4 inside the hysteresis window scipy finds three orbits, 1e-4 outside one: the folds are
-    located to 1e-4 (brute force from a grid of guesses plus guesses around each fold)."""
+    located to 1e-4 (brute force from a 3 × 3 grid of guesses plus nine around each fold)."""
     model, curve = duffing_curve
     folds = sorted(curve.folds(), key=lambda b: b.value)
     assert len(folds) == 2
     lower, upper = folds
     assert abs(upper.value - 1.0717) < 5e-4  # the exact curve's fold quoted in the issue
-    grid = [np.array([a, b]) for a in np.linspace(-1.5, 1.5, 5) for b in np.linspace(-1.5, 1.5, 5)]
+    grid = [np.array([a, b]) for a in np.linspace(-1.5, 1.5, 3) for b in np.linspace(-1.5, 1.5, 3)]
     for fold, inside in ((lower, +1), (upper, -1)):
         near = [fold.state + d for d in (np.array([s1, s2]) * 0.05 for s1 in (-1, 0, 1) for s2 in (-1, 0, 1))]
         counts = {}

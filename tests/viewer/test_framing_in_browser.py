@@ -1,5 +1,6 @@
-"""The machine fills the viewer's 3D view, seen in a real headless Chromium: for every seed and a
-model file, the pixels that move over the run (the scene at eight times across it, the animation
+"""The machine fills the viewer's 3D view, seen in a real headless Chromium: for the seeds that
+filled least and most before (trbp 0.15, series-springs, rotating-spring-pendulum 0.36) and a
+model file (every model's projected extent is checked in-process: tests/scene/test_framing.py), the pixels that move over the run (the scene at eight times across it, the animation
 paused; the time readout hidden, the grid's light lines and the translucent plane not counted)
 span 45-90 % of the view's height (or of its width left of the GUI panel, where the motion is wider;
 measured 0.49-0.70), and the machine
@@ -65,9 +66,7 @@ def _settled(page, before: np.ndarray | None) -> np.ndarray:  # type: ignore[no-
 
 
 @pytest.mark.parametrize(
-    "model",
-    ["trbp", "triple-pendulum", "series-springs", "spring-pendulum", "rotating-spring-pendulum", str(MODEL_FILE)],
-    ids=lambda m: Path(m).stem,
+    "model", ["trbp", "series-springs", "rotating-spring-pendulum", str(MODEL_FILE)], ids=lambda m: Path(m).stem
 )
 def test_the_machine_fills_half_the_view_or_more(browser, model: str) -> None:  # type: ignore[no-untyped-def]  # noqa: F811
     from pendviz.record import default_t_end

@@ -1,7 +1,8 @@
 """PNG figures of results (matplotlib, the ``plots`` extra): time histories, asymptotic against
-numerical, modulation amplitudes and phases, phase planes, 3D (t, q, q') curves, Poincaré maps and
-response curves. A figure only draws arrays it is given."""
+numerical, modulation amplitudes and phases, phase planes, 3D (t, q, q') curves, Poincaré maps,
+response curves and basins of attraction. A figure only draws arrays it is given."""
 
+from ._basins import basins_png as basins_png
 from ._figures import bifurcation as bifurcation
 from ._figures import compare as compare
 from ._figures import curves_3d as curves_3d

@@ -7,6 +7,7 @@ from ..lazy import lazy_names
 TYPE_CHECKING = False  # not typing's: the command line starts the writer before typing loads
 
 if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __getattr__
+    from ._curves import write_basins_rrd as write_basins_rrd
     from ._curves import write_periodic_rrd as write_periodic_rrd
     from ._curves import write_response_rrd as write_response_rrd
     from ._file import WriteFailed as WriteFailed
@@ -30,6 +31,7 @@ if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __g
     from ._rerun import RerunSink as RerunSink
 
 _LAZY = {
+    "write_basins_rrd": "_curves",
     "write_periodic_rrd": "_curves",
     "write_response_rrd": "_curves",
     "WriteFailed": "_file",
@@ -76,6 +78,7 @@ __all__ = [
     "state_message_class",
     "merge_pieces",
     "time_ns",
+    "write_basins_rrd",
     "write_periodic_rrd",
     "write_response_rrd",
 ]

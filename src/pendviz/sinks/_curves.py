@@ -212,3 +212,49 @@ def _log_atlas(rec: Any, atlas: AtlasShape, vary: str) -> None:
             f"|multipliers|: {moduli}" + "".join(f"  \n_{note}_" for note in notes)
         )
         rec.log("atlas/orbit", rr.TextDocument(card, media_type=rr.MediaType.MARKDOWN))
+
+
+_BASIN_COLOURS = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75)]
+_BASIN_OTHER = {"unbounded": (34, 34, 34), "unclassified": (200, 200, 200)}
+
+
+def write_basins_rrd(path: Path, doc: dict[str, Any]) -> None:
+    """A basins document (:meth:`pendviz.chaos.Basins.to_dict`) as a Rerun recording: one 2D view
+    ``/basins`` with every computed cell a square point at its initial state, coloured by its
+    attractor (``/basins/attractor<k>``, labelled), and each periodic attractor's stroboscopic
+    state starred at ``/basins/orbits``; the document itself as the recording's property."""
+    import rerun as rr
+    import rerun.blueprint as rrb
+
+    (a, xs), (b, ys) = ((k, np.asarray(v, dtype=float)) for k, v in doc["axes"].items())
+    labels = np.array([[-1 if v is None else v for v in row] for row in doc["labels"]], dtype=np.int64)
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    half = 0.5 * min(np.diff(xs).min(), np.diff(ys).min())
+    rec = rr.RecordingStream("pendviz", send_properties=False)
+    rec.save(str(path), default_blueprint=rrb.Blueprint(rrb.Spatial2DView(origin="/basins", name=f"basins: {a} × {b}")))
+    rec.send_property("pendviz", rr.AnyValues(kind="basins", json=json_text(doc, indent=None)))
+    names = doc.get("state_names", [a, b])
+    i, j = names.index(a), names.index(b)
+    orbits, tags = [], []
+    for k, att in enumerate(doc["attractors"]):
+        cells = labels == k
+        colour = _BASIN_OTHER.get(att["kind"], _BASIN_COLOURS[k % len(_BASIN_COLOURS)])
+        tag = f"orbit {k + 1}: {att['periods']} T" if att["kind"] == "periodic" else att["kind"]
+        if cells.any():
+            rec.log(
+                f"basins/attractor{k}",
+                rr.Points2D(np.column_stack([X[cells], Y[cells]]), radii=half, colors=[colour], labels=None),
+                rr.AnyValues(name=f"{tag}, {int(cells.sum())} cells"),
+                static=True,
+            )
+        if att["kind"] == "periodic":
+            orbits.append([att["state"][i], att["state"][j]])
+            tags.append(tag)
+    if orbits:
+        rec.log(
+            "basins/orbits",
+            rr.Points2D(orbits, labels=tags, radii=rr.Radius.ui_points(6.0), colors=[(255, 255, 255)]),
+            static=True,
+        )
+    rec.flush()
+    rec.disconnect()
