@@ -11,7 +11,22 @@ class InputError(ValueError):
 
 
 def unknown(kind: str, name: str, allowed: Iterable[str]) -> InputError:
-    """An :class:`InputError` for an unknown name, listing close matches (or all names)."""
+    """An :class:`InputError` for an unknown name, listing close matches (or all names).
+
+    Parameters
+    ----------
+    kind : str
+        What the name names (``"model"``, ``"parameter"``...).
+    name : str
+        The name given.
+    allowed : iterable of str
+        The names there are.
+
+    Returns
+    -------
+    InputError
+        The error, to raise.
+    """
     allowed = sorted(allowed)
     close = difflib.get_close_matches(name, allowed, n=3, cutoff=0.5)
     if close:

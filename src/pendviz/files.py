@@ -32,7 +32,20 @@ def write_atomic(path: str | Path, write: Callable[[Path], object]) -> Path:
     """Call ``write(tmp)`` to fill a temporary file beside ``path``, then rename it to ``path``
     (mode 0666 less the umask, like a plainly created file), or where ``write`` says by returning
     an :class:`Elsewhere`; anything else it returns is ignored. On any error, or KeyboardInterrupt,
-    the temporary file is removed and ``path`` is left as it was. Returns where the file went."""
+    the temporary file is removed and ``path`` is left as it was. Returns where the file went.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file to write.
+    write : callable
+        ``write(tmp)`` fills the temporary file.
+
+    Returns
+    -------
+    Path
+        Where the file went.
+    """
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
     try:
@@ -57,18 +70,55 @@ def write_atomic(path: str | Path, write: Callable[[Path], object]) -> Path:
 
 
 def write_text_atomic(path: str | Path, text: str) -> None:
-    """:func:`write_atomic` of a text file (UTF-8)."""
+    """:func:`write_atomic` of a text file (UTF-8).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file to write.
+    text : str
+        Its contents.
+
+    Returns
+    -------
+    None
+    """
     write_atomic(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
 
 
 def write_bytes_atomic(path: str | Path, data: bytes) -> None:
-    """:func:`write_atomic` of a binary file."""
+    """:func:`write_atomic` of a binary file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file to write.
+    data : bytes
+        Its contents.
+
+    Returns
+    -------
+    None
+    """
     write_atomic(path, lambda tmp: tmp.write_bytes(data))
 
 
 def check_folder(folder: Path, *, create: bool = False) -> Path:
     """Check, before any work, that outputs can be written in ``folder`` (``create``: make it
-    if missing, as for the default ``recordings/``); :class:`InputError` naming what is in the way."""
+    if missing, as for the default ``recordings/``); :class:`InputError` naming what is in the way.
+
+    Parameters
+    ----------
+    folder : Path
+        Where outputs go.
+    create : bool
+        Make it if missing.
+
+    Returns
+    -------
+    Path
+        ``folder``.
+    """
     blocking = next((f for f in (folder, *folder.parents) if f.exists() and not f.is_dir()), None)
     if blocking is not None:
         raise InputError(f"output folder {str(folder)!r}: {str(blocking)!r} is a file; allowed: a folder")
@@ -84,7 +134,22 @@ def check_folder(folder: Path, *, create: bool = False) -> Path:
 def save_document(path: str | Path, document: Callable[[], dict], table: Callable[[], str] | None = None) -> Path:  # type: ignore[type-arg]
     """Write a result by ``path``'s suffix, atomically: ``.json`` the ``document()`` (finite
     numbers only: a NaN or an infinity is written as null), ``.csv`` the ``table()``; anything
-    else is an :class:`InputError`. Returns the path."""
+    else is an :class:`InputError`. Returns the path.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``.json`` or ``.csv``.
+    document : callable
+        Makes the JSON document.
+    table : callable, optional
+        Makes the CSV text (None: CSV is refused).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
 
     path = Path(path)
     suffix = path.suffix.lower()
@@ -101,7 +166,22 @@ def save_document(path: str | Path, document: Callable[[], dict], table: Callabl
 
 def json_text(doc: object, *, indent: int | None = 1, ensure_ascii: bool = True) -> str:
     """``doc`` as JSON with finite numbers only: a NaN or an infinity (which JSON has not; Python
-    would write ``NaN``, which other readers refuse) becomes null."""
+    would write ``NaN``, which other readers refuse) becomes null.
+
+    Parameters
+    ----------
+    doc : object
+        Plain data (dicts, lists, numbers, strings).
+    indent : int, optional
+        JSON indentation (None: one line).
+    ensure_ascii : bool
+        Escape non-ASCII characters.
+
+    Returns
+    -------
+    str
+        The JSON text.
+    """
     import json
     import math
 
@@ -122,7 +202,22 @@ def json_text(doc: object, *, indent: int | None = 1, ensure_ascii: bool = True)
 
 def load_document(path: str | Path, schema: str, required: str) -> dict:  # type: ignore[type-arg]
     """The JSON document at ``path`` written with ``schema`` (or before documents were versioned:
-    none, but the key ``required``); :class:`InputError` naming the file otherwise."""
+    none, but the key ``required``); :class:`InputError` naming the file otherwise.
+
+    Parameters
+    ----------
+    path : str or Path
+        The JSON file.
+    schema : str
+        The document's schema name.
+    required : str
+        A key an unversioned document of this kind holds.
+
+    Returns
+    -------
+    dict
+        The document.
+    """
     import json
 
     path = Path(path)

@@ -27,6 +27,11 @@ def lazy_names(
         the name is itself a submodule.
     namespace
         The package's ``globals()``.
+
+    Returns
+    -------
+    tuple of (callable, callable)
+        The package's ``__getattr__`` and ``__dir__``.
     """
 
     def getattr_(name: str) -> Any:

@@ -305,7 +305,20 @@ def _weights(
 
 def accuracy(approx: Trajectory, run: Trajectory) -> dict[str, dict[str, float]]:
     """RMS and max error of an approximate run against a numerical one on the same grid, per
-    coordinate, and relative to the numerical run's RMS deviation from its mean."""
+    coordinate, and relative to the numerical run's RMS deviation from its mean.
+
+    Parameters
+    ----------
+    approx : Trajectory
+        The approximate solution.
+    run : Trajectory
+        The numerical run on the same times.
+
+    Returns
+    -------
+    dict
+        Coordinate → ``{"rms", "max", "relative_rms"}``.
+    """
     n = min(len(approx), len(run))
     if n == 0:
         return {}

@@ -13,7 +13,20 @@ from ._msm import Scales
 
 def monomials(values: np.ndarray, exps: np.ndarray) -> np.ndarray:
     """Each term's monomial Π_k v_k^exps[t, k] at ``values`` (..., nvar): (..., terms); a zero
-    exponent gives 1 whatever the value (0⁰, and the conjugate of an unused amplitude)."""
+    exponent gives 1 whatever the value (0⁰, and the conjugate of an unused amplitude).
+
+    Parameters
+    ----------
+    values : (..., nvar) ndarray
+        The variables' values (complex or real).
+    exps : (terms, nvar) ndarray of int
+        Each term's exponents.
+
+    Returns
+    -------
+    (..., terms) ndarray
+        The monomials.
+    """
     return np.prod(np.where(exps > 0, values[..., None, :] ** exps, 1.0), axis=-1)
 
 

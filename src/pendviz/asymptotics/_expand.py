@@ -54,7 +54,18 @@ class Expansion:
 
 
 def symbolic_equations(model: Model) -> tuple[Any, Any, dict[str, Any]]:
-    """M and f of ``model`` as sympy matrices, and the symbols by name (imports sympy)."""
+    """M and f of ``model`` as sympy matrices, and the symbols by name (imports sympy).
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+
+    Returns
+    -------
+    tuple
+        (M, f, symbols by name).
+    """
     import sympy as sp
 
     namespace = {k: getattr(sp, k) for k in dir(sp) if not k.startswith("_")}
@@ -83,7 +94,18 @@ def frequency_aliases(model: Model) -> dict[str, tuple[str, int]]:
     """Frequencies equal to a whole multiple k of an earlier one (series-springs' moment at
     WM = Wt: k = 1; a load at twice the pivot's frequency: k = 2), each → (that one, k): the
     commensurate excitations are one frequency of the expansion, so a resonance with it keeps all
-    of them (and varying it moves them together)."""
+    of them (and varying it moves them together).
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+
+    Returns
+    -------
+    dict of str to tuple of (str, int)
+        Alias → (the frequency it repeats, k).
+    """
     out: dict[str, tuple[str, int]] = {}
     seen: dict[str, float] = {}
     for n, w in _frequency_names(model).items():
@@ -106,7 +128,20 @@ def frequency_basis(model: Model) -> dict[str, float]:
 
 def frequency_slopes(model: Model, vary: str) -> dict[str, float]:
     """d(frequency)/d(vary) for each frequency of :func:`frequency_basis` (finite difference
-    through the model's derived values, e.g. trbp's P3 = ϖ + σ3)."""
+    through the model's derived values, e.g. trbp's P3 = ϖ + σ3).
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+    vary : str
+        A parameter.
+
+    Returns
+    -------
+    dict of str to float
+        Frequency → its derivative with respect to ``vary``.
+    """
     base = model.parameters[vary]
     h = 1e-6 * max(1.0, abs(base))
     w0 = frequency_basis(model)

@@ -28,7 +28,22 @@ _TERM = re.compile(r"^\s*(\d*)\s*[*·]?\s*(.+?)\s*$")
 def parse_relation(
     text: str, modes: Sequence[str], excitations: Sequence[str]
 ) -> tuple[dict[str, int], dict[str, int]]:
-    """``"Omega ≈ omega[x]"``, ``"ω[xi] = 2*ω[phi]"`` → (mode coefficients, excitation coefficients)."""
+    """``"Omega ≈ omega[x]"``, ``"ω[xi] = 2*ω[phi]"`` → (mode coefficients, excitation coefficients).
+
+    Parameters
+    ----------
+    text : str
+        The relation.
+    modes : sequence of str
+        The mode names ``ω[...]`` may name.
+    excitations : sequence of str
+        The excitation frequencies it may name.
+
+    Returns
+    -------
+    tuple of dict
+        Mode → coefficient, excitation → coefficient; :class:`InputError` for a bad relation.
+    """
     parts = re.split(r"≈|==|=|~", text)
     if len(parts) != 2:
         raise InputError(f"resonance {text!r} is not a relation; allowed: e.g. 'Omega ≈ ω[x]' or 'ω[a] = 2·ω[b]'")

@@ -40,7 +40,18 @@ class Resonance:
 
 def mode_names(model: Model) -> list[str]:
     """Each linear mode named by the coordinate that holds most of its kinetic energy
-    (v_i (M0 v)_i), each coordinate used once."""
+    (v_i (M0 v)_i), each coordinate used once.
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+
+    Returns
+    -------
+    list of str
+        A coordinate name per linear mode, in the order of the linearization's modes.
+    """
     lin = model.linearization()
     return names_by_share(lin.modes, model.mass_matrix(0.0, lin.q0), model.coordinates)
 
@@ -60,7 +71,18 @@ def names_by_share(modes: np.ndarray, mass: np.ndarray, coordinates: Sequence[st
 
 def excitation_frequencies(model: Model) -> dict[str, float]:
     """Frequencies of the harmonic loads (non-zero amplitude) and of the pivot motion, by
-    parameter name."""
+    parameter name.
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+
+    Returns
+    -------
+    dict of str to float
+        Frequency parameter → its value, rad per model time unit.
+    """
     values = {**model.parameters, **model.derived}
     out: dict[str, float] = {}
     for e in model.excitations:
@@ -137,7 +159,24 @@ def resonances(
 ) -> list[Resonance]:
     """Every relation m·ω + k·Ω ≈ 0 (|m|₁ + |k|₁ ≤ 4, at least one mode) whose detuning is within
     ``within`` of the largest frequency involved, closest first. ``frequencies`` and ``modes``
-    replace the model's linear frequencies and mode names (e.g. a paper's unperturbed ones)."""
+    replace the model's linear frequencies and mode names (e.g. a paper's unperturbed ones).
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+    within : float
+        Relative detuning kept.
+    frequencies : (n,) array_like, optional
+        Mode frequencies to use instead of the linear ones.
+    modes : sequence of str, optional
+        Their names.
+
+    Returns
+    -------
+    list of Resonance
+        Each relation with its detuning, closest first.
+    """
     freqs = model.natural_frequencies() if frequencies is None else np.asarray(frequencies, dtype=float)
     modes = mode_names(model) if modes is None else list(modes)
     exc = excitation_frequencies(model)

@@ -43,7 +43,22 @@ def _safe(name: str, taken: set[str]) -> str:
 
 def symbol_names(small: Sequence[str], relations: int, r: int) -> dict[str, str]:
     """Names of the small parameters in the slow flow, avoiding the slow variables and sympy's
-    constants (``E``, ``I``, ``S``, ...)."""
+    constants (``E``, ``I``, ``S``, ...).
+
+    Parameters
+    ----------
+    small : sequence of str
+        The small parameters' names.
+    relations : int
+        The number of resonance relations.
+    r : int
+        The number of modes.
+
+    Returns
+    -------
+    dict of str to str
+        Parameter name → its symbol's name.
+    """
     reserved = {f"a{j + 1}" for j in range(r)} | {f"gamma{k + 1}" for k in range(relations)}
     reserved |= {f"beta{j + 1}" for j in range(r)}
     reserved |= {f"sigma{k + 1}" for k in range(relations)} | {f"p{j + 1}" for j in range(r)}
@@ -111,7 +126,18 @@ def polar(sc: Scales, small_values: Mapping[str, float]) -> SlowFlow:
 
 def phase_rates(sc: Scales) -> np.ndarray | None:
     """λ (r × relations): the Cartesian frame rates λ = Λ σ, or None when the relations' mode parts
-    are dependent (no autonomous Cartesian form)."""
+    are dependent (no autonomous Cartesian form).
+
+    Parameters
+    ----------
+    sc : Scales
+        The solution's scales (relations and detunings).
+
+    Returns
+    -------
+    (r, relations) ndarray or None
+        λ, or None.
+    """
     R = np.array([rel[: sc.r] for rel in sc.relations], dtype=float).reshape(len(sc.relations), sc.r)
     if not len(R):
         return np.zeros((sc.r, 0))

@@ -50,7 +50,20 @@ def poincare_task(
 
 def off_strobe(model: Model, frequency: str) -> list[str]:
     """The active excitations (``"name = value"``) that are no whole multiple of ``frequency``:
-    strobing at its period is then no Poincaré section."""
+    strobing at its period is then no Poincaré section.
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+    frequency : str
+        The excitation frequency strobed at.
+
+    Returns
+    -------
+    list of str
+        ``"name = value"`` of each excitation that breaks the section (empty: a section).
+    """
     from ..asymptotics import excitation_frequencies
 
     exc = excitation_frequencies(model)
@@ -83,6 +96,36 @@ def bifurcation(
     scheduler: str | None = None,
     progress: Any = None,
 ) -> Bifurcation:
+    """The bifurcation diagram of ``model`` against ``vary``: at each value the stroboscopic
+    (Poincaré) points after a transient, values in parallel on local cores or a Dask cluster.
+
+    Parameters
+    ----------
+    model : Model
+        A forced model.
+    vary : str
+        The parameter varied.
+    values : sequence of float
+        Its values (each validated).
+    frequency : str, optional
+        The excitation frequency strobed at (default the one ``vary`` measures).
+    periods : int
+        Poincaré points kept per value.
+    skip : int
+        Periods discarded first (the transient).
+    workers : int, optional
+        Processes (None: all cores).
+    scheduler : str, optional
+        A Dask scheduler address.
+    progress : callable, optional
+        Called as values finish.
+
+    Returns
+    -------
+    Bifurcation
+        The values, each value's Poincaré points and the warnings (no section, a value that
+        diverged, an interruption).
+    """
     from ..solve import Interrupted, run_tasks
 
     vals = model.check_sweep(vary, values).tolist()

@@ -257,12 +257,37 @@ def cache_writable() -> bool:
 
 def is_cached(definition: ModelDefinition) -> bool:
     """Whether ``definition``'s derivation is in the cache (its files exist: :func:`build` then
-    loads it instead of deriving, unless the entry turns out damaged)."""
+    loads it instead of deriving, unless the entry turns out damaged).
+
+    Parameters
+    ----------
+    definition : ModelDefinition
+        The declaration.
+
+    Returns
+    -------
+    bool
+        Whether its cache files exist.
+    """
     return all(p.exists() for p in _cache_paths(definition))
 
 
 def build(definition: ModelDefinition, *, use_cache: bool = True) -> Compiled:
-    """Load ``definition``'s derived model from the cache, or derive, generate and cache it."""
+    """Load ``definition``'s derived model from the cache, or derive, generate and cache it.
+
+    Parameters
+    ----------
+    definition : ModelDefinition
+        The declaration.
+    use_cache : bool
+        Read and write the cache.
+
+    Returns
+    -------
+    Compiled
+        The metadata, the generated functions (scalar and over arrays), their source and the
+        kernel file.
+    """
     code_path, meta_path, kernel_path = _cache_paths(definition)
     if use_cache and code_path.exists() and meta_path.exists() and kernel_path.exists():
         try:
@@ -318,7 +343,18 @@ class Summary:
 
 def summary(definition: ModelDefinition) -> Summary:
     """``definition``'s :class:`Summary`: from the cached metadata if it was derived before, else
-    from running its declaration alone (sympy, ≈ 0.1 s; deriving the equations takes seconds)."""
+    from running its declaration alone (sympy, ≈ 0.1 s; deriving the equations takes seconds).
+
+    Parameters
+    ----------
+    definition : ModelDefinition
+        The declaration.
+
+    Returns
+    -------
+    Summary
+        Id, title, coordinate names and time unit.
+    """
     meta_path = cache_dir() / f"{definition.id}-{_key(definition)}.json"
     try:
         meta = json.loads(meta_path.read_text())

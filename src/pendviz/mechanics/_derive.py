@@ -58,7 +58,19 @@ def _to_plain(expr: Any, subs: dict[Any, sp.Symbol]) -> Any:
 
 def derive(system: PlanarSystem) -> Derivation:
     """Derive the equations of motion of ``system`` from its kinetic and potential energies,
-    the Rayleigh function of its dampers and the virtual work of its loads."""
+    the Rayleigh function of its dampers and the virtual work of its loads.
+
+    Parameters
+    ----------
+    system : PlanarSystem
+        The declared system.
+
+    Returns
+    -------
+    Derivation
+        M and f of M q'' = f, the kinetic, potential and total energy and the points' positions,
+        in sympy.
+    """
     system.check()
     N = system.inertial
     t = system.t

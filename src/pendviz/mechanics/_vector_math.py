@@ -12,10 +12,32 @@ TRIG_WIDTH = WIDTH  # the public name
 
 
 def vsin4(a: float, b: float, c: float, d: float) -> tuple[float, float, float, float]:
-    """(sin a, sin b, sin c, sin d)."""
+    """(sin a, sin b, sin c, sin d).
+
+    Parameters
+    ----------
+    a, b, c, d : float
+        Angles, rad.
+
+    Returns
+    -------
+    tuple of float
+        The four values.
+    """
     return sin(a), sin(b), sin(c), sin(d)
 
 
 def vcos4(a: float, b: float, c: float, d: float) -> tuple[float, float, float, float]:
-    """(cos a, cos b, cos c, cos d)."""
+    """(cos a, cos b, cos c, cos d).
+
+    Parameters
+    ----------
+    a, b, c, d : float
+        Angles, rad.
+
+    Returns
+    -------
+    tuple of float
+        The four values.
+    """
     return cos(a), cos(b), cos(c), cos(d)

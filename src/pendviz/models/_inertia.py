@@ -19,7 +19,22 @@ SINGULAR = 1e-10
 def lost_inertia(model: Model, t: float, q: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """(eigenvalues ascending, eigenvectors) of the mass matrix at (t, q) where it is finite and not
     positive definite, else None (a massless junction's zero inertia is declared, not lost; an
-    overflowing matrix is a divergence, which the run reports as one)."""
+    overflowing matrix is a divergence, which the run reports as one).
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+    t : float
+        Time.
+    q : (n,) ndarray
+        The coordinates.
+
+    Returns
+    -------
+    tuple of ndarray, or None
+        The mass matrix's eigenvalues and eigenvectors where it lost positive definiteness.
+    """
     if model.massless_junction or not np.all(np.isfinite(q)):
         return None
     with np.errstate(all="ignore"):

@@ -422,7 +422,22 @@ class Model(RebindingMixin, JunctionMixin):
 
 
 def check_finite_state(model: Model, y: Sequence[float] | np.ndarray, what: str = "initial state") -> np.ndarray:
-    """``y`` as a float array of the model's state size, or :class:`InputError`."""
+    """``y`` as a float array of the model's state size, or :class:`InputError`.
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+    y : sequence of float
+        A state.
+    what : str
+        What the state is, for the message.
+
+    Returns
+    -------
+    (state_size,) ndarray
+        The state.
+    """
     try:
         arr = np.asarray(y, dtype=float).reshape(-1)
     except (TypeError, ValueError):

@@ -48,7 +48,18 @@ def models() -> list[str]:
 def definition(model_id: str) -> ModelDefinition:
     """The :class:`ModelDefinition` of a model: a built-in or package id, ``PATH.py`` or
     ``PATH.py:NAME`` (a file defining it, ``DEFINITION`` by default), or the id of a file model
-    loaded before in this process."""
+    loaded before in this process.
+
+    Parameters
+    ----------
+    model_id : str
+        An id, ``PATH.py`` or ``PATH.py:NAME``.
+
+    Returns
+    -------
+    ModelDefinition
+        Its declaration and hooks; :class:`InputError` for an unknown one.
+    """
     if not isinstance(model_id, str):
         raise unknown("model", str(model_id), model_ids())
     if model_id in _MODULES:
@@ -64,7 +75,18 @@ def definition(model_id: str) -> ModelDefinition:
 def prestart_derivation(model_id: str) -> bool:
     """Start deriving ``model_id`` in another process when it is a built-in or package id whose
     cache entry is missing from a writable cache (the command line does this before its imports;
-    :func:`compiled` then waits for that entry); whether it started."""
+    :func:`compiled` then waits for that entry); whether it started.
+
+    Parameters
+    ----------
+    model_id : str
+        What the command line names.
+
+    Returns
+    -------
+    bool
+        Whether a derivation started.
+    """
     if is_file_spec(model_id):  # a file model runs the user's code: once, in the command
         return False
     try:

@@ -57,7 +57,18 @@ def loaded_from(model_id: str) -> ModelDefinition | None:
 
 
 def source_of(model_id: str) -> str | None:
-    """``PATH.py:NAME`` of a file model loaded in this process, else None."""
+    """``PATH.py:NAME`` of a file model loaded in this process, else None.
+
+    Parameters
+    ----------
+    model_id : str
+        A model's id.
+
+    Returns
+    -------
+    str or None
+        ``PATH.py:NAME``, or None.
+    """
     return f"{_FILES[model_id][0]}:{_FILES[model_id][1]}" if model_id in _FILES else None
 
 

@@ -25,14 +25,36 @@ def _png(draw: Callable[[Path], Any]) -> bytes:
 
 
 def response_png(curve: ResponseCurve) -> bytes:
-    """A response curve as the CLI's ``--png`` draws it (stable solid, unstable dashed, folds)."""
+    """A response curve as the CLI's ``--png`` draws it (stable solid, unstable dashed, folds).
+
+    Parameters
+    ----------
+    curve : ResponseCurve
+        The curve.
+
+    Returns
+    -------
+    bytes
+        The PNG.
+    """
     from ..plots import response_png as draw
 
     return _png(lambda p: draw(p, curve, list(curve.amplitude_names), None, f"response against {curve.vary}"))
 
 
 def periodic_png(curve: PeriodicCurve) -> bytes:
-    """Periodic orbits against the varied parameter, the coordinate with the largest amplitude."""
+    """Periodic orbits against the varied parameter, the coordinate with the largest amplitude.
+
+    Parameters
+    ----------
+    curve : PeriodicCurve
+        The orbits.
+
+    Returns
+    -------
+    bytes
+        The PNG.
+    """
     from ..plots import periodic_png as draw
 
     names = list(curve.branches[0].amplitudes) if curve.branches else []
@@ -43,7 +65,18 @@ def periodic_png(curve: PeriodicCurve) -> bytes:
 
 
 def trajectory_png(run: Trajectory) -> bytes:
-    """The coordinates against time."""
+    """The coordinates against time.
+
+    Parameters
+    ----------
+    run : Trajectory
+        The run.
+
+    Returns
+    -------
+    bytes
+        The PNG.
+    """
     from ..plots import time_histories
 
     return _png(lambda p: time_histories(p, run, f"{run.model_id}: {run.message}"))
@@ -51,7 +84,18 @@ def trajectory_png(run: Trajectory) -> bytes:
 
 def register(shell: Any = None) -> bool:
     """Show curves and trajectories as figures in this IPython shell (done on ``import pendviz``
-    inside one); returns whether a shell was found."""
+    inside one); returns whether a shell was found.
+
+    Parameters
+    ----------
+    shell : IPython shell, optional
+        The shell (default the running one).
+
+    Returns
+    -------
+    bool
+        Whether a shell was found.
+    """
     if shell is None:
         ipython = sys.modules.get("IPython")
         shell = ipython.get_ipython() if ipython is not None else None
@@ -67,7 +111,21 @@ def register(shell: Any = None) -> bool:
 def show(recording: Any, *, width: int | None = None, height: int = 600) -> None:
     """Play a recording (a path to a ``.rrd``, or a :class:`pendviz.record.RecordResult`) in
     Rerun's notebook viewer, with the blueprint it was recorded with. Displays it and returns
-    nothing (a returned viewer, the cell's value, was displayed a second time)."""
+    nothing (a returned viewer, the cell's value, was displayed a second time).
+
+    Parameters
+    ----------
+    recording : str, Path or RecordResult
+        What is played.
+    width : int, optional
+        The viewer's width in pixels (default the cell's).
+    height : int
+        Its height in pixels.
+
+    Returns
+    -------
+    None
+    """
     try:
         import rerun as rr
         from rerun.notebook import Viewer

@@ -56,6 +56,37 @@ def periodic(
     unless the first orbit's largest multiplier exceeds 1e3 or the period holds more than 50
     periods of the fastest mode, then multiple shooting with 4 or 8 segments).
 
+
+    Parameters
+    ----------
+    model : Model
+        A forced model.
+    vary : str
+        The parameter continued.
+    values : sequence of float
+        Its range (min to max) and, by its length, the step.
+    multiple : int
+        The orbits' period in forcing periods.
+    seeds, resonances, order, transient : see above
+        Where the branches start.
+    max_points : int
+        Budget of orbits per call.
+    double : bool
+        Follow the doubled branch from each period doubling.
+    segments : int, optional
+        Shooting segments per period.
+    workers : int, optional
+        Processes (None: all cores).
+    scheduler : str, optional
+        A Dask scheduler address.
+    progress : callable, optional
+        ``progress(text)`` as branches are traced.
+
+    Returns
+    -------
+    PeriodicCurve
+        Branches of orbits (state at phase 0, period, Floquet multipliers, stability, decay rate),
+        their bifurcations, and the warnings of anything cut short.
     Examples
     --------
     >>> import numpy as np, pendviz

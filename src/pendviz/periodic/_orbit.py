@@ -49,7 +49,21 @@ class OrbitOverlay:
 
 def orbit_from_json(doc: dict[str, Any], branch: int, index: int) -> tuple[dict[str, float], np.ndarray, float, str]:
     """(parameters, state, period, label) of orbit ``index`` of branch ``branch`` of a
-    ``pendviz periodic --json`` document."""
+    ``pendviz periodic --json`` document.
+
+    Parameters
+    ----------
+    doc : dict
+        A ``pendviz periodic --json`` document (or :meth:`PeriodicCurve.to_dict`).
+    branch, index : int
+        Which branch, and which orbit along it.
+
+    Returns
+    -------
+    tuple of (dict, ndarray, float, str)
+        The parameters of the orbit, its state at phase 0, its period (model time units) and a
+        label naming it; :class:`InputError` for an index out of range.
+    """
     try:
         b = doc["branches"][branch]
         value = float(b["values"][index])

@@ -20,7 +20,18 @@ MAX_DENOMINATOR = 12
 
 def base_frequency(model: Model) -> float:
     """The largest ω with every excitation frequency an integer multiple of it (rad per unit
-    time); :class:`InputError` when the model is unforced or its frequencies are incommensurate."""
+    time); :class:`InputError` when the model is unforced or its frequencies are incommensurate.
+
+    Parameters
+    ----------
+    model : Model
+        A forced model.
+
+    Returns
+    -------
+    float
+        The common base frequency ω, rad per model time unit.
+    """
     freqs = excitation_frequencies(model)
     if not freqs:
         raise InputError(
@@ -47,7 +58,20 @@ def base_frequency(model: Model) -> float:
 
 
 def forcing_period(model: Model, multiple: int = 1) -> float:
-    """``multiple`` times the common period 2π/ω of the excitations (model time units)."""
+    """``multiple`` times the common period 2π/ω of the excitations (model time units).
+
+    Parameters
+    ----------
+    model : Model
+        A forced model.
+    multiple : int
+        How many common periods.
+
+    Returns
+    -------
+    float
+        ``multiple`` · 2π/ω, model time units.
+    """
     return multiple * 2 * math.pi / base_frequency(model)
 
 

@@ -133,7 +133,26 @@ def compare(
     forced, non-resonant response included: a subharmonic's Λ cos Ωt, the whole motion on a
     trivial branch) at each steady state against that of the exact orbits. The steady state at
     each exact orbit's value is the slow flow's own there (Newton from the curve's interpolated
-    state), not a chord of the drawn curve."""
+    state), not a chord of the drawn curve.
+
+    Parameters
+    ----------
+    exact : PeriodicCurve
+        The exact orbits.
+    asymptotic : ResponseCurve
+        The multiple-scales curve over the same parameter.
+    result : Asymptotic
+        The solution the curve came from (it reconstructs the motion).
+    tolerance : float
+        Relative difference within which the two agree.
+    coordinate : str, optional
+        The coordinate compared.
+
+    Returns
+    -------
+    Comparison
+        Per exact orbit the two amplitudes and their relative difference, and where they agree.
+    """
     if coordinate is None:  # the coordinate of the mode the asymptotic curve excites most
         j = int(
             np.argmax(

@@ -55,7 +55,24 @@ def coordinate_label(run: Trajectory, c: str, *, rate: bool = False) -> str:
 
 
 def time_histories(path: str | Path, run: Trajectory, title: str, *, coordinates: list[str] | None = None) -> Path:
-    """One panel per coordinate of a :class:`Trajectory`."""
+    """One panel per coordinate of a :class:`Trajectory`.
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG written (its folder is made if missing).
+    run : Trajectory
+        The run.
+    title : str
+        The figure's title.
+    coordinates : list of str, optional
+        The coordinates drawn (default all).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _plt()
     names = coordinates or list(run.coordinates)
     fig, axes = plt.subplots(len(names), 1, figsize=(8, 1.9 * len(names) + 0.6), sharex=True, squeeze=False)
@@ -74,7 +91,26 @@ def compare(
     """Numerical and asymptotic coordinates on the same axes, with their difference. With
     ``window`` (time units) and a longer run: the first ``window`` of the lines on the left, and
     on the right the envelope (the range in each of 200 bins) of both over the whole run, so a long
-    run does not fill the panel with a solid band."""
+    run does not fill the panel with a solid band.
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG written (its folder is made if missing).
+    numeric : Trajectory
+        The numerical run.
+    approx : Trajectory
+        The approximate solution on the same times.
+    title : str
+        The figure's title.
+    window : float, optional
+        The span of the left panels, model time units.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _plt()
     n = len(numeric.coordinates)
     k = min(len(numeric), len(approx))
@@ -119,7 +155,22 @@ def _envelope(t: np.ndarray, x: np.ndarray, bins: int = 200) -> tuple[np.ndarray
 
 def modulation(path: str | Path, approx: Trajectory, title: str) -> Path:
     """Modal amplitudes a_j(t) and phases β_j(t) of an approximate run, each amplitude named as
-    the papers name it (a₃ for ψ₃'s mode) in its dominant coordinate's unit."""
+    the papers name it (a₃ for ψ₃'s mode) in its dominant coordinate's unit.
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG written (its folder is made if missing).
+    approx : Trajectory
+        An approximate run (its ``modulation`` holds a_j and β_j).
+    title : str
+        The figure's title.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _plt()
     names = approx.extra["mode_names"]
     labels = approx.extra.get("mode_labels") or []
@@ -141,6 +192,22 @@ def modulation(path: str | Path, approx: Trajectory, title: str) -> Path:
 
 
 def phase_planes(path: str | Path, run: Trajectory, title: str) -> Path:
+    """Each coordinate against its rate, one panel per coordinate.
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG written (its folder is made if missing).
+    run : Trajectory
+        The run.
+    title : str
+        The figure's title.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _plt()
     n = len(run.coordinates)
     fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.2), squeeze=False)
@@ -154,7 +221,22 @@ def phase_planes(path: str | Path, run: Trajectory, title: str) -> Path:
 
 
 def curves_3d(path: str | Path, run: Trajectory, title: str) -> Path:
-    """(t, q_i, q_i') curves, one 3D axes per coordinate."""
+    """(t, q_i, q_i') curves, one 3D axes per coordinate.
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG written (its folder is made if missing).
+    run : Trajectory
+        The run.
+    title : str
+        The figure's title.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _plt()
     n = len(run.coordinates)
     fig = plt.figure(figsize=(3.6 * n, 3.6))
@@ -169,6 +251,26 @@ def curves_3d(path: str | Path, run: Trajectory, title: str) -> Path:
 
 
 def poincare(path: str | Path, points: np.ndarray, x: int, y: int, labels: tuple[str, str], title: str) -> Path:
+    """Poincaré points in the plane of two state components.
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG written (its folder is made if missing).
+    points : (P, state_size) ndarray
+        The Poincaré points.
+    x, y : int
+        The state components drawn.
+    labels : tuple of str
+        The axes' labels (with units).
+    title : str
+        The figure's title.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _plt()
     fig, ax = plt.subplots(figsize=(4.6, 4.2))
     ax.plot(points[:, x], points[:, y], ".", ms=2)
@@ -190,7 +292,30 @@ def bifurcation(
 ) -> Path:
     """Poincaré points of state component ``index`` against the varied parameter (one column of
     points per value); ``notes`` (what the points are not: no Poincaré section, a value that
-    diverged) are printed under the diagram, in red."""
+    diverged) are printed under the diagram, in red.
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG written (its folder is made if missing).
+    values : (V,) ndarray
+        The parameter's values.
+    points : sequence of (P, state_size) ndarray
+        Each value's Poincaré points.
+    index : int
+        The state component drawn.
+    labels : tuple of str
+        The axes' labels (with units).
+    title : str
+        The figure's title.
+    notes : sequence of str
+        What the diagram does not hold.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7, 4 + notes_height(notes)))
     for v, p in zip(values, points):

@@ -36,7 +36,28 @@ def periodic_png(
     units: tuple[str, str] = ("", ""),
 ) -> Any:
     """Write the figure (the curve's warnings printed under it); returns the matplotlib figure
-    (closed) for inspection."""
+    (closed) for inspection.
+
+    Parameters
+    ----------
+    path : Path
+        The PNG written.
+    curve : PeriodicCurve
+        The orbits.
+    coordinate : str
+        The coordinate whose amplitude is drawn.
+    comparison : Comparison, optional
+        The multiple-scales curve drawn beside it.
+    title : str
+        The figure's title.
+    units : tuple of str
+        The units of the varied parameter and of the coordinate.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (closed).
+    """
     try:
         import matplotlib
 

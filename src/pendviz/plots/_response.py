@@ -61,7 +61,27 @@ def response_png(
     """One panel per modal amplitude that is not zero on every branch (those are named in the
     title instead), named as the papers name it (a₃ for ψ₃'s mode, in ψ₃'s unit) with the mode's
     share; ``x_label`` names the varied parameter with its unit (default: its name). The curve's
-    warnings (and the sweeps') are printed under the panels."""
+    warnings (and the sweeps') are printed under the panels.
+
+    Parameters
+    ----------
+    path : Path
+        The PNG written.
+    curve : ResponseCurve
+        The curve.
+    mode_names : list of str
+        The modes' names (the curve's amplitudes in order).
+    numerical : sequence of sweeps, optional
+        Numerical sweeps drawn as points.
+    title : str
+        The figure's title.
+    x_label : str, optional
+        The varied parameter's label.
+
+    Returns
+    -------
+    None
+    """
     try:
         import matplotlib
 

@@ -52,7 +52,23 @@ class RecordResult:
 
 def output_paths(stem: str | Path, *, rrd: bool, mcap: bool, create_folder: bool = False) -> tuple[Path, ...]:
     """``STEM.rrd`` and/or ``STEM.mcap``, checked writable before any work (``create_folder``:
-    make a missing folder, as for the default ``recordings/``)."""
+    make a missing folder, as for the default ``recordings/``).
+
+    Parameters
+    ----------
+    stem : str or Path
+        The recording's stem (a ``.rrd`` or ``.mcap`` suffix is dropped; another is refused).
+    rrd, mcap : bool
+        Which formats are written.
+    create_folder : bool
+        Make a missing folder instead of refusing.
+
+    Returns
+    -------
+    tuple of Path
+        ``STEM.rrd`` and/or ``STEM.mcap``; :class:`InputError` where the folder is missing or
+        cannot be written, a path is a directory, or neither format is asked for.
+    """
     stem = Path(stem)
     if stem.suffix.lower() in (".rrd", ".mcap"):
         stem = stem.with_suffix("")
@@ -169,6 +185,44 @@ def record(
     is drawn the same way. ``writer``: a Rerun writer process started earlier
     (:func:`pendviz.sinks.prestart_rerun`) that writes the .rrd.
 
+
+    Parameters
+    ----------
+    model : Model
+        What is simulated.
+    t_end : float, optional
+        End time, model time units (default :func:`default_t_end`: ten periods of the slowest mode).
+    out : str or Path, optional
+        The files' stem (default ``recordings/<model id>``; the folder is made if missing).
+    rrd, mcap : bool
+        Which formats are written (at least one).
+    dt : float, optional
+        Sample interval, model time units (default ``1 / fps``).
+    fps : float
+        Display rate of springs, trails and arrows, frames per model time unit.
+    y0 : (state_size,) array_like, optional
+        Initial state (default the model's).
+    method : str
+        ``"DOP853"``, ``"RK45"`` (adaptive, ``rtol``/``atol``) or ``"RK4"`` (fixed ``dt``).
+    rtol, atol : float
+        The adaptive integrator's tolerances.
+    progress : callable, optional
+        ``progress(t)`` after each chunk.
+    chunk_size : int
+        Samples per chunk written.
+    overlay : bool, Asymptotic or overlay source, optional
+        What is drawn beside the run (above).
+    max_samples, max_steps : int
+        Budgets: samples of the run, and solver steps.
+    writer : WriterProcess, optional
+        A prestarted Rerun writer process.
+
+    Returns
+    -------
+    RecordResult
+        ``paths`` written, ``samples``, ``t_last``, ``status`` (``SUCCESS`` 0, ``FAILED`` -1,
+        ``INTERRUPTED`` 2), ``message``, ``layout`` (the Foxglove layout), and with an
+        asymptotic overlay ``accuracy`` and ``validity``.
     Examples
     --------
     >>> import numpy as np, pendviz
@@ -358,7 +412,18 @@ def _publish(partial: list[Path], paths: tuple[Path, ...]) -> tuple[Path, ...]:
 def partial_path(path: Path) -> Path:
     """Where a recording is written until it is closed: ``STEM.partial.rrd`` beside ``STEM.rrd``
     (renamed over it on success, divergence or interruption; a killed writer leaves it, readable,
-    and the older ``STEM.rrd`` untouched)."""
+    and the older ``STEM.rrd`` untouched).
+
+    Parameters
+    ----------
+    path : Path
+        The finished recording's path (``STEM.rrd`` or ``STEM.mcap``).
+
+    Returns
+    -------
+    Path
+        ``STEM.partial.rrd`` / ``STEM.partial.mcap`` beside it.
+    """
     return path.with_name(f"{path.stem}.partial{path.suffix}")
 
 

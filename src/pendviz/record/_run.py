@@ -36,7 +36,18 @@ of the one before (the samples and their times are those of one run on the same 
 
 
 def default_t_end(model: Model) -> float:
-    """Ten periods of the slowest linear mode (the default of ``pendviz record``), model time units."""
+    """Ten periods of the slowest linear mode (the default of ``pendviz record``), model time units.
+
+    Parameters
+    ----------
+    model : Model
+        The model (its linearization about the initial state gives the slowest mode).
+
+    Returns
+    -------
+    float
+        Ten periods 2π/ω of the slowest mode, model time units.
+    """
     w = model.natural_frequencies()
     w = w[w > 0]
     return float(10 * 2 * math.pi / w.min()) if w.size else 20.0
@@ -223,7 +234,22 @@ def _endless(model: Model, y0: np.ndarray, step: float, chunk_size: int, options
 def resolve_overlay(model: Model, overlay: Overlay, y0: np.ndarray) -> tuple[OverlaySource | None, ErrorCounter | None]:
     """The overlay source and its error tally for ``overlay=`` (see :func:`assemble`): the
     multiple-scales approximation from ``y0`` with an accuracy tally, another source as given
-    (its error is overlay minus run), or none."""
+    (its error is overlay minus run), or none.
+
+    Parameters
+    ----------
+    model : Model
+        The run's model.
+    overlay : bool, Asymptotic or overlay source, optional
+        What ``record(overlay=)`` was given.
+    y0 : (state_size,) ndarray
+        The run's initial state.
+
+    Returns
+    -------
+    tuple of (overlay source or None, ErrorCounter or None)
+        The source and, for the multiple-scales overlay, its accuracy tally.
+    """
     if overlay is None or overlay is False:
         return None, None
     if overlay is True or type(overlay).__name__ == "Asymptotic":

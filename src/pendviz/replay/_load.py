@@ -28,7 +28,19 @@ def _checked(path: str | Path) -> tuple[Path, str]:
 
 
 def load(path: str | Path) -> Trajectory:
-    """Read a pendviz recording (.rrd or .mcap)."""
+    """Read a pendviz recording (.rrd or .mcap).
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.rrd`` or ``.mcap`` written by pendviz; a truncated one is read up to where it is whole.
+
+    Returns
+    -------
+    Trajectory
+        The recorded samples (t, states), bit for bit those recorded; its ``message`` says where a
+        truncated file was recovered.
+    """
     p, suffix = _checked(path)
     if suffix == ".rrd":
         from ._rrd import load_rrd
@@ -40,7 +52,18 @@ def load(path: str | Path) -> Trajectory:
 
 
 def contents(path: str | Path) -> dict[str, int]:
-    """What a recording holds: entity path (.rrd) or topic (.mcap) → number of rows/messages."""
+    """What a recording holds: entity path (.rrd) or topic (.mcap) → number of rows/messages.
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.rrd`` or ``.mcap`` recording.
+
+    Returns
+    -------
+    dict of str to int
+        Entity path or topic → rows or messages it holds.
+    """
     p, suffix = _checked(path)
     if suffix == ".rrd":
         from ._rrd import read_rrd

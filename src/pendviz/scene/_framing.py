@@ -63,7 +63,18 @@ class Camera:
 def initial_extent(spec: SceneSpec) -> Extent:
     """What is known before a run: the pivot's path, the machine's reach about the pivot at rest
     (:attr:`SceneSpec.length` every way in the plane) and, for a rotating plane, the plane's
-    rectangle swept about the vertical axis."""
+    rectangle swept about the vertical axis.
+
+    Parameters
+    ----------
+    spec : SceneSpec
+        The scene.
+
+    Returns
+    -------
+    Extent
+        The box (world coordinates).
+    """
     L = spec.length
     parts = [spec.pivot_path.reshape(-1, 3), np.array([[-L, 0.0, -L], [L, 0.0, L]])]
     parts += [spec.support.reshape(-1, 3), spec.scale_bar.reshape(-1, 3)]
@@ -75,7 +86,22 @@ def initial_extent(spec: SceneSpec) -> Extent:
 def frames_extent(spec: SceneSpec, frames: Frames, samples: np.ndarray | None = None) -> Extent:
     """The box the machine fills at the samples of ``frames`` (or those indexed by ``samples``,
     e.g. the display rate's): every named point, every body's centre and the tips of the load
-    arrows; a rotating plane's points swept about the vertical."""
+    arrows; a rotating plane's points swept about the vertical.
+
+    Parameters
+    ----------
+    spec : SceneSpec
+        The scene.
+    frames : Frames
+        The poses (:func:`compute_frames`).
+    samples : ndarray of int, optional
+        The samples counted (default all).
+
+    Returns
+    -------
+    Extent
+        The box (world coordinates).
+    """
     pick = slice(None) if samples is None else samples
     parts = [p[pick] for p in frames.points.values()] + [b[pick] for b in frames.body_pos]
     parts += [o[pick] + v[pick] for o, v in zip(frames.load_origin, frames.load_vector)]
@@ -87,7 +113,20 @@ def frames_extent(spec: SceneSpec, frames: Frames, samples: np.ndarray | None = 
 
 def points_extent(spec: SceneSpec, parts: list[np.ndarray]) -> Extent:
     """The box holding the (N, 3) arrays of plane-frame points ``parts`` (an atlas's orbits, say),
-    padded like :func:`frames_extent`; a rotating plane's points swept about the vertical."""
+    padded like :func:`frames_extent`; a rotating plane's points swept about the vertical.
+
+    Parameters
+    ----------
+    spec : SceneSpec
+        The scene.
+    parts : list of (N, 3) ndarray
+        Plane-frame points.
+
+    Returns
+    -------
+    Extent
+        The box (world coordinates).
+    """
     box = _extent(parts, spec.rotating)
     pad = spec.length * 0.05
     return Extent(box.lo - pad, box.hi + pad)
@@ -158,6 +197,11 @@ def framing(
         How far left of the view's centre the machine is drawn, in units of the view's height
         (a view partly covered on its right by a panel frames the part left of it: ``aspect`` the
         uncovered part's, ``shift`` half the panel's width over the height).
+
+    Returns
+    -------
+    Camera
+        Position, look-at point and up direction.
     """
     direction = np.asarray(VIEWS[view], dtype=float)
     direction /= np.linalg.norm(direction)

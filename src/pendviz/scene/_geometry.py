@@ -23,7 +23,18 @@ PLANE = "world/plane"
 
 
 def plane_to_3d(xy: np.ndarray) -> np.ndarray:
-    """Plane coordinates (..., 2) → 3D points (..., 3) in the plane frame."""
+    """Plane coordinates (..., 2) → 3D points (..., 3) in the plane frame.
+
+    Parameters
+    ----------
+    xy : (..., 2) ndarray
+        Plane coordinates.
+
+    Returns
+    -------
+    (..., 3) ndarray
+        3D points (x, 0, −y): the plane is y = 0, its y axis downward along −z.
+    """
     xy = np.asarray(xy, dtype=float)
     out = np.zeros(xy.shape[:-1] + (3,))
     out[..., 0] = xy[..., 0]
@@ -181,7 +192,20 @@ def _pivot_path(model: Model, q0: np.ndarray, t_end: float) -> np.ndarray:
 
 
 def build_scene(model: Model, *, t_end: float = 0.0) -> SceneSpec:
-    """The static scene of ``model`` (shapes from its declaration, sizes in its length unit)."""
+    """The static scene of ``model`` (shapes from its declaration, sizes in its length unit).
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+    t_end : float
+        The run's end (a moving pivot's path is drawn over it), model time units.
+
+    Returns
+    -------
+    SceneSpec
+        Bodies, springs, dampers, loads, pivot path, support and scale bar, and the machine's length.
+    """
     meta = model.metadata
     q0 = model.equilibrium()
     pts0 = {k: np.array(v) for k, v in model.point_positions(0.0, q0).items()}
@@ -329,7 +353,25 @@ def _decorations(
 
 
 def compute_frames(model: Model, spec: SceneSpec, t: np.ndarray, y: np.ndarray) -> Frames:
-    """Poses and arrows of every element at the samples (t (N,), y (N, state size))."""
+    """Poses and arrows of every element at the samples (t (N,), y (N, state size)).
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+    spec : SceneSpec
+        Its scene (:func:`build_scene`).
+    t : (N,) ndarray
+        Sample times.
+    y : (N, state_size) ndarray
+        States.
+
+    Returns
+    -------
+    Frames
+        The times, the plane's orientation, the named points, the bodies' positions and
+        orientations, and the load arrows' origins and vectors.
+    """
     t = np.asarray(t, dtype=float)
     q = np.asarray(y, dtype=float)[:, : model.n]
     names = spec.points
@@ -372,18 +414,51 @@ GHOST_ALPHA = 90
 
 
 def ghost_path(path: str) -> str:
-    """Entity path of a body's ghost (the asymptotic overlay): under ``world/plane/ghost``."""
+    """Entity path of a body's ghost (the asymptotic overlay): under ``world/plane/ghost``.
+
+    Parameters
+    ----------
+    path : str
+        The body's entity path.
+
+    Returns
+    -------
+    str
+        The ghost's entity path.
+    """
     return path.replace(PLANE + "/", PLANE + "/ghost/", 1)
 
 
 def ghost_color(color: tuple[int, int, int, int]) -> tuple[int, int, int, int]:
-    """A translucent, lighter copy of a body colour for its ghost."""
+    """A translucent, lighter copy of a body colour for its ghost.
+
+    Parameters
+    ----------
+    color : tuple of int
+        RGBA, 0-255.
+
+    Returns
+    -------
+    tuple of int
+        The ghost's RGBA.
+    """
     r, g, b, _ = color
     return (int(r + (255 - r) * 0.4), int(g + (255 - g) * 0.4), int(b + (255 - b) * 0.4), GHOST_ALPHA)
 
 
 def plane_rectangle(spec: SceneSpec) -> np.ndarray:
-    """Corners (5, 3) of the translucent rectangle drawn for a rotating plane (closed loop)."""
+    """Corners (5, 3) of the translucent rectangle drawn for a rotating plane (closed loop).
+
+    Parameters
+    ----------
+    spec : SceneSpec
+        The scene.
+
+    Returns
+    -------
+    (5, 3) ndarray
+        The corners, the first repeated.
+    """
     hx, hz = spec.plane_half_size
     return np.array([[-hx, 0, hz * 0.3], [hx, 0, hz * 0.3], [hx, 0, -hz], [-hx, 0, -hz], [-hx, 0, hz * 0.3]])
 

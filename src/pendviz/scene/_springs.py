@@ -71,7 +71,25 @@ def coils(
 ) -> Coils:
     """The coils of springs from ``start`` to ``end`` ((N, 3) each, plane frame) in their own
     frames (:class:`Coils`): the outputs that can pose a line (MCAP) send the frame and points
-    whose x, y never change, which compress far better than the same coil in the plane frame."""
+    whose x, y never change, which compress far better than the same coil in the plane frame.
+
+    Parameters
+    ----------
+    start, end : (N, 3) ndarray
+        The springs' ends, plane frame.
+    turns : int
+        Coil turns.
+    radius : float
+        Coil radius, the model's length unit.
+    per_turn : int
+        Points per turn.
+
+    Returns
+    -------
+    Coils
+        Each coil's frame (origin, rotation) and its points in that frame (x, y fixed, z
+        scaled with the spring's length).
+    """
     from scipy.spatial.transform import Rotation
 
     start, end = np.atleast_2d(np.asarray(start, dtype=float)), np.atleast_2d(np.asarray(end, dtype=float))
@@ -87,7 +105,24 @@ def helix(
     """Points of a coil from ``start`` to ``end`` (3D, in the plane frame): (M, 3) for one pair of
     points, (N, M, 3) for N pairs. The coils stretch and shrink with the spring; the helix winds
     about its axis in the plane's normal (Y) and the in-plane perpendicular directions. The same
-    points as :func:`coils` posed by their frames."""
+    points as :func:`coils` posed by their frames.
+
+    Parameters
+    ----------
+    start, end : ndarray
+        The ends, (3,) or (N, 3), plane frame.
+    turns : int
+        Coil turns.
+    radius : float
+        Coil radius, the model's length unit.
+    per_turn : int
+        Points per turn.
+
+    Returns
+    -------
+    ndarray
+        (M, 3) or (N, M, 3) points.
+    """
     start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
     single = start.ndim == 1
     start, end = np.atleast_2d(start), np.atleast_2d(end)
@@ -103,14 +138,44 @@ def helix(
 
 
 def spring_strips(spec: SceneSpec, frames: Frames, k: int) -> list[np.ndarray]:
-    """The coils of every spring at sample ``k``."""
+    """The coils of every spring at sample ``k``.
+
+    Parameters
+    ----------
+    spec : SceneSpec
+        The scene.
+    frames : Frames
+        The poses (:func:`compute_frames`).
+    k : int
+        The sample.
+
+    Returns
+    -------
+    list of (M, 3) ndarray
+        One coil per spring.
+    """
     return [
         helix(frames.points[s.start][k], frames.points[s.end][k], turns=s.turns, radius=s.radius) for s in spec.springs
     ]
 
 
 def spring_strips_many(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> list[np.ndarray]:
-    """Per spring, its coils (len(indices), M, 3) at the given samples."""
+    """Per spring, its coils (len(indices), M, 3) at the given samples.
+
+    Parameters
+    ----------
+    spec : SceneSpec
+        The scene.
+    frames : Frames
+        The poses (:func:`compute_frames`).
+    indices : (K,) ndarray of int
+        The samples drawn.
+
+    Returns
+    -------
+    list of (K, M, 3) ndarray
+        One per spring.
+    """
     return [
         helix(frames.points[s.start][indices], frames.points[s.end][indices], turns=s.turns, radius=s.radius)
         for s in spec.springs
@@ -118,13 +183,39 @@ def spring_strips_many(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> 
 
 
 def drawn_points(spec: SceneSpec) -> int:
-    """Points drawn at each display sample for the springs' coils and the dampers' segments."""
+    """Points drawn at each display sample for the springs' coils and the dampers' segments.
+
+    Parameters
+    ----------
+    spec : SceneSpec
+        The scene.
+
+    Returns
+    -------
+    int
+        Points per display sample.
+    """
     coil = [_coil_profile(s.turns, float(s.radius), COIL_POINTS_PER_TURN)[0].size for s in spec.springs]
     return sum(coil) + 2 * DASHPOT_SEGMENTS * len(spec.dampers)
 
 
 def spring_coils_many(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> list[Coils]:
-    """Per spring, its coils at the given samples in the spring's own frame (:func:`coils`)."""
+    """Per spring, its coils at the given samples in the spring's own frame (:func:`coils`).
+
+    Parameters
+    ----------
+    spec : SceneSpec
+        The scene.
+    frames : Frames
+        The poses (:func:`compute_frames`).
+    indices : (K,) ndarray of int
+        The samples drawn.
+
+    Returns
+    -------
+    list of Coils
+        One per spring.
+    """
     return [
         coils(frames.points[s.start][indices], frames.points[s.end][indices], turns=s.turns, radius=s.radius)
         for s in spec.springs
@@ -146,7 +237,22 @@ def damper_segments(spec: SceneSpec, frames: Frames, indices: np.ndarray) -> lis
     """Per damper, (len(indices), 2 · DASHPOT_SEGMENTS, 3): a dashpot beside the line joining its
     ends, in the plane (its offset along the line's in-plane normal), its cup fixed to the start
     and its piston to the end, so that the piston slides in the cup as the damper's length changes
-    (the cup and the piston are sized by the damper's length at rest)."""
+    (the cup and the piston are sized by the damper's length at rest).
+
+    Parameters
+    ----------
+    spec : SceneSpec
+        The scene.
+    frames : Frames
+        The poses (:func:`compute_frames`).
+    indices : (K,) ndarray of int
+        The samples drawn.
+
+    Returns
+    -------
+    list of ndarray
+        Per damper, its segments' end points.
+    """
     out = []
     for d in spec.dampers:
         a, b = frames.points[d.start][indices], frames.points[d.end][indices]

@@ -69,6 +69,27 @@ def _log_branch(rec: Any, path: str, values: np.ndarray, amplitudes: np.ndarray,
 def write_response_rrd(
     path: Path, curve: ResponseShape, mode_names: list[str], numerical: Any, doc: dict[str, Any]
 ) -> None:
+    """A response curve as a Rerun recording: one 2D view per modal amplitude, each branch's stable
+    and unstable parts as line strips, the special points labelled and the numerical sweeps as
+    points; the document as the ``pendviz`` property.
+
+    Parameters
+    ----------
+    path : Path
+        The .rrd written.
+    curve : ResponseCurve
+        The curve (anything of its shape).
+    mode_names : list of str
+        The modes' names.
+    numerical : sequence of sweeps, optional
+        Numerical sweeps drawn as points.
+    doc : dict
+        The curve's JSON document.
+
+    Returns
+    -------
+    None
+    """
     import rerun as rr
     import rerun.blueprint as rrb
 
@@ -126,7 +147,25 @@ def write_periodic_rrd(
     points; the document as the ``pendviz`` property. With ``atlas``, also the walk along the
     branches on the ``orbit`` timeline: at each orbit the machine at phase 0 and each body's path
     over the period in 3D (``world/plane/...``, ``world/plane/orbits``), the cursor on the curve
-    (``periodic/cursor``) and the orbit's value, stability and multipliers (``atlas/orbit``)."""
+    (``periodic/cursor``) and the orbit's value, stability and multipliers (``atlas/orbit``).
+
+    Parameters
+    ----------
+    path : Path
+        The .rrd written.
+    curve : PeriodicCurve
+        The orbits (anything of its shape).
+    coordinate : str
+        The coordinate whose amplitude is drawn.
+    doc : dict
+        The curve's JSON document.
+    atlas : optional
+        The machine's poses along the branches.
+
+    Returns
+    -------
+    None
+    """
     import rerun as rr
 
     rec = rr.RecordingStream("pendviz", send_properties=False)
@@ -222,7 +261,19 @@ def write_basins_rrd(path: Path, doc: dict[str, Any]) -> None:
     """A basins document (:meth:`pendviz.chaos.Basins.to_dict`) as a Rerun recording: one 2D view
     ``/basins`` with every computed cell a square point at its initial state, coloured by its
     attractor (``/basins/attractor<k>``, labelled), and each periodic attractor's stroboscopic
-    state starred at ``/basins/orbits``; the document itself as the recording's property."""
+    state starred at ``/basins/orbits``; the document itself as the recording's property.
+
+    Parameters
+    ----------
+    path : Path
+        The .rrd written.
+    doc : dict
+        The basins document.
+
+    Returns
+    -------
+    None
+    """
     import rerun as rr
     import rerun.blueprint as rrb
 

@@ -54,7 +54,18 @@ def reachable(host: str, port: int, timeout: float = PROBE_TIMEOUT) -> bool:
 
 
 def check_rerun(url: str) -> str:
-    """``url`` if a Rerun viewer or proxy listens there, else :class:`InputError`."""
+    """``url`` if a Rerun viewer or proxy listens there, else :class:`InputError`.
+
+    Parameters
+    ----------
+    url : str
+        ``rerun+http://HOST:PORT/proxy``.
+
+    Returns
+    -------
+    str
+        ``url``.
+    """
     host, port = rerun_address(url)
     if not reachable(host, port):
         raise InputError(

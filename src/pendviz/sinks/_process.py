@@ -194,6 +194,11 @@ def rerun_sink(path: Path, writer: WriterProcess | None = None) -> Sink:
     writer : WriterProcess, optional
         A writer from :func:`prestart_rerun`, used by this sink only; without one, a
         :class:`~pendviz.sinks.RerunSink` in this process.
+
+    Returns
+    -------
+    Sink
+        The sink (``begin``, ``write``, ``event``, ``close``).
     """
     if writer is None:
         from ._rerun import RerunSink

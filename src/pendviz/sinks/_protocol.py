@@ -117,7 +117,18 @@ def drawn_bytes(piece: Piece, coil_points: int) -> int:
 
 
 def time_ns(t: np.ndarray) -> np.ndarray:
-    """Model time → integer nanoseconds (one model time unit = 1 s), rounded to nearest."""
+    """Model time → integer nanoseconds (one model time unit = 1 s), rounded to nearest.
+
+    Parameters
+    ----------
+    t : ndarray
+        Model times.
+
+    Returns
+    -------
+    ndarray of int64
+        Nanoseconds.
+    """
     return np.rint(np.asarray(t, dtype=float) * 1e9).astype(np.int64)
 
 
@@ -135,7 +146,18 @@ def trail_segments(piece: Piece) -> list[tuple[int, np.ndarray]]:
 
 def merge_pieces(pieces: list[Piece]) -> Piece:
     """Consecutive pieces of one run as one (the samples, frames, display and trail samples and
-    overlay joined; the extent the last one's): a file sink writes fewer, larger chunks."""
+    overlay joined; the extent the last one's): a file sink writes fewer, larger chunks.
+
+    Parameters
+    ----------
+    pieces : list of Piece
+        Consecutive pieces.
+
+    Returns
+    -------
+    Piece
+        One piece holding them all.
+    """
     if len(pieces) == 1:
         return pieces[0]
     offsets = np.cumsum([0] + [p.t.size for p in pieces[:-1]])

@@ -141,7 +141,18 @@ def _template_digest() -> str:
 
 def parameters(model: Model) -> np.ndarray:
     """The kernels' parameter array: the model's parameters, then their parameter-only terms
-    (evaluated once per model: ``jacobian`` is called at every point of a continuation)."""
+    (evaluated once per model: ``jacobian`` is called at every point of a continuation).
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+
+    Returns
+    -------
+    (P,) ndarray
+        The parameter array.
+    """
     cached = _PARAMETERS.get(model)
     if cached is None:
         values = model.parameter_values
@@ -173,7 +184,22 @@ def kernel_jacobian(model: Model, t: float, y: Sequence[float] | np.ndarray) -> 
 def jacobian(model: Model, t: float, y: Sequence[float] | np.ndarray) -> np.ndarray:
     """∂(dy/dt)/∂y at state ``y`` and time ``t``: the generated analytic Jacobian, compiled where
     numba is there (else :meth:`Model.jacobian`: the same kernel in Python, or central
-    differences for a massless junction)."""
+    differences for a massless junction).
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+    t : float
+        Time.
+    y : (state_size,) array_like
+        The state.
+
+    Returns
+    -------
+    (state_size, state_size) ndarray
+        The Jacobian.
+    """
     if available():
         J = kernel_jacobian(model, t, y)
         if J is not None:
@@ -187,7 +213,20 @@ def variational_stepper(
     """The compiled fixed-step integrator (``"rk4"`` or the order-8 ``"dop853"``) of the state and
     its variational equations, or None without numba or a kernel Jacobian: ``step(t, y, Phi, h,
     m)`` advances y (state size,) and Phi (state size × k, C order; k may be 0) in place by ``m``
-    steps of size ``h`` and says whether every state stayed finite."""
+    steps of size ``h`` and says whether every state stayed finite.
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+    method : str
+        ``"rk4"`` or ``"dop853"``.
+
+    Returns
+    -------
+    callable or None
+        ``step(t, y, Phi, h, m) -> bool``.
+    """
     if not available():
         return None
     k = kernels(model)
@@ -204,7 +243,18 @@ def variational_stepper(
 
 def shooting_corrector(model: Model) -> Callable[..., int] | None:
     """The compiled corrector of single shooting (``shoot_correct`` of
-    ``_kernel_template_shooting.py``), or None without numba or a kernel Jacobian."""
+    ``_kernel_template_shooting.py``), or None without numba or a kernel Jacobian.
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+
+    Returns
+    -------
+    callable or None
+        The corrector.
+    """
     if not available():
         return None
     k = kernels(model)
@@ -242,7 +292,26 @@ def dense_states(
     DOP853 run from ``y0`` — :func:`dop853_chunks` in one array, without its chunks (a short run
     per periodic orbit) — or None where the run fails, diverges or is not compiled (a massless
     junction: ``simulate`` projects its states). ``p``: the kernel parameters to run with instead
-    of the model's (:func:`kernel_parameters` of a model of the same definition)."""
+    of the model's (:func:`kernel_parameters` of a model of the same definition).
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+    y0 : (state_size,) ndarray
+        The initial state.
+    grid : (N,) ndarray
+        Output times, increasing.
+    rtol, atol : float
+        Tolerances.
+    p : ndarray, optional
+        Kernel parameters.
+
+    Returns
+    -------
+    (N, state_size) ndarray or None
+        The states, or None.
+    """
     if not available() or model.massless_junction:
         return None
     k = kernels(model)

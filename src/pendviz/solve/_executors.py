@@ -34,7 +34,18 @@ class Interrupted(Exception):
 
 
 def interrupted(results: Sequence[Any]) -> bool:
-    """Whether Ctrl-C stopped the sweep that gave ``results``."""
+    """Whether Ctrl-C stopped the sweep that gave ``results``.
+
+    Parameters
+    ----------
+    results : sequence
+        What :func:`run_tasks` returned.
+
+    Returns
+    -------
+    bool
+        Whether an :class:`Interrupted` is among them.
+    """
     return any(isinstance(r, Interrupted) for r in results)
 
 
@@ -55,7 +66,27 @@ def run_tasks(
 ) -> list[Any]:
     """``[fn(*t) for t in tasks]`` (in order), in parallel; an exception raised by a task is
     returned in its place. ``scheduler`` (``tcp://HOST:PORT``) runs them on that Dask cluster,
-    else ``workers`` processes (default: all cores; 1 runs in this process)."""
+    else ``workers`` processes (default: all cores; 1 runs in this process).
+
+    Parameters
+    ----------
+    fn : callable
+        A module-level function (pickled to the workers).
+    tasks : sequence of tuple
+        Each call's arguments.
+    workers : int, optional
+        Processes (None: all cores).
+    scheduler : str, optional
+        A Dask scheduler address.
+    progress : callable, optional
+        ``progress(done, total)`` as tasks finish.
+
+    Returns
+    -------
+    list
+        Each task's result or exception, in order (an :class:`Interrupted` for the tasks Ctrl-C
+        stopped).
+    """
     if workers is not None and (not isinstance(workers, int) or workers < 1):
         raise InputError(f"workers={workers!r} is out of range; allowed: an integer >= 1")
     results: list[Any] = [None] * len(tasks)

@@ -33,7 +33,38 @@ def section(
     −1 downwards, 0 both), found on the dense output of the compiled DOP853 (needs numba).
     Crossings before ``t_transient`` are dropped. A run past ``max_steps`` steps ends as failed;
     Ctrl-C ends it as interrupted, with the crossings found so far. ``progress(t)`` is called as
-    the run advances (every :data:`STEPS_PER_CALL` steps)."""
+    the run advances (every :data:`STEPS_PER_CALL` steps).
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+    t_end : float
+        End time, model time units.
+    variable : str
+        A state name.
+    value : float
+        The crossing value.
+    direction : int
+        +1, −1 or 0.
+    y0 : (state_size,) array_like, optional
+        Initial state.
+    rtol, atol : float
+        Tolerances.
+    max_crossings : int
+        Budget of crossings kept.
+    t_transient : float
+        Crossings before it are dropped.
+    max_steps : int
+        Budget of solver steps.
+    progress : callable, optional
+        ``progress(t)``.
+
+    Returns
+    -------
+    Trajectory
+        One sample per crossing.
+    """
 
     if variable not in model.state_names:
         raise unknown(f"state variable of {model.id}", variable, model.state_names)
@@ -115,7 +146,30 @@ def stroboscopic(
 ) -> Trajectory:
     """States sampled once per ``period`` (e.g. the forcing period) for ``periods`` periods,
     dropping the first ``skip`` (the transient); ``progress(t)`` is called every 32 periods
-    (after the transient, which is one stretch)."""
+    (after the transient, which is one stretch).
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+    period : float
+        The strobe period, model time units.
+    periods : int
+        Periods sampled after the transient.
+    y0 : (state_size,) array_like, optional
+        Initial state.
+    skip : int
+        Periods dropped first.
+    rtol, atol : float
+        Tolerances.
+    progress : callable, optional
+        ``progress(t)``.
+
+    Returns
+    -------
+    Trajectory
+        One sample per period.
+    """
     period = positive("period", period)
     if periods < 1 or skip < 0 or skip >= periods:
         raise InputError(f"periods={periods}, skip={skip}; allowed: periods >= 1 and 0 <= skip < periods")

@@ -235,7 +235,24 @@ def _capped(stream: Generator[Chunk, None, None], max_samples: int) -> Iterator[
 
 
 def trajectory_from_chunks(model: Model, chunks: list[Chunk], *, method: str, settings: dict[str, Any]) -> Trajectory:
-    """Join chunks into a :class:`Trajectory`."""
+    """Join chunks into a :class:`Trajectory`.
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+    chunks : list of Chunk
+        The integrator's chunks, in order.
+    method : str
+        The integrator's name.
+    settings : dict
+        Its settings (recorded in the trajectory).
+
+    Returns
+    -------
+    Trajectory
+        The joined run, its status and message the last chunk's.
+    """
     n = model.state_size
     t = np.concatenate([c.t for c in chunks]) if chunks else np.zeros(0)
     y = np.concatenate([c.y for c in chunks]) if chunks else np.zeros((0, n))

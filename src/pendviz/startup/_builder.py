@@ -78,7 +78,20 @@ def buildable() -> bool:
 def take_lock(lock: Path, stale: float) -> bool | None:
     """Create the file ``lock`` (True: this process now holds it), or find it held by a live
     process (False; one older than ``stale`` seconds is taken to be left by a process that died,
-    and taken over), or None where its folder is not writable."""
+    and taken over), or None where its folder is not writable.
+
+    Parameters
+    ----------
+    lock : Path
+        The lock file.
+    stale : float
+        Seconds after which a lock is taken to be abandoned.
+
+    Returns
+    -------
+    bool or None
+        True (held now), False (held by another), None (not writable).
+    """
     try:
         os.close(os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
         return True
@@ -97,7 +110,22 @@ def take_lock(lock: Path, stale: float) -> bool | None:
 
 def load_extension(file: Path, name: str, exports: tuple[str, ...]) -> ModuleType | None:
     """The extension module ``name`` in ``file`` if it loads and holds ``exports``, else None
-    (also where ahead-of-time modules are switched off, ``PENDVIZ_NO_BACKGROUND=aot``)."""
+    (also where ahead-of-time modules are switched off, ``PENDVIZ_NO_BACKGROUND=aot``).
+
+    Parameters
+    ----------
+    file : Path
+        The extension module's file.
+    name : str
+        Its module name.
+    exports : tuple of str
+        Names it must hold.
+
+    Returns
+    -------
+    module or None
+        The loaded module, or None.
+    """
     if not enabled() or not file.exists():
         return None
     try:
@@ -112,7 +140,18 @@ def load_extension(file: Path, name: str, exports: tuple[str, ...]) -> ModuleTyp
 
 def new_module(name: str) -> Any:
     """numba's ``pycc`` builder of the extension module ``name``, for this host's CPU (call only
-    where :func:`buildable`)."""
+    where :func:`buildable`).
+
+    Parameters
+    ----------
+    name : str
+        The extension module's name.
+
+    Returns
+    -------
+    numba.pycc.CC
+        The builder (``target_cpu`` ``"host"``).
+    """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # pycc is pending deprecation
         from numba.pycc.cc import CC
@@ -125,7 +164,22 @@ def new_module(name: str) -> Any:
 def compile_module(cc: Any, target: Path, failed: Path) -> Path | None:
     """Compile ``cc`` into ``target`` atomically (a temporary file moved into place): ``target``,
     or None after a compiler or linker failure, which ``failed`` then marks (so that it is not
-    tried again)."""
+    tried again).
+
+    Parameters
+    ----------
+    cc : numba.pycc.CC
+        The module's builder, its exports declared (:func:`new_module`).
+    target : Path
+        The extension module's file.
+    failed : Path
+        The marker written after a failed build.
+
+    Returns
+    -------
+    Path or None
+        ``target``, or None after a failure.
+    """
     with tempfile.TemporaryDirectory(dir=target.parent, prefix=".aot-") as tmp:
         cc.output_dir = tmp
         cc.output_file = target.name

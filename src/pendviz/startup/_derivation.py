@@ -48,7 +48,17 @@ def spawn_derivation(model_id: str) -> bool:
 
 def await_derivation(model_id: str) -> None:
     """Wait for the derivation of ``model_id`` started by :func:`spawn_derivation`, if any
-    (Ctrl-C stops it too)."""
+    (Ctrl-C stops it too).
+
+    Parameters
+    ----------
+    model_id : str
+        The model's id.
+
+    Returns
+    -------
+    None
+    """
     process = _PENDING.pop(model_id, None)
     if process is None:
         return

@@ -49,7 +49,21 @@ def fixed_points(result: Asymptotic, *, max_paths: int = MAX_PATHS) -> list[Fixe
     (phase-shifted copies of one response, as the k of a 1/k subharmonic, listed once).
 
     Raises :class:`InputError` when the homotopy needs more than ``max_paths`` paths (see
-    :data:`pendviz.steady.MAX_PATHS`)."""
+    :data:`pendviz.steady.MAX_PATHS`).
+
+    Parameters
+    ----------
+    result : Asymptotic
+        A multiple-scales solution with at least one resonance.
+    max_paths : int
+        Budget of homotopy paths.
+
+    Returns
+    -------
+    list of FixedPoint
+        Each steady state's modal amplitudes, Cartesian state, stability, eigenvalues and
+        validity figure.
+    """
     sys = SlowFlowSystem(result, None)
     (states,), _ = steady_states(sys, np.zeros(1), max_paths)
     out: list[FixedPoint] = []

@@ -36,7 +36,22 @@ def analysed_in_range(model: Model, vary: str, values: Sequence[float] | np.ndar
     lies in [min, max] of ``values``, else with ``vary`` at the range's middle. Derived at
     Duffing's default Ω = 1 for a 1/3 subharmonic's range about 3, the primary resonance was exact
     there and the analysis refused; and the analysis is the curve's reference (its modes, the
-    reconstructed motion, the table of resonances)."""
+    reconstructed motion, the table of resonances).
+
+    Parameters
+    ----------
+    model : Model
+        The model as loaded.
+    vary : str
+        The parameter the curve varies.
+    values : sequence of float
+        The curve's range.
+
+    Returns
+    -------
+    Model
+        ``model``, or a copy with ``vary`` at the range's middle.
+    """
     vals = np.asarray(values, dtype=float)
     if vary not in model.parameters or not vals.size or not np.all(np.isfinite(vals)):
         return model
@@ -332,7 +347,22 @@ def _on_any(X: np.ndarray, paths: list[tuple[Path, str]], radius: float) -> bool
 def backbone(result: Asymptotic, mode: str, amplitudes: Sequence[float]) -> np.ndarray:
     """Backbone curve of one mode: the frequency ω_j + β_j'(a) of its free, undamped single-mode
     oscillation at each amplitude a (modal, unit dominant coordinate), from the slow flow with
-    every small parameter and every other amplitude zero."""
+    every small parameter and every other amplitude zero.
+
+    Parameters
+    ----------
+    result : Asymptotic
+        A multiple-scales solution.
+    mode : str
+        The mode (its name in ``result.mode_names``).
+    amplitudes : sequence of float
+        Modal amplitudes a (the dominant coordinate's unit).
+
+    Returns
+    -------
+    (N,) ndarray
+        The free oscillation's frequency at each amplitude, rad per model time unit.
+    """
     from ..asymptotics import CompiledSeries, monomials
 
     if mode not in result.mode_names:

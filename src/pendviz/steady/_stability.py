@@ -41,7 +41,18 @@ def hurwitz_rows(c: list, one: Any = 1.0, zero: Any = 0.0) -> list[list[Any]]:  
 
 
 def hurwitz_determinants(c: np.ndarray) -> np.ndarray:
-    """Δ_1 … Δ_n of the monic polynomial s^n + c_1 s^(n−1) + … + c_n (``c`` = c_1 … c_n)."""
+    """Δ_1 … Δ_n of the monic polynomial s^n + c_1 s^(n−1) + … + c_n (``c`` = c_1 … c_n).
+
+    Parameters
+    ----------
+    c : (n,) ndarray
+        The coefficients c_1 … c_n.
+
+    Returns
+    -------
+    (n,) ndarray
+        The Hurwitz determinants Δ_1 … Δ_n (all positive: every root in the open left half-plane).
+    """
     H = np.array(hurwitz_rows([float(x) for x in c]))
     return np.array([np.linalg.det(H[:k, :k]) for k in range(1, len(c) + 1)])
 
@@ -82,6 +93,19 @@ def stability(J: np.ndarray, tol: float = 1e-10) -> Stability:
     radius)? — the first from the eigenvalues, the second from the Routh–Hurwitz conditions on the
     characteristic polynomial of J + tol·ρ·I, in double precision where every condition is clear
     by 1e-6 of its size, else in 60-digit arithmetic (:func:`stabilities` of one point).
+
+    Parameters
+    ----------
+    J : (n, n) ndarray
+        The slow flow's Jacobian at the fixed point.
+    tol : float
+        The relative margin: Re λ < −tol·ρ counts as stable.
+
+    Returns
+    -------
+    Stability
+        The eigenvalues and their verdict, the characteristic polynomial's coefficients, the
+        Hurwitz determinants and their verdict.
     """
     J = np.asarray(J, dtype=float)
     return stabilities(J.reshape(1, *J.shape), tol)[0]

@@ -54,7 +54,35 @@ def sweep_task(
     ratios: dict[str, tuple[int, int]] | None = None,
 ) -> dict[str, Any]:
     """One sweep direction, as plain data (a task for an executor); ``ratios``: coordinate →
-    (p, q), measured at p/q × the excitation frequency."""
+    (p, q), measured at p/q × the excitation frequency.
+
+    Parameters
+    ----------
+    model_id : str
+        The model, loaded again by id in the worker.
+    parameters : dict
+        Its parameter values.
+    truncate : int, optional
+        Its Taylor truncation order.
+    vary : str
+        The parameter swept.
+    values : list of float
+        The values in sweep order (up or down).
+    frequency : str
+        The excitation frequency measured at.
+    transient, measure : float
+        Forcing periods discarded, then measured, at each value.
+    rtol : float
+        The integrator's tolerance.
+    ratios : dict, optional
+        Coordinate → (p, q).
+
+    Returns
+    -------
+    dict
+        Plain data: the values, each coordinate's harmonic and peak amplitude, and how far the
+        sweep got.
+    """
     from ..models import load_model
     from ..solve import Interrupted
 
@@ -131,7 +159,20 @@ def _sweep_values(
 
 def measured_frequency(model: Model, vary: str) -> str:
     """The excitation frequency a sweep of ``vary`` measures at: the one ``vary`` moves (itself, or
-    e.g. trbp's P3 for σ3), else the first active excitation."""
+    e.g. trbp's P3 for σ3), else the first active excitation.
+
+    Parameters
+    ----------
+    model : Model
+        A forced model.
+    vary : str
+        The parameter swept.
+
+    Returns
+    -------
+    str
+        The name of the excitation frequency.
+    """
     from ..asymptotics import excitation_frequencies, frequency_slopes
     from ..errors import InputError
 

@@ -40,7 +40,19 @@ budget, and the page says so. ``pendviz record`` has no such limit below ``--max
 def check_port(host: str, port: int) -> None:
     """Raise :class:`InputError` if ``port`` is not a port number, ``host`` does not resolve, or
     ``port`` on ``host`` cannot be bound (probed with SO_REUSEADDR, as the server binds: a port
-    in TIME-WAIT after a server stopped is free)."""
+    in TIME-WAIT after a server stopped is free).
+
+    Parameters
+    ----------
+    host : str
+        The address the viewer binds.
+    port : int
+        Its port.
+
+    Returns
+    -------
+    None
+    """
     if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
         raise InputError(f"port={port!r} is out of range; allowed: an integer in [0, 65535] (0 picks a free one)")
     try:
@@ -405,6 +417,17 @@ class Viewer(PanelMixin):
 
 
 def warn_public(host: str) -> None:
+    """Say on stderr that a viewer bound beyond this machine is reachable by whoever holds its URL.
+
+    Parameters
+    ----------
+    host : str
+        The address the viewer binds.
+
+    Returns
+    -------
+    None
+    """
     if host not in LOCAL_HOSTS:
         print(f"pendviz: warning: serving on {host}: the page is reachable from the network", file=sys.stderr)
 
