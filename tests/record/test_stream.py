@@ -88,7 +88,7 @@ def test_stream_to_a_rerun_receiver_sends_the_entities_of_the_file(tmp_path: Pat
                 time.sleep(0.1)
         result = pendviz.stream(pendviz.load_model("trbp"), rerun=url, t_end=2.0, speed=2.0, out=tmp_path / "f")
         assert result.record.status == SUCCESS and result.record.samples == 61
-        assert result.lag_max < 0.2, result
+        assert result.lag_max < 0.5, result  # measured 0.02-0.34 s (the latter with both cores busy)
         assert 0.9 < result.wall < 3.0, result  # 2 time units at speed 2: about a second
     finally:
         time.sleep(1.0)  # the receiver writes what arrived

@@ -55,7 +55,7 @@ def main() -> None:
 
 MODEL_VERBS = frozenset(
     {"show", "simulate", "record", "resonances", "asymptotic", "frequency-response", "periodic", "lyapunov",
-     "poincare", "bifurcation", "serve", "stream"}
+     "poincare", "bifurcation", "basins", "serve", "stream"}
 )  # fmt: skip
 """The verbs whose first argument is a model."""
 
