@@ -123,9 +123,9 @@ def test_no_cross_package_import_of_a_private_module_or_name() -> None:
 
 
 def test_rooms_hold_one_idea() -> None:
-    """No source file over 450 lines; no function over 80 lines (its docstring not counted: the
-    numpydoc sections every public function carries are not code) but the kernel step loops."""
-    long_files = {m: n for m, p in _modules().items() if (n := len(p.read_text().splitlines())) > MAX_FILE_LINES}
+    """No source file over 450 lines and no function over 80 lines but the kernel step loops,
+    docstrings not counted (the numpydoc sections every public function carries are not code)."""
+    long_files = {m: n for m, p in _modules().items() if (n := _code_lines(p.read_text())) > MAX_FILE_LINES}
     assert not long_files, long_files
     long_functions = []
     for module, path in _modules().items():
@@ -142,6 +142,22 @@ def test_rooms_hold_one_idea() -> None:
                 if lines > MAX_FUNCTION_LINES and (module, node.name) not in KERNEL_STEP_LOOPS:
                     long_functions.append((module, node.name, lines))
     assert not long_functions, long_functions
+
+
+def _code_lines(text: str) -> int:
+    """The file's lines less those of its docstrings (module, classes, functions)."""
+    lines = len(text.splitlines())
+    for node in ast.walk(ast.parse(text)):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and node.body:
+            doc = node.body[0]
+            if isinstance(doc, ast.Expr) and isinstance(doc.value, ast.Constant) and isinstance(doc.value.value, str):
+                lines -= (doc.end_lineno or doc.lineno) - doc.lineno + 1
+    return lines
+
+
+def test_the_file_size_counts_code_not_docstrings() -> None:
+    text = '"""Module.\n\nMore."""\n\n\ndef f():\n    """One.\n\n    Two.\n    """\n    return 1\n'
+    assert len(text.splitlines()) == 11 and _code_lines(text) == 4  # 3 + 4 docstring lines less
 
 
 def test_the_checks_see_a_violation(tmp_path: Path) -> None:
