@@ -234,3 +234,24 @@ def test_ctrl_c_while_a_large_csv_is_written_stops_within_a_second(tmp_path: Pat
     lines = out.read_text().splitlines()
     assert lines[0] == "t,x,x_dot" and len(lines) == rows + 1 and 0 < rows < 10_000_001
     assert all(len(line.split(",")) == 3 for line in lines[-5:])
+
+
+def test_ctrl_c_inside_importlibs_lock_callback_is_not_lost() -> None:
+    """A KeyboardInterrupt raised in importlib's module-lock callback (a weakref callback) would be
+    "Exception ignored" and the Ctrl-C lost (a clean-clone CI run exited 0 after one 0.15 s into
+    start-up). The command line's handler defers it there: the interrupt still arrives, after the
+    callback has returned. The callback is stood in for by a function of that name and file."""
+    script = (
+        "import _signal, time\n"
+        "from pendviz.cli import _interrupt\n"
+        "_signal.signal(_signal.SIGINT, _interrupt)\n"
+        "namespace = {'raise_signal': _signal.raise_signal}\n"
+        "exec(compile('def cb():\\n    raise_signal(2)\\n    return 1\\n', '<frozen importlib._bootstrap>', 'exec'), namespace)\n"
+        "assert namespace['cb']() == 1\n"  # the callback ran to its end: nothing raised inside it
+        "try:\n"
+        "    time.sleep(1.0)\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted after the callback')\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=30)
+    assert done.returncode == 0 and done.stdout.strip() == "interrupted after the callback", done

@@ -27,6 +27,9 @@ def main() -> None:
     teardown (:func:`_leave`)."""
     code: object = 0
     writer = None
+    import _signal  # the C module: signal.py imports enum
+
+    _signal.signal(_signal.SIGINT, _interrupt)
     try:
         if _writes_rrd(sys.argv[1:]):
             from ..sinks import prestart_rerun
@@ -51,6 +54,26 @@ def main() -> None:
 
             cancel_derivations()
     _leave(code)
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    """SIGINT's handler while the command line starts: KeyboardInterrupt, as Python's own, except
+    inside importlib's module-lock callback, a weakref callback whose exceptions the interpreter
+    reports as "Exception ignored" and drops (the Ctrl-C would be lost and the command run on).
+    There the interrupt comes again 1 ms later (an alarm: re-raising SIGINT at once would run this
+    handler again inside itself), once the callback has returned."""
+    import _signal
+
+    while frame is not None:
+        code = frame.f_code  # type: ignore[attr-defined]
+        if code.co_name == "cb" and code.co_filename.startswith("<frozen importlib"):
+            _signal.signal(_signal.SIGALRM, _interrupt)
+            _signal.setitimer(_signal.ITIMER_REAL, 0.001)
+            return
+        frame = frame.f_back  # type: ignore[attr-defined]
+    if signum != _signal.SIGINT:  # the deferred one: the alarm back to its default
+        _signal.signal(signum, _signal.SIG_DFL)
+    raise KeyboardInterrupt
 
 
 MODEL_VERBS = frozenset(
