@@ -8,6 +8,8 @@ Every name below is imported on first use (PEP 562): ``import pendviz`` costs a 
 the command line can start its helpers before numpy, the models and the integrators load.
 """
 
+import sys as _sys
+
 from .lazy import lazy_names as _lazy_names
 from .version import __version__ as __version__
 
@@ -85,7 +87,7 @@ __all__ = [
     "stream",
 ]
 
-if "IPython" in __import__("sys").modules:  # in a notebook or IPython: curves and runs show as figures
+if "IPython" in _sys.modules:  # in a notebook or IPython: curves and runs show as figures
     from . import notebook as _notebook
 
     _notebook.register()

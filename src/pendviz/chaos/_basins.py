@@ -50,6 +50,7 @@ class Attractor:
         out: dict[str, Any] = {"kind": self.kind, "cells": self.cells}
         if self.kind == "periodic":
             assert self.state is not None and self.points is not None
+            # stable by construction: an open set of cells settles onto it
             out |= {"period": self.period, "periods": self.periods, "state": self.state.tolist(), "stable": True}
         return out
 
@@ -250,40 +251,36 @@ def _axes(model: Model, grid: Mapping[str, Any]) -> list[tuple[str, np.ndarray]]
 def _classify(
     finals: np.ndarray, ok: np.ndarray, angles: np.ndarray, tolerance: float, T: float
 ) -> tuple[list[Attractor], np.ndarray]:
-    """(attractors, each cell's index among them) from each cell's last stroboscopic states."""
-    found: list[tuple[int, np.ndarray]] = []  # (p, the orbit's stroboscopic states)
-    label = np.empty(len(finals), dtype=np.int64)
+    """(attractors, each cell's index among them) from each cell's last stroboscopic states: all
+    cells at once, one pass per attractor found (the first cell not yet labelled founds the next,
+    every cell of its period whose last state lies on its orbit joins it)."""
     UNBOUNDED, UNCLASSIFIED = -2, -3
-    for c, S in enumerate(finals):
-        if not ok[c] or not np.all(np.isfinite(S)):
-            label[c] = UNBOUNDED
-            continue
-        p = _settled_period(S, angles, tolerance)
-        if p is None:
-            label[c] = UNCLASSIFIED
-            continue
-        points = S[-p:]
-        scale = tolerance * (1 + np.abs(points).max())
-        match = next(
-            (
-                k
-                for k, (q, known) in enumerate(found)
-                if q == p and _distance(known, points[-1], angles).min() < 10 * scale
-            ),
-            None,
-        )
-        if match is None:
-            found.append((p, points))
-            match = len(found) - 1
-        label[c] = match
-    counts = [int((label == k).sum()) for k in range(len(found))]
-    order = sorted(range(len(found)), key=lambda k: -counts[k])
+    bad = ~ok | ~np.isfinite(finals).all(axis=(1, 2))
+    period = _settled_periods(np.where(bad[:, None, None], 0.0, finals), angles, tolerance)
+    label = np.where(bad, UNBOUNDED, UNCLASSIFIED).astype(np.int64)
+    pending = ~bad & (period > 0)
+    found: list[tuple[int, np.ndarray]] = []  # (p, the orbit's stroboscopic states)
+    while pending.any():
+        p = int(period[np.argmax(pending)])
+        points = finals[np.argmax(pending), -p:]
+        cells = np.flatnonzero(pending & (period == p))
+        last = finals[cells, -1]
+        d = np.abs(_wrap(last[:, None, :] - points[None, :, :], angles)).max(axis=2).min(axis=1)
+        scale = tolerance * (1 + np.abs(finals[cells, -p:]).max(axis=(1, 2)))
+        joined = cells[d < 10 * scale]
+        label[joined], pending[joined] = len(found), False
+        found.append((p, points))
+    counts = np.bincount(label[label >= 0], minlength=len(found))
+    order = np.argsort(-counts, kind="stable")
     attractors = [
-        Attractor("periodic", counts[k], found[k][0] * T, found[k][0], found[k][1][-1].copy(), found[k][1].copy())
+        Attractor("periodic", int(counts[k]), found[k][0] * T, found[k][0], found[k][1][-1].copy(), found[k][1].copy())
         for k in order
     ]
-    remap = {old: new for new, old in enumerate(order)}
-    out = np.array([remap.get(int(v), v) for v in label], dtype=np.int64)
+    out = label.copy()
+    if found:
+        rank = np.empty(len(found), dtype=np.int64)
+        rank[order] = np.arange(len(found))
+        out[label >= 0] = rank[label[label >= 0]]
     for kind, code in (("unbounded", UNBOUNDED), ("unclassified", UNCLASSIFIED)):
         if (label == code).any():
             out[label == code] = len(attractors)
@@ -291,18 +288,19 @@ def _classify(
     return attractors, out
 
 
-def _distance(points: np.ndarray, state: np.ndarray, angles: np.ndarray) -> np.ndarray:
-    """Max-norm distance of ``state`` from each row of ``points``, angles modulo 2π."""
-    d = np.atleast_2d(points) - state
-    d[:, angles] = (d[:, angles] + np.pi) % (2 * np.pi) - np.pi
-    return np.abs(d).max(axis=1)
+def _wrap(d: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Differences of states with the angles' taken modulo 2π into (−π, π] (in place)."""
+    d[..., angles] = (d[..., angles] + np.pi) % (2 * np.pi) - np.pi
+    return d
 
 
-def _settled_period(S: np.ndarray, angles: np.ndarray, tolerance: float) -> int | None:
-    """The least p ≤ :data:`MAX_ORBIT_PERIODS` after which the stroboscopic states ``S`` repeat
-    (every pair p apart among the last :data:`TAIL` + 1), or None."""
-    scale = tolerance * (1 + np.abs(S).max())
-    for p in range(1, MAX_ORBIT_PERIODS + 1):
-        if all(_distance(S[k - p], S[k], angles)[0] < scale for k in range(p, len(S))):
-            return p
-    return None
+def _settled_periods(finals: np.ndarray, angles: np.ndarray, tolerance: float) -> np.ndarray:
+    """Per cell, the least p ≤ :data:`MAX_ORBIT_PERIODS` after which its stroboscopic states repeat
+    (every pair p apart among the last :data:`TAIL` + 1, to ``tolerance`` × (1 + its largest
+    |state|)), or 0."""
+    scale = tolerance * (1 + np.abs(finals).max(axis=(1, 2)))
+    period = np.zeros(len(finals), dtype=np.int64)
+    for p in range(MAX_ORBIT_PERIODS, 0, -1):  # the least p that holds is written last
+        repeats = np.abs(_wrap(finals[:, p:] - finals[:, :-p], angles)).max(axis=(1, 2)) < scale
+        period[repeats] = p
+    return period

@@ -57,9 +57,9 @@ def basins_command(
         for path, suffix in ((json_out, ".json"), (png_out, ".png"), (rrd_out, ".rrd")):
             if path is not None:
                 check_output(path, (suffix,))
-        axes = dict(parse_axis(g, m.state_names) for g in grid) if grid else _default_grid(m)
         if grid and len(grid) != 2:
             fail(f"--grid given {len(grid)} times; allowed: exactly twice (two state components)")
+        axes = dict(parse_axis(g, m.state_names) for g in grid) if grid else _default_grid(m)
         if len(axes) != 2:
             fail("--grid names the same state component twice; allowed: two different ones")
         columns = (TextColumn("[bold]basins"), BarColumn(), MofNCompleteColumn(), TextColumn("cells"))

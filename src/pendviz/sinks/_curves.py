@@ -294,7 +294,7 @@ def write_basins_rrd(path: Path, doc: dict[str, Any]) -> None:
         if cells.any():
             rec.log(
                 f"basins/attractor{k}",
-                rr.Points2D(np.column_stack([X[cells], Y[cells]]), radii=half, colors=[colour], labels=None),
+                rr.Points2D(np.column_stack([X[cells], Y[cells]]), radii=half, colors=[colour]),
                 rr.AnyValues(name=f"{tag}, {int(cells.sum())} cells"),
                 static=True,
             )

@@ -21,7 +21,6 @@ if TYPE_CHECKING:
     from ._builder import buildable as buildable
     from ._builder import compile_module as compile_module
     from ._builder import cpu_flags as cpu_flags
-    from ._builder import enabled as enabled
     from ._builder import extension_suffix as extension_suffix
     from ._builder import host_digest as host_digest
     from ._builder import load_extension as load_extension
@@ -36,7 +35,7 @@ if TYPE_CHECKING:
     from ._switches import libmvec_allowed as libmvec_allowed
     from ._switches import numba_allowed as numba_allowed
 
-_BUILDER = ("buildable", "compile_module", "cpu_flags", "enabled", "extension_suffix", "host_digest",
+_BUILDER = ("buildable", "compile_module", "cpu_flags", "extension_suffix", "host_digest",
             "load_extension", "new_module", "take_lock")  # fmt: skip
 _LAZY: dict[str, str | None] = {
     **dict.fromkeys(_BUILDER, "_builder"),
@@ -54,7 +53,6 @@ __all__ = [
     "cancel_derivations",
     "compile_module",
     "cpu_flags",
-    "enabled",
     "extension_suffix",
     "host_digest",
     "libmvec_allowed",
