@@ -16,6 +16,7 @@ ENTRY_POINTS = [
     ("pendviz.record._stream", "stream"),
     ("pendviz.steady._response", "frequency_response"),
     ("pendviz.periodic._api", "periodic"),
+    ("pendviz.periodic._backbones", "backbones"),
 ]
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pendviz.periodic._excursions import SAMPLES, _half_swings
+from pendviz.periodic._excursions import SAMPLES, half_swings
 
 
 def _wave(t: np.ndarray, a: float, phi: float, c: float) -> np.ndarray:
@@ -21,8 +21,8 @@ def test_a_sampled_periodic_signals_half_swing_is_found_between_samples() -> Non
     for a, phi, c in ((1.0, 0.0, 0.0), (0.3, np.pi / SAMPLES, 2.0), (2.5, 1.7, -1.0)):
         exact = np.ptp(_wave(fine, a, phi, c)) / 2
         sampled = _wave(theta, a, phi, c)
-        got = _half_swings(sampled[None, :])[0]
+        got = half_swings(sampled[None, :])[0]
         assert abs(got - exact) < 1e-6 * a, (a, phi, got, exact)
         if phi:
             assert abs(got - exact) < abs(np.ptp(sampled) / 2 - exact) / 30
-    assert _half_swings(np.full((1, SAMPLES), 3.0))[0] == 0.0  # a coordinate at rest
+    assert half_swings(np.full((1, SAMPLES), 3.0))[0] == 0.0  # a coordinate at rest

@@ -27,7 +27,7 @@ def main() -> None:
     teardown (:func:`_leave`)."""
     code: object = 0
     writer = None
-    import _signal  # the C module: signal.py imports enum
+    import _signal  # pyright: ignore[reportMissingImports]  (the C module: signal.py imports enum, 9 ms)
 
     _signal.signal(_signal.SIGINT, _interrupt)
     try:
@@ -62,7 +62,7 @@ def _interrupt(signum: int, frame: object) -> None:
     reports as "Exception ignored" and drops (the Ctrl-C would be lost and the command run on).
     There the interrupt comes again 1 ms later (an alarm: re-raising SIGINT at once would run this
     handler again inside itself), once the callback has returned."""
-    import _signal
+    import _signal  # pyright: ignore[reportMissingImports]
 
     while frame is not None:
         code = frame.f_code  # type: ignore[attr-defined]
@@ -78,7 +78,7 @@ def _interrupt(signum: int, frame: object) -> None:
 
 MODEL_VERBS = frozenset(
     {"show", "simulate", "record", "resonances", "asymptotic", "frequency-response", "periodic", "lyapunov",
-     "poincare", "bifurcation", "basins", "serve", "stream"}
+     "poincare", "bifurcation", "backbone", "basins", "serve", "stream"}
 )  # fmt: skip
 """The verbs whose first argument is a model."""
 

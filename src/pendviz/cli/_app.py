@@ -13,6 +13,7 @@ from rich.markup import escape
 from typer.models import ParameterInfo
 
 from ._asymptotic import asymptotic_command
+from ._backbone import backbone_command
 from ._basins import basins_command
 from ._chaos import bifurcation_command, lyapunov_command, poincare_command
 from ._common import fail
@@ -81,6 +82,11 @@ COMMANDS: tuple[tuple[str, Callable[..., Any], str], ...] = (
     ("lyapunov", lyapunov_command, "Estimate the Lyapunov exponents of a model's motion."),
     ("poincare", poincare_command, "Compute a Poincaré map of a model's motion after a transient."),
     ("bifurcation", bifurcation_command, "Draw Poincaré points of a model against a varied parameter."),
+    (
+        "backbone",
+        backbone_command,
+        "Continue each mode's exact conservative orbits beside its multiple-scales backbone.",
+    ),
     ("basins", basins_command, "Label a grid of initial states by the attractor each reaches."),
     ("serve", serve_command, "Animate a model in the browser, where you can re-run and record it."),
     ("view", view_command, "Play a recording back in the browser."),

@@ -3,6 +3,9 @@ equations, pseudo-arclength continuation in any parameter, Floquet multipliers, 
 (fold, period doubling with the doubled branch, Neimark–Sacker, branch points)."""
 
 from ._api import periodic as periodic
+from ._backbones import Backbone as Backbone
+from ._backbones import Backbones as Backbones
+from ._backbones import backbones as backbones
 from ._branch import OrbitPoint as OrbitPoint
 from ._curve import PeriodicBranch as PeriodicBranch
 from ._curve import PeriodicCurve as PeriodicCurve

@@ -34,11 +34,11 @@ def excursions(tracer: Tracer, points: list[OrbitPoint]) -> dict[str, np.ndarray
             if len(y) < SAMPLES + 1:  # a run that stopped early: its excursions so far, as before
                 y = np.vstack([y, np.repeat(y[-1:], SAMPLES + 1 - len(y), axis=0)])
         samples[i] = y[:, : model.n].T
-    out = _half_swings(samples[..., :-1].reshape(-1, SAMPLES)).reshape(len(points), model.n)
+    out = half_swings(samples[..., :-1].reshape(-1, SAMPLES)).reshape(len(points), model.n)
     return {c: out[:, j] for j, c in enumerate(model.coordinates)}
 
 
-def _half_swings(q: np.ndarray) -> np.ndarray:
+def half_swings(q: np.ndarray) -> np.ndarray:
     """Half of (largest − smallest) of each row of ``q`` (rows × samples, one period sampled at
     equal steps, its end left out): each extremum is the vertex of the parabola through the
     extreme sample and its neighbours (the period wraps round)."""

@@ -2,6 +2,7 @@
 numerical, modulation amplitudes and phases, phase planes, 3D (t, q, q') curves, Poincaré maps,
 response curves and basins of attraction. A figure only draws arrays it is given."""
 
+from ._backbone import backbone_png as backbone_png
 from ._basins import basins_png as basins_png
 from ._figures import bifurcation as bifurcation
 from ._figures import compare as compare

@@ -4,6 +4,7 @@ assembler every output starts from."""
 from ._atlas import ATLAS_ORBITS as ATLAS_ORBITS
 from ._atlas import Atlas as Atlas
 from ._atlas import AtlasOrbit as AtlasOrbit
+from ._atlas import backbone_atlas as backbone_atlas
 from ._atlas import periodic_atlas as periodic_atlas
 from ._pump import ErrorCounter as ErrorCounter
 from ._pump import Pump as Pump

@@ -5,6 +5,7 @@ walk the branch in 3D (:func:`pendviz.sinks.write_periodic_rrd`). Integrated her
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -64,7 +65,13 @@ class Atlas:
         return out
 
 
-def periodic_atlas(model: Model, curve: Any, coordinate: str, max_orbits: int = ATLAS_ORBITS) -> Atlas:
+def periodic_atlas(
+    model: Model,
+    curve: Any,
+    coordinate: str,
+    max_orbits: int = ATLAS_ORBITS,
+    model_at: Callable[[float], Model] | None = None,
+) -> Atlas:
     """The atlas of ``curve`` (a :class:`pendviz.periodic.PeriodicCurve` of ``model``).
 
     Parameters
@@ -77,6 +84,9 @@ def periodic_atlas(model: Model, curve: Any, coordinate: str, max_orbits: int = 
         The coordinate whose amplitude places each orbit on the curve.
     max_orbits : int
         The budget of orbits (default :data:`ATLAS_ORBITS`).
+    model_at : callable, optional
+        The model an orbit at a value of the curve runs in (default: ``model`` with ``curve.vary``
+        at that value; a backbone's orbits all run in the conservative model).
 
     Returns
     -------
@@ -89,7 +99,8 @@ def periodic_atlas(model: Model, curve: Any, coordinate: str, max_orbits: int = 
     for i, branch in enumerate(curve.branches):
         for k in range(0, len(branch.points), stride):
             p = branch.points[k]
-            orbit = _orbit(model.with_parameters(**{curve.vary: p.value}), spec, p, ORBIT_SAMPLES)
+            at = model.with_parameters(**{curve.vary: p.value}) if model_at is None else model_at(p.value)
+            orbit = _orbit(at, spec, p, ORBIT_SAMPLES)
             if orbit is None:
                 atlas.failed.append(f"branch {i} at {curve.vary} = {p.value:.6g}")
                 continue
@@ -112,3 +123,54 @@ def _orbit(
     frames = compute_frames(model, spec, run.t, run.y)
     paths = np.concatenate([frames.body_pos, frames.body_pos[:, :1]], axis=1)
     return paths, frames.body_pos[:, 0], frames.body_quat[:, 0], spring_strips(spec, frames, 0)
+
+
+@dataclass
+class _WalkPoint:
+    value: float
+    state: np.ndarray
+    period: float
+    stable: bool
+    multipliers: np.ndarray
+
+
+@dataclass
+class _WalkBranch:
+    points: list[_WalkPoint]
+    amplitudes: dict[str, np.ndarray]
+
+
+@dataclass
+class _Walk:
+    branches: list[_WalkBranch]
+    vary: str = "frequency"
+
+
+def backbone_atlas(model: Model, result: Any, max_orbits: int = ATLAS_ORBITS) -> Atlas:
+    """The atlas of a :class:`pendviz.periodic.Backbones` of ``model``: its exact orbits, each run in
+    the conservative model over one period, placed by frequency and mode amplitude.
+
+    Parameters
+    ----------
+    model : Model
+        The model the backbones were computed for.
+    result : Backbones
+        Its backbones (the exact ones are walked).
+    max_orbits : int
+        The budget of orbits.
+
+    Returns
+    -------
+    Atlas
+    """
+    free = model.undamped().unforced()
+    branches = []
+    for c in result.curves:
+        if c.source != "exact" or c.amplitude.size == 0:
+            continue
+        points = [
+            _WalkPoint(float(f), s, float(T), bool(st), np.asarray(mu))
+            for f, s, T, st, mu in zip(c.frequency, c.states, c.period, c.stable, c.multipliers)
+        ]
+        branches.append(_WalkBranch(points, {"mode": c.amplitude}))
+    return periodic_atlas(free, _Walk(branches), "mode", max_orbits, model_at=lambda _: free)

@@ -7,6 +7,7 @@ from ..lazy import lazy_names
 TYPE_CHECKING = False  # not typing's: the command line starts the writer before typing loads
 
 if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __getattr__
+    from ._curves import write_backbone_rrd as write_backbone_rrd
     from ._curves import write_basins_rrd as write_basins_rrd
     from ._curves import write_periodic_rrd as write_periodic_rrd
     from ._curves import write_response_rrd as write_response_rrd
@@ -31,6 +32,7 @@ if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __g
     from ._rerun import RerunSink as RerunSink
 
 _LAZY = {
+    "write_backbone_rrd": "_curves",
     "write_basins_rrd": "_curves",
     "write_periodic_rrd": "_curves",
     "write_response_rrd": "_curves",
@@ -78,6 +80,7 @@ __all__ = [
     "state_message_class",
     "merge_pieces",
     "time_ns",
+    "write_backbone_rrd",
     "write_basins_rrd",
     "write_periodic_rrd",
     "write_response_rrd",

@@ -253,6 +253,63 @@ def _log_atlas(rec: Any, atlas: AtlasShape, vary: str) -> None:
         rec.log("atlas/orbit", rr.TextDocument(card, media_type=rr.MediaType.MARKDOWN))
 
 
+def write_backbone_rrd(path: Path, doc: dict[str, Any], atlas: AtlasShape | None = None) -> None:
+    """A backbones document (:meth:`pendviz.periodic.Backbones.to_dict`) as a Rerun recording: in one
+    2D view (``/periodic``) each exact backbone's amplitude against its frequency as
+    ``periodic/backbone<i>/stable|unstable`` line strips, each multiple-scales one as a grey strip
+    ``periodic/asymptotic<i>``, the bifurcations as labelled points; with ``atlas`` (the exact
+    orbits' motions, value = frequency), the walk along them in 3D on the ``orbit`` timeline, as
+    :func:`write_periodic_rrd` draws it. The document is the recording's ``pendviz`` property.
+
+    Parameters
+    ----------
+    path : Path
+        The .rrd written.
+    doc : dict
+        The backbones document.
+    atlas : optional
+        The orbits' motions.
+
+    Returns
+    -------
+    None
+    """
+    import types
+
+    import rerun as rr
+
+    rec = rr.RecordingStream("pendviz", send_properties=False)
+    shape = types.SimpleNamespace(vary="frequency")
+    rec.save(str(path), default_blueprint=_periodic_blueprint(shape, "mode", atlas))  # type: ignore[arg-type]
+    rec.send_property("pendviz", rr.AnyValues(kind="backbones", json=json_text(doc, indent=None)))
+    for i, c in enumerate(doc["backbones"]):
+        freq, amp = np.asarray(c["frequency"], dtype=float), np.asarray(c["amplitude"], dtype=float)
+        if freq.size < 2:
+            continue
+        if c["source"] == "exact":
+            _log_branch(rec, f"periodic/backbone{i}", freq, amp, np.asarray(c["stable"], dtype=bool))
+        else:
+            rec.log(
+                f"periodic/asymptotic{i}",
+                rr.LineStrips2D(
+                    [np.column_stack([freq, amp])], colors=[(150, 150, 150)], radii=rr.Radius.ui_points(1.0)
+                ),
+                rr.AnyValues(name=f"{c['mode']}: multiple scales"),
+                static=True,
+            )
+    if doc.get("events"):
+        rec.log(
+            "periodic/bifurcations",
+            rr.Points2D([[e["frequency"], e["amplitude"]] for e in doc["events"]],
+                        labels=[e["kind"] for e in doc["events"]], radii=rr.Radius.ui_points(4.0)),
+            static=True,
+        )  # fmt: skip
+    if atlas is not None:
+        _log_atlas(rec, atlas, "ω")
+    rec.flush()
+    rec.disconnect()
+
+
 _BASIN_COLOURS = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75)]
 _BASIN_OTHER = {"unbounded": (34, 34, 34), "unclassified": (200, 200, 200)}
 
