@@ -93,7 +93,9 @@ def backbone_command(
 
         units = {c.name: c.unit for c in m.coordinate_info} | {"time": m.time_unit}
         title = f"{m.id}: backbones (damping and forcing off), " + ", ".join(
-            f"{k}={v:g}" for k, v in m.parameters.items() if m.parameter_info[k].role not in ("damping", "forcing")
+            f"{k}={v:g}"
+            for k, v in m.parameters.items()
+            if m.parameter_info[k].role not in ("damping", "forcing", "frequency")
         )
         write_atomic(png_out, lambda tmp: backbone_png(tmp, result, title, units))
     if rrd_out is not None:
