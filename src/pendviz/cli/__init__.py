@@ -78,7 +78,7 @@ def _interrupt(signum: int, frame: object) -> None:
 
 MODEL_VERBS = frozenset(
     {"show", "simulate", "record", "resonances", "asymptotic", "frequency-response", "periodic", "lyapunov",
-     "poincare", "bifurcation", "backbone", "basins", "serve", "stream"}
+     "poincare", "bifurcation", "backbone", "basins", "bifurcation-set", "serve", "stream"}
 )  # fmt: skip
 """The verbs whose first argument is a model."""
 

@@ -15,6 +15,7 @@ from typer.models import ParameterInfo
 from ._asymptotic import asymptotic_command
 from ._backbone import backbone_command
 from ._basins import basins_command
+from ._bifurcation_set import bifurcation_set_command
 from ._chaos import bifurcation_command, lyapunov_command, poincare_command
 from ._common import fail
 from ._models import list_models, show
@@ -86,6 +87,11 @@ COMMANDS: tuple[tuple[str, Callable[..., Any], str], ...] = (
         "backbone",
         backbone_command,
         "Continue each mode's exact conservative orbits beside its multiple-scales backbone.",
+    ),
+    (
+        "bifurcation-set",
+        bifurcation_set_command,
+        "Continue folds and Hopf points in two parameters, with cusps and shaded regions.",
     ),
     ("basins", basins_command, "Label a grid of initial states by the attractor each reaches."),
     ("serve", serve_command, "Animate a model in the browser, where you can re-run and record it."),

@@ -13,6 +13,7 @@ from ._core import Steps as Steps
 from ._core import Traced as Traced
 from ._core import trace as trace
 from ._correctors import augmented as augmented
+from ._correctors import bordered_newton as bordered_newton
 from ._correctors import newton as newton
 from ._correctors import on_plane as on_plane
 from ._correctors import pseudo_arclength as pseudo_arclength

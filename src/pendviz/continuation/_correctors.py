@@ -194,3 +194,66 @@ def pseudo_arclength(F: Fun, J: Fun, dlam: Fun, pred: np.ndarray, t: np.ndarray)
         if np.abs(dY).max() < 1e-13 * (1 + np.abs(Y).max()):
             return (Y, k) if np.abs(F(Y[:n], Y[n])).max() < 1e-9 else None
     return None
+
+
+Evaluate = Callable[[np.ndarray], "tuple[np.ndarray, np.ndarray] | None"]
+"""X → (G(X) (m,), ∂G/∂X (m, m + 1)) in one evaluation, or None where it cannot be evaluated."""
+
+
+def bordered_newton(
+    evaluate: Evaluate,
+    prediction: np.ndarray,
+    direction: np.ndarray,
+    *,
+    tol: float = 1e-11,
+    step_tol: float = 1e-12,
+    iterations: int = 25,
+) -> tuple[np.ndarray, np.ndarray, int] | None:
+    """A continuation step's corrector for a problem that computes its residual and Jacobian
+    together (a shooting map and its monodromy, an extended system): Newton on G(X) = 0 with X held
+    on the hyperplane through ``prediction`` normal to ``direction``.
+
+    Parameters
+    ----------
+    evaluate : callable X → (G, ∂G/∂X) or None
+        The residual (m,) and its Jacobian (m, m + 1), in the continuation's (scaled) unknowns.
+    prediction : (m + 1,) float array
+    direction : (m + 1,) float array
+        The hyperplane's normal (the tangent the prediction followed).
+    tol : float
+        Converged where max |G| and the plane's residual are below this.
+    step_tol : float
+        Or where a Newton step is below this relative to X (with max |G| below 1e-9).
+    iterations : int
+        The most Newton steps.
+
+    Returns
+    -------
+    ((m + 1,) array, (m, m + 1) array, int) or None
+        The point, the Jacobian there and the Newton steps taken; None where Newton fails.
+    """
+    X = np.array(prediction, dtype=float)
+    m = X.size - 1
+    A = np.empty((m + 1, m + 1))
+    g = np.empty(m + 1)
+    for k in range(1, iterations + 1):
+        out = evaluate(X)
+        if out is None:
+            return None
+        G, GX = out
+        g[:m], g[m] = G, float(np.dot(direction, X - prediction))
+        if not np.all(np.isfinite(g)) or not np.all(np.isfinite(GX)):
+            return None
+        if np.abs(g).max() < tol:
+            return X, GX, k
+        A[:m], A[m] = GX, direction
+        dX = solve_small(A, -g)
+        if dX is None:
+            return None
+        X = X + dX
+        if np.abs(dX).max() < step_tol * (1 + np.abs(X).max()):
+            out = evaluate(X)
+            if out is None or not np.abs(out[0]).max() < 1e-9:
+                return None
+            return X, out[1], k
+    return None

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..continuation import Corrected, Steps, Traced, crossing, second_direction, sign_changes, solve_small, trace
+from ..continuation import Corrected, Steps, Traced, bordered_newton, crossing, second_direction, sign_changes, trace
 from ..errors import InputError
 from ..models import Model
 from ..solve import dense_states, variational_stepper
@@ -155,32 +155,16 @@ class _Problem:
     corrections: int = 0
 
     def correct(self, prediction: np.ndarray, direction: np.ndarray) -> Corrected[BackbonePoint] | None:
-        n = self.flow.model.n
-        Z = np.array(prediction, dtype=float)
-        A = np.empty((n + 1, n + 1))
-        g = np.empty(n + 1)
-        for k in range(1, 25):
+        def evaluate(Z: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
             self.corrections += 1
             out = self.flow.residual(Z, self.multiple)
-            if out is None:
-                return None
-            G, J, _ = out
-            g[:n], g[n] = G, float(np.dot(direction, Z - prediction))
-            if not np.all(np.isfinite(g)):
-                return None
-            if np.abs(g).max() < RESIDUAL_TOL:
-                return self._point(Z, J, direction, k)
-            A[:n], A[n] = J, direction
-            dZ = solve_small(A, -g)
-            if dZ is None:
-                return None
-            Z = Z + dZ
-            if np.abs(dZ).max() < STEP_TOL * (1 + np.abs(Z).max()):
-                out = self.flow.residual(Z, self.multiple)
-                if out is None or np.abs(out[0]).max() > 1e-9:
-                    return None
-                return self._point(Z, out[1], direction, k)
-        return None
+            return None if out is None else (out[0], out[1])
+
+        found = bordered_newton(evaluate, prediction, direction, tol=RESIDUAL_TOL, step_tol=STEP_TOL, iterations=24)
+        if found is None:
+            return None
+        Z, J, k = found
+        return self._point(Z, J, direction, k)
 
     def _point(self, Z: np.ndarray, J: np.ndarray, direction: np.ndarray, k: int) -> Corrected[BackbonePoint]:
         t = _null(J, direction)

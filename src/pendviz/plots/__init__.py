@@ -4,6 +4,7 @@ response curves and basins of attraction. A figure only draws arrays it is given
 
 from ._backbone import backbone_png as backbone_png
 from ._basins import basins_png as basins_png
+from ._bifurcation_set import bifurcation_set_png as bifurcation_set_png
 from ._figures import bifurcation as bifurcation
 from ._figures import compare as compare
 from ._figures import curves_3d as curves_3d

@@ -9,6 +9,7 @@ TYPE_CHECKING = False  # not typing's: the command line starts the writer before
 if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __getattr__
     from ._curves import write_backbone_rrd as write_backbone_rrd
     from ._curves import write_basins_rrd as write_basins_rrd
+    from ._curves import write_bifurcation_set_rrd as write_bifurcation_set_rrd
     from ._curves import write_periodic_rrd as write_periodic_rrd
     from ._curves import write_response_rrd as write_response_rrd
     from ._file import WriteFailed as WriteFailed
@@ -34,6 +35,7 @@ if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __g
 _LAZY = {
     "write_backbone_rrd": "_curves",
     "write_basins_rrd": "_curves",
+    "write_bifurcation_set_rrd": "_curves",
     "write_periodic_rrd": "_curves",
     "write_response_rrd": "_curves",
     "WriteFailed": "_file",
@@ -82,6 +84,7 @@ __all__ = [
     "time_ns",
     "write_backbone_rrd",
     "write_basins_rrd",
+    "write_bifurcation_set_rrd",
     "write_periodic_rrd",
     "write_response_rrd",
 ]

@@ -310,6 +310,71 @@ def write_backbone_rrd(path: Path, doc: dict[str, Any], atlas: AtlasShape | None
     rec.disconnect()
 
 
+def write_bifurcation_set_rrd(path: Path, doc: dict[str, Any]) -> None:
+    """A bifurcation-set document (:meth:`pendviz.steady.BifurcationSet.to_dict`) as a Rerun
+    recording: one 2D view ``/set`` with the regions as square points shaded by their number of
+    stable steady states (``/set/regions``), each curve a line strip ``/set/<kind><i>`` (asymptotic
+    black and red, exact blue and orange) and the codimension-2 points labelled (``/set/points``);
+    the document as the recording's ``pendviz`` property.
+
+    Parameters
+    ----------
+    path : Path
+        The .rrd written.
+    doc : dict
+        The document.
+
+    Returns
+    -------
+    None
+    """
+    import rerun as rr
+    import rerun.blueprint as rrb
+
+    rec = rr.RecordingStream("pendviz", send_properties=False)
+    name = f"bifurcation set: {doc['vary2']} against {doc['vary']}"
+    rec.save(str(path), default_blueprint=rrb.Blueprint(rrb.Spatial2DView(origin="/set", name=name)))
+    rec.send_property("pendviz", rr.AnyValues(kind="bifurcation-set", json=json_text(doc, indent=None)))
+    regions = doc.get("regions") or {}
+    if regions.get("stable"):
+        P, Q = np.meshgrid(np.asarray(regions["values"]), np.asarray(regions["values2"]))
+        counts = np.asarray(regions["stable"], dtype=int)
+        shades = np.array([(242, 242, 242), (207, 227, 245), (143, 189, 230), (79, 143, 207), (42, 95, 158)])
+        half = 0.5 * min(
+            float(np.diff(regions["values"]).min()),
+            float(np.diff(regions["values2"]).min()) if len(regions["values2"]) > 1 else 1.0,
+        )
+        rec.log(
+            "set/regions",
+            rr.Points2D(
+                np.column_stack([P.ravel(), Q.ravel()]), colors=shades[np.clip(counts.ravel(), 0, 4)], radii=half
+            ),
+            rr.AnyValues(stable=counts.ravel().tolist()),
+            static=True,
+        )
+    colours = {("fold", "asymptotic"): (0, 0, 0), ("hopf", "asymptotic"): (214, 39, 40),
+               ("fold", "exact"): (31, 119, 180), ("hopf", "exact"): (255, 127, 14)}  # fmt: skip
+    for i, c in enumerate(doc["curves"]):
+        strip = np.column_stack([c["values"], c["values2"]])
+        rec.log(
+            f"set/{c['kind']}{i}",
+            rr.LineStrips2D(
+                [strip], colors=[colours.get((c["kind"], c["source"]), (44, 160, 44))], radii=rr.Radius.ui_points(1.5)
+            ),
+            rr.AnyValues(source=c["source"]),
+            static=True,
+        )
+    if doc.get("points"):
+        rec.log(
+            "set/points",
+            rr.Points2D([[p["value"], p["value2"]] for p in doc["points"]], labels=[p["kind"] for p in doc["points"]],
+                        radii=rr.Radius.ui_points(5.0)),
+            static=True,
+        )  # fmt: skip
+    rec.flush()
+    rec.disconnect()
+
+
 _BASIN_COLOURS = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75)]
 _BASIN_OTHER = {"unbounded": (34, 34, 34), "unclassified": (200, 200, 200)}
 

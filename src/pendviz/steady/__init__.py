@@ -1,6 +1,9 @@
 """Steady states and their stability: frequency-response curves of the slow flow (every branch,
 eigenvalue and Routh–Hurwitz stability, folds, Hopf and branch points)."""
 
+from ._bifurcation_set import BifurcationSet as BifurcationSet
+from ._bifurcation_set import SetCurve as SetCurve
+from ._bifurcation_set import bifurcation_set as bifurcation_set
 from ._curve import Branch as Branch
 from ._curve import Point as Point
 from ._curve import ResponseCurve as ResponseCurve

@@ -62,38 +62,12 @@ class SlowFlowSystem(_CartesianFixedPoints):
         r = self.r
         syms = [sp.Symbol(v) for v in self.variables]
         params = dict(cart.parameters)
-        model = result.model
         lam = sp.Symbol("__lambda")
         subs: dict[Any, Any] = {}
         if vary is None:
             self.start = 0.0
-        elif vary in model.parameters and model.parameter_info[vary].role in ("frequency",):
-            from ..asymptotics import frequency_slopes
-
-            base = model.parameters[vary]
-            dW = np.array(list(frequency_slopes(model, vary).values()))
-            nm = len(result.frequencies)
-            for k, rel in enumerate(result.scales.relations):
-                slope = float(np.dot(rel[nm:], dW))
-                name = f"sigma{k + 1}"
-                subs[sp.Symbol(name)] = params[name] + slope * (lam - base)
-            self.start = base
-        elif vary in params:
-            subs[sp.Symbol(vary)] = lam
-            self.start = params[vary]
         else:
-            from ..asymptotics import symbol_names
-
-            small_names = symbol_names(result.scales.small, len(result.scales.relations), r)
-            if vary in small_names and small_names[vary] in params:
-                subs[sp.Symbol(small_names[vary])] = lam
-                self.start = params[small_names[vary]]
-            else:
-                allowed = list(model.parameters) + list(params)
-                raise InputError(
-                    f"vary {vary!r}: not a parameter of {model.id} nor of its slow flow; allowed: "
-                    f"{', '.join(dict.fromkeys(allowed))}"
-                )
+            subs, self.start = parameter_substitution(result, params, vary, lam)
         for name, value in params.items():
             s = sp.Symbol(name)
             if s not in subs:
@@ -376,3 +350,61 @@ def _tuned(result: Asymptotic, frequency: str) -> bool:
             if hit and not any((term / sp.Symbol(s.name)).is_number for s in hit):
                 return True
     return False
+
+
+def parameter_substitution(
+    result: Asymptotic, params: dict[str, float], vary: str, lam: Any
+) -> tuple[dict[Any, Any], float]:
+    """The slow flow's symbols that follow the model parameter (or slow-flow parameter) ``vary`` as
+    the symbol ``lam`` (a forcing frequency moves each relation's detuning σ_k by its slope), with
+    the value it starts at; :class:`InputError` for a name that is neither.
+
+    Parameters
+    ----------
+    result : Asymptotic
+        The analysis.
+    params : dict of str to float
+        The Cartesian slow flow's parameter values.
+    vary : str
+        The parameter.
+    lam : sympy.Symbol
+        The symbol standing for it.
+
+    Returns
+    -------
+    (dict, float)
+        Symbol → expression in ``lam``, and the analysed value.
+    """
+    import sympy as sp
+
+    model = result.model
+    r = result.scales.r
+    subs: dict[Any, Any] = {}
+    if vary in model.parameters and model.parameter_info[vary].role in ("frequency",):
+        from ..asymptotics import frequency_slopes
+
+        base = model.parameters[vary]
+        dW = np.array(list(frequency_slopes(model, vary).values()))
+        nm = len(result.frequencies)
+        for k, rel in enumerate(result.scales.relations):
+            slope = float(np.dot(rel[nm:], dW))
+            name = f"sigma{k + 1}"
+            subs[sp.Symbol(name)] = params[name] + slope * (lam - base)
+        start = base
+    elif vary in params:
+        subs[sp.Symbol(vary)] = lam
+        start = params[vary]
+    else:
+        from ..asymptotics import symbol_names
+
+        small_names = symbol_names(result.scales.small, len(result.scales.relations), r)
+        if vary in small_names and small_names[vary] in params:
+            subs[sp.Symbol(small_names[vary])] = lam
+            start = params[small_names[vary]]
+        else:
+            allowed = list(model.parameters) + list(params)
+            raise InputError(
+                f"vary {vary!r}: not a parameter of {model.id} nor of its slow flow; allowed: "
+                f"{', '.join(dict.fromkeys(allowed))}"
+            )
+    return subs, start
