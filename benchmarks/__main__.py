@@ -6,6 +6,7 @@ import sys
 
 from . import (
     bench_basins,
+    bench_bifurcation_set,
     bench_periodic,
     bench_record,
     bench_replay,
@@ -26,6 +27,7 @@ BENCHMARKS = {
     "steady": bench_steady,
     "periodic": bench_periodic,
     "basins": bench_basins,
+    "bifurcation-set": bench_bifurcation_set,
 }
 
 

@@ -28,10 +28,12 @@ from ._steady import parse_range
 def bifurcation_set_command(
     model: str = typer.Argument(..., help=MODEL_HELP),
     vary: str = typer.Option(..., "--vary", help="The first parameter P (the one-parameter curves'), e.g. Omega."),
-    range_: str = typer.Option(..., "--range", help="A:B:N for P; N sets the step along the curves."),
+    range_: str = typer.Option(..., "--range", help="START:STOP:N for P; N sets the step along the curves."),
     vary2: str = typer.Option(..., "--vary2", help="The second parameter Q (a forcing amplitude, a damping, ...)."),
     range2: str = typer.Option(
-        ..., "--range2", help="C:D or C:D:N2 for Q; N2 rows of the shaded regions (default 21)."
+        ...,
+        "--range2",
+        help="START:STOP or START:STOP:N2 for Q; N2 rows of the shaded regions (default 21, at most 41).",
     ),
     set_: list[str] = SET_OPTION,
     resonance: list[str] = RESONANCE_OPTION,

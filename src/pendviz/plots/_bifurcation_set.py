@@ -50,7 +50,7 @@ def bifurcation_set_png(
     regions = result.regions
     if regions.get("stable"):
         counts = np.asarray(regions["stable"], dtype=int)
-        top = max(3, int(counts.max()))
+        top = max(2, int(counts.max()))
         shades = ListedColormap(["#f2f2f2", "#cfe3f5", "#8fbde6", "#4f8fcf", "#2a5f9e"][: top + 1])
         mesh = ax.pcolormesh(regions["values"], regions["values2"], counts, cmap=shades,
                              norm=BoundaryNorm(np.arange(-0.5, top + 1.5), shades.N), shading="nearest")  # fmt: skip
