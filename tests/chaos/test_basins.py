@@ -143,3 +143,40 @@ def test_the_verb_writes_the_json_and_png_it_names(tmp_path: Path) -> None:
 
     entities = {ch.entity_path for ch in RrdReader(str(tmp_path / "b.rrd")).stream()}
     assert {"/basins/attractor0", "/basins/attractor1", "/basins/orbits"} <= entities, entities
+
+
+def test_a_dask_cluster_labels_the_grid_as_the_local_cores_do(window: tuple[pendviz.Model, Basins]) -> None:
+    """--scheduler: the batches of cells run on a real Dask cluster of local processes; the labels,
+    attractors and shares are those computed here (the grid of the window fixture, 625 cells in
+    batches of 1024: one batch; a 41 x 41 grid, two)."""
+    from tests.components import require
+
+    try:
+        from distributed import LocalCluster
+    except ImportError:
+        require("dask.distributed", None)
+    model, local = window
+    grid = {"x": np.linspace(-3, 3, 25), "x_dot": np.linspace(-3, 3, 25)}
+    bigger = {"x": np.linspace(-3, 3, 41), "x_dot": np.linspace(-3, 3, 41)}
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        remote = basins(model, grid, periods=200, scheduler=cluster.scheduler_address)
+        remote_big = basins(model, bigger, periods=200, scheduler=cluster.scheduler_address)
+    assert np.array_equal(remote.labels, local.labels) and remote.fractions() == local.fractions()
+    big = basins(model, bigger, periods=200)
+    assert np.array_equal(remote_big.labels, big.labels) and remote_big.complete
+
+
+def test_a_scheduler_needs_a_built_in_model_and_a_reachable_address() -> None:
+    model = pendviz.load_model("duffing", **WINDOW)
+    grid = {"x": np.linspace(-3, 3, 3), "x_dot": np.linspace(-3, 3, 3)}
+    with pytest.raises(InputError, match="scheduler 'tcp://127.0.0.1:9' is unreachable"):
+        basins(model, grid, periods=20, scheduler="tcp://127.0.0.1:9")
+    from pendviz.mechanics import ModelDefinition
+    from pendviz.models import definition
+
+    duffing = definition("duffing")
+    mine = pendviz.build_model(
+        ModelDefinition("my-duffing", duffing.declare, initial_state=duffing.initial_state), **WINDOW
+    )
+    with pytest.raises(InputError, match="'my-duffing' is not built in"):
+        basins(mine, grid, periods=20, scheduler="tcp://127.0.0.1:9")

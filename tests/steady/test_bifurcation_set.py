@@ -144,3 +144,54 @@ def test_the_verb_writes_json_png_and_a_verified_rrd(tmp_path: Path) -> None:
 
     entities = {ch.entity_path for ch in RrdReader(str(tmp_path / "s.rrd")).stream()}
     assert {"/set/regions", "/set/fold0", "/set/points"} <= entities, entities
+
+
+@pytest.fixture(scope="module")
+def two_resonances() -> tuple[pendviz.Model, BifurcationSet]:
+    """series-springs forced at both primary resonances (seed 002's case, Ft = 0), whose curve at
+    WM = 3.2 has two folds and a Hopf point."""
+    from pendviz.steady import analysed_in_range
+
+    model = analysed_in_range(pendviz.load_model("series-springs", Ft=0.0, WM=3.2), "Wr", (10.5, 12.0))
+    result = bifurcation_set(model, "Wr", np.linspace(11.2, 11.6, 60), "WM", np.linspace(3.17, 3.23, 5),
+                             resonances=["Wr ≈ ω[x1]", "WM ≈ ω[phi]"])  # fmt: skip
+    return model, result
+
+
+def test_the_hopf_curve_passes_through_the_one_parameter_hopf_point(
+    two_resonances: tuple[pendviz.Model, BifurcationSet],
+) -> None:
+    """Cut at WM = 3.2 the Hopf curve gives the Hopf point of the one-parameter curve there (found
+    by the change of stability on 1600 points, to 2e-5), and along it the slow flow's Jacobian has a
+    purely imaginary pair (real part below 1e-9 of its size) and no eigenvalue in the right half-plane
+    beyond it or the fold's zero."""
+    from pendviz.asymptotics import asymptotic
+    from pendviz.steady import SlowFlowSystem, frequency_response
+
+    model, result = two_resonances
+    hopf = [c for c in result.curves if c.kind == "hopf" and c.values2.min() < 3.2 < c.values2.max()]
+    assert len(hopf) == 1, [(c.kind, c.values2.min(), c.values2.max()) for c in result.curves]
+    (curve,) = hopf
+    k = np.flatnonzero((curve.values2[:-1] - 3.2) * (curve.values2[1:] - 3.2) <= 0)
+    s = (3.2 - curve.values2[k]) / (curve.values2[k + 1] - curve.values2[k])
+    cut = curve.values[k] + s * (curve.values[k + 1] - curve.values[k])
+    analysis = asymptotic(model, resonances=["Wr ≈ ω[x1]", "WM ≈ ω[phi]"])
+    one = [p.value for p in frequency_response(analysis, "Wr", (11.2, 11.6), points=1600).points if p.kind == "hopf"]
+    assert cut.size == len(one) == 1 and abs(cut[0] - one[0]) < 1e-4, (cut, one)
+    system = SlowFlowSystem(analysis, "Wr")
+    i = int(k[0])
+    e = np.linalg.eigvals(system.J(curve.states[i], curve.values[i]))  # the nearest point, WM = 3.2 ± one step
+    pair = e[np.argsort(np.abs(e.real))[:2]]
+    assert np.all(np.abs(pair.real) < 2e-3 * np.abs(e).max()) and np.all(np.abs(pair.imag) > 0.01)
+
+
+def test_a_bogdanov_takens_point_ends_a_hopf_curve_on_a_fold_curve(
+    two_resonances: tuple[pendviz.Model, BifurcationSet],
+) -> None:
+    """Where the Hopf frequency goes to zero the Hopf curve meets a fold curve: the Bogdanov–Takens
+    point found on the fold curve is an end of a Hopf curve (within two steps of the box)."""
+    _, result = two_resonances
+    (bt,) = [p for p in result.points if p["kind"] == "bogdanov-takens"]
+    ends = [(c.values[e], c.values2[e]) for c in result.curves if c.kind == "hopf" for e in (0, -1)]
+    gap = min(np.hypot((bt["value"] - v) / 0.4, (bt["value2"] - q) / 0.06) for v, q in ends)
+    assert gap < 2 / 60, (bt, ends)

@@ -146,6 +146,7 @@ def basins(
     tolerance: float = 1e-4,
     rtol: float = 1e-9,
     atol: float = 1e-12,
+    scheduler: str | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> Basins:
     """Label every cell of a two-coordinate grid of initial states by the attractor it reaches.
@@ -166,6 +167,10 @@ def basins(
         states agree to ten times that.
     rtol, atol : float
         The integrator's tolerances (DOP853).
+    scheduler : str, optional
+        A Dask scheduler address (``tcp://HOST:PORT``): the batches of :data:`CHUNK` cells run on
+        its workers (each integrates its batch on all its cores; built-in models only: a worker
+        loads the model by id), with the same labels as here.
     progress : callable, optional
         ``progress(done, total)`` after each batch of cells.
 
@@ -196,8 +201,10 @@ def basins(
     finals = np.full((len(states), TAIL + 1, model.state_size), np.nan)
     ok = np.zeros(len(states), dtype=bool)
     done, complete = 0, True
+    if scheduler is not None:
+        done, complete = _on_cluster(model, states, strobe, rtol, atol, scheduler, finals, ok, progress)
     try:
-        for start in range(0, len(states), CHUNK):
+        for start in range(0 if scheduler is None else len(states), len(states), CHUNK):
             part = states[start : start + CHUNK]
             batch = simulate_batch(model, t_end=float(strobe[-1]), t_eval=strobe, y0=list(part), rtol=rtol, atol=atol)
             if (batch.status == INTERRUPTED).any():  # Ctrl-C inside the compiled loop: the batch is unfinished
@@ -217,6 +224,82 @@ def basins(
         model.id, dict(model.parameters), {a: xs, b: ys}, int(periods), T, float(tolerance), attractors,
         labels.reshape(xs.size, ys.size), complete, message, tuple(names), {a: _unit(model, a), b: _unit(model, b)},
     )  # fmt: skip
+
+
+def batch_task(
+    model_id: str,
+    parameters: dict[str, float],
+    truncate: int | None,
+    y0: list[list[float]],
+    strobe: list[float],
+    rtol: float,
+    atol: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """One batch of cells in a worker: the model loaded by id, the stroboscopic states and statuses.
+
+    Parameters
+    ----------
+    model_id : str
+        A built-in model.
+    parameters : dict of str to float
+        Its parameter values.
+    truncate : int, optional
+        Its Taylor truncation order.
+    y0 : list of list of float
+        The cells' initial states.
+    strobe : list of float
+        The output times.
+    rtol, atol : float
+        The integrator's tolerances.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        States (cells, times, state size) and each cell's status.
+    """
+    from ..models import load_model
+
+    model = load_model(model_id, truncate=truncate, **parameters)
+    batch = simulate_batch(model, t_end=float(strobe[-1]), t_eval=np.asarray(strobe), y0=y0, rtol=rtol, atol=atol)
+    return batch.y, batch.status
+
+
+def _on_cluster(
+    model: Model,
+    states: np.ndarray,
+    strobe: np.ndarray,
+    rtol: float,
+    atol: float,
+    scheduler: str,
+    finals: np.ndarray,
+    ok: np.ndarray,
+    progress: Callable[[int, int], None] | None,
+) -> tuple[int, bool]:
+    """The batches on a Dask cluster, filled into ``finals`` and ``ok`` in order; (cells done in
+    one run from the start, complete)."""
+    from ..models import model_ids
+    from ..solve import Interrupted, run_tasks
+
+    if model.id not in model_ids():
+        raise InputError(
+            f"a Dask scheduler's workers load the model by id; {model.id!r} is not built in; allowed: no --scheduler"
+        )
+    truncate = model.metadata.get("truncate")
+    starts = list(range(0, len(states), CHUNK))
+    tasks = [(model.id, dict(model.parameters), truncate, states[a : a + CHUNK].tolist(), strobe.tolist(), rtol, atol)
+             for a in starts]  # fmt: skip
+    each = (lambda d, t: progress(min(d * CHUNK, len(states)), len(states))) if progress else None
+    results = run_tasks(batch_task, tasks, scheduler=scheduler, progress=each)
+    done = 0
+    for a, r in zip(starts, results):
+        if isinstance(r, Interrupted) or isinstance(r, BaseException) or (r[1] == INTERRUPTED).any():
+            if isinstance(r, BaseException) and not isinstance(r, Interrupted):
+                raise InputError(f"a batch failed on the cluster: {type(r).__name__}: {r}")
+            return done, False
+        y, status = r
+        finals[a : a + len(y)], ok[a : a + len(y)] = y, status == SUCCESS
+        done = a + len(y)
+    return done, True
 
 
 def _unit(model: Model, name: str) -> str:

@@ -34,6 +34,9 @@ def basins_command(
     tolerance: float = typer.Option(
         1e-4, "--tolerance", help="Settled: the stroboscopic states repeat to this × (1 + |state|)."
     ),
+    scheduler: str = typer.Option(
+        None, "--scheduler", help="A Dask scheduler (tcp://HOST:PORT): the batches of cells run on its workers."
+    ),
     json_out: Path = typer.Option(None, "--json", help="Write axes, attractors and labels as JSON."),
     png_out: Path = typer.Option(None, "--png", help="Draw the basins, the orbits' states marked."),
     rrd_out: Path = typer.Option(None, "--rrd", help="Write the basins as a Rerun recording (a 2D view of the cells)."),
@@ -66,7 +69,7 @@ def basins_command(
         with progress_bar(*columns, TimeRemainingColumn()) as bar:
             task = bar.add_task("cells", total=None)
             result = basins(
-                m, axes, periods=periods, tolerance=tolerance,
+                m, axes, periods=periods, tolerance=tolerance, scheduler=scheduler,
                 progress=lambda done, total: bar.update(task, completed=done, total=total),
             )  # fmt: skip
     for k, (att, share) in enumerate(zip(result.attractors, result.fractions()), start=1):

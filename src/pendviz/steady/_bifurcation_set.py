@@ -187,8 +187,9 @@ def bifurcation_set(
             if p.kind in ("fold", "hopf", "pitchfork", "branch point"):  # J singular at all but Hopf points
                 seeds.append(("hopf" if p.kind == "hopf" else "fold", _state_at(curve, p), p.value, float(q)))
     assert flow is not None
+    widths = (hi - lo, hi2 - lo2)
     for kind, x, lam, q in seeds:
-        if _on_curves(out.curves, kind, x, lam, q, (hi - lo, hi2 - lo2), step):
+        if _on_curves(out.curves, kind, x, lam, q, widths, step):
             continue
         if kind == "fold":
             X0, c = flow.fold_start(x, lam, q), None
@@ -203,6 +204,9 @@ def bifurcation_set(
             continue
         m = flow.n
         X = np.array([p.X for p in points])
+        middle = X[len(X) // 2]
+        if _on_curves(out.curves, kind, middle[:m], float(middle[-2]), float(middle[-1]), widths, step):
+            continue  # the seed was off the curve it converged onto, one traced already
         codim2, symmetric = fold_codim_two(flow, points) if kind == "fold" else ([], False)
         named = "branch-point" if symmetric else kind  # pitchforks of a symmetric system
         out.curves.append(SetCurve(named, "asymptotic", X[:, -2], X[:, -1], X[:, :m]))

@@ -113,7 +113,7 @@ class TwoParameterFlow:
                 lambda X: np.array(self._fold_jac(list(X)), dtype=float).reshape(size, size + 1),
             )
         assert c is not None
-        size = 3 * m + 3
+        size = 3 * m + 2
         cl = list(c)
         return (
             lambda X: np.array(self._hopf(list(X), cl), dtype=float).reshape(-1),
