@@ -71,6 +71,24 @@ VERBS = [
         ["bifurcation", "--vary", "W", "--range", "3.6:4.0:4", "--periods", "6", "--skip", "2", "--workers", "2"],
         "4 values of W",
     ),
+    (["backbone", "--range", "0:0.5:10"], "theta (exact): "),
+    (
+        [
+            "bifurcation-set",
+            "-r",
+            "W ≈ ω[theta]",
+            "--vary",
+            "W",
+            "--range",
+            "3.6:4.0:40",
+            "--vary2",
+            "M0",
+            "--range2",
+            "0.01:0.3:5",
+        ],
+        "bifurcation set in W = [3.6, 4] × M0 = [0.01, 0.3]",
+    ),
+    (["basins", "--grid", "theta=-1:1:5", "--grid", "theta_dot=-1:1:5", "--periods", "40"], "25 cells over theta"),
 ]
 
 

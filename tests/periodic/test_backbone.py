@@ -200,3 +200,22 @@ def test_the_verb_writes_json_png_and_a_verified_rrd_with_the_3d_walk(tmp_path: 
         "/periodic/cursor",
         "/world/plane/orbits",
     } <= entities, entities
+
+
+def test_a_model_files_pendulum_swings_at_the_elliptic_integrals_frequency(tmp_path: Path) -> None:
+    """A researcher's own rod pendulum (a model file): its exact backbone is the pendulum's closed
+    form ω = π ω₀ / (2 K(sin²(A/2))) to 1e-9, up to A = 2.5 rad (the multiple-scales backbone
+    ω₀(1 − A²/16) happens to cross it there: 0.1 %; at A = 1.5 it is 0.16 % low)."""
+    from tests.cli.test_own_model import MODEL
+
+    (tmp_path / "rod.py").write_text(MODEL)
+    model = pendviz.load_model(f"{tmp_path / 'rod.py'}:ROD")
+    result = backbones(model, "theta", (0.0, 2.5), 25)
+    exact = next(c for c in result.curves if c.source == "exact")
+    w0 = float(model.natural_frequencies()[0])
+    closed = np.pi * w0 / (2 * ellipk(np.sin(exact.amplitude / 2) ** 2))
+    assert exact.amplitude.max() >= 2.5 and np.max(np.abs(exact.frequency / closed - 1)) < 1e-9
+    ms = next(c for c in result.curves if c.source == "asymptotic")
+    assert np.allclose(ms.frequency, w0 * (1 - ms.amplitude**2 / 16), rtol=1e-9)
+    at = np.interp(1.5, ms.amplitude, ms.frequency) / (np.pi * w0 / (2 * ellipk(np.sin(0.75) ** 2))) - 1
+    assert 1e-3 < abs(at) < 1e-2, at
