@@ -1,7 +1,7 @@
 """Bifurcation set: Duffing's fold curves in (Omega, F) continued, against reading folds off one-parameter curves at many F.
 
 ``pendviz.steady.bifurcation_set`` (the slow flow's fold curve and cusp, 7 seeding curves and the
-regions of 21 rows included) and ``pendviz.periodic.exact_folds`` (the exact fold curve by
+regions of 21 rows included) and ``pendviz.periodic.exact_curves`` (the exact fold curve by
 minimally augmented shooting) on duffing (mu = 0.01, alpha = 0.1), Omega in [0.95, 1.12], F in
 [0.001, 0.05]. The baseline is what a user does without it: a one-parameter curve
 (``frequency_response``, ``periodic``) at each of as many values of F as the continued curve has
@@ -19,7 +19,7 @@ import numpy as np
 def main(quick: bool = False) -> None:
     import pendviz
     from pendviz.asymptotics import asymptotic
-    from pendviz.periodic import exact_folds, periodic
+    from pendviz.periodic import exact_curves, periodic
     from pendviz.steady import bifurcation_set, frequency_response
 
     mu, alpha = 0.01, 0.1
@@ -31,7 +31,7 @@ def main(quick: bool = False) -> None:
     result = bifurcation_set(model, "Omega", P, "F", Q, resonances=r)
     ours = time.perf_counter() - t0
     t0 = time.perf_counter()
-    exact_folds(model, result, P)
+    exact_curves(model, result, P)
     ours_exact = time.perf_counter() - t0
     slow = next(c for c in result.curves if c.source == "asymptotic")
     exact = next(c for c in result.curves if c.source == "exact")
@@ -61,7 +61,7 @@ def main(quick: bool = False) -> None:
     )
     print(f"  {'slow flow: frequency_response at ' + str(slow.values.size // 2) + ' F (scaled)':<52} {base:8.2f} "
           f"{base / ours:10.1f}x slower")  # fmt: skip
-    print(f"  {'exact: exact_folds (' + str(exact.values.size) + ' fold points)':<52} {ours_exact:8.2f} {1.0:13.1f}x")
+    print(f"  {'exact: exact_curves (' + str(exact.values.size) + ' fold points)':<52} {ours_exact:8.2f} {1.0:13.1f}x")
     print(f"  {'exact: periodic at ' + str(exact.values.size // 2) + ' F (scaled)':<52} {base_exact:8.2f} "
           f"{base_exact / ours_exact:10.1f}x slower")  # fmt: skip
     print(

@@ -119,9 +119,9 @@ def test_asymptotic_comparison_names_the_folds_and_the_error(duffing_curve) -> N
     result, asymptotic_curve = curve.reference
     report = compare(curve, asymptotic_curve, result, tolerance=0.05)
     assert abs(max(report.asymptotic_folds) - 1.0847) < 2e-3
-    assert abs(max(report.exact_folds) - 1.0717) < 5e-4
+    assert abs(max(report.exact_curves) - 1.0717) < 5e-4
     assert report.outside and "beyond the tolerance" in report.text()
-    assert report.to_dict()["folds"]["exact"] == report.exact_folds
+    assert report.to_dict()["folds"]["exact"] == report.exact_curves
 
 
 def test_period_doubling_of_the_ueda_oscillator() -> None:

@@ -14,7 +14,7 @@ import pytest
 
 import pendviz
 from pendviz.errors import InputError
-from pendviz.periodic import exact_folds, periodic
+from pendviz.periodic import exact_curves, periodic
 from pendviz.steady import BifurcationSet, bifurcation_set
 from tests.components import rerun_cli
 
@@ -28,7 +28,7 @@ Q = np.linspace(0.001, 0.05, 21)
 def duffing() -> tuple[pendviz.Model, BifurcationSet]:
     model = pendviz.load_model("duffing", alpha=ALPHA, mu=MU, F=0.02)
     result = bifurcation_set(model, "Omega", P, "F", Q, resonances=["Omega ≈ ω[x]"])
-    return model, exact_folds(model, result, P)
+    return model, exact_curves(model, result, P)
 
 
 def test_the_fold_curve_is_the_closed_forms_and_meets_at_its_cusp(
@@ -195,3 +195,34 @@ def test_a_bogdanov_takens_point_ends_a_hopf_curve_on_a_fold_curve(
     ends = [(c.values[e], c.values2[e]) for c in result.curves if c.kind == "hopf" for e in (0, -1)]
     gap = min(np.hypot((bt["value"] - v) / 0.4, (bt["value2"] - q) / 0.06) for v, q in ends)
     assert gap < 2 / 60, (bt, ends)
+
+
+def test_exact_period_doubling_curves_of_uedas_oscillator() -> None:
+    """Ueda's oscillator x'' + 2μx' + x³ = F cos t: its two period-doubling curves in (F, μ) pass
+    through the doublings `periodic` finds on 400-point curves at μ = 0.02 and 0.03 (to 3e-4 of F,
+    those curves' own interpolation), are kept once each although the orbit's
+    mirror image x → −x doubles at the same place, and at a point of each the monodromy matrix —
+    from scipy's integrations by central differences — has a multiplier at −1 (to 1e-5)."""
+    from scipy.integrate import solve_ivp
+
+    model = pendviz.load_model("duffing", omega0=0.001, alpha=1.0, mu=0.025, F=6.0)
+    result = BifurcationSet(model.id, "F", "mu", (4.0, 9.0), (0.015, 0.035))
+    exact_curves(model, result, np.linspace(4.0, 9.0, 100), kinds=("period-doubling",))
+    assert [c.kind for c in result.curves] == ["period-doubling", "period-doubling"]
+    for mu in (0.02, 0.03):
+        one = sorted(b.value for b in periodic(model.with_parameters(mu=mu), "F", np.linspace(4, 9, 400), double=False).bifurcations
+                     if b.kind == "period-doubling")  # fmt: skip
+        cuts = []
+        for c in result.curves:
+            k = np.flatnonzero((c.values2[:-1] - mu) * (c.values2[1:] - mu) <= 0)
+            s = (mu - c.values2[k]) / (c.values2[k + 1] - c.values2[k])
+            cuts += list(c.values[k] + s * (c.values[k + 1] - c.values[k]))
+        assert len(one) == len(cuts) == 2 and np.max(np.abs(np.sort(cuts) - one)) < 3e-4, (mu, cuts, one)
+    for c in result.curves:
+        i = len(c.values) // 2
+        m = model.with_parameters(F=float(c.values[i]), mu=float(c.values2[i]))
+        y0, T = c.states[i], 2 * np.pi / m.parameters["Omega"]
+        end = lambda y, m=m, T=T: solve_ivp(m.rhs, (0, T), y, rtol=1e-12, atol=1e-13, method="DOP853").y[:, -1]  # noqa: E731
+        h = 1e-6
+        M = np.column_stack([(end(y0 + h * e) - end(y0 - h * e)) / (2 * h) for e in np.eye(2)])
+        assert np.max(np.abs(end(y0) - y0)) < 1e-7 and np.min(np.abs(np.linalg.eigvals(M) + 1)) < 1e-5

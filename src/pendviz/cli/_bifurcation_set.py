@@ -39,7 +39,7 @@ def bifurcation_set_command(
     resonance: list[str] = RESONANCE_OPTION,
     order: int = ORDER_OPTION,
     exact: bool = typer.Option(
-        False, "--exact", help="Also the folds of the exact periodic orbits of the full equations."
+        False, "--exact", help="Also the folds and period doublings of the exact periodic orbits of the full equations."
     ),
     json_out: Path = typer.Option(None, "--json", help="Write the curves, cusps and regions as JSON."),
     png_out: Path = typer.Option(
@@ -50,8 +50,8 @@ def bifurcation_set_command(
     """The bifurcation set of MODEL in two parameters: the folds and Hopf points of the slow flow's
     steady states (multiple scales) continued in (P, Q) on their extended systems, their cusps,
     Bogdanov-Takens and fold-Hopf points, and the plane shaded by the number of stable steady
-    states; with --exact, the folds of the exact periodic orbits of the full equations too
-    (minimally augmented shooting) and their cusps. A curve holds at most 4,000 points; N and N2 at
+    states; with --exact, the folds and period doublings of the exact periodic orbits of the full
+    equations too (minimally augmented shooting) and the folds' cusps. A curve holds at most 4,000 points; N and N2 at
     most 100,000 and 41 rows are shaded. Ctrl-C stops with exit 130 and writes nothing.
 
     Example, where Duffing's hysteresis opens (the cusp) as the forcing grows:
@@ -77,10 +77,10 @@ def bifurcation_set_command(
             result = bifurcation_set(m, vary, values, vary2, values2, resonances=declared_resonances(resonance),
                                      order=order, progress=say)  # fmt: skip
             if exact:
-                from ..periodic import exact_folds
+                from ..periodic import exact_curves
 
-                say("exact folds")
-                exact_folds(m, result, values, progress=say)
+                say("exact folds and period doublings")
+                exact_curves(m, result, values, progress=say)
     for w in result.warnings:
         typer.echo(f"warning: {w}", err=True)
     typer.echo(

@@ -10,7 +10,7 @@ from ._branch import OrbitPoint as OrbitPoint
 from ._curve import PeriodicBranch as PeriodicBranch
 from ._curve import PeriodicCurve as PeriodicCurve
 from ._detect import Bifurcation as Bifurcation
-from ._fold_curves import exact_folds as exact_folds
+from ._fold_curves import exact_curves as exact_curves
 from ._orbit import OrbitOverlay as OrbitOverlay
 from ._orbit import orbit_from_json as orbit_from_json
 from ._period import base_frequency as base_frequency

@@ -1,10 +1,12 @@
-"""Folds of the exact periodic orbits continued in two parameters (λ, μ), on the minimally augmented
-system (Govaerts 2000, §4.4; as MatCont's limit-point-of-cycles curves, here by single shooting):
+"""Folds and period doublings of the exact periodic orbits continued in two parameters (λ, μ), on
+the minimally augmented system (Govaerts 2000, §4.4; as MatCont's limit-point-of-cycles and
+period-doubling curves, here by single shooting):
 
     y(T; y₀, λ, μ) − y₀ = 0,   g(y₀, λ, μ) = 0,
 
-where g is the border of [[M − I, b], [cᵀ, 0]] [v; g] = [0; 1] (M the monodromy matrix; b and c the
-left and right null vectors of M − I at the start), which vanishes where M has the multiplier +1.
+where g is the border of [[M ∓ I, b], [cᵀ, 0]] [v; g] = [0; 1] (M the monodromy matrix; b and c the
+left and right null vectors of M ∓ I at the start), which vanishes where M has the multiplier +1
+(a fold, M − I) or −1 (a period doubling, M + I).
 Its gradient is −wᵀ (∂M/∂z) v with w from the transposed system: the directional derivatives of M v
 are one-column variational runs, so each Newton step costs one monodromy and 2(n + 2) runs of one
 column."""
@@ -34,20 +36,30 @@ class FoldPoint:
 
 
 class ExactFolds:
-    """The minimally augmented fold system of ``model``'s periodic orbits in (``vary``, ``vary2``)
-    as a continuation problem in scaled unknowns Z = X / scale."""
+    """The minimally augmented fold (``kind`` "fold") or period-doubling system of ``model``'s
+    periodic orbits in (``vary``, ``vary2``) as a continuation problem in scaled unknowns Z = X / scale."""
 
     def __init__(
-        self, model: Model, vary: str, vary2: str, multiple: int, steps: int, y0: np.ndarray, lam: float, mu: float
+        self,
+        model: Model,
+        vary: str,
+        vary2: str,
+        multiple: int,
+        steps: int,
+        y0: np.ndarray,
+        lam: float,
+        mu: float,
+        kind: str = "fold",
     ):
         self.model, self.vary, self.vary2, self.multiple, self.steps = model, vary, vary2, multiple, steps
+        self.shift = -1.0 if kind == "fold" else 1.0
         flow = self._flow(lam, mu)
         if flow is None:
             raise InputError(f"{vary} = {lam:g}, {vary2} = {mu:g} is outside the model's allowed values")
         _, M = flow.map(y0)
         if M is None:
             raise InputError(f"the orbit at {vary} = {lam:g}, {vary2} = {mu:g} does not integrate")
-        u, _, vt = np.linalg.svd(M - np.eye(M.shape[0]))
+        u, _, vt = np.linalg.svd(M + self.shift * np.eye(M.shape[0]))
         self.b, self.c = u[:, -1], vt[-1]
         self.n = y0.size
         self.scale = np.ones(self.n + 2)
@@ -63,7 +75,7 @@ class ExactFolds:
         """(g, v, w) of the bordered systems at monodromy M."""
         n = self.n
         B = np.zeros((n + 1, n + 1))
-        B[:n, :n], B[:n, n], B[n, :n] = M - np.eye(n), self.b, self.c
+        B[:n, :n], B[:n, n], B[n, :n] = M + self.shift * np.eye(n), self.b, self.c
         rhs = np.zeros(n + 1)
         rhs[n] = 1.0
         try:
@@ -133,7 +145,7 @@ class ExactFolds:
         return point.tangent
 
 
-def trace_exact_folds(
+def trace_exact_curves(
     model: Model,
     vary: str,
     vary2: str,
@@ -143,12 +155,13 @@ def trace_exact_folds(
     step: float,
     max_points: int,
     multiple: int = 1,
+    kind: str = "fold",
 ) -> list[FoldPoint]:
     """The curve of exact folds through ``start`` (state at phase 0 near a fold, λ, μ), both ways
     across the box (λ_lo, λ_hi, μ_lo, μ_hi); [] where the start does not converge onto it."""
     y0, lam, mu = start
     lo, hi, lo2, hi2 = box
-    problem = ExactFolds(model, vary, vary2, multiple, steps, y0, lam, mu)
+    problem = ExactFolds(model, vary, vary2, multiple, steps, y0, lam, mu, kind)
     n = problem.n
     problem.scale[:n] = max(1e-6, float(np.max(np.abs(y0))))
     problem.scale[n], problem.scale[n + 1] = hi - lo, hi2 - lo2
@@ -183,19 +196,20 @@ EXACT_SEEDS = 3
 the exact fold curves."""
 
 
-def exact_folds(
+def exact_curves(
     model: Model,
     result: Any,
     values: np.ndarray,
     *,
+    kinds: tuple[str, ...] = ("fold", "period-doubling"),
     seeds: int = EXACT_SEEDS,
     max_points: int = 2000,
     progress: Callable[[str], None] | None = None,
 ) -> Any:
     """Add to a bifurcation set of the slow flow (:func:`pendviz.steady.bifurcation_set`) the
-    curves of folds of the exact periodic orbits of the full equations (``source`` "exact") and
-    their cusps, where both components of the curve's tangent in the plane change sign (the
-    curve, smooth in (y₀, λ, μ), points along the state alone).
+    curves of folds and period doublings of the exact periodic orbits of the full equations
+    (``source`` "exact"), and the folds' cusps, where both components of the curve's tangent in
+    the plane change sign (the curve, smooth in (y₀, λ, μ), points along the state alone).
 
     Parameters
     ----------
@@ -205,6 +219,8 @@ def exact_folds(
         The set to add to (its parameters and ranges are used).
     values : sequence of float
         The first parameter's values (their count sets the exact curves' step).
+    kinds : tuple of str
+        Which curves: "fold", "period-doubling".
     seeds : int
         Values of the second parameter whose exact one-parameter curves seed the fold curves.
     max_points : int
@@ -223,38 +239,54 @@ def exact_folds(
     vary, vary2 = result.vary, result.vary2
     (lo, hi), (lo2, hi2) = result.range, result.range2
     step = 1.0 / max(10, len(values))
-    found: list[list[FoldPoint]] = []
+    unknown = set(kinds) - {"fold", "period-doubling"}
+    if unknown:
+        raise InputError(f"kinds={sorted(unknown)!r} are unknown; allowed: fold, period-doubling")
+    found: dict[str, list[list[FoldPoint]]] = {k: [] for k in kinds}
     for q in np.linspace(lo2, hi2, seeds):
         m_q = model.with_parameters(**{vary2: float(q)})
         curve = periodic(m_q, vary, np.linspace(lo, hi, len(values)), double=False)
-        for b in curve.folds():
-            if any(_near(points, b.state, b.value, float(q), step) for points in found):
+        for b in curve.bifurcations:
+            if b.kind not in kinds or any(
+                _near(points, b.state, b.value, float(q), step, (hi - lo, hi2 - lo2)) for points in found[b.kind]
+            ):
                 continue
-            points = trace_exact_folds(model, vary, vary2, (lo, hi, lo2, hi2), (b.state, b.value, float(q)),
-                                       curve.steps, step, max_points)  # fmt: skip
+            points = trace_exact_curves(model, vary, vary2, (lo, hi, lo2, hi2), (b.state, b.value, float(q)),
+                                       curve.steps, step, max_points, kind=b.kind)  # fmt: skip
             if len(points) < 2:
-                result.warnings.append(f"the exact fold at {vary} = {b.value:.6g}, {vary2} = {q:.6g} did not continue")
+                result.warnings.append(
+                    f"the exact {b.kind} at {vary} = {b.value:.6g}, {vary2} = {q:.6g} did not continue"
+                )
                 continue
-            found.append(points)
+            found[b.kind].append(points)
             X = np.array([p.X for p in points])
             n = X.shape[1] - 2
-            result.curves.append(SetCurve("fold", "exact", X[:, n], X[:, n + 1], X[:, :n]))
+            result.curves.append(SetCurve(b.kind, "exact", X[:, n], X[:, n + 1], X[:, :n]))
             if len(points) >= max_points:
-                result.warnings.append(f"an exact fold curve reached the budget of {max_points} points and stops short")
-            for lam, mu in _cusps(points, n):
+                result.warnings.append(
+                    f"an exact {b.kind} curve reached the budget of {max_points} points and stops short"
+                )
+            for lam, mu in _cusps(points, n) if b.kind == "fold" else []:
                 if lo <= lam <= hi and lo2 <= mu <= hi2:
                     result.points.append({"kind": "cusp", "value": lam, "value2": mu, "source": "exact"})
             if progress:
-                progress(f"exact fold curve: {len(points)} points")
+                progress(f"exact {b.kind} curve: {len(points)} points")
     return result
 
 
-def _near(points: list[FoldPoint], y0: np.ndarray, lam: float, mu: float, step: float) -> bool:
-    """Whether the fold (y0, λ, μ) lies within a few steps of a traced exact fold curve (scaled)."""
-    Z = np.array([p.Z for p in points])
-    s = points[0].X / np.where(points[0].Z != 0, points[0].Z, 1.0)
-    z = np.concatenate([y0, [lam, mu]]) / np.where(s != 0, s, 1.0)
-    return bool(np.min(np.linalg.norm(Z - z, axis=1)) < 3 * step)
+def _near(
+    points: list[FoldPoint], y0: np.ndarray, lam: float, mu: float, step: float, widths: tuple[float, float]
+) -> bool:
+    """Whether the bifurcation (y0, λ, μ) lies on a traced curve: within three steps of one of its
+    points in the plane (scaled by the box) with the state there within 5 % of its size, or within
+    one step whatever the state (a symmetric copy of an orbit — x → −x half a period later — has
+    its own state at phase 0 but the same bifurcations: one curve in the plane)."""
+    X = np.array([p.X for p in points])
+    n = X.shape[1] - 2
+    plane = np.hypot((X[:, n] - lam) / widths[0], (X[:, n + 1] - mu) / widths[1])
+    k = int(np.argmin(plane))
+    size = 1.0 + float(np.max(np.abs(X[:, :n])))
+    return bool(plane[k] < step or (plane[k] < 3 * step and np.max(np.abs(X[k, :n] - y0)) < 0.05 * size))
 
 
 def _cusps(points: list[FoldPoint], n: int) -> list[tuple[float, float]]:

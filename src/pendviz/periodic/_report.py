@@ -38,7 +38,7 @@ class Comparison:
     motion at each point (what the exact orbits' amplitudes are compared with)."""
 
     @property
-    def exact_folds(self) -> list[float]:
+    def exact_curves(self) -> list[float]:
         return sorted(b.value for b in self.exact.folds())
 
     @property
@@ -95,14 +95,14 @@ class Comparison:
             "outside_tolerance": [list(x) for x in self.outside],
             "vary": self.vary,
             "tolerance": self.tolerance,
-            "folds": {"exact": self.exact_folds, "asymptotic": self.asymptotic_folds},
+            "folds": {"exact": self.exact_curves, "asymptotic": self.asymptotic_folds},
             "valid_up_to_amplitude": self.valid_up_to,
             "max_error": float(np.nanmax(np.concatenate(self.errors))) if self.errors else None,
             "errors": [e.tolist() for e in self.errors],
         }
 
     def text(self) -> str:
-        fe = ", ".join(f"{v:.6g}" for v in self.exact_folds) or "none"
+        fe = ", ".join(f"{v:.6g}" for v in self.exact_curves) or "none"
         fa = ", ".join(f"{v:.6g}" for v in self.asymptotic_folds) or "none"
         valid = self.valid_up_to
         lines = [

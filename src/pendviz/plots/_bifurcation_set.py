@@ -17,7 +17,8 @@ if TYPE_CHECKING:
     from ..steady import BifurcationSet
 
 _STYLE = {("fold", "asymptotic"): ("k", "-"), ("hopf", "asymptotic"): ("C3", "-"),
-          ("fold", "exact"): ("C0", "--"), ("hopf", "exact"): ("C1", "--")}  # fmt: skip
+          ("fold", "exact"): ("C0", "--"), ("hopf", "exact"): ("C1", "--"),
+          ("period-doubling", "exact"): ("C2", "-."), ("branch-point", "asymptotic"): ("C4", "-")}  # fmt: skip
 _MARK = {"cusp": "^", "bogdanov-takens": "s", "fold-hopf": "D"}
 
 
