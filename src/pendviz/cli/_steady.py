@@ -267,6 +267,31 @@ def _summary(model_id: str, vary: str, values: np.ndarray, res: Asymptotic, curv
         typer.echo(line)
 
 
+def _walk(res: Asymptotic, vary: str, curve: ResponseCurve):  # type: ignore[no-untyped-def]
+    """The .rrd's 3D walk along the curve (each steady state's multiple-scales motion), or None
+    where ``vary`` is not a model parameter (a detuning of the analysis) or there is no state, said."""
+    from ..asymptotics import asymptotic
+    from ..record import response_atlas
+
+    model = res.model
+    if vary not in model.parameters or not curve.branches or model.massless_junction:
+        why = "a massless junction" if model.massless_junction else f"{vary} is not a parameter of {model.id}"
+        typer.echo(f"note: the .rrd holds the curves without the 3D walk ({why})", err=True)
+        return None
+    largest = max(
+        range(len(curve.amplitude_names)),
+        key=lambda j: max(float(np.nanmax(b.amplitudes[curve.amplitude_names[j]])) for b in curve.branches),
+    )
+    atlas = response_atlas(
+        model, curve,
+        lambda v: asymptotic(model.with_parameters(**{vary: v}), resonances=res.used, order=res.order, ordering=res.ordering),
+        curve.amplitude_names[largest],
+    )  # fmt: skip
+    for note in atlas.notes():
+        typer.echo(f"note: {note}", err=True)
+    return atlas if atlas.orbits else None
+
+
 def _write_outputs(
     outputs: dict[str, Path | None],
     doc: dict,  # type: ignore[type-arg]
@@ -283,7 +308,8 @@ def _write_outputs(
     if rrd_out is not None:
         from ..sinks import write_response_rrd
 
-        write_atomic(rrd_out, lambda tmp: write_response_rrd(tmp, curve, res.mode_names, sweeps, doc))
+        atlas = _walk(res, vary, curve)
+        write_atomic(rrd_out, lambda tmp: write_response_rrd(tmp, curve, res.mode_names, sweeps, doc, atlas))
     if png_out is not None:
         from ..plots import response_png
 

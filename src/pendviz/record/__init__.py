@@ -6,6 +6,7 @@ from ._atlas import Atlas as Atlas
 from ._atlas import AtlasOrbit as AtlasOrbit
 from ._atlas import backbone_atlas as backbone_atlas
 from ._atlas import periodic_atlas as periodic_atlas
+from ._atlas import response_atlas as response_atlas
 from ._pump import ErrorCounter as ErrorCounter
 from ._pump import Pump as Pump
 from ._pump import RecordedOverlay as RecordedOverlay

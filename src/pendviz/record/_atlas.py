@@ -54,12 +54,17 @@ class Atlas:
     orbits: list[AtlasOrbit]
     stride: int = 1
     """Every this many orbits of each branch are in the walk (1: all)."""
+    budget: int = ATLAS_ORBITS
+    """The most orbits the walk holds."""
     failed: list[str] = field(default_factory=list)
     """Orbits left out: their period did not integrate."""
+    spectrum: str = "|multipliers|"
+    """What the card's numbers are: the Floquet multipliers' moduli, or (a response curve's atlas)
+    the slow flow's eigenvalues."""
 
     def notes(self) -> list[str]:
         """What the atlas leaves out, in words (empty when it holds every orbit)."""
-        out = [f"the 3D walk holds every {self.stride}th orbit (at most {ATLAS_ORBITS})"] if self.stride > 1 else []
+        out = [f"the 3D walk holds one orbit in every {self.stride} (at most {self.budget})"] if self.stride > 1 else []
         if self.failed:
             out.append(f"{len(self.failed)} orbit(s) left out of the 3D walk: {'; '.join(self.failed[:3])}")
         return out
@@ -95,7 +100,7 @@ def periodic_atlas(
     total = sum(len(b.points) for b in curve.branches)
     stride = max(1, -(-total // max_orbits))
     spec = build_scene(model)
-    atlas = Atlas(spec, curve.vary, coordinate, [], stride)
+    atlas = Atlas(spec, curve.vary, coordinate, [], stride, budget=max_orbits)
     for i, branch in enumerate(curve.branches):
         for k in range(0, len(branch.points), stride):
             p = branch.points[k]
@@ -174,3 +179,89 @@ def backbone_atlas(model: Model, result: Any, max_orbits: int = ATLAS_ORBITS) ->
         ]
         branches.append(_WalkBranch(points, {"mode": c.amplitude}))
     return periodic_atlas(free, _Walk(branches), "mode", max_orbits, model_at=lambda _: free)
+
+
+RESPONSE_ORBITS = 120
+"""The most steady states a response curve's atlas holds (each needs its own multiple-scales
+analysis at its parameter value: a longer curve is walked at every k-th point, and says so)."""
+
+
+def response_atlas(
+    model: Model, curve: Any, analysis_at: Callable[[float], Any], amplitude: str, max_orbits: int = RESPONSE_ORBITS
+) -> Atlas:
+    """The atlas of a response curve (:class:`pendviz.steady.ResponseCurve` of ``model``): at steady
+    states spread along its branches, the machine's multiple-scales motion over one response period
+    (the forcing period, or the smallest multiple of it, up to 4, after which the motion closes),
+    its pose at the excitation's phase 0, placed on the curve by ``amplitude``; the stability is
+    the slow flow's and the card's numbers are its eigenvalues.
+
+    Parameters
+    ----------
+    model : Model
+        The model the curve was computed for.
+    curve : ResponseCurve
+        The branches of steady states (their Cartesian states p, q).
+    analysis_at : callable
+        The multiple-scales analysis at a value of ``curve.vary``.
+    amplitude : str
+        The amplitude (of ``curve.amplitude_names``) that places each state on the curve.
+    max_orbits : int
+        The budget of states.
+
+    Returns
+    -------
+    Atlas
+    """
+    from ..periodic import forcing_period
+
+    total = sum(len(b.values) for b in curve.branches)
+    stride = max(1, -(-total // max_orbits))
+    spec = build_scene(model)
+    atlas = Atlas(spec, curve.vary, amplitude, [], stride, budget=max_orbits, spectrum="slow-flow eigenvalues")
+    k_active = len(curve.variables) // 2
+    modes = [int(v[1:]) - 1 for v in curve.variables[:k_active]]
+    r = len(curve.amplitude_names)
+    for i, branch in enumerate(curve.branches):
+        for k in range(0, len(branch.values), stride):
+            value = float(branch.values[k])
+            try:
+                res = analysis_at(value)
+                x = np.asarray(branch.states[k], dtype=float)
+                A = np.zeros((1, r), dtype=complex)
+                A[0, modes] = (x[:k_active] - 1j * x[k_active:]) / 2
+                with np.errstate(all="ignore"):
+                    y0 = res.states(np.zeros(1), A)[0][0]
+                run = _closing(res, y0, forcing_period(res.model))
+            except Exception as e:  # noqa: BLE001  (a state the reconstruction cannot reach is left out, and said)
+                atlas.failed.append(f"branch {i} at {curve.vary} = {value:.6g} ({type(e).__name__})")
+                continue
+            if run is None:
+                atlas.failed.append(f"branch {i} at {curve.vary} = {value:.6g}")
+                continue
+            t, y = run
+            frames = compute_frames(res.model, spec, t, y)
+            paths = np.concatenate([frames.body_pos, frames.body_pos[:, :1]], axis=1)
+            eig = np.asarray(branch.eigenvalues[k]) if np.ndim(branch.eigenvalues) == 2 else np.zeros(0)
+            atlas.orbits.append(
+                AtlasOrbit(i, k, value, float(branch.amplitudes[amplitude][k]), bool(branch.stable[k]), float(t[-1]),
+                           eig, paths, frames.body_pos[:, 0], frames.body_quat[:, 0], spring_strips(spec, frames, 0))
+            )  # fmt: skip
+    return atlas
+
+
+def _closing(res: Any, y0: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """(t, y) of the multiple-scales motion from ``y0`` over the smallest of 1–4 forcing periods
+    after which it comes back (to 1 % of its excursion), else over one; None where it is not finite."""
+    if not np.all(np.isfinite(y0)):
+        return None
+    best = None
+    for multiple in (1, 2, 3, 4):
+        t = np.linspace(0.0, multiple * T, multiple * ORBIT_SAMPLES + 1)
+        run = res.approximate(t, y0)
+        if len(run.t) < len(t):
+            return None
+        best = best or (run.t, run.y)
+        size = float(np.max(np.abs(run.y - run.y.mean(axis=0)))) or 1.0
+        if np.max(np.abs(run.y[-1] - run.y[0])) < 0.01 * size:
+            return run.t, run.y
+    return best

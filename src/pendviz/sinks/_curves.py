@@ -67,7 +67,12 @@ def _log_branch(rec: Any, path: str, values: np.ndarray, amplitudes: np.ndarray,
 
 
 def write_response_rrd(
-    path: Path, curve: ResponseShape, mode_names: list[str], numerical: Any, doc: dict[str, Any]
+    path: Path,
+    curve: ResponseShape,
+    mode_names: list[str],
+    numerical: Any,
+    doc: dict[str, Any],
+    atlas: AtlasShape | None = None,
 ) -> None:
     """A response curve as a Rerun recording: one 2D view per modal amplitude, each branch's stable
     and unstable parts as line strips, the special points labelled and the numerical sweeps as
@@ -85,6 +90,9 @@ def write_response_rrd(
         Numerical sweeps drawn as points.
     doc : dict
         The curve's JSON document.
+    atlas : optional
+        The steady states' motions (:func:`pendviz.record.response_atlas`): walked in 3D on the
+        ``orbit`` timeline, a cursor in the view of its amplitude.
 
     Returns
     -------
@@ -97,7 +105,7 @@ def write_response_rrd(
     views = [
         rrb.Spatial2DView(origin=f"/response/{a}", name=f"{a} ({m})") for a, m in zip(curve.amplitude_names, mode_names)
     ]
-    bp = rrb.Blueprint(rrb.Vertical(*views))
+    bp = rrb.Blueprint(rrb.Vertical(*views)) if atlas is None else _atlas_blueprint(atlas, rrb.Vertical(*views))
     rec.save(str(path), default_blueprint=bp)
     rec.send_property("pendviz", rr.AnyValues(kind="frequency-response", json=json_text(doc, indent=None)))
     for j, a in enumerate(curve.amplitude_names):
@@ -123,6 +131,13 @@ def write_response_rrd(
                     rr.Points2D(pts[np.all(np.isfinite(pts), axis=1)], colors=[color], radii=rr.Radius.ui_points(2.5)),
                     static=True,
                 )
+    if atlas is not None:
+        _log_atlas(
+            rec,
+            atlas,
+            doc.get("vary", "value"),
+            (f"response/{getattr(atlas, 'coordinate', curve.amplitude_names[0])}/cursor",),
+        )
     rec.flush()
     rec.disconnect()
 
@@ -196,6 +211,13 @@ def _periodic_blueprint(curve: OrbitCurve, coordinate: str, atlas: AtlasShape | 
     plane = rrb.Spatial2DView(origin="/periodic", name=f"{coordinate} amplitude against {curve.vary}")
     if atlas is None:
         return rrb.Blueprint(plane)
+    return _atlas_blueprint(atlas, plane)
+
+
+def _atlas_blueprint(atlas: AtlasShape, plane: Any) -> Any:
+    """The 3D view of the walk beside ``plane`` (the curve's view or views) and the orbit's card."""
+    import rerun.blueprint as rrb
+
     from ..scene import framing, points_extent
 
     extent = points_extent(atlas.spec, [o.paths.reshape(-1, 3) for o in atlas.orbits])
@@ -214,7 +236,7 @@ def _periodic_blueprint(curve: OrbitCurve, coordinate: str, atlas: AtlasShape | 
     )
 
 
-def _log_atlas(rec: Any, atlas: AtlasShape, vary: str) -> None:
+def _log_atlas(rec: Any, atlas: AtlasShape, vary: str, cursors: Sequence[str] = ("periodic/cursor",)) -> None:
     """The walk: static bodies, then per orbit (``orbit`` timeline) their poses, paths, springs,
     the cursor and the orbit's card."""
     import rerun as rr
@@ -241,14 +263,20 @@ def _log_atlas(rec: Any, atlas: AtlasShape, vary: str) -> None:
             rec.log(
                 s.path, rr.LineStrips3D([coil], colors=[STYLE.spring.color], radii=STYLE.spring.radius(spec.length))
             )
-        rec.log(
-            "periodic/cursor", rr.Points2D([[o.value, o.amplitude]], colors=[(0, 0, 0)], radii=rr.Radius.ui_points(6.0))
-        )
-        moduli = ", ".join(f"{abs(m):.4g}" for m in sorted(o.multipliers, key=abs, reverse=True))
+        for cursor in cursors:
+            rec.log(cursor, rr.Points2D([[o.value, o.amplitude]], colors=[(0, 0, 0)], radii=rr.Radius.ui_points(6.0)))
+        spectrum = getattr(atlas, "spectrum", "|multipliers|")
+        if spectrum == "|multipliers|":
+            numbers = ", ".join(f"{abs(m):.4g}" for m in sorted(o.multipliers, key=abs, reverse=True))
+        else:
+            numbers = ", ".join(
+                f"{complex(m).real:.4g}{complex(m).imag:+.4g}i"
+                for m in sorted(o.multipliers, key=lambda m: -complex(m).real)
+            )
         card = (
             f"**{vary} = {o.value:.6g}** (branch {o.branch}, orbit {o.index})  \n"
             f"{'stable' if o.stable else '**unstable**'}; period {o.period:.6g}  \n"
-            f"|multipliers|: {moduli}" + "".join(f"  \n_{note}_" for note in notes)
+            f"{spectrum}: {numbers}" + "".join(f"  \n_{note}_" for note in notes)
         )
         rec.log("atlas/orbit", rr.TextDocument(card, media_type=rr.MediaType.MARKDOWN))
 
