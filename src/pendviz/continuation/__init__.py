@@ -11,6 +11,7 @@ from ._core import Corrected as Corrected
 from ._core import Problem as Problem
 from ._core import Steps as Steps
 from ._core import Traced as Traced
+from ._core import both_ways as both_ways
 from ._core import trace as trace
 from ._correctors import augmented as augmented
 from ._correctors import bordered_newton as bordered_newton

@@ -165,3 +165,46 @@ def trace(
             return Traced(points, "closed")
         h = steps.after(h, out.iterations)
     return Traced(points, "truncated")
+
+
+def both_ways(
+    problem: Problem[P],
+    first: P,
+    steps: Steps,
+    *,
+    inside: Callable[[P], bool],
+    max_points: int,
+    turned: Callable[[P], P],
+) -> list[P]:
+    """A whole branch through a point: traced along ± its tangent, the backward half reversed (its
+    points given the forward orientation by ``turned``, which returns a point with its tangent
+    negated) and joined to the forward one; a branch that closes on itself is its one loop.
+
+    Parameters
+    ----------
+    problem : Problem
+        The corrector and the points' coordinates.
+    first : point of the problem
+        A point on the branch.
+    steps : Steps
+        The step control.
+    inside : callable(point) → bool
+        Whether a point lies in the region.
+    max_points : int
+        The budget of points per direction.
+    turned : callable(point) → point
+        The point with its tangent negated.
+
+    Returns
+    -------
+    list of points
+        Ordered along the branch, ``first`` once.
+    """
+    t = problem.tangent(first)
+    ahead = trace(problem, first, t, steps, inside=inside, max_points=max_points)
+    if ahead.end == "closed":
+        return ahead.points
+    back = trace(problem, first, -t, steps, inside=inside, max_points=max_points)
+    if back.end == "closed":
+        return [turned(p) for p in back.points[::-1]]
+    return [turned(p) for p in back.points[:0:-1]] + ahead.points

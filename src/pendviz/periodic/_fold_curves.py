@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ..continuation import Corrected, Steps, Traced, bordered_newton, trace
+from ..continuation import Corrected, Steps, bordered_newton, both_ways
 from ..errors import InputError
 from ..models import Model
 from ._shooting import Flow
@@ -180,15 +180,8 @@ def trace_exact_curves(
         )
 
     steps_ = Steps(step, step, step / 128, grow_within=3, shrink_beyond=6, second_order=True, closes=True)
-    halves: list[Traced[FoldPoint]] = []
-    for sign in (1.0, -1.0):
-        halves.append(
-            trace(problem, first.point, sign * first.point.tangent, steps_, inside=inside, max_points=max_points)
-        )
-        if halves[-1].end == "closed":
-            return halves[-1].points
-    back = [FoldPoint(p.X, p.Z, -p.tangent) for p in halves[1].points[:0:-1]]  # oriented along the curve
-    return back + halves[0].points
+    return both_ways(problem, first.point, steps_, inside=inside, max_points=max_points,
+                     turned=lambda p: FoldPoint(p.X, p.Z, -p.tangent))  # fmt: skip
 
 
 EXACT_SEEDS = 3

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..asymptotics import Asymptotic
-from ..continuation import Corrected, Steps, Traced, bordered_newton, crossing, sign_changes, trace
+from ..continuation import Corrected, Steps, bordered_newton, both_ways, crossing, sign_changes
 from ..errors import InputError
 from ._systems import parameter_substitution
 
@@ -235,15 +235,8 @@ def trace_curve(
         )
 
     steps = Steps(step, step, step / 256, grow_within=4, shrink_beyond=8, second_order=True, closes=True)
-    halves: list[Traced[ExtendedPoint]] = []
-    for sign in (1.0, -1.0):
-        halves.append(
-            trace(problem, first.point, sign * first.point.tangent, steps, inside=inside, max_points=max_points)
-        )
-        if halves[-1].end == "closed":
-            return halves[-1].points
-    back = [ExtendedPoint(p.X, p.Z, -p.tangent, p.jacobian) for p in halves[1].points[:0:-1]]  # along the curve
-    return back + halves[0].points
+    return both_ways(problem, first.point, steps, inside=inside, max_points=max_points,
+                     turned=lambda p: ExtendedPoint(p.X, p.Z, -p.tangent, p.jacobian))  # fmt: skip
 
 
 @dataclass
