@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -152,11 +152,9 @@ class _Problem:
 
     flow: _Flow
     multiple: int = 1
-    corrections: int = 0
 
     def correct(self, prediction: np.ndarray, direction: np.ndarray) -> Corrected[BackbonePoint] | None:
         def evaluate(Z: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-            self.corrections += 1
             out = self.flow.residual(Z, self.multiple)
             return None if out is None else (out[0], out[1])
 
@@ -254,7 +252,7 @@ def exact_backbone(
     about ``count`` orbits over it; with ``switch``, the branches leaving its period doublings and
     branch points too. Returns (branches, events, warnings)."""
     flow, c, phi = _free_flow(model, mode, top)
-    free, lin_q0, stepper = flow.model, flow.q_eq, flow.stepper
+    free = flow.model
     warnings: list[str] = []
     h = 1.0 / max(10, count)
     start = np.concatenate([1e-3 * phi, [1.0]])
@@ -276,7 +274,7 @@ def exact_backbone(
         needed = _steps_needed(flow, max(main.points, key=lambda p: p.amplitudes[c]))
         if needed == flow.steps:
             break
-        flow = _Flow(free, lin_q0, flow.shape, flow.tau_scale, flow.rate_scale, needed, stepper)
+        flow = replace(flow, steps=needed)
     else:
         warnings.append(
             f"the largest orbits need more than {flow.steps} DOP853 steps per half-period to close to 1e-11"
@@ -393,8 +391,7 @@ def _steps_needed(flow: _Flow, p: BackbonePoint) -> int:
     steps = flow.steps
     z = p.unknowns
     while steps < 1 << 16:
-        a = _Flow(flow.model, flow.q_eq, flow.shape, flow.tau_scale, flow.rate_scale, steps, flow.stepper).half(z)
-        b = _Flow(flow.model, flow.q_eq, flow.shape, flow.tau_scale, flow.rate_scale, 2 * steps, flow.stepper).half(z)
+        a, b = replace(flow, steps=steps).half(z), replace(flow, steps=2 * steps).half(z)
         if a is None or b is None:
             return 2 * steps
         if np.max(np.abs(a[0] - b[0])) <= 1e-11 * (1.0 + np.max(np.abs(b[0]))):
@@ -455,19 +452,11 @@ def _switch(
     base = (1 - s) * a.unknowns + s * b.unknowns
     tangent = (b.unknowns - a.unknowns) / np.linalg.norm(b.unknowns - a.unknowns)
 
-    def F(u: np.ndarray, lam: float) -> np.ndarray:
-        out = flow.residual(np.concatenate([u, [lam]]), multiple)
-        return out[0] if out is not None else np.full(u.size, np.nan)
-
-    def Ju(u: np.ndarray, lam: float) -> np.ndarray:
-        out = flow.residual(np.concatenate([u, [lam]]), multiple)
-        return out[1][:, :-1] if out is not None else np.full((u.size, u.size), np.nan)
-
-    def Jl(u: np.ndarray, lam: float) -> np.ndarray:
-        out = flow.residual(np.concatenate([u, [lam]]), multiple)
-        return out[1][:, -1] if out is not None else np.full(u.size, np.nan)
-
-    v = second_direction(Ju, Jl, base[:-1], float(base[-1]), tangent)
+    at = flow.residual(base, multiple)
+    if at is None:
+        return None
+    J = at[1]  # [∂G/∂u ∂G/∂τ] at the crossing, one integration
+    v = second_direction(lambda u, l: J[:, :-1], lambda u, l: J[:, -1], base[:-1], float(base[-1]), tangent)
     for step in (h, h / 4):
         for sign in (1.0, -1.0):
             got = problem.correct(base + sign * step * v, sign * v)

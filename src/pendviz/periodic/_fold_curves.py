@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,6 +23,9 @@ from ..continuation import Corrected, Steps, bordered_newton, both_ways
 from ..errors import InputError
 from ..models import Model
 from ._shooting import Flow
+
+if TYPE_CHECKING:
+    from ..steady import BifurcationSet
 
 
 @dataclass
@@ -53,6 +56,7 @@ class ExactFolds:
     ):
         self.model, self.vary, self.vary2, self.multiple, self.steps = model, vary, vary2, multiple, steps
         self.shift = -1.0 if kind == "fold" else 1.0
+        self._flows: dict[tuple[float, float], Flow | None] = {}
         flow = self._flow(lam, mu)
         if flow is None:
             raise InputError(f"{vary} = {lam:g}, {vary2} = {mu:g} is outside the model's allowed values")
@@ -65,11 +69,19 @@ class ExactFolds:
         self.scale = np.ones(self.n + 2)
 
     def _flow(self, lam: float, mu: float) -> Flow | None:
-        try:
-            m = self.model.with_parameters(**{self.vary: lam, self.vary2: mu})
-        except InputError:
-            return None
-        return Flow.at(m, self.multiple, self.steps)
+        """The period map at (λ, μ), kept for the evaluation's other runs there (the 2n columns of
+        the state's directions share the point's own)."""
+        key = (lam, mu)
+        if key not in self._flows:
+            if len(self._flows) > 16:
+                self._flows.clear()
+            try:
+                m = self.model.with_parameters(**{self.vary: lam, self.vary2: mu})
+            except InputError:
+                self._flows[key] = None
+            else:
+                self._flows[key] = Flow.at(m, self.multiple, self.steps)
+        return self._flows[key]
 
     def _border(self, M: np.ndarray) -> tuple[float, np.ndarray, np.ndarray] | None:
         """(g, v, w) of the bordered systems at monodromy M."""
@@ -191,14 +203,14 @@ the exact fold curves."""
 
 def exact_curves(
     model: Model,
-    result: Any,
+    result: BifurcationSet,
     values: np.ndarray,
     *,
     kinds: tuple[str, ...] = ("fold", "period-doubling"),
     seeds: int = EXACT_SEEDS,
     max_points: int = 2000,
     progress: Callable[[str], None] | None = None,
-) -> Any:
+) -> BifurcationSet:
     """Add to a bifurcation set of the slow flow (:func:`pendviz.steady.bifurcation_set`) the
     curves of folds and period doublings of the exact periodic orbits of the full equations
     (``source`` "exact"), and the folds' cusps, where both components of the curve's tangent in

@@ -132,12 +132,7 @@ def write_response_rrd(
                     static=True,
                 )
     if atlas is not None:
-        _log_atlas(
-            rec,
-            atlas,
-            doc.get("vary", "value"),
-            (f"response/{getattr(atlas, 'coordinate', curve.amplitude_names[0])}/cursor",),
-        )
+        _log_atlas(rec, atlas, doc.get("vary", "value"), (f"response/{atlas.coordinate}/cursor",))
     rec.flush()
     rec.disconnect()
 
@@ -151,6 +146,10 @@ class AtlasShape(Protocol):
     def spec(self) -> Any: ...
     @property
     def orbits(self) -> Sequence[Any]: ...
+    @property
+    def coordinate(self) -> str: ...
+    @property
+    def spectrum(self) -> str: ...
     def notes(self) -> list[str]: ...
 
 
@@ -265,7 +264,7 @@ def _log_atlas(rec: Any, atlas: AtlasShape, vary: str, cursors: Sequence[str] = 
             )
         for cursor in cursors:
             rec.log(cursor, rr.Points2D([[o.value, o.amplitude]], colors=[(0, 0, 0)], radii=rr.Radius.ui_points(6.0)))
-        spectrum = getattr(atlas, "spectrum", "|multipliers|")
+        spectrum = atlas.spectrum
         if spectrum == "|multipliers|":
             numbers = ", ".join(f"{abs(m):.4g}" for m in sorted(o.multipliers, key=abs, reverse=True))
         else:
@@ -302,13 +301,12 @@ def write_backbone_rrd(path: Path, doc: dict[str, Any], atlas: AtlasShape | None
     -------
     None
     """
-    import types
-
     import rerun as rr
+    import rerun.blueprint as rrb
 
     rec = rr.RecordingStream("pendviz", send_properties=False)
-    shape = types.SimpleNamespace(vary="frequency")
-    rec.save(str(path), default_blueprint=_periodic_blueprint(shape, "mode", atlas))  # type: ignore[arg-type]
+    plane = rrb.Spatial2DView(origin="/periodic", name="mode amplitude against frequency")
+    rec.save(str(path), default_blueprint=rrb.Blueprint(plane) if atlas is None else _atlas_blueprint(atlas, plane))
     rec.send_property("pendviz", rr.AnyValues(kind="backbones", json=json_text(doc, indent=None)))
     for i, c in enumerate(doc["backbones"]):
         freq, amp = np.asarray(c["frequency"], dtype=float), np.asarray(c["amplitude"], dtype=float)

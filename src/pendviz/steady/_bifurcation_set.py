@@ -22,15 +22,16 @@ SET_SCHEMA = "pendviz.bifurcation-set/1"
 """The JSON document's ``"schema"``."""
 
 SEEDS = 7
-"""Values of the second parameter at which one-parameter curves seed the curves (spread over its
-range, its ends included): a fold curve that exists somewhere in the range is met at one of them
-unless it lives within a seventh of the range."""
+"""The fewest values of the second parameter (spread over its range, its ends included) at which
+one-parameter curves are computed: each seeds the curves and gives a row of the regions' counts.
+A fold curve that exists somewhere in the range is met at one of them unless it lives within a
+sixth of the range."""
 
 MAX_POINTS = 4000
 """Budget of points per traced curve."""
 
 REGION_ROWS = 41
-"""Most values of the second parameter at which the stable steady states are counted (the shading)."""
+"""Most values of the second parameter at which one-parameter curves are computed (the shading's rows)."""
 
 
 @dataclass
@@ -133,7 +134,7 @@ def bifurcation_set(
 ) -> BifurcationSet:
     """The folds and Hopf points of the slow flow's steady states continued in two parameters.
 
-    One-parameter curves in ``vary`` at :data:`SEEDS` values of ``vary2`` give the starts; each fold
+    One-parameter curves in ``vary`` at values of ``vary2`` across its range give the starts; each fold
     and Hopf point not yet on a curve is continued both ways on its extended system (exact
     derivatives) across the box of the two ranges; the cusps, Bogdanov–Takens and fold–Hopf points
     on the fold curves are located by their test functions; the stable steady states are counted
@@ -150,7 +151,8 @@ def bifurcation_set(
     vary2 : str
         The second parameter (a slow-flow parameter: a forcing amplitude, a damping, a frequency).
     values2 : sequence of float
-        Its range (min to max).
+        Its range (min to max); its length (at least :data:`SEEDS`, at most :data:`REGION_ROWS`) is
+        the number of one-parameter curves computed, which seed the curves and shade the regions.
     resonances, order
         The multiple-scales analysis (as :func:`pendviz.asymptotic`).
     max_points : int
@@ -177,16 +179,21 @@ def bifurcation_set(
         raise InputError(f"max_points={max_points!r} is out of range; allowed: an integer >= 10")
     out = BifurcationSet(model.id, vary, vary2, (lo, hi), (lo2, hi2), parameters=dict(model.parameters))
     step = 1.0 / max(10, len(p_values))
-    seeds, flow = [], None
-    for q in np.linspace(lo2, hi2, SEEDS):
+    rows = np.linspace(lo2, hi2, max(SEEDS, min(REGION_ROWS, len(q_values))))
+    curves = []  # one one-parameter curve per row: the seeds, and the regions' counts
+    for i, q in enumerate(rows):
+        if progress:
+            progress(f"one-parameter curve {i + 1} of {len(rows)}")
         res = asymptotic(model.with_parameters(**{vary2: float(q)}), resonances=resonances, order=order)
-        if flow is None:
+        curves.append(frequency_response(res, vary, (lo, hi), points=len(p_values)))
+        if i == 0:
             flow = TwoParameterFlow(res, vary, vary2)
-        curve = frequency_response(res, vary, (lo, hi), points=len(p_values))
-        for p in curve.points:
-            if p.kind in ("fold", "hopf", "pitchfork", "branch point"):  # J singular at all but Hopf points
-                seeds.append(("hopf" if p.kind == "hopf" else "fold", _state_at(curve, p), p.value, float(q)))
-    assert flow is not None
+    seeds = [
+        ("hopf" if p.kind == "hopf" else "fold", _state_at(curve, p), p.value, float(q))
+        for q, curve in zip(rows, curves)
+        for p in curve.points
+        if p.kind in ("fold", "hopf", "pitchfork", "branch point")  # J singular at all but Hopf points
+    ]
     widths = (hi - lo, hi2 - lo2)
     for kind, x, lam, q in seeds:
         if _on_curves(out.curves, kind, x, lam, q, widths, step):
@@ -218,8 +225,7 @@ def bifurcation_set(
                     out.points.append({"kind": c2.kind, "value": c2.lam, "value2": c2.mu, "source": "asymptotic"})
         if progress:
             progress(f"{named} curve {len(out.curves)}: {len(points)} points")
-    rows = np.linspace(lo2, hi2, min(REGION_ROWS, len(q_values)))
-    out.regions = _regions(model, vary, vary2, p_values, rows, resonances, order, progress)
+    out.regions = _regions(curves, rows, p_values)
     return out
 
 
@@ -252,26 +258,11 @@ def _on_curves(
     return False
 
 
-def _regions(
-    model: Model,
-    vary: str,
-    vary2: str,
-    p_grid: np.ndarray,
-    q_grid: np.ndarray,
-    resonances: Any,
-    order: int,
-    progress: Callable[[str], None] | None,
-) -> dict[str, Any]:
-    """The number of stable steady states at each (P, Q) of the grid, from a one-parameter curve per Q."""
-    from ..asymptotics import asymptotic
-
+def _regions(curves: list[Any], rows: np.ndarray, p_grid: np.ndarray) -> dict[str, Any]:
+    """The number of stable steady states at each (P, Q) of the grid, from each row's one-parameter curve."""
     P = np.linspace(float(p_grid.min()), float(p_grid.max()), min(200, len(p_grid)))
-    rows = []
-    for i, q in enumerate(q_grid):
-        if progress:
-            progress(f"regions: row {i + 1} of {len(q_grid)}")
-        res = asymptotic(model.with_parameters(**{vary2: float(q)}), resonances=resonances, order=order)
-        curve = frequency_response(res, vary, (float(P[0]), float(P[-1])), points=len(p_grid))
+    counts = []
+    for curve in curves:
         count = np.zeros(P.size, dtype=int)
         for b in curve.branches:
             v, s = b.values, b.stable
@@ -279,5 +270,5 @@ def _regions(
             lo_, hi_ = np.minimum(v[:-1], v[1:]), np.maximum(v[:-1], v[1:])
             inside = (P[:, None] >= lo_[None, :]) & (P[:, None] < hi_[None, :]) & both[None, :]
             count += inside.sum(axis=1)
-        rows.append(count.tolist())
-    return {"values": P.tolist(), "values2": q_grid.tolist(), "stable": rows}
+        counts.append(count.tolist())
+    return {"values": P.tolist(), "values2": rows.tolist(), "stable": counts}

@@ -25,7 +25,7 @@ import numpy as np
 from ..asymptotics import Asymptotic
 from ..continuation import Corrected, Steps, bordered_newton, both_ways, crossing, sign_changes
 from ..errors import InputError
-from ._systems import parameter_substitution
+from ._systems import CartesianFixedPoints, parameter_substitution
 
 
 @dataclass
@@ -47,7 +47,7 @@ class ExtendedPoint:
         return float(self.X[-1])
 
 
-class TwoParameterFlow:
+class TwoParameterFlow(CartesianFixedPoints):
     """The Cartesian slow flow F(x, λ, μ) of an analysis with two of its parameters free, and the
     extended systems of its folds and Hopf points."""
 
@@ -57,10 +57,7 @@ class TwoParameterFlow:
         cart = result.cartesian()
         if cart is None:
             raise InputError("the declared resonances have dependent mode parts: no Cartesian slow flow")
-        from ._systems import SlowFlowSystem
-
-        base = SlowFlowSystem(result, None)
-        self.variables, self.amplitudes = base.variables, base.amplitudes
+        self._set_modes(result.scales)
         params = dict(cart.parameters)
         lam, mu = sp.Symbol("__lambda"), sp.Symbol("__mu")
         one, self.start = parameter_substitution(result, params, vary, lam)
@@ -70,8 +67,8 @@ class TwoParameterFlow:
             subs[key] = subs[key] + expr - params[str(key)] if key in subs else expr
         for name, value in params.items():
             subs.setdefault(sp.Symbol(name), value)
-        for j in range(base.r):
-            if j not in base.active:
+        for j in range(self.r):
+            if j not in self.active:
                 subs[sp.Symbol(f"p{j + 1}")] = 0
                 subs[sp.Symbol(f"q{j + 1}")] = 0
         x = [sp.Symbol(v) for v in self.variables]

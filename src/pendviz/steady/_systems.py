@@ -18,7 +18,7 @@ from ._continuation import PolynomialLaw
 from ._polynomial import PolynomialSystem
 
 
-class _CartesianFixedPoints:
+class CartesianFixedPoints:
     """What both slow-flow systems share: the modes in declared relations (the others sit at
     a = 0, an invariant set whose stability is their own damping), the variables (p, q of those
     modes) and the amplitudes a_j of every mode at fixed points."""
@@ -44,7 +44,7 @@ class _CartesianFixedPoints:
         return out
 
 
-class SlowFlowSystem(_CartesianFixedPoints):
+class SlowFlowSystem(CartesianFixedPoints):
     """The Cartesian slow flow as numeric F(x, λ), its Jacobian and ∂F/∂λ for a varied parameter."""
 
     def __init__(self, result: Asymptotic, vary: str | None):
@@ -118,7 +118,7 @@ class SlowFlowSystem(_CartesianFixedPoints):
         return np.array(self._dl(list(x), lam), dtype=float).reshape(-1)
 
 
-class RederivedFlow(_CartesianFixedPoints):
+class RederivedFlow(CartesianFixedPoints):
     """The Cartesian slow flow for a *structural* varied parameter (a stiffness, a mass, …): the
     analysis is re-derived at Chebyshev points of the range and every numeric coefficient (and each
     detuning) is interpolated in the parameter, so F(x, λ) is smooth for continuation. Jacobians
