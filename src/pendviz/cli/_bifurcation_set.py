@@ -39,7 +39,7 @@ def bifurcation_set_command(
     resonance: list[str] = RESONANCE_OPTION,
     order: int = ORDER_OPTION,
     exact: bool = typer.Option(
-        False, "--exact", help="Also the folds and period doublings of the exact periodic orbits of the full equations."
+        False, "--exact", help="Also the folds, period doublings, Neimark-Sacker and branch points of the exact periodic orbits."
     ),
     json_out: Path = typer.Option(None, "--json", help="Write the curves, cusps and regions as JSON."),
     png_out: Path = typer.Option(
@@ -50,8 +50,10 @@ def bifurcation_set_command(
     """The bifurcation set of MODEL in two parameters: the folds and Hopf points of the slow flow's
     steady states (multiple scales) continued in (P, Q) on their extended systems, their cusps,
     Bogdanov-Takens and fold-Hopf points, and the plane shaded by the number of stable steady
-    states; with --exact, the folds and period doublings of the exact periodic orbits of the full
-    equations too (minimally augmented shooting) and the folds' cusps. A curve holds at most 4,000 points; N and N2 at
+    states; with --exact, the folds, period doublings, Neimark-Sacker points and (for a model
+    symmetric half a period later) branch points of the exact periodic orbits of the full equations
+    too (minimally augmented shooting), the folds' cusps and the strong resonances (1:1 to 1:4) of
+    the Neimark-Sacker curves. A curve holds at most 4,000 points; N and N2 at
     most 100,000 and 41 rows are shaded. Ctrl-C stops with exit 130 and writes nothing.
 
     Example, where Duffing's hysteresis opens (the cusp) as the forcing grows:
@@ -79,7 +81,7 @@ def bifurcation_set_command(
             if exact:
                 from ..periodic import exact_curves
 
-                say("exact folds and period doublings")
+                say("exact folds, period doublings, Neimark-Sacker and branch points")
                 exact_curves(m, result, values, progress=say)
     for w in result.warnings:
         typer.echo(f"warning: {w}", err=True)
@@ -92,7 +94,7 @@ def bifurcation_set_command(
     for p in result.points:
         typer.echo(f"  {p['kind']} ({p['source']}) at {vary} = {p['value']:.6g}, {vary2} = {p['value2']:.6g}")
     if not result.curves:
-        typer.echo("  no fold or Hopf point in the box (a single stable state everywhere the slow flow was solved)")
+        typer.echo("  no bifurcation curve in the box (a single stable state everywhere the slow flow was solved)")
     if json_out is not None:
         write_atomic(json_out, lambda tmp: result.save(tmp))
     if png_out is not None:

@@ -18,8 +18,10 @@ if TYPE_CHECKING:
 
 _STYLE = {("fold", "asymptotic"): ("k", "-"), ("hopf", "asymptotic"): ("C3", "-"),
           ("fold", "exact"): ("C0", "--"), ("hopf", "exact"): ("C1", "--"),
-          ("period-doubling", "exact"): ("C2", "-."), ("branch-point", "asymptotic"): ("C4", "-")}  # fmt: skip
-_MARK = {"cusp": "^", "bogdanov-takens": "s", "fold-hopf": "D"}
+          ("period-doubling", "exact"): ("C2", "-."), ("branch-point", "asymptotic"): ("C4", "-"),
+          ("neimark-sacker", "exact"): ("C1", ":"), ("branch-point", "exact"): ("C4", "--")}  # fmt: skip
+_MARK = {"cusp": "^", "bogdanov-takens": "s", "fold-hopf": "D", "resonance-1:1": "s", "resonance-1:2": "v",
+         "resonance-1:3": "p", "resonance-1:4": "h"}  # fmt: skip
 
 
 def bifurcation_set_png(

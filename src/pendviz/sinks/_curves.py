@@ -380,7 +380,8 @@ def write_bifurcation_set_rrd(path: Path, doc: dict[str, Any]) -> None:
         )
     colours = {("fold", "asymptotic"): (0, 0, 0), ("hopf", "asymptotic"): (214, 39, 40),
                ("fold", "exact"): (31, 119, 180), ("hopf", "exact"): (255, 127, 14),
-               ("period-doubling", "exact"): (44, 160, 44), ("branch-point", "asymptotic"): (148, 103, 189)}  # fmt: skip
+               ("period-doubling", "exact"): (44, 160, 44), ("branch-point", "asymptotic"): (148, 103, 189),
+               ("neimark-sacker", "exact"): (255, 127, 14), ("branch-point", "exact"): (148, 103, 189)}  # fmt: skip
     for i, c in enumerate(doc["curves"]):
         strip = np.column_stack([c["values"], c["values2"]])
         rec.log(

@@ -36,8 +36,10 @@ REGION_ROWS = 41
 
 @dataclass
 class SetCurve:
-    """One curve of the set: ``kind`` ("fold" or "hopf"), ``source`` ("asymptotic"), the first
-    parameter's ``values`` and the second's ``values2`` along it, the slow-flow ``states`` there."""
+    """One curve of the set: ``kind`` ("fold", "hopf" or "branch-point" of the slow flow; "fold",
+    "period-doubling", "neimark-sacker" or "branch-point" of the exact orbits), ``source``
+    ("asymptotic" or "exact"), the first parameter's ``values`` and the second's ``values2`` along
+    it, the states there (the slow flow's, or the exact orbit's at phase 0)."""
 
     kind: str
     source: str
@@ -66,7 +68,8 @@ class BifurcationSet:
         Their ranges.
     curves : list of SetCurve
     points : list of dict
-        Codimension-2 points: ``kind`` ("cusp", "bogdanov-takens", "fold-hopf"), ``value``,
+        Codimension-2 points: ``kind`` ("cusp", "bogdanov-takens", "fold-hopf"; of the exact
+        Neimark–Sacker curves "resonance-1:1" … "resonance-1:4"), ``value``,
         ``value2``, ``source``.
     regions : dict
         ``values`` (P grid), ``values2`` (Q grid), ``stable`` ([Q][P] number of stable steady
