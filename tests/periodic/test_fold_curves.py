@@ -129,3 +129,24 @@ def test_uedas_symmetry_breaking_curve_is_a_branch_point_curve_of_symmetric_orbi
     half = solve_ivp(m.rhs, (0, np.pi), c.states[i], rtol=1e-12, atol=1e-13, method="DOP853").y[:, -1]
     assert np.max(np.abs(gap)) < 1e-7 and np.max(np.abs(half + c.states[i])) < 1e-9
     assert np.min(np.abs(np.linalg.eigvals(M) - 1)) < 1e-6
+
+
+def test_a_torus_curve_names_its_strong_resonances_where_the_pairs_angle_passes_them() -> None:
+    """Along a Neimark–Sacker curve whose pair e^{±iθ} turns from θ = 0.3 to 2.5 rad and on to a real
+    pair at −1: "resonance-1:4" at θ = π/2, "resonance-1:3" at 2π/3 (at the interpolated λ) and
+    "resonance-1:2" where the pair turns real; the neutral saddle beyond is cut from the curve."""
+    from pendviz.periodic._fold_curves import FoldPoint, _labelled
+
+    theta = np.linspace(0.3, 2.5, 12)
+    points = [FoldPoint(np.array([0.0, 0.0, float(k), 1.0]), np.zeros(4), np.zeros(4), np.array([np.exp(1j * t), np.exp(-1j * t)]))
+              for k, t in enumerate(theta)]  # fmt: skip
+    points += [FoldPoint(np.array([0.0, 0.0, 12.0 + k, 1.0]), np.zeros(4), np.zeros(4), np.array([-1.2 - k, -1 / (1.2 + k)]))
+               for k in range(3)]  # fmt: skip
+    runs, special = _labelled(points, "neimark-sacker")
+    assert [(label, len(run)) for label, run in runs] == [("neimark-sacker", 12)]
+    named = {kind: lam for kind, lam, _ in special}
+    assert set(named) == {"resonance-1:2", "resonance-1:3", "resonance-1:4"}
+    step = theta[1] - theta[0]
+    assert named["resonance-1:4"] == pytest.approx((np.pi / 2 - 0.3) / step, abs=1e-9)
+    assert named["resonance-1:3"] == pytest.approx((2 * np.pi / 3 - 0.3) / step, abs=1e-9)
+    assert 11.0 < named["resonance-1:2"] < 12.0
