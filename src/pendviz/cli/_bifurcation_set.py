@@ -39,7 +39,9 @@ def bifurcation_set_command(
     resonance: list[str] = RESONANCE_OPTION,
     order: int = ORDER_OPTION,
     exact: bool = typer.Option(
-        False, "--exact", help="Also the folds, period doublings, Neimark-Sacker and branch points of the exact periodic orbits."
+        False,
+        "--exact",
+        help="Also the folds, period doublings, Neimark-Sacker and branch points of the exact periodic orbits.",
     ),
     json_out: Path = typer.Option(None, "--json", help="Write the curves, cusps and regions as JSON."),
     png_out: Path = typer.Option(

@@ -43,7 +43,8 @@ def serve_command(
     ),
 ) -> None:
     """Animate MODEL in the browser: bodies, springs, pivot path, trails, excitation arrows; play,
-    pause, scrub, change parameters and re-run, record.
+    pause, scrub, change parameters and re-run, record; compute a curve of periodic orbits from the
+    page (its "Compute periodic orbits" folder) and walk and animate its orbits.
 
     Examples:
       pendviz serve trbp

@@ -22,6 +22,7 @@ from ..models import Model
 from ..record import default_t_end, record
 from ..scene import Extent, build_scene, damper_segments, framing, helix
 from ..solve import OverlaySource
+from ._compute import CurvePanel
 from ._gate import Gate, gated, new_token
 from ._nodes import Nodes, build_nodes, pose_bodies, pose_ghosts
 from ._orbits import OrbitPicker
@@ -152,6 +153,7 @@ class Viewer(PanelMixin):
         self._worker: threading.Thread | None = None
         self._build_gui()
         self.picker = OrbitPicker(self, periodic) if periodic is not None else None
+        self.curve_panel = CurvePanel(self)
         self._start(model, y0)
         self.server.on_client_connect(lambda client: self._camera(client, "front"))
         self._thread = threading.Thread(target=self._play_loop, name="pendviz-playback", daemon=True)
@@ -221,6 +223,7 @@ class Viewer(PanelMixin):
             worker.start()
         self.runs += 1
         self._refresh_gui()
+        self.curve_panel.refresh(model)
         values = ", ".join(f"{k}={v:g}" for k, v in model.parameters.items())
         self.log(f"run {self.runs}: {model.id} ({'replay' if self.replay is not None else 'simulate'}) {values}")
         if shortened:
@@ -244,6 +247,14 @@ class Viewer(PanelMixin):
         self.replay = None
         self._start(model, state)
         self.log(f"animating {label}")
+
+    def show_curve(self, doc: dict[str, Any]) -> None:
+        """Put a ``pendviz periodic --json`` document of the current model in the orbit picker (in
+        place of the one shown)."""
+        picker = OrbitPicker(self, doc)
+        if self.picker is not None:
+            self.picker.remove()
+        self.picker = picker
 
     def rerun(self, values: dict[str, Any], state: dict[str, Any] | None = None) -> None:
         """Re-run with parameter values (validated; :class:`InputError` leaves the run as it is)."""

@@ -29,7 +29,8 @@ class OrbitPicker:
         self.viewer, self.doc, self.vary = viewer, doc, str(doc["vary"])
         self.coordinate = _main_coordinate(doc)
         gui = viewer.server.gui
-        with gui.add_folder("Periodic orbits"):
+        self.folder = gui.add_folder("Periodic orbits")
+        with self.folder:
             labels = tuple(f"{i}: {b.get('kind', '')}, {len(b['values'])} orbits" for i, b in enumerate(branches))
             self.branch = gui.add_dropdown("Branch", options=labels, initial_value=labels[0])
             self.orbit = gui.add_slider(
@@ -53,6 +54,10 @@ class OrbitPicker:
         self.orbit.on_update(lambda _: self._show())
         self.button.on_click(lambda event: self._animate(event.client))
         self._show()
+
+    def remove(self) -> None:
+        """Take the picker off the page (a new curve replaces it)."""
+        self.folder.remove()
 
     def _scales(self) -> dict[str, Any]:
         """A numeric x axis, and a fixed y range over every branch (uPlot's own range would be
