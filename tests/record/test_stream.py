@@ -115,6 +115,7 @@ class _FoxgloveClient:
         self.ws = connect(url, subprotocols=["foxglove.sdk.v1"], open_timeout=10)  # type: ignore[list-item]
         self.channels: dict[int, dict] = {}  # type: ignore[type-arg]
         self.messages: list[tuple[str, int, float]] = []
+        self.ops: list[dict] = []  # type: ignore[type-arg]  # the server's other JSON messages
         self._thread = threading.Thread(target=self._read, daemon=True)
         self._thread.start()
 
@@ -124,6 +125,7 @@ class _FoxgloveClient:
             for raw in self.ws:
                 if isinstance(raw, str):
                     msg = json.loads(raw)
+                    self.ops.append(msg)
                     if msg.get("op") == "advertise":
                         new = []
                         for ch in msg["channels"]:
@@ -185,6 +187,66 @@ def test_a_foxglove_client_receives_the_topics_of_the_mcap_at_the_clock_s_rate(t
     rate = (len(arrivals) - 1) / (arrivals[-1] - arrivals[0])
     assert 24 < rate < 36, rate
     assert out["result"].record.status == SUCCESS
+
+
+def test_parameters_set_from_a_foxglove_client_re_run_the_machine_from_its_current_state(tmp_path: Path) -> None:
+    """Foxglove's Parameters panel, as its protocol's client: the server lists the model's
+    parameters; F set to 0.5 mid-run is answered with the new value and the run goes on from its
+    state then with F = 0.5 — the samples before the change are the F = 0.1 run's, those after are
+    scipy's from the state at the change with F = 0.5 (to 1e-6) — and the .mcap's /events says when;
+    mu = −1 is refused with a status message naming it and changes nothing."""
+    from scipy.integrate import solve_ivp
+
+    from pendviz.replay._mcap import read_mcap
+
+    ready = threading.Event()
+    url: list[str] = []
+    out: dict = {}  # type: ignore[type-arg]
+    model = pendviz.load_model("duffing")
+
+    def started(targets: tuple[str, ...]) -> None:
+        url.append(targets[0])
+        ready.set()
+
+    def run() -> None:
+        out["result"] = pendviz.stream(model, foxglove=0, t_end=8.0, speed=4.0, out=tmp_path / "p", ready=started)
+
+    worker = threading.Thread(target=run)
+    worker.start()
+    assert ready.wait(120)
+    client = _FoxgloveClient(url[0])
+    client.ws.send(json.dumps({"op": "getParameters", "parameterNames": [], "id": "all"}))
+    time.sleep(0.5)
+    client.ws.send(json.dumps({"op": "setParameters", "parameters": [{"name": "F", "value": 0.5}], "id": "F"}))
+    client.ws.send(json.dumps({"op": "setParameters", "parameters": [{"name": "mu", "value": -1.0}], "id": "mu"}))
+    worker.join(120)
+    client.close()
+    assert out["result"].record.status == SUCCESS
+    answers = {
+        m.get("id"): {p["name"]: p["value"] for p in m["parameters"]}
+        for m in client.ops
+        if m.get("op") == "parameterValues"
+    }
+    assert (
+        set(answers["all"]) == set(model.parameters)
+        and answers["F"] == {"F": 0.5}
+        and answers["mu"] == {"mu": model.parameters["mu"]}
+    )
+    assert any(m.get("op") == "status" and "mu=-1" in m["message"] for m in client.ops), client.ops
+    _, events, _, _ = read_mcap(tmp_path / "p.mcap", topics=["/events"])
+    changed = [str(e.message) for _, _, e in events if "parameters changed" in str(e.message)]
+    assert len(changed) == 1 and changed[0].endswith("F=0.5 (was 0.1)"), changed
+    t_change = float(changed[0].split("t = ")[1].split(":")[0])
+    assert 0 < t_change < 8
+    trajectory = pendviz.replay.load(tmp_path / "p.mcap")
+    t, y = trajectory.t, trajectory.y
+    before, after = t <= t_change + 1e-9, t >= t_change - 1e-9
+    reference = simulate(model, t_end=t_change, dt=1 / 30)
+    assert np.max(np.abs(y[before] - reference.y[: int(before.sum())])) < 1e-6
+    k = int(np.flatnonzero(after)[0])
+    tuned = model.with_parameters(F=0.5)
+    exact = solve_ivp(tuned.rhs, (t[k], t[-1]), y[k], t_eval=t[after], rtol=1e-11, atol=1e-12, method="DOP853")
+    assert np.max(np.abs(exact.y.T - y[after])) < 1e-6
 
 
 def test_bad_targets_are_refused_before_anything_runs(tmp_path: Path) -> None:

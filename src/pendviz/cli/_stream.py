@@ -89,6 +89,9 @@ def stream_command(
     Rerun: start a viewer with `rerun` (it listens on rerun+http://127.0.0.1:9876/proxy), then
     stream to it. Foxglove: stream with --foxglove 8765, then in Foxglove open a connection to
     ws://127.0.0.1:8765, and import the layout that `pendviz record` writes beside the .mcap.
+    Foxglove's Parameters panel lists the model's parameters: a value set there re-runs the machine
+    from its current state with it (within half a second; an event in the stream and the files says
+    when), and a value out of range is refused with a status message.
 
     Examples:
       pendviz stream trbp --rerun rerun+http://127.0.0.1:9876/proxy

@@ -161,6 +161,9 @@ class Pump:
         for chunk in chunks:
             if stop is not None and stop():
                 return None, ""
+            if chunk.model is not None:
+                with guard() if guard is not None else contextlib.nullcontext():
+                    self.retune(chunk.model, sinks)
             if chunk.t.size:
                 with guard() if guard is not None else contextlib.nullcontext():
                     piece = self.piece(chunk.t, chunk.y)
@@ -171,6 +174,19 @@ class Pump:
             if chunk.status is not None:
                 return chunk.status, chunk.message
         return None, ""
+
+    def retune(self, model: Model, sinks: Sequence[Sink]) -> None:
+        """Go on with ``model`` (the same system, other parameter values): the change is an event
+        in every sink; an overlay made for the old values stops, and says so."""
+        old = self.model.parameters
+        changed = ", ".join(f"{k}={v:g} (was {old[k]:g})" for k, v in model.parameters.items() if old.get(k) != v)
+        text = f"parameters changed at t = {self.t_last:.9g}: {changed or 'none'}"
+        if self.overlay is not None:
+            self.overlay, self.tally = None, None
+            text += "; the overlay, made for the old values, stops here"
+        self.model = model
+        for s in sinks:
+            s.event(self.t_last, "info", text)
 
     def arrays(self, t: np.ndarray, y: np.ndarray, sinks: Sequence[Sink], *, size: int = 2048) -> None:
         """Pump given samples (a replayed recording) into every sink in pieces of ``size``."""

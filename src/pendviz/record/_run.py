@@ -6,7 +6,7 @@ viewers) all start here, so a run looks the same wherever it goes."""
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, cast
 
@@ -143,6 +143,7 @@ def assemble(
     max_samples: int = MAX_SAMPLES,
     max_steps: int = MAX_STEPS,
     spec: SceneSpec | None = None,
+    retune: Callable[[], Model | None] | None = None,
 ) -> Run:
     """Validate a run's settings and start it.
 
@@ -171,6 +172,9 @@ def assemble(
         Sample budget of a run with an end (a run without one is bounded per segment).
     spec : SceneSpec, optional
         The scene, where the caller has built it already.
+    retune : callable, optional
+        Asked after each chunk for a model with other parameter values (None: no change); the run
+        goes on from its last sample with it (a live stream's parameters changed from a viewer).
 
     Returns
     -------
@@ -185,7 +189,9 @@ def assemble(
     step = float(dt) if dt is not None else 1.0 / fps
     y_start = model.default_initial_state() if y0 is None else check_finite_state(model, y0)
     options: dict[str, Any] = {"method": method, "rtol": rtol, "atol": atol, "max_steps": max_steps}
-    if t_end is None:
+    if retune is not None:
+        stream = _retunable(model, y_start, step, chunk_size, options, t_end, max_samples, retune)
+    elif t_end is None:
         stream = _endless(model, y_start, step, chunk_size, options)
     else:
         stream = integrate(
@@ -209,13 +215,16 @@ def _prepend(first: Chunk, rest: Iterator[Chunk]) -> Iterator[Chunk]:
         yield from rest
 
 
-def _endless(model: Model, y0: np.ndarray, step: float, chunk_size: int, options: dict[str, Any]) -> Iterator[Chunk]:
-    """Chunks of a run without an end: segments of :data:`SEGMENT_SAMPLES` samples on the grid
-    ``k · step``, each from the last state of the one before (its repeated first sample dropped)."""
-    done, y = 0, y0
+def _endless(
+    model: Model, y0: np.ndarray, step: float, chunk_size: int, options: dict[str, Any], start: int = 0
+) -> Iterator[Chunk]:
+    """Chunks of a run without an end from sample ``start`` (state ``y0`` there): segments of
+    :data:`SEGMENT_SAMPLES` samples on the grid ``k · step``, each from the last state of the one
+    before (its repeated first sample dropped)."""
+    done, y = start, y0
     while True:
         t0, t1 = done * step, (done + SEGMENT_SAMPLES) * step
-        repeated = done > 0  # the segment's first sample is the last one of the segment before
+        repeated = done > start  # the segment's first sample is the last one of the segment before
         for chunk in integrate(
             model, t_end=t1, t0=t0, y0=y, dt=step, max_samples=SEGMENT_SAMPLES + 1, chunk_size=chunk_size, **options
         ):
@@ -229,6 +238,45 @@ def _endless(model: Model, y0: np.ndarray, step: float, chunk_size: int, options
                 y = ys[-1]
                 yield Chunk(t, ys, chunk.nfev)
         done += SEGMENT_SAMPLES
+
+
+def _retunable(
+    model: Model,
+    y0: np.ndarray,
+    step: float,
+    chunk_size: int,
+    options: dict[str, Any],
+    t_end: float | None,
+    max_samples: int,
+    retune: Callable[[], Model | None],
+) -> Iterator[Chunk]:
+    """Chunks of a run whose parameters may change as it goes: ``retune()``, asked after each
+    chunk, returns a model with other values (or None); the run then goes on from its last sample
+    with it, on the same grid, the next chunk carrying it (:attr:`pendviz.solve.Chunk.model`)."""
+    done, y, switched = 0, y0, None
+    while True:
+        if t_end is None:
+            chunks = _endless(model, y, step, chunk_size, options, start=done)
+        else:
+            chunks = integrate(model, t_end=t_end, t0=done * step, y0=y, dt=step,
+                               max_samples=max_samples - done, chunk_size=chunk_size, **options)  # fmt: skip
+        repeated = done > 0  # a restart's first sample is the last one before it
+        for chunk in chunks:
+            t, ys = chunk.t, chunk.y
+            if repeated and t.size:
+                t, ys, repeated = t[1:], ys[1:], False
+            yield Chunk(t, ys, chunk.nfev, chunk.status, chunk.message, model=switched)
+            switched = None
+            if chunk.status is not None:
+                return
+            if t.size:
+                done, y = int(round(float(t[-1]) / step)), ys[-1]
+            new = retune()
+            if new is not None:
+                model = switched = new
+                break
+        else:
+            return
 
 
 def resolve_overlay(model: Model, overlay: Overlay, y0: np.ndarray) -> tuple[OverlaySource | None, ErrorCounter | None]:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import os
+import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
@@ -109,6 +110,38 @@ class StreamResult:
     wall: float
 
 
+class LiveParameters:
+    """A stream's parameters as a live viewer may change them (Foxglove's Parameters panel): each
+    accepted change makes the model with the new values, which the run takes from its next chunk
+    (:meth:`take`, its ``retune``) and goes on with from its current state."""
+
+    def __init__(self, model: Model) -> None:
+        self.model = model
+        self._pending: Model | None = None
+        self._lock = threading.Lock()
+
+    def values(self) -> dict[str, float]:
+        with self._lock:
+            return dict(self.model.parameters)
+
+    def set(self, asked: dict[str, Any]) -> None:
+        """Accept ``asked`` (name → number) or raise :class:`InputError` naming the bad value."""
+        values: dict[str, float] = {}
+        for name, value in asked.items():
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise InputError(f"{name}={value!r} is not a finite number; allowed: a finite number")
+            values[name] = float(value)
+        with self._lock:
+            model = self.model.with_parameters(**values)  # an unknown name or a value out of range: refused
+            self.model = self._pending = model
+
+    def take(self) -> Model | None:
+        """The model of the last accepted change not yet taken (None: no change)."""
+        with self._lock:
+            pending, self._pending = self._pending, None
+            return pending
+
+
 class Pacer:
     """Splits chunks into pieces of :data:`WALL_RATE` per wall second and holds each back until
     its last sample is due (``speed`` model time units per wall second; 0: no pacing). :meth:`seen`
@@ -144,7 +177,7 @@ class Pacer:
                 last = hi == n
                 yield Chunk(
                     chunk.t[lo:hi], chunk.y[lo:hi], chunk.nfev if last else 0,
-                    chunk.status if last else None, chunk.message if last else "",
+                    chunk.status if last else None, chunk.message if last else "", chunk.model if lo == 0 else None,
                 )  # fmt: skip
 
     def seen(self, t: float) -> None:
@@ -190,6 +223,7 @@ def stream(
     max_steps: int = MAX_STEPS,
     progress: Callable[[float], None] | None = None,
     ready: Callable[[tuple[str, ...]], None] | None = None,
+    live_parameters: bool = True,
 ) -> StreamResult:
     """Stream a run of ``model`` live as it is computed.
 
@@ -222,6 +256,11 @@ def stream(
         Called with the model time reached after each piece.
     ready : callable, optional
         Called with the targets once every live sink is open (before the first sample is sent).
+    live_parameters : bool
+        With ``foxglove``: its clients may change the parameters (Foxglove's Parameters panel);
+        the run goes on from its current state with the new values (from its next chunk, within
+        half a second of wall time), an event in the stream and the files says so, and a value
+        out of range is refused with a status message.
 
     Returns
     -------
@@ -241,11 +280,12 @@ def stream(
     _check_targets(speed, rerun, spawn, foxglove)
     step = float(dt) if dt is not None else 1.0 / fps if isinstance(fps, (int, float)) and fps > 0 else 1.0
     ahead = max(32, min(4096, int(speed * LOOKAHEAD / step))) if speed > 0 else 4096
+    tuning = LiveParameters(model) if foxglove is not None and live_parameters else None
     run = assemble(
         model, t_end=t_end, dt=dt, fps=fps, y0=y0, method=method, rtol=rtol, atol=atol, chunk_size=ahead,
-        overlay=overlay, max_steps=max_steps,
+        overlay=overlay, max_steps=max_steps, retune=tuning.take if tuning is not None else None,
     )  # fmt: skip
-    server = FoxgloveServer(foxglove, host) if foxglove is not None else None
+    server = FoxgloveServer(foxglove, host, parameters=tuning) if foxglove is not None else None
     pacer = Pacer(float(speed), run.step)
     try:
         live: list[Sink] = [RerunSink(url=rerun, spawn=spawn)] if rerun is not None or spawn else []

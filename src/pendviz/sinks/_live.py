@@ -7,7 +7,7 @@ from __future__ import annotations
 import socket
 import threading
 import time
-from typing import Any
+from typing import Any, Protocol
 from urllib.parse import urlsplit
 
 from ..errors import InputError
@@ -93,12 +93,46 @@ class RerunWatch:
             raise ViewerGone(f"the Rerun viewer at {self.url} went away at t = {t:.9g}")
 
 
+class Tunable(Protocol):
+    """Parameters a live server offers its clients: their current values, and a change asked for
+    (:class:`InputError` refuses it, naming the bad value; the values stay)."""
+
+    def values(self) -> dict[str, float]: ...
+    def set(self, asked: dict[str, Any]) -> None: ...
+
+
 class _Subscriptions(ServerListener):
     """The server's listener: notes that a client subscribed to the static scene, so that the
-    sink sends it again (a late client would otherwise never see the bodies)."""
+    sink sends it again (a late client would otherwise never see the bodies); with ``tunable``,
+    answers Foxglove's parameter requests (the Parameters panel) and forwards its changes."""
 
-    def __init__(self) -> None:
+    def __init__(self, tunable: Tunable | None = None) -> None:
         self.scene_wanted = threading.Event()
+        self.tunable = tunable
+        self.server: Any = None
+        self.refusals: list[str] = []
+
+    def on_get_parameters(self, client: Any, param_names: list[str], request_id: str | None = None) -> list[Any]:
+        from foxglove import Parameter, ParameterType
+
+        values = self.tunable.values() if self.tunable is not None else {}
+        return [Parameter(k, value=float(v), type=ParameterType.Float64)
+                for k, v in values.items() if not param_names or k in param_names]  # fmt: skip
+
+    def on_set_parameters(self, client: Any, parameters: list[Any], request_id: str | None = None) -> list[Any]:
+        from foxglove import StatusLevel
+
+        if self.tunable is not None:
+            try:
+                self.tunable.set({p.name: p.get_value() for p in parameters})
+            except InputError as e:
+                self.refusals.append(str(e))
+                if self.server is not None:
+                    self.server.publish_status(f"refused: {e}", StatusLevel.Error)
+        answer = self.on_get_parameters(client, [p.name for p in parameters])
+        if self.server is not None:
+            self.server.publish_parameter_values(answer)
+        return answer
 
     def on_subscribe(self, client: Any, channel: Any) -> None:
         if channel.topic == "/scene":
@@ -112,23 +146,26 @@ class FoxgloveServer:
     """Foxglove's WebSocket protocol on ``host:port`` (``port`` 0: a free one, see :attr:`port`)
     for one stream: the MCAP sink given this server logs on its context, so the live topics and
     schemas are the file's. Clients connect with ``ws://host:port`` (subprotocol
-    ``foxglove.sdk.v1``)."""
+    ``foxglove.sdk.v1``). With ``parameters``, the server has Foxglove's Parameters capability:
+    the panel lists them, and a value set there is forwarded (refused ones are a status message)."""
 
-    def __init__(self, port: int, host: str = "127.0.0.1") -> None:
+    def __init__(self, port: int, host: str = "127.0.0.1", parameters: Tunable | None = None) -> None:
         import foxglove
+        from foxglove.websocket import Capability
 
         if not (isinstance(port, int) and 0 <= port <= 65535):
             raise InputError(f"--foxglove {port!r} is out of range; allowed: a port 0-65535 (0: a free one)")
         if port and not _port_free(host, port):
             raise InputError(f"--foxglove {port}: the port is in use on {host}; allowed: a free port, or 0")
         self.context = foxglove.Context()
-        self.listener = _Subscriptions()
+        self.listener = _Subscriptions(parameters)
+        capabilities = [Capability.Parameters] if parameters is not None else None
         try:
-            self._server = foxglove.start_server(
-                name="pendviz", host=host, port=port, context=self.context, server_listener=self.listener
-            )
+            self._server = foxglove.start_server(name="pendviz", host=host, port=port, context=self.context,
+                                                 server_listener=self.listener, capabilities=capabilities)  # fmt: skip
         except Exception as e:  # the SDK's bind error
             raise InputError(f"--foxglove {port}: cannot serve on {host} ({str(e).splitlines()[0]})") from None
+        self.listener.server = self._server
         self.host = host
         self.port = int(self._server.port)
 

@@ -67,10 +67,12 @@ class Trajectory:
 @dataclass(frozen=True)
 class Chunk:
     """A piece of a run: samples ``t`` (N,) and ``y`` (N, state size); ``status`` and
-    ``message`` are set on the last chunk."""
+    ``message`` are set on the last chunk; ``model`` on the first chunk after the run's parameters
+    changed (a live stream re-tuned: the run goes on from its last sample with that model)."""
 
     t: np.ndarray
     y: np.ndarray
     nfev: int
     status: int | None = None
     message: str = ""
+    model: Any = None
