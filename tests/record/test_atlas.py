@@ -55,8 +55,8 @@ def test_the_rrd_walks_the_branch(duffing, tmp_path: Path) -> None:  # type: ign
     assert subprocess.run([rerun_cli(), "rrd", "verify", str(path)], capture_output=True).returncode == 0
     cursor = []
     for chunk in RrdReader(path).stream().to_chunks():
-        if chunk.entity_path == "/periodic/cursor":
-            batch = chunk.to_record_batch()
+        batch = chunk.to_record_batch()
+        if chunk.entity_path == "/periodic/cursor" and "Points2D:positions" in batch.schema.names:
             cursor += [p[0][0] for p in batch.column("Points2D:positions").to_pylist()]
     assert sorted(cursor) == pytest.approx(sorted(o.value for o in atlas.orbits))
 

@@ -12,6 +12,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from ..files import json_text
+from ._plot import PlotBox
 
 
 class ResponseShape(Protocol):
@@ -52,10 +53,13 @@ def _segments(x: np.ndarray, y: np.ndarray, mask: np.ndarray) -> list[np.ndarray
     return out
 
 
-def _log_branch(rec: Any, path: str, values: np.ndarray, amplitudes: np.ndarray, stable: np.ndarray) -> None:
-    """A branch as line strips: ``PATH/stable`` in blue, ``PATH/unstable`` in red."""
+def _log_branch(
+    rec: Any, path: str, values: np.ndarray, amplitudes: np.ndarray, stable: np.ndarray, box: PlotBox
+) -> None:
+    """A branch as line strips: ``PATH/stable`` in blue, ``PATH/unstable`` in red, in ``box``'s frame."""
     import rerun as rr
 
+    rec.log(path, box.transform(), static=True)
     for is_stable, color in ((True, (40, 110, 220)), (False, (220, 50, 50))):
         segs = _segments(values, amplitudes, stable == is_stable)
         if segs:
@@ -108,12 +112,17 @@ def write_response_rrd(
     bp = rrb.Blueprint(rrb.Vertical(*views)) if atlas is None else _atlas_blueprint(atlas, rrb.Vertical(*views))
     rec.save(str(path), default_blueprint=bp)
     rec.send_property("pendviz", rr.AnyValues(kind="frequency-response", json=json_text(doc, indent=None)))
+    boxes = {}
     for j, a in enumerate(curve.amplitude_names):
+        box = boxes[a] = PlotBox.around([b.values for b in curve.branches], [b.amplitudes[a] for b in curve.branches],
+                                        y_from_zero=True)  # fmt: skip
+        box.log_frame(rec, f"response/{a}", str(doc.get("vary", "value")), a)
         for i, b in enumerate(curve.branches):
-            _log_branch(rec, f"response/{a}/branch{i}", b.values, b.amplitudes[a], b.stable)
+            _log_branch(rec, f"response/{a}/branch{i}", b.values, b.amplitudes[a], b.stable, box)
         if curve.points:
             rec.log(
                 f"response/{a}/points",
+                box.transform(),
                 rr.Points2D(
                     [[p.value, p.amplitudes[a]] for p in curve.points],
                     labels=[p.kind for p in curve.points],
@@ -123,6 +132,7 @@ def write_response_rrd(
                 static=True,
             )
         if numerical is not None:
+            rec.log(f"response/{a}/numerical", box.transform(), static=True)
             coord = mode_names[j]
             for sweep, color in zip(numerical, ((40, 170, 60), (240, 140, 30))):
                 pts = np.column_stack([sweep.values, sweep.harmonic[coord]])
@@ -132,7 +142,9 @@ def write_response_rrd(
                     static=True,
                 )
     if atlas is not None:
-        _log_atlas(rec, atlas, doc.get("vary", "value"), (f"response/{atlas.coordinate}/cursor",))
+        cursor = f"response/{atlas.coordinate}/cursor"
+        rec.log(cursor, boxes[atlas.coordinate].transform(), static=True)
+        _log_atlas(rec, atlas, doc.get("vary", "value"), (cursor,))
     rec.flush()
     rec.disconnect()
 
@@ -185,8 +197,11 @@ def write_periodic_rrd(
     rec = rr.RecordingStream("pendviz", send_properties=False)
     rec.save(str(path), default_blueprint=_periodic_blueprint(curve, coordinate, atlas))
     rec.send_property("pendviz", rr.AnyValues(kind="periodic", json=json_text(doc, indent=None)))
+    box = PlotBox.around([b.values for b in curve.branches], [b.amplitudes[coordinate] for b in curve.branches],
+                         y_from_zero=True)  # fmt: skip
+    box.log_frame(rec, "periodic", curve.vary, f"{coordinate} amplitude")
     for i, b in enumerate(curve.branches):
-        _log_branch(rec, f"periodic/branch{i}", b.values, b.amplitudes[coordinate], b.stable)
+        _log_branch(rec, f"periodic/branch{i}", b.values, b.amplitudes[coordinate], b.stable, box)
     if curve.bifurcations:
         points = []
         for p in curve.bifurcations:
@@ -195,10 +210,12 @@ def write_periodic_rrd(
             points.append([p.value, float(b.amplitudes[coordinate][k])])
         rec.log(
             "periodic/bifurcations",
+            box.transform(),
             rr.Points2D(points, labels=[p.kind for p in curve.bifurcations], radii=rr.Radius.ui_points(4.0)),
             static=True,
         )
     if atlas is not None:
+        rec.log("periodic/cursor", box.transform(), static=True)
         _log_atlas(rec, atlas, curve.vary)
     rec.flush()
     rec.disconnect()
@@ -308,15 +325,19 @@ def write_backbone_rrd(path: Path, doc: dict[str, Any], atlas: AtlasShape | None
     plane = rrb.Spatial2DView(origin="/periodic", name="mode amplitude against frequency")
     rec.save(str(path), default_blueprint=rrb.Blueprint(plane) if atlas is None else _atlas_blueprint(atlas, plane))
     rec.send_property("pendviz", rr.AnyValues(kind="backbones", json=json_text(doc, indent=None)))
+    box = PlotBox.around([c["frequency"] for c in doc["backbones"]], [c["amplitude"] for c in doc["backbones"]],
+                         y_from_zero=True)  # fmt: skip
+    box.log_frame(rec, "periodic", "frequency ω", "amplitude")
     for i, c in enumerate(doc["backbones"]):
         freq, amp = np.asarray(c["frequency"], dtype=float), np.asarray(c["amplitude"], dtype=float)
         if freq.size < 2:
             continue
         if c["source"] == "exact":
-            _log_branch(rec, f"periodic/backbone{i}", freq, amp, np.asarray(c["stable"], dtype=bool))
+            _log_branch(rec, f"periodic/backbone{i}", freq, amp, np.asarray(c["stable"], dtype=bool), box)
         else:
             rec.log(
                 f"periodic/asymptotic{i}",
+                box.transform(),
                 rr.LineStrips2D(
                     [np.column_stack([freq, amp])], colors=[(150, 150, 150)], radii=rr.Radius.ui_points(1.0)
                 ),
@@ -326,11 +347,13 @@ def write_backbone_rrd(path: Path, doc: dict[str, Any], atlas: AtlasShape | None
     if doc.get("events"):
         rec.log(
             "periodic/bifurcations",
+            box.transform(),
             rr.Points2D([[e["frequency"], e["amplitude"]] for e in doc["events"]],
                         labels=[e["kind"] for e in doc["events"]], radii=rr.Radius.ui_points(4.0)),
             static=True,
         )  # fmt: skip
     if atlas is not None:
+        rec.log("periodic/cursor", box.transform(), static=True)
         _log_atlas(rec, atlas, "ω")
     rec.flush()
     rec.disconnect()
@@ -362,18 +385,22 @@ def write_bifurcation_set_rrd(path: Path, doc: dict[str, Any]) -> None:
     rec.save(str(path), default_blueprint=rrb.Blueprint(rrb.Spatial2DView(origin="/set", name=name)))
     rec.send_property("pendviz", rr.AnyValues(kind="bifurcation-set", json=json_text(doc, indent=None)))
     regions = doc.get("regions") or {}
+    box = PlotBox.around([doc["range"]], [doc["range2"]])
+    box.log_frame(rec, "set", doc["vary"], doc["vary2"])
     if regions.get("stable"):
         P, Q = np.meshgrid(np.asarray(regions["values"]), np.asarray(regions["values2"]))
         counts = np.asarray(regions["stable"], dtype=int)
         shades = np.array([(242, 242, 242), (207, 227, 245), (143, 189, 230), (79, 143, 207), (42, 95, 158)])
-        half = 0.5 * min(
-            float(np.diff(regions["values"]).min()),
-            float(np.diff(regions["values2"]).min()) if len(regions["values2"]) > 1 else 1.0,
-        )
+        width, width2 = doc["range"][1] - doc["range"][0], doc["range2"][1] - doc["range2"][0]
+        half = 0.5 * float(np.diff(regions["values"]).min()) if len(regions["values"]) > 1 else 0.5 * width
+        half2 = 0.5 * float(np.diff(regions["values2"]).min()) if len(regions["values2"]) > 1 else 0.5 * width2
         rec.log(
             "set/regions",
+            box.transform(),
             rr.Points2D(
-                np.column_stack([P.ravel(), Q.ravel()]), colors=shades[np.clip(counts.ravel(), 0, 4)], radii=half
+                np.column_stack([P.ravel(), Q.ravel()]),
+                colors=shades[np.clip(counts.ravel(), 0, 4)],
+                radii=box.cell_radius(half, half2),
             ),
             rr.AnyValues(stable=counts.ravel().tolist()),
             static=True,
@@ -386,6 +413,7 @@ def write_bifurcation_set_rrd(path: Path, doc: dict[str, Any]) -> None:
         strip = np.column_stack([c["values"], c["values2"]])
         rec.log(
             f"set/{c['kind']}{i}",
+            box.transform(),
             rr.LineStrips2D(
                 [strip], colors=[colours.get((c["kind"], c["source"]), (44, 160, 44))], radii=rr.Radius.ui_points(1.5)
             ),
@@ -395,6 +423,7 @@ def write_bifurcation_set_rrd(path: Path, doc: dict[str, Any]) -> None:
     if doc.get("points"):
         rec.log(
             "set/points",
+            box.transform(),
             rr.Points2D([[p["value"], p["value2"]] for p in doc["points"]], labels=[p["kind"] for p in doc["points"]],
                         radii=rr.Radius.ui_points(5.0)),
             static=True,
@@ -430,10 +459,13 @@ def write_basins_rrd(path: Path, doc: dict[str, Any]) -> None:
     (a, xs), (b, ys) = ((k, np.asarray(v, dtype=float)) for k, v in doc["axes"].items())
     labels = np.array([[-1 if v is None else v for v in row] for row in doc["labels"]], dtype=np.int64)
     X, Y = np.meshgrid(xs, ys, indexing="ij")
-    half = 0.5 * min(np.diff(xs).min(), np.diff(ys).min())
     rec = rr.RecordingStream("pendviz", send_properties=False)
     rec.save(str(path), default_blueprint=rrb.Blueprint(rrb.Spatial2DView(origin="/basins", name=f"basins: {a} × {b}")))
     rec.send_property("pendviz", rr.AnyValues(kind="basins", json=json_text(doc, indent=None)))
+    box = PlotBox.around([xs], [ys])
+    box.log_frame(rec, "basins", a, b)
+    hx = 0.5 * float(np.diff(xs).min()) if xs.size > 1 else 0.5
+    hy = 0.5 * float(np.diff(ys).min()) if ys.size > 1 else 0.5
     names = doc.get("state_names", [a, b])
     i, j = names.index(a), names.index(b)
     orbits, tags = [], []
@@ -444,7 +476,8 @@ def write_basins_rrd(path: Path, doc: dict[str, Any]) -> None:
         if cells.any():
             rec.log(
                 f"basins/attractor{k}",
-                rr.Points2D(np.column_stack([X[cells], Y[cells]]), radii=half, colors=[colour]),
+                box.transform(),
+                rr.Points2D(np.column_stack([X[cells], Y[cells]]), radii=box.cell_radius(hx, hy), colors=[colour]),
                 rr.AnyValues(name=f"{tag}, {int(cells.sum())} cells"),
                 static=True,
             )
@@ -454,6 +487,7 @@ def write_basins_rrd(path: Path, doc: dict[str, Any]) -> None:
     if orbits:
         rec.log(
             "basins/orbits",
+            box.transform(),
             rr.Points2D(orbits, labels=tags, radii=rr.Radius.ui_points(6.0), colors=[(255, 255, 255)]),
             static=True,
         )
