@@ -13,6 +13,7 @@ import socket
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -114,13 +115,9 @@ def test_the_file_holds_the_entity_tree_and_layout_the_viewer_shows(recording: P
     assert not np.allclose(eyes[0], framing(initial_extent(spec)).position, atol=1e-3 * spec.length)
 
 
-def test_rerun_web_viewer_shows_the_machine_whole_and_the_series(recording: Path) -> None:
-    chromium = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists() else None)
-    require("Debian's chromium", chromium)
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        require("playwright", None)
+def _served_shot(page, recording: Path, drawn: Callable[[np.ndarray], bool]) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """A screenshot of ``recording`` in Rerun's web viewer (``rerun --serve-web``) on ``page``, once
+    ``drawn(shot)`` holds (or its deadline passed)."""
     web, grpc = _free_port(), _free_port()
     server = subprocess.Popen(
         [rerun_cli(), "--serve-web", "--web-viewer-port", str(web), "--port", str(grpc), str(recording)],
@@ -128,32 +125,55 @@ def test_rerun_web_viewer_shows_the_machine_whole_and_the_series(recording: Path
         start_new_session=True,  # bin/rerun starts the viewer binary as a child: stop the whole group
     )  # fmt: skip
     try:
-        with sync_playwright() as p:
-            browser = p.chromium.launch(
-                executable_path=chromium,
-                args=[
-                    "--no-sandbox",
-                    "--use-angle=swiftshader",
-                    "--enable-unsafe-swiftshader",
-                    "--ignore-gpu-blocklist",
-                ],
-            )
-            page = browser.new_page(viewport=VIEWPORT)
-            _wait_listening(web, time.monotonic() + 60)
-            page.goto(f"http://127.0.0.1:{web}/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{grpc}%2Fproxy", timeout=60000)
-            deadline = time.monotonic() + 150  # software WebGL: the wasm bundle takes ~10-40 s
-            shot = None
-            while time.monotonic() < deadline:
-                shot = _image(page.screenshot(timeout=120000))  # software WebGL on a loaded host is slow
-                if _drawn(shot[VIEW_3D]).sum() > 500 and _coloured(shot[SERIES]) > 300:
-                    time.sleep(3.0)  # let the last layout settle
-                    shot = _image(page.screenshot(timeout=120000))
-                    break
-                time.sleep(2.0)
-            browser.close()
+        _wait_listening(web, time.monotonic() + 60)
+        page.goto(f"http://127.0.0.1:{web}/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{grpc}%2Fproxy", timeout=60000)
+        deadline = time.monotonic() + 150  # software WebGL: the wasm bundle takes ~10-40 s
+        shot = _image(page.screenshot(timeout=120000))
+        while time.monotonic() < deadline:
+            if drawn(shot):
+                time.sleep(3.0)  # let the last layout settle
+                return _image(page.screenshot(timeout=120000))
+            time.sleep(2.0)
+            shot = _image(page.screenshot(timeout=120000))  # software WebGL on a loaded host is slow
+        return shot
     finally:
         _stop_group(server)
-    assert shot is not None
+
+
+# The periodic atlas's layout in that viewport: the 3D walk on the left half, the curve top right
+ATLAS_3D = (slice(75, 660), slice(12, 690))
+ATLAS_CURVE = (slice(75, 500), slice(720, 1390))
+
+
+def test_rerun_web_viewer_shows_the_machine_whole_the_series_and_a_legible_atlas(
+    recording: Path, tmp_path: Path
+) -> None:
+    """The recording: the whole machine in the 3D view (not cut, not a speck), the series and phase
+    planes drawn. A periodic atlas (`pendviz periodic --rrd`): the walk's machine drawn in 3D and
+    the resonance curve filling its plot (over half its width and height: drawn as raw data in a
+    view of one unit for both axes it was a sliver of 60 px)."""
+    chromium = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists() else None)
+    require("Debian's chromium", chromium)
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        require("playwright", None)
+    atlas = tmp_path / "atlas.rrd"
+    done = subprocess.run(
+        [sys.executable, "-m", "pendviz", "periodic", "duffing", "--set", "alpha=0.1", "--set", "mu=0.01",
+         "--set", "F=0.03", "--vary", "Omega", "--range", "0.9:1.15:40", "--rrd", str(atlas)],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    with sync_playwright() as p:
+        browser = p.chromium.launch(
+            executable_path=chromium,
+            args=["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist"],
+        )
+        page = browser.new_page(viewport=VIEWPORT)
+        shot = _served_shot(page, recording, lambda s: _drawn(s[VIEW_3D]).sum() > 500 and _coloured(s[SERIES]) > 300)
+        walk = _served_shot(page, atlas, lambda s: _coloured(s[ATLAS_CURVE]) > 300 and _drawn(s[ATLAS_3D]).sum() > 200)
+        browser.close()
     machine = _drawn(shot[VIEW_3D])
     assert machine.sum() > 500, "the 3D view is blank"
     ys, xs = np.nonzero(machine)
@@ -165,3 +185,12 @@ def test_rerun_web_viewer_shows_the_machine_whole_and_the_series(recording: Path
     assert ys.max() - ys.min() > 0.15 * height, "the machine is a speck in the 3D view"
     assert _coloured(shot[SERIES]) > 300, "no series drawn"
     assert _coloured(shot[PHASES]) > 300, "no phase plane drawn"
+    assert _drawn(walk[ATLAS_3D]).sum() > 200, "the atlas's 3D view is blank"
+    curve = walk[ATLAS_CURVE]
+    lines = (curve.max(axis=2) - curve.min(axis=2)) > 60
+    assert lines.sum() > 300, "no curve drawn"
+    cy, cx = np.nonzero(lines)
+    assert cx.max() - cx.min() > 0.5 * lines.shape[1] and cy.max() - cy.min() > 0.5 * lines.shape[0], (
+        "the curve does not fill its plot",
+        (cx.min(), cx.max(), cy.min(), cy.max(), lines.shape),
+    )
