@@ -4,7 +4,8 @@
 ``mechanics``, ``solve``, ``asymptotics`` and ``scene`` packages and ``lazy`` (every one but
 ``cli``, whose functions' docstrings are the verbs' --help) has a numpydoc docstring with a
 Parameters section and a Returns (or Yields) section, as the docs site's API reference renders
-them."""
+them; and every result class those functions return names each of its fields in an Attributes
+section."""
 
 from __future__ import annotations
 
@@ -60,3 +61,33 @@ def test_a_public_function_says_its_parameters_and_what_it_returns(name: str, fu
     doc = inspect.getdoc(function) or ""
     assert "Parameters\n----------" in doc, f"{name}: no Parameters section"
     assert "Returns\n-------" in doc or "Yields\n------" in doc, f"{name}: no Returns section"
+
+
+RESULTS = (
+    pendviz.Trajectory, pendviz.Linearization, pendviz.periodic.PeriodicCurve, pendviz.periodic.PeriodicBranch,
+    pendviz.periodic.OrbitPoint, pendviz.periodic.Bifurcation, pendviz.periodic.Comparison, pendviz.periodic.Backbone,
+    pendviz.periodic.Backbones, pendviz.steady.ResponseCurve, pendviz.steady.Branch, pendviz.steady.Point,
+    pendviz.steady.FixedPoint, pendviz.steady.Stability, pendviz.steady.Sweep, pendviz.steady.BifurcationSet,
+    pendviz.steady.SetCurve, pendviz.chaos.Basins, pendviz.chaos.Attractor, pendviz.chaos.Bifurcation,
+    pendviz.chaos.Lyapunov, pendviz.record.RecordResult, pendviz.record.StreamResult, pendviz.record.Atlas,
+    pendviz.record.AtlasOrbit,
+)  # fmt: skip
+"""The classes the public functions return: what a user reads their answers from."""
+
+
+@pytest.mark.parametrize("cls", RESULTS, ids=lambda c: c.__name__)
+def test_a_result_class_names_every_field_in_an_attributes_section(cls: type) -> None:
+    """Its numpydoc Attributes section names each of its fields (the docs site renders it as a table)."""
+    import dataclasses
+
+    doc = inspect.getdoc(cls) or ""
+    assert "Attributes\n----------" in doc, f"{cls.__name__}: no Attributes section"
+    section = doc.split("Attributes\n----------", 1)[1]
+    named = {
+        n.strip()
+        for line in section.splitlines()
+        if line and not line.startswith(" ")
+        for n in line.split(":")[0].split(",")
+    }
+    missing = [f.name for f in dataclasses.fields(cls) if f.name not in named]  # type: ignore[arg-type]
+    assert not missing, f"{cls.__name__}: fields not in its Attributes section: {missing}"

@@ -35,9 +35,23 @@ SCHEMA = 1
 
 @dataclass(frozen=True)
 class Attractor:
-    """Where cells end: ``kind`` ``"periodic"`` (``period`` in model time units, ``periods`` forcing
-    periods, ``state`` the stroboscopic state at forcing phase 0, ``points`` every stroboscopic
-    state of the orbit), ``"unbounded"`` or ``"unclassified"``; ``cells`` how many cells end there."""
+    """Where cells end.
+
+    Attributes
+    ----------
+    kind : str
+        "periodic", "unbounded" or "unclassified".
+    cells : int
+        How many cells end there.
+    period : float or None
+        Model time units.
+    periods : int or None
+        Forcing periods.
+    state : (state_size,) ndarray or None
+        The stroboscopic state at forcing phase 0.
+    points : (periods, state_size) ndarray or None
+        Every stroboscopic state of the orbit.
+    """
 
     kind: str
     cells: int
@@ -57,9 +71,30 @@ class Attractor:
 
 @dataclass
 class Basins:
-    """The labelled grid. ``labels[i, j]`` is the index in ``attractors`` of the cell at the i-th
-    value of the first axis and the j-th of the second, or -1 where it was not computed (an
-    interrupted call: ``complete`` False and ``message`` says how far it got)."""
+    """The labelled grid (:func:`pendviz.chaos.basins`).
+
+    Attributes
+    ----------
+    model_id : str
+    parameters : dict of str to float
+    axes : dict of str to (N,) ndarray
+        The two grid axes (a coordinate or a rate), in their units (``units``).
+    periods : int
+        Forcing periods integrated per cell.
+    forcing_period : float
+        Model time units.
+    tolerance : float
+        Matching tolerance of the stroboscopic states.
+    attractors : list of Attractor
+    labels : (N1, N2) int ndarray
+        ``labels[i, j]``: the index in ``attractors`` of the cell at the i-th value of the first axis
+        and the j-th of the second, or -1 where it was not computed.
+    complete : bool
+        False for an interrupted call; ``message`` says how far it got.
+    message : str
+    state_names : tuple of str
+    units : dict of str to str
+    """
 
     model_id: str
     parameters: dict[str, float]

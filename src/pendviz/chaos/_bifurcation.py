@@ -17,6 +17,19 @@ if TYPE_CHECKING:
 
 @dataclass
 class Bifurcation:
+    """A stroboscopic (Poincaré) bifurcation diagram.
+
+    Attributes
+    ----------
+    vary : str
+    values : (N,) ndarray
+        The varied parameter, in its unit.
+    points : list of ndarray
+        Per value, the Poincaré points (periods × state size).
+    state_names : tuple of str
+    warnings : list of str
+    """
+
     vary: str
     values: np.ndarray
     points: list[np.ndarray]

@@ -25,12 +25,16 @@ from ..solve import jacobian, simulate, variational_stepper
 class Lyapunov:
     """Lyapunov exponents (per model time unit), largest first.
 
-    Attributes:
-        exponents: the k exponents over the whole averaging time.
-        history: (times, running estimate of each exponent), to judge convergence.
-        convergence: |λ₁(T) − λ₁(T/2)|, the change of the largest estimate over the second half.
-        t_transient: time integrated before averaging.
-        t_average: averaging time.
+    Attributes
+    ----------
+    exponents : (k,) ndarray
+        The k exponents over the whole averaging time.
+    history : (ndarray, ndarray)
+        (times, running estimate of each exponent), to judge convergence.
+    convergence : float
+        |λ₁(T) − λ₁(T/2)|, the change of the largest estimate over the second half.
+    t_transient, t_average : float
+        Time integrated before averaging, and the averaging time (model time units).
     """
 
     exponents: np.ndarray

@@ -31,7 +31,20 @@ def _generalized_eigh(K: np.ndarray, M: np.ndarray) -> tuple[np.ndarray, np.ndar
 @dataclass(frozen=True)
 class Linearization:
     """The linearized undamped, unforced system about the equilibrium ``q0``:
-    M0 (q − q0)'' + K0 (q − q0) = 0, in the (possibly reduced) coordinates ``basis`` maps from."""
+    M0 (q − q0)'' + K0 (q − q0) = 0, in the (possibly reduced) coordinates ``basis`` maps from.
+
+    Attributes
+    ----------
+    q0 : (n,) ndarray
+        The equilibrium coordinates.
+    mass, stiffness : (m, m) ndarray
+        M0 and K0 in the reduced coordinates (m = n unless there is a massless junction).
+    basis : (n, m) ndarray
+    frequencies : (m,) ndarray
+        Natural angular frequencies, ascending, rad per model time unit.
+    modes : (n, m) ndarray
+        Mass-normalized mode shapes in q, one column per frequency.
+    """
 
     q0: np.ndarray
     mass: np.ndarray

@@ -38,8 +38,23 @@ scale while it is traced (the steps, scaled, then keep about the asked number of
 
 @dataclass
 class OrbitPoint:
-    """One periodic orbit: the varied value, the state at the excitation's phase 0 (t = 0), the
-    period, the Floquet multipliers, and the unit tangent of the branch in scaled (y₀, λ)."""
+    """One periodic orbit.
+
+    Attributes
+    ----------
+    value : float
+        The varied parameter, in its unit.
+    state : (state_size,) ndarray
+        The state at the excitation's phase 0 (t = 0).
+    period : float
+        Model time units.
+    multipliers : complex ndarray
+        The Floquet multipliers (eigenvalues of the monodromy matrix).
+    tangent : (state_size + 1,) ndarray
+        The branch's unit tangent in the scaled unknowns (y₀, λ).
+    nodes : ndarray or None
+    monodromy : ndarray or None
+    """
 
     value: float
     state: np.ndarray

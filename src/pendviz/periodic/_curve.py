@@ -22,8 +22,19 @@ versioned)."""
 
 @dataclass
 class PeriodicBranch:
-    """One continued branch: ``kind`` says where it was seeded; ``multiple``: its period in
-    forcing periods (2 after a period doubling)."""
+    """One continued branch of periodic orbits.
+
+    Attributes
+    ----------
+    kind : str
+        Where it was seeded: "simulation", "asymptotic", or "period-doubled" (leaving a period doubling).
+    multiple : int
+        Its period in forcing periods (2 after a period doubling).
+    points : list of OrbitPoint
+        The orbits, in the order of the continuation.
+    amplitudes : dict of str to (N,) ndarray
+        Per coordinate, half the peak-to-peak excursion over each orbit (the coordinate's unit).
+    """
 
     kind: str
     multiple: int
@@ -56,7 +67,23 @@ class PeriodicBranch:
 
 @dataclass
 class PeriodicCurve:
-    """Periodic orbits of the full equations of ``model_id`` against ``vary``."""
+    """Periodic orbits of the full equations of ``model_id`` against ``vary``
+    (:func:`pendviz.periodic.periodic`); ``save``/``load`` as JSON (or CSV by suffix).
+
+    Attributes
+    ----------
+    model_id, vary : str
+    branches : list of PeriodicBranch
+    bifurcations : list of Bifurcation
+        Folds, period doublings, Neimark–Sacker and branch points located on the branches.
+    warnings : list of str
+        What is incomplete (a branch cut at its budget, a seed that did not converge).
+    segments : int
+    steps : int
+    reference : (Asymptotic, ResponseCurve) or None
+    parameters : dict of str to float
+    comparison : dict or None
+    """
 
     model_id: str
     vary: str

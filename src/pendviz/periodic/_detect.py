@@ -16,7 +16,21 @@ from ._branch import OrbitPoint
 @dataclass
 class Bifurcation:
     """A bifurcation located on branch ``branch`` at ``value``, with the interpolated state and
-    the multipliers of the nearer point."""
+    the multipliers of the nearer point.
+
+    Attributes
+    ----------
+    kind : str
+        "fold", "period-doubling", "neimark-sacker" or "branch-point".
+    value : float
+        The varied parameter there, in its unit.
+    branch : int
+        Index into the curve's branches.
+    state : (state_size,) ndarray
+        The orbit's state at the excitation's phase 0, interpolated.
+    multipliers : complex ndarray
+        The Floquet multipliers of the nearer computed orbit.
+    """
 
     kind: str
     """"fold", "period-doubling", "neimark-sacker" or "branch-point"."""

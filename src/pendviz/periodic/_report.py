@@ -22,7 +22,18 @@ TOLERANCE = 0.05
 class Comparison:
     """The two curves of one coordinate (the half peak-to-peak excursion of the exact orbits and of
     the reconstructed multiple-scales motion), their folds, and the relative error of the
-    asymptotic excursion at each exact orbit (against the nearest asymptotic branch)."""
+    asymptotic excursion at each exact orbit (against the nearest asymptotic branch).
+
+    Attributes
+    ----------
+    coordinate, vary : str
+    exact : PeriodicCurve
+    asymptotic : ResponseCurve
+    mode : str
+    tolerance : float
+        The relative error beyond which a range is reported.
+    errors, excursions : list of ndarray
+    """
 
     coordinate: str
     vary: str

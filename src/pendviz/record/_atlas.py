@@ -25,7 +25,20 @@ ORBIT_SAMPLES = 96
 @dataclass(frozen=True)
 class AtlasOrbit:
     """One orbit of the walk: where it is on the curve and how the machine moves on it (plane frame,
-    model length unit)."""
+    model length unit).
+
+    Attributes
+    ----------
+    branch, index : int
+    value, amplitude : float
+        The varied parameter and the curve's amplitude there.
+    stable : bool
+    period : float
+        Model time units.
+    multipliers : complex ndarray
+    paths, body_pos, body_quat : ndarray
+    springs : list of ndarray
+    """
 
     branch: int
     index: int
@@ -46,7 +59,18 @@ class AtlasOrbit:
 
 @dataclass
 class Atlas:
-    """The walk along a periodic curve's branches, in order (branch 0 first)."""
+    """The walk along a curve's branches, in order (branch 0 first).
+
+    Attributes
+    ----------
+    spec : SceneSpec
+    vary, coordinate : str
+        The varied parameter and the coordinate whose amplitude the curve draws.
+    orbits : list of AtlasOrbit
+    stride, budget : int
+    failed : list of str
+    spectrum : str
+    """
 
     spec: SceneSpec
     vary: str

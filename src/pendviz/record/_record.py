@@ -34,7 +34,22 @@ length (4× fewer calls than 1024 doubled .rrd throughput); a killed writer lose
 
 @dataclass(frozen=True)
 class RecordResult:
-    """What ``record`` wrote."""
+    """What ``record`` wrote.
+
+    Attributes
+    ----------
+    paths : tuple of Path
+        The files written (``.rrd``, ``.mcap``).
+    samples : int
+    t_last : float
+        The last sample's time, model time units.
+    status : int
+        SUCCESS, FAILED or INTERRUPTED.
+    message : str
+    accuracy : dict or None
+    validity : float or None
+    layout : Path or None
+    """
 
     paths: tuple[Path, ...]
     samples: int

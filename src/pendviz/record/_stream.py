@@ -94,13 +94,17 @@ class Batched:
 class StreamResult:
     """What ``stream`` sent and wrote.
 
-    Attributes:
-        record: the run's outcome (samples, last time, status, message) and the files written
-            with ``out`` (``record.paths``; empty without).
-        targets: where the stream went (the Rerun URL, ``spawned viewer``, the Foxglove ``ws://`` URL).
-        lag_max: the largest lateness of a piece behind the wall clock, seconds (0 with speed 0).
-        lag_mean: its mean over the pieces, seconds.
-        wall: wall-clock seconds from the first piece to the end.
+    Attributes
+    ----------
+    record : RecordResult
+        The run's outcome (samples, last time, status, message) and the files written with ``out``
+        (``record.paths``; empty without).
+    targets : tuple of str
+        Where the stream went (the Rerun URL, ``spawned viewer``, the Foxglove ``ws://`` URL).
+    lag_max, lag_mean : float
+        The largest and the mean lateness of a piece behind the wall clock, seconds (0 at speed 0).
+    wall : float
+        Wall-clock seconds from the first piece to the end.
     """
 
     record: RecordResult

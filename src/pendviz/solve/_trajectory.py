@@ -19,21 +19,34 @@ INTERRUPTED = 2
 class Trajectory:
     """Samples of a model's motion.
 
-    Attributes:
-        t: times, shape (N,), in the model's time unit (s, or dimensionless τ).
-        y: states, shape (N, state size), ordered as ``names``.
-        q: coordinates, shape (N, n), ordered as ``coordinates``.
-        qd: the coordinates' rates, shape (N, n) (for a massless junction, computed from the state).
-        names: state names.
-        coordinates: coordinate names.
-        model_id: the model's id.
-        parameters: parameter values of the run.
-        status: :data:`SUCCESS`, :data:`FAILED` or :data:`INTERRUPTED`.
-        message: what happened, naming the time where the run stopped early.
-        nfev: number of right-hand-side evaluations.
-        method: integration method.
-        settings: solver settings (rtol, atol, dt, ...).
-        extra: anything else the producer knows (see below).
+    Attributes
+    ----------
+    t : (N,) ndarray
+        Times, in the model's time unit (s, or dimensionless τ).
+    y : (N, state_size) ndarray
+        States, ordered as ``names``.
+    q, qd : (N, n) ndarray
+        The coordinates, ordered as ``coordinates``, and their rates (for a massless junction,
+        computed from the state).
+    names, coordinates : tuple of str
+        State names and coordinate names.
+    model_id : str
+    parameters : dict of str to float
+        The run's parameter values.
+    status : int
+        :data:`SUCCESS`, :data:`FAILED` or :data:`INTERRUPTED`.
+    message : str
+        What happened, naming the time where the run stopped early.
+    nfev : int
+        Right-hand-side evaluations.
+    method : str
+        The integration method.
+    settings : dict
+        The solver's settings (rtol, atol, dt, ...).
+    extra : dict
+        Anything else the producer knows (see below).
+    time_unit : str
+    units : tuple of str
     """
 
     t: np.ndarray

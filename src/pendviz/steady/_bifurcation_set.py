@@ -36,10 +36,22 @@ REGION_ROWS = 41
 
 @dataclass
 class SetCurve:
-    """One curve of the set: ``kind`` ("fold", "hopf" or "branch-point" of the slow flow; "fold",
-    "period-doubling", "neimark-sacker" or "branch-point" of the exact orbits), ``source``
-    ("asymptotic" or "exact"), the first parameter's ``values`` and the second's ``values2`` along
-    it, the states there (the slow flow's, or the exact orbit's at phase 0)."""
+    """One curve of a bifurcation set.
+
+    Attributes
+    ----------
+    kind : str
+        "fold", "hopf" or "branch-point" of the slow flow; "fold", "period-doubling",
+        "neimark-sacker" or "branch-point" of the exact orbits.
+    source : str
+        "asymptotic" or "exact".
+    values, values2 : (N,) ndarray
+        The first and the second parameter along it, in their units.
+    states : (N, m) ndarray
+        The states there: the slow flow's, or the exact orbit's at phase 0.
+    end : str
+        How its trace ended.
+    """
 
     kind: str
     source: str

@@ -23,7 +23,22 @@ written before it was versioned)."""
 
 @dataclass
 class Branch:
-    """One branch: parameter values, modal amplitudes a_j and stability at each point."""
+    """One branch of steady states of the slow flow.
+
+    Attributes
+    ----------
+    kind : str
+    values : (N,) ndarray
+        The varied parameter, in its unit.
+    amplitudes : dict of str to (N,) ndarray
+        Each mode's amplitude a_j (the unit of its dominant coordinate).
+    states : (N, 2k) ndarray
+    stable, stable_rh : (N,) bool ndarray
+        By the eigenvalues; by Routh–Hurwitz.
+    eigenvalues : (N, 2k) complex ndarray
+        Of the slow flow's Jacobian, 1/model time unit.
+    validity : (N,) ndarray
+    """
 
     kind: str
     """``"trivial"``, ``"from linear"``, ``"from branch point"``, ``"from all-solutions seed"`` (a
@@ -65,6 +80,17 @@ class Branch:
 
 @dataclass
 class Point:
+    """A special point of a response curve.
+
+    Attributes
+    ----------
+    kind : str
+    value : float
+        The varied parameter there, in its unit.
+    amplitudes : dict of str to float
+        Each mode's amplitude a_j there.
+    """
+
     kind: str
     """``"fold"`` (saddle-node), ``"hopf"``, ``"pitchfork"`` (two mirror-image branches leave) or
     ``"branch point"`` (any other crossing of branches)."""
@@ -74,7 +100,26 @@ class Point:
 
 @dataclass
 class ResponseCurve:
-    """A frequency- or force-response curve of the slow flow."""
+    """A frequency- or force-response curve of the slow flow
+    (:func:`pendviz.steady.frequency_response`); ``save``/``load`` as JSON (or CSV by suffix).
+
+    Attributes
+    ----------
+    vary : str
+    variables : list of str
+        The slow flow's Cartesian variables.
+    amplitude_names : list of str
+        ``a1``, ``a2``, ... in mode order.
+    branches : list of Branch
+    points : list of Point
+        Folds, Hopf, pitchfork and branch points.
+    warnings : list of str
+    modes : list of ModeLabel
+    system : object
+    model_id : str
+    parameters : dict of str to float
+    mode_names, resonances : list of str
+    """
 
     vary: str
     variables: list[str]

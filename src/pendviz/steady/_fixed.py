@@ -20,12 +20,18 @@ from ._systems import SlowFlowSystem
 class FixedPoint:
     """One steady state of the slow flow.
 
-    Attributes:
-        amplitudes: modal amplitude a_j of every mode (units of its dominant coordinate).
-        state: the Cartesian variables (p, q of the modes in declared relations).
-        stable: every eigenvalue of the slow flow's Jacobian has a negative real part.
-        eigenvalues: of that Jacobian (1/time unit).
-        validity: the validity figure ρ there (believable below ``VALIDITY_LIMIT``).
+    Attributes
+    ----------
+    amplitudes : dict of str to float
+        Modal amplitude a_j of every mode (units of its dominant coordinate).
+    state : (2k,) ndarray
+        The Cartesian variables (p, q of the modes in declared relations).
+    stable : bool
+        Every eigenvalue of the slow flow's Jacobian has a negative real part.
+    eigenvalues : complex ndarray
+        Of that Jacobian, 1/model time unit.
+    validity : float
+        The validity figure ρ there (believable below ``VALIDITY_LIMIT``).
     """
 
     amplitudes: dict[str, float]

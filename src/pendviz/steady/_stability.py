@@ -13,12 +13,18 @@ import numpy as np
 class Stability:
     """Both verdicts on one fixed point.
 
-    Attributes:
-        eigenvalues: of the Jacobian.
-        stable_eigen: every eigenvalue has a negative real part (beyond ``tol``).
-        coefficients: c_1 … c_n of the characteristic polynomial.
-        hurwitz: the Hurwitz determinants Δ_1 … Δ_n.
-        stable_rh: every c_k > 0 and every Δ_k > 0 (beyond ``tol``, relative).
+    Attributes
+    ----------
+    eigenvalues : complex ndarray
+        Of the Jacobian, 1/model time unit.
+    stable_eigen : bool
+        Every eigenvalue has a negative real part (beyond ``tol``).
+    coefficients : ndarray
+        c_1 … c_n of the characteristic polynomial.
+    hurwitz : ndarray
+        The Hurwitz determinants Δ_1 … Δ_n.
+    stable_rh : bool
+        Every c_k > 0 and every Δ_k > 0 (beyond ``tol``, relative).
     """
 
     eigenvalues: np.ndarray

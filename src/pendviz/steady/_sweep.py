@@ -29,7 +29,20 @@ SAMPLES_PER_PERIOD = 64
 
 @dataclass
 class Sweep:
-    """One direction of a numerical sweep."""
+    """One direction of a numerical sweep.
+
+    Attributes
+    ----------
+    direction : str
+        "up" or "down".
+    values : (N,) ndarray
+        The varied parameter, in its unit.
+    harmonic, peak : dict of str to (N,) ndarray
+        Per coordinate, the first-harmonic amplitude at its response frequency and the peak excursion
+        after the transient (the coordinate's unit).
+    warnings : list of str
+    ratios : dict of str to Fraction
+    """
 
     direction: str
     values: np.ndarray
