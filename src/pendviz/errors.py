@@ -5,6 +5,8 @@ from __future__ import annotations
 import difflib
 from collections.abc import Iterable
 
+__all__ = ["InputError", "unknown"]
+
 
 class InputError(ValueError):
     """A value given by the user is not allowed. The message names it and what is allowed."""

@@ -13,6 +13,17 @@ from pathlib import Path
 
 from .errors import InputError
 
+__all__ = [
+    "Elsewhere",
+    "write_atomic",
+    "write_text_atomic",
+    "write_bytes_atomic",
+    "check_folder",
+    "save_document",
+    "json_text",
+    "load_document",
+]
+
 
 def _umask() -> int:
     mask = os.umask(0)

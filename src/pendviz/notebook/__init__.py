@@ -16,6 +16,8 @@ from ..periodic import PeriodicCurve
 from ..solve import Trajectory
 from ..steady import ResponseCurve
 
+__all__ = ["response_png", "periodic_png", "trajectory_png", "register", "show"]
+
 
 def _png(draw: Callable[[Path], Any]) -> bytes:
     with tempfile.TemporaryDirectory() as folder:
