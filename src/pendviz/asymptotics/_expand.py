@@ -31,15 +31,22 @@ from . import _series as S
 class Expansion:
     """Series equations of motion in modal coordinates.
 
-    Attributes:
-        rows: one series per mode: η''_j + ω_j² η_j + N_j = 0 holds with ``rows[j]`` = that whole
-            left side, over the variables ``variables`` and the frequencies ``frequencies``.
-        variables: ``eta<j>``, ``etad<j>``, ``etadd<j>`` for each mode, with a junction ``z`` and
-            ``zd``, then the small parameters.
-        weights: the ordering weight of each variable.
-        frequencies: names of the excitation frequencies (the ν of a term counts these).
-        frequency_values: their values.
-        order: the truncation weight.
+    Attributes
+    ----------
+    rows
+        one series per mode: η''_j + ω_j² η_j + N_j = 0 holds with ``rows[j]`` = that whole
+        left side, over the variables ``variables`` and the frequencies ``frequencies``.
+    variables
+        ``eta<j>``, ``etad<j>``, ``etadd<j>`` for each mode, with a junction ``z`` and
+        ``zd``, then the small parameters.
+    weights
+        the ordering weight of each variable.
+    frequencies
+        names of the excitation frequencies (the ν of a term counts these).
+    frequency_values
+        their values.
+    order
+        the truncation weight.
     """
 
     rows: list[S.Series]

@@ -30,16 +30,25 @@ denominator: an undeclared near-resonance, reported as a warning."""
 class Scales:
     """The multiple-scales solution.
 
-    Attributes:
-        frequencies: (ω_1..ω_r, Ω_1..Ω_e), the values a term's ν counts.
-        names: the same, as names (``omega[<mode>]`` and the excitation frequency parameters).
-        relations: the declared resonance relations (integer vectors over ``frequencies``).
-        small: the small-parameter names (the last variables of every series).
-        eta: eta[j][k] = η_j^(k+1), series over (A_1..A_r, Ā_1..Ā_r, small).
-        rates: rates[j][k] = (η_j')^(k+1).
-        S: S[m][j] = D_m A_j for m = 1..order−1 (S[0] is empty); its ν are combinations of the
-            relations (the slow factors).
-        warnings: undeclared small denominators met.
+    Attributes
+    ----------
+    frequencies
+        (ω_1..ω_r, Ω_1..Ω_e), the values a term's ν counts.
+    names
+        the same, as names (``omega[<mode>]`` and the excitation frequency parameters).
+    relations
+        the declared resonance relations (integer vectors over ``frequencies``).
+    small
+        the small-parameter names (the last variables of every series).
+    eta
+        eta[j][k] = η_j^(k+1), series over (A_1..A_r, Ā_1..Ā_r, small).
+    rates
+        rates[j][k] = (η_j')^(k+1).
+    S
+        S[m][j] = D_m A_j for m = 1..order−1 (S[0] is empty); its ν are combinations of the
+        relations (the slow factors).
+    warnings
+        undeclared small denominators met.
     """
 
     order: int

@@ -16,10 +16,14 @@ from ._result import Asymptotic
 class OverlayChunk:
     """The approximate motion on a chunk's grid.
 
-    Attributes:
-        y: states (N, state size) in the model's layout (coordinates, then rates or reduced rates).
-        amplitudes: a_j(t) (N, r), the modal amplitudes.
-        phases: β_j(t) (N, r), rad, wrapped to (−π, π].
+    Attributes
+    ----------
+    y
+        states (N, state size) in the model's layout (coordinates, then rates or reduced rates).
+    amplitudes
+        a_j(t) (N, r), the modal amplitudes.
+    phases
+        β_j(t) (N, r), rad, wrapped to (−π, π].
     """
 
     y: np.ndarray

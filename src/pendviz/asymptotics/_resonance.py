@@ -20,14 +20,21 @@ from ..models import Model
 class Resonance:
     """One near-resonance.
 
-    Attributes:
-        kind: "primary", "superharmonic", "subharmonic", "principal parametric",
-            "internal 1:1", "internal 2:1", "internal 3:1" or "combination".
-        relation: text, e.g. ``"Omega ≈ ω[xi]"`` or ``"ω[xi] ≈ 2·ω[phi]"``.
-        modes: coefficient of each mode (by its dominant coordinate) on the left minus right.
-        excitations: coefficient of each excitation frequency.
-        detuning: σ = left − right, in the model's frequency unit.
-        relative: |σ| over the largest frequency in the relation.
+    Attributes
+    ----------
+    kind
+        "primary", "superharmonic", "subharmonic", "principal parametric",
+        "internal 1:1", "internal 2:1", "internal 3:1" or "combination".
+    relation
+        text, e.g. ``"Omega ≈ ω[xi]"`` or ``"ω[xi] ≈ 2·ω[phi]"``.
+    modes
+        coefficient of each mode (by its dominant coordinate) on the left minus right.
+    excitations
+        coefficient of each excitation frequency.
+    detuning
+        σ = left − right, in the model's frequency unit.
+    relative
+        |σ| over the largest frequency in the relation.
     """
 
     kind: str

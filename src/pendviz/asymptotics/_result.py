@@ -24,20 +24,32 @@ from ._resonance import Resonance
 class Asymptotic:
     """The multiple-scales analysis of one model with its parameter values.
 
-    Attributes:
-        model: the analysed model.
-        order: the expansion order (η to ε^order, time scales T0..T_{order−1}).
-        ordering: ordering weight of each small parameter (damping, excitation amplitudes,
-            pivot motion): it enters at ε^weight.
-        modes: mode shapes (n × r), each scaled so that its dominant coordinate has coefficient 1:
-            q − q0 ≈ Σ_j modes[:, j] η_j.
-        mode_names: each mode's dominant coordinate.
-        frequencies: linear natural frequencies ω_j.
-        q0: the expansion point (equilibrium, or relative equilibrium in a rotating plane).
-        table: every near-resonance found (see :func:`resonances`), closest first.
-        used: the declared resonances (secular terms), in the order of their γ and σ.
-        scales: the raw solution (series).
-        warnings: undeclared small denominators met.
+    Attributes
+    ----------
+    model
+        the analysed model.
+    order
+        the expansion order (η to ε^order, time scales T0..T_{order−1}).
+    ordering
+        ordering weight of each small parameter (damping, excitation amplitudes,
+        pivot motion): it enters at ε^weight.
+    modes
+        mode shapes (n × r), each scaled so that its dominant coordinate has coefficient 1:
+        q − q0 ≈ Σ_j modes[:, j] η_j.
+    mode_names
+        each mode's dominant coordinate.
+    frequencies
+        linear natural frequencies ω_j.
+    q0
+        the expansion point (equilibrium, or relative equilibrium in a rotating plane).
+    table
+        every near-resonance found (see :func:`resonances`), closest first.
+    used
+        the declared resonances (secular terms), in the order of their γ and σ.
+    scales
+        the raw solution (series).
+    warnings
+        undeclared small denominators met.
     """
 
     model: Model

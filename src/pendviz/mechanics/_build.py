@@ -42,18 +42,27 @@ class PaperOrdering:
 class ModelDefinition:
     """Everything needed to build a model.
 
-    Attributes:
-        id: the model id.
-        declare: fills a :class:`PlanarSystem` (imports sympy; run on the first load only).
-        derived: numeric hook, parameters → values of the derived symbols (and may raise
-            :class:`InputError` for inconsistent parameters).
-        initial_state: numeric hook, the bound :class:`Model` → default initial state.
-        equilibrium: numeric hook, (parameters, derived values) → equilibrium coordinates
-            (default: all zero).
-        aliases: extra parameter names accepted by ``load_model`` and turned into parameters by
-            ``resolve`` (e.g. trbp's ``P1`` → ``sigma1``).
-        resolve: numeric hook, (given overrides, current values) → parameter values.
-        notes: free text shown by ``pendviz show`` (e.g. what the printed parameters imply).
+    Attributes
+    ----------
+    id
+        the model id.
+    declare
+        fills a :class:`PlanarSystem` (imports sympy; run on the first load only).
+    derived
+        numeric hook, parameters → values of the derived symbols (and may raise
+        :class:`InputError` for inconsistent parameters).
+    initial_state
+        numeric hook, the bound :class:`Model` → default initial state.
+    equilibrium
+        numeric hook, (parameters, derived values) → equilibrium coordinates
+        (default: all zero).
+    aliases
+        extra parameter names accepted by ``load_model`` and turned into parameters by
+        ``resolve`` (e.g. trbp's ``P1`` → ``sigma1``).
+    resolve
+        numeric hook, (given overrides, current values) → parameter values.
+    notes
+        free text shown by ``pendviz show`` (e.g. what the printed parameters imply).
     """
 
     id: str

@@ -42,13 +42,20 @@ class PlanarSystem:
     """A planar mechanical system being declared. Every ``add``-style method returns sympy objects
     to build further kinematics with.
 
-    Args:
-        id: model id (lower case, dashes).
-        title: one line.
-        description: what the system is.
-        reference: the paper it comes from.
-        time_unit: ``"s"``, or ``"dimensionless"`` (then t is the paper's dimensionless time τ).
-        errata: known errors of the paper's printed equations, one string each.
+    Parameters
+    ----------
+    id
+        model id (lower case, dashes).
+    title
+        one line.
+    description
+        what the system is.
+    reference
+        the paper it comes from.
+    time_unit
+        ``"s"``, or ``"dimensionless"`` (then t is the paper's dimensionless time τ).
+    errata
+        known errors of the paper's printed equations, one string each.
     """
 
     id: str

@@ -57,17 +57,27 @@ def default_t_end(model: Model) -> float:
 class Run:
     """An assembled run, ready to be pumped into sinks.
 
-    Attributes:
-        model: the bound model.
-        y0: the initial state (state size,).
-        t_end: the final time (model time units), or None for a run that goes on until stopped.
-        step: the sample interval (model time units).
-        fps: display frames per model time unit (springs, trails and arrows are drawn at it).
-        solver: the solver's settings as stored with the run (method, rtol, atol, dt, t0, t_end, fps).
-        spec: the static scene.
-        overlay: the overlay source paired with the run, or None.
-        tally: what accumulates the overlay's error against the run (the asymptotic overlay's
-            accuracy report), or None.
+    Attributes
+    ----------
+    model
+        the bound model.
+    y0
+        the initial state (state size,).
+    t_end
+        the final time (model time units), or None for a run that goes on until stopped.
+    step
+        the sample interval (model time units).
+    fps
+        display frames per model time unit (springs, trails and arrows are drawn at it).
+    solver
+        the solver's settings as stored with the run (method, rtol, atol, dt, t0, t_end, fps).
+    spec
+        the static scene.
+    overlay
+        the overlay source paired with the run, or None.
+    tally
+        what accumulates the overlay's error against the run (the asymptotic overlay's
+        accuracy report), or None.
     """
 
     model: Model

@@ -13,9 +13,12 @@ import numpy as np
 class PolynomialSystem:
     """P_i(x) = Σ_t coef[i, t] · Π_k x_k^exps[t, k], complex coefficients.
 
-    Attributes:
-        exps: (terms, n) non-negative integer exponents.
-        coef: (n, terms) coefficients of each equation.
+    Attributes
+    ----------
+    exps
+        (terms, n) non-negative integer exponents.
+    coef
+        (n, terms) coefficients of each equation.
     """
 
     exps: np.ndarray
