@@ -21,7 +21,14 @@ _SUBSCRIPT = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
 
 @dataclass(frozen=True)
 class ModeLabel:
-    """One mode's amplitude as a figure names it."""
+    """One mode's amplitude as a figure names it.
+
+    Attributes
+    ----------
+    amplitude, coordinate, symbol, unit : str
+    share : float
+    paper : str
+    """
 
     amplitude: str
     """pendviz's name (``a2``), as in the JSON."""

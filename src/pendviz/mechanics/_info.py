@@ -20,7 +20,21 @@ ROLES = ("inertia", "geometry", "stiffness", "damping", "forcing", "frequency", 
 
 @dataclass(frozen=True)
 class ParameterInfo:
-    """Metadata of one model parameter."""
+    """Metadata of one model parameter.
+
+    Attributes
+    ----------
+    name : str
+    default : float
+        The value a model takes unless told otherwise, in ``unit``.
+    unit : str
+    description, symbol : str
+    minimum, maximum : float
+        The allowed range (infinite where open).
+    exclusive_minimum, exclusive_maximum : bool
+        Whether the bounds themselves are excluded.
+    provenance, role : str
+    """
 
     name: str
     """Public name, used by ``load_model(id, name=value)`` and ``--set name=value``."""
@@ -84,7 +98,17 @@ class ParameterInfo:
 
 @dataclass(frozen=True)
 class CoordinateInfo:
-    """A generalized coordinate."""
+    """A generalized coordinate.
+
+    Attributes
+    ----------
+    name : str
+    unit : str
+    description : str
+        What the coordinate measures.
+    symbol : str
+        As printed in the paper (unicode).
+    """
 
     name: str
     unit: str

@@ -19,7 +19,13 @@ def _sp() -> Any:
 
 @dataclass(frozen=True)
 class Fixed:
-    """A pivot at rest at (x, y)."""
+    """A pivot at rest at (x, y).
+
+    Parameters
+    ----------
+    x, y : number or sympy expression
+        The pivot's position, the model's length unit (y down).
+    """
 
     x: Any = 0
     y: Any = 0
@@ -32,7 +38,17 @@ class Fixed:
 @dataclass(frozen=True)
 class Circle:
     """Uniform motion on a circle of radius ``radius`` about the origin:
-    x = r sin(Ωt + φ), y = r cos(Ωt + φ) (seed 001's convention: at t = 0 straight below)."""
+    x = r sin(Ωt + φ), y = r cos(Ωt + φ) (seed 001's convention: at t = 0 straight below).
+
+    Parameters
+    ----------
+    radius : sympy symbol or expression
+        r, the model's length unit.
+    rate : sympy symbol or expression
+        Ω, rad per model time unit.
+    phase : number or sympy expression
+        φ, rad.
+    """
 
     radius: Any
     rate: Any
@@ -47,7 +63,15 @@ class Circle:
 
 @dataclass(frozen=True)
 class Ellipse:
-    """Motion on an ellipse with semi-axes a (along x) and b (along y): x = a cos ωt, y = b sin ωt."""
+    """Motion on an ellipse with semi-axes a (along x) and b (along y): x = a cos ωt, y = b sin ωt.
+
+    Parameters
+    ----------
+    a, b : sympy symbol or expression
+        The semi-axes, the model's length unit.
+    rate : sympy symbol or expression
+        ω, rad per model time unit.
+    """
 
     a: Any
     b: Any
@@ -62,7 +86,19 @@ class Ellipse:
 @dataclass(frozen=True)
 class HarmonicLine:
     """Harmonic motion along a line at angle ``direction`` from +x towards +y:
-    r = A sin(Ωt + φ) (cos δ, sin δ)."""
+    r = A sin(Ωt + φ) (cos δ, sin δ).
+
+    Parameters
+    ----------
+    amplitude : sympy symbol or expression
+        A, the model's length unit.
+    frequency : sympy symbol or expression
+        Ω, rad per model time unit.
+    direction : number or sympy expression
+        δ, rad (0: along +x; π/2: along +y, down).
+    phase : number or sympy expression
+        φ, rad.
+    """
 
     amplitude: Any
     frequency: Any
@@ -78,7 +114,17 @@ class HarmonicLine:
 
 @dataclass(frozen=True)
 class Lissajous:
-    """x = Ax sin(ωx t + φ), y = Ay sin(ωy t)."""
+    """x = Ax sin(ωx t + φ), y = Ay sin(ωy t).
+
+    Parameters
+    ----------
+    ax, ay : sympy symbol or expression
+        The amplitudes Ax, Ay, the model's length unit.
+    wx, wy : sympy symbol or expression
+        The angular frequencies ωx, ωy, rad per model time unit.
+    phase : number or sympy expression
+        φ, rad.
+    """
 
     ax: Any
     ay: Any
@@ -94,7 +140,13 @@ class Lissajous:
 
 @dataclass(frozen=True)
 class CustomPath:
-    """Any motion: ``function(t)`` returns (x, y) as sympy expressions of ``t``."""
+    """Any motion: ``function(t)`` returns (x, y) as sympy expressions of ``t``.
+
+    Parameters
+    ----------
+    function : callable
+        t (a sympy symbol) → (x, y), sympy expressions in the model's length unit.
+    """
 
     function: Callable[[Any], tuple[Any, Any]]
     kind = "custom"

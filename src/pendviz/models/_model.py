@@ -59,7 +59,35 @@ class Linearization:
 
 class Model(RebindingMixin, JunctionMixin):
     """A system with numeric parameter values. Build with :func:`pendviz.load_model`, or from
-    any definition with :meth:`Model.bind`."""
+    any definition with :meth:`Model.bind`.
+
+    Parameters
+    ----------
+    definition : ModelDefinition
+    compiled : Compiled
+        The derived equations and their generated code (:func:`pendviz.mechanics.build`).
+    values : mapping of str to float
+        Every parameter's value, unchecked (:meth:`bind` checks user input).
+
+    Attributes
+    ----------
+    id, title, description, reference : str
+    errata : tuple of str
+        Known errors of the paper's printed equations.
+    time_unit, length_unit : str
+        ``"s"`` or ``"dimensionless"``; the unit of lengths (``"m"``).
+    energy_kind : str
+    parameter_info : dict of str to ParameterInfo
+    coordinate_info : tuple of CoordinateInfo
+    excitations : tuple of ExcitationInfo
+    parameters : dict of str to float
+        The bound values, each in its parameter's unit.
+    derived : dict of str to float
+        Values of the derived symbols.
+    n : int
+        The number of coordinates (the state holds 2n numbers without a massless junction).
+    coordinates : tuple of str
+    """
 
     @classmethod
     def bind(cls, definition: ModelDefinition, compiled: Compiled, values: Mapping[str, Any]) -> Model:

@@ -18,7 +18,19 @@ SAMPLES = 4096
 
 class OrbitOverlay:
     """The periodic orbit through ``state`` (at t = 0, the excitation's phase 0) of period
-    ``period``, for the pump's ``overlay``: ``advance(t)`` gives its states at the times ``t``."""
+    ``period``, for the pump's ``overlay``: ``advance(t)`` gives its states at the times ``t``.
+
+    Parameters
+    ----------
+    model : Model
+        The model at the orbit's parameter values.
+    state : (state_size,) array
+        The orbit's state at t = 0.
+    period : float
+        Model time units.
+    label : str
+        How the overlay names itself.
+    """
 
     def __init__(
         self, model: Model, state: Sequence[float] | np.ndarray, period: float, label: str = "periodic orbit"

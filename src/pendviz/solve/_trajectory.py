@@ -79,9 +79,23 @@ class Trajectory:
 
 @dataclass(frozen=True)
 class Chunk:
-    """A piece of a run: samples ``t`` (N,) and ``y`` (N, state size); ``status`` and
-    ``message`` are set on the last chunk; ``model`` on the first chunk after the run's parameters
-    changed (a live stream re-tuned: the run goes on from its last sample with that model)."""
+    """A piece of a run.
+
+    Attributes
+    ----------
+    t : (N,) ndarray
+        Sample times, model time units.
+    y : (N, state_size) ndarray
+    nfev : int
+        Right-hand-side evaluations for these samples.
+    status : int or None
+        Set on the last chunk only (SUCCESS, FAILED or INTERRUPTED).
+    message : str
+        Set on the last chunk only.
+    model : Model or None
+        On the first chunk after the run's parameters changed (a live stream re-tuned: the run goes
+        on from its last sample with that model).
+    """
 
     t: np.ndarray
     y: np.ndarray

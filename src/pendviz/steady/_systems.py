@@ -45,7 +45,15 @@ class CartesianFixedPoints:
 
 
 class SlowFlowSystem(CartesianFixedPoints):
-    """The Cartesian slow flow as numeric F(x, λ), its Jacobian and ∂F/∂λ for a varied parameter."""
+    """The Cartesian slow flow as numeric F(x, λ), its Jacobian and ∂F/∂λ for a varied parameter.
+
+    Parameters
+    ----------
+    result : Asymptotic
+        The multiple-scales analysis.
+    vary : str or None
+        The varied parameter (a model parameter, or ``sigma<k>`` for a detuning); None: none.
+    """
 
     def __init__(self, result: Asymptotic, vary: str | None):
         """``vary=None``: the slow flow at the analysed values only (λ is not used)."""

@@ -84,7 +84,32 @@ class Viewer(PanelMixin):
     Only whoever holds ``token`` (random unless given; part of :attr:`url`) can load the page or
     connect, and only from a page this server served (:mod:`pendviz.viewer._gate`). One run and one
     recording at a time: a Record press while one is written is refused, and each goes to its own
-    file ``recordings/<model>-viewer-<time>``."""
+    file ``recordings/<model>-viewer-<time>``.
+
+    Parameters
+    ----------
+    model : Model
+        The model animated (its parameter values; the page can change them and re-run).
+    host, port : str, int
+        Where the page is served (default loopback only; port 0: a free one, see :attr:`port`).
+    t_end : float, optional
+        The run's length, model time units (default three times ten periods of the slowest mode;
+        at most the viewer's sample budget).
+    y0 : array (state_size,), optional
+        The initial state (default the model's).
+    replay : Trajectory, optional
+        A recording to play instead of a simulation.
+    log : callable, optional
+        ``log(text)`` for what the viewer says (default: print).
+    asymptotic : bool
+        Show the multiple-scales approximation as a ghost.
+    orbit : overlay source, optional
+        An exact periodic orbit (:class:`pendviz.periodic.OrbitOverlay`) as the ghost.
+    periodic : dict, optional
+        A ``pendviz periodic --json`` document for the orbit picker.
+    token : str, optional
+        The page's access token (random unless given).
+    """
 
     def __init__(
         self,
