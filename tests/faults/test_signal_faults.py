@@ -255,3 +255,30 @@ def test_ctrl_c_inside_importlibs_lock_callback_is_not_lost() -> None:
     )
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=30)
     assert done.returncode == 0 and done.stdout.strip() == "interrupted after the callback", done
+
+
+def test_ctrl_c_wrapped_in_another_error_while_the_command_line_starts_is_one_line() -> None:
+    """Python turns a KeyboardInterrupt raised in a class's ``__set_name__`` (a cached_property
+    while ``ipaddress`` imports) into a RuntimeError caused by it: a clean-clone CI run ended in that
+    traceback with exit 1 after a Ctrl-C 0.15 s into start-up. Such an error is the interrupt: exit
+    130 and the one line. The import is stood in for by a class whose ``__set_name__`` is interrupted."""
+    script = (
+        "import sys, types\n"
+        "module = types.ModuleType('pendviz.cli._app')\n"
+        "def app(obj=None):\n"
+        "    class Hook:\n"
+        "        def __set_name__(self, owner, name):\n"
+        "            raise KeyboardInterrupt\n"
+        "    class Owner:\n"
+        "        hook = Hook()\n"
+        "module.app = app\n"
+        "sys.modules['pendviz.cli._app'] = module\n"
+        "sys.argv = ['pendviz', 'show', 'duffing']\n"
+        "from pendviz.cli import main\n"
+        "main()\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 130, done
+    assert done.stderr.count("\n") == 1 and "interrupted (Ctrl-C) before the command started" in done.stderr, (
+        done.stderr
+    )

@@ -48,12 +48,31 @@ def main() -> None:
         code = 130
     except SystemExit as e:
         code = e.code
+    except Exception as e:
+        if not _interrupted(e):
+            raise
+        sys.stderr.write("pendviz: error: interrupted (Ctrl-C) before the command started; nothing written\n")
+        code = 130
     finally:
         if "pendviz.models" in sys.modules:
             from ..startup import cancel_derivations
 
             cancel_derivations()
     _leave(code)
+
+
+def _interrupted(error: BaseException) -> bool:
+    """Whether ``error`` wraps a Ctrl-C: Python turns a KeyboardInterrupt raised in some hooks into
+    another error caused by it (e.g. "Error calling __set_name__ on 'cached_property' instance",
+    a class being built while a module imports)."""
+    seen: set[int] = set()
+    cause: BaseException | None = error
+    while cause is not None and id(cause) not in seen:
+        if isinstance(cause, KeyboardInterrupt):
+            return True
+        seen.add(id(cause))
+        cause = cause.__cause__ or cause.__context__
+    return False
 
 
 def _interrupt(signum: int, frame: object) -> None:
