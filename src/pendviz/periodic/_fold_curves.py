@@ -154,7 +154,6 @@ class ExactFolds:
         if border is None:
             return None
         g, v, w = border
-        self._central = (X.copy(), M, float("nan"))
         GX = np.zeros((n + 1, n + 2))
         GX[:n, :n] = M - np.eye(n)
         dAv = np.zeros((v.size, n + 2))
@@ -172,13 +171,11 @@ class ExactFolds:
             if j >= n:
                 GX[:n, j] = (yp - ym) / (2 * h)
         GX[n] = -w @ dAv
+        transversal = float("nan")
         if self.kind == "fold":
             push = GX[:n, n]
-            self._central = (
-                X.copy(),
-                M,
-                abs(float(w @ push)) / max(1e-300, float(np.linalg.norm(w) * np.linalg.norm(push))),
-            )
+            transversal = abs(float(w @ push)) / max(1e-300, float(np.linalg.norm(w) * np.linalg.norm(push)))
+        self._central = (X.copy(), M, transversal)
         return np.concatenate([yT - y0, [g]]), GX * s
 
     def _whole(self, X: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:

@@ -110,7 +110,6 @@ class _Subscriptions(ServerListener):
         self.scene_wanted = threading.Event()
         self.tunable = tunable
         self.server: Any = None
-        self.refusals: list[str] = []
 
     def on_get_parameters(self, client: Any, param_names: list[str], request_id: str | None = None) -> list[Any]:
         from foxglove import Parameter, ParameterType
@@ -126,7 +125,6 @@ class _Subscriptions(ServerListener):
             try:
                 self.tunable.set({p.name: p.get_value() for p in parameters})
             except InputError as e:
-                self.refusals.append(str(e))
                 if self.server is not None:
                     self.server.publish_status(f"refused: {e}", StatusLevel.Error)
         answer = self.on_get_parameters(client, [p.name for p in parameters])

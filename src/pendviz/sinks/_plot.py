@@ -73,7 +73,8 @@ class PlotBox:
 
     def cell_radius(self, half_x: float, half_y: float) -> float:
         """The radius, in data units before the transform, of a point that covers a cell of those
-        half-widths once drawn (Rerun scales a point's radius by the transform's smaller factor)."""
+        half-widths once drawn, assuming the radius is scaled by the transform's smaller factor (as
+        seen in Rerun 0.41's web viewer: the cells overlap a little rather than leave gaps)."""
         sx, sy = self.scale
         return max(half_x * sx, half_y * sy) / min(sx, sy)
 
