@@ -4,8 +4,9 @@
 ``mechanics``, ``solve``, ``asymptotics`` and ``scene`` packages and ``lazy`` (every one but
 ``cli``, whose functions' docstrings are the verbs' --help) has a numpydoc docstring with a
 Parameters section and a Returns (or Yields) section, as the docs site's API reference renders
-them; and every result class those functions return names each of its fields in an Attributes
-section."""
+them; every result class those functions return names each of its fields in an Attributes
+section; and every exported class says how it is made or what it holds (a Parameters, Attributes
+or, for a protocol, Methods section), a dataclass with each of its public fields."""
 
 from __future__ import annotations
 
@@ -91,3 +92,38 @@ def test_a_result_class_names_every_field_in_an_attributes_section(cls: type) ->
     }
     missing = [f.name for f in dataclasses.fields(cls) if f.name not in named]  # type: ignore[arg-type]
     assert not missing, f"{cls.__name__}: fields not in its Attributes section: {missing}"
+
+
+def _classes() -> list[tuple[str, type]]:
+    seen: dict[type, str] = {}
+    for module in DOCUMENTED:
+        for name in getattr(module, "__all__", None) or [n for n in dir(module) if not n.startswith("_")]:
+            value = getattr(module, name)
+            if inspect.isclass(value) and value.__module__.startswith("pendviz") and value not in seen:
+                seen[value] = f"{module.__name__}.{name}"
+    return [(name, cls) for cls, name in seen.items()]
+
+
+def _named(section: str) -> set[str]:
+    return {
+        n.strip()
+        for line in section.splitlines()
+        if line and not line.startswith(" ")
+        for n in line.split(":")[0].split("(")[0].split(",")
+    }
+
+
+@pytest.mark.parametrize(("name", "cls"), _classes(), ids=lambda v: v if isinstance(v, str) else "")
+def test_an_exported_class_documents_how_it_is_made_or_what_it_holds(name: str, cls: type) -> None:
+    """A Parameters, Attributes or Methods section (the docs site renders each as a table); a
+    dataclass's Parameters or Attributes name each of its public fields."""
+    import dataclasses
+
+    doc = inspect.getdoc(cls) or ""
+    sections = [s for s in ("Parameters", "Attributes", "Methods") if f"{s}\n{'-' * len(s)}" in doc]
+    assert sections, f"{name}: no Parameters, Attributes or Methods section"
+    if dataclasses.is_dataclass(cls) and {"Parameters", "Attributes"} & set(sections):
+        named = set().union(*(_named(doc.split(f"{s}\n{'-' * len(s)}", 1)[1]) for s in sections))
+        fields = [f.name for f in dataclasses.fields(cls) if not f.name.startswith("_")]
+        missing = [f for f in fields if f not in named]
+        assert not missing, f"{name}: fields not in its Parameters or Attributes section: {missing}"

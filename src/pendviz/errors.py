@@ -9,7 +9,14 @@ __all__ = ["InputError", "unknown"]
 
 
 class InputError(ValueError):
-    """A value given by the user is not allowed. The message names it and what is allowed."""
+    """A value given by the user is not allowed. The command line prints its message as one line
+    and exits with code 2.
+
+    Parameters
+    ----------
+    message : str
+        One line naming the bad value and what is allowed.
+    """
 
 
 def unknown(kind: str, name: str, allowed: Iterable[str]) -> InputError:

@@ -33,7 +33,13 @@ def _umask() -> int:
 
 class Elsewhere:
     """What a writer given to :func:`write_atomic` returns to have its file renamed to ``path``
-    instead of the target (e.g. an interrupted writer's whole part, beside an older file)."""
+    instead of the target (e.g. an interrupted writer's whole part, beside an older file).
+
+    Parameters
+    ----------
+    path : Path
+        Where the file goes instead.
+    """
 
     def __init__(self, path: Path) -> None:
         self.path = Path(path)

@@ -31,7 +31,19 @@ def monomials(values: np.ndarray, exps: np.ndarray) -> np.ndarray:
 
 
 class CompiledSeries:
-    """A series as arrays, evaluated at many (variables, t) at once."""
+    """A series as arrays, evaluated at many (variables, t) at once: the sum over its terms of
+    coefficient · variables ** exponents · exp(i · frequency · t).
+
+    Parameters
+    ----------
+    s : dict
+        The series: a term's key (harmonic multipliers, exponents of the variables) → its complex
+        coefficient.
+    frequencies : (m,) ndarray
+        The frequencies the harmonic multipliers multiply (rad per model time unit).
+    nvar : int
+        The number of variables (the exponents' length).
+    """
 
     def __init__(self, s: S.Series, frequencies: np.ndarray, nvar: int):
         keys = list(s)

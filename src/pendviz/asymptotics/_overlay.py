@@ -32,7 +32,23 @@ class OverlayChunk:
 
 
 class OverlayStream:
-    """Integrates the slow flow across successive grids, continuing from the last amplitudes."""
+    """Integrates the slow flow across successive grids, continuing from the last amplitudes:
+    the asymptotic :class:`~pendviz.solve.OverlaySource`.
+
+    Parameters
+    ----------
+    result : Asymptotic
+        The multiple-scales result whose slow flow and reconstruction are used.
+    y0 : (state size,) array_like
+        The run's initial state; the overlay's amplitudes and phases are matched to it at ``t0``.
+    t0 : float
+        The time of ``y0`` (model time unit).
+
+    Attributes
+    ----------
+    worst_validity : float
+        The largest validity figure ρ met so far (see :meth:`Asymptotic.validity`).
+    """
 
     def __init__(self, result: Asymptotic, y0: Sequence[float] | np.ndarray, t0: float = 0.0):
         self.result = result
@@ -42,7 +58,6 @@ class OverlayStream:
         self._t = float(t0)
         self.n = result.model.n
         self.worst_validity = 0.0
-        """The largest validity figure ρ met so far (see :meth:`Asymptotic.validity`)."""
 
     def advance(self, t: np.ndarray) -> OverlayChunk:
         t = np.asarray(t, dtype=float)
@@ -81,7 +96,23 @@ a coordinate's half-range."""
 
 @dataclass
 class ErrorTally:
-    """RMS and max error of the overlay's coordinates against the run's, accumulated over chunks."""
+    """RMS and max error of the overlay's coordinates against the run's, accumulated over chunks
+    (the :class:`~pendviz.record.ErrorCounter` of the asymptotic overlay). Arrays are empty
+    before the first chunk.
+
+    Attributes
+    ----------
+    coordinates : tuple of str
+        The coordinates' names (n of them).
+    count : int
+        Samples counted so far.
+    sq : (n,) ndarray
+        Sum of the squared errors.
+    worst : (n,) ndarray
+        The largest absolute error.
+    low, high : (n,) ndarray
+        The run's smallest and largest value of each coordinate (its range scales the error).
+    """
 
     coordinates: tuple[str, ...]
     count: int = 0

@@ -50,6 +50,13 @@ class Asymptotic:
         the raw solution (series).
     warnings
         undeclared small denominators met.
+    ordering_label
+        ``"modal"`` or ``"paper: …"`` (where the ordering comes from).
+    reasons
+        why ``resonances="auto"`` declared each relation it declared (relation → reason).
+    cache_key
+        the on-disk cache's key of this analysis (None: not cached); its slow-flow forms are
+        cached beside it.
     """
 
     model: Model
@@ -64,14 +71,10 @@ class Asymptotic:
     scales: Scales
     warnings: list[str] = field(default_factory=list)
     ordering_label: str = "modal"
-    """``"modal"`` or ``"paper: …"`` (where the ordering comes from)."""
     reasons: dict[str, str] = field(default_factory=dict)
-    """Why ``resonances="auto"`` declared each relation it declared (relation → reason)."""
     _recon: Reconstruction | None = None
     _forms: dict[str, Any] = field(default_factory=dict)
     cache_key: str | None = None
-    """The on-disk cache's key of this analysis (None: not cached); its slow-flow forms are cached
-    beside it."""
 
     # --- the modulation equations -------------------------------------------------------------
     @property

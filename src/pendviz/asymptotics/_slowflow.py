@@ -24,7 +24,20 @@ from ._msm import Lattice, Scales
 
 @dataclass
 class SlowFlow:
-    """Slow-flow equations: ``equations[v]`` is dv/dt (sympy) for each variable name ``v``."""
+    """Slow-flow equations: ``equations[v]`` is dv/dt (sympy) for each variable name ``v``.
+
+    Attributes
+    ----------
+    variables : list of str
+        The slow variables: ``a1, …`` and ``gamma1, …`` (``beta…`` for a free phase) in the polar
+        form; ``p1, q1, …`` (the amplitudes' components in the rotating frame) in the cartesian form.
+    equations : dict of str to sympy.Expr
+        dv/dt for each variable, in the model's time unit.
+    parameters : dict of str to float
+        The detunings ``sigma…`` and the small parameters' values the equations use.
+    form : str
+        ``"polar"`` or ``"cartesian"``.
+    """
 
     variables: list[str]
     equations: dict[str, Any]

@@ -26,8 +26,17 @@ the budget of points was reached."""
 
 @dataclass(frozen=True)
 class Corrected(Generic[P]):
-    """A corrector's result: the problem's point, its position in the continuation's (scaled)
-    unknowns, and the Newton iterations it took (the step control reads them)."""
+    """A corrector's result.
+
+    Attributes
+    ----------
+    point : P
+        The problem's own point (a steady state, a periodic orbit, ...).
+    at : (n + 1,) ndarray
+        Its position X = (u, λ) in the continuation's (scaled) unknowns.
+    iterations : int
+        The Newton iterations it took (the step control reads them).
+    """
 
     point: P
     at: np.ndarray
@@ -36,7 +45,18 @@ class Corrected(Generic[P]):
 
 class Problem(Protocol[P]):
     """What the loop needs of a problem F(X) = 0, X = (u, λ) in the continuation's coordinates
-    (scaled so that its inner product is the plain dot product)."""
+    (scaled so that its inner product is the plain dot product).
+
+    Methods
+    -------
+    correct(prediction, direction)
+        The :class:`Corrected` point on F = 0 from ``prediction`` (n + 1,) on the hyperplane
+        through it normal to ``direction``; None where the corrector fails.
+    position(point)
+        The point's X, (n + 1,).
+    tangent(point)
+        The point's unit tangent, (n + 1,).
+    """
 
     def correct(self, prediction: np.ndarray, direction: np.ndarray) -> Corrected[P] | None:
         """The point on F = 0 from ``prediction`` on the hyperplane through it normal to
@@ -94,8 +114,17 @@ class Steps:
 
 @dataclass
 class Traced(Generic[P]):
-    """A traced half-branch: its points from the start (included), how it ended (:data:`ENDS`),
-    and, where it left the region, the first point beyond it."""
+    """A traced half-branch.
+
+    Attributes
+    ----------
+    points : list of P
+        Its points from the start (included).
+    end : str
+        How it ended, one of :data:`ENDS`.
+    beyond : P or None
+        Where it left the region, the first point beyond it (not in ``points``).
+    """
 
     points: list[P]
     end: str

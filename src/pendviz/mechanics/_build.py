@@ -31,7 +31,17 @@ FORMAT = 6
 @dataclass(frozen=True)
 class PaperOrdering:
     """A seed paper's own multiple-scales ordering: the weight (power of ε) of each small
-    parameter, the resonances it treats, and where the paper states it."""
+    parameter, the resonances it treats, and where the paper states it.
+
+    Attributes
+    ----------
+    weights : mapping of str to int
+        Small parameter name → its weight (the power of ε it is taken to be of).
+    resonances : tuple of str
+        The resonance cases the paper treats, as pendviz names them.
+    source : str
+        Where the paper states the ordering (section, equation).
+    """
 
     weights: Mapping[str, int]
     resonances: tuple[str, ...]
@@ -63,6 +73,14 @@ class ModelDefinition:
         numeric hook, (given overrides, current values) → parameter values.
     notes
         free text shown by ``pendviz show`` (e.g. what the printed parameters imply).
+    paper_ordering
+        the paper's ordering, for ``asymptotic(model, ordering="paper")``.
+    no_paper_ordering
+        why there is no paper ordering (e.g. the paper's smallness assumptions are lost in its text).
+    truncate
+        with an order: the equations are replaced by their polynomial truncation about the
+        equilibrium (see :mod:`._truncate`); the declaration must then define the derived values
+        ``q0_<coordinate>``.
     """
 
     id: str
@@ -74,13 +92,8 @@ class ModelDefinition:
     resolve: Callable[[dict[str, Any], dict[str, float]], dict[str, float]] | None = None
     notes: Callable[[Mapping[str, float], Mapping[str, float]], list[str]] | None = None
     paper_ordering: PaperOrdering | None = None
-    """The paper's ordering, for ``asymptotic(model, ordering="paper")``."""
     no_paper_ordering: str = ""
-    """Why there is no paper ordering (e.g. the paper's smallness assumptions are lost in its text)."""
     truncate: int | None = None
-    """With an order: the equations are replaced by their polynomial truncation about the
-    equilibrium (see :mod:`._truncate`); the declaration must then define the derived values
-    ``q0_<coordinate>``."""
 
 
 def cache_dir() -> Path:
@@ -123,13 +136,24 @@ def _code_version() -> bytes:
 @dataclass
 class Compiled:
     """A derived model: metadata (plain data) and the namespace of its generated functions, plus
-    the same functions over numpy arrays (``vectorized``) for geometry of many samples at once."""
+    the same functions over numpy arrays (``vectorized``) for geometry of many samples at once.
+
+    Attributes
+    ----------
+    meta : dict
+        The derivation's plain data (coordinates, parameters, points, bodies, energies as text).
+    functions : dict of str to callable
+        The generated functions (right-hand side, Jacobian, energies, point positions).
+    source : str
+        Their generated Python source.
+    kernel_path : Path or None
+        File of the array kernels (``rhs_into``) for compiled integrators, in the cache.
+    """
 
     meta: dict[str, Any]
     functions: dict[str, Any]
     source: str
     kernel_path: Path | None = None
-    """File of the array kernels (``rhs_into``) for compiled integrators, in the cache."""
     _vectorized: dict[str, Any] | None = None
     _parameters: tuple[ParameterInfo, ...] | None = None
     _coordinates: tuple[CoordinateInfo, ...] | None = None
@@ -341,8 +365,17 @@ def build(definition: ModelDefinition, *, use_cache: bool = True) -> Compiled:
 
 @dataclass(frozen=True)
 class Summary:
-    """What a listing of models shows, known without deriving: id, title, coordinate names and
-    time unit (``"s"`` or ``"dimensionless"``)."""
+    """What a listing of models shows, known without deriving.
+
+    Attributes
+    ----------
+    id, title : str
+        The model's id and title.
+    coordinates : tuple of str
+        Its generalized coordinates' names.
+    time_unit : str
+        ``"s"`` or ``"dimensionless"``.
+    """
 
     id: str
     title: str

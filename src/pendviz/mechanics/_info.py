@@ -119,36 +119,61 @@ class CoordinateInfo:
 
 @dataclass(frozen=True)
 class ExcitationInfo:
-    """A harmonic load ``amplitude * cos(frequency * t + phase)``, named by its parameters."""
+    """A harmonic load ``amplitude * cos(frequency * t + phase)``, named by its parameters.
+
+    Attributes
+    ----------
+    name : str
+        How plots and recordings name it.
+    kind : str
+        ``"moment"``, ``"force"`` or ``"generalized"``.
+    amplitude : str
+        Parameter name of the amplitude.
+    frequency : str
+        Parameter (or derived value) name of the angular frequency.
+    target : str
+        Coordinate (moments, generalized forces) or point (forces) it acts on.
+    """
 
     name: str
     kind: str
-    """``"moment"``, ``"force"`` or ``"generalized"``."""
     amplitude: str
-    """Parameter name of the amplitude."""
     frequency: str
-    """Parameter (or derived value) name of the angular frequency."""
     target: str
-    """Coordinate (moments, generalized forces) or point (forces) it acts on."""
 
 
 @dataclass(frozen=True)
 class BodyInfo:
-    """A massive element and how to draw it. Sizes are display-only unless the equations use them."""
+    """A massive element and how to draw it. Sizes are display-only unless the equations use them.
+
+    Attributes
+    ----------
+    name : str
+    kind : str
+        ``"particle"`` or ``"rigid"``.
+    point : str
+        Name of the point at its centre of mass.
+    shape : dict
+        Display shape: ``{"type": "rod", "from": P, "to": Q, "width": w}``, ``{"type": "sphere",
+        "radius": r}``, ``{"type": "box", ...}``; numbers in the model's length unit.
+    """
 
     name: str
     kind: str
-    """``"particle"`` or ``"rigid"``."""
     point: str
-    """Name of the point at its centre of mass."""
     shape: dict[str, Any] = field(default_factory=dict)
-    """Display shape: ``{"type": "rod", "from": P, "to": Q, "width": w}``, ``{"type": "sphere",
-    "radius": r}``, ``{"type": "box", ...}``; numbers in the model's length unit."""
 
 
 @dataclass(frozen=True)
 class SpringInfo:
-    """A spring (and its parallel damper, if any) drawn between two named points."""
+    """A spring (and its parallel damper, if any) drawn between two named points.
+
+    Attributes
+    ----------
+    name : str
+    start, end : str
+        The named points it joins.
+    """
 
     name: str
     start: str

@@ -54,8 +54,17 @@ class PlanarSystem:
         the paper it comes from.
     time_unit
         ``"s"``, or ``"dimensionless"`` (then t is the paper's dimensionless time τ).
+    length_unit
+        the unit of lengths (``"m"``, ``"dimensionless"``, or ``"display"`` where the paper
+        gives no lengths and the drawing picks its own).
     errata
         known errors of the paper's printed equations, one string each.
+    default_provenance
+        the provenance of a parameter declared without one: "declared" (by the model's author;
+        the builder makes it "printed" for the seed papers' models shipped with pendviz).
+    energy_kind
+        ``"mechanical"``, or ``"jacobi"`` in a plane rotating at a given rate (set by
+        :meth:`rotating_plane`): the conserved quantity the energy checks use.
     """
 
     id: str
@@ -66,8 +75,6 @@ class PlanarSystem:
     length_unit: str = "m"
     errata: list[str] = field(default_factory=list)
     default_provenance: str = "declared"
-    """The provenance of a parameter declared without one: "declared" (by the model's author; the
-    builder makes it "printed" for the seed papers' models shipped with pendviz)."""
     energy_kind: str = "mechanical"
 
     def __post_init__(self) -> None:

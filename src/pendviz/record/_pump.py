@@ -24,10 +24,24 @@ TRAIL_RATE = 10.0
 
 class ErrorCounter(Protocol):
     """Accumulates the overlay's error against the run and returns it per sample (N, n); reports
-    it at the end (e.g. :class:`pendviz.asymptotics.ErrorTally`)."""
+    it at the end (e.g. :class:`pendviz.asymptotics.ErrorTally`).
+
+    Attributes
+    ----------
+    count : int
+        Samples counted so far.
+
+    Methods
+    -------
+    add(q_run, q_overlay)
+        Count N more samples (both (N, n)); returns the error per sample, (N, n).
+    text()
+        The report as one line.
+    report()
+        Per coordinate: RMS and max error, the half-range, the max relative to it.
+    """
 
     count: int
-    """Samples counted so far."""
 
     def add(self, q_run: np.ndarray, q_overlay: np.ndarray) -> np.ndarray: ...
 
@@ -43,7 +57,15 @@ class ErrorCounter(Protocol):
 @dataclass
 class RecordedOverlay:
     """An overlay read back from a recording: its coordinates ``q`` (N, n) on the recording's
-    samples, served chunk by chunk (rates and modal amplitudes are not recorded: zeros)."""
+    samples, served chunk by chunk (rates and modal amplitudes are not recorded: zeros).
+
+    Attributes
+    ----------
+    q : (N, n) ndarray
+        The overlay's coordinates on the recording's samples.
+    state_size : int
+        The model's state size (the rates are filled with zeros).
+    """
 
     q: np.ndarray
     state_size: int
@@ -90,9 +112,28 @@ def fps_of(every: int, t: np.ndarray) -> float:
 
 class Pump:
     """Turns successive samples of one run into pieces (global sample numbering, trails and the
-    overlay carried across chunks). ``display_every``: springs, trails and arrows are drawn every
-    this many samples; ``overlay``: the approximate solution to pair with the run (its error
-    counted by ``tally`` when given, else overlay minus run)."""
+    overlay carried across chunks).
+
+    Parameters
+    ----------
+    model : Model
+        The run's model.
+    spec : SceneSpec
+        Its scene (:func:`pendviz.scene.build_scene`).
+    display_every : int
+        Springs, trails and arrows are drawn every this many samples (≥ 1).
+    overlay : OverlaySource, optional
+        The approximate solution to pair with the run.
+    tally : ErrorCounter, optional
+        Counts the overlay's error; without one the error is overlay minus run.
+
+    Attributes
+    ----------
+    samples : int
+        Samples pumped so far.
+    t_last : float
+        Time of the last sample pumped (model time unit).
+    """
 
     def __init__(
         self,
@@ -106,9 +147,7 @@ class Pump:
         self.model, self.spec, self.every = model, spec, max(1, int(display_every))
         self.overlay, self.tally = overlay, tally
         self.samples = 0
-        """Samples pumped so far."""
         self.t_last = 0.0
-        """Time of the last sample pumped."""
         self._trail = _Trail()
         self._extent: Extent | None = None
 

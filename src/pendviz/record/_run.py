@@ -78,6 +78,9 @@ class Run:
     tally
         what accumulates the overlay's error against the run (the asymptotic overlay's
         accuracy report), or None.
+    failed_at_start
+        why the run could not take a single step (the initial state is out of bounds: diverged
+        at t = 0), or None: there is nothing to draw or record.
     """
 
     model: Model
@@ -91,8 +94,6 @@ class Run:
     tally: ErrorCounter | None
     _chunks: Iterator[Chunk] = field(repr=False, default_factory=lambda: iter(()))
     failed_at_start: str | None = None
-    """Why the run could not take a single step (the initial state is out of bounds: diverged at
-    t = 0), or None: there is nothing to draw or record."""
 
     @property
     def display_every(self) -> int:

@@ -12,7 +12,14 @@ from ..solve import FAILED, SUCCESS, Trajectory
 
 
 class ReplayError(InputError):
-    """A file that cannot be read as a pendviz recording; the message says what is wrong."""
+    """A file that cannot be read as a pendviz recording (an :class:`InputError`: one line, exit
+    code 2 from the command line).
+
+    Parameters
+    ----------
+    message : str
+        The file and what is wrong with it.
+    """
 
 
 def trajectory(

@@ -29,12 +29,16 @@ motion, the way the papers draw it)."""
 
 @dataclass(frozen=True)
 class Extent:
-    """An axis-aligned box in world coordinates (model length unit)."""
+    """An axis-aligned box in world coordinates (model length unit).
+
+    Attributes
+    ----------
+    lo, hi : (3,) ndarray
+        The smallest and the largest x, y, z.
+    """
 
     lo: np.ndarray
-    """(3,) the smallest x, y, z."""
     hi: np.ndarray
-    """(3,) the largest x, y, z."""
 
     def union(self, other: Extent | None) -> Extent:
         if other is None:
@@ -53,7 +57,17 @@ class Extent:
 
 @dataclass(frozen=True)
 class Camera:
-    """A camera pose: where it is, the point it looks at and its up direction (world coordinates)."""
+    """A camera pose in world coordinates (model length unit, Z up).
+
+    Attributes
+    ----------
+    position : tuple of 3 float
+        Where the camera is.
+    look_at : tuple of 3 float
+        The point it looks at.
+    up : tuple of 3 float
+        Its up direction (a unit vector).
+    """
 
     position: tuple[float, float, float]
     look_at: tuple[float, float, float]

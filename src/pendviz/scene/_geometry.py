@@ -62,11 +62,24 @@ def frame_quaternion(angle: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Shape:
-    """A solid fixed to a body, in the body's local frame (model length unit)."""
+    """A solid fixed to a body, in the body's local frame (model length unit).
+
+    Attributes
+    ----------
+    kind : str
+        ``"box"`` (half_sizes), ``"sphere"`` (radius) or ``"capsule"`` (a rod: a cylinder of
+        ``radius`` along the local z axis, half_sizes[2] from its centre to each cap's centre).
+    center : tuple of 3 float
+        The solid's centre in the body frame (model length unit).
+    half_sizes : tuple of 3 float
+        A box's half extents along the body's x, y, z; a capsule's half length in the last.
+    radius : float
+        A sphere's or capsule's radius (model length unit).
+    color : tuple of 4 int
+        RGBA, 0-255.
+    """
 
     kind: str
-    """``"box"`` (half_sizes), ``"sphere"`` (radius) or ``"capsule"`` (a rod: a cylinder of
-    ``radius`` along the local z axis, half_sizes[2] from its centre to each cap's centre)."""
     center: tuple[float, float, float]
     half_sizes: tuple[float, float, float] = (0.0, 0.0, 0.0)
     radius: float = 0.0
@@ -82,7 +95,19 @@ class Shape:
 
 @dataclass(frozen=True)
 class Body:
-    """A drawn body: entity ``world/plane/<name>`` posed every frame."""
+    """A drawn body: entity ``world/plane/<name>`` posed every frame.
+
+    Attributes
+    ----------
+    name : str
+        The body's name in the model (``link1``, ``mass``, ...).
+    path : str
+        Its entity path, ``world/plane/<name>``.
+    shapes : tuple of Shape
+        The solids it is drawn with, in its own frame.
+    display_only : bool
+        True where the shapes are drawing only (the equations use none of their sizes).
+    """
 
     name: str
     path: str
@@ -92,6 +117,20 @@ class Body:
 
 @dataclass(frozen=True)
 class Spring:
+    """A coil drawn along the line between two named points.
+
+    Attributes
+    ----------
+    name, path : str
+        The spring's name in the model and its entity path.
+    start, end : str
+        The named points it joins (:attr:`Frames.points`).
+    turns : int
+        Coils drawn.
+    radius : float
+        The coil's radius (model length unit; built at 5 % of :attr:`SceneSpec.length`).
+    """
+
     name: str
     path: str
     start: str
@@ -102,21 +141,45 @@ class Spring:
 
 @dataclass(frozen=True)
 class Damper:
-    """A dashpot drawn beside the line between two named points."""
+    """A dashpot drawn beside the line between two named points.
+
+    Attributes
+    ----------
+    name, path : str
+        The damper's name and its entity path.
+    start, end : str
+        The named points it joins.
+    offset : float
+        How far beside the joining line it is drawn (model length unit).
+    rest_length : float
+        The distance between its ends at rest, which sizes its cup and piston (0: the current one).
+    """
 
     name: str
     path: str
     start: str
     end: str
     offset: float
-    """How far beside the joining line it is drawn (model length unit)."""
     rest_length: float = 0.0
-    """The distance between its ends at rest, which sizes its cup and piston (0: the current one)."""
 
 
 @dataclass(frozen=True)
 class Load:
-    """An excitation arrow at ``anchor``; a force lies in the plane, a moment is drawn along −Y."""
+    """An excitation arrow at ``anchor``; a force lies in the plane, a moment is drawn along −Y.
+
+    Attributes
+    ----------
+    name, path : str
+        The excitation's name (its amplitude parameter) and its entity path.
+    anchor : str
+        The named point the arrow starts at.
+    moment : bool
+        True for a moment (an arrow along the axis), False for a force.
+    frequency : float
+        Its angular frequency (rad per model time unit), for the arrow's animation.
+    sign : float
+        The sign of the load's amplitude (+1, −1, or 0 for none): the arrow's direction at t = 0.
+    """
 
     name: str
     path: str
@@ -128,47 +191,80 @@ class Load:
 
 @dataclass(frozen=True)
 class SceneSpec:
-    """The static part of a model's scene."""
+    """The static part of a model's scene (lengths in the model's length unit).
+
+    Attributes
+    ----------
+    model_id : str
+    bodies, springs, loads, dampers : tuple
+        The drawn :class:`Body`, :class:`Spring`, :class:`Load` and :class:`Damper` elements.
+    pivot_path : (P, 3) ndarray
+        Points of the pivot's path in the plane frame.
+    length : float
+        Characteristic size: arrows and markers scale with it.
+    rotating : bool
+        True where the plane of motion turns in the world (the rotating-plane models).
+    plane_half_size : tuple of 2 float
+        The drawn plane's half width and half height.
+    trail_body : str
+        The body whose path is drawn as a trail.
+    points : tuple of str
+        The model's named points, as :attr:`Frames.points` holds them.
+    support : (S, 2, 3) ndarray
+        Line segments of a fixed pivot's hatched support in the plane frame (none for a moving
+        pivot, whose path is drawn instead).
+    scale_bar : (3, 2, 3) ndarray
+        The segments of a scale bar (the bar and its end ticks) in the plane frame.
+    scale_label : str
+        The scale bar's length with the model's unit, e.g. "0.2 m".
+    """
 
     model_id: str
     bodies: tuple[Body, ...]
     springs: tuple[Spring, ...]
     loads: tuple[Load, ...]
     pivot_path: np.ndarray
-    """(P, 3) points of the pivot's path in the plane frame."""
     length: float
-    """Characteristic size (model length unit): arrows and markers scale with it."""
     rotating: bool
     plane_half_size: tuple[float, float]
     trail_body: str
     points: tuple[str, ...] = field(default=())
     dampers: tuple[Damper, ...] = field(default=())
     support: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 3)))
-    """(S, 2, 3) line segments of a fixed pivot's hatched support in the plane frame (none for a
-    moving pivot, whose path is drawn instead)."""
     scale_bar: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 3)))
-    """(3, 2, 3) segments of a scale bar (the bar and its end ticks) in the plane frame."""
     scale_label: str = ""
-    """The scale bar's length with the model's unit, e.g. "0.2 m"."""
 
 
 @dataclass(frozen=True)
 class Frames:
-    """Poses and geometry at N samples; arrays index (element, sample, ...)."""
+    """Poses and geometry at N samples; arrays index (element, sample, ...). Quaternions are
+    (x, y, z, w); positions are in the model's length unit.
+
+    Attributes
+    ----------
+    t : (N,) ndarray
+        Sample times (model time unit).
+    plane_quat : (N, 4) ndarray
+        Orientation of the plane frame in the world.
+    points : dict of str to (N, 3) ndarray
+        Each named point in the plane frame.
+    body_pos : (B, N, 3) ndarray
+        Body origins (centres of mass) in the plane frame, in :attr:`SceneSpec.bodies` order.
+    body_quat : (B, N, 4) ndarray
+        Body orientations in the plane frame.
+    load_origin : (E, N, 3) ndarray
+        Where each load's arrow starts.
+    load_vector : (E, N, 3) ndarray
+        Each load's arrow, scaled for drawing.
+    """
 
     t: np.ndarray
     plane_quat: np.ndarray
-    """(N, 4) orientation of the plane frame in the world."""
     points: dict[str, np.ndarray]
-    """Point name → (N, 3) in the plane frame."""
     body_pos: np.ndarray
-    """(B, N, 3) body origins (centres of mass) in the plane frame."""
     body_quat: np.ndarray
-    """(B, N, 4)."""
     load_origin: np.ndarray
-    """(E, N, 3)."""
     load_vector: np.ndarray
-    """(E, N, 3), scaled for drawing."""
 
     def __len__(self) -> int:
         return int(self.t.shape[0])

@@ -16,16 +16,24 @@ class Coils:
     """Springs drawn in their own frames: the coil's points are ``origin + R(rotation) · points``.
     The frame's z axis runs along the spring from its start to its end, y is the plane's normal
     (+Y) and x = y × z lies in the plane; its origin is the start. In this frame only the points'
-    z (= fraction of the way · length) changes as the spring stretches."""
+    z (= fraction of the way · length) changes as the spring stretches.
+
+    Attributes
+    ----------
+    origin : (N, 3) ndarray
+        The springs' start points, in the plane frame (model length unit).
+    rotation : (N, 4) ndarray
+        Quaternions (x, y, z, w) of the springs' frames in the plane frame.
+    xy : (M, 2) ndarray
+        x, y of the coil's points in the spring's frame: the same in every frame.
+    z : (N, M) ndarray
+        z of the coil's points in the spring's frame: fraction of the way · length.
+    """
 
     origin: np.ndarray
-    """(N, 3) the springs' start points, in the plane frame."""
     rotation: np.ndarray
-    """(N, 4) quaternions (x, y, z, w) of the springs' frames in the plane frame."""
     xy: np.ndarray
-    """(M, 2) x, y of the coil's points in the spring's frame: the same in every frame."""
     z: np.ndarray
-    """(N, M) z of the coil's points in the spring's frame: fraction of the way · length."""
 
     @property
     def points(self) -> np.ndarray:

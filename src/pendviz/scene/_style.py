@@ -10,7 +10,16 @@ RGBA = tuple[int, int, int, int]
 
 @dataclass(frozen=True)
 class LineStyle:
-    """A drawn line: its colour and its full width (thickness) in units of ``SceneSpec.length``."""
+    """A drawn line.
+
+    Attributes
+    ----------
+    color : tuple of 4 int
+        RGBA, 0-255.
+    width : float
+        Its full width (thickness) in units of ``SceneSpec.length`` (in screen points for the
+        phase planes' lines).
+    """
 
     color: RGBA
     width: float
@@ -26,29 +35,39 @@ class LineStyle:
 
 @dataclass(frozen=True)
 class SceneStyle:
-    """Every style constant of the scene; ``STYLE`` is the one in use."""
+    """Every style constant of the scene; ``STYLE`` is the one in use. Colours are RGBA bytes,
+    sizes fractions of ``SceneSpec.length`` unless said.
+
+    Attributes
+    ----------
+    pivot_path, spring, damper, support, scale_bar, trail, load : LineStyle
+        The moving pivot's path, a spring's wire, a dashpot's strokes, a fixed pivot's hatched
+        support, the scale bar, the trail and the load arrows.
+    pivot_marker_color : tuple of 4 int
+    pivot_marker_radius : float
+    plane_color : tuple of 4 int
+        The rotating plane's translucent surface.
+    plane_thickness : float
+    phase_history, phase_recent : LineStyle
+        A phase plane's whole portrait so far (faint) and its last few time units (bright);
+        widths in screen points.
+    asymptotic_series, error_series : tuple of 4 int
+        The colours of the overlay's series and of its error.
+    """
 
     pivot_path: LineStyle = LineStyle((200, 200, 80, 255), 0.006)
     spring: LineStyle = LineStyle((150, 156, 170, 255), 0.014)
-    """A spring's wire."""
     damper: LineStyle = LineStyle((110, 110, 130, 255), 0.012)
-    """A dashpot's strokes."""
     support: LineStyle = LineStyle((90, 90, 100, 255), 0.012)
-    """A fixed pivot's hatched support."""
     scale_bar: LineStyle = LineStyle((60, 60, 60, 255), 0.008)
     trail: LineStyle = LineStyle((255, 120, 80, 255), 0.004)
     load: LineStyle = LineStyle((80, 200, 120, 255), 0.01)
     pivot_marker_color: RGBA = (60, 60, 60, 255)
     pivot_marker_radius: float = 0.03
-    """In units of ``SceneSpec.length``."""
     plane_color: RGBA = (120, 160, 255, 50)
-    """The rotating plane's translucent surface."""
     plane_thickness: float = 0.004
-    """In units of ``SceneSpec.length``."""
     phase_history: LineStyle = LineStyle((150, 175, 220, 110), 1.0)
-    """A phase plane's whole portrait so far: faint; width in screen points."""
     phase_recent: LineStyle = LineStyle((30, 90, 200, 255), 2.0)
-    """Its last few time units: bright; width in screen points."""
     asymptotic_series: RGBA = (240, 140, 40, 255)
     error_series: RGBA = (200, 60, 60, 255)
 

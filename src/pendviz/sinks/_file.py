@@ -11,7 +11,15 @@ from pathlib import Path
 
 
 class WriteFailed(Exception):
-    """A sink could not write its file; ``path`` and the operating system's reason."""
+    """A sink could not write its file.
+
+    Parameters
+    ----------
+    path : Path
+        The file.
+    error : OSError
+        The operating system's reason (its ``strerror`` is the message's end).
+    """
 
     def __init__(self, path: Path, error: OSError) -> None:
         self.path, self.error = path, error

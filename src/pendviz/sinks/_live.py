@@ -26,7 +26,13 @@ PROBE_EVERY = 1.0
 
 
 class ViewerGone(Exception):
-    """The live viewer a stream was sending to went away (the stream stops; files stay valid)."""
+    """The live viewer a stream was sending to went away (the stream stops; files stay valid).
+
+    Parameters
+    ----------
+    message : str
+        Which viewer, and the model time at which it was found gone.
+    """
 
 
 def rerun_address(url: str) -> tuple[str, int]:
@@ -77,7 +83,13 @@ def check_rerun(url: str) -> str:
 
 class RerunWatch:
     """Looks for the Rerun viewer at most every :data:`PROBE_EVERY` seconds; :meth:`check`
-    raises :class:`ViewerGone` once it no longer accepts connections."""
+    raises :class:`ViewerGone` once it no longer accepts connections.
+
+    Parameters
+    ----------
+    url : str
+        The viewer's gRPC address, ``rerun+http://HOST:PORT/proxy``.
+    """
 
     def __init__(self, url: str) -> None:
         self.url = url
@@ -145,7 +157,17 @@ class FoxgloveServer:
     for one stream: the MCAP sink given this server logs on its context, so the live topics and
     schemas are the file's. Clients connect with ``ws://host:port`` (subprotocol
     ``foxglove.sdk.v1``). With ``parameters``, the server has Foxglove's Parameters capability:
-    the panel lists them, and a value set there is forwarded (refused ones are a status message)."""
+    the panel lists them, and a value set there is forwarded (refused ones are a status message).
+
+    Parameters
+    ----------
+    port : int
+        0-65535; 0 takes a free one. A port in use is an :class:`~pendviz.errors.InputError`.
+    host : str
+        The address to listen on (the loopback by default: nothing is exposed to the network).
+    parameters : Tunable, optional
+        The parameters offered to the clients, and where a change they ask for goes.
+    """
 
     def __init__(self, port: int, host: str = "127.0.0.1", parameters: Tunable | None = None) -> None:
         import foxglove

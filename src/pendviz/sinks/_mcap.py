@@ -100,7 +100,15 @@ class McapSink:
     """Write a run to ``path`` (.mcap) through the Foxglove SDK's MCAP writer (Rust; about ten
     times the message rate of the pure-Python writer) and/or, with ``live``, to the clients of a
     Foxglove WebSocket server: one set of channels feeds both, so the live topics and schemas are
-    the file's. Messages are protobuf, serialized here."""
+    the file's. Messages are protobuf, serialized here.
+
+    Parameters
+    ----------
+    path : Path or None
+        The .mcap to write; None for a live stream only.
+    live : FoxgloveServer, optional
+        A server whose clients receive the same messages as they are written.
+    """
 
     def __init__(self, path: Path | None, *, live: FoxgloveServer | None = None) -> None:
         if path is None and live is None:

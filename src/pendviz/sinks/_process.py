@@ -45,7 +45,15 @@ _REPLIES = {"sync": "synced", "close": "closed"}
 
 
 class WriterProcess:
-    """``python -m pendviz.sinks._child``: a Rerun sink fed through its standard input."""
+    """``python -m pendviz.sinks._child``: a Rerun sink fed through its standard input. Started
+    at once by the constructor (no parameters); :meth:`send` queues a call, :meth:`sync` and
+    :meth:`finish` wait for the writer's answer.
+
+    Attributes
+    ----------
+    broken : str or None
+        Why the writer cannot be fed any more (it died), or None.
+    """
 
     def __init__(self) -> None:
         self._errors = tempfile.TemporaryFile()  # a file, not a pipe: nobody reads it while the writer runs
@@ -209,7 +217,15 @@ def rerun_sink(path: Path, writer: WriterProcess | None = None) -> Sink:
 
 class ProcessSink:
     """A :class:`~pendviz.sinks.RerunSink` in the writer process: calls are queued there, a write
-    failure there is raised here (as :class:`WriteFailed`) at the next call or at ``close``."""
+    failure there is raised here (as :class:`WriteFailed`) at the next call or at ``close``.
+
+    Parameters
+    ----------
+    path : Path
+        The .rrd the writer writes.
+    writer : WriterProcess
+        The writer (from :func:`prestart_rerun`), used by this sink only.
+    """
 
     def __init__(self, path: Path, writer: WriterProcess) -> None:
         from pathlib import Path

@@ -12,7 +12,29 @@ from ..scene import Extent, Frames, SceneSpec
 
 @dataclass(frozen=True)
 class RunInfo:
-    """Plain data describing a recorded run (stored in every file)."""
+    """Plain data describing a recorded run (stored in every file).
+
+    Attributes
+    ----------
+    model_id, title : str
+        The model's id and title.
+    parameters : dict of str to float
+        The run's parameter values.
+    state_names, coordinates, excitations : tuple of str
+        The state's names (coordinates then rates), the coordinates' and the loads' names.
+    initial_state : tuple of float
+        The state at the run's start, ordered as ``state_names``.
+    solver : dict
+        The solver's method and settings (rtol, atol, dt, ...).
+    time_unit : str
+        ``"s"`` or ``"dimensionless"``.
+    version : str
+        The pendviz version that recorded it.
+    display_every : int
+        Springs, trails and arrows are drawn every this many samples.
+    extra : dict
+        Anything else the run carries (the overlay's description under ``"asymptotic"``, ...).
+    """
 
     model_id: str
     title: str
@@ -25,58 +47,106 @@ class RunInfo:
     time_unit: str
     version: str
     display_every: int = 1
-    """Springs, trails and arrows are drawn every this many samples."""
     extra: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
 class Piece:
-    """A piece of the run: samples with their state, energy, excitation values and geometry."""
+    """A piece of the run: N samples with their state, energy, excitation values and geometry.
+
+    Attributes
+    ----------
+    step0 : int
+        Global index of the first sample.
+    t : (N,) ndarray
+        Times (model time unit).
+    y : (N, state size) ndarray
+        States, ordered as ``RunInfo.state_names``.
+    qd : (N, n) ndarray
+        The coordinates' rates.
+    energy : (N,) ndarray
+        Kinetic plus potential energy (model energy unit).
+    excitations : (N, E) ndarray
+        Each load's value.
+    frames : Frames
+        The scene's poses at the samples.
+    display : (D,) ndarray of int
+        Indices (into this piece) of the samples at the display rate.
+    trail : dict of int to (K, 3) ndarray
+        Display samples (indices into this piece) at which the trail of the last body and the
+        excitation arrows are re-drawn (at most ``TRAIL_RATE`` per model time unit), with the trail
+        body's positions from the previous such sample to this one, both included (one position
+        at the run's first).
+    overlay : OverlayPiece or None
+        The asymptotic overlay, when the run has one (``RunInfo.extra["asymptotic"]`` describes it).
+    extent : Extent or None
+        The box the machine has filled from the run's start to this piece's last sample (world
+        coordinates; None before any): the sinks frame their 3D views on the last piece's.
+    """
 
     step0: int
-    """Global index of the first sample."""
     t: np.ndarray
     y: np.ndarray
     qd: np.ndarray
     energy: np.ndarray
     excitations: np.ndarray
-    """(N, E)."""
     frames: Frames
     display: np.ndarray
-    """Indices (into this piece) of the samples at the display rate."""
     trail: dict[int, np.ndarray]
-    """Display samples (indices into this piece) at which the trail of the last body and the
-    excitation arrows are re-drawn (at most ``TRAIL_RATE`` per model time unit), with the trail
-    body's positions (K, 3) from the previous such sample to this one, both included (one
-    position at the run's first)."""
     overlay: OverlayPiece | None = None
-    """The asymptotic overlay, when the run has one (``RunInfo.extra["asymptotic"]`` describes it)."""
     extent: Extent | None = None
-    """The box the machine has filled from the run's start to this piece's last sample (world
-    coordinates; None before any): the sinks frame their 3D views on the last piece's."""
 
 
 @dataclass(frozen=True)
 class OverlayPiece:
     """The asymptotic overlay on a piece's samples: the approximate state, the modal amplitudes
-    and phases, the ghost bodies' poses and the error against the numerical coordinates."""
+    and phases, the ghost bodies' poses and the error against the numerical coordinates.
+
+    Attributes
+    ----------
+    y : (N, state size) ndarray
+        The approximate state in the model's state layout.
+    amplitudes : (N, r) ndarray
+        Modal amplitudes (r = 0 for an overlay without modes).
+    phases : (N, r) ndarray
+        Modal phases, rad.
+    body_pos : (B, N, 3) ndarray
+        The ghost bodies' origins in the plane frame.
+    body_quat : (B, N, 4) ndarray
+        Their orientations (x, y, z, w).
+    error : (N, n) ndarray
+        Overlay minus run, per coordinate.
+    """
 
     y: np.ndarray
-    """(N, state size) in the model's state layout."""
     amplitudes: np.ndarray
-    """(N, r)."""
     phases: np.ndarray
-    """(N, r), rad."""
     body_pos: np.ndarray
-    """(B, N, 3) in the plane frame."""
     body_quat: np.ndarray
-    """(B, N, 4)."""
     error: np.ndarray
-    """(N, n) overlay minus run, per coordinate."""
 
 
 class Sink(Protocol):
-    """A destination of recorded runs (Rerun file, MCAP file, viewer)."""
+    """A destination of recorded runs (Rerun file, MCAP file, viewer), called in this order:
+    ``begin`` once, then ``write``, ``event`` and ``annotate`` as the run goes, ``close`` once.
+
+    Methods
+    -------
+    begin(spec, info)
+        The scene (:class:`~pendviz.scene.SceneSpec`) and the run's :class:`RunInfo`.
+    write(piece)
+        One :class:`Piece` of the run.
+    event(t, level, text)
+        A message at model time ``t`` (``level`` "info", "warning" or "error").
+    annotate(name, data)
+        A named plain-data record about the run.
+    unsynced()
+        Bytes given since the last ``sync`` that may not be in the file yet.
+    sync()
+        Returns once the file holds what was written.
+    close()
+        Finishes the file (or the stream); a failure raises :class:`WriteFailed`.
+    """
 
     def begin(self, spec: SceneSpec, info: RunInfo) -> None: ...
 

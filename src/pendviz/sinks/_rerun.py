@@ -60,7 +60,17 @@ class RerunSink:
     """Write a run to ``path`` (.rrd), or stream it live: to the Rerun viewer or proxy at ``url``
     (gRPC, ``rerun+http://HOST:PORT/proxy``), or with ``spawn`` to a native viewer started for it.
     A live stream is its own recording (a fresh id: two streams of the same run are two entries in
-    the viewer); its layout is sent at once and each piece is flushed as it is written."""
+    the viewer); its layout is sent at once and each piece is flushed as it is written.
+
+    Parameters
+    ----------
+    path : Path, optional
+        The .rrd to write.
+    url : str, optional
+        A Rerun viewer or proxy to stream to, ``rerun+http://HOST:PORT/proxy``.
+    spawn : bool
+        Start a native Rerun viewer and stream to it. Exactly one of the three is given.
+    """
 
     def __init__(self, path: Path | None = None, *, url: str | None = None, spawn: bool = False) -> None:
         if sum((path is not None, url is not None, spawn)) != 1:

@@ -20,8 +20,21 @@ from ._trajectory import FAILED, INTERRUPTED, SUCCESS
 
 @dataclass(frozen=True)
 class Batch:
-    """Results of a batch: ``y[b, k]`` is the state of trajectory b at ``t[k]`` (NaN after a
-    failure); ``status[b]`` is SUCCESS or FAILED."""
+    """Results of a batch of B runs on one time grid of K samples.
+
+    Attributes
+    ----------
+    t : (K,) ndarray
+        The common sample times (model time unit).
+    y : (B, K, state size) ndarray
+        ``y[b, k]``: the state of run b at ``t[k]`` (NaN after a failure).
+    status : (B,) ndarray of int
+        ``SUCCESS``, ``FAILED`` or ``INTERRUPTED`` per run.
+    nfev : (B,) ndarray of int
+        Right-hand-side evaluations per run.
+    parameters : list of dict of str to float
+        Each run's parameter values.
+    """
 
     t: np.ndarray
     y: np.ndarray

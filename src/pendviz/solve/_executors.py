@@ -23,7 +23,13 @@ they are interrupted too and answer within a few ms; else they are stopped)."""
 
 
 class Interrupted(Exception):
-    """A task stopped by Ctrl-C (or cancelled by it); ``partial``: what it computed, if anything."""
+    """A task stopped by Ctrl-C (or cancelled by it).
+
+    Parameters
+    ----------
+    partial : object, optional
+        What it computed before it stopped, if anything (also the attribute ``partial``).
+    """
 
     def __init__(self, partial: Any = None) -> None:
         super().__init__("interrupted (Ctrl-C) before it finished")

@@ -12,8 +12,17 @@ import numpy as np
 
 
 class OverlaySamples(Protocol):
-    """The overlay on a chunk's samples: ``y`` (N, state size) in the model's state layout, modal
-    ``amplitudes`` (N, r) and ``phases`` (N, r, rad); r = 0 for an overlay without modes."""
+    """The overlay on a chunk's N samples (r = 0 for an overlay without modes).
+
+    Attributes
+    ----------
+    y : (N, state size) ndarray
+        The approximate state in the model's state layout.
+    amplitudes : (N, r) ndarray
+        Modal amplitudes.
+    phases : (N, r) ndarray
+        Modal phases, rad.
+    """
 
     @property
     def y(self) -> np.ndarray: ...
@@ -25,7 +34,16 @@ class OverlaySamples(Protocol):
 
 class OverlaySource(Protocol):
     """Anything that gives the overlay on successive chunks of times (ascending, each chunk after
-    the previous one) and describes itself for the recording."""
+    the previous one) and describes itself for the recording: the asymptotic stream
+    (:class:`pendviz.asymptotics.OverlayStream`) and an exact periodic orbit.
+
+    Methods
+    -------
+    advance(t)
+        The :class:`OverlaySamples` at the times ``t`` (N,), model time units.
+    describe()
+        Plain data stored with the run: at least ``"modes"`` and ``"label"``.
+    """
 
     def advance(self, t: np.ndarray) -> OverlaySamples:
         """The overlay at the times ``t`` (N,), model time units."""
@@ -39,7 +57,17 @@ class OverlaySource(Protocol):
 
 @dataclass
 class Samples:
-    """Overlay samples as plain arrays (for sources other than the asymptotic stream)."""
+    """Overlay samples as plain arrays (for sources other than the asymptotic stream).
+
+    Attributes
+    ----------
+    y : (N, state size) ndarray
+        The state in the model's state layout.
+    amplitudes : (N, r) ndarray
+        Modal amplitudes (r may be 0).
+    phases : (N, r) ndarray
+        Modal phases, rad.
+    """
 
     y: np.ndarray
     amplitudes: np.ndarray

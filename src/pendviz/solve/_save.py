@@ -25,7 +25,17 @@ CSV_BLOCK = 8192
 class Saved:
     """Where a trajectory went and how much of it: ``rows`` of ``total`` (fewer when Ctrl-C
     stopped the CSV writer; the file then holds whole rows and is named ``STEM.interrupted.csv``
-    where an older ``STEM.csv`` exists, which is kept)."""
+    where an older ``STEM.csv`` exists, which is kept).
+
+    Attributes
+    ----------
+    path : Path
+        The file written.
+    rows : int
+        Samples written.
+    total : int
+        Samples in the trajectory.
+    """
 
     path: Path
     rows: int
