@@ -25,6 +25,15 @@ def numpy_only(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(_native, "kernels", lambda: None)
 
 
+def _fresh(monkeypatch: pytest.MonkeyPatch, look_again: float = 1.0):  # type: ignore[no-untyped-def]
+    """The kernels' module as a new process finds it: not loaded, not looked for."""
+    from pendviz.startup import CachedModule
+
+    fresh = CachedModule(_native.NAME, _native.EXPORTS, _native.path, "pendviz.steady._native", look_again=look_again)
+    monkeypatch.setattr(_native, "_module", lambda: fresh)
+    return fresh
+
+
 def _on_numpy(monkeypatch: pytest.MonkeyPatch, run):  # type: ignore[no-untyped-def]
     with monkeypatch.context() as m:
         m.setattr(_native, "kernels", lambda: None)
@@ -173,8 +182,8 @@ def test_a_response_curve_is_the_same_on_either(monkeypatch: pytest.MonkeyPatch)
 def test_no_kernels_where_ahead_of_time_modules_are_off(monkeypatch: pytest.MonkeyPatch) -> None:
     """``PENDVIZ_NO_BACKGROUND=aot``: the kernels are neither loaded nor built; numpy serves."""
     monkeypatch.setenv("PENDVIZ_NO_BACKGROUND", "handover,aot")
-    monkeypatch.setattr(_native, "_LOADED", [])
-    assert _native.kernels() is None and not _native._lock().exists()
+    fresh = _fresh(monkeypatch)
+    assert _native.kernels() is None and not fresh.lock().exists()
     assert os.environ["PENDVIZ_NO_BACKGROUND"] == "handover,aot"
 
 
@@ -207,18 +216,17 @@ def test_a_machines_first_run_builds_them_in_the_background(
 
     require("numba.pycc and a C compiler", buildable())
     monkeypatch.setenv("PENDVIZ_CACHE_DIR", str(tmp_path))
-    monkeypatch.setattr(_native, "_LOADED", [])
-    monkeypatch.setattr(_native, "LOOK_AGAIN", 0.0)
+    fresh = _fresh(monkeypatch, look_again=0.0)
     _native.path.cache_clear()
     try:
-        assert _native.kernels() is None and _native._lock().exists()
+        assert _native.kernels() is None and fresh.lock().exists()
         assert str(_native.path()).startswith(str(tmp_path))
         deadline = time.monotonic() + 240
-        while _native._lock().exists() and time.monotonic() < deadline:
+        while fresh.lock().exists() and time.monotonic() < deadline:
             time.sleep(0.5)
         module = _native.kernels()
         assert module is not None and _native.path().exists()
-        assert not _native._lock().exists()
+        assert not fresh.lock().exists()
     finally:
         _native.path.cache_clear()
 
@@ -232,7 +240,7 @@ def test_an_unwritable_cache_is_not_waited_for(tmp_path: os.PathLike[str], monke
     blocked = Path(tmp_path) / "cache"
     blocked.write_text("not a folder")
     monkeypatch.setenv("PENDVIZ_CACHE_DIR", str(blocked))
-    monkeypatch.setattr(_native, "_LOADED", [])
+    _fresh(monkeypatch)
     _native.path.cache_clear()
     try:
         assert _native.kernels() is None

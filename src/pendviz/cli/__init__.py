@@ -24,7 +24,7 @@ def main() -> None:
     so that its imports (0.5–1 s) overlap those of this one and the run. Ctrl-C before a command
     runs (the imports, typer building the command line) is one line and exit 130, like Ctrl-C in
     one (each command says what it wrote). The process then ends without the interpreter's
-    teardown (:func:`_leave`)."""
+    teardown (:func:`pendviz.startup.leave`)."""
     code: object = 0
     writer = None
     import _signal  # pyright: ignore[reportMissingImports]  (the C module: signal.py imports enum, 9 ms)
@@ -58,7 +58,9 @@ def main() -> None:
             from ..startup import cancel_derivations
 
             cancel_derivations()
-    _leave(code)
+    from ..startup import leave
+
+    leave(code)
 
 
 def _interrupted(error: BaseException) -> bool:
@@ -108,32 +110,6 @@ def _model_argument(argv: list[str]) -> str | None:
     if len(argv) < 2 or argv[0] not in MODEL_VERBS or argv[1].startswith("-") or {"--help", "-h"} & set(argv):
         return None
     return argv[1]
-
-
-def _leave(code: object) -> None:
-    """End the process with exit status ``code`` (a ``SystemExit`` code) once the atexit
-    handlers have run and stdout and stderr are flushed, skipping the interpreter's teardown that
-    only frees memory (0.13 s after a ``record``: every module and object deallocated one by
-    one). With a non-daemon thread still running, the normal exit (which joins it) instead."""
-    import threading
-
-    if isinstance(code, str):
-        sys.stderr.write(code + "\n")
-        code = 1
-    status = code if isinstance(code, int) else 0 if code is None else 1
-    others = [t for t in threading.enumerate() if t is not threading.main_thread() and not t.daemon]
-    if others:
-        raise SystemExit(status)
-    import atexit
-    import os
-
-    atexit._run_exitfuncs()  # tempfile's and logging's clean-ups, as at a normal exit
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            stream.flush()
-        except (OSError, ValueError):  # a closed pipe (`pendviz models | head`) or stream
-            pass
-    os._exit(status)
 
 
 __getattr__, __dir__ = _lazy_names(__name__, {"app": "_app", "COMMANDS": "_app"}, globals())

@@ -24,7 +24,7 @@ from ._room import DiskFull, guarded
 from ._run import Run, assemble, default_t_end
 
 if TYPE_CHECKING:
-    from ..sinks import WriterProcess
+    from ..startup import WriterProcess
     from ._run import Overlay
 
 CHUNK_SAMPLES = 4096

@@ -21,7 +21,6 @@ if TYPE_CHECKING:  # for type checkers; at run time imported on first use by __g
     from ._mcap import McapSink as McapSink
     from ._mcap import state_message_class as state_message_class
     from ._process import ProcessSink as ProcessSink
-    from ._process import WriterProcess as WriterProcess
     from ._process import prestart_rerun as prestart_rerun
     from ._process import rerun_sink as rerun_sink
     from ._protocol import OverlayPiece as OverlayPiece
@@ -47,7 +46,6 @@ _LAZY = {
     "McapSink": "_mcap",
     "state_message_class": "_mcap",
     "ProcessSink": "_process",
-    "WriterProcess": "_process",
     "prestart_rerun": "_process",
     "rerun_sink": "_process",
     "OverlayPiece": "_protocol",
@@ -76,7 +74,6 @@ __all__ = [
     "RunInfo",
     "Sink",
     "WriteFailed",
-    "WriterProcess",
     "prestart_rerun",
     "rerun_sink",
     "state_message_class",

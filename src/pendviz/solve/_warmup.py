@@ -16,7 +16,6 @@ runs agree to rounding whichever was first).
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from collections.abc import Iterator
@@ -26,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from ..models import Model, model_ids, source_of
-from ..startup import background_allowed
+from ..startup import background_allowed, detached, exit_at_once, python_module
 from . import _aot
 from ._compiled import dop853_chunks, jit_kernels, kernel_file, marker_path, ready_marker
 from ._limits import BLOWUP
@@ -112,15 +111,11 @@ def start(model: Model, method: str) -> Handover | None:
 def _spawn(model: Model, spec: str, method: str, lock: Path) -> subprocess.Popen[bytes] | None:
     """The background process of :func:`_main` (it releases ``lock``), or None if it cannot start."""
     truncate = model.metadata.get("truncate") or 0
-    command = [sys.executable, "-m", "pendviz.solve._warmup", spec, method, str(truncate), str(kernel_file(model)[0])]
-    try:
-        return subprocess.Popen(
-            command, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-            start_new_session=True,  # a Ctrl-C of the run does not stop the cache being filled
-        )  # fmt: skip
-    except OSError:
+    command = python_module("pendviz.solve._warmup", spec, method, str(truncate), str(kernel_file(model)[0]))
+    process = detached(command)  # its own session: a Ctrl-C of the run does not stop the cache being filled
+    if process is None:
         lock.unlink(missing_ok=True)
-        return None
+    return process
 
 
 def warm_start(
@@ -178,7 +173,6 @@ def _main(spec: str, method: str, truncate: str, expected: str) -> int:
 
 
 if __name__ == "__main__":
-    code = _main(*sys.argv[1:5])
-    sys.stdout.flush()
-    os._exit(code)  # the cache is written and closed: no 0.3-0.5 s of numba's and LLVM's teardown
-    # taking the CPU from the command the user runs next (the first warm run was that much slower)
+    # the cache is written and closed: no 0.3-0.5 s of numba's and LLVM's teardown taking the CPU
+    # from the command the user runs next (the first warm run was that much slower)
+    exit_at_once(_main(*sys.argv[1:5]))

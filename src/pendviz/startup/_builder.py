@@ -17,6 +17,7 @@ import shutil
 import tempfile
 import time
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -193,3 +194,105 @@ def compile_module(cc: Any, target: Path, failed: Path) -> Path | None:
         os.chmod(Path(tmp) / target.name, 0o755)
         os.replace(Path(tmp) / target.name, target)
     return target
+
+
+class CachedModule:
+    """One ahead-of-time extension module in the cache, built in a background process by the first
+    run that could use it (that run, and any before the build ends, takes the caller's fallback);
+    loaded once per process, looked for again at most every ``look_again`` seconds while missing.
+
+    Parameters
+    ----------
+    name : str
+        The extension module's name.
+    exports : tuple of str
+        Names it must hold.
+    path : callable
+        ``path()``: its file on this host (a digest of the host and the kernels' source in the name).
+    builder : str
+        The module whose ``__main__`` builds it (``python -m builder``, through :meth:`build_here`).
+    stale : float
+        Seconds after which a build's lock is taken to be left by a process that died.
+    look_again : float
+        Seconds between looks for a module that was not built (a background build may end
+        meanwhile; hot callers should not look at the disk on every call).
+    """
+
+    def __init__(
+        self, name: str, exports: tuple[str, ...], path: Callable[[], Path], builder: str,
+        *, stale: float = 600.0, look_again: float = 1.0,
+    ) -> None:  # fmt: skip
+        self.name, self.exports, self.path, self.builder = name, exports, path, builder
+        self.stale, self.look_again = stale, look_again
+        self._loaded: list[ModuleType | None] = []
+        self._looked = 0.0
+
+    def failed(self) -> Path:
+        """The marker of a build that failed here (it is not tried again)."""
+        return self.path().with_suffix(".failed")
+
+    def lock(self) -> Path:
+        """The file a build holds while it runs."""
+        return self.path().with_suffix(".building")
+
+    def load(self) -> ModuleType | None:
+        """The built module, or None: then a background build is started where one can be (not
+        built, not failed before, none running) and the caller uses its fallback."""
+        if self._loaded and self._loaded[0] is not None:
+            return self._loaded[0]
+        now = time.monotonic()
+        if self._loaded and now - self._looked < self.look_again:
+            return None
+        self._looked = now
+        module = load_extension(self.path(), self.name, self.exports)
+        if module is not None:
+            self._loaded[:] = [module]
+            return module
+        if not self._loaded:  # once per process: look for a way to build it
+            self._loaded.append(None)
+            self._start_build()
+        return None
+
+    def _start_build(self) -> None:
+        from ._processes import detached, python_module
+
+        if self.failed().exists() or not buildable() or not self._take():
+            return
+        if detached(python_module(self.builder)) is None:  # own session: a Ctrl-C of the run does not stop it
+            self.lock().unlink(missing_ok=True)
+
+    def _take(self) -> bool | None:
+        """Take the build's lock: True, False where another live build holds it, None where the
+        cache is not writable."""
+        try:
+            self.lock().parent.mkdir(parents=True, exist_ok=True)
+        except OSError:
+            return None
+        return take_lock(self.lock(), self.stale)
+
+    def ensure(self, build: Callable[[], object], timeout: float = 300.0) -> ModuleType | None:
+        """The built module, built here first with ``build()`` if missing (or waited for while
+        another process builds it, up to ``timeout`` s): for the test suite and the benchmarks,
+        which measure the compiled code. None where it cannot be built."""
+        deadline = time.monotonic() + timeout
+        while True:
+            module = load_extension(self.path(), self.name, self.exports)
+            if module is not None or not buildable() or self.failed().exists():
+                self._loaded[:] = [module]
+                return module
+            taken = self._take()
+            if taken:
+                self.build_here(build)
+            elif taken is None or time.monotonic() > deadline:  # a read-only cache: nothing to wait for
+                return None
+            else:
+                time.sleep(0.5)
+
+    def build_here(self, build: Callable[[], object]) -> None:
+        """Run ``build()`` in this process, then release the build's lock (the background
+        process's ``__main__``)."""
+        try:
+            self.path().parent.mkdir(parents=True, exist_ok=True)
+            build()
+        finally:
+            self.lock().unlink(missing_ok=True)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
+from ._processes import detached
 from ._switches import background_allowed
 
 _PENDING: dict[str, subprocess.Popen[bytes]] = {}
@@ -34,15 +35,10 @@ def spawn_derivation(model_id: str) -> bool:
     """
     if not background_allowed("derive") or model_id in _PENDING:
         return False
-    try:
-        _PENDING[model_id] = subprocess.Popen(
-            [sys.executable, "-c", DERIVER, model_id],
-            stdin=subprocess.DEVNULL,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-        )
-    except OSError:  # no process to be had: the command derives it itself
+    process = detached([sys.executable, "-c", DERIVER, model_id], session=False)  # Ctrl-C stops it with the command
+    if process is None:  # no process to be had: the command derives it itself
         return False
+    _PENDING[model_id] = process
     return True
 
 

@@ -17,23 +17,11 @@ Run as ``python -m pendviz.steady._native`` it builds the module (the background
 from __future__ import annotations
 
 import functools
-import subprocess
-import sys
-import time
 from pathlib import Path
 from types import ModuleType
 
 NAME = "pendviz_steady_native"
 EXPORTS = ("track_paths", "newton_paths", "continue_path", "null_vector")
-STALE = 600.0
-"""Seconds after which a build's lock is taken to be left by a process that died."""
-
-LOOK_AGAIN = 1.0
-"""Seconds between looks for a module that was not built (a background build may end meanwhile;
-the hot callers, a continuation's tangents say, should not look at the disk on every call)."""
-
-_LOADED: list[ModuleType | None] = []
-_LOOKED = [0.0]
 
 
 @functools.cache
@@ -47,85 +35,24 @@ def path() -> Path:
     return cache_dir() / "native" / f"{NAME}_{host_digest(source + ','.join(EXPORTS))}{extension_suffix()}"
 
 
-def _failed() -> Path:
-    return path().with_suffix(".failed")
+@functools.cache
+def _module():  # type: ignore[no-untyped-def]
+    from ..startup import CachedModule
 
-
-def _lock() -> Path:
-    return path().with_suffix(".building")
+    return CachedModule(NAME, EXPORTS, path, "pendviz.steady._native")
 
 
 def kernels() -> ModuleType | None:
     """The built module (loaded once per process), or None: then a background build is started
     where one can be (not built, not failed before, none running) and the caller uses numpy."""
-    if _LOADED and _LOADED[0] is not None:
-        return _LOADED[0]
-    now = time.monotonic()
-    if _LOADED and now - _LOOKED[0] < LOOK_AGAIN:
-        return None
-    _LOOKED[0] = now
-    from ..startup import load_extension
-
-    module = load_extension(path(), NAME, EXPORTS)
-    if module is not None:
-        _LOADED[:] = [module]
-        return module
-    if not _LOADED:  # once per process: look for a way to build it
-        _LOADED.append(None)
-        _start_build()
-    return None
-
-
-def _start_build() -> None:
-    from ..startup import buildable
-
-    if _failed().exists() or not buildable():
-        return
-    if not _take():
-        return
-    try:
-        subprocess.Popen(
-            [sys.executable, "-m", "pendviz.steady._native"], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL, start_new_session=True,  # a Ctrl-C of the run does not stop the build
-        )  # fmt: skip
-    except OSError:
-        _lock().unlink(missing_ok=True)
-
-
-def _take() -> bool | None:
-    """Take the build's lock: True, False where another live build holds it, None where the
-    cache is not writable."""
-    from ..startup import take_lock
-
-    try:
-        _lock().parent.mkdir(parents=True, exist_ok=True)
-    except OSError:
-        return None
-    return take_lock(_lock(), STALE)
+    return _module().load()
 
 
 def ensure(timeout: float = 300.0) -> ModuleType | None:
     """The built module, built here first if missing (or waited for while another process builds
     it, up to ``timeout`` s): for the test suite and the benchmarks, which measure the compiled
     code. None where it cannot be built."""
-    from ..startup import buildable, load_extension
-
-    deadline = time.monotonic() + timeout
-    while True:
-        module = load_extension(path(), NAME, EXPORTS)
-        if module is not None or not buildable() or _failed().exists():
-            _LOADED[:] = [module]
-            return module
-        taken = _take()
-        if taken:
-            try:
-                build()
-            finally:
-                _lock().unlink(missing_ok=True)
-        elif taken is None or time.monotonic() > deadline:  # a read-only cache: nothing to wait for
-            return None
-        else:
-            time.sleep(0.5)
+    return _module().ensure(build, timeout)
 
 
 def build() -> Path | None:
@@ -157,11 +84,8 @@ def build() -> Path | None:
         c.null_vector(A, previous, largest, out)
 
     path().parent.mkdir(parents=True, exist_ok=True)
-    return compile_module(cc, path(), _failed())
+    return compile_module(cc, path(), _module().failed())
 
 
 if __name__ == "__main__":
-    try:
-        build()
-    finally:
-        _lock().unlink(missing_ok=True)
+    _module().build_here(build)
