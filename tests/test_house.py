@@ -78,6 +78,32 @@ def test_one_lazy_import_mechanism() -> None:
     assert not hand_written
 
 
+PROCESS_MACHINERY = ("subprocess.Popen(", "os._exit(", "atexit.register(", "start_new_session")
+"""What starts a process beside a command's own or ends one without the interpreter's teardown."""
+
+
+def _process_machinery(root: Path) -> list[str]:
+    """(file: call) for each use of :data:`PROCESS_MACHINERY` under ``root`` outside its ``startup``."""
+    return [
+        f"{f.relative_to(root)}: {call}"
+        for f in sorted(root.rglob("*.py"))
+        if "startup" not in f.relative_to(root).parts
+        for call in PROCESS_MACHINERY
+        if call in f.read_text()
+    ]
+
+
+def test_start_up_machinery_lives_in_one_package(tmp_path: Path) -> None:
+    """Background processes, the writer process and the fast exits are pendviz.startup's: no other
+    package starts a process or skips the teardown itself (and the check sees one that does)."""
+    assert not _process_machinery(SRC)
+    (tmp_path / "startup").mkdir()
+    (tmp_path / "solve").mkdir()
+    (tmp_path / "startup" / "_processes.py").write_text("import os\nos._exit(0)\n")
+    (tmp_path / "solve" / "_warmup.py").write_text("import os, subprocess\nsubprocess.Popen(['x'])\nos._exit(0)\n")
+    assert _process_machinery(tmp_path) == ["solve/_warmup.py: subprocess.Popen(", "solve/_warmup.py: os._exit("]
+
+
 def test_no_import_cycle() -> None:
     """No module imports (directly or through others) a module that imports it back."""
     graph = _edges(_modules())
