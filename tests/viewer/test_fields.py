@@ -45,6 +45,30 @@ def test_a_rerun_uses_the_values_as_typed() -> None:
         v.stop()
 
 
+def test_a_rerun_or_another_model_while_paused_starts_at_once() -> None:
+    """Paused, a re-run and a model picked in the list start their runs (building the scene renders
+    it while paused: it re-entered the render lock and the viewer hung, the page's list showing a
+    model never run)."""
+    import threading
+
+    from pendviz.viewer import Viewer
+
+    v = Viewer(pendviz.load_model("duffing"), port=0, t_end=2.0, log=lambda text: None)
+    try:
+        v.playing = False
+        for start in (
+            lambda: v._on_rerun(SimpleNamespace(client=None)),
+            lambda: v._start(pendviz.load_model("trbp"), None),
+        ):
+            worker = threading.Thread(target=start, daemon=True)
+            worker.start()
+            worker.join(timeout=30)
+            assert not worker.is_alive(), "the run did not start: the viewer hangs"
+        assert v.runs == 3 and v.model.id == "trbp"
+    finally:
+        v.stop()
+
+
 def test_the_viewer_embeds_in_a_notebook_cell() -> None:
     """A Viewer as a cell's result is its page in an iframe, with the token (a page without it is
     refused)."""

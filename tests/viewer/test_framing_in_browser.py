@@ -1,10 +1,11 @@
-"""The machine fills the viewer's 3D view, seen in a real headless Chromium: for the seeds that
-filled least and most before (trbp 0.15, series-springs, rotating-spring-pendulum 0.36) and a
-model file (every model's projected extent is checked in-process: tests/scene/test_framing.py), the pixels that move over the run (the scene at eight times across it, the animation
-paused; the time readout hidden, the grid's light lines and the translucent plane not counted)
-span 45-90 % of the view's height (or of its width left of the GUI panel, where the motion is wider;
-measured 0.49-0.70), and the machine
-is drawn with substance (thousands of dark pixels: bodies, pins, springs, not hairlines)."""
+"""The machine fills the viewer's 3D view, seen in a real headless Chromium: for a model file and
+the seeds that filled least and most before (trbp 0.15, series-springs, rotating-spring-pendulum
+0.36), one page (the model file served, each seed then picked in the page's Model list; every
+model's projected extent is checked in-process: tests/scene/test_framing.py), the pixels that move
+over the run (the scene at eight times across it, the animation paused; the time readout hidden,
+the grid's light lines and the translucent plane not counted) span 45-90 % of the view's height
+(or of its width left of the GUI panel, where the motion is wider; measured 0.48-0.73), and the
+machine is drawn with substance (thousands of dark pixels: bodies, pins, springs, not hairlines)."""
 
 from __future__ import annotations
 
@@ -12,9 +13,9 @@ import time
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 import pendviz
+from pendviz.record import default_t_end
 from tests.viewer.test_viewer import Server, _image, browser  # noqa: F401  (the fixture)
 
 MODEL_FILE = Path(__file__).parents[1] / "scene" / "data" / "no_shapes.py"
@@ -31,8 +32,8 @@ def _fill(page, t_end: float) -> tuple[float, np.ndarray]:  # type: ignore[no-un
     field = page.locator("xpath=//label[normalize-space()='Time']/following::input[@type='text'][1]")
     shots: list[np.ndarray] = []
     for f in np.linspace(0.0, 0.999, 8):
-        field.fill(f"{f * t_end:.4f}")
-        field.press("Enter")
+        field.fill(f"{f * t_end:.4f}", force=True)  # not waiting for two equal animation frames: software
+        page.keyboard.press("Enter")  # WebGL draws a few a second
         shots.append(_settled(page, shots[-1] if shots else None))
     stack = np.stack(shots)
     light = (stack.mean(axis=-1) > 180) & (stack.max(axis=-1) - stack.min(axis=-1) < 40)
@@ -65,26 +66,42 @@ def _settled(page, before: np.ndarray | None) -> np.ndarray:  # type: ignore[no-
     return last
 
 
-@pytest.mark.parametrize(
-    "model", ["trbp", "series-springs", "rotating-spring-pendulum", str(MODEL_FILE)], ids=lambda m: Path(m).stem
-)
-def test_the_machine_fills_half_the_view_or_more(browser, model: str) -> None:  # type: ignore[no-untyped-def]  # noqa: F811
-    from pendviz.record import default_t_end
+MODELS = (str(MODEL_FILE), "trbp", "series-springs", "rotating-spring-pendulum")
+"""The model file first (the server's own model), then the seeds, picked in the page's Model list."""
 
-    t_end = default_t_end(pendviz.load_model(model))
-    server = Server(model, "--t-end", f"{t_end:.6g}")
+
+def _pick(page, model: str) -> None:  # type: ignore[no-untyped-def]
+    """Choose ``model`` in the GUI's Model list (a Mantine select), as a user does."""
+    page.locator("xpath=//label[normalize-space()='Model']/following::input[1]").click()
+    option = page.get_by_role("option", name=model, exact=True)
+    option.wait_for(timeout=30000)
+    option.click()
+
+
+def test_the_machine_fills_half_the_view_or_more(browser) -> None:  # type: ignore[no-untyped-def]  # noqa: F811
+    """Each model's run, paused (one page: the model file served, then each seed picked in its
+    Model list, as a user switches machines), spans 45-90 % of the view and is drawn with substance."""
+    # one length for every run, the model file's default (the seeds' are 19.9-22.4, trbp's 152)
+    t_end = float(f"{default_t_end(pendviz.load_model(MODELS[0])):.6g}")
+    server = Server(MODELS[0], "--t-end", f"{t_end:.6g}")
     try:
         page = browser.new_page(viewport={"width": 1200, "height": 900})
         page.goto(server.url)
         page.wait_for_selector("canvas", timeout=60000)
         page.get_by_role("button", name="Pause").click()
-        server.wait_for(r"run 1 complete")  # the camera then frames all of it and moves no more
-        fill, shot = _fill(page, float(f"{t_end:.6g}"))
-        print(f"{Path(model).stem}: the motion spans {fill:.2f} of the view")
-        # the issue's target is half the view; eight instants under-read the run's true span (the
-        # extremes fall between them): measured 0.49-0.70 with the support and scale bar framed too
-        assert 0.45 <= fill <= 0.9, f"{model}: the motion spans {fill:.2f} of the view"
-        drawn = shot.mean(axis=-1) < 170  # bodies, pins, springs, dashpots, support: not the light grid
-        assert drawn.sum() > 2000, f"{model}: only {drawn.sum()} pixels drawn"
+        for run, model in enumerate(MODELS, start=1):
+            if run > 1:
+                _pick(page, model)
+            # the camera frames all of a complete run and moves no more
+            server.wait_for(rf"run {run} complete: reached t_end = ")
+            page.get_by_role("button", name="Play").wait_for(timeout=30000)  # a new run stays paused
+            fill, shot = _fill(page, t_end)
+            name = Path(model).stem
+            print(f"{name}: the motion spans {fill:.2f} of the view")
+            # the issue's target is half the view; eight instants under-read the run's true span (the
+            # extremes fall between them): measured 0.48-0.73 with the support and scale bar framed too
+            assert 0.45 <= fill <= 0.9, f"{name}: the motion spans {fill:.2f} of the view"
+            drawn = shot.mean(axis=-1) < 170  # bodies, pins, springs, dashpots, support: not the light grid
+            assert drawn.sum() > 2000, f"{name}: only {drawn.sum()} pixels drawn"
     finally:
         server.close()

@@ -172,7 +172,7 @@ class Viewer(PanelMixin):
         """Client id → the view, camera position and timeline of its last framing, and whether that
         timeline was complete then."""
         self._last_plot = 0.0
-        self._render_lock = threading.Lock()
+        self._render_lock = threading.RLock()  # re-entered: building the nodes while paused renders them
         self._run_lock = threading.Lock()
         self._record_lock = threading.Lock()
         self._worker: threading.Thread | None = None
