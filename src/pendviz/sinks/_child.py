@@ -17,18 +17,13 @@ def _reason(error: Exception) -> object:
     return error.error if isinstance(error, WriteFailed) else error
 
 
-def _open(path: str) -> object:
-    from pathlib import Path
-
-    from ._rerun import RerunSink
-
-    return RerunSink(Path(path))
-
-
 if __name__ == "__main__":
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    from pathlib import Path
+
     import rerun  # noqa: F401  (the import this process exists to overlap with its parent's work)
 
     from ..startup import reply_channel, serve_calls
+    from ._rerun import RerunSink  # before the first call too: the sink's imports overlap the run
 
-    serve_calls(sys.stdin.buffer, reply_channel(), _open, _reason)
+    serve_calls(sys.stdin.buffer, reply_channel(), lambda path: RerunSink(Path(path)), _reason)
