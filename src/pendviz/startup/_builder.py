@@ -292,7 +292,6 @@ class CachedModule:
         """Run ``build()`` in this process, then release the build's lock (the background
         process's ``__main__``)."""
         try:
-            self.path().parent.mkdir(parents=True, exist_ok=True)
             build()
         finally:
             self.lock().unlink(missing_ok=True)

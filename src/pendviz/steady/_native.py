@@ -20,6 +20,10 @@ import functools
 from pathlib import Path
 from types import ModuleType
 
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from ..startup import CachedModule
+
 NAME = "pendviz_steady_native"
 EXPORTS = ("track_paths", "newton_paths", "continue_path", "null_vector")
 
@@ -36,7 +40,7 @@ def path() -> Path:
 
 
 @functools.cache
-def _module():  # type: ignore[no-untyped-def]
+def _module() -> CachedModule:
     from ..startup import CachedModule
 
     return CachedModule(NAME, EXPORTS, path, "pendviz.steady._native")
